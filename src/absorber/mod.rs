@@ -1,0 +1,631 @@
+//! The absorber: a container rolling on a track in the structure's frame, its DEM charge, the
+//! reaction force on the structure and the energy books (physics.md sections 2-4 and 6).
+//!
+//! Frame T translates with the structure at the track: x along the sway, y up, z along the
+//! cylinder. Every body in T feels g_eff = (-a_x, -g - a_y, 0). The container has one degree of
+//! freedom, the arc length s of its centre path, and rolls without slip (spin = -s_dot / R_o):
+//!
+//!   m_eff s_ddot = m_c g_eff . t + F_p . t - T_pz / R_o - c_roll s_dot,  m_eff = m_c + I_c / R_o^2
+//!
+//! with F_p, T_pz the force and z torque of the grains on the container. The force on the
+//! structure over a communication step is the impulse the absorber exchanged, divided by the
+//! step: F = m_tot mean(g_eff) - (P(t + dt) - P(t)) / dt. All quantities SI.
+
+pub mod charge;
+pub mod track;
+
+use crate::config::{AbsorberConfig, MotionConfig, TrackConfig};
+use crate::dem::contact::{ContactLaw, LinearSpringDashpot};
+use crate::dem::{CylinderWalls, Dem, StepEnv, StepTotals, WallMotion, NORMAL, ROLLING, TANGENTIAL};
+use crate::error::{ConfigError, Error, Result};
+use crate::{G, V3};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+pub use track::Track;
+
+/// Inputs over one communication step: the structure's absolute acceleration at the track at
+/// the step start (m/s^2) and its rate of change (m/s^3), for linear interpolation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Input {
+    /// Horizontal acceleration a_x (m/s^2).
+    pub a_x: f64,
+    /// Vertical acceleration a_y (m/s^2).
+    pub a_y: f64,
+    /// d a_x / dt over the step (m/s^3); 0 holds a_x constant.
+    pub da_x: f64,
+    /// d a_y / dt over the step (m/s^3).
+    pub da_y: f64,
+}
+
+/// Outputs at the end of a communication step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Output {
+    /// Time at the end of the step (s).
+    pub time_s: f64,
+    /// Horizontal force of the absorber on the structure, step-averaged by impulse (N).
+    pub f_x_n: f64,
+    /// Vertical force of the absorber on the structure, step-averaged by impulse (N).
+    pub f_y_n: f64,
+    /// Horizontal force from the container's own balance m_c g_eff + F_p - m_c a_c, averaged
+    /// over the step's DEM sub-steps (N).
+    pub f_x_inst_n: f64,
+    /// Vertical force from the container's own balance (N).
+    pub f_y_inst_n: f64,
+    /// Arc length of the container centre along its path (m).
+    pub track_position_m: f64,
+    /// Speed of the container centre along its path (m/s).
+    pub track_speed_m_s: f64,
+    /// Angle of the path tangent from horizontal: on a circular track, phi = s / L (rad).
+    pub track_angle_rad: f64,
+    /// Container spin about +z (rad/s).
+    pub spin_rad_s: f64,
+    /// Kinetic energy of the charge, translation and rotation (J).
+    pub charge_kinetic_j: f64,
+    /// Energy dissipated since the start (J).
+    pub dissipated_j: f64,
+    /// Mean dissipation power over the step (W).
+    pub dissipation_w: f64,
+    /// Fraction of grains touching the cylindrical wall, mean over the step (-).
+    pub wall_contact_fraction: f64,
+    /// Mean number of grain-grain contacts per grain, mean over the step (-).
+    pub mean_neighbours: f64,
+    /// Momentum of container and charge in the track frame, x (kg m/s).
+    pub momentum_x: f64,
+    /// Momentum of container and charge in the track frame, y (kg m/s).
+    pub momentum_y: f64,
+}
+
+/// Cumulative energy books (J), scaled to the whole container.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Books {
+    /// Dissipated in grain-grain contacts: normal, tangential (shear), rolling (J).
+    pub grain_grain: [f64; 3],
+    /// Dissipated in grain-wall contacts: normal, tangential (shear), rolling (J).
+    pub grain_wall: [f64; 3],
+    /// Dissipated by the rolling loss of container on track (J).
+    pub track: f64,
+    /// Work of the frame's pseudo-force -m a on container and grains (J).
+    pub work_frame: f64,
+    /// Work of the drive that prescribes the container's motion (J).
+    pub work_drive: f64,
+    /// Contact spring energy at the last step, grain-grain and grain-wall, by kind (J).
+    pub spring: [[f64; 3]; 2],
+    /// Mechanical energy when the books were opened (J).
+    pub energy_start: f64,
+    /// Largest kinetic energy seen (J), the scale of the balance error.
+    pub kinetic_peak: f64,
+}
+
+impl Books {
+    /// Total dissipated energy (J).
+    pub fn dissipated(&self) -> f64 {
+        self.grain_grain.iter().chain(&self.grain_wall).sum::<f64>() + self.track
+    }
+}
+
+/// Energy report (physics.md section 6), in J.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergyReport {
+    /// Kinetic energy of the grains (J).
+    pub kinetic_grains_j: f64,
+    /// Kinetic energy of the container, translation and rotation (J); 0 under a drive.
+    pub kinetic_container_j: f64,
+    /// Potential energy in true gravity, m g y (J).
+    pub potential_j: f64,
+    /// Elastic energy in contact springs (J).
+    pub spring_j: f64,
+    /// Dissipated, by where and how.
+    pub dissipated: Dissipated,
+    /// Work done on the absorber by the frame's acceleration (J).
+    pub work_frame_j: f64,
+    /// Work done by a prescribed drive (J).
+    pub work_drive_j: f64,
+    /// E_kin + E_pot + E_spring + E_diss - W_in - E_start (J).
+    pub balance_residual_j: f64,
+    /// |residual| over max(dissipated, |W_in|, peak kinetic energy) (-).
+    pub balance_rel_error: f64,
+}
+
+/// Dissipated energy split (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Dissipated {
+    /// Normal dashpot, grain-grain (J).
+    pub normal_grain_grain_j: f64,
+    /// Tangential dashpot and sliding friction, grain-grain (J).
+    pub tangential_grain_grain_j: f64,
+    /// Rolling resistance, grain-grain (J).
+    pub rolling_grain_grain_j: f64,
+    /// Normal dashpot, grain-wall (J).
+    pub normal_grain_wall_j: f64,
+    /// Tangential, grain-wall (J).
+    pub tangential_grain_wall_j: f64,
+    /// Rolling resistance, grain-wall (J).
+    pub rolling_grain_wall_j: f64,
+    /// Container on track rolling loss (J).
+    pub track_j: f64,
+    /// Sum of all (J).
+    pub total_j: f64,
+}
+
+/// How the charge settled at start-up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SettleReport {
+    /// Simulated settling time (s).
+    pub time_s: f64,
+    /// DEM steps taken.
+    pub steps: u64,
+    /// Largest grain speed when settling stopped (m/s).
+    pub max_speed_m_s: f64,
+    /// Reached the speed criterion (false: stopped at settle_max_s).
+    pub settled: bool,
+    /// Wall time of settling (s).
+    pub wall_time_s: f64,
+}
+
+/// Prescribed spin state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Drive {
+    target: f64,
+    rate: f64,
+}
+
+/// Everything that evolves: the snapshot is a copy of this.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct State {
+    /// Simulated time since the end of settling (s).
+    pub time_s: f64,
+    /// Arc length of the container centre (m).
+    pub s: f64,
+    /// Its rate (m/s).
+    pub s_dot: f64,
+    /// Container spin (rad/s).
+    pub spin: f64,
+    drive: Option<Drive>,
+    /// The charge.
+    pub dem: Dem<LinearSpringDashpot>,
+    /// Energy books.
+    pub books: Books,
+}
+
+/// A saved absorber state, restorable bit for bit.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Snapshot {
+    config: AbsorberConfig,
+    state: State,
+}
+
+impl Snapshot {
+    /// Serialises to bytes (JSON; floats round-trip exactly).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        serde_json::to_vec(self).expect("snapshot serialises")
+    }
+    /// Reads bytes written by `to_bytes`.
+    pub fn from_bytes(b: &[u8]) -> Result<Self> {
+        serde_json::from_slice(b).map_err(|e| Error::Parse { path: "snapshot".into(), message: e.to_string() })
+    }
+}
+
+/// Fixed quantities derived from the configuration.
+#[derive(Clone, Debug)]
+struct Params {
+    m_c: f64,
+    m_eff: f64,
+    r_o: f64,
+    c_roll: f64,
+    scale: f64,
+    dt: f64,
+    track: Track,
+}
+
+/// The granular absorber.
+pub struct Absorber {
+    cfg: AbsorberConfig,
+    p: Params,
+    st: State,
+    pool: Option<Arc<rayon::ThreadPool>>,
+    settle: SettleReport,
+}
+
+impl Absorber {
+    /// Validates the configuration, places the charge and settles it at rest in the container
+    /// held at its initial position.
+    pub fn new(cfg: &AbsorberConfig) -> Result<Self> {
+        cfg.validate()?;
+        let pool = make_pool(cfg.solver.threads)?;
+        let run = || Self::build(cfg, pool.clone());
+        match &pool {
+            Some(p) => p.install(run),
+            None => run(),
+        }
+    }
+
+    fn build(cfg: &AbsorberConfig, pool: Option<Arc<rayon::ThreadPool>>) -> Result<Self> {
+        let c = &cfg.container;
+        let track = Track::new(&cfg.track, c.outer_radius_m);
+        let c_roll = match cfg.track {
+            TrackConfig::Circular { rolling_loss_n_s_m, .. } | TrackConfig::Incline { rolling_loss_n_s_m, .. } => rolling_loss_n_s_m,
+        };
+        let s0 = match (&cfg.track, &cfg.motion) {
+            (TrackConfig::Circular { .. }, _) => cfg.initial.angle_rad * track.pendulum_length().unwrap_or(0.0),
+            _ => 0.0,
+        };
+        let centre = track.at(s0).c;
+        let grains = charge::place(cfg, centre)?;
+        let m = &cfg.material;
+        let k_t = m.k_t_ratio * m.k_n_n_m;
+        let law_gg = LinearSpringDashpot::new(m.k_n_n_m, k_t, m.restitution, m.friction, m.rolling_friction);
+        let law_gw = LinearSpringDashpot::new(m.k_n_n_m, k_t, m.wall_restitution.unwrap_or(m.restitution), m.wall_friction, m.rolling_friction);
+        let walls = CylinderWalls { radius: c.inner_radius_m, length: charge::simulated_length(cfg) };
+        let skin = cfg.solver.skin_fraction * cfg.charge.diameter_max_m;
+        let period = cfg.charge.slice_length_m;
+        let dem = Dem::new(grains, law_gg, law_gw, Some(walls), period, skin);
+        let dt = if cfg.solver.dt_s > 0.0 {
+            cfg.solver.dt_s
+        } else {
+            dem.auto_dt(cfg.solver.dt_fraction).unwrap_or(cfg.solver.empty_dt_s)
+        };
+        let scale = c.length_m / charge::simulated_length(cfg);
+        let p = Params { m_c: c.mass_kg, m_eff: c.effective_mass(), r_o: c.outer_radius_m, c_roll, scale, dt, track };
+        let drive = match cfg.motion {
+            MotionConfig::Rolling => None,
+            MotionConfig::Spin { spin_rad_s, ramp_s } => Some(Drive { target: spin_rad_s, rate: if ramp_s > 0.0 { spin_rad_s.abs() / ramp_s } else { f64::INFINITY } }),
+        };
+        let st = State { time_s: 0.0, s: s0, s_dot: 0.0, spin: 0.0, drive, dem, books: Books::default() };
+        let mut a = Absorber { cfg: cfg.clone(), p, st, pool, settle: SettleReport::default() };
+        a.settle_charge(centre)?;
+        if a.st.drive.is_none() {
+            a.st.s_dot = cfg.initial.speed_m_s;
+            a.st.spin = -a.st.s_dot / a.p.r_o;
+        }
+        a.open_books();
+        Ok(a)
+    }
+
+    fn settle_charge(&mut self, centre: V3) -> Result<()> {
+        let t0 = std::time::Instant::now();
+        let dt = self.p.dt;
+        let env = StepEnv { gravity: V3::new(0.0, -G, 0.0), frame_accel: V3::zeros(), wall: WallMotion { centre, velocity: V3::zeros(), spin: 0.0 }, dt };
+        let max_steps = (self.cfg.solver.settle_max_s / dt).ceil() as u64;
+        let vtol = self.cfg.solver.settle_speed_m_s;
+        let mut rep = SettleReport::default();
+        let mut last = StepTotals::default();
+        if !self.st.dem.grains.is_empty() {
+            loop {
+                last = self.st.dem.step(&env);
+                rep.steps += 1;
+                if rep.steps % 50 == 0 || rep.steps >= max_steps {
+                    let g = &self.st.dem.grains;
+                    let vmax2 = g.vel.iter().map(|v| v.norm_squared()).fold(0.0, f64::max);
+                    rep.max_speed_m_s = vmax2.sqrt();
+                    if !rep.max_speed_m_s.is_finite() {
+                        return Err(Error::Diverged { time_s: 0.0, detail: "charge settling produced non-finite velocities; lower solver.dt_s".into() });
+                    }
+                    if rep.max_speed_m_s < vtol {
+                        rep.settled = true;
+                        break;
+                    }
+                    if rep.steps >= max_steps {
+                        break;
+                    }
+                }
+            }
+        }
+        rep.time_s = rep.steps as f64 * dt;
+        rep.wall_time_s = t0.elapsed().as_secs_f64();
+        self.st.dem.stop_all();
+        let sc = self.p.scale;
+        for k in 0..3 {
+            self.st.books.spring[0][k] = last.spring_gg[k] * sc;
+            self.st.books.spring[1][k] = last.spring_gw[k] * sc;
+        }
+        self.settle = rep;
+        Ok(())
+    }
+
+    fn open_books(&mut self) {
+        let spring = self.st.books.spring;
+        self.st.books = Books { spring, ..Books::default() };
+        let e = self.energy_parts();
+        self.st.books.energy_start = e.0 + e.1 + e.2 + e.3;
+        self.st.books.kinetic_peak = e.0 + e.1;
+    }
+
+    /// (kinetic grains, kinetic container, potential, spring) in J.
+    fn energy_parts(&self) -> (f64, f64, f64, f64) {
+        let sc = self.p.scale;
+        let g = V3::new(0.0, -G, 0.0);
+        let ke_g = sc * self.st.dem.kinetic_energy();
+        let mut pe = sc * self.st.dem.potential_energy(g);
+        let mut ke_c = 0.0;
+        if self.st.drive.is_none() {
+            ke_c = 0.5 * self.p.m_eff * self.st.s_dot * self.st.s_dot;
+            pe += self.p.m_c * G * self.p.track.at(self.st.s).c.y;
+        }
+        let spring: f64 = self.st.books.spring.iter().flatten().sum();
+        (ke_g, ke_c, pe, spring)
+    }
+
+    /// Energy books now (physics.md section 6).
+    pub fn energy(&self) -> EnergyReport {
+        let (ke_g, ke_c, pe, spring) = self.energy_parts();
+        let b = &self.st.books;
+        let d = Dissipated {
+            normal_grain_grain_j: b.grain_grain[NORMAL],
+            tangential_grain_grain_j: b.grain_grain[TANGENTIAL],
+            rolling_grain_grain_j: b.grain_grain[ROLLING],
+            normal_grain_wall_j: b.grain_wall[NORMAL],
+            tangential_grain_wall_j: b.grain_wall[TANGENTIAL],
+            rolling_grain_wall_j: b.grain_wall[ROLLING],
+            track_j: b.track,
+            total_j: b.dissipated(),
+        };
+        let w_in = b.work_frame + b.work_drive;
+        let residual = ke_g + ke_c + pe + spring + d.total_j - w_in - b.energy_start;
+        let scale = d.total_j.max(w_in.abs()).max(b.kinetic_peak).max(1e-300);
+        EnergyReport {
+            kinetic_grains_j: ke_g,
+            kinetic_container_j: ke_c,
+            potential_j: pe,
+            spring_j: spring,
+            dissipated: d,
+            work_frame_j: b.work_frame,
+            work_drive_j: b.work_drive,
+            balance_residual_j: residual,
+            balance_rel_error: residual.abs() / scale,
+        }
+    }
+
+    /// The configuration this absorber was built from.
+    pub fn config(&self) -> &AbsorberConfig {
+        &self.cfg
+    }
+    /// DEM time step (s).
+    pub fn dem_dt(&self) -> f64 {
+        self.p.dt
+    }
+    /// Number of simulated grains.
+    pub fn particles(&self) -> usize {
+        self.st.dem.grains.len()
+    }
+    /// Mass of the charge in the whole container (kg).
+    pub fn charge_mass(&self) -> f64 {
+        self.p.scale * self.st.dem.mass()
+    }
+    /// Total absorber mass m_tot = m_c + charge (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.p.m_c + self.charge_mass()
+    }
+    /// Effective rolling mass of the container m_eff = m_c + I_c / R_o^2 (kg).
+    pub fn effective_mass(&self) -> f64 {
+        self.p.m_eff
+    }
+    /// The centre path.
+    pub fn track(&self) -> &Track {
+        &self.p.track
+    }
+    /// Small-amplitude frequency of the container alone on a circular track, rolling inertia
+    /// included: sqrt(m_c g / (m_eff L)) / 2 pi (Hz). None on other tracks.
+    pub fn container_frequency_hz(&self) -> Option<f64> {
+        self.p.track.pendulum_length().map(|l| (self.p.m_c * G / (self.p.m_eff * l)).sqrt() / (2.0 * std::f64::consts::PI))
+    }
+    /// How the charge settled.
+    pub fn settle_report(&self) -> SettleReport {
+        self.settle
+    }
+    /// DEM steps taken since construction (settling included).
+    pub fn dem_steps(&self) -> u64 {
+        self.st.dem.counters.steps
+    }
+    /// Simulated time since the end of settling (s).
+    pub fn time(&self) -> f64 {
+        self.st.time_s
+    }
+    /// Read access to the state (grains, container, books).
+    pub fn state(&self) -> &State {
+        &self.st
+    }
+    /// Mean spin of the charge about the container axis (rad/s): its angular momentum over its
+    /// moment of inertia about the axis.
+    pub fn charge_spin(&self) -> f64 {
+        let c = self.p.track.at(self.st.s).c;
+        let (l, j) = self.st.dem.axial_spin(c);
+        if j > 0.0 { l / j } else { 0.0 }
+    }
+
+    /// Under a prescribed spin, ramps linearly to `spin_rad_s` over `ramp_s` (s).
+    pub fn set_spin(&mut self, spin_rad_s: f64, ramp_s: f64) -> Result<()> {
+        check_input("spin_rad_s", spin_rad_s, 1e4, "finite, |spin| <= 1e4 rad/s")?;
+        match &mut self.st.drive {
+            Some(d) => {
+                d.target = spin_rad_s;
+                d.rate = if ramp_s > 0.0 { (spin_rad_s - self.st.spin).abs() / ramp_s } else { f64::INFINITY };
+                Ok(())
+            }
+            None => Err(ConfigError::new("motion.kind", "rolling", "set_spin needs motion.kind = \"spin\"").into()),
+        }
+    }
+
+    /// Saves the whole state.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot { config: self.cfg.clone(), state: self.st.clone() }
+    }
+
+    /// Restores a state saved by `snapshot` from an absorber of the same configuration.
+    pub fn restore(&mut self, s: &Snapshot) -> Result<()> {
+        if s.config != self.cfg {
+            return Err(ConfigError::new("snapshot", "other configuration", "must come from an absorber with the same configuration").into());
+        }
+        self.st = s.state.clone();
+        Ok(())
+    }
+
+    /// Momentum of container and charge in the track frame (kg m/s).
+    pub fn momentum(&self) -> V3 {
+        let mut p = self.st.dem.momentum() * self.p.scale;
+        if self.st.drive.is_none() {
+            p += self.p.track.at(self.st.s).t * (self.p.m_c * self.st.s_dot);
+        }
+        p
+    }
+
+    /// Advances one communication step of `dt` (s) under `input`.
+    pub fn step(&mut self, dt: f64, input: &Input) -> Result<Output> {
+        if !(dt.is_finite() && dt > 0.0 && dt <= 10.0) {
+            return Err(Error::Input { name: "dt", value: dt, allowed: "finite, in (0, 10] s" });
+        }
+        check_input("a_x", input.a_x, 1e3, "finite, |a| <= 1000 m/s^2")?;
+        check_input("a_y", input.a_y, 1e3, "finite, |a| <= 1000 m/s^2")?;
+        check_input("da_x", input.da_x, 1e6, "finite, |da/dt| <= 1e6 m/s^3")?;
+        check_input("da_y", input.da_y, 1e6, "finite, |da/dt| <= 1e6 m/s^3")?;
+        let pool = self.pool.clone();
+        match pool {
+            Some(p) => p.install(|| self.step_inner(dt, input)),
+            None => self.step_inner(dt, input),
+        }
+    }
+
+    fn step_inner(&mut self, dt: f64, input: &Input) -> Result<Output> {
+        let n = ((dt / self.p.dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+        let h = dt / n as f64;
+        let p0 = self.momentum();
+        let d0 = self.st.books.dissipated();
+        let mut a_int = V3::zeros();
+        let mut f_inst = V3::zeros();
+        let (mut wall, mut nbrs) = (0usize, 0usize);
+        for k in 0..n {
+            let tau = (k as f64 + 0.5) * h;
+            let a = V3::new(input.a_x + input.da_x * tau, input.a_y + input.da_y * tau, 0.0);
+            let (f, tot) = self.substep(h, a);
+            a_int += a * h;
+            f_inst += f;
+            wall += tot.wall_contacts;
+            nbrs += tot.gg_contacts;
+        }
+        let p1 = self.momentum();
+        let m_tot = self.total_mass();
+        let g_mean = V3::new(0.0, -G, 0.0) - a_int / dt;
+        let f = g_mean * m_tot - (p1 - p0) / dt;
+        f_inst /= n as f64;
+        if !(f.iter().all(|x| x.is_finite()) && self.st.s.is_finite() && self.st.s_dot.is_finite()) {
+            return Err(Error::Diverged { time_s: self.st.time_s, detail: "non-finite force or container state; lower solver.dt_s or the input".into() });
+        }
+        let ng = self.particles().max(1) as f64;
+        let pp = self.p.track.at(self.st.s);
+        let d1 = self.st.books.dissipated();
+        Ok(Output {
+            time_s: self.st.time_s,
+            f_x_n: f.x,
+            f_y_n: f.y,
+            f_x_inst_n: f_inst.x,
+            f_y_inst_n: f_inst.y,
+            track_position_m: self.st.s,
+            track_speed_m_s: self.st.s_dot,
+            track_angle_rad: pp.t.y.atan2(pp.t.x),
+            spin_rad_s: self.st.spin,
+            charge_kinetic_j: self.p.scale * self.st.dem.kinetic_energy(),
+            dissipated_j: d1,
+            dissipation_w: (d1 - d0) / dt,
+            wall_contact_fraction: wall as f64 / (n as f64 * ng),
+            mean_neighbours: 2.0 * nbrs as f64 / (n as f64 * ng),
+            momentum_x: p1.x,
+            momentum_y: p1.y,
+        })
+    }
+
+    /// One DEM sub-step of `h` (s) with frame acceleration `a` at its midpoint (m/s^2).
+    /// Returns the container-balance force on the structure (N) and the DEM totals.
+    fn substep(&mut self, h: f64, a: V3) -> (V3, StepTotals) {
+        let g = V3::new(0.0, -G, 0.0);
+        let g_eff = g - a;
+        let half = 0.5 * h;
+        let p = &self.p;
+        let st = &mut self.st;
+        if st.drive.is_none() {
+            st.s += st.s_dot * half;
+        }
+        let pp = p.track.at(st.s);
+        let wall = match st.drive {
+            None => WallMotion { centre: pp.c, velocity: pp.t * st.s_dot, spin: -st.s_dot / p.r_o },
+            Some(_) => WallMotion { centre: pp.c, velocity: V3::zeros(), spin: st.spin },
+        };
+        let tot = st.dem.step(&StepEnv { gravity: g, frame_accel: a, wall, dt: h });
+        let sc = p.scale;
+        let fp = tot.wall_force * sc;
+        let tp = tot.wall_torque_z * sc;
+        let fd = [tot.wall_damp_force[0] * sc, tot.wall_damp_force[1] * sc];
+        let td = [tot.wall_damp_torque_z[0] * sc, tot.wall_damp_torque_z[1] * sc];
+        // Work of the dashpot forces on the wall side of grain-wall contacts.
+        let mut wall_damp = [0.0; 2];
+        let b = &mut st.books;
+        let f_inst;
+        match &mut st.drive {
+            None => {
+                let q = p.m_c * g_eff.dot(&pp.t) + fp.dot(&pp.t) - tp / p.r_o - p.c_roll * st.s_dot;
+                let s_ddot = q / p.m_eff;
+                let sd1 = st.s_dot + s_ddot * h;
+                let sdm = 0.5 * (st.s_dot + sd1);
+                for k in 0..2 {
+                    wall_damp[k] = (fd[k].dot(&pp.t) - td[k] / p.r_o) * sdm * h;
+                }
+                b.work_frame -= p.m_c * a.dot(&pp.t) * sdm * h;
+                b.track += p.c_roll * st.s_dot * sdm * h;
+                let normal = V3::new(-pp.t.y, pp.t.x, 0.0);
+                let a_c = pp.t * s_ddot + normal * (pp.kappa * sdm * sdm);
+                f_inst = g_eff * p.m_c + fp - a_c * p.m_c;
+                st.s_dot = sd1;
+                st.spin = -sd1 / p.r_o;
+                st.s += sd1 * half;
+            }
+            Some(d) => {
+                let dmax = d.rate * h;
+                let sp1 = if (d.target - st.spin).abs() <= dmax { d.target } else { st.spin + dmax.copysign(d.target - st.spin) };
+                let spm = 0.5 * (st.spin + sp1);
+                for k in 0..2 {
+                    wall_damp[k] = td[k] * spm * h;
+                }
+                // The drive supplies whatever work the grains do against the moving wall.
+                b.work_drive -= tp * spm * h;
+                f_inst = g_eff * p.m_c + fp;
+                st.spin = sp1;
+            }
+        }
+        b.grain_grain[NORMAL] -= tot.damp_gg[0] * sc;
+        b.grain_grain[TANGENTIAL] += tot.slip_gg[0] * sc - tot.damp_gg[1] * sc;
+        b.grain_grain[ROLLING] += tot.slip_gg[1] * sc;
+        b.grain_wall[NORMAL] -= tot.damp_gw[0] * sc + wall_damp[0];
+        b.grain_wall[TANGENTIAL] += tot.slip_gw[0] * sc - tot.damp_gw[1] * sc - wall_damp[1];
+        b.grain_wall[ROLLING] += tot.slip_gw[1] * sc;
+        for k in 0..3 {
+            b.spring[0][k] = tot.spring_gg[k] * sc;
+            b.spring[1][k] = tot.spring_gw[k] * sc;
+        }
+        b.work_frame += tot.frame_work * sc;
+        st.time_s += h;
+        let ke = sc * tot.kinetic + if st.drive.is_none() { 0.5 * p.m_eff * st.s_dot * st.s_dot } else { 0.0 };
+        b.kinetic_peak = b.kinetic_peak.max(ke);
+        (f_inst, tot)
+    }
+}
+
+fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> Result<()> {
+    if x.is_finite() && x.abs() <= max { Ok(()) } else { Err(Error::Input { name, value: x, allowed }) }
+}
+
+fn make_pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>> {
+    if threads == 0 {
+        return Ok(None);
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map(|p| Some(Arc::new(p)))
+        .map_err(|e| ConfigError::new("solver.threads", threads, format!("could not start the thread pool: {e}")).into())
+}
+
+/// Helper for tests and tools: the contact time of the lightest grain pair under `cfg` (s).
+pub fn contact_time(cfg: &AbsorberConfig) -> f64 {
+    let m = &cfg.material;
+    let law = LinearSpringDashpot::new(m.k_n_n_m, m.k_t_ratio * m.k_n_n_m, m.restitution, m.friction, m.rolling_friction);
+    let m_min = charge::mean_grain_mass(cfg.charge.diameter_min_m, cfg.charge.diameter_min_m, cfg.charge.density_kg_m3);
+    law.contact_time(0.5 * m_min)
+}

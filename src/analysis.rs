@@ -1,0 +1,39 @@
+//! Signal analysis for decays: peaks, logarithmic decrement, frequencies.
+
+/// Positive peaks of `x(t)` (local maxima above zero), refined by a parabola through the three
+/// samples around each: (time s, value).
+pub fn positive_peaks(t: &[f64], x: &[f64]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for i in 1..x.len().saturating_sub(1) {
+        if x[i] > 0.0 && x[i] >= x[i - 1] && x[i] > x[i + 1] {
+            let (a, b, c) = (x[i - 1], x[i], x[i + 1]);
+            let den = a - 2.0 * b + c;
+            let d = if den != 0.0 { 0.5 * (a - c) / den } else { 0.0 };
+            let h = t[i + 1] - t[i];
+            out.push((t[i] + d * h, b - 0.25 * (a - c) * d));
+        }
+    }
+    out
+}
+
+/// Damping ratio from the logarithmic decrement over `n` cycles starting at peak `i`:
+/// 2 pi zeta = ln(x_i / x_{i+n}) / n (physics.md section 8).
+pub fn log_decrement_zeta(peaks: &[f64], i: usize, n: usize) -> Option<f64> {
+    let (a, b) = (*peaks.get(i)?, *peaks.get(i + n)?);
+    if a > 0.0 && b > 0.0 { Some((a / b).ln() / (2.0 * std::f64::consts::PI * n as f64)) } else { None }
+}
+
+/// Mean frequency from upward zero crossings, linearly interpolated (Hz).
+pub fn zero_crossing_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
+    let mut cross = Vec::new();
+    for i in 1..x.len() {
+        if x[i - 1] < 0.0 && x[i] >= 0.0 {
+            let f = -x[i - 1] / (x[i] - x[i - 1]);
+            cross.push(t[i - 1] + f * (t[i] - t[i - 1]));
+        }
+    }
+    if cross.len() < 2 {
+        return None;
+    }
+    Some((cross.len() - 1) as f64 / (cross[cross.len() - 1] - cross[0]))
+}

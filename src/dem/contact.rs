@@ -1,0 +1,211 @@
+//! Contact laws: the one boundary between contact geometry/kinematics and force models.
+//!
+//! The solver finds contacts, measures overlap and relative motion, and hands them to a
+//! [`ContactLaw`]; the law returns forces split by kind (normal, tangential, rolling) and the
+//! elastic energy it stores. A Hertz-Mindlin law or another shape model plugs in here without
+//! touching neighbour search, walls or integration. All quantities SI.
+
+use crate::V3;
+use serde::{Deserialize, Serialize};
+
+/// Geometry and kinematics of one contact, seen from grain `i`.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactInput {
+    /// Overlap delta (m), positive in contact.
+    pub overlap: f64,
+    /// Unit normal pointing from the partner towards grain `i`.
+    pub normal: V3,
+    /// Velocity of `i`'s contact point minus the partner's (m/s).
+    pub v_rel: V3,
+    /// Angular velocity of `i` minus the partner's (rad/s).
+    pub w_rel: V3,
+    /// Effective mass m_i m_j / (m_i + m_j) (kg); m_i against a wall.
+    pub m_eff: f64,
+    /// Effective radius R_i R_j / (R_i + R_j) (m); R_i against a wall.
+    pub r_eff: f64,
+    /// Time step (s).
+    pub dt: f64,
+}
+
+/// History a contact carries from step to step (one per contact, owned by the solver).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ContactHistory {
+    /// Accumulated tangential spring displacement xi (m).
+    pub xi: V3,
+    /// Accumulated rolling spring rotation (rad).
+    pub theta: V3,
+}
+
+/// Forces on grain `i` from one contact (the partner gets the opposite force).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ContactForce {
+    /// Normal force magnitude (N), >= 0.
+    pub f_n: f64,
+    /// Tangential force at the contact point (N).
+    pub f_t: V3,
+    /// Rolling-resistance torque (N m).
+    pub m_r: V3,
+    /// Elastic energy stored: normal, tangential, rolling spring (J).
+    pub energy: [f64; 3],
+    /// Dissipative part of the normal force, f_n - k_n delta (N): the dashpot, or what the
+    /// clamp at zero removed of the spring.
+    pub f_n_damp: f64,
+    /// Dissipative part of the tangential force, f_t + k_t xi (N): the dashpot (zero while
+    /// sliding).
+    pub f_t_damp: V3,
+    /// Energy dissipated by the tangential and rolling caps this step (J): the capped force,
+    /// averaged over the step as the springs' own energy bookkeeping does,
+    /// (k/2)(trial - capped) . (old + capped), times the slip (trial - capped).
+    pub slip: [f64; 2],
+}
+
+/// A contact force model.
+pub trait ContactLaw: Send + Sync + Clone {
+    /// Forces for one contact; updates the contact's history in place.
+    fn force(&self, c: &ContactInput, h: &mut ContactHistory) -> ContactForce;
+    /// Duration of a binary collision of effective mass `m_eff` (s).
+    fn contact_time(&self, m_eff: f64) -> f64;
+}
+
+/// Linear spring-dashpot normal law, tangential spring with history and Coulomb cap, and an
+/// elastic-plastic spring-dashpot rolling resistance (Ai et al. 2011), as in physics.md section 5.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LinearSpringDashpot {
+    /// Normal stiffness k_n (N/m).
+    pub k_n: f64,
+    /// Tangential stiffness k_t (N/m).
+    pub k_t: f64,
+    /// Damping ratio beta = C_n / (2 sqrt(m_eff k_n)), from the restitution (see `new`).
+    pub beta: f64,
+    /// Coulomb friction coefficient mu (-).
+    pub mu: f64,
+    /// Rolling friction coefficient mu_r (-): torque cap mu_r R_eff F_n.
+    pub mu_r: f64,
+}
+
+impl LinearSpringDashpot {
+    /// Builds the law from stiffnesses (N/m), restitution e in (0, 1], and friction coefficients.
+    ///
+    /// The damping ratio is chosen so that a binary collision under this law, with its force
+    /// clamped at zero, rebounds with exactly `restitution`. The textbook
+    /// beta = -ln e / sqrt(pi^2 + ln^2 e) holds only without the clamp: with it the grains part
+    /// when the force vanishes, before the overlap does, and rebound faster (e = 0.6 would come
+    /// out as 0.63).
+    pub fn new(k_n: f64, k_t: f64, restitution: f64, mu: f64, mu_r: f64) -> Self {
+        Self { k_n, k_t, beta: beta_for_restitution(restitution), mu, mu_r }
+    }
+}
+
+/// Restitution of a binary collision under the clamped linear spring-dashpot with damping
+/// ratio `beta` < 1/sqrt 2 (Schwager and Poeschel 2007): the contact ends when the force
+/// k delta + C delta_dot first vanishes.
+pub fn clamped_restitution(beta: f64) -> f64 {
+    // Unit natural frequency: delta = e^{-beta t} sin(w t) / w, w = sqrt(1 - beta^2).
+    let w = (1.0 - beta * beta).sqrt();
+    let te = (std::f64::consts::PI - (2.0 * beta * w).atan2(w * w - beta * beta)) / w;
+    let (s, c) = (w * te).sin_cos();
+    -(-beta * te).exp() * (c - beta / w * s)
+}
+
+/// Damping ratio whose clamped collision rebounds with restitution `e` in (0, 1].
+pub fn beta_for_restitution(e: f64) -> f64 {
+    if e >= 1.0 {
+        return 0.0;
+    }
+    // e(beta) falls monotonically from 1 at beta = 0; beyond 1/sqrt 2 the clamp acts at once.
+    let (mut lo, mut hi) = (0.0, std::f64::consts::FRAC_1_SQRT_2);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if clamped_restitution(mid) > e { lo = mid } else { hi = mid }
+    }
+    0.5 * (lo + hi)
+}
+
+impl ContactLaw for LinearSpringDashpot {
+    #[inline(always)]
+    fn force(&self, c: &ContactInput, h: &mut ContactHistory) -> ContactForce {
+        let n = c.normal;
+        let vn = c.v_rel.dot(&n);
+        let sqrt_m = c.m_eff.sqrt();
+        let c_n = 2.0 * self.beta * sqrt_m * self.k_n.sqrt();
+        // Repulsive only: a dashpot may not pull the grains together.
+        let f_n = (self.k_n * c.overlap - c_n * vn).max(0.0);
+
+        // Tangential spring: carry the history into the current tangent plane (keeping its
+        // length, so rotation of the contact stores or releases no energy), then add this step.
+        let v_t = c.v_rel - n * vn;
+        let mut xi = h.xi;
+        let xi_n = xi.dot(&n);
+        if xi_n != 0.0 {
+            let old2 = xi.norm_squared();
+            xi -= n * xi_n;
+            let new2 = xi.norm_squared();
+            if new2 > 0.0 {
+                xi *= (old2 / new2).sqrt();
+            }
+        }
+        let old = xi;
+        xi += v_t * c.dt;
+        let cap = self.mu * f_n;
+        let xi2 = xi.norm_squared();
+        let spring2 = self.k_t * self.k_t * xi2;
+        let mut slip_t = 0.0;
+        let f_t = if spring2 > cap * cap {
+            // Sliding: truncate the spring to the Coulomb limit; the dashpot is idle. The
+            // friction force mu F_n does work on the slip, the part of the relative
+            // displacement the spring did not take up.
+            let trial = xi;
+            xi *= cap / spring2.sqrt();
+            slip_t = 0.5 * self.k_t * (trial - xi).dot(&(old + xi));
+            -xi * self.k_t
+        } else {
+            let c_t = 2.0 * self.beta * sqrt_m * self.k_t.sqrt();
+            let f = -xi * self.k_t - v_t * c_t;
+            let f2 = f.norm_squared();
+            if f2 > cap * cap { f * (cap / f2.sqrt()) } else { f }
+        };
+        h.xi = xi;
+        let f_t_damp = f_t + xi * self.k_t;
+
+        // Rolling resistance: spring on the relative rolling rotation, capped at mu_r R_eff F_n.
+        let mut m_r = V3::zeros();
+        let mut e_r = 0.0;
+        let mut slip_r = 0.0;
+        if self.mu_r > 0.0 {
+            let k_r = 2.25 * self.k_n * self.mu_r * self.mu_r * c.r_eff * c.r_eff;
+            let w_roll = c.w_rel - n * c.w_rel.dot(&n);
+            let mut th = h.theta;
+            th -= n * th.dot(&n);
+            let th_old = th;
+            th += w_roll * c.dt;
+            let cap_r = self.mu_r * c.r_eff * f_n;
+            let m2 = k_r * k_r * th.norm_squared();
+            if m2 > cap_r * cap_r {
+                let trial = th;
+                th *= cap_r / m2.sqrt();
+                slip_r = 0.5 * k_r * (trial - th).dot(&(th_old + th));
+            }
+            m_r = -th * k_r;
+            e_r = 0.5 * k_r * th.norm_squared();
+            h.theta = th;
+        }
+        ContactForce {
+            f_n,
+            f_t,
+            m_r,
+            energy: [
+                0.5 * self.k_n * c.overlap * c.overlap,
+                0.5 * self.k_t * xi.norm_squared(),
+                e_r,
+            ],
+            f_n_damp: f_n - self.k_n * c.overlap,
+            f_t_damp,
+            slip: [slip_t, slip_r],
+        }
+    }
+
+    fn contact_time(&self, m_eff: f64) -> f64 {
+        // t_c = pi / sqrt(k/m - (C_n / 2m)^2) with C_n = 2 beta sqrt(m k).
+        std::f64::consts::PI / (self.k_n / m_eff * (1.0 - self.beta * self.beta)).sqrt()
+    }
+}

@@ -1,0 +1,514 @@
+//! Discrete element method for spherical grains inside an analytic cylinder.
+//!
+//! One step is a script of named stages (position Verlet, "drift-kick-drift"):
+//! 1. [`Dem::drift`]: half drift of positions, displacement check;
+//! 2. neighbour list rebuild when a grain moved more than half the skin;
+//! 3. pair stage: every listed pair once, forces into the pair's own slot;
+//! 4. gather stage: each grain sums its slots in a fixed order, adds wall contacts and gravity,
+//!    kicks its velocity and drifts the second half.
+//!
+//! Forces are evaluated once per step at the midpoint, so the work a force does over the step is
+//! exactly F . (v_n + v_{n+1}) / 2 dt: the energy books close to rounding plus bounded terms.
+//! All sums run over fixed blocks and are combined in block order, so results are bit-identical
+//! for any thread count. This module knows nothing of containers on tracks, FMI or zenoh.
+//! SI units throughout.
+
+pub mod contact;
+pub mod neighbours;
+pub mod walls;
+
+use crate::V3;
+use contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
+use neighbours::{BLOCK, NeighbourList};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+pub use walls::{CylinderWalls, WallMotion};
+
+/// Index of the normal part in per-kind arrays.
+pub const NORMAL: usize = 0;
+/// Index of the tangential (shear: dashpot plus sliding friction) part.
+pub const TANGENTIAL: usize = 1;
+/// Index of the rolling-resistance part.
+pub const ROLLING: usize = 2;
+
+/// Grain state, struct of arrays indexed by grain.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Grains {
+    /// Centre positions (m).
+    pub pos: Vec<V3>,
+    /// Velocities (m/s).
+    pub vel: Vec<V3>,
+    /// Angular velocities (rad/s).
+    pub omega: Vec<V3>,
+    /// Radii (m).
+    pub radius: Vec<f64>,
+    /// Masses (kg).
+    pub mass: Vec<f64>,
+    /// Moments of inertia 2/5 m R^2 (kg m^2).
+    pub inertia: Vec<f64>,
+}
+
+impl Grains {
+    /// Solid spheres of `density` (kg/m^3) at rest at `pos` with radii `radius` (m).
+    pub fn new(pos: Vec<V3>, radius: Vec<f64>, density: f64) -> Self {
+        let mass: Vec<f64> = radius.iter().map(|r| density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r).collect();
+        let inertia = mass.iter().zip(&radius).map(|(m, r)| 0.4 * m * r * r).collect();
+        let n = pos.len();
+        Grains { pos, vel: vec![V3::zeros(); n], omega: vec![V3::zeros(); n], radius, mass, inertia }
+    }
+    /// Number of grains.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    /// True when there are no grains.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+}
+
+/// The forces one pair wrote this step (zero `f_n`: not in contact).
+#[derive(Clone, Copy, Debug, Default)]
+struct Slot {
+    n: V3,
+    f_n: f64,
+    f_t: V3,
+    m_r: V3,
+    f_n_damp: f64,
+    f_t_damp: V3,
+}
+
+/// What the walls and the frame do in one step.
+#[derive(Clone, Copy, Debug)]
+pub struct StepEnv {
+    /// True gravity (m/s^2), e.g. (0, -9.81, 0).
+    pub gravity: V3,
+    /// Acceleration of the frame (m/s^2) at the step's midpoint; grains feel gravity - this.
+    pub frame_accel: V3,
+    /// Wall pose at the midpoint and wall velocity at the step start.
+    pub wall: WallMotion,
+    /// Step (s).
+    pub dt: f64,
+}
+
+/// Sums over one step, combined in a fixed order.
+///
+/// Dissipation is booked from the dissipative parts of the contact forces alone (dashpots,
+/// and the energy the Coulomb and rolling caps take from the springs), independently of the
+/// springs and of the velocity update, so that the energy balance is a real check.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct StepTotals {
+    /// Work of the normal and tangential dashpot forces of grain-grain contacts on the
+    /// grains over the step (J, negative: dissipated).
+    pub damp_gg: [f64; 2],
+    /// The same for grain-wall contacts, grain side only (J).
+    pub damp_gw: [f64; 2],
+    /// Energy removed by the tangential (sliding) and rolling caps, grain-grain (J).
+    pub slip_gg: [f64; 2],
+    /// Energy removed by the tangential (sliding) and rolling caps, grain-wall (J).
+    pub slip_gw: [f64; 2],
+    /// Elastic energy in grain-grain contact springs, normal/tangential/rolling (J).
+    pub spring_gg: [f64; 3],
+    /// Elastic energy in grain-wall contact springs, normal/tangential/rolling (J).
+    pub spring_gw: [f64; 3],
+    /// Force of the grains on the walls (N).
+    pub wall_force: V3,
+    /// z torque of the grains on the walls about the wall axis (N m).
+    pub wall_torque_z: f64,
+    /// Normal and tangential dashpot parts of `wall_force` (N).
+    pub wall_damp_force: [V3; 2],
+    /// Normal and tangential dashpot parts of `wall_torque_z` (N m).
+    pub wall_damp_torque_z: [f64; 2],
+    /// Work of the frame's pseudo-force -m a on the grains (J).
+    pub frame_work: f64,
+    /// Grains touching the cylindrical wall.
+    pub wall_contacts: usize,
+    /// Grain-grain contacts (pairs).
+    pub gg_contacts: usize,
+    /// Kinetic energy of the grains after the step (J).
+    pub kinetic: f64,
+}
+
+impl StepTotals {
+    fn add(&mut self, o: &StepTotals) {
+        for k in 0..2 {
+            self.damp_gg[k] += o.damp_gg[k];
+            self.damp_gw[k] += o.damp_gw[k];
+            self.slip_gg[k] += o.slip_gg[k];
+            self.slip_gw[k] += o.slip_gw[k];
+            self.wall_damp_force[k] += o.wall_damp_force[k];
+            self.wall_damp_torque_z[k] += o.wall_damp_torque_z[k];
+        }
+        for k in 0..3 {
+            self.spring_gg[k] += o.spring_gg[k];
+            self.spring_gw[k] += o.spring_gw[k];
+        }
+        self.wall_force += o.wall_force;
+        self.wall_torque_z += o.wall_torque_z;
+        self.frame_work += o.frame_work;
+        self.wall_contacts += o.wall_contacts;
+        self.gg_contacts += o.gg_contacts;
+        self.kinetic += o.kinetic;
+    }
+}
+
+/// Counters of the solver's work.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct Counters {
+    /// Steps taken.
+    pub steps: u64,
+    /// Neighbour list builds.
+    pub rebuilds: u64,
+}
+
+/// The DEM solver: grains, contact laws, optional cylinder walls, neighbour list, histories.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "L: Serialize + serde::de::DeserializeOwned")]
+pub struct Dem<L: ContactLaw> {
+    /// Grain state.
+    pub grains: Grains,
+    law_gg: L,
+    law_gw: L,
+    walls: Option<CylinderWalls>,
+    period_z: Option<f64>,
+    skin: f64,
+    list: NeighbourList,
+    pair_hist: Vec<ContactHistory>,
+    wall_hist: Vec<[ContactHistory; 3]>,
+    #[serde(skip)]
+    slots: Vec<Slot>,
+    /// Solver counters.
+    pub counters: Counters,
+}
+
+impl<L: ContactLaw> Dem<L> {
+    /// A solver over `grains` with laws for grain-grain and grain-wall contacts, optional
+    /// walls, optional period along z (m) and neighbour skin (m).
+    pub fn new(grains: Grains, law_gg: L, law_gw: L, walls: Option<CylinderWalls>, period_z: Option<f64>, skin: f64) -> Self {
+        let n = grains.len();
+        let mut dem = Dem {
+            grains,
+            law_gg,
+            law_gw,
+            walls,
+            period_z,
+            skin,
+            list: NeighbourList::default(),
+            pair_hist: Vec::new(),
+            wall_hist: vec![[ContactHistory::default(); 3]; n],
+            slots: Vec::new(),
+            counters: Counters::default(),
+        };
+        let origin = walls.map(|_| V3::zeros()).unwrap_or_default();
+        dem.rebuild(origin);
+        dem
+    }
+
+    /// The grain-grain contact law.
+    pub fn law(&self) -> &L {
+        &self.law_gg
+    }
+
+    /// Largest stable step: the contact time of the lightest grain pair divided by `fraction`
+    /// (s). None without grains.
+    pub fn auto_dt(&self, fraction: f64) -> Option<f64> {
+        let m_min = self.grains.mass.iter().cloned().fold(f64::INFINITY, f64::min);
+        if !m_min.is_finite() {
+            return None;
+        }
+        Some(self.law_gg.contact_time(0.5 * m_min).min(self.law_gw.contact_time(m_min)) / fraction)
+    }
+
+    /// Kinetic energy of the grains, translation and rotation (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        let g = &self.grains;
+        (0..g.len()).map(|i| 0.5 * g.mass[i] * g.vel[i].norm_squared() + 0.5 * g.inertia[i] * g.omega[i].norm_squared()).sum()
+    }
+
+    /// Potential energy -sum m g . x in the field `gravity` (J), zero at the origin.
+    pub fn potential_energy(&self, gravity: V3) -> f64 {
+        let g = &self.grains;
+        (0..g.len()).map(|i| -g.mass[i] * gravity.dot(&g.pos[i])).sum()
+    }
+
+    /// Linear momentum of the grains (kg m/s).
+    pub fn momentum(&self) -> V3 {
+        let g = &self.grains;
+        (0..g.len()).fold(V3::zeros(), |p, i| p + g.vel[i] * g.mass[i])
+    }
+
+    /// Total grain mass (kg).
+    pub fn mass(&self) -> f64 {
+        self.grains.mass.iter().sum()
+    }
+
+    /// Angular momentum of the grains about the z axis through `centre`, and their moment of
+    /// inertia about it (kg m^2/s, kg m^2): their ratio is the charge's mean spin.
+    pub fn axial_spin(&self, centre: V3) -> (f64, f64) {
+        let g = &self.grains;
+        let mut l = 0.0;
+        let mut j = 0.0;
+        for i in 0..g.len() {
+            let r = g.pos[i] - centre;
+            l += g.mass[i] * (r.x * g.vel[i].y - r.y * g.vel[i].x) + g.inertia[i] * g.omega[i].z;
+            j += g.mass[i] * (r.x * r.x + r.y * r.y) + g.inertia[i];
+        }
+        (l, j)
+    }
+
+    /// Sets all grain velocities and spins to zero (after settling) and clears histories.
+    pub fn stop_all(&mut self) {
+        self.grains.vel.iter_mut().for_each(|v| *v = V3::zeros());
+        self.grains.omega.iter_mut().for_each(|v| *v = V3::zeros());
+    }
+
+    /// True when every grain state is finite.
+    pub fn is_finite(&self) -> bool {
+        let g = &self.grains;
+        g.pos.iter().chain(&g.vel).chain(&g.omega).all(|v| v.iter().all(|x| x.is_finite()))
+    }
+
+    fn rebuild(&mut self, origin: V3) {
+        if let Some(l) = self.period_z {
+            for p in &mut self.grains.pos {
+                p.z = p.z.rem_euclid(l);
+            }
+        }
+        let old = std::mem::take(&mut self.list);
+        let old_hist = std::mem::take(&mut self.pair_hist);
+        let mut list = NeighbourList::build(&self.grains.pos, &self.grains.radius, self.skin, self.period_z, origin);
+        list.builds = old.builds + 1;
+        // Carry each surviving pair's spring history over to its new slot.
+        let n = self.grains.len();
+        let mut hist = vec![ContactHistory::default(); list.nbr.len()];
+        if !old.start.is_empty() {
+            hist.par_chunks_mut(1)
+                .zip(list.nbr.par_iter())
+                .enumerate()
+                .for_each(|(k, (h, &j))| {
+                    // The owner i of pair k: last i with start[i] <= k.
+                    let i = list.start.partition_point(|&s| s as usize <= k) - 1;
+                    if i < n
+                        && let Some(ko) = old.find(i, j)
+                    {
+                        h[0] = old_hist[ko];
+                    }
+                });
+        }
+        self.pair_hist = hist;
+        self.slots = vec![Slot::default(); list.nbr.len()];
+        self.list = list;
+        self.counters.rebuilds += 1;
+    }
+
+    /// One DEM step of `env.dt` (s). Walls, if any, are at `env.wall` at the midpoint.
+    pub fn step(&mut self, env: &StepEnv) -> StepTotals {
+        let half = 0.5 * env.dt;
+        // Stage 1: half drift; largest displacement since the last build (relative to the walls).
+        let moved = self.drift(half, env.wall.centre);
+        // Stage 2: rebuild when a pair may have closed the skin.
+        if moved > 0.25 * self.skin * self.skin || self.slots.len() != self.list.nbr.len() {
+            self.rebuild(env.wall.centre);
+        }
+        // Stage 3: pair forces.
+        let mut totals = self.pair_stage(env.dt);
+        // Stage 4: gather, walls, kick, second half drift.
+        totals.add(&self.gather_stage(env));
+        self.counters.steps += 1;
+        totals
+    }
+
+    /// Moves every grain by v dt; returns the largest squared displacement since the last list
+    /// build, measured relative to `origin`'s own displacement (m^2).
+    fn drift(&mut self, dt: f64, origin: V3) -> f64 {
+        let shift = origin - self.list.ref_origin;
+        let refp = &self.list.ref_pos;
+        self.grains
+            .pos
+            .par_chunks_mut(BLOCK)
+            .zip(self.grains.vel.par_chunks(BLOCK))
+            .enumerate()
+            .map(|(b, (p, v))| {
+                let mut m = 0.0f64;
+                for k in 0..p.len() {
+                    p[k] += v[k] * dt;
+                    let mut d = p[k] - refp[b * BLOCK + k] - shift;
+                    if let Some(l) = self.period_z {
+                        d.z -= l * (d.z / l).round();
+                    }
+                    m = m.max(d.norm_squared());
+                }
+                m
+            })
+            .collect::<Vec<f64>>()
+            .into_iter()
+            .fold(0.0, f64::max)
+    }
+
+    fn pair_stage(&mut self, dt: f64) -> StepTotals {
+        let n = self.grains.len();
+        let nb = n.div_ceil(BLOCK);
+        let list = &self.list;
+        // Split histories and slots into the k-ranges owned by each block of grains.
+        let mut hs = Vec::with_capacity(nb);
+        let mut ss = Vec::with_capacity(nb);
+        let (mut hr, mut sr) = (&mut self.pair_hist[..], &mut self.slots[..]);
+        for b in 0..nb {
+            let len = (list.start[((b + 1) * BLOCK).min(n)] - list.start[b * BLOCK]) as usize;
+            let (h, h2) = hr.split_at_mut(len);
+            let (s, s2) = sr.split_at_mut(len);
+            hs.push(h);
+            ss.push(s);
+            hr = h2;
+            sr = s2;
+        }
+        let g = &self.grains;
+        let law = &self.law_gg;
+        let period = self.period_z;
+        hs.into_par_iter()
+            .zip(ss.into_par_iter())
+            .enumerate()
+            .map(|(b, (hist, slots))| {
+                let mut t = StepTotals::default();
+                let k0 = list.start[b * BLOCK] as usize;
+                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                    let (pi, vi, wi, ri, mi) = (g.pos[i], g.vel[i], g.omega[i], g.radius[i], g.mass[i]);
+                    for k in list.pairs_of(i) {
+                        let j = list.nbr[k] as usize;
+                        let mut d = pi - g.pos[j];
+                        if let Some(l) = period {
+                            d.z -= l * (d.z / l).round();
+                        }
+                        let rj = g.radius[j];
+                        let rs = ri + rj;
+                        let d2 = d.norm_squared();
+                        let (h, s) = (&mut hist[k - k0], &mut slots[k - k0]);
+                        if d2 >= rs * rs {
+                            *h = ContactHistory::default();
+                            s.f_n = 0.0;
+                            continue;
+                        }
+                        let dist = d2.sqrt();
+                        let nrm = d / dist;
+                        let mj = g.mass[j];
+                        let c = ContactInput {
+                            overlap: rs - dist,
+                            normal: nrm,
+                            v_rel: vi - g.vel[j] - (wi * ri + g.omega[j] * rj).cross(&nrm),
+                            w_rel: wi - g.omega[j],
+                            m_eff: mi * mj / (mi + mj),
+                            r_eff: ri * rj / rs,
+                            dt,
+                        };
+                        let f: ContactForce = law.force(&c, h);
+                        *s = Slot { n: nrm, f_n: f.f_n, f_t: f.f_t, m_r: f.m_r, f_n_damp: f.f_n_damp, f_t_damp: f.f_t_damp };
+                        for q in 0..3 {
+                            t.spring_gg[q] += f.energy[q];
+                        }
+                        t.slip_gg[0] += f.slip[0];
+                        t.slip_gg[1] += f.slip[1];
+                        t.gg_contacts += 1;
+                    }
+                }
+                t
+            })
+            .collect::<Vec<_>>()
+            .iter()
+            .fold(StepTotals::default(), |mut a, t| {
+                a.add(t);
+                a
+            })
+    }
+
+    fn gather_stage(&mut self, env: &StepEnv) -> StepTotals {
+        let dt = env.dt;
+        let half = 0.5 * dt;
+        let g_eff = env.gravity - env.frame_accel;
+        let list = &self.list;
+        let slots = &self.slots;
+        let walls = self.walls;
+        let law_w = &self.law_gw;
+        let period = self.period_z;
+        let Grains { pos, vel, omega, radius, mass, inertia } = &mut self.grains;
+        let (radius, mass, inertia) = (&*radius, &*mass, &*inertia);
+        pos.par_chunks_mut(BLOCK)
+            .zip(vel.par_chunks_mut(BLOCK))
+            .zip(omega.par_chunks_mut(BLOCK))
+            .zip(self.wall_hist.par_chunks_mut(BLOCK))
+            .enumerate()
+            .map(|(b, (((pos, vel), omg), wh))| {
+                let mut t = StepTotals::default();
+                for q in 0..pos.len() {
+                    let i = b * BLOCK + q;
+                    let (ri, mi) = (radius[i], mass[i]);
+                    let mut f = V3::zeros();
+                    let mut tq = V3::zeros();
+                    // Dashpot parts, for the dissipation books: normal force, tangential force
+                    // and its torque.
+                    let mut d_n = V3::zeros();
+                    let mut d_t = V3::zeros();
+                    let mut d_tq = V3::zeros();
+                    for k in list.pairs_of(i) {
+                        let s = &slots[k];
+                        if s.f_n == 0.0 {
+                            continue;
+                        }
+                        f += s.n * s.f_n + s.f_t;
+                        tq += s.m_r - s.n.cross(&s.f_t) * ri;
+                        d_n += s.n * s.f_n_damp;
+                        d_t += s.f_t_damp;
+                        d_tq -= s.n.cross(&s.f_t_damp) * ri;
+                    }
+                    for &k in list.rev_of(i) {
+                        let s = &slots[k as usize];
+                        if s.f_n == 0.0 {
+                            continue;
+                        }
+                        f -= s.n * s.f_n + s.f_t;
+                        tq -= s.m_r + s.n.cross(&s.f_t) * ri;
+                        d_n -= s.n * s.f_n_damp;
+                        d_t -= s.f_t_damp;
+                        d_tq -= s.n.cross(&s.f_t_damp) * ri;
+                    }
+                    let mut w = walls::WallForces::default();
+                    if let Some(cyl) = &walls {
+                        w = walls::wall_contacts(cyl, &env.wall, law_w, pos[q], vel[q], omg[q], ri, mi, dt, period.is_none(), &mut wh[q]);
+                    }
+                    let force = f + w.f + g_eff * mi;
+                    let torque = tq + w.torque;
+                    let v0 = vel[q];
+                    let w0 = omg[q];
+                    let v1 = v0 + force * (dt / mi);
+                    let w1 = w0 + torque * (dt / inertia[i]);
+                    let vm = (v0 + v1) * 0.5;
+                    let wm = (w0 + w1) * 0.5;
+                    t.damp_gg[0] += d_n.dot(&vm) * dt;
+                    t.damp_gg[1] += (d_t.dot(&vm) + d_tq.dot(&wm)) * dt;
+                    t.damp_gw[0] += w.damp_n.dot(&vm) * dt;
+                    t.damp_gw[1] += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
+                    t.frame_work -= env.frame_accel.dot(&vm) * mi * dt;
+                    for k in 0..3 {
+                        t.spring_gw[k] += w.energy[k];
+                    }
+                    for k in 0..2 {
+                        t.slip_gw[k] += w.slip[k];
+                        t.wall_damp_force[k] += w.damp_on_wall[k];
+                        t.wall_damp_torque_z[k] += w.damp_torque_on_wall[k];
+                    }
+                    t.wall_force += w.on_wall;
+                    t.wall_torque_z += w.torque_on_wall;
+                    t.wall_contacts += w.touches_cylinder as usize;
+                    t.kinetic += 0.5 * (mi * v1.norm_squared() + inertia[i] * w1.norm_squared());
+                    vel[q] = v1;
+                    omg[q] = w1;
+                    pos[q] += v1 * half;
+                }
+                t
+            })
+            .collect::<Vec<_>>()
+            .iter()
+            .fold(StepTotals::default(), |mut a, t| {
+                a.add(t);
+                a
+            })
+    }
+}

@@ -1,0 +1,145 @@
+//! Analytic container walls: the inner cylindrical surface (axis along z) and two end planes.
+//!
+//! The walls move rigidly: their axis passes through `centre`, which translates with
+//! `velocity`, and they spin at `spin` about z. A grain-wall contact uses the wall's own velocity
+//! at the contact point, v_c + omega x (q - c). Lengths in m, velocities in m/s.
+
+use super::contact::{ContactHistory, ContactInput, ContactLaw};
+use crate::V3;
+use serde::{Deserialize, Serialize};
+
+/// Geometry of the container's inside.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CylinderWalls {
+    /// Inner radius (m).
+    pub radius: f64,
+    /// Inner length between the end walls at z = 0 and z = length (m).
+    pub length: f64,
+}
+
+/// Rigid motion of the walls.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct WallMotion {
+    /// A point of the axis at z = 0 (m).
+    pub centre: V3,
+    /// Velocity of the axis (m/s).
+    pub velocity: V3,
+    /// Spin about +z (rad/s).
+    pub spin: f64,
+}
+
+impl WallMotion {
+    /// Velocity of the wall material at point `q` (m/s).
+    #[inline(always)]
+    pub fn velocity_at(&self, q: V3) -> V3 {
+        let r = q - self.centre;
+        self.velocity + V3::new(-self.spin * r.y, self.spin * r.x, 0.0)
+    }
+}
+
+/// One grain's wall contacts, summed.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WallForces {
+    /// Contact force on the grain (N).
+    pub f: V3,
+    /// Contact torque on the grain (N m).
+    pub torque: V3,
+    /// Normal dashpot part of the force on the grain (N).
+    pub damp_n: V3,
+    /// Tangential dashpot part of the force on the grain (N).
+    pub damp_t: V3,
+    /// Torque of the tangential dashpot part on the grain (N m).
+    pub damp_torque: V3,
+    /// Force on the wall (N).
+    pub on_wall: V3,
+    /// z torque on the wall about its axis (N m).
+    pub torque_on_wall: f64,
+    /// Normal and tangential dashpot parts of the force on the wall (N).
+    pub damp_on_wall: [V3; 2],
+    /// Normal and tangential dashpot parts of the z torque on the wall (N m).
+    pub damp_torque_on_wall: [f64; 2],
+    /// Elastic energy in the wall-contact springs, by kind (J).
+    pub energy: [f64; 3],
+    /// Energy removed by the sliding and rolling caps (J).
+    pub slip: [f64; 2],
+    /// The grain touches the cylindrical surface.
+    pub touches_cylinder: bool,
+}
+
+/// Contacts of one grain with the cylinder and (when `ends`) the end walls. `hist` holds the
+/// history of the cylinder, z = 0 and z = length contacts.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn wall_contacts<L: ContactLaw>(
+    cyl: &CylinderWalls,
+    wall: &WallMotion,
+    law: &L,
+    p: V3,
+    v: V3,
+    w: V3,
+    r: f64,
+    m: f64,
+    dt: f64,
+    ends: bool,
+    hist: &mut [ContactHistory; 3],
+) -> WallForces {
+    let mut out = WallForces::default();
+    let rel = p - wall.centre;
+    let rho2 = rel.x * rel.x + rel.y * rel.y;
+    let lim = cyl.radius - r;
+    // (normal from wall to grain, overlap, contact point) of each touching wall.
+    let touch = |h: &mut ContactHistory, n: V3, overlap: f64, q: V3, out: &mut WallForces| {
+        let c = ContactInput {
+            overlap,
+            normal: n,
+            v_rel: v - (w * r).cross(&n) - wall.velocity_at(q),
+            w_rel: w - V3::new(0.0, 0.0, wall.spin),
+            m_eff: m,
+            r_eff: r,
+            dt,
+        };
+        let f = law.force(&c, h);
+        let force = n * f.f_n + f.f_t;
+        let arm = q - wall.centre;
+        let tz = |v: V3| arm.x * v.y - arm.y * v.x;
+        out.f += force;
+        out.torque += f.m_r - n.cross(&f.f_t) * r;
+        let dn = n * f.f_n_damp;
+        out.damp_n += dn;
+        out.damp_t += f.f_t_damp;
+        out.damp_torque -= n.cross(&f.f_t_damp) * r;
+        out.on_wall -= force;
+        out.torque_on_wall -= tz(force) + f.m_r.z;
+        out.damp_on_wall[0] -= dn;
+        out.damp_on_wall[1] -= f.f_t_damp;
+        out.damp_torque_on_wall[0] -= tz(dn);
+        out.damp_torque_on_wall[1] -= tz(f.f_t_damp);
+        for k in 0..3 {
+            out.energy[k] += f.energy[k];
+        }
+        out.slip[0] += f.slip[0];
+        out.slip[1] += f.slip[1];
+    };
+    if lim <= 0.0 || rho2 > lim * lim {
+        let rho = rho2.sqrt();
+        let u = V3::new(rel.x / rho, rel.y / rho, 0.0);
+        let q = V3::new(wall.centre.x + u.x * cyl.radius, wall.centre.y + u.y * cyl.radius, p.z);
+        touch(&mut hist[0], -u, rho + r - cyl.radius, q, &mut out);
+        out.touches_cylinder = true;
+    } else {
+        hist[0] = ContactHistory::default();
+    }
+    if ends {
+        if p.z < r {
+            touch(&mut hist[1], V3::z(), r - p.z, V3::new(p.x, p.y, 0.0), &mut out);
+        } else {
+            hist[1] = ContactHistory::default();
+        }
+        if p.z > cyl.length - r {
+            touch(&mut hist[2], -V3::z(), p.z + r - cyl.length, V3::new(p.x, p.y, cyl.length), &mut out);
+        } else {
+            hist[2] = ContactHistory::default();
+        }
+    }
+    out
+}

@@ -1,0 +1,68 @@
+//! Typed errors of the library. The binary wraps them with anyhow; the FMU maps them to fmi2Error.
+
+use thiserror::Error;
+
+/// A configuration value outside what the model can run.
+#[derive(Debug, Clone, Error, PartialEq)]
+#[error("invalid configuration: `{field}` = {value}: {allowed}")]
+pub struct ConfigError {
+    /// Dotted key of the offending field, e.g. `container.inner_radius_m`.
+    pub field: String,
+    /// The value given, as text.
+    pub value: String,
+    /// What is allowed, e.g. "must be in (0, container.outer_radius_m)".
+    pub allowed: String,
+}
+
+impl ConfigError {
+    /// Error for `field` holding `value`, with the allowed range in words.
+    pub fn new(field: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
+        ConfigError { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+}
+
+/// Everything the library can fail with.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// Invalid configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// An input at the step boundary that cannot be used (NaN, infinite, absurd, bad step).
+    #[error("invalid input `{name}` = {value}: {allowed}")]
+    Input {
+        /// Input name, e.g. `a_x`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// The simulation left the physically meaningful range (non-finite state, escaped grain).
+    #[error("simulation diverged at t = {time_s} s: {detail}")]
+    Diverged {
+        /// Simulated time (s).
+        time_s: f64,
+        /// What went wrong.
+        detail: String,
+    },
+    /// A configuration or data file could not be parsed.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+    /// File I/O.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Result with the library's error.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,36 @@
+//! # gsa: granular sloshing absorber simulator
+//!
+//! A cylinder partly filled with sand rolls on a curved track fixed to a swaying structure;
+//! the grains' collisions and shear dissipate the sway. gsa models the grains one by one (DEM),
+//! two-way coupled with the rolling container and with the structure.
+//!
+//! Layers, each depending only on those above it in this list:
+//! - [`dem`]: grains, contact laws, neighbour search, walls, time stepping;
+//! - [`absorber`]: container, track, frames, reaction force, energy books, snapshots;
+//! - [`structure`]: SDOF and shear building, exact linear stepping;
+//! - [`coupling`]: the in-process co-simulation loop (the exchange an FMU offers);
+//! - [`analysis`]: peaks, log decrement, frequencies;
+//! - [`jobs`]: the CLI's scenarios (drum, decay, roll-down, run, bench) as library calls.
+//!
+//! The step pipeline of one communication step, [`absorber::Absorber::step`]:
+//! for each DEM sub-step: half drift container and grains -> neighbour list if needed ->
+//! pair forces -> gather, wall forces, kick, half drift -> container kick -> books.
+//!
+//! SI units everywhere (m, kg, s, N, J, rad).
+
+pub mod absorber;
+pub mod analysis;
+pub mod config;
+pub mod coupling;
+pub mod dem;
+pub mod error;
+pub mod ground_motion;
+pub mod jobs;
+pub mod rng;
+pub mod structure;
+
+/// Three-vector of f64 (SI units of whatever it holds).
+pub type V3 = nalgebra::Vector3<f64>;
+
+/// Standard gravity (m/s^2).
+pub const G: f64 = 9.80665;
