@@ -1,17 +1,20 @@
 use gsa::absorber::{Absorber, Input};
 fn main() {
-    let mut c = gsa::config::AbsorberConfig::default();
-    c.container.outer_radius_m = 0.040; c.container.inner_radius_m = 0.0375; c.container.length_m = 0.140; c.container.mass_kg = 0.2;
-    c.charge.fill_level = Some(0.2); c.charge.slice_length_m = Some(0.02);
-    c.solver.dt_s = 5e-6; c.solver.settle_max_s = 0.02;
-    c.motion = gsa::config::MotionConfig::Spin { spin_rad_s: 20.0, ramp_s: 0.0 };
-    let t0 = std::time::Instant::now();
+    let mut c = gsa::jobs::bench::drum_slice();
+    c.solver.settle_max_s = 0.5; let t=std::time::Instant::now();
     let mut a = Absorber::new(&c).unwrap();
-    println!("grains {} build {:.2}s settle {:?}", a.particles(), t0.elapsed().as_secs_f64(), a.settle_report());
-    let t0 = std::time::Instant::now();
-    let s0 = a.dem_steps();
-    a.step(2000.0 * 5e-6, &Input::default()).unwrap();
-    let el = t0.elapsed().as_secs_f64();
-    let ps = (a.dem_steps() - s0) as f64 * a.particles() as f64 / el;
-    println!("{:.3e} particle-steps/s, {:.1} us/step, rebuilds {}", ps, el / (a.dem_steps()-s0) as f64 * 1e6, a.state().dem.counters.rebuilds);
+    println!("settle {:?} in {:.1}s", a.settle_report(), t.elapsed().as_secs_f64()); a.step(0.02, &Input::default()).unwrap(); println!("pairs per grain {:.2}", a.state().dem.pairs() as f64 / a.particles() as f64);
+    let mut best = 0.0f64;
+    for _ in 0..3 {
+        let c0 = a.state().dem.counters;
+        let t0 = std::time::Instant::now();
+        a.step(1000.0 * 5e-6, &Input::default()).unwrap();
+        let el = t0.elapsed().as_secs_f64();
+        let c1 = a.state().dem.counters;
+        let ps = 1000.0 * a.particles() as f64 / el;
+        best = best.max(ps);
+        let n = 1000.0;
+        println!("{:.3e} ps/s: drift {:.0} rebuild {:.0} pair {:.0} gather {:.0} us/step; contacts/listed {:.2}", ps, (c1.timers.drift_s-c0.timers.drift_s)/n*1e6, (c1.timers.rebuild_s-c0.timers.rebuild_s)/n*1e6, (c1.timers.pair_s-c0.timers.pair_s)/n*1e6, (c1.timers.gather_s-c0.timers.gather_s)/n*1e6, (c1.contacts-c0.contacts) as f64/(c1.listed-c0.listed) as f64);
+    }
+    println!("best {best:.3e} particle-steps/s ({} grains)", a.particles());
 }

@@ -20,7 +20,11 @@ pub fn positive_peaks(t: &[f64], x: &[f64]) -> Vec<(f64, f64)> {
 /// 2 pi zeta = ln(x_i / x_{i+n}) / n (physics.md section 8).
 pub fn log_decrement_zeta(peaks: &[f64], i: usize, n: usize) -> Option<f64> {
     let (a, b) = (*peaks.get(i)?, *peaks.get(i + n)?);
-    if a > 0.0 && b > 0.0 { Some((a / b).ln() / (2.0 * std::f64::consts::PI * n as f64)) } else { None }
+    if a > 0.0 && b > 0.0 {
+        Some((a / b).ln() / (2.0 * std::f64::consts::PI * n as f64))
+    } else {
+        None
+    }
 }
 
 /// Mean frequency from upward zero crossings, linearly interpolated (Hz).

@@ -11,19 +11,35 @@ use serde::{Deserialize, Serialize};
 type R = Result<(), ConfigError>;
 
 fn finite(field: &str, x: f64) -> R {
-    if x.is_finite() { Ok(()) } else { Err(ConfigError::new(field, x, "must be a finite number")) }
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, x, "must be a finite number"))
+    }
 }
 fn positive(field: &str, x: f64) -> R {
     finite(field, x)?;
-    if x > 0.0 { Ok(()) } else { Err(ConfigError::new(field, x, "must be > 0")) }
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, x, "must be > 0"))
+    }
 }
 fn non_negative(field: &str, x: f64) -> R {
     finite(field, x)?;
-    if x >= 0.0 { Ok(()) } else { Err(ConfigError::new(field, x, "must be >= 0")) }
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, x, "must be >= 0"))
+    }
 }
 fn within(field: &str, x: f64, lo: f64, hi: f64, text: &str) -> R {
     finite(field, x)?;
-    if x >= lo && x <= hi { Ok(()) } else { Err(ConfigError::new(field, x, format!("must be in {text}"))) }
+    if x >= lo && x <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, x, format!("must be in {text}")))
+    }
 }
 
 /// Whole absorber: container, track, motion, charge, grain material, solver, initial state.
@@ -136,7 +152,10 @@ fn default_blend() -> f64 {
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig::Circular { radius_m: 0.7, rolling_loss_n_s_m: 0.0 }
+        TrackConfig::Circular {
+            radius_m: 0.7,
+            rolling_loss_n_s_m: 0.0,
+        }
     }
 }
 
@@ -250,7 +269,8 @@ pub struct SolverConfig {
     pub threads: usize,
     /// Longest settling of the charge at start-up (s). Default 2.
     pub settle_max_s: f64,
-    /// Settled when no grain is faster than this (m/s). Default 1e-3.
+    /// Settled when the RMS grain speed falls below this (m/s); then every grain is stopped.
+    /// Default 1e-3.
     pub settle_speed_m_s: f64,
 }
 
@@ -285,7 +305,11 @@ impl AbsorberConfig {
         positive("container.outer_radius_m", c.outer_radius_m)?;
         positive("container.inner_radius_m", c.inner_radius_m)?;
         if c.inner_radius_m > c.outer_radius_m {
-            return Err(ConfigError::new("container.inner_radius_m", c.inner_radius_m, "must be in (0, container.outer_radius_m]"));
+            return Err(ConfigError::new(
+                "container.inner_radius_m",
+                c.inner_radius_m,
+                "must be in (0, container.outer_radius_m]",
+            ));
         }
         positive("container.length_m", c.length_m)?;
         positive("container.mass_kg", c.mass_kg)?;
@@ -296,38 +320,74 @@ impl AbsorberConfig {
             non_negative("container.end_cap_thickness_m", t)?;
         }
         match &self.track {
-            TrackConfig::Circular { radius_m, rolling_loss_n_s_m } => {
+            TrackConfig::Circular {
+                radius_m,
+                rolling_loss_n_s_m,
+            } => {
                 positive("track.radius_m", *radius_m)?;
                 if *radius_m <= c.outer_radius_m {
-                    return Err(ConfigError::new("track.radius_m", radius_m, "must exceed container.outer_radius_m"));
+                    return Err(ConfigError::new(
+                        "track.radius_m",
+                        radius_m,
+                        "must exceed container.outer_radius_m",
+                    ));
                 }
                 non_negative("track.rolling_loss_n_s_m", *rolling_loss_n_s_m)?;
             }
-            TrackConfig::Incline { angle_deg, height_m, blend_radius_m, rolling_loss_n_s_m } => {
+            TrackConfig::Incline {
+                angle_deg,
+                height_m,
+                blend_radius_m,
+                rolling_loss_n_s_m,
+            } => {
                 within("track.angle_deg", *angle_deg, 0.0, 89.0, "(0, 89]")?;
                 if *angle_deg <= 0.0 {
-                    return Err(ConfigError::new("track.angle_deg", angle_deg, "must be in (0, 89]"));
+                    return Err(ConfigError::new(
+                        "track.angle_deg",
+                        angle_deg,
+                        "must be in (0, 89]",
+                    ));
                 }
                 positive("track.height_m", *height_m)?;
                 positive("track.blend_radius_m", *blend_radius_m)?;
                 if *blend_radius_m <= c.outer_radius_m {
-                    return Err(ConfigError::new("track.blend_radius_m", blend_radius_m, "must exceed container.outer_radius_m"));
+                    return Err(ConfigError::new(
+                        "track.blend_radius_m",
+                        blend_radius_m,
+                        "must exceed container.outer_radius_m",
+                    ));
                 }
                 let theta = angle_deg.to_radians();
                 if *height_m <= blend_radius_m * (1.0 - theta.cos()) {
-                    return Err(ConfigError::new("track.height_m", height_m, "must exceed the blend arc's height, blend_radius_m (1 - cos angle)"));
+                    return Err(ConfigError::new(
+                        "track.height_m",
+                        height_m,
+                        "must exceed the blend arc's height, blend_radius_m (1 - cos angle)",
+                    ));
                 }
                 non_negative("track.rolling_loss_n_s_m", *rolling_loss_n_s_m)?;
             }
         }
         if let MotionConfig::Spin { spin_rad_s, ramp_s } = &self.motion {
-            within("motion.spin_rad_s", *spin_rad_s, -1e4, 1e4, "[-1e4, 1e4] rad/s")?;
+            within(
+                "motion.spin_rad_s",
+                *spin_rad_s,
+                -1e4,
+                1e4,
+                "[-1e4, 1e4] rad/s",
+            )?;
             non_negative("motion.ramp_s", *ramp_s)?;
         }
         let q = &self.charge;
-        let given = q.fill_level.is_some() as u8 + q.charge_mass_kg.is_some() as u8 + q.grain_count.is_some() as u8;
+        let given = q.fill_level.is_some() as u8
+            + q.charge_mass_kg.is_some() as u8
+            + q.grain_count.is_some() as u8;
         if given > 1 {
-            return Err(ConfigError::new("charge", "several amounts", "give at most one of fill_level, charge_mass_kg, grain_count"));
+            return Err(ConfigError::new(
+                "charge",
+                "several amounts",
+                "give at most one of fill_level, charge_mass_kg, grain_count",
+            ));
         }
         if let Some(f) = q.fill_level {
             within("charge.fill_level", f, 0.0, 1.0, "[0, 1]")?;
@@ -338,46 +398,134 @@ impl AbsorberConfig {
         positive("charge.diameter_min_m", q.diameter_min_m)?;
         positive("charge.diameter_max_m", q.diameter_max_m)?;
         if q.diameter_max_m < q.diameter_min_m {
-            return Err(ConfigError::new("charge.diameter_max_m", q.diameter_max_m, "must be >= charge.diameter_min_m"));
+            return Err(ConfigError::new(
+                "charge.diameter_max_m",
+                q.diameter_max_m,
+                "must be >= charge.diameter_min_m",
+            ));
         }
         if q.diameter_max_m >= c.inner_radius_m {
-            return Err(ConfigError::new("charge.diameter_max_m", q.diameter_max_m, "must be below container.inner_radius_m: grains larger than the gap"));
+            return Err(ConfigError::new(
+                "charge.diameter_max_m",
+                q.diameter_max_m,
+                "must be below container.inner_radius_m: grains larger than the gap",
+            ));
         }
         if q.diameter_max_m >= c.length_m {
-            return Err(ConfigError::new("charge.diameter_max_m", q.diameter_max_m, "must be below container.length_m: grains larger than the gap"));
+            return Err(ConfigError::new(
+                "charge.diameter_max_m",
+                q.diameter_max_m,
+                "must be below container.length_m: grains larger than the gap",
+            ));
         }
-        within("charge.density_kg_m3", q.density_kg_m3, 1.0, 1e5, "[1, 1e5] kg/m^3")?;
-        within("charge.bulk_density_kg_m3", q.bulk_density_kg_m3, 1.0, q.density_kg_m3, "[1, charge.density_kg_m3] kg/m^3")?;
+        within(
+            "charge.density_kg_m3",
+            q.density_kg_m3,
+            1.0,
+            1e5,
+            "[1, 1e5] kg/m^3",
+        )?;
+        within(
+            "charge.bulk_density_kg_m3",
+            q.bulk_density_kg_m3,
+            1.0,
+            q.density_kg_m3,
+            "[1, charge.density_kg_m3] kg/m^3",
+        )?;
         let skin = self.solver.skin_fraction * q.diameter_max_m;
         if let Some(s) = q.slice_length_m {
             positive("charge.slice_length_m", s)?;
             let min = 3.0 * (q.diameter_max_m + skin);
             if s < min || s > c.length_m {
-                return Err(ConfigError::new("charge.slice_length_m", s, format!("must be in [{min:.3e}, container.length_m]: at least 3 cut-off lengths")));
+                return Err(ConfigError::new(
+                    "charge.slice_length_m",
+                    s,
+                    format!(
+                        "must be in [{min:.3e}, container.length_m]: at least 3 cut-off lengths"
+                    ),
+                ));
             }
         }
         let m = &self.material;
-        within("material.k_n_n_m", m.k_n_n_m, 1e-6, 1e12, "[1e-6, 1e12] N/m")?;
+        within(
+            "material.k_n_n_m",
+            m.k_n_n_m,
+            1e-6,
+            1e12,
+            "[1e-6, 1e12] N/m",
+        )?;
         within("material.k_t_ratio", m.k_t_ratio, 0.0, 10.0, "[0, 10]")?;
-        within("material.restitution", m.restitution, 1e-3, 1.0, "[0.001, 1]")?;
+        within(
+            "material.restitution",
+            m.restitution,
+            1e-3,
+            1.0,
+            "[0.001, 1]",
+        )?;
         if let Some(e) = m.wall_restitution {
             within("material.wall_restitution", e, 1e-3, 1.0, "[0.001, 1]")?;
         }
         within("material.friction", m.friction, 0.0, 10.0, "[0, 10]")?;
-        within("material.wall_friction", m.wall_friction, 0.0, 10.0, "[0, 10]")?;
-        within("material.rolling_friction", m.rolling_friction, 0.0, 10.0, "[0, 10]")?;
+        within(
+            "material.wall_friction",
+            m.wall_friction,
+            0.0,
+            10.0,
+            "[0, 10]",
+        )?;
+        within(
+            "material.rolling_friction",
+            m.rolling_friction,
+            0.0,
+            10.0,
+            "[0, 10]",
+        )?;
         let s = &self.solver;
-        within("solver.dt_s", s.dt_s, 0.0, 1e-2, "[0, 0.01] s (0 = automatic)")?;
+        within(
+            "solver.dt_s",
+            s.dt_s,
+            0.0,
+            1e-2,
+            "[0, 0.01] s (0 = automatic)",
+        )?;
         within("solver.dt_fraction", s.dt_fraction, 5.0, 1e4, "[5, 1e4]")?;
-        within("solver.empty_dt_s", s.empty_dt_s, 1e-7, 1e-2, "[1e-7, 0.01] s")?;
-        within("solver.skin_fraction", s.skin_fraction, 0.01, 2.0, "[0.01, 2]")?;
+        within(
+            "solver.empty_dt_s",
+            s.empty_dt_s,
+            1e-7,
+            1e-2,
+            "[1e-7, 0.01] s",
+        )?;
+        within(
+            "solver.skin_fraction",
+            s.skin_fraction,
+            0.01,
+            2.0,
+            "[0.01, 2]",
+        )?;
         if s.threads > 1024 {
-            return Err(ConfigError::new("solver.threads", s.threads, "must be in [0, 1024]"));
+            return Err(ConfigError::new(
+                "solver.threads",
+                s.threads,
+                "must be in [0, 1024]",
+            ));
         }
         non_negative("solver.settle_max_s", s.settle_max_s)?;
         positive("solver.settle_speed_m_s", s.settle_speed_m_s)?;
-        within("initial.angle_rad", self.initial.angle_rad, -1.5, 1.5, "[-1.5, 1.5] rad")?;
-        within("initial.speed_m_s", self.initial.speed_m_s, -100.0, 100.0, "[-100, 100] m/s")?;
+        within(
+            "initial.angle_rad",
+            self.initial.angle_rad,
+            -1.5,
+            1.5,
+            "[-1.5, 1.5] rad",
+        )?;
+        within(
+            "initial.speed_m_s",
+            self.initial.speed_m_s,
+            -100.0,
+            100.0,
+            "[-100, 100] m/s",
+        )?;
         Ok(())
     }
 }
@@ -435,7 +583,11 @@ pub enum StructureConfig {
 impl Default for StructureConfig {
     /// The lab prototype's cantilevered steel strip: 10.5 kg, 142 N/m, zeta 0.001 (0.585 Hz).
     fn default() -> Self {
-        StructureConfig::Sdof { mass_kg: 10.5, stiffness_n_m: 142.0, damping_ratio: 0.001 }
+        StructureConfig::Sdof {
+            mass_kg: 10.5,
+            stiffness_n_m: 142.0,
+            damping_ratio: 0.001,
+        }
     }
 }
 
@@ -443,17 +595,40 @@ impl StructureConfig {
     /// Checks every field; the error names the first one out of range.
     pub fn validate(&self) -> R {
         match self {
-            StructureConfig::Sdof { mass_kg, stiffness_n_m, damping_ratio } => {
+            StructureConfig::Sdof {
+                mass_kg,
+                stiffness_n_m,
+                damping_ratio,
+            } => {
                 positive("structure.mass_kg", *mass_kg)?;
                 positive("structure.stiffness_n_m", *stiffness_n_m)?;
-                within("structure.damping_ratio", *damping_ratio, 0.0, 0.99, "[0, 0.99]")?;
+                within(
+                    "structure.damping_ratio",
+                    *damping_ratio,
+                    0.0,
+                    0.99,
+                    "[0, 0.99]",
+                )?;
             }
-            StructureConfig::ShearBuilding { masses_kg, stiffnesses_n_m, damping, absorber_floor } => {
+            StructureConfig::ShearBuilding {
+                masses_kg,
+                stiffnesses_n_m,
+                damping,
+                absorber_floor,
+            } => {
                 if masses_kg.is_empty() || masses_kg.len() > 200 {
-                    return Err(ConfigError::new("structure.masses_kg", masses_kg.len(), "must list 1 to 200 floors"));
+                    return Err(ConfigError::new(
+                        "structure.masses_kg",
+                        masses_kg.len(),
+                        "must list 1 to 200 floors",
+                    ));
                 }
                 if stiffnesses_n_m.len() != masses_kg.len() {
-                    return Err(ConfigError::new("structure.stiffnesses_n_m", stiffnesses_n_m.len(), "must list one stiffness per floor in masses_kg"));
+                    return Err(ConfigError::new(
+                        "structure.stiffnesses_n_m",
+                        stiffnesses_n_m.len(),
+                        "must list one stiffness per floor in masses_kg",
+                    ));
                 }
                 for (i, m) in masses_kg.iter().enumerate() {
                     positive(&format!("structure.masses_kg[{i}]"), *m)?;
@@ -462,19 +637,35 @@ impl StructureConfig {
                     positive(&format!("structure.stiffnesses_n_m[{i}]"), *k)?;
                 }
                 match damping {
-                    DampingConfig::Modal { ratio } => within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?,
+                    DampingConfig::Modal { ratio } => {
+                        within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?
+                    }
                     DampingConfig::Rayleigh { ratio, modes } => {
                         within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?;
                         let n = masses_kg.len();
-                        if n >= 2 && (modes[0] < 1 || modes[1] < 1 || modes[0] > n || modes[1] > n || modes[0] == modes[1]) {
-                            return Err(ConfigError::new("structure.damping.modes", format!("{modes:?}"), format!("must be two different modes in [1, {n}]")));
+                        if n >= 2
+                            && (modes[0] < 1
+                                || modes[1] < 1
+                                || modes[0] > n
+                                || modes[1] > n
+                                || modes[0] == modes[1])
+                        {
+                            return Err(ConfigError::new(
+                                "structure.damping.modes",
+                                format!("{modes:?}"),
+                                format!("must be two different modes in [1, {n}]"),
+                            ));
                         }
                     }
                 }
                 if let Some(f) = absorber_floor
                     && (*f < 1 || *f > masses_kg.len())
                 {
-                    return Err(ConfigError::new("structure.absorber_floor", f, format!("must be in [1, {}]", masses_kg.len())));
+                    return Err(ConfigError::new(
+                        "structure.absorber_floor",
+                        f,
+                        format!("must be in [1, {}]", masses_kg.len()),
+                    ));
                 }
             }
         }

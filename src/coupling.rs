@@ -54,7 +54,13 @@ pub fn run(
         let (ag0, ag1) = (ground(t), ground(t + dt));
         let a_floor = structure.floor_acceleration(f);
         let out = match absorber.as_deref_mut() {
-            Some(a) => a.step(dt, &Input { a_x: a_floor, ..Input::default() })?,
+            Some(a) => a.step(
+                dt,
+                &Input {
+                    a_x: a_floor,
+                    ..Input::default()
+                },
+            )?,
             None => Output::default(),
         };
         f = out.f_x_n;

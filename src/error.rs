@@ -16,8 +16,16 @@ pub struct ConfigError {
 
 impl ConfigError {
     /// Error for `field` holding `value`, with the allowed range in words.
-    pub fn new(field: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        ConfigError { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    pub fn new(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        ConfigError {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }
 

@@ -1,4 +1,7 @@
 //! The one integration-test binary, laid out like src/.
-mod common;
 mod absorber;
+mod common;
+mod config;
 mod dem;
+mod jobs;
+mod structure;

@@ -11,7 +11,13 @@ pub fn rel(a: f64, b: f64) -> f64 {
 
 /// A free-space environment (no gravity, no walls moving).
 pub fn free_env(dt: f64) -> StepEnv {
-    StepEnv { gravity: V3::zeros(), frame_accel: V3::zeros(), wall: WallMotion::default(), dt }
+    StepEnv {
+        gravity: V3::zeros(),
+        frame_accel: V3::zeros(),
+        wall: WallMotion::default(),
+        dt,
+        drag: 0.0,
+    }
 }
 
 /// Nominal sand law with the given restitution and friction.
@@ -22,7 +28,11 @@ pub fn law(e: f64, mu: f64, mu_r: f64) -> LinearSpringDashpot {
 /// Two grains of diameter `d` (m) approaching each other along x at relative speed `v` (m/s),
 /// with an offset `b` (m) along y.
 pub fn two_grains(d: f64, v: f64, b: f64, e: f64, mu: f64) -> Dem<LinearSpringDashpot> {
-    let mut g = Grains::new(vec![V3::new(-0.6 * d, 0.0, 0.0), V3::new(0.6 * d, b, 0.0)], vec![0.5 * d; 2], 2645.0);
+    let mut g = Grains::new(
+        vec![V3::new(-0.6 * d, 0.0, 0.0), V3::new(0.6 * d, b, 0.0)],
+        vec![0.5 * d; 2],
+        2645.0,
+    );
     g.vel[0] = V3::new(0.5 * v, 0.0, 0.0);
     g.vel[1] = V3::new(-0.5 * v, 0.0, 0.0);
     let l = law(e, mu, 0.0);
@@ -40,6 +50,9 @@ pub fn small_drum(n: usize, spin: f64) -> gsa::config::AbsorberConfig {
     c.charge.grain_count = Some(n);
     c.charge.diameter_min_m = 1.6e-3;
     c.charge.diameter_max_m = 2.0e-3;
-    c.motion = gsa::config::MotionConfig::Spin { spin_rad_s: spin, ramp_s: 0.0 };
+    c.motion = gsa::config::MotionConfig::Spin {
+        spin_rad_s: spin,
+        ramp_s: 0.0,
+    };
     c
 }

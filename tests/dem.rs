@@ -36,7 +36,10 @@ fn oblique_collision_without_friction_gives_no_spin() {
     for w in &dem.grains.omega {
         assert_eq!(*w, V3::zeros(), "spin appeared with mu = 0");
     }
-    assert!(dem.kinetic_energy() < ke0, "an inelastic collision loses energy");
+    assert!(
+        dem.kinetic_energy() < ke0,
+        "an inelastic collision loses energy"
+    );
     // With friction the same collision spins both grains equally and oppositely.
     let mut dem = two_grains(1.2e-3, 0.2, 0.5e-3, 0.75, 0.7);
     for _ in 0..20_000 {
@@ -69,5 +72,8 @@ fn contact_time_matches_law() {
     }
     let measured = t_out.unwrap() - t_in.unwrap();
     // The clamp of the normal force ends the contact slightly before the overlap vanishes.
-    assert!(rel(measured, tc) < 0.03, "contact {measured} s vs t_c {tc} s");
+    assert!(
+        rel(measured, tc) < 0.03,
+        "contact {measured} s vs t_c {tc} s"
+    );
 }

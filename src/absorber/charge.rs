@@ -10,7 +10,11 @@ use crate::rng::Rng;
 /// Mean mass of one grain (kg) for diameters uniform in [a, b] (m) and density `rho` (kg/m^3).
 pub fn mean_grain_mass(a: f64, b: f64, rho: f64) -> f64 {
     // E[d^3] for d uniform on [a, b].
-    let ed3 = if b > a { (b.powi(4) - a.powi(4)) / (4.0 * (b - a)) } else { a * a * a };
+    let ed3 = if b > a {
+        (b.powi(4) - a.powi(4)) / (4.0 * (b - a))
+    } else {
+        a * a * a
+    };
     rho * std::f64::consts::PI / 6.0 * ed3
 }
 
@@ -44,39 +48,52 @@ pub fn place(cfg: &AbsorberConfig, centre: V3) -> Result<Grains, ConfigError> {
     let q = &cfg.charge;
     let n = grain_count(cfg);
     let mut rng = Rng::new(q.seed);
-    let radius: Vec<f64> = (0..n).map(|_| 0.5 * rng.range(q.diameter_min_m, q.diameter_max_m.max(q.diameter_min_m))).collect();
+    let radius: Vec<f64> = (0..n)
+        .map(|_| 0.5 * rng.range(q.diameter_min_m, q.diameter_max_m.max(q.diameter_min_m)))
+        .collect();
     let d = q.diameter_max_m;
     let gap = 0.02 * d;
     let s = d + gap;
     let ri = cfg.container.inner_radius_m;
     let length = simulated_length(cfg);
     let periodic = q.slice_length_m.is_some();
-    // Axial layers: spaced evenly over a period, or inside the end walls.
-    let nz = if periodic { (length / s).floor() as usize } else { ((length - d - gap) / s).floor() as usize + 1 };
-    let dz = if periodic { length / nz as f64 } else { s };
-    let z0 = if periodic { 0.5 * dz } else { 0.5 * d + gap };
-    // Triangular lattice in the cross-section, rows bottom up.
+    // Hexagonal close packing: triangular layers stacked along the axis, alternately shifted
+    // (ABAB), so the charge starts near its settled density and settles quickly.
+    let layer = s * (2.0f64 / 3.0).sqrt();
+    let (nz, dz, z0) = if periodic {
+        let mut k = ((length / layer).floor() as usize).max(1);
+        if k % 2 == 1 && k > 1 {
+            k -= 1; // an even count keeps the ABAB stacking seamless across the period
+        }
+        (k, length / k as f64, 0.5 * length / k as f64)
+    } else {
+        (((length - d - gap) / layer).floor() as usize + 1, layer, 0.5 * d + gap)
+    };
     let rmax = ri - 0.5 * d - gap;
     let row_h = s * 3f64.sqrt() / 2.0;
-    let mut sites: Vec<(f64, f64)> = Vec::new();
-    let mut y = -rmax;
-    let mut row = 0usize;
-    while y <= rmax {
-        let off = if row % 2 == 1 { 0.5 * s } else { 0.0 };
-        let half = (rmax * rmax - y * y).max(0.0).sqrt();
-        let mut x = -((half - off) / s).floor() * s - off;
-        while x <= half + 1e-15 {
-            if x * x + y * y <= rmax * rmax {
-                sites.push((x, y));
+    let mut sites: Vec<(f64, f64, usize)> = Vec::new();
+    for k in 0..nz {
+        let (ox, oy) = if k % 2 == 1 { (0.5 * s, s / (2.0 * 3f64.sqrt())) } else { (0.0, 0.0) };
+        let mut row = 0usize;
+        let mut y = -rmax - (rmax / row_h).floor() * 0.0;
+        while y + oy <= rmax {
+            let yy = y + oy;
+            let off = if row % 2 == 1 { 0.5 * s } else { 0.0 } + ox;
+            let half = (rmax * rmax - yy * yy).max(0.0).sqrt();
+            let mut x = -((half + off) / s).floor() * s + off;
+            while x <= half + 1e-15 {
+                if x * x + yy * yy <= rmax * rmax {
+                    sites.push((x, yy, k));
+                }
+                x += s;
             }
-            x += s;
+            y += row_h;
+            row += 1;
         }
-        y += row_h;
-        row += 1;
     }
-    // Lowest first; within a row, outwards from the middle so the pile stays symmetric.
-    sites.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.abs().total_cmp(&b.0.abs())).then(a.0.total_cmp(&b.0)));
-    let capacity = sites.len() * nz;
+    // Lowest first; within a height, outwards from the middle so the pile stays symmetric.
+    sites.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.abs().total_cmp(&b.0.abs())).then(a.0.total_cmp(&b.0)).then(a.2.cmp(&b.2)));
+    let capacity = sites.len();
     if n > capacity {
         let cap_fill = cfg.charge.fill_level.unwrap_or(0.01) * capacity as f64 / n as f64;
         return Err(ConfigError::new(
@@ -86,15 +103,10 @@ pub fn place(cfg: &AbsorberConfig, centre: V3) -> Result<Grains, ConfigError> {
         ));
     }
     let mut pos = Vec::with_capacity(n);
-    'outer: for &(x, y) in &sites {
-        for k in 0..nz {
-            if pos.len() == n {
-                break 'outer;
-            }
-            let jx = rng.range(-0.4, 0.4) * gap;
-            let jz = rng.range(-0.4, 0.4) * gap;
-            pos.push(V3::new(centre.x + x + jx, centre.y + y, z0 + k as f64 * dz + jz));
-        }
+    for &(x, y, k) in sites.iter().take(n) {
+        let jx = rng.range(-0.4, 0.4) * gap;
+        let jz = rng.range(-0.4, 0.4) * gap;
+        pos.push(V3::new(centre.x + x + jx, centre.y + y, z0 + k as f64 * dz + jz));
     }
     Ok(Grains::new(pos, radius, q.density_kg_m3))
 }

@@ -16,7 +16,9 @@ pub mod track;
 
 use crate::config::{AbsorberConfig, MotionConfig, TrackConfig};
 use crate::dem::contact::{ContactLaw, LinearSpringDashpot};
-use crate::dem::{CylinderWalls, Dem, StepEnv, StepTotals, WallMotion, NORMAL, ROLLING, TANGENTIAL};
+use crate::dem::{
+    CylinderWalls, Dem, NORMAL, ROLLING, StepEnv, StepTotals, TANGENTIAL, WallMotion,
+};
 use crate::error::{ConfigError, Error, Result};
 use crate::{G, V3};
 use serde::{Deserialize, Serialize};
@@ -156,6 +158,8 @@ pub struct SettleReport {
     pub steps: u64,
     /// Largest grain speed when settling stopped (m/s).
     pub max_speed_m_s: f64,
+    /// RMS grain speed when settling stopped (m/s).
+    pub rms_speed_m_s: f64,
     /// Reached the speed criterion (false: stopped at settle_max_s).
     pub settled: bool,
     /// Wall time of settling (s).
@@ -199,9 +203,16 @@ impl Snapshot {
     pub fn to_bytes(&self) -> Vec<u8> {
         serde_json::to_vec(self).expect("snapshot serialises")
     }
+    /// Serialises the evolving state alone (no configuration), e.g. to compare two runs.
+    pub fn state_bytes(&self) -> Vec<u8> {
+        serde_json::to_vec(&self.state).expect("state serialises")
+    }
     /// Reads bytes written by `to_bytes`.
     pub fn from_bytes(b: &[u8]) -> Result<Self> {
-        serde_json::from_slice(b).map_err(|e| Error::Parse { path: "snapshot".into(), message: e.to_string() })
+        serde_json::from_slice(b).map_err(|e| Error::Parse {
+            path: "snapshot".into(),
+            message: e.to_string(),
+        })
     }
 }
 
@@ -243,35 +254,87 @@ impl Absorber {
         let c = &cfg.container;
         let track = Track::new(&cfg.track, c.outer_radius_m);
         let c_roll = match cfg.track {
-            TrackConfig::Circular { rolling_loss_n_s_m, .. } | TrackConfig::Incline { rolling_loss_n_s_m, .. } => rolling_loss_n_s_m,
+            TrackConfig::Circular {
+                rolling_loss_n_s_m, ..
+            }
+            | TrackConfig::Incline {
+                rolling_loss_n_s_m, ..
+            } => rolling_loss_n_s_m,
         };
         let s0 = match (&cfg.track, &cfg.motion) {
-            (TrackConfig::Circular { .. }, _) => cfg.initial.angle_rad * track.pendulum_length().unwrap_or(0.0),
+            (TrackConfig::Circular { .. }, _) => {
+                cfg.initial.angle_rad * track.pendulum_length().unwrap_or(0.0)
+            }
             _ => 0.0,
         };
         let centre = track.at(s0).c;
         let grains = charge::place(cfg, centre)?;
         let m = &cfg.material;
         let k_t = m.k_t_ratio * m.k_n_n_m;
-        let law_gg = LinearSpringDashpot::new(m.k_n_n_m, k_t, m.restitution, m.friction, m.rolling_friction);
-        let law_gw = LinearSpringDashpot::new(m.k_n_n_m, k_t, m.wall_restitution.unwrap_or(m.restitution), m.wall_friction, m.rolling_friction);
-        let walls = CylinderWalls { radius: c.inner_radius_m, length: charge::simulated_length(cfg) };
+        let law_gg = LinearSpringDashpot::new(
+            m.k_n_n_m,
+            k_t,
+            m.restitution,
+            m.friction,
+            m.rolling_friction,
+        );
+        let law_gw = LinearSpringDashpot::new(
+            m.k_n_n_m,
+            k_t,
+            m.wall_restitution.unwrap_or(m.restitution),
+            m.wall_friction,
+            m.rolling_friction,
+        );
+        let walls = CylinderWalls {
+            radius: c.inner_radius_m,
+            length: charge::simulated_length(cfg),
+        };
         let skin = cfg.solver.skin_fraction * cfg.charge.diameter_max_m;
         let period = cfg.charge.slice_length_m;
         let dem = Dem::new(grains, law_gg, law_gw, Some(walls), period, skin);
         let dt = if cfg.solver.dt_s > 0.0 {
             cfg.solver.dt_s
         } else {
-            dem.auto_dt(cfg.solver.dt_fraction).unwrap_or(cfg.solver.empty_dt_s)
+            dem.auto_dt(cfg.solver.dt_fraction)
+                .unwrap_or(cfg.solver.empty_dt_s)
         };
         let scale = c.length_m / charge::simulated_length(cfg);
-        let p = Params { m_c: c.mass_kg, m_eff: c.effective_mass(), r_o: c.outer_radius_m, c_roll, scale, dt, track };
+        let p = Params {
+            m_c: c.mass_kg,
+            m_eff: c.effective_mass(),
+            r_o: c.outer_radius_m,
+            c_roll,
+            scale,
+            dt,
+            track,
+        };
         let drive = match cfg.motion {
             MotionConfig::Rolling => None,
-            MotionConfig::Spin { spin_rad_s, ramp_s } => Some(Drive { target: spin_rad_s, rate: if ramp_s > 0.0 { spin_rad_s.abs() / ramp_s } else { f64::INFINITY } }),
+            MotionConfig::Spin { spin_rad_s, ramp_s } => Some(Drive {
+                target: spin_rad_s,
+                rate: if ramp_s > 0.0 {
+                    spin_rad_s.abs() / ramp_s
+                } else {
+                    f64::INFINITY
+                },
+            }),
         };
-        let st = State { time_s: 0.0, s: s0, s_dot: 0.0, spin: 0.0, drive, dem, books: Books::default() };
-        let mut a = Absorber { cfg: cfg.clone(), p, st, pool, settle: SettleReport::default() };
+        let st = State {
+            time_s: 0.0,
+            s: s0,
+            s_dot: 0.0,
+            spin: 0.0,
+            drive,
+            dem,
+            books: Books::default(),
+        };
+        let mut a = Absorber {
+            cfg: cfg.clone(),
+            p,
+            st,
+            pool,
+            settle: SettleReport::default(),
+        };
         a.settle_charge(centre)?;
         if a.st.drive.is_none() {
             a.st.s_dot = cfg.initial.speed_m_s;
@@ -284,7 +347,17 @@ impl Absorber {
     fn settle_charge(&mut self, centre: V3) -> Result<()> {
         let t0 = std::time::Instant::now();
         let dt = self.p.dt;
-        let env = StepEnv { gravity: V3::new(0.0, -G, 0.0), frame_accel: V3::zeros(), wall: WallMotion { centre, velocity: V3::zeros(), spin: 0.0 }, dt };
+        let env = StepEnv {
+            gravity: V3::new(0.0, -G, 0.0),
+            frame_accel: V3::zeros(),
+            wall: WallMotion {
+                centre,
+                velocity: V3::zeros(),
+                spin: 0.0,
+            },
+            dt,
+            drag: SETTLE_DRAG,
+        };
         let max_steps = (self.cfg.solver.settle_max_s / dt).ceil() as u64;
         let vtol = self.cfg.solver.settle_speed_m_s;
         let mut rep = SettleReport::default();
@@ -295,12 +368,20 @@ impl Absorber {
                 rep.steps += 1;
                 if rep.steps % 50 == 0 || rep.steps >= max_steps {
                     let g = &self.st.dem.grains;
-                    let vmax2 = g.vel.iter().map(|v| v.norm_squared()).fold(0.0, f64::max);
-                    rep.max_speed_m_s = vmax2.sqrt();
+                    let v2: Vec<f64> = g.vel.iter().map(|v| v.norm_squared()).collect();
+                    rep.max_speed_m_s = v2.iter().cloned().fold(0.0, f64::max).sqrt();
+                    rep.rms_speed_m_s = (v2.iter().sum::<f64>() / v2.len() as f64).sqrt();
                     if !rep.max_speed_m_s.is_finite() {
-                        return Err(Error::Diverged { time_s: 0.0, detail: "charge settling produced non-finite velocities; lower solver.dt_s".into() });
+                        return Err(Error::Diverged {
+                            time_s: 0.0,
+                            detail:
+                                "charge settling produced non-finite velocities; lower solver.dt_s"
+                                    .into(),
+                        });
                     }
-                    if rep.max_speed_m_s < vtol {
+                    // RMS, not maximum: a few rattlers on the free surface would hold the
+                    // whole charge for long; they are stopped with the rest below.
+                    if rep.rms_speed_m_s < vtol {
                         rep.settled = true;
                         break;
                     }
@@ -324,7 +405,10 @@ impl Absorber {
 
     fn open_books(&mut self) {
         let spring = self.st.books.spring;
-        self.st.books = Books { spring, ..Books::default() };
+        self.st.books = Books {
+            spring,
+            ..Books::default()
+        };
         let e = self.energy_parts();
         self.st.books.energy_start = e.0 + e.1 + e.2 + e.3;
         self.st.books.kinetic_peak = e.0 + e.1;
@@ -406,7 +490,7 @@ impl Absorber {
     /// Small-amplitude frequency of the container alone on a circular track, rolling inertia
     /// included: sqrt(m_c g / (m_eff L)) / 2 pi (Hz). None on other tracks.
     pub fn container_frequency_hz(&self) -> Option<f64> {
-        self.p.track.pendulum_length().map(|l| (self.p.m_c * G / (self.p.m_eff * l)).sqrt() / (2.0 * std::f64::consts::PI))
+        container_frequency(&self.cfg)
     }
     /// How the charge settled.
     pub fn settle_report(&self) -> SettleReport {
@@ -438,22 +522,42 @@ impl Absorber {
         match &mut self.st.drive {
             Some(d) => {
                 d.target = spin_rad_s;
-                d.rate = if ramp_s > 0.0 { (spin_rad_s - self.st.spin).abs() / ramp_s } else { f64::INFINITY };
+                d.rate = if ramp_s > 0.0 {
+                    (spin_rad_s - self.st.spin).abs() / ramp_s
+                } else {
+                    f64::INFINITY
+                };
                 Ok(())
             }
-            None => Err(ConfigError::new("motion.kind", "rolling", "set_spin needs motion.kind = \"spin\"").into()),
+            None => Err(ConfigError::new(
+                "motion.kind",
+                "rolling",
+                "set_spin needs motion.kind = \"spin\"",
+            )
+            .into()),
         }
     }
 
     /// Saves the whole state.
     pub fn snapshot(&self) -> Snapshot {
-        Snapshot { config: self.cfg.clone(), state: self.st.clone() }
+        Snapshot {
+            config: self.cfg.clone(),
+            state: self.st.clone(),
+        }
     }
 
     /// Restores a state saved by `snapshot` from an absorber of the same configuration.
     pub fn restore(&mut self, s: &Snapshot) -> Result<()> {
-        if s.config != self.cfg {
-            return Err(ConfigError::new("snapshot", "other configuration", "must come from an absorber with the same configuration").into());
+        // The thread count changes no result, so a state may move between thread counts.
+        let mut theirs = s.config.clone();
+        theirs.solver.threads = self.cfg.solver.threads;
+        if theirs != self.cfg {
+            return Err(ConfigError::new(
+                "snapshot",
+                "other configuration",
+                "must come from an absorber with the same configuration",
+            )
+            .into());
         }
         self.st = s.state.clone();
         Ok(())
@@ -471,7 +575,11 @@ impl Absorber {
     /// Advances one communication step of `dt` (s) under `input`.
     pub fn step(&mut self, dt: f64, input: &Input) -> Result<Output> {
         if !(dt.is_finite() && dt > 0.0 && dt <= 10.0) {
-            return Err(Error::Input { name: "dt", value: dt, allowed: "finite, in (0, 10] s" });
+            return Err(Error::Input {
+                name: "dt",
+                value: dt,
+                allowed: "finite, in (0, 10] s",
+            });
         }
         check_input("a_x", input.a_x, 1e3, "finite, |a| <= 1000 m/s^2")?;
         check_input("a_y", input.a_y, 1e3, "finite, |a| <= 1000 m/s^2")?;
@@ -494,7 +602,11 @@ impl Absorber {
         let (mut wall, mut nbrs) = (0usize, 0usize);
         for k in 0..n {
             let tau = (k as f64 + 0.5) * h;
-            let a = V3::new(input.a_x + input.da_x * tau, input.a_y + input.da_y * tau, 0.0);
+            let a = V3::new(
+                input.a_x + input.da_x * tau,
+                input.a_y + input.da_y * tau,
+                0.0,
+            );
             let (f, tot) = self.substep(h, a);
             a_int += a * h;
             f_inst += f;
@@ -506,8 +618,13 @@ impl Absorber {
         let g_mean = V3::new(0.0, -G, 0.0) - a_int / dt;
         let f = g_mean * m_tot - (p1 - p0) / dt;
         f_inst /= n as f64;
-        if !(f.iter().all(|x| x.is_finite()) && self.st.s.is_finite() && self.st.s_dot.is_finite()) {
-            return Err(Error::Diverged { time_s: self.st.time_s, detail: "non-finite force or container state; lower solver.dt_s or the input".into() });
+        if !(f.iter().all(|x| x.is_finite()) && self.st.s.is_finite() && self.st.s_dot.is_finite())
+        {
+            return Err(Error::Diverged {
+                time_s: self.st.time_s,
+                detail: "non-finite force or container state; lower solver.dt_s or the input"
+                    .into(),
+            });
         }
         let ng = self.particles().max(1) as f64;
         let pp = self.p.track.at(self.st.s);
@@ -545,15 +662,32 @@ impl Absorber {
         }
         let pp = p.track.at(st.s);
         let wall = match st.drive {
-            None => WallMotion { centre: pp.c, velocity: pp.t * st.s_dot, spin: -st.s_dot / p.r_o },
-            Some(_) => WallMotion { centre: pp.c, velocity: V3::zeros(), spin: st.spin },
+            None => WallMotion {
+                centre: pp.c,
+                velocity: pp.t * st.s_dot,
+                spin: -st.s_dot / p.r_o,
+            },
+            Some(_) => WallMotion {
+                centre: pp.c,
+                velocity: V3::zeros(),
+                spin: st.spin,
+            },
         };
-        let tot = st.dem.step(&StepEnv { gravity: g, frame_accel: a, wall, dt: h });
+        let tot = st.dem.step(&StepEnv {
+            gravity: g,
+            frame_accel: a,
+            wall,
+            dt: h,
+            drag: 0.0,
+        });
         let sc = p.scale;
         let fp = tot.wall_force * sc;
         let tp = tot.wall_torque_z * sc;
         let fd = [tot.wall_damp_force[0] * sc, tot.wall_damp_force[1] * sc];
-        let td = [tot.wall_damp_torque_z[0] * sc, tot.wall_damp_torque_z[1] * sc];
+        let td = [
+            tot.wall_damp_torque_z[0] * sc,
+            tot.wall_damp_torque_z[1] * sc,
+        ];
         // Work of the dashpot forces on the wall side of grain-wall contacts.
         let mut wall_damp = [0.0; 2];
         let b = &mut st.books;
@@ -578,7 +712,11 @@ impl Absorber {
             }
             Some(d) => {
                 let dmax = d.rate * h;
-                let sp1 = if (d.target - st.spin).abs() <= dmax { d.target } else { st.spin + dmax.copysign(d.target - st.spin) };
+                let sp1 = if (d.target - st.spin).abs() <= dmax {
+                    d.target
+                } else {
+                    st.spin + dmax.copysign(d.target - st.spin)
+                };
                 let spm = 0.5 * (st.spin + sp1);
                 for k in 0..2 {
                     wall_damp[k] = td[k] * spm * h;
@@ -601,14 +739,32 @@ impl Absorber {
         }
         b.work_frame += tot.frame_work * sc;
         st.time_s += h;
-        let ke = sc * tot.kinetic + if st.drive.is_none() { 0.5 * p.m_eff * st.s_dot * st.s_dot } else { 0.0 };
+        let ke = sc * tot.kinetic
+            + if st.drive.is_none() {
+                0.5 * p.m_eff * st.s_dot * st.s_dot
+            } else {
+                0.0
+            };
         b.kinetic_peak = b.kinetic_peak.max(ke);
         (f_inst, tot)
     }
 }
 
+/// Viscous drag on the grains while the charge settles at start-up (1/s): damps the pile's
+/// rattling within a few tens of milliseconds. The settled state is a static equilibrium of
+/// the contact law alone (drag vanishes at rest) and the energy books open after it.
+const SETTLE_DRAG: f64 = 40.0;
+
 fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> Result<()> {
-    if x.is_finite() && x.abs() <= max { Ok(()) } else { Err(Error::Input { name, value: x, allowed }) }
+    if x.is_finite() && x.abs() <= max {
+        Ok(())
+    } else {
+        Err(Error::Input {
+            name,
+            value: x,
+            allowed,
+        })
+    }
 }
 
 fn make_pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>> {
@@ -619,13 +775,43 @@ fn make_pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>> {
         .num_threads(threads)
         .build()
         .map(|p| Some(Arc::new(p)))
-        .map_err(|e| ConfigError::new("solver.threads", threads, format!("could not start the thread pool: {e}")).into())
+        .map_err(|e| {
+            ConfigError::new(
+                "solver.threads",
+                threads,
+                format!("could not start the thread pool: {e}"),
+            )
+            .into()
+        })
+}
+
+/// Small-amplitude frequency of the empty container on a circular track, rolling inertia
+/// included: sqrt(m_c g / (m_eff L)) / 2 pi with L = R_t - R_o (Hz). None on other tracks.
+pub fn container_frequency(cfg: &AbsorberConfig) -> Option<f64> {
+    match cfg.track {
+        TrackConfig::Circular { radius_m, .. } => {
+            let c = &cfg.container;
+            let l = radius_m - c.outer_radius_m;
+            Some((c.mass_kg * G / (c.effective_mass() * l)).sqrt() / (2.0 * std::f64::consts::PI))
+        }
+        TrackConfig::Incline { .. } => None,
+    }
 }
 
 /// Helper for tests and tools: the contact time of the lightest grain pair under `cfg` (s).
 pub fn contact_time(cfg: &AbsorberConfig) -> f64 {
     let m = &cfg.material;
-    let law = LinearSpringDashpot::new(m.k_n_n_m, m.k_t_ratio * m.k_n_n_m, m.restitution, m.friction, m.rolling_friction);
-    let m_min = charge::mean_grain_mass(cfg.charge.diameter_min_m, cfg.charge.diameter_min_m, cfg.charge.density_kg_m3);
+    let law = LinearSpringDashpot::new(
+        m.k_n_n_m,
+        m.k_t_ratio * m.k_n_n_m,
+        m.restitution,
+        m.friction,
+        m.rolling_friction,
+    );
+    let m_min = charge::mean_grain_mass(
+        cfg.charge.diameter_min_m,
+        cfg.charge.diameter_min_m,
+        cfg.charge.density_kg_m3,
+    );
     law.contact_time(0.5 * m_min)
 }

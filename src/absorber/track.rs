@@ -6,8 +6,8 @@
 //! need only the centre c(s), the unit tangent t(s) and the curvature kappa(s) (dt/ds = kappa n,
 //! n the left normal).
 
-use crate::config::TrackConfig;
 use crate::V3;
+use crate::config::TrackConfig;
 use serde::{Deserialize, Serialize};
 
 /// Centre path of the rolling container.
@@ -50,15 +50,29 @@ impl Track {
     /// Builds the centre path from the configuration and the container's outer radius (m).
     pub fn new(cfg: &TrackConfig, r_o: f64) -> Track {
         match *cfg {
-            TrackConfig::Circular { radius_m, .. } => Track::Circular { l: radius_m - r_o, r_o },
-            TrackConfig::Incline { angle_deg, height_m, blend_radius_m, .. } => {
+            TrackConfig::Circular { radius_m, .. } => Track::Circular {
+                l: radius_m - r_o,
+                r_o,
+            },
+            TrackConfig::Incline {
+                angle_deg,
+                height_m,
+                blend_radius_m,
+                ..
+            } => {
                 let theta = angle_deg.to_radians();
                 let (st, ct) = theta.sin_cos();
                 // Blend circle tangent to the floor at x = 0: centre (0, R_f). The incline
                 // touches it where the surface normal is (sin, cos).
                 let p1 = [-blend_radius_m * st, blend_radius_m * (1.0 - ct)];
                 let s1 = (height_m - p1[1]) / st;
-                Track::Incline { theta, rb: blend_radius_m - r_o, o: [0.0, blend_radius_m], s1, r_o }
+                Track::Incline {
+                    theta,
+                    rb: blend_radius_m - r_o,
+                    o: [0.0, blend_radius_m],
+                    s1,
+                    r_o,
+                }
             }
         }
     }
@@ -84,22 +98,44 @@ impl Track {
         match *self {
             Track::Circular { l, r_o } => {
                 let (sp, cp) = (s / l).sin_cos();
-                PathPoint { c: V3::new(l * sp, r_o + l - l * cp, 0.0), t: V3::new(cp, sp, 0.0), kappa: 1.0 / l }
+                PathPoint {
+                    c: V3::new(l * sp, r_o + l - l * cp, 0.0),
+                    t: V3::new(cp, sp, 0.0),
+                    kappa: 1.0 / l,
+                }
             }
-            Track::Incline { theta, rb, o, s1, r_o } => {
+            Track::Incline {
+                theta,
+                rb,
+                o,
+                s1,
+                r_o,
+            } => {
                 let (st, ct) = theta.sin_cos();
                 if s <= s1 {
                     // Point where the incline meets the blend, offset by R_o along its normal.
                     let p = [-o[1] * st + r_o * st, o[1] * (1.0 - ct) + r_o * ct];
                     let back = s1 - s;
-                    PathPoint { c: V3::new(p[0] - back * ct, p[1] + back * st, 0.0), t: V3::new(ct, -st, 0.0), kappa: 0.0 }
+                    PathPoint {
+                        c: V3::new(p[0] - back * ct, p[1] + back * st, 0.0),
+                        t: V3::new(ct, -st, 0.0),
+                        kappa: 0.0,
+                    }
                 } else if s <= s1 + rb * theta {
                     let a = theta - (s - s1) / rb;
                     let (sa, ca) = a.sin_cos();
-                    PathPoint { c: V3::new(o[0] - rb * sa, o[1] - rb * ca, 0.0), t: V3::new(ca, -sa, 0.0), kappa: 1.0 / rb }
+                    PathPoint {
+                        c: V3::new(o[0] - rb * sa, o[1] - rb * ca, 0.0),
+                        t: V3::new(ca, -sa, 0.0),
+                        kappa: 1.0 / rb,
+                    }
                 } else {
                     let x = s - (s1 + rb * theta);
-                    PathPoint { c: V3::new(x, r_o, 0.0), t: V3::x(), kappa: 0.0 }
+                    PathPoint {
+                        c: V3::new(x, r_o, 0.0),
+                        t: V3::x(),
+                        kappa: 0.0,
+                    }
                 }
             }
         }

@@ -1,1 +1,395 @@
-fn main(){}
+//! `gsa`: the command line. Thin: reads TOML, calls the library's jobs, writes CSV/SVG/JSON.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use gsa::jobs::{self, output};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(
+    name = "gsa",
+    version,
+    about = "Granular sloshing absorber simulator (DEM, SI units)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(clap::Args, Clone)]
+struct Common {
+    /// TOML configuration; built-in defaults when omitted.
+    #[arg(long, short)]
+    config: Option<PathBuf>,
+    /// Folder for CSV time series (and charts).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Worker threads (overrides solver.threads; 0 = all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// The lab prototype's free decay with and without sand: damping figures and a plot.
+    Demo {
+        /// Simulated time of each decay (s).
+        #[arg(long, default_value_t = 8.0)]
+        duration: f64,
+        /// Folder for the plot, CSVs and summary.
+        #[arg(long, default_value = "gsa-demo")]
+        out: PathBuf,
+        /// Print the summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Steady rotation of the container at a list of speeds.
+    Drum(Common),
+    /// Free decay of a structure carrying the absorber.
+    Decay(Common),
+    /// Roll-down from an incline onto a flat floor.
+    Rolldown(Common),
+    /// A structure with the absorber under ground motion (config required).
+    Run(Common),
+    /// DEM throughput on the drum slice at 1x, 10x, 100x grains, 1 and 2 threads.
+    Bench {
+        /// Grain multiples, e.g. 1,10,100.
+        #[arg(long, value_delimiter = ',')]
+        scales: Option<Vec<usize>>,
+        /// Thread counts, e.g. 1,2.
+        #[arg(long, value_delimiter = ',')]
+        threads: Option<Vec<usize>>,
+        /// Particle-steps timed per case.
+        #[arg(long)]
+        particle_steps: Option<f64>,
+        /// Print the summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn bar(label: &str) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(Some(1000), indicatif::ProgressDrawTarget::stderr());
+    pb.set_style(
+        ProgressStyle::with_template("{msg:>10} [{bar:40}] {percent:>3}% eta {eta}")
+            .unwrap()
+            .progress_chars("=> "),
+    );
+    pb.set_message(label.to_string());
+    pb
+}
+
+fn load<T: serde::de::DeserializeOwned + Default>(c: &Common) -> Result<T> {
+    match &c.config {
+        Some(p) => Ok(jobs::read_toml(&p.display().to_string())?),
+        None => Ok(T::default()),
+    }
+}
+
+fn emit<T: Serialize>(json: bool, summary: &T, text: impl FnOnce(&T)) -> Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(summary)?);
+    } else {
+        text(summary);
+    }
+    Ok(())
+}
+
+fn write_json<T: Serialize>(dir: &Path, name: &str, v: &T) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string_pretty(v)?)
+        .with_context(|| format!("writing {}", p.display()))
+}
+
+fn fmt_zeta(z: &[f64]) -> String {
+    z.iter()
+        .take(4)
+        .map(|x| format!("{:.4}", x))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Demo {
+            duration,
+            out,
+            json,
+        } => demo(duration, &out, json),
+        Cmd::Drum(c) => {
+            let mut job: jobs::DrumJob = load(&c)?;
+            if let Some(t) = c.threads {
+                job.absorber.solver.threads = t;
+            }
+            let pb = bar("drum");
+            let (sum, series) = jobs::drum(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
+            pb.finish_and_clear();
+            if let Some(dir) = &c.out {
+                output::write_csv(
+                    &dir.join("drum.csv"),
+                    &jobs::ABSORBER_COLUMNS,
+                    series.iter().map(jobs::absorber_row),
+                )?;
+                write_json(dir, "summary.json", &sum)?;
+            }
+            emit(c.json, &sum, |s| {
+                println!(
+                    "{} grains, dt {:.3e} s, {:.3e} particle-steps/s, energy balance error {:.2e}",
+                    s.stats.particles,
+                    s.stats.dem_dt_s,
+                    s.stats.particle_steps_per_s,
+                    s.stats.energy_balance_rel_error
+                );
+                println!(
+                    "{:>10} {:>14} {:>8} {:>8} {:>8} {:>6}",
+                    "omega", "dissipation_W", "shear", "wall", "neighb", "centr"
+                );
+                for p in &s.speeds {
+                    println!(
+                        "{:>10.2} {:>14.4e} {:>8.3} {:>8.3} {:>8.2} {:>6}",
+                        p.omega_rad_s,
+                        p.dissipation_w,
+                        p.shear_fraction,
+                        p.wall_contact_fraction,
+                        p.mean_neighbours,
+                        p.centrifuged
+                    );
+                }
+            })
+        }
+        Cmd::Decay(c) => {
+            let mut job: jobs::DecayJob = load(&c)?;
+            if let Some(t) = c.threads {
+                job.absorber.solver.threads = t;
+            }
+            let pb = bar("decay");
+            let (sum, series) = jobs::decay(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
+            pb.finish_and_clear();
+            if let Some(dir) = &c.out {
+                output::write_csv(
+                    &dir.join("decay.csv"),
+                    &jobs::CoupledSeries::header(),
+                    series.rows(),
+                )?;
+                write_json(dir, "summary.json", &sum)?;
+            }
+            emit(c.json, &sum, |s| {
+                println!(
+                    "structure {:.4} Hz, container on track {:?} Hz, mass ratio {:.4}",
+                    s.structure_freq_hz, s.absorber_freq_hz, s.mass_ratio
+                );
+                println!(
+                    "peaks (m): {}",
+                    s.peaks_m
+                        .iter()
+                        .take(8)
+                        .map(|x| format!("{x:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                );
+                println!("zeta 1 cycle: {}", fmt_zeta(&s.zeta_log_decrement.cycles_1));
+                println!(
+                    "zeta 3 cycles: {}",
+                    fmt_zeta(&s.zeta_log_decrement.cycles_3)
+                );
+                println!(
+                    "{} grains, {:.3e} particle-steps/s, energy balance error {:.2e}",
+                    s.stats.particles,
+                    s.stats.particle_steps_per_s,
+                    s.stats.energy_balance_rel_error
+                );
+            })
+        }
+        Cmd::Rolldown(c) => {
+            let mut job: jobs::RolldownJob = load(&c)?;
+            if let Some(t) = c.threads {
+                job.absorber.solver.threads = t;
+            }
+            let pb = bar("rolldown");
+            let (sum, series) = jobs::rolldown(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
+            pb.finish_and_clear();
+            if let Some(dir) = &c.out {
+                output::write_csv(
+                    &dir.join("rolldown.csv"),
+                    &jobs::ABSORBER_COLUMNS,
+                    series.iter().map(jobs::absorber_row),
+                )?;
+                write_json(dir, "summary.json", &sum)?;
+            }
+            emit(c.json, &sum, |s| {
+                println!(
+                    "stopping distance {:?} m, stop time {:?} s, speed on the floor {:.3} m/s",
+                    s.stopping_distance_m, s.stop_time_s, s.floor_speed_m_s
+                );
+                println!(
+                    "{} grains, {:.3e} particle-steps/s, energy balance error {:.2e}",
+                    s.stats.particles,
+                    s.stats.particle_steps_per_s,
+                    s.stats.energy_balance_rel_error
+                );
+            })
+        }
+        Cmd::Run(c) => {
+            let p = c
+                .config
+                .as_ref()
+                .context("gsa run needs --config FILE with a [run] section (ground motion)")?;
+            let mut job: jobs::RunJob = jobs::read_toml(&p.display().to_string())?;
+            if let Some(t) = c.threads {
+                job.absorber.solver.threads = t;
+            }
+            let pb = bar("run");
+            let (sum, series) = jobs::run(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
+            pb.finish_and_clear();
+            if let Some(dir) = &c.out {
+                output::write_csv(
+                    &dir.join("run.csv"),
+                    &jobs::CoupledSeries::header(),
+                    series.rows(),
+                )?;
+                write_json(dir, "summary.json", &sum)?;
+            }
+            emit(c.json, &sum, |s| {
+                println!(
+                    "peak displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
+                    s.with_absorber.peak_displacement_m,
+                    s.bare.peak_displacement_m,
+                    100.0 * s.peak_displacement_reduction
+                );
+                println!(
+                    "RMS displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
+                    s.with_absorber.rms_displacement_m,
+                    s.bare.rms_displacement_m,
+                    100.0 * s.rms_displacement_reduction
+                );
+                println!(
+                    "{} grains, {:.3e} particle-steps/s, energy balance error {:.2e}",
+                    s.stats.particles,
+                    s.stats.particle_steps_per_s,
+                    s.stats.energy_balance_rel_error
+                );
+            })
+        }
+        Cmd::Bench {
+            scales,
+            threads,
+            particle_steps,
+            json,
+        } => {
+            let mut s = jobs::bench::BenchSettings::default();
+            if let Some(v) = scales {
+                s.scales = v;
+            }
+            if let Some(v) = threads {
+                s.threads = v;
+            }
+            if let Some(v) = particle_steps {
+                s.particle_steps = v;
+            }
+            eprintln!(
+                "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s"
+            );
+            let sum = jobs::bench::run(&s, &|c| {
+                eprintln!(
+                    "{:>9} grains {:>2} threads: {:>10.3e} particle-steps/s {:>9.1} us/step {:>6.0} B/grain",
+                    c.particles,
+                    c.threads,
+                    c.particle_steps_per_s,
+                    c.us_per_step,
+                    c.bytes_per_grain
+                )
+            })?;
+            emit(json, &sum, |s| {
+                println!(
+                    "base slice {} grains, settled in {:.1} s wall",
+                    s.base_particles, s.settle_wall_s
+                )
+            })
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct DemoSummary {
+    empty: jobs::DecaySummary,
+    sand: jobs::DecaySummary,
+}
+
+/// The lab prototype (physics.md section 8) on the 0.7 m track, released from 65 mm: the
+/// empty container and 1 % fill. A 20 mm periodic slice stands in for the 200 mm container.
+fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
+    let mut sand = jobs::DecayJob::default();
+    sand.decay.duration_s = duration;
+    sand.absorber.charge.fill_level = Some(0.01);
+    sand.absorber.charge.slice_length_m = Some(0.02);
+    let mut empty = sand.clone();
+    empty.absorber.charge.fill_level = Some(0.0);
+    let pb = bar("empty");
+    let (se, te) = jobs::decay(&empty, &|f| pb.set_position((f * 1000.0) as u64))?;
+    pb.finish_and_clear();
+    let pb = bar("1 % sand");
+    let (ss, ts) = jobs::decay(&sand, &|f| pb.set_position((f * 1000.0) as u64))?;
+    pb.finish_and_clear();
+    output::write_csv(
+        &out.join("decay_empty.csv"),
+        &jobs::CoupledSeries::header(),
+        te.rows(),
+    )?;
+    output::write_csv(
+        &out.join("decay_sand.csv"),
+        &jobs::CoupledSeries::header(),
+        ts.rows(),
+    )?;
+    let plot = out.join("decay.svg");
+    output::plot_lines(
+        &plot,
+        "Lab prototype free decay, 0.7 m track, from 65 mm",
+        "time (s)",
+        "structure displacement (m)",
+        &[
+            output::Line {
+                label: "empty container",
+                points: &te.displacement(),
+            },
+            output::Line {
+                label: "1 % sand fill",
+                points: &ts.displacement(),
+            },
+        ],
+    )?;
+    let sum = DemoSummary {
+        empty: se,
+        sand: ss,
+    };
+    write_json(out, "summary.json", &sum)?;
+    emit(json, &sum, |s| {
+        println!(
+            "lab prototype: structure {:.3} Hz, container on the 0.7 m track {:.3} Hz",
+            s.sand.structure_freq_hz,
+            s.sand.absorber_freq_hz.unwrap_or(0.0)
+        );
+        for (name, d) in [("empty container", &s.empty), ("1 % sand fill", &s.sand)] {
+            println!(
+                "{name:>16}: mass ratio {:.4}, zeta (1 cycle) {}, zeta (3 cycles) {}",
+                d.mass_ratio,
+                fmt_zeta(&d.zeta_log_decrement.cycles_1),
+                fmt_zeta(&d.zeta_log_decrement.cycles_3)
+            );
+        }
+        println!(
+            "sand: {} grains (20 mm slice), dt {:.2e} s, {:.2e} particle-steps/s, energy balance error {:.2e}",
+            s.sand.stats.particles,
+            s.sand.stats.dem_dt_s,
+            s.sand.stats.particle_steps_per_s,
+            s.sand.stats.energy_balance_rel_error
+        );
+        println!("plot: {}", plot.display());
+    })
+}

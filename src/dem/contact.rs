@@ -92,7 +92,13 @@ impl LinearSpringDashpot {
     /// when the force vanishes, before the overlap does, and rebound faster (e = 0.6 would come
     /// out as 0.63).
     pub fn new(k_n: f64, k_t: f64, restitution: f64, mu: f64, mu_r: f64) -> Self {
-        Self { k_n, k_t, beta: beta_for_restitution(restitution), mu, mu_r }
+        Self {
+            k_n,
+            k_t,
+            beta: beta_for_restitution(restitution),
+            mu,
+            mu_r,
+        }
     }
 }
 
@@ -116,7 +122,11 @@ pub fn beta_for_restitution(e: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, std::f64::consts::FRAC_1_SQRT_2);
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
-        if clamped_restitution(mid) > e { lo = mid } else { hi = mid }
+        if clamped_restitution(mid) > e {
+            lo = mid
+        } else {
+            hi = mid
+        }
     }
     0.5 * (lo + hi)
 }
@@ -162,7 +172,11 @@ impl ContactLaw for LinearSpringDashpot {
             let c_t = 2.0 * self.beta * sqrt_m * self.k_t.sqrt();
             let f = -xi * self.k_t - v_t * c_t;
             let f2 = f.norm_squared();
-            if f2 > cap * cap { f * (cap / f2.sqrt()) } else { f }
+            if f2 > cap * cap {
+                f * (cap / f2.sqrt())
+            } else {
+                f
+            }
         };
         h.xi = xi;
         let f_t_damp = f_t + xi * self.k_t;

@@ -22,6 +22,7 @@ use contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
 use neighbours::{BLOCK, NeighbourList};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::time::Instant;
 pub use walls::{CylinderWalls, WallMotion};
 
 /// Index of the normal part in per-kind arrays.
@@ -51,10 +52,24 @@ pub struct Grains {
 impl Grains {
     /// Solid spheres of `density` (kg/m^3) at rest at `pos` with radii `radius` (m).
     pub fn new(pos: Vec<V3>, radius: Vec<f64>, density: f64) -> Self {
-        let mass: Vec<f64> = radius.iter().map(|r| density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r).collect();
-        let inertia = mass.iter().zip(&radius).map(|(m, r)| 0.4 * m * r * r).collect();
+        let mass: Vec<f64> = radius
+            .iter()
+            .map(|r| density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .collect();
+        let inertia = mass
+            .iter()
+            .zip(&radius)
+            .map(|(m, r)| 0.4 * m * r * r)
+            .collect();
         let n = pos.len();
-        Grains { pos, vel: vec![V3::zeros(); n], omega: vec![V3::zeros(); n], radius, mass, inertia }
+        Grains {
+            pos,
+            vel: vec![V3::zeros(); n],
+            omega: vec![V3::zeros(); n],
+            radius,
+            mass,
+            inertia,
+        }
     }
     /// Number of grains.
     pub fn len(&self) -> usize {
@@ -88,6 +103,9 @@ pub struct StepEnv {
     pub wall: WallMotion,
     /// Step (s).
     pub dt: f64,
+    /// Viscous drag rate on every grain, force -m drag v (1/s). Only the start-up settling
+    /// uses it, to reach rest sooner; 0 in every run whose energy is booked.
+    pub drag: f64,
 }
 
 /// Sums over one step, combined in a fixed order.
@@ -151,6 +169,33 @@ impl StepTotals {
     }
 }
 
+/// Grains below which a stage runs on the calling thread: waking the pool costs more than
+/// it saves. Blocks and their order are the same either way, so results do not change.
+const PARALLEL_MIN_GRAINS: usize = 3 * BLOCK;
+
+/// Nearest periodic image of a separation `dz` with period `l` (m), for |dz| < 1.5 l.
+#[inline(always)]
+pub(crate) fn min_image(dz: f64, l: f64) -> f64 {
+    if dz > 0.5 * l {
+        dz - l
+    } else if dz < -0.5 * l {
+        dz + l
+    } else {
+        dz
+    }
+}
+
+fn parallel(n: usize) -> bool {
+    n >= PARALLEL_MIN_GRAINS && rayon::current_num_threads() > 1
+}
+
+fn sum_totals(parts: &[StepTotals]) -> StepTotals {
+    parts.iter().fold(StepTotals::default(), |mut a, t| {
+        a.add(t);
+        a
+    })
+}
+
 /// Counters of the solver's work.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct Counters {
@@ -158,6 +203,26 @@ pub struct Counters {
     pub steps: u64,
     /// Neighbour list builds.
     pub rebuilds: u64,
+    /// Grain-grain contacts summed over steps (for the contact share of listed pairs).
+    pub contacts: u64,
+    /// Listed pairs summed over steps.
+    pub listed: u64,
+    /// Wall time per stage: not state, so a snapshot does not carry it.
+    #[serde(skip)]
+    pub timers: StageTimers,
+}
+
+/// Wall time spent in each stage of the step (s).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageTimers {
+    /// Drift stage.
+    pub drift_s: f64,
+    /// Neighbour-list rebuilds.
+    pub rebuild_s: f64,
+    /// Pair stage.
+    pub pair_s: f64,
+    /// Gather stage.
+    pub gather_s: f64,
 }
 
 /// The DEM solver: grains, contact laws, optional cylinder walls, neighbour list, histories.
@@ -173,6 +238,8 @@ pub struct Dem<L: ContactLaw> {
     skin: f64,
     list: NeighbourList,
     pair_hist: Vec<ContactHistory>,
+    /// 1 where the pair was in contact at the last step (its history is non-zero only there).
+    active: Vec<u8>,
     wall_hist: Vec<[ContactHistory; 3]>,
     #[serde(skip)]
     slots: Vec<Slot>,
@@ -183,7 +250,14 @@ pub struct Dem<L: ContactLaw> {
 impl<L: ContactLaw> Dem<L> {
     /// A solver over `grains` with laws for grain-grain and grain-wall contacts, optional
     /// walls, optional period along z (m) and neighbour skin (m).
-    pub fn new(grains: Grains, law_gg: L, law_gw: L, walls: Option<CylinderWalls>, period_z: Option<f64>, skin: f64) -> Self {
+    pub fn new(
+        grains: Grains,
+        law_gg: L,
+        law_gw: L,
+        walls: Option<CylinderWalls>,
+        period_z: Option<f64>,
+        skin: f64,
+    ) -> Self {
         let n = grains.len();
         let mut dem = Dem {
             grains,
@@ -194,6 +268,7 @@ impl<L: ContactLaw> Dem<L> {
             skin,
             list: NeighbourList::default(),
             pair_hist: Vec::new(),
+            active: Vec::new(),
             wall_hist: vec![[ContactHistory::default(); 3]; n],
             slots: Vec::new(),
             counters: Counters::default(),
@@ -207,27 +282,81 @@ impl<L: ContactLaw> Dem<L> {
     pub fn law(&self) -> &L {
         &self.law_gg
     }
+    /// The grain-wall contact law.
+    pub fn wall_law(&self) -> &L {
+        &self.law_gw
+    }
+    /// The walls, if any.
+    pub fn walls(&self) -> Option<CylinderWalls> {
+        self.walls
+    }
+    /// Period along z (m), if periodic.
+    pub fn period_z(&self) -> Option<f64> {
+        self.period_z
+    }
+    /// Neighbour-list skin (m).
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+    /// Heap memory held by grains, lists, histories and slots (bytes).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let g = &self.grains;
+        let v3 = size_of::<V3>();
+        (g.pos.capacity() + g.vel.capacity() + g.omega.capacity()) * v3
+            + (g.radius.capacity() + g.mass.capacity() + g.inertia.capacity()) * 8
+            + (self.list.start.capacity()
+                + self.list.nbr.capacity()
+                + self.list.rev_start.capacity()
+                + self.list.rev_pair.capacity())
+                * 4
+            + self.list.ref_pos.capacity() * v3
+            + self.pair_hist.capacity() * size_of::<ContactHistory>()
+            + self.wall_hist.capacity() * size_of::<[ContactHistory; 3]>()
+            + self.slots.capacity() * size_of::<Slot>()
+    }
+    /// Neighbour-list pairs (each once).
+    pub fn pairs(&self) -> usize {
+        self.list.nbr.len()
+    }
 
     /// Largest stable step: the contact time of the lightest grain pair divided by `fraction`
     /// (s). None without grains.
     pub fn auto_dt(&self, fraction: f64) -> Option<f64> {
-        let m_min = self.grains.mass.iter().cloned().fold(f64::INFINITY, f64::min);
+        let m_min = self
+            .grains
+            .mass
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
         if !m_min.is_finite() {
             return None;
         }
-        Some(self.law_gg.contact_time(0.5 * m_min).min(self.law_gw.contact_time(m_min)) / fraction)
+        Some(
+            self.law_gg
+                .contact_time(0.5 * m_min)
+                .min(self.law_gw.contact_time(m_min))
+                / fraction,
+        )
     }
 
     /// Kinetic energy of the grains, translation and rotation (J).
     pub fn kinetic_energy(&self) -> f64 {
         let g = &self.grains;
-        (0..g.len()).map(|i| 0.5 * g.mass[i] * g.vel[i].norm_squared() + 0.5 * g.inertia[i] * g.omega[i].norm_squared()).sum()
+        (0..g.len())
+            .map(|i| {
+                0.5 * g.mass[i] * g.vel[i].norm_squared()
+                    + 0.5 * g.inertia[i] * g.omega[i].norm_squared()
+            })
+            .sum()
     }
 
     /// Potential energy -sum m g . x in the field `gravity` (J), zero at the origin.
     pub fn potential_energy(&self, gravity: V3) -> f64 {
         let g = &self.grains;
-        (0..g.len()).map(|i| -g.mass[i] * gravity.dot(&g.pos[i])).sum()
+        (0..g.len())
+            .map(|i| -g.mass[i] * gravity.dot(&g.pos[i]))
+            .sum()
     }
 
     /// Linear momentum of the grains (kg m/s).
@@ -264,7 +393,11 @@ impl<L: ContactLaw> Dem<L> {
     /// True when every grain state is finite.
     pub fn is_finite(&self) -> bool {
         let g = &self.grains;
-        g.pos.iter().chain(&g.vel).chain(&g.omega).all(|v| v.iter().all(|x| x.is_finite()))
+        g.pos
+            .iter()
+            .chain(&g.vel)
+            .chain(&g.omega)
+            .all(|v| v.iter().all(|x| x.is_finite()))
     }
 
     fn rebuild(&mut self, origin: V3) {
@@ -275,26 +408,31 @@ impl<L: ContactLaw> Dem<L> {
         }
         let old = std::mem::take(&mut self.list);
         let old_hist = std::mem::take(&mut self.pair_hist);
-        let mut list = NeighbourList::build(&self.grains.pos, &self.grains.radius, self.skin, self.period_z, origin);
+        let old_active = std::mem::take(&mut self.active);
+        let mut list = NeighbourList::build(
+            &self.grains.pos,
+            &self.grains.radius,
+            self.skin,
+            self.period_z,
+            origin,
+        );
         list.builds = old.builds + 1;
-        // Carry each surviving pair's spring history over to its new slot.
-        let n = self.grains.len();
+        // Carry the spring history of the pairs in contact over to their new slots: a pair in
+        // contact is within the skin, so it is in the new list too.
         let mut hist = vec![ContactHistory::default(); list.nbr.len()];
-        if !old.start.is_empty() {
-            hist.par_chunks_mut(1)
-                .zip(list.nbr.par_iter())
-                .enumerate()
-                .for_each(|(k, (h, &j))| {
-                    // The owner i of pair k: last i with start[i] <= k.
-                    let i = list.start.partition_point(|&s| s as usize <= k) - 1;
-                    if i < n
-                        && let Some(ko) = old.find(i, j)
-                    {
-                        h[0] = old_hist[ko];
-                    }
-                });
+        let mut active = vec![0u8; list.nbr.len()];
+        for i in 0..old.start.len().saturating_sub(1) {
+            for ko in old.pairs_of(i) {
+                if old_active[ko] != 0
+                    && let Some(k) = list.find(i, old.nbr[ko])
+                {
+                    hist[k] = old_hist[ko];
+                    active[k] = 1;
+                }
+            }
         }
         self.pair_hist = hist;
+        self.active = active;
         self.slots = vec![Slot::default(); list.nbr.len()];
         self.list = list;
         self.counters.rebuilds += 1;
@@ -303,17 +441,29 @@ impl<L: ContactLaw> Dem<L> {
     /// One DEM step of `env.dt` (s). Walls, if any, are at `env.wall` at the midpoint.
     pub fn step(&mut self, env: &StepEnv) -> StepTotals {
         let half = 0.5 * env.dt;
+        let t0 = Instant::now();
         // Stage 1: half drift; largest displacement since the last build (relative to the walls).
         let moved = self.drift(half, env.wall.centre);
+        let t1 = Instant::now();
         // Stage 2: rebuild when a pair may have closed the skin.
         if moved > 0.25 * self.skin * self.skin || self.slots.len() != self.list.nbr.len() {
             self.rebuild(env.wall.centre);
         }
+        let t2 = Instant::now();
         // Stage 3: pair forces.
         let mut totals = self.pair_stage(env.dt);
+        let t3 = Instant::now();
         // Stage 4: gather, walls, kick, second half drift.
         totals.add(&self.gather_stage(env));
-        self.counters.steps += 1;
+        let t4 = Instant::now();
+        let c = &mut self.counters;
+        c.steps += 1;
+        c.timers.drift_s += (t1 - t0).as_secs_f64();
+        c.timers.rebuild_s += (t2 - t1).as_secs_f64();
+        c.timers.pair_s += (t3 - t2).as_secs_f64();
+        c.timers.gather_s += (t4 - t3).as_secs_f64();
+        c.contacts += totals.gg_contacts as u64;
+        c.listed += self.list.nbr.len() as u64;
         totals
     }
 
@@ -322,26 +472,34 @@ impl<L: ContactLaw> Dem<L> {
     fn drift(&mut self, dt: f64, origin: V3) -> f64 {
         let shift = origin - self.list.ref_origin;
         let refp = &self.list.ref_pos;
-        self.grains
-            .pos
-            .par_chunks_mut(BLOCK)
-            .zip(self.grains.vel.par_chunks(BLOCK))
-            .enumerate()
-            .map(|(b, (p, v))| {
-                let mut m = 0.0f64;
-                for k in 0..p.len() {
-                    p[k] += v[k] * dt;
-                    let mut d = p[k] - refp[b * BLOCK + k] - shift;
-                    if let Some(l) = self.period_z {
-                        d.z -= l * (d.z / l).round();
-                    }
-                    m = m.max(d.norm_squared());
+        let period = self.period_z;
+        let body = |(b, (p, v)): (usize, (&mut [V3], &[V3]))| {
+            let mut m = 0.0f64;
+            for k in 0..p.len() {
+                p[k] += v[k] * dt;
+                let mut d = p[k] - refp[b * BLOCK + k] - shift;
+                if let Some(l) = period {
+                    d.z = min_image(d.z, l);
                 }
-                m
-            })
-            .collect::<Vec<f64>>()
-            .into_iter()
-            .fold(0.0, f64::max)
+                m = m.max(d.norm_squared());
+            }
+            m
+        };
+        let (pos, vel) = (&mut self.grains.pos, &self.grains.vel);
+        let parts: Vec<f64> = if parallel(pos.len()) {
+            pos.par_chunks_mut(BLOCK)
+                .zip(vel.par_chunks(BLOCK))
+                .enumerate()
+                .map(body)
+                .collect()
+        } else {
+            pos.chunks_mut(BLOCK)
+                .zip(vel.chunks(BLOCK))
+                .enumerate()
+                .map(body)
+                .collect()
+        };
+        parts.into_iter().fold(0.0, f64::max)
     }
 
     fn pair_stage(&mut self, dt: f64) -> StepTotals {
@@ -351,72 +509,85 @@ impl<L: ContactLaw> Dem<L> {
         // Split histories and slots into the k-ranges owned by each block of grains.
         let mut hs = Vec::with_capacity(nb);
         let mut ss = Vec::with_capacity(nb);
-        let (mut hr, mut sr) = (&mut self.pair_hist[..], &mut self.slots[..]);
+        let (mut hr, mut sr, mut ar) = (&mut self.pair_hist[..], &mut self.slots[..], &mut self.active[..]);
         for b in 0..nb {
             let len = (list.start[((b + 1) * BLOCK).min(n)] - list.start[b * BLOCK]) as usize;
             let (h, h2) = hr.split_at_mut(len);
             let (s, s2) = sr.split_at_mut(len);
+            let (a, a2) = ar.split_at_mut(len);
             hs.push(h);
-            ss.push(s);
+            ss.push((s, a));
             hr = h2;
             sr = s2;
+            ar = a2;
         }
         let g = &self.grains;
         let law = &self.law_gg;
         let period = self.period_z;
-        hs.into_par_iter()
-            .zip(ss.into_par_iter())
-            .enumerate()
-            .map(|(b, (hist, slots))| {
-                let mut t = StepTotals::default();
-                let k0 = list.start[b * BLOCK] as usize;
-                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    let (pi, vi, wi, ri, mi) = (g.pos[i], g.vel[i], g.omega[i], g.radius[i], g.mass[i]);
-                    for k in list.pairs_of(i) {
-                        let j = list.nbr[k] as usize;
-                        let mut d = pi - g.pos[j];
-                        if let Some(l) = period {
-                            d.z -= l * (d.z / l).round();
-                        }
-                        let rj = g.radius[j];
-                        let rs = ri + rj;
-                        let d2 = d.norm_squared();
-                        let (h, s) = (&mut hist[k - k0], &mut slots[k - k0]);
-                        if d2 >= rs * rs {
-                            *h = ContactHistory::default();
-                            s.f_n = 0.0;
-                            continue;
-                        }
-                        let dist = d2.sqrt();
-                        let nrm = d / dist;
-                        let mj = g.mass[j];
-                        let c = ContactInput {
-                            overlap: rs - dist,
-                            normal: nrm,
-                            v_rel: vi - g.vel[j] - (wi * ri + g.omega[j] * rj).cross(&nrm),
-                            w_rel: wi - g.omega[j],
-                            m_eff: mi * mj / (mi + mj),
-                            r_eff: ri * rj / rs,
-                            dt,
-                        };
-                        let f: ContactForce = law.force(&c, h);
-                        *s = Slot { n: nrm, f_n: f.f_n, f_t: f.f_t, m_r: f.m_r, f_n_damp: f.f_n_damp, f_t_damp: f.f_t_damp };
-                        for q in 0..3 {
-                            t.spring_gg[q] += f.energy[q];
-                        }
-                        t.slip_gg[0] += f.slip[0];
-                        t.slip_gg[1] += f.slip[1];
-                        t.gg_contacts += 1;
+        let body = |(b, (hist, (slots, act))): (usize, (&mut [ContactHistory], (&mut [Slot], &mut [u8])))| {
+            let mut t = StepTotals::default();
+            let k0 = list.start[b * BLOCK] as usize;
+            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                let (pi, vi, wi, ri, mi) = (g.pos[i], g.vel[i], g.omega[i], g.radius[i], g.mass[i]);
+                for k in list.pairs_of(i) {
+                    let j = list.nbr[k] as usize;
+                    let mut d = pi - g.pos[j];
+                    if let Some(l) = period {
+                        d.z = min_image(d.z, l);
                     }
+                    let rj = g.radius[j];
+                    let rs = ri + rj;
+                    let d2 = d.norm_squared();
+                    let (h, s, a) = (&mut hist[k - k0], &mut slots[k - k0], &mut act[k - k0]);
+                    if d2 >= rs * rs {
+                        if *a != 0 {
+                            *h = ContactHistory::default();
+                            *a = 0;
+                        }
+                        continue;
+                    }
+                    *a = 1;
+                    let dist = d2.sqrt();
+                    let nrm = d / dist;
+                    let mj = g.mass[j];
+                    let c = ContactInput {
+                        overlap: rs - dist,
+                        normal: nrm,
+                        v_rel: vi - g.vel[j] - (wi * ri + g.omega[j] * rj).cross(&nrm),
+                        w_rel: wi - g.omega[j],
+                        m_eff: mi * mj / (mi + mj),
+                        r_eff: ri * rj / rs,
+                        dt,
+                    };
+                    let f: ContactForce = law.force(&c, h);
+                    *s = Slot {
+                        n: nrm,
+                        f_n: f.f_n,
+                        f_t: f.f_t,
+                        m_r: f.m_r,
+                        f_n_damp: f.f_n_damp,
+                        f_t_damp: f.f_t_damp,
+                    };
+                    for q in 0..3 {
+                        t.spring_gg[q] += f.energy[q];
+                    }
+                    t.slip_gg[0] += f.slip[0];
+                    t.slip_gg[1] += f.slip[1];
+                    t.gg_contacts += 1;
                 }
-                t
-            })
-            .collect::<Vec<_>>()
-            .iter()
-            .fold(StepTotals::default(), |mut a, t| {
-                a.add(t);
-                a
-            })
+            }
+            t
+        };
+        let parts: Vec<StepTotals> = if parallel(n) {
+            hs.into_par_iter()
+                .zip(ss.into_par_iter())
+                .enumerate()
+                .map(body)
+                .collect()
+        } else {
+            hs.into_iter().zip(ss).enumerate().map(body).collect()
+        };
+        sum_totals(&parts)
     }
 
     fn gather_stage(&mut self, env: &StepEnv) -> StepTotals {
@@ -425,90 +596,125 @@ impl<L: ContactLaw> Dem<L> {
         let g_eff = env.gravity - env.frame_accel;
         let list = &self.list;
         let slots = &self.slots;
+        let active = &self.active;
         let walls = self.walls;
         let law_w = &self.law_gw;
         let period = self.period_z;
-        let Grains { pos, vel, omega, radius, mass, inertia } = &mut self.grains;
+        let Grains {
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+            inertia,
+        } = &mut self.grains;
         let (radius, mass, inertia) = (&*radius, &*mass, &*inertia);
-        pos.par_chunks_mut(BLOCK)
-            .zip(vel.par_chunks_mut(BLOCK))
-            .zip(omega.par_chunks_mut(BLOCK))
-            .zip(self.wall_hist.par_chunks_mut(BLOCK))
-            .enumerate()
-            .map(|(b, (((pos, vel), omg), wh))| {
-                let mut t = StepTotals::default();
-                for q in 0..pos.len() {
-                    let i = b * BLOCK + q;
-                    let (ri, mi) = (radius[i], mass[i]);
-                    let mut f = V3::zeros();
-                    let mut tq = V3::zeros();
-                    // Dashpot parts, for the dissipation books: normal force, tangential force
-                    // and its torque.
-                    let mut d_n = V3::zeros();
-                    let mut d_t = V3::zeros();
-                    let mut d_tq = V3::zeros();
-                    for k in list.pairs_of(i) {
-                        let s = &slots[k];
-                        if s.f_n == 0.0 {
-                            continue;
-                        }
-                        f += s.n * s.f_n + s.f_t;
-                        tq += s.m_r - s.n.cross(&s.f_t) * ri;
-                        d_n += s.n * s.f_n_damp;
-                        d_t += s.f_t_damp;
-                        d_tq -= s.n.cross(&s.f_t_damp) * ri;
+        type Chunk<'a> = (
+            usize,
+            (
+                ((&'a mut [V3], &'a mut [V3]), &'a mut [V3]),
+                &'a mut [[ContactHistory; 3]],
+            ),
+        );
+        let body = |(b, (((pos, vel), omg), wh)): Chunk| {
+            let mut t = StepTotals::default();
+            for q in 0..pos.len() {
+                let i = b * BLOCK + q;
+                let (ri, mi) = (radius[i], mass[i]);
+                let mut f = V3::zeros();
+                let mut tq = V3::zeros();
+                // Dashpot parts, for the dissipation books: normal force, tangential force
+                // and its torque.
+                let mut d_n = V3::zeros();
+                let mut d_t = V3::zeros();
+                let mut d_tq = V3::zeros();
+                for k in list.pairs_of(i) {
+                    if active[k] == 0 {
+                        continue;
                     }
-                    for &k in list.rev_of(i) {
-                        let s = &slots[k as usize];
-                        if s.f_n == 0.0 {
-                            continue;
-                        }
-                        f -= s.n * s.f_n + s.f_t;
-                        tq -= s.m_r + s.n.cross(&s.f_t) * ri;
-                        d_n -= s.n * s.f_n_damp;
-                        d_t -= s.f_t_damp;
-                        d_tq -= s.n.cross(&s.f_t_damp) * ri;
-                    }
-                    let mut w = walls::WallForces::default();
-                    if let Some(cyl) = &walls {
-                        w = walls::wall_contacts(cyl, &env.wall, law_w, pos[q], vel[q], omg[q], ri, mi, dt, period.is_none(), &mut wh[q]);
-                    }
-                    let force = f + w.f + g_eff * mi;
-                    let torque = tq + w.torque;
-                    let v0 = vel[q];
-                    let w0 = omg[q];
-                    let v1 = v0 + force * (dt / mi);
-                    let w1 = w0 + torque * (dt / inertia[i]);
-                    let vm = (v0 + v1) * 0.5;
-                    let wm = (w0 + w1) * 0.5;
-                    t.damp_gg[0] += d_n.dot(&vm) * dt;
-                    t.damp_gg[1] += (d_t.dot(&vm) + d_tq.dot(&wm)) * dt;
-                    t.damp_gw[0] += w.damp_n.dot(&vm) * dt;
-                    t.damp_gw[1] += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
-                    t.frame_work -= env.frame_accel.dot(&vm) * mi * dt;
-                    for k in 0..3 {
-                        t.spring_gw[k] += w.energy[k];
-                    }
-                    for k in 0..2 {
-                        t.slip_gw[k] += w.slip[k];
-                        t.wall_damp_force[k] += w.damp_on_wall[k];
-                        t.wall_damp_torque_z[k] += w.damp_torque_on_wall[k];
-                    }
-                    t.wall_force += w.on_wall;
-                    t.wall_torque_z += w.torque_on_wall;
-                    t.wall_contacts += w.touches_cylinder as usize;
-                    t.kinetic += 0.5 * (mi * v1.norm_squared() + inertia[i] * w1.norm_squared());
-                    vel[q] = v1;
-                    omg[q] = w1;
-                    pos[q] += v1 * half;
+                    let s = &slots[k];
+                    f += s.n * s.f_n + s.f_t;
+                    tq += s.m_r - s.n.cross(&s.f_t) * ri;
+                    d_n += s.n * s.f_n_damp;
+                    d_t += s.f_t_damp;
+                    d_tq -= s.n.cross(&s.f_t_damp) * ri;
                 }
-                t
-            })
-            .collect::<Vec<_>>()
-            .iter()
-            .fold(StepTotals::default(), |mut a, t| {
-                a.add(t);
-                a
-            })
+                for &k in list.rev_of(i) {
+                    if active[k as usize] == 0 {
+                        continue;
+                    }
+                    let s = &slots[k as usize];
+                    f -= s.n * s.f_n + s.f_t;
+                    tq -= s.m_r + s.n.cross(&s.f_t) * ri;
+                    d_n -= s.n * s.f_n_damp;
+                    d_t -= s.f_t_damp;
+                    d_tq -= s.n.cross(&s.f_t_damp) * ri;
+                }
+                let mut w = walls::WallForces::default();
+                if let Some(cyl) = &walls {
+                    w = walls::wall_contacts(
+                        cyl,
+                        &env.wall,
+                        law_w,
+                        pos[q],
+                        vel[q],
+                        omg[q],
+                        ri,
+                        mi,
+                        dt,
+                        period.is_none(),
+                        &mut wh[q],
+                    );
+                }
+                let force = f + w.f + g_eff * mi - vel[q] * (mi * env.drag);
+                let torque = tq + w.torque;
+                let v0 = vel[q];
+                let w0 = omg[q];
+                let v1 = v0 + force * (dt / mi);
+                let w1 = w0 + torque * (dt / inertia[i]);
+                let vm = (v0 + v1) * 0.5;
+                let wm = (w0 + w1) * 0.5;
+                t.damp_gg[0] += d_n.dot(&vm) * dt;
+                t.damp_gg[1] += (d_t.dot(&vm) + d_tq.dot(&wm)) * dt;
+                t.damp_gw[0] += w.damp_n.dot(&vm) * dt;
+                t.damp_gw[1] += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
+                t.frame_work -= env.frame_accel.dot(&vm) * mi * dt;
+                for k in 0..3 {
+                    t.spring_gw[k] += w.energy[k];
+                }
+                for k in 0..2 {
+                    t.slip_gw[k] += w.slip[k];
+                    t.wall_damp_force[k] += w.damp_on_wall[k];
+                    t.wall_damp_torque_z[k] += w.damp_torque_on_wall[k];
+                }
+                t.wall_force += w.on_wall;
+                t.wall_torque_z += w.torque_on_wall;
+                t.wall_contacts += w.touches_cylinder as usize;
+                t.kinetic += 0.5 * (mi * v1.norm_squared() + inertia[i] * w1.norm_squared());
+                vel[q] = v1;
+                omg[q] = w1;
+                pos[q] += v1 * half;
+            }
+            t
+        };
+        let wh = &mut self.wall_hist;
+        let parts: Vec<StepTotals> = if parallel(pos.len()) {
+            pos.par_chunks_mut(BLOCK)
+                .zip(vel.par_chunks_mut(BLOCK))
+                .zip(omega.par_chunks_mut(BLOCK))
+                .zip(wh.par_chunks_mut(BLOCK))
+                .enumerate()
+                .map(body)
+                .collect()
+        } else {
+            pos.chunks_mut(BLOCK)
+                .zip(vel.chunks_mut(BLOCK))
+                .zip(omega.chunks_mut(BLOCK))
+                .zip(wh.chunks_mut(BLOCK))
+                .enumerate()
+                .map(body)
+                .collect()
+        };
+        sum_totals(&parts)
     }
 }

@@ -86,7 +86,11 @@ impl NeighbourList {
         let cell_of = |p: &V3| -> usize {
             let mut c = [0usize; 3];
             for a in 0..3 {
-                let h_a = if a == 2 && period_z.is_some() { period_z.unwrap() / dim[2] as f64 } else { h };
+                let h_a = if a == 2 && period_z.is_some() {
+                    period_z.unwrap() / dim[2] as f64
+                } else {
+                    h
+                };
                 let k = ((p[a] - lo[a]) / h_a).floor();
                 c[a] = (k.max(0.0) as usize).min(dim[a] - 1);
             }
@@ -141,13 +145,15 @@ impl NeighbourList {
                                     continue;
                                 }
                                 let cc = ((z as usize * dim[1]) + y as usize) * dim[0] + x as usize;
-                                for &j in &sorted[cell_start[cc] as usize..cell_start[cc + 1] as usize] {
+                                for &j in
+                                    &sorted[cell_start[cc] as usize..cell_start[cc + 1] as usize]
+                                {
                                     if (j as usize) <= i {
                                         continue;
                                     }
                                     let mut d = pos[i] - pos[j as usize];
                                     if periodic {
-                                        d.z -= pz * (d.z / pz).round();
+                                        d.z = super::min_image(d.z, pz);
                                     }
                                     let r = radius[i] + radius[j as usize] + skin;
                                     if d.norm_squared() < r * r {
@@ -190,13 +196,24 @@ impl NeighbourList {
             rev_pair[fill[j as usize] as usize] = k as u32;
             fill[j as usize] += 1;
         }
-        NeighbourList { start, nbr, rev_start, rev_pair, ref_pos: pos.to_vec(), ref_origin: origin, builds: 0 }
+        NeighbourList {
+            start,
+            nbr,
+            rev_start,
+            rev_pair,
+            ref_pos: pos.to_vec(),
+            ref_origin: origin,
+            builds: 0,
+        }
     }
 
     /// Index of the pair (i, j) in this list, if present.
     #[inline]
     pub fn find(&self, i: usize, j: u32) -> Option<usize> {
         let r = self.pairs_of(i);
-        self.nbr[r.clone()].binary_search(&j).ok().map(|k| r.start + k)
+        self.nbr[r.clone()]
+            .binary_search(&j)
+            .ok()
+            .map(|k| r.start + k)
     }
 }

@@ -66,6 +66,51 @@ pub struct WallForces {
     pub touches_cylinder: bool,
 }
 
+/// Grain state and step, as one wall contact needs them.
+#[derive(Clone, Copy)]
+struct GrainAt {
+    v: V3,
+    w: V3,
+    r: f64,
+    m: f64,
+    dt: f64,
+}
+
+/// One contact of grain `g` with a wall at point `q`, normal `n` (wall to grain).
+#[inline(always)]
+fn touch<L: ContactLaw>(law: &L, wall: &WallMotion, g: &GrainAt, h: &mut ContactHistory, n: V3, overlap: f64, q: V3, out: &mut WallForces) {
+    let c = ContactInput {
+        overlap,
+        normal: n,
+        v_rel: g.v - (g.w * g.r).cross(&n) - wall.velocity_at(q),
+        w_rel: g.w - V3::new(0.0, 0.0, wall.spin),
+        m_eff: g.m,
+        r_eff: g.r,
+        dt: g.dt,
+    };
+    let f = law.force(&c, h);
+    let force = n * f.f_n + f.f_t;
+    let arm = q - wall.centre;
+    let tz = |v: V3| arm.x * v.y - arm.y * v.x;
+    out.f += force;
+    out.torque += f.m_r - n.cross(&f.f_t) * g.r;
+    let dn = n * f.f_n_damp;
+    out.damp_n += dn;
+    out.damp_t += f.f_t_damp;
+    out.damp_torque -= n.cross(&f.f_t_damp) * g.r;
+    out.on_wall -= force;
+    out.torque_on_wall -= tz(force) + f.m_r.z;
+    out.damp_on_wall[0] -= dn;
+    out.damp_on_wall[1] -= f.f_t_damp;
+    out.damp_torque_on_wall[0] -= tz(dn);
+    out.damp_torque_on_wall[1] -= tz(f.f_t_damp);
+    for k in 0..3 {
+        out.energy[k] += f.energy[k];
+    }
+    out.slip[0] += f.slip[0];
+    out.slip[1] += f.slip[1];
+}
+
 /// Contacts of one grain with the cylinder and (when `ends`) the end walls. `hist` holds the
 /// history of the cylinder, z = 0 and z = length contacts.
 #[allow(clippy::too_many_arguments)]
@@ -84,59 +129,27 @@ pub fn wall_contacts<L: ContactLaw>(
     hist: &mut [ContactHistory; 3],
 ) -> WallForces {
     let mut out = WallForces::default();
+    let g = GrainAt { v, w, r, m, dt };
     let rel = p - wall.centre;
     let rho2 = rel.x * rel.x + rel.y * rel.y;
     let lim = cyl.radius - r;
-    // (normal from wall to grain, overlap, contact point) of each touching wall.
-    let touch = |h: &mut ContactHistory, n: V3, overlap: f64, q: V3, out: &mut WallForces| {
-        let c = ContactInput {
-            overlap,
-            normal: n,
-            v_rel: v - (w * r).cross(&n) - wall.velocity_at(q),
-            w_rel: w - V3::new(0.0, 0.0, wall.spin),
-            m_eff: m,
-            r_eff: r,
-            dt,
-        };
-        let f = law.force(&c, h);
-        let force = n * f.f_n + f.f_t;
-        let arm = q - wall.centre;
-        let tz = |v: V3| arm.x * v.y - arm.y * v.x;
-        out.f += force;
-        out.torque += f.m_r - n.cross(&f.f_t) * r;
-        let dn = n * f.f_n_damp;
-        out.damp_n += dn;
-        out.damp_t += f.f_t_damp;
-        out.damp_torque -= n.cross(&f.f_t_damp) * r;
-        out.on_wall -= force;
-        out.torque_on_wall -= tz(force) + f.m_r.z;
-        out.damp_on_wall[0] -= dn;
-        out.damp_on_wall[1] -= f.f_t_damp;
-        out.damp_torque_on_wall[0] -= tz(dn);
-        out.damp_torque_on_wall[1] -= tz(f.f_t_damp);
-        for k in 0..3 {
-            out.energy[k] += f.energy[k];
-        }
-        out.slip[0] += f.slip[0];
-        out.slip[1] += f.slip[1];
-    };
     if lim <= 0.0 || rho2 > lim * lim {
         let rho = rho2.sqrt();
         let u = V3::new(rel.x / rho, rel.y / rho, 0.0);
         let q = V3::new(wall.centre.x + u.x * cyl.radius, wall.centre.y + u.y * cyl.radius, p.z);
-        touch(&mut hist[0], -u, rho + r - cyl.radius, q, &mut out);
+        touch(law, wall, &g, &mut hist[0], -u, rho + r - cyl.radius, q, &mut out);
         out.touches_cylinder = true;
     } else {
         hist[0] = ContactHistory::default();
     }
     if ends {
         if p.z < r {
-            touch(&mut hist[1], V3::z(), r - p.z, V3::new(p.x, p.y, 0.0), &mut out);
+            touch(law, wall, &g, &mut hist[1], V3::z(), r - p.z, V3::new(p.x, p.y, 0.0), &mut out);
         } else {
             hist[1] = ContactHistory::default();
         }
         if p.z > cyl.length - r {
-            touch(&mut hist[2], -V3::z(), p.z + r - cyl.length, V3::new(p.x, p.y, cyl.length), &mut out);
+            touch(law, wall, &g, &mut hist[2], -V3::z(), p.z + r - cyl.length, V3::new(p.x, p.y, cyl.length), &mut out);
         } else {
             hist[2] = ContactHistory::default();
         }

@@ -41,13 +41,24 @@ impl Structure {
     pub fn new(cfg: &StructureConfig) -> Result<Self> {
         cfg.validate()?;
         let (m, k, floor, damping) = match cfg {
-            StructureConfig::Sdof { mass_kg, stiffness_n_m, damping_ratio } => (
+            StructureConfig::Sdof {
+                mass_kg,
+                stiffness_n_m,
+                damping_ratio,
+            } => (
                 DMatrix::from_element(1, 1, *mass_kg),
                 DMatrix::from_element(1, 1, *stiffness_n_m),
                 0,
-                DampingConfig::Modal { ratio: *damping_ratio },
+                DampingConfig::Modal {
+                    ratio: *damping_ratio,
+                },
             ),
-            StructureConfig::ShearBuilding { masses_kg, stiffnesses_n_m, damping, absorber_floor } => {
+            StructureConfig::ShearBuilding {
+                masses_kg,
+                stiffnesses_n_m,
+                damping,
+                absorber_floor,
+            } => {
                 let n = masses_kg.len();
                 let m = DMatrix::from_diagonal(&DVector::from_vec(masses_kg.clone()));
                 let mut k = DMatrix::zeros(n, n);
@@ -73,13 +84,29 @@ impl Structure {
                 &m * &phi * d * phi.transpose() * &m
             }
             DampingConfig::Rayleigh { ratio, modes } => {
-                let (wi, wj) = if n == 1 { (omega[0], omega[0]) } else { (omega[modes[0] - 1], omega[modes[1] - 1]) };
+                let (wi, wj) = if n == 1 {
+                    (omega[0], omega[0])
+                } else {
+                    (omega[modes[0] - 1], omega[modes[1] - 1])
+                };
                 let a = 2.0 * ratio * wi * wj / (wi + wj);
                 let b = 2.0 * ratio / (wi + wj);
                 &m * a + &k * b
             }
         };
-        Ok(Structure { m, c, k, m_inv, floor, st: StructureState { time_s: 0.0, x: vec![0.0; n], v: vec![0.0; n] }, cache: None })
+        Ok(Structure {
+            m,
+            c,
+            k,
+            m_inv,
+            floor,
+            st: StructureState {
+                time_s: 0.0,
+                x: vec![0.0; n],
+                v: vec![0.0; n],
+            },
+            cache: None,
+        })
     }
 
     /// Number of floors (degrees of freedom).
@@ -108,7 +135,11 @@ impl Structure {
     }
     /// Undamped natural frequencies, ascending (Hz).
     pub fn frequencies_hz(&self) -> Vec<f64> {
-        modes(&self.m, &self.k).0.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect()
+        modes(&self.m, &self.k)
+            .0
+            .iter()
+            .map(|w| w / (2.0 * std::f64::consts::PI))
+            .collect()
     }
     /// Mass-normalised mode shapes as columns.
     pub fn mode_shapes(&self) -> DMatrix<f64> {

@@ -1,0 +1,208 @@
+//! `gsa bench`: DEM throughput on the rotating drum slice of the issue, at 1x, 10x and 100x
+//! the grains, on 1 and 2 threads. Prints figures; asserts nothing.
+
+use crate::absorber::{Absorber, Input};
+use crate::config::{AbsorberConfig, MotionConfig};
+use crate::dem::{Dem, Grains, StepEnv, WallMotion};
+use crate::error::{ConfigError, Result};
+use crate::{G, V3};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Benchmark settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BenchSettings {
+    /// Grain-count multiples of the 20 mm slice (replicated along the axis). Default [1, 10, 100].
+    pub scales: Vec<usize>,
+    /// Thread counts. Default [1, 2].
+    pub threads: Vec<usize>,
+    /// Particle-steps to time per case (the step count follows). Default 5e7.
+    pub particle_steps: f64,
+    /// Settling of the 1x charge before spinning (s of simulated time). Default 0.15.
+    pub settle_s: f64,
+    /// Spin-up at 20 rad/s before timing (s). Default 0.02.
+    pub warmup_s: f64,
+}
+
+impl Default for BenchSettings {
+    fn default() -> Self {
+        BenchSettings {
+            scales: vec![1, 10, 100],
+            threads: vec![1, 2],
+            particle_steps: 5e7,
+            settle_s: 0.15,
+            warmup_s: 0.02,
+        }
+    }
+}
+
+/// The drum slice of the issue: inner radius 37.5 mm, 20 mm periodic slice, 20 % fill,
+/// 1.0-1.4 mm grains of 2645 kg/m^3, k_n 600 N/m, k_t 2/7 k_n, e 0.75, mu 0.7, dt 5e-6 s,
+/// 20 rad/s.
+pub fn drum_slice() -> AbsorberConfig {
+    let mut c = AbsorberConfig::default();
+    c.container.outer_radius_m = 0.040;
+    c.container.inner_radius_m = 0.0375;
+    c.container.length_m = 0.140;
+    c.container.mass_kg = 0.3;
+    c.charge.fill_level = Some(0.2);
+    c.charge.slice_length_m = Some(0.02);
+    c.solver.dt_s = 5e-6;
+    c.motion = MotionConfig::Spin {
+        spin_rad_s: 20.0,
+        ramp_s: 0.0,
+    };
+    c
+}
+
+/// One timed case.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchCase {
+    /// Grains.
+    pub particles: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Timed DEM steps.
+    pub steps: u64,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+    /// particles x steps / wall time (1/s).
+    pub particle_steps_per_s: f64,
+    /// Wall time per DEM step (us).
+    pub us_per_step: f64,
+    /// Heap memory of the DEM state per grain (bytes).
+    pub bytes_per_grain: f64,
+    /// Neighbour pairs per grain (-).
+    pub pairs_per_grain: f64,
+    /// Neighbour-list builds during the timed steps.
+    pub rebuilds: u64,
+}
+
+/// Result of `gsa bench`.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchSummary {
+    /// The cases, in order of scale then threads.
+    pub cases: Vec<BenchCase>,
+    /// Grains of the 1x slice.
+    pub base_particles: usize,
+    /// Settling of the 1x slice (wall s).
+    pub settle_wall_s: f64,
+}
+
+/// Runs the benchmark. `progress` gets a line per finished case.
+pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSummary> {
+    if s.scales.is_empty() || s.scales.iter().any(|&k| k == 0 || k > 1000) {
+        return Err(ConfigError::new(
+            "bench.scales",
+            format!("{:?}", s.scales),
+            "must list multiples in [1, 1000]",
+        )
+        .into());
+    }
+    if s.threads.is_empty() || s.threads.iter().any(|&k| k == 0 || k > 1024) {
+        return Err(ConfigError::new(
+            "bench.threads",
+            format!("{:?}", s.threads),
+            "must list thread counts in [1, 1024]",
+        )
+        .into());
+    }
+    let mut cfg = drum_slice();
+    cfg.solver.settle_max_s = s.settle_s;
+    let t0 = Instant::now();
+    let mut a = Absorber::new(&cfg)?;
+    let settle_wall_s = t0.elapsed().as_secs_f64();
+    a.step(s.warmup_s.max(5e-6), &Input::default())?;
+    let base = a.state().dem.clone();
+    let slice = base.period_z().unwrap_or(0.02);
+    let centre = a.track().at(0.0).c;
+    let dt = a.dem_dt();
+    let mut cases = Vec::new();
+    for &k in &s.scales {
+        let dem0 = replicate(&base, k, slice);
+        let n = dem0.grains.len();
+        let steps = ((s.particle_steps / n as f64).ceil() as u64).max(20);
+        for &th in &s.threads {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(th)
+                .build()
+                .map_err(|e| ConfigError::new("bench.threads", th, e.to_string()))?;
+            let mut dem = dem0.clone();
+            let env = StepEnv {
+                gravity: V3::new(0.0, -G, 0.0),
+                frame_accel: V3::zeros(),
+                wall: WallMotion {
+                    centre,
+                    velocity: V3::zeros(),
+                    spin: 20.0,
+                },
+                dt,
+                drag: 0.0,
+            };
+            let case = pool.install(|| {
+                for _ in 0..10 {
+                    dem.step(&env);
+                }
+                let r0 = dem.counters.rebuilds;
+                let t = Instant::now();
+                for _ in 0..steps {
+                    dem.step(&env);
+                }
+                let wall = t.elapsed().as_secs_f64();
+                BenchCase {
+                    particles: n,
+                    threads: th,
+                    steps,
+                    wall_time_s: wall,
+                    particle_steps_per_s: (n as u64 * steps) as f64 / wall,
+                    us_per_step: wall / steps as f64 * 1e6,
+                    bytes_per_grain: dem.heap_bytes() as f64 / n as f64,
+                    pairs_per_grain: dem.pairs() as f64 / n as f64,
+                    rebuilds: dem.counters.rebuilds - r0,
+                }
+            });
+            progress(&case);
+            cases.push(case);
+        }
+    }
+    Ok(BenchSummary {
+        cases,
+        base_particles: base.grains.len(),
+        settle_wall_s,
+    })
+}
+
+/// The slice repeated `k` times along its periodic axis: a drum k times as long.
+fn replicate<L: crate::dem::contact::ContactLaw>(d: &Dem<L>, k: usize, slice: f64) -> Dem<L> {
+    let g = &d.grains;
+    let n = g.len();
+    let mut pos = Vec::with_capacity(n * k);
+    let mut vel = Vec::with_capacity(n * k);
+    let mut omega = Vec::with_capacity(n * k);
+    let mut radius = Vec::with_capacity(n * k);
+    for r in 0..k {
+        for i in 0..n {
+            pos.push(g.pos[i] + V3::new(0.0, 0.0, r as f64 * slice));
+            vel.push(g.vel[i]);
+            omega.push(g.omega[i]);
+            radius.push(g.radius[i]);
+        }
+    }
+    let density = g.mass[0] / (4.0 / 3.0 * std::f64::consts::PI * g.radius[0].powi(3));
+    let mut grains = Grains::new(pos, radius, density);
+    grains.vel = vel;
+    grains.omega = omega;
+    let mut walls = d.walls();
+    if let Some(w) = walls.as_mut() {
+        w.length = slice * k as f64;
+    }
+    Dem::new(
+        grains,
+        d.law().clone(),
+        d.wall_law().clone(),
+        walls,
+        Some(slice * k as f64),
+        d.skin(),
+    )
+}

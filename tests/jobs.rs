@@ -1,0 +1,74 @@
+//! The CLI's jobs end to end on small cases: summaries carry the figures they promise.
+use crate::common::*;
+use gsa::jobs;
+
+#[test]
+fn decay_summary_through_the_cli_has_every_figure() {
+    let dir = std::env::temp_dir().join(format!("gsa-decay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("decay.toml");
+    std::fs::write(
+        &cfg,
+        "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\nlength_m = 0.012\nmass_kg = 0.05\n\
+         [absorber.charge]\ngrain_count = 120\ndiameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n\
+         [absorber.track]\nkind = \"circular\"\nradius_m = 0.45\n\
+         [structure]\nkind = \"sdof\"\nmass_kg = 5.0\nstiffness_n_m = 70.0\ndamping_ratio = 0.001\n\
+         [decay]\nduration_s = 6.0\ninitial_displacement_m = 0.03\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa")).args(["decay", "--json", "--out"]).arg(&dir).arg("--config").arg(&cfg).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in ["peaks_m", "zeta_log_decrement", "energy_per_cycle_j", "structure_freq_hz", "absorber_freq_hz", "particles", "dem_dt_s", "steps", "wall_time_s", "particle_steps_per_s", "energy_balance_rel_error", "dissipated_j"] {
+        assert!(v.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(v["particles"], 120);
+    let f = v["structure_freq_hz"].as_f64().unwrap();
+    assert!(rel(f, (70.0f64 / 5.0).sqrt() / (2.0 * std::f64::consts::PI)) < 1e-12);
+    assert!(v["energy_balance_rel_error"].as_f64().unwrap() < 0.01);
+    let peaks = v["peaks_m"].as_array().unwrap();
+    assert!(peaks.len() >= 3);
+    // The sand damps: successive peaks fall and the energy lost per cycle is positive.
+    assert!(peaks[2].as_f64().unwrap() < peaks[0].as_f64().unwrap());
+    assert!(v["dissipated_j"]["total_j"].as_f64().unwrap() > 0.0);
+    let csv = std::fs::read_to_string(dir.join("decay.csv")).unwrap();
+    assert!(csv.starts_with("t_s,floor_displacement_m"));
+    assert!(csv.lines().count() > 5000);
+}
+
+#[test]
+fn drum_centrifuges_at_high_speed_and_shears_at_low_speed() {
+    let mut job = jobs::DrumJob::default();
+    job.absorber = small_drum(250, 0.0);
+    job.drum.speeds_rad_s = vec![6.0, 90.0];
+    job.drum.ramp_s = 0.05;
+    job.drum.settle_s = 0.15;
+    job.drum.measure_s = 0.1;
+    let (s, series) = jobs::drum(&job, &|_| {}).unwrap();
+    assert_eq!(series.len(), 2 * 300);
+    let (slow, fast) = (&s.speeds[0], &s.speeds[1]);
+    eprintln!("{s:#?}");
+    assert!(!slow.centrifuged && fast.centrifuged, "{slow:?} {fast:?}");
+    assert!(fast.wall_contact_fraction > slow.wall_contact_fraction);
+    assert!(slow.dissipation_w > 0.0);
+    assert!(slow.shear_fraction > 0.5, "shear share {}", slow.shear_fraction);
+    assert!(s.stats.energy_balance_rel_error < 0.01);
+}
+
+#[test]
+fn rolldown_stops_on_the_floor() {
+    let mut job = jobs::RolldownJob::default();
+    let mut a = small_drum(200, 0.0);
+    a.motion = gsa::config::MotionConfig::Rolling;
+    a.container.mass_kg = 0.01;
+    a.track = gsa::config::TrackConfig::Incline { angle_deg: 35.0, height_m: 0.03, blend_radius_m: 0.05, rolling_loss_n_s_m: 0.0 };
+    job.absorber = a;
+    job.rolldown.max_time_s = 8.0;
+    job.rolldown.stop_speed_m_s = 5e-3;
+    let (s, _) = jobs::rolldown(&job, &|_| {}).unwrap();
+    eprintln!("{s:?}");
+    let d = s.stopping_distance_m.expect("the charge stops the container");
+    assert!(d > 0.0 && s.stop_time_s.unwrap() > 0.0);
+    assert!(s.floor_speed_m_s > 0.1);
+    assert!(s.stats.energy_balance_rel_error < 0.01, "{}", s.stats.energy_balance_rel_error);
+}
