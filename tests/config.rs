@@ -51,3 +51,24 @@ fn the_cli_exits_non_zero_with_the_reason() {
     assert!(!missing.status.success());
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent.toml"));
 }
+
+#[test]
+fn shipped_example_configurations_parse_and_validate() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+    let read = |name: &str| std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
+    let d: gsa::jobs::DrumJob = parse_toml(&read("drum_slice_20pct.toml")).unwrap();
+    d.absorber.validate().unwrap();
+    for name in ["lab_prototype_1pct.toml", "lab_prototype_empty.toml"] {
+        let j: DecayJob = parse_toml(&read(name)).unwrap();
+        j.absorber.validate().unwrap();
+        j.structure.validate().unwrap();
+    }
+    let r: gsa::jobs::RolldownJob = parse_toml(&read("rolldown_35deg.toml")).unwrap();
+    r.absorber.validate().unwrap();
+    let run: gsa::jobs::RunJob = parse_toml(&read("el_centro_5storey.toml")).unwrap();
+    run.absorber.validate().unwrap();
+    run.structure.validate().unwrap();
+    // The lab prototype: about 7 g of sand... by the bulk-density definition, 15 g per 1 %.
+    let charge = gsa::absorber::charge::grain_count(&parse_toml::<DecayJob>(&read("lab_prototype_1pct.toml")).unwrap().absorber);
+    assert!((5000..8000).contains(&charge), "{charge} grains");
+}
