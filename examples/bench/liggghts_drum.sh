@@ -70,7 +70,7 @@ LIG
 liggghts -in in.drum > log.txt
 loop=$(grep "Loop time" log.txt | tail -1)
 lt=$(echo "$loop" | awk '{print $4}')
-atoms=$(echo "$loop" | awk '{print $(NF-1)}')
+atoms=$(echo "$loop" | sed -E 's/.* with ([0-9]+) atoms.*/\1/')
 lig=$(python3 -c "print(f'{$atoms * $STEPS / $lt:.3e}')")
 cd "$here"
 gsa=$(cargo run --release --quiet -- bench --scales 1 --threads 1,2 --json 2>/dev/null | python3 -c "

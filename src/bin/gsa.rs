@@ -298,10 +298,11 @@ fn main() -> Result<()> {
             );
             let sum = jobs::bench::run(&s, &|c| {
                 eprintln!(
-                    "{:>9} grains {:>2} threads: {:>10.3e} particle-steps/s {:>9.1} us/step {:>6.0} B/grain",
+                    "{:>9} grains {:>2} threads: {:>10.3e} particle-steps/s (best fifth {:.3e}) {:>9.1} us/step {:>6.0} B/grain",
                     c.particles,
                     c.threads,
                     c.particle_steps_per_s,
+                    c.best_particle_steps_per_s,
                     c.us_per_step,
                     c.bytes_per_grain
                 )

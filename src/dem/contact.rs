@@ -80,7 +80,10 @@ pub struct LinearSpringDashpot {
     /// Coulomb friction coefficient mu (-).
     pub mu: f64,
     /// Rolling friction coefficient mu_r (-): torque cap mu_r R_eff F_n.
-    pub mu_r: f64,
+        pub mu_r: f64,
+    /// 2 beta sqrt(k_n) and 2 beta sqrt(k_t), kept so that a contact takes one square root.
+    damp_n: f64,
+    damp_t: f64,
 }
 
 impl LinearSpringDashpot {
@@ -92,13 +95,9 @@ impl LinearSpringDashpot {
     /// when the force vanishes, before the overlap does, and rebound faster (e = 0.6 would come
     /// out as 0.63).
     pub fn new(k_n: f64, k_t: f64, restitution: f64, mu: f64, mu_r: f64) -> Self {
-        Self {
-            k_n,
-            k_t,
-            beta: beta_for_restitution(restitution),
-            mu,
-            mu_r,
-        }
+        let beta = beta_for_restitution(restitution);
+        let (damp_n, damp_t) = (2.0 * beta * k_n.sqrt(), 2.0 * beta * k_t.sqrt());
+        Self { k_n, k_t, beta, mu, mu_r, damp_n, damp_t }
     }
 }
 
@@ -137,7 +136,7 @@ impl ContactLaw for LinearSpringDashpot {
         let n = c.normal;
         let vn = c.v_rel.dot(&n);
         let sqrt_m = c.m_eff.sqrt();
-        let c_n = 2.0 * self.beta * sqrt_m * self.k_n.sqrt();
+        let c_n = self.damp_n * sqrt_m;
         // Repulsive only: a dashpot may not pull the grains together.
         let f_n = (self.k_n * c.overlap - c_n * vn).max(0.0);
 
@@ -150,8 +149,11 @@ impl ContactLaw for LinearSpringDashpot {
             let old2 = xi.norm_squared();
             xi -= n * xi_n;
             let new2 = xi.norm_squared();
-            if new2 > 0.0 {
-                xi *= (old2 / new2).sqrt();
+                        if new2 > 0.0 {
+                // sqrt(old2 / new2) = (1 - eps)^(-1/2), eps = xi_n^2 / old2: tiny, as the
+                // normal turns little in one step; the series is exact to rounding there.
+                let eps = xi_n * xi_n / old2;
+                xi *= if eps < 1e-4 { 1.0 + eps * (0.5 + 0.375 * eps) } else { (old2 / new2).sqrt() };
             }
         }
         let old = xi;
@@ -169,7 +171,7 @@ impl ContactLaw for LinearSpringDashpot {
             slip_t = 0.5 * self.k_t * (trial - xi).dot(&(old + xi));
             -xi * self.k_t
         } else {
-            let c_t = 2.0 * self.beta * sqrt_m * self.k_t.sqrt();
+            let c_t = self.damp_t * sqrt_m;
             let f = -xi * self.k_t - v_t * c_t;
             let f2 = f.norm_squared();
             if f2 > cap * cap {

@@ -45,8 +45,12 @@ pub struct Grains {
     pub radius: Vec<f64>,
     /// Masses (kg).
     pub mass: Vec<f64>,
-    /// Moments of inertia 2/5 m R^2 (kg m^2).
+        /// Moments of inertia 2/5 m R^2 (kg m^2).
     pub inertia: Vec<f64>,
+    /// 1 / mass (1/kg), so the kick multiplies.
+    pub inv_mass: Vec<f64>,
+    /// 1 / inertia (1/(kg m^2)).
+    pub inv_inertia: Vec<f64>,
 }
 
 impl Grains {
@@ -56,20 +60,11 @@ impl Grains {
             .iter()
             .map(|r| density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
             .collect();
-        let inertia = mass
-            .iter()
-            .zip(&radius)
-            .map(|(m, r)| 0.4 * m * r * r)
-            .collect();
+                let inertia: Vec<f64> = mass.iter().zip(&radius).map(|(m, r)| 0.4 * m * r * r).collect();
         let n = pos.len();
-        Grains {
-            pos,
-            vel: vec![V3::zeros(); n],
-            omega: vec![V3::zeros(); n],
-            radius,
-            mass,
-            inertia,
-        }
+        let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
+        let inv_inertia = inertia.iter().map(|i| 1.0 / i).collect();
+        Grains { pos, vel: vec![V3::zeros(); n], omega: vec![V3::zeros(); n], radius, mass, inertia, inv_mass, inv_inertia }
     }
     /// Number of grains.
     pub fn len(&self) -> usize {
@@ -240,7 +235,7 @@ pub struct Dem<L: ContactLaw> {
     pair_hist: Vec<ContactHistory>,
     /// 1 where the pair was in contact at the last step (its history is non-zero only there).
     active: Vec<u8>,
-    wall_hist: Vec<[ContactHistory; 3]>,
+    wall_hist: Vec<walls::WallHistory>,
     #[serde(skip)]
     slots: Vec<Slot>,
     /// Solver counters.
@@ -269,7 +264,7 @@ impl<L: ContactLaw> Dem<L> {
             list: NeighbourList::default(),
             pair_hist: Vec::new(),
             active: Vec::new(),
-            wall_hist: vec![[ContactHistory::default(); 3]; n],
+            wall_hist: vec![walls::WallHistory::default(); n],
             slots: Vec::new(),
             counters: Counters::default(),
         };
@@ -312,7 +307,7 @@ impl<L: ContactLaw> Dem<L> {
                 * 4
             + self.list.ref_pos.capacity() * v3
             + self.pair_hist.capacity() * size_of::<ContactHistory>()
-            + self.wall_hist.capacity() * size_of::<[ContactHistory; 3]>()
+            + self.wall_hist.capacity() * size_of::<walls::WallHistory>()
             + self.slots.capacity() * size_of::<Slot>()
     }
     /// Neighbour-list pairs (each once).
@@ -433,7 +428,8 @@ impl<L: ContactLaw> Dem<L> {
         }
         self.pair_hist = hist;
         self.active = active;
-        self.slots = vec![Slot::default(); list.nbr.len()];
+        // Slots are read only where `active` says this step wrote them: no need to clear.
+        self.slots.resize(list.nbr.len(), Slot::default());
         self.list = list;
         self.counters.rebuilds += 1;
     }
@@ -600,20 +596,13 @@ impl<L: ContactLaw> Dem<L> {
         let walls = self.walls;
         let law_w = &self.law_gw;
         let period = self.period_z;
-        let Grains {
-            pos,
-            vel,
-            omega,
-            radius,
-            mass,
-            inertia,
-        } = &mut self.grains;
-        let (radius, mass, inertia) = (&*radius, &*mass, &*inertia);
+                let Grains { pos, vel, omega, radius, mass, inertia, inv_mass, inv_inertia } = &mut self.grains;
+        let (radius, mass, inertia, inv_mass, inv_inertia) = (&*radius, &*mass, &*inertia, &*inv_mass, &*inv_inertia);
         type Chunk<'a> = (
             usize,
             (
                 ((&'a mut [V3], &'a mut [V3]), &'a mut [V3]),
-                &'a mut [[ContactHistory; 3]],
+                &'a mut [walls::WallHistory],
             ),
         );
         let body = |(b, (((pos, vel), omg), wh)): Chunk| {
@@ -670,8 +659,8 @@ impl<L: ContactLaw> Dem<L> {
                 let torque = tq + w.torque;
                 let v0 = vel[q];
                 let w0 = omg[q];
-                let v1 = v0 + force * (dt / mi);
-                let w1 = w0 + torque * (dt / inertia[i]);
+                let v1 = v0 + force * (dt * inv_mass[i]);
+                let w1 = w0 + torque * (dt * inv_inertia[i]);
                 let vm = (v0 + v1) * 0.5;
                 let wm = (w0 + w1) * 0.5;
                 t.damp_gg[0] += d_n.dot(&vm) * dt;

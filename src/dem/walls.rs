@@ -66,6 +66,15 @@ pub struct WallForces {
     pub touches_cylinder: bool,
 }
 
+/// Histories of one grain's contacts with the cylinder and the z = 0 and z = length walls.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct WallHistory {
+    /// Contact histories: cylinder, z = 0 wall, z = length wall.
+    pub h: [ContactHistory; 3],
+    /// Bit k set while contact k is on (its history may be non-zero only then).
+    pub touching: u8,
+}
+
 /// Grain state and step, as one wall contact needs them.
 #[derive(Clone, Copy)]
 struct GrainAt {
@@ -126,7 +135,7 @@ pub fn wall_contacts<L: ContactLaw>(
     m: f64,
     dt: f64,
     ends: bool,
-    hist: &mut [ContactHistory; 3],
+    hist: &mut WallHistory,
 ) -> WallForces {
     let mut out = WallForces::default();
     let g = GrainAt { v, w, r, m, dt };
@@ -137,21 +146,33 @@ pub fn wall_contacts<L: ContactLaw>(
         let rho = rho2.sqrt();
         let u = V3::new(rel.x / rho, rel.y / rho, 0.0);
         let q = V3::new(wall.centre.x + u.x * cyl.radius, wall.centre.y + u.y * cyl.radius, p.z);
-        touch(law, wall, &g, &mut hist[0], -u, rho + r - cyl.radius, q, &mut out);
+        hist.touching |= 1;
+        touch(law, wall, &g, &mut hist.h[0], -u, rho + r - cyl.radius, q, &mut out);
         out.touches_cylinder = true;
     } else {
-        hist[0] = ContactHistory::default();
+        if hist.touching & 1 != 0 {
+            hist.h[0] = ContactHistory::default();
+            hist.touching &= !1;
+        }
     }
     if ends {
         if p.z < r {
-            touch(law, wall, &g, &mut hist[1], V3::z(), r - p.z, V3::new(p.x, p.y, 0.0), &mut out);
+            hist.touching |= 2;
+            touch(law, wall, &g, &mut hist.h[1], V3::z(), r - p.z, V3::new(p.x, p.y, 0.0), &mut out);
         } else {
-            hist[1] = ContactHistory::default();
+            if hist.touching & 2 != 0 {
+            hist.h[1] = ContactHistory::default();
+            hist.touching &= !2;
+        }
         }
         if p.z > cyl.length - r {
-            touch(law, wall, &g, &mut hist[2], -V3::z(), p.z + r - cyl.length, V3::new(p.x, p.y, cyl.length), &mut out);
+            hist.touching |= 4;
+            touch(law, wall, &g, &mut hist.h[2], -V3::z(), p.z + r - cyl.length, V3::new(p.x, p.y, cyl.length), &mut out);
         } else {
-            hist[2] = ContactHistory::default();
+            if hist.touching & 4 != 0 {
+            hist.h[2] = ContactHistory::default();
+            hist.touching &= !4;
+        }
         }
     }
     out

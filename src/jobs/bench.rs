@@ -69,6 +69,8 @@ pub struct BenchCase {
     pub wall_time_s: f64,
     /// particles x steps / wall time (1/s).
     pub particle_steps_per_s: f64,
+        /// particles x steps / wall time of the fastest fifth of the steps (1/s).
+    pub best_particle_steps_per_s: f64,
     /// Wall time per DEM step (us).
     pub us_per_step: f64,
     /// Heap memory of the DEM state per grain (bytes).
@@ -144,18 +146,29 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                 for _ in 0..10 {
                     dem.step(&env);
                 }
-                let r0 = dem.counters.rebuilds;
-                let t = Instant::now();
-                for _ in 0..steps {
-                    dem.step(&env);
+                                let r0 = dem.counters.rebuilds;
+                // Five timed segments: the machine is shared, so report the best one beside
+                // the mean of all.
+                let seg = steps.div_ceil(5);
+                let mut best = f64::INFINITY;
+                let mut wall = 0.0;
+                for _ in 0..5 {
+                    let t = Instant::now();
+                    for _ in 0..seg {
+                        dem.step(&env);
+                    }
+                    let w = t.elapsed().as_secs_f64();
+                    best = best.min(w);
+                    wall += w;
                 }
-                let wall = t.elapsed().as_secs_f64();
+                let steps = seg * 5;
                 BenchCase {
                     particles: n,
                     threads: th,
                     steps,
                     wall_time_s: wall,
-                    particle_steps_per_s: (n as u64 * steps) as f64 / wall,
+                                        particle_steps_per_s: (n as u64 * steps) as f64 / wall,
+                    best_particle_steps_per_s: (n as u64 * seg) as f64 / best,
                     us_per_step: wall / steps as f64 * 1e6,
                     bytes_per_grain: dem.heap_bytes() as f64 / n as f64,
                     pairs_per_grain: dem.pairs() as f64 / n as f64,
