@@ -73,7 +73,10 @@ fn charge_at_rest_pushes_its_weight() {
 fn empty_on_track(radius: f64, angle: f64) -> gsa::config::AbsorberConfig {
     let mut c = gsa::config::AbsorberConfig::default();
     c.charge.fill_level = Some(0.0);
-    c.track = gsa::config::TrackConfig::Circular { radius_m: radius, rolling_loss_n_s_m: 0.0 };
+    c.track = gsa::config::TrackConfig::Circular {
+        radius_m: radius,
+        rolling_loss_n_s_m: 0.0,
+    };
     c.initial.angle_rad = angle;
     c
 }
@@ -91,7 +94,8 @@ fn empty_container_on_circular_track_swings_at_the_rolling_frequency() {
     }
     let f = gsa::analysis::zero_crossing_frequency(&t, &s).unwrap();
     let cc = &c.container;
-    let expected = (cc.mass_kg * G / (cc.effective_mass() * (0.7 - cc.outer_radius_m))).sqrt() / (2.0 * std::f64::consts::PI);
+    let expected = (cc.mass_kg * G / (cc.effective_mass() * (0.7 - cc.outer_radius_m))).sqrt()
+        / (2.0 * std::f64::consts::PI);
     assert!(rel(f, expected) < 0.005, "{f} Hz vs {expected} Hz");
     assert!(rel(a.container_frequency_hz().unwrap(), expected) < 1e-12);
     // Rolling inertia lowers it well below the point pendulum's sqrt(g / L) / 2 pi.
@@ -106,24 +110,37 @@ fn empty_container_on_circular_track_swings_at_the_rolling_frequency() {
 fn empty_container_on_incline_accelerates_at_g_sin_theta_m_c_over_m_eff() {
     let mut c = gsa::config::AbsorberConfig::default();
     c.charge.fill_level = Some(0.0);
-    c.track = gsa::config::TrackConfig::Incline { angle_deg: 35.0, height_m: 0.2, blend_radius_m: 0.1, rolling_loss_n_s_m: 0.0 };
+    c.track = gsa::config::TrackConfig::Incline {
+        angle_deg: 35.0,
+        height_m: 0.2,
+        blend_radius_m: 0.1,
+        rolling_loss_n_s_m: 0.0,
+    };
     let mut a = Absorber::new(&c).unwrap();
     let mut o = a.step(0.1, &Input::default()).unwrap();
     let acc = 2.0 * o.track_position_m / (0.1f64 * 0.1);
-    let expected = G * 35f64.to_radians().sin() * c.container.mass_kg / c.container.effective_mass();
+    let expected =
+        G * 35f64.to_radians().sin() * c.container.mass_kg / c.container.effective_mass();
     assert!(rel(acc, expected) < 0.005, "{acc} vs {expected}");
     // Roll on: energy is conserved along incline, blend and floor (no rolling loss).
     for _ in 0..30 {
         o = a.step(0.05, &Input::default()).unwrap();
     }
-    assert!(o.track_position_m > a.track().floor_start().unwrap(), "on the floor by now");
+    assert!(
+        o.track_position_m > a.track().floor_start().unwrap(),
+        "on the floor by now"
+    );
     let e = a.energy();
     assert!(e.balance_rel_error < 1e-6, "{}", e.balance_rel_error);
     // The centre drops by the start height less R_o (1 - cos theta): it starts offset along
     // the incline's normal and ends R_o above the floor.
     let drop = 0.2 - c.container.outer_radius_m * (1.0 - 35f64.to_radians().cos());
     let v_expected = (2.0 * c.container.mass_kg * G * drop / c.container.effective_mass()).sqrt();
-    assert!(rel(o.track_speed_m_s, v_expected) < 1e-3, "{} vs {v_expected}", o.track_speed_m_s);
+    assert!(
+        rel(o.track_speed_m_s, v_expected) < 1e-3,
+        "{} vs {v_expected}",
+        o.track_speed_m_s
+    );
 }
 
 #[test]
@@ -146,7 +163,12 @@ fn structure_with_empty_container_beats_at_the_two_dof_eigenfrequencies() {
         let mut c = c0.clone();
         c.initial.angle_rad = ratio * x0 / l;
         let mut a = Absorber::new(&c).unwrap();
-        let mut s = Structure::new(&StructureConfig::Sdof { mass_kg: m, stiffness_n_m: k, damping_ratio: 0.0 }).unwrap();
+        let mut s = Structure::new(&StructureConfig::Sdof {
+            mass_kg: m,
+            stiffness_n_m: k,
+            damping_ratio: 0.0,
+        })
+        .unwrap();
         s.set_initial_displacement(x0);
         let (mut t, mut x) = (Vec::new(), Vec::new());
         gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, 1e-3, 30.0, |smp| {
@@ -164,7 +186,10 @@ fn structure_with_empty_container_beats_at_the_two_dof_eigenfrequencies() {
 fn charged_on_track() -> gsa::config::AbsorberConfig {
     let mut c = small_drum(160, 0.0);
     c.motion = gsa::config::MotionConfig::Rolling;
-    c.track = gsa::config::TrackConfig::Circular { radius_m: 0.3, rolling_loss_n_s_m: 0.0 };
+    c.track = gsa::config::TrackConfig::Circular {
+        radius_m: 0.3,
+        rolling_loss_n_s_m: 0.0,
+    };
     c
 }
 
@@ -179,15 +204,28 @@ fn step_averaged_force_is_the_impulse_and_matches_the_container_balance() {
     for k in 0..n {
         let t = k as f64 * dt;
         let w = 2.0 * std::f64::consts::PI * 1.2;
-        let inp = Input { a_x: 3.0 * (w * t).sin(), a_y: 0.5 * (w * t).cos(), da_x: 3.0 * w * (w * t).cos(), da_y: -0.5 * w * (w * t).sin() };
+        let inp = Input {
+            a_x: 3.0 * (w * t).sin(),
+            a_y: 0.5 * (w * t).cos(),
+            da_x: 3.0 * w * (w * t).cos(),
+            da_y: -0.5 * w * (w * t).sin(),
+        };
         let o = a.step(dt, &inp).unwrap();
         let p1 = gsa::V3::new(o.momentum_x, o.momentum_y, 0.0);
         // Mean of the linearly interpolated input over the step.
         let (ax, ay) = (inp.a_x + 0.5 * inp.da_x * dt, inp.a_y + 0.5 * inp.da_y * dt);
         let fx = -m_tot * ax - (p1.x - p0.x) / dt;
         let fy = -m_tot * (G + ay) - (p1.y - p0.y) / dt;
-        assert!((o.f_x_n - fx).abs() < 1e-9 * m_tot * G, "{} vs {fx}", o.f_x_n);
-        assert!((o.f_y_n - fy).abs() < 1e-9 * m_tot * G, "{} vs {fy}", o.f_y_n);
+        assert!(
+            (o.f_x_n - fx).abs() < 1e-9 * m_tot * G,
+            "{} vs {fx}",
+            o.f_x_n
+        );
+        assert!(
+            (o.f_y_n - fy).abs() < 1e-9 * m_tot * G,
+            "{} vs {fy}",
+            o.f_y_n
+        );
         sum_f += gsa::V3::new(o.f_x_n, o.f_y_n, 0.0);
         sum_inst += gsa::V3::new(o.f_x_inst_n, o.f_y_inst_n, 0.0);
         p0 = p1;
@@ -197,7 +235,11 @@ fn step_averaged_force_is_the_impulse_and_matches_the_container_balance() {
     assert!(d.norm() < 1e-3 * m_tot * 3.0, "mean difference {d}");
     let e = a.energy();
     assert!(e.work_frame_j.abs() > 0.0);
-    assert!(e.balance_rel_error < 0.01, "energy balance under base motion {}", e.balance_rel_error);
+    assert!(
+        e.balance_rel_error < 0.01,
+        "energy balance under base motion {}",
+        e.balance_rel_error
+    );
 }
 
 #[test]
@@ -210,7 +252,18 @@ fn one_and_two_threads_give_identical_results() {
         let mut c = c.clone();
         c.solver.threads = threads;
         let mut a = Absorber::new(&c).unwrap();
-        let outs: Vec<_> = (0..20).map(|_| a.step(1e-3, &Input { a_x: 0.3, ..Input::default() }).unwrap()).collect();
+        let outs: Vec<_> = (0..20)
+            .map(|_| {
+                a.step(
+                    1e-3,
+                    &Input {
+                        a_x: 0.3,
+                        ..Input::default()
+                    },
+                )
+                .unwrap()
+            })
+            .collect();
         (outs, a.snapshot().state_bytes())
     };
     let (o1, s1) = run(1);
@@ -222,7 +275,10 @@ fn one_and_two_threads_give_identical_results() {
 #[test]
 fn snapshot_restore_reproduces_the_trajectory_bitwise() {
     let mut a = Absorber::new(&charged_on_track()).unwrap();
-    let inp = Input { a_x: 1.0, ..Input::default() };
+    let inp = Input {
+        a_x: 1.0,
+        ..Input::default()
+    };
     for _ in 0..10 {
         a.step(1e-3, &inp).unwrap();
     }
@@ -230,7 +286,10 @@ fn snapshot_restore_reproduces_the_trajectory_bitwise() {
     let bytes = snap.to_bytes();
     let first: Vec<_> = (0..10).map(|_| a.step(1e-3, &inp).unwrap()).collect();
     let back = gsa::absorber::Snapshot::from_bytes(&bytes).unwrap();
-    assert!(back.to_bytes() == bytes, "serialisation round trip is not bitwise");
+    assert!(
+        back.to_bytes() == bytes,
+        "serialisation round trip is not bitwise"
+    );
     a.restore(&back).unwrap();
     let again: Vec<_> = (0..10).map(|_| a.step(1e-3, &inp).unwrap()).collect();
     assert!(first == again, "restored trajectory differs");
@@ -243,9 +302,27 @@ fn bad_inputs_at_the_step_boundary_are_refused() {
         (f64::NAN, Input::default()),
         (-1e-3, Input::default()),
         (0.0, Input::default()),
-        (1e-3, Input { a_x: f64::NAN, ..Input::default() }),
-        (1e-3, Input { a_y: f64::INFINITY, ..Input::default() }),
-        (1e-3, Input { a_x: 1e9, ..Input::default() }),
+        (
+            1e-3,
+            Input {
+                a_x: f64::NAN,
+                ..Input::default()
+            },
+        ),
+        (
+            1e-3,
+            Input {
+                a_y: f64::INFINITY,
+                ..Input::default()
+            },
+        ),
+        (
+            1e-3,
+            Input {
+                a_x: 1e9,
+                ..Input::default()
+            },
+        ),
     ] {
         let e = a.step(dt, &inp).unwrap_err().to_string();
         assert!(e.contains("invalid input"), "{e}");

@@ -16,10 +16,33 @@ fn decay_summary_through_the_cli_has_every_figure() {
          [decay]\nduration_s = 6.0\ninitial_displacement_m = 0.03\n",
     )
     .unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa")).args(["decay", "--json", "--out"]).arg(&dir).arg("--config").arg(&cfg).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
+        .args(["decay", "--json", "--out"])
+        .arg(&dir)
+        .arg("--config")
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in ["peaks_m", "zeta_log_decrement", "energy_per_cycle_j", "structure_freq_hz", "absorber_freq_hz", "particles", "dem_dt_s", "steps", "wall_time_s", "particle_steps_per_s", "energy_balance_rel_error", "dissipated_j"] {
+    for key in [
+        "peaks_m",
+        "zeta_log_decrement",
+        "energy_per_cycle_j",
+        "structure_freq_hz",
+        "absorber_freq_hz",
+        "particles",
+        "dem_dt_s",
+        "steps",
+        "wall_time_s",
+        "particle_steps_per_s",
+        "energy_balance_rel_error",
+        "dissipated_j",
+    ] {
         assert!(v.get(key).is_some(), "summary lacks {key}");
     }
     assert_eq!(v["particles"], 120);
@@ -51,7 +74,11 @@ fn drum_centrifuges_at_high_speed_and_shears_at_low_speed() {
     assert!(!slow.centrifuged && fast.centrifuged, "{slow:?} {fast:?}");
     assert!(fast.wall_contact_fraction > slow.wall_contact_fraction);
     assert!(slow.dissipation_w > 0.0);
-    assert!(slow.shear_fraction > 0.5, "shear share {}", slow.shear_fraction);
+    assert!(
+        slow.shear_fraction > 0.5,
+        "shear share {}",
+        slow.shear_fraction
+    );
     assert!(s.stats.energy_balance_rel_error < 0.01);
 }
 
@@ -61,14 +88,25 @@ fn rolldown_stops_on_the_floor() {
     let mut a = small_drum(200, 0.0);
     a.motion = gsa::config::MotionConfig::Rolling;
     a.container.mass_kg = 0.01;
-    a.track = gsa::config::TrackConfig::Incline { angle_deg: 35.0, height_m: 0.03, blend_radius_m: 0.05, rolling_loss_n_s_m: 0.0 };
+    a.track = gsa::config::TrackConfig::Incline {
+        angle_deg: 35.0,
+        height_m: 0.03,
+        blend_radius_m: 0.05,
+        rolling_loss_n_s_m: 0.0,
+    };
     job.absorber = a;
     job.rolldown.max_time_s = 8.0;
     job.rolldown.stop_speed_m_s = 5e-3;
     let (s, _) = jobs::rolldown(&job, &|_| {}).unwrap();
     eprintln!("{s:?}");
-    let d = s.stopping_distance_m.expect("the charge stops the container");
+    let d = s
+        .stopping_distance_m
+        .expect("the charge stops the container");
     assert!(d > 0.0 && s.stop_time_s.unwrap() > 0.0);
     assert!(s.floor_speed_m_s > 0.1);
-    assert!(s.stats.energy_balance_rel_error < 0.01, "{}", s.stats.energy_balance_rel_error);
+    assert!(
+        s.stats.energy_balance_rel_error < 0.01,
+        "{}",
+        s.stats.energy_balance_rel_error
+    );
 }

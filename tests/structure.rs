@@ -23,7 +23,11 @@ fn measured_zeta(t: &[f64], x: &[f64]) -> f64 {
 #[test]
 fn sdof_log_decrement_and_frequency_match_the_settings() {
     let zeta = 0.02;
-    let cfg = StructureConfig::Sdof { mass_kg: 10.5, stiffness_n_m: 142.0, damping_ratio: zeta };
+    let cfg = StructureConfig::Sdof {
+        mass_kg: 10.5,
+        stiffness_n_m: 142.0,
+        damping_ratio: zeta,
+    };
     let mut s = Structure::new(&cfg).unwrap();
     let f_n = (142.0f64 / 10.5).sqrt() / (2.0 * std::f64::consts::PI);
     assert!(rel(s.frequencies_hz()[0], f_n) < 1e-12);
@@ -41,25 +45,48 @@ fn sdof_log_decrement_and_frequency_match_the_settings() {
 fn uniform_shear_building_has_the_analytic_eigenvalues_and_modal_damping() {
     let n = 5;
     let (m, k) = (2.0e4, 3.0e7);
-    let cfg = StructureConfig::ShearBuilding { masses_kg: vec![m; n], stiffnesses_n_m: vec![k; n], damping: DampingConfig::Modal { ratio: 0.03 }, absorber_floor: None };
+    let cfg = StructureConfig::ShearBuilding {
+        masses_kg: vec![m; n],
+        stiffnesses_n_m: vec![k; n],
+        damping: DampingConfig::Modal { ratio: 0.03 },
+        absorber_floor: None,
+    };
     let mut s = Structure::new(&cfg).unwrap();
     let f = s.frequencies_hz();
     for (j, fj) in f.iter().enumerate() {
         // Fixed-free uniform chain: w_j = 2 sqrt(k/m) sin((2j - 1) pi / (2 (2n + 1))).
-        let w = 2.0 * (k / m).sqrt() * (((2 * j + 1) as f64) * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin();
-        assert!(rel(*fj, w / (2.0 * std::f64::consts::PI)) < 1e-10, "mode {}: {fj}", j + 1);
+        let w = 2.0
+            * (k / m).sqrt()
+            * (((2 * j + 1) as f64) * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin();
+        assert!(
+            rel(*fj, w / (2.0 * std::f64::consts::PI)) < 1e-10,
+            "mode {}: {fj}",
+            j + 1
+        );
     }
     s.set_initial_displacement(0.05);
     let (t, x) = free_decay(&mut s, 1e-3, 12.0);
     let z = measured_zeta(&t, &x) * (1.0 - 0.03f64 * 0.03).sqrt();
     assert!(rel(z, 0.03) < 1e-3, "zeta {z}");
     let fm = analysis::zero_crossing_frequency(&t, &x).unwrap();
-    assert!(rel(fm, f[0] * (1.0 - 0.03f64 * 0.03).sqrt()) < 1e-3, "{fm} vs {}", f[0]);
+    assert!(
+        rel(fm, f[0] * (1.0 - 0.03f64 * 0.03).sqrt()) < 1e-3,
+        "{fm} vs {}",
+        f[0]
+    );
 }
 
 #[test]
 fn rayleigh_damping_hits_the_ratio_in_both_chosen_modes() {
-    let cfg = StructureConfig::ShearBuilding { masses_kg: vec![1e4, 1e4, 8e3], stiffnesses_n_m: vec![2e7, 1.8e7, 1.5e7], damping: DampingConfig::Rayleigh { ratio: 0.05, modes: [1, 3] }, absorber_floor: Some(3) };
+    let cfg = StructureConfig::ShearBuilding {
+        masses_kg: vec![1e4, 1e4, 8e3],
+        stiffnesses_n_m: vec![2e7, 1.8e7, 1.5e7],
+        damping: DampingConfig::Rayleigh {
+            ratio: 0.05,
+            modes: [1, 3],
+        },
+        absorber_floor: Some(3),
+    };
     let s = Structure::new(&cfg).unwrap();
     let phi = s.mode_shapes();
     let f = s.frequencies_hz();
@@ -74,12 +101,23 @@ fn rayleigh_damping_hits_the_ratio_in_both_chosen_modes() {
 
 #[test]
 fn el_centro_sdof_peaks_match_chopra() {
-    let rec = Record::from_csv(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/elcentro_1940_ns_chopra.csv"), 1.0).unwrap();
+    let rec = Record::from_csv(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/data/elcentro_1940_ns_chopra.csv"
+        ),
+        1.0,
+    )
+    .unwrap();
     assert_eq!(rec.t.len(), 1560);
     assert!(rel(rec.peak(), 0.3188 * gsa::G) < 1e-3);
     for (tn, expected) in [(0.5, 0.0679), (1.0, 0.1515), (2.0, 0.1896)] {
         let w = 2.0 * std::f64::consts::PI / tn;
-        let cfg = StructureConfig::Sdof { mass_kg: 1.0, stiffness_n_m: w * w, damping_ratio: 0.02 };
+        let cfg = StructureConfig::Sdof {
+            mass_kg: 1.0,
+            stiffness_n_m: w * w,
+            damping_ratio: 0.02,
+        };
         let mut s = Structure::new(&cfg).unwrap();
         let dt = 0.02;
         let mut peak: f64 = 0.0;
@@ -88,6 +126,9 @@ fn el_centro_sdof_peaks_match_chopra() {
             s.step(dt, rec.at(t), rec.at(t + dt), 0.0);
             peak = peak.max(s.floor_displacement().abs());
         }
-        assert!(rel(peak, expected) < 2e-3, "Tn {tn}: {peak} m vs {expected} m");
+        assert!(
+            rel(peak, expected) < 2e-3,
+            "Tn {tn}: {peak} m vs {expected} m"
+        );
     }
 }

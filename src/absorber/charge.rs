@@ -67,13 +67,21 @@ pub fn place(cfg: &AbsorberConfig, centre: V3) -> Result<Grains, ConfigError> {
         }
         (k, length / k as f64, 0.5 * length / k as f64)
     } else {
-        (((length - d - gap) / layer).floor() as usize + 1, layer, 0.5 * d + gap)
+        (
+            ((length - d - gap) / layer).floor() as usize + 1,
+            layer,
+            0.5 * d + gap,
+        )
     };
     let rmax = ri - 0.5 * d - gap;
     let row_h = s * 3f64.sqrt() / 2.0;
     let mut sites: Vec<(f64, f64, usize)> = Vec::new();
     for k in 0..nz {
-        let (ox, oy) = if k % 2 == 1 { (0.5 * s, s / (2.0 * 3f64.sqrt())) } else { (0.0, 0.0) };
+        let (ox, oy) = if k % 2 == 1 {
+            (0.5 * s, s / (2.0 * 3f64.sqrt()))
+        } else {
+            (0.0, 0.0)
+        };
         let mut row = 0usize;
         let mut y = -rmax - (rmax / row_h).floor() * 0.0;
         while y + oy <= rmax {
@@ -92,21 +100,32 @@ pub fn place(cfg: &AbsorberConfig, centre: V3) -> Result<Grains, ConfigError> {
         }
     }
     // Lowest first; within a height, outwards from the middle so the pile stays symmetric.
-    sites.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.abs().total_cmp(&b.0.abs())).then(a.0.total_cmp(&b.0)).then(a.2.cmp(&b.2)));
+    sites.sort_by(|a, b| {
+        a.1.total_cmp(&b.1)
+            .then(a.0.abs().total_cmp(&b.0.abs()))
+            .then(a.0.total_cmp(&b.0))
+            .then(a.2.cmp(&b.2))
+    });
     let capacity = sites.len();
     if n > capacity {
         let cap_fill = cfg.charge.fill_level.unwrap_or(0.01) * capacity as f64 / n as f64;
         return Err(ConfigError::new(
             "charge",
             format!("{n} grains"),
-            format!("at most {capacity} grains fit the start-up lattice (about fill_level {cap_fill:.2}); lower the fill or the grain size"),
+            format!(
+                "at most {capacity} grains fit the start-up lattice (about fill_level {cap_fill:.2}); lower the fill or the grain size"
+            ),
         ));
     }
     let mut pos = Vec::with_capacity(n);
     for &(x, y, k) in sites.iter().take(n) {
         let jx = rng.range(-0.4, 0.4) * gap;
         let jz = rng.range(-0.4, 0.4) * gap;
-        pos.push(V3::new(centre.x + x + jx, centre.y + y, z0 + k as f64 * dz + jz));
+        pos.push(V3::new(
+            centre.x + x + jx,
+            centre.y + y,
+            z0 + k as f64 * dz + jz,
+        ));
     }
     Ok(Grains::new(pos, radius, q.density_kg_m3))
 }

@@ -115,6 +115,38 @@ fn fmt_zeta(z: &[f64]) -> String {
         .join(" ")
 }
 
+fn set_threads(c: &Common, a: &mut gsa::config::AbsorberConfig) {
+    if let Some(t) = c.threads {
+        a.solver.threads = t;
+    }
+}
+
+fn stats_line(s: &jobs::RunStats) {
+    println!(
+        "{} grains, dt {:.3e} s, {:.3e} particle-steps/s, energy balance error {:.2e}",
+        s.particles, s.dem_dt_s, s.particle_steps_per_s, s.energy_balance_rel_error
+    );
+}
+
+/// Runs one job under a progress bar; writes `<name>.csv` and summary.json under --out; prints.
+fn job<S: Serialize, R>(
+    c: &Common,
+    name: &str,
+    header: &[&str],
+    run: impl FnOnce(jobs::Progress) -> gsa::error::Result<(S, R)>,
+    rows: impl Fn(&R) -> Vec<Vec<f64>>,
+    text: impl FnOnce(&S),
+) -> Result<()> {
+    let pb = bar(name);
+    let (sum, series) = run(&|f| pb.set_position((f * 1000.0) as u64))?;
+    pb.finish_and_clear();
+    if let Some(dir) = &c.out {
+        output::write_csv(&dir.join(format!("{name}.csv")), header, rows(&series))?;
+        write_json(dir, "summary.json", &sum)?;
+    }
+    emit(c.json, &sum, text)
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.cmd {
@@ -124,158 +156,113 @@ fn main() -> Result<()> {
             json,
         } => demo(duration, &out, json),
         Cmd::Drum(c) => {
-            let mut job: jobs::DrumJob = load(&c)?;
-            if let Some(t) = c.threads {
-                job.absorber.solver.threads = t;
-            }
-            let pb = bar("drum");
-            let (sum, series) = jobs::drum(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
-            pb.finish_and_clear();
-            if let Some(dir) = &c.out {
-                output::write_csv(
-                    &dir.join("drum.csv"),
-                    &jobs::ABSORBER_COLUMNS,
-                    series.iter().map(jobs::absorber_row),
-                )?;
-                write_json(dir, "summary.json", &sum)?;
-            }
-            emit(c.json, &sum, |s| {
-                println!(
-                    "{} grains, dt {:.3e} s, {:.3e} particle-steps/s, energy balance error {:.2e}",
-                    s.stats.particles,
-                    s.stats.dem_dt_s,
-                    s.stats.particle_steps_per_s,
-                    s.stats.energy_balance_rel_error
-                );
-                println!(
-                    "{:>10} {:>14} {:>8} {:>8} {:>8} {:>6}",
-                    "omega", "dissipation_W", "shear", "wall", "neighb", "centr"
-                );
-                for p in &s.speeds {
+            let mut j: jobs::DrumJob = load(&c)?;
+            set_threads(&c, &mut j.absorber);
+            let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
+            job(
+                &c,
+                "drum",
+                &jobs::ABSORBER_COLUMNS,
+                |p| jobs::drum(&j, p),
+                rows,
+                |s| {
+                    stats_line(&s.stats);
                     println!(
-                        "{:>10.2} {:>14.4e} {:>8.3} {:>8.3} {:>8.2} {:>6}",
-                        p.omega_rad_s,
-                        p.dissipation_w,
-                        p.shear_fraction,
-                        p.wall_contact_fraction,
-                        p.mean_neighbours,
-                        p.centrifuged
+                        "{:>10} {:>14} {:>8} {:>8} {:>8} {:>6}",
+                        "omega", "dissipation_W", "shear", "wall", "neighb", "centr"
                     );
-                }
-            })
+                    for p in &s.speeds {
+                        println!(
+                            "{:>10.2} {:>14.4e} {:>8.3} {:>8.3} {:>8.2} {:>6}",
+                            p.omega_rad_s,
+                            p.dissipation_w,
+                            p.shear_fraction,
+                            p.wall_contact_fraction,
+                            p.mean_neighbours,
+                            p.centrifuged
+                        );
+                    }
+                },
+            )
         }
         Cmd::Decay(c) => {
-            let mut job: jobs::DecayJob = load(&c)?;
-            if let Some(t) = c.threads {
-                job.absorber.solver.threads = t;
-            }
-            let pb = bar("decay");
-            let (sum, series) = jobs::decay(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
-            pb.finish_and_clear();
-            if let Some(dir) = &c.out {
-                output::write_csv(
-                    &dir.join("decay.csv"),
-                    &jobs::CoupledSeries::header(),
-                    series.rows(),
-                )?;
-                write_json(dir, "summary.json", &sum)?;
-            }
-            emit(c.json, &sum, |s| {
-                println!(
-                    "structure {:.4} Hz, container on track {:?} Hz, mass ratio {:.4}",
-                    s.structure_freq_hz, s.absorber_freq_hz, s.mass_ratio
-                );
-                println!(
-                    "peaks (m): {}",
-                    s.peaks_m
+            let mut j: jobs::DecayJob = load(&c)?;
+            set_threads(&c, &mut j.absorber);
+            job(
+                &c,
+                "decay",
+                &jobs::CoupledSeries::header(),
+                |p| jobs::decay(&j, p),
+                |r| r.rows().collect(),
+                |s| {
+                    println!(
+                        "structure {:.4} Hz, container on track {:?} Hz, mass ratio {:.4}",
+                        s.structure_freq_hz, s.absorber_freq_hz, s.mass_ratio
+                    );
+                    let peaks: Vec<String> = s
+                        .peaks_m
                         .iter()
                         .take(8)
                         .map(|x| format!("{x:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(" ")
-                );
-                println!("zeta 1 cycle: {}", fmt_zeta(&s.zeta_log_decrement.cycles_1));
-                println!(
-                    "zeta 3 cycles: {}",
-                    fmt_zeta(&s.zeta_log_decrement.cycles_3)
-                );
-                println!(
-                    "{} grains, {:.3e} particle-steps/s, energy balance error {:.2e}",
-                    s.stats.particles,
-                    s.stats.particle_steps_per_s,
-                    s.stats.energy_balance_rel_error
-                );
-            })
+                        .collect();
+                    println!("peaks (m): {}", peaks.join(" "));
+                    println!("zeta 1 cycle: {}", fmt_zeta(&s.zeta_log_decrement.cycles_1));
+                    println!(
+                        "zeta 3 cycles: {}",
+                        fmt_zeta(&s.zeta_log_decrement.cycles_3)
+                    );
+                    stats_line(&s.stats);
+                },
+            )
         }
         Cmd::Rolldown(c) => {
-            let mut job: jobs::RolldownJob = load(&c)?;
-            if let Some(t) = c.threads {
-                job.absorber.solver.threads = t;
-            }
-            let pb = bar("rolldown");
-            let (sum, series) = jobs::rolldown(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
-            pb.finish_and_clear();
-            if let Some(dir) = &c.out {
-                output::write_csv(
-                    &dir.join("rolldown.csv"),
-                    &jobs::ABSORBER_COLUMNS,
-                    series.iter().map(jobs::absorber_row),
-                )?;
-                write_json(dir, "summary.json", &sum)?;
-            }
-            emit(c.json, &sum, |s| {
-                println!(
-                    "stopping distance {:?} m, stop time {:?} s, speed on the floor {:.3} m/s",
-                    s.stopping_distance_m, s.stop_time_s, s.floor_speed_m_s
-                );
-                println!(
-                    "{} grains, {:.3e} particle-steps/s, energy balance error {:.2e}",
-                    s.stats.particles,
-                    s.stats.particle_steps_per_s,
-                    s.stats.energy_balance_rel_error
-                );
-            })
+            let mut j: jobs::RolldownJob = load(&c)?;
+            set_threads(&c, &mut j.absorber);
+            let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
+            job(
+                &c,
+                "rolldown",
+                &jobs::ABSORBER_COLUMNS,
+                |p| jobs::rolldown(&j, p),
+                rows,
+                |s| {
+                    println!(
+                        "stopping distance {:?} m, stop time {:?} s, speed on the floor {:.3} m/s",
+                        s.stopping_distance_m, s.stop_time_s, s.floor_speed_m_s
+                    );
+                    stats_line(&s.stats);
+                },
+            )
         }
         Cmd::Run(c) => {
-            let p = c
+            let path = c
                 .config
                 .as_ref()
                 .context("gsa run needs --config FILE with a [run] section (ground motion)")?;
-            let mut job: jobs::RunJob = jobs::read_toml(&p.display().to_string())?;
-            if let Some(t) = c.threads {
-                job.absorber.solver.threads = t;
-            }
-            let pb = bar("run");
-            let (sum, series) = jobs::run(&job, &|f| pb.set_position((f * 1000.0) as u64))?;
-            pb.finish_and_clear();
-            if let Some(dir) = &c.out {
-                output::write_csv(
-                    &dir.join("run.csv"),
-                    &jobs::CoupledSeries::header(),
-                    series.rows(),
-                )?;
-                write_json(dir, "summary.json", &sum)?;
-            }
-            emit(c.json, &sum, |s| {
-                println!(
-                    "peak displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
-                    s.with_absorber.peak_displacement_m,
-                    s.bare.peak_displacement_m,
-                    100.0 * s.peak_displacement_reduction
-                );
-                println!(
-                    "RMS displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
-                    s.with_absorber.rms_displacement_m,
-                    s.bare.rms_displacement_m,
-                    100.0 * s.rms_displacement_reduction
-                );
-                println!(
-                    "{} grains, {:.3e} particle-steps/s, energy balance error {:.2e}",
-                    s.stats.particles,
-                    s.stats.particle_steps_per_s,
-                    s.stats.energy_balance_rel_error
-                );
-            })
+            let mut j: jobs::RunJob = jobs::read_toml(&path.display().to_string())?;
+            set_threads(&c, &mut j.absorber);
+            job(
+                &c,
+                "run",
+                &jobs::CoupledSeries::header(),
+                |p| jobs::run(&j, p),
+                |r| r.rows().collect(),
+                |s| {
+                    println!(
+                        "peak displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
+                        s.with_absorber.peak_displacement_m,
+                        s.bare.peak_displacement_m,
+                        100.0 * s.peak_displacement_reduction
+                    );
+                    println!(
+                        "RMS displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
+                        s.with_absorber.rms_displacement_m,
+                        s.bare.rms_displacement_m,
+                        100.0 * s.rms_displacement_reduction
+                    );
+                    stats_line(&s.stats);
+                },
+            )
         }
         Cmd::Bench {
             scales,

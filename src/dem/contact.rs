@@ -80,7 +80,7 @@ pub struct LinearSpringDashpot {
     /// Coulomb friction coefficient mu (-).
     pub mu: f64,
     /// Rolling friction coefficient mu_r (-): torque cap mu_r R_eff F_n.
-        pub mu_r: f64,
+    pub mu_r: f64,
     /// 2 beta sqrt(k_n) and 2 beta sqrt(k_t), kept so that a contact takes one square root.
     damp_n: f64,
     damp_t: f64,
@@ -97,7 +97,15 @@ impl LinearSpringDashpot {
     pub fn new(k_n: f64, k_t: f64, restitution: f64, mu: f64, mu_r: f64) -> Self {
         let beta = beta_for_restitution(restitution);
         let (damp_n, damp_t) = (2.0 * beta * k_n.sqrt(), 2.0 * beta * k_t.sqrt());
-        Self { k_n, k_t, beta, mu, mu_r, damp_n, damp_t }
+        Self {
+            k_n,
+            k_t,
+            beta,
+            mu,
+            mu_r,
+            damp_n,
+            damp_t,
+        }
     }
 }
 
@@ -149,11 +157,15 @@ impl ContactLaw for LinearSpringDashpot {
             let old2 = xi.norm_squared();
             xi -= n * xi_n;
             let new2 = xi.norm_squared();
-                        if new2 > 0.0 {
+            if new2 > 0.0 {
                 // sqrt(old2 / new2) = (1 - eps)^(-1/2), eps = xi_n^2 / old2: tiny, as the
                 // normal turns little in one step; the series is exact to rounding there.
                 let eps = xi_n * xi_n / old2;
-                xi *= if eps < 1e-4 { 1.0 + eps * (0.5 + 0.375 * eps) } else { (old2 / new2).sqrt() };
+                xi *= if eps < 1e-4 {
+                    1.0 + eps * (0.5 + 0.375 * eps)
+                } else {
+                    (old2 / new2).sqrt()
+                };
             }
         }
         let old = xi;

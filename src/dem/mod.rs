@@ -45,7 +45,7 @@ pub struct Grains {
     pub radius: Vec<f64>,
     /// Masses (kg).
     pub mass: Vec<f64>,
-        /// Moments of inertia 2/5 m R^2 (kg m^2).
+    /// Moments of inertia 2/5 m R^2 (kg m^2).
     pub inertia: Vec<f64>,
     /// 1 / mass (1/kg), so the kick multiplies.
     pub inv_mass: Vec<f64>,
@@ -60,11 +60,24 @@ impl Grains {
             .iter()
             .map(|r| density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
             .collect();
-                let inertia: Vec<f64> = mass.iter().zip(&radius).map(|(m, r)| 0.4 * m * r * r).collect();
+        let inertia: Vec<f64> = mass
+            .iter()
+            .zip(&radius)
+            .map(|(m, r)| 0.4 * m * r * r)
+            .collect();
         let n = pos.len();
         let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
         let inv_inertia = inertia.iter().map(|i| 1.0 / i).collect();
-        Grains { pos, vel: vec![V3::zeros(); n], omega: vec![V3::zeros(); n], radius, mass, inertia, inv_mass, inv_inertia }
+        Grains {
+            pos,
+            vel: vec![V3::zeros(); n],
+            omega: vec![V3::zeros(); n],
+            radius,
+            mass,
+            inertia,
+            inv_mass,
+            inv_inertia,
+        }
     }
     /// Number of grains.
     pub fn len(&self) -> usize {
@@ -505,7 +518,11 @@ impl<L: ContactLaw> Dem<L> {
         // Split histories and slots into the k-ranges owned by each block of grains.
         let mut hs = Vec::with_capacity(nb);
         let mut ss = Vec::with_capacity(nb);
-        let (mut hr, mut sr, mut ar) = (&mut self.pair_hist[..], &mut self.slots[..], &mut self.active[..]);
+        let (mut hr, mut sr, mut ar) = (
+            &mut self.pair_hist[..],
+            &mut self.slots[..],
+            &mut self.active[..],
+        );
         for b in 0..nb {
             let len = (list.start[((b + 1) * BLOCK).min(n)] - list.start[b * BLOCK]) as usize;
             let (h, h2) = hr.split_at_mut(len);
@@ -520,7 +537,10 @@ impl<L: ContactLaw> Dem<L> {
         let g = &self.grains;
         let law = &self.law_gg;
         let period = self.period_z;
-        let body = |(b, (hist, (slots, act))): (usize, (&mut [ContactHistory], (&mut [Slot], &mut [u8])))| {
+        let body = |(b, (hist, (slots, act))): (
+            usize,
+            (&mut [ContactHistory], (&mut [Slot], &mut [u8])),
+        )| {
             let mut t = StepTotals::default();
             let k0 = list.start[b * BLOCK] as usize;
             for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
@@ -596,8 +616,18 @@ impl<L: ContactLaw> Dem<L> {
         let walls = self.walls;
         let law_w = &self.law_gw;
         let period = self.period_z;
-                let Grains { pos, vel, omega, radius, mass, inertia, inv_mass, inv_inertia } = &mut self.grains;
-        let (radius, mass, inertia, inv_mass, inv_inertia) = (&*radius, &*mass, &*inertia, &*inv_mass, &*inv_inertia);
+        let Grains {
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+            inertia,
+            inv_mass,
+            inv_inertia,
+        } = &mut self.grains;
+        let (radius, mass, inertia, inv_mass, inv_inertia) =
+            (&*radius, &*mass, &*inertia, &*inv_mass, &*inv_inertia);
         type Chunk<'a> = (
             usize,
             (

@@ -86,10 +86,9 @@ impl NeighbourList {
         let cell_of = |p: &V3| -> usize {
             let mut c = [0usize; 3];
             for a in 0..3 {
-                let h_a = if a == 2 && period_z.is_some() {
-                    period_z.unwrap() / dim[2] as f64
-                } else {
-                    h
+                let h_a = match period_z {
+                    Some(l) if a == 2 => l / dim[2] as f64,
+                    _ => h,
                 };
                 let k = ((p[a] - lo[a]) / h_a).floor();
                 c[a] = (k.max(0.0) as usize).min(dim[a] - 1);

@@ -87,7 +87,16 @@ struct GrainAt {
 
 /// One contact of grain `g` with a wall at point `q`, normal `n` (wall to grain).
 #[inline(always)]
-fn touch<L: ContactLaw>(law: &L, wall: &WallMotion, g: &GrainAt, h: &mut ContactHistory, n: V3, overlap: f64, q: V3, out: &mut WallForces) {
+fn touch<L: ContactLaw>(
+    law: &L,
+    wall: &WallMotion,
+    g: &GrainAt,
+    h: &mut ContactHistory,
+    n: V3,
+    overlap: f64,
+    q: V3,
+    out: &mut WallForces,
+) {
     let c = ContactInput {
         overlap,
         normal: n,
@@ -145,9 +154,22 @@ pub fn wall_contacts<L: ContactLaw>(
     if lim <= 0.0 || rho2 > lim * lim {
         let rho = rho2.sqrt();
         let u = V3::new(rel.x / rho, rel.y / rho, 0.0);
-        let q = V3::new(wall.centre.x + u.x * cyl.radius, wall.centre.y + u.y * cyl.radius, p.z);
+        let q = V3::new(
+            wall.centre.x + u.x * cyl.radius,
+            wall.centre.y + u.y * cyl.radius,
+            p.z,
+        );
         hist.touching |= 1;
-        touch(law, wall, &g, &mut hist.h[0], -u, rho + r - cyl.radius, q, &mut out);
+        touch(
+            law,
+            wall,
+            &g,
+            &mut hist.h[0],
+            -u,
+            rho + r - cyl.radius,
+            q,
+            &mut out,
+        );
         out.touches_cylinder = true;
     } else {
         if hist.touching & 1 != 0 {
@@ -158,21 +180,39 @@ pub fn wall_contacts<L: ContactLaw>(
     if ends {
         if p.z < r {
             hist.touching |= 2;
-            touch(law, wall, &g, &mut hist.h[1], V3::z(), r - p.z, V3::new(p.x, p.y, 0.0), &mut out);
+            touch(
+                law,
+                wall,
+                &g,
+                &mut hist.h[1],
+                V3::z(),
+                r - p.z,
+                V3::new(p.x, p.y, 0.0),
+                &mut out,
+            );
         } else {
             if hist.touching & 2 != 0 {
-            hist.h[1] = ContactHistory::default();
-            hist.touching &= !2;
-        }
+                hist.h[1] = ContactHistory::default();
+                hist.touching &= !2;
+            }
         }
         if p.z > cyl.length - r {
             hist.touching |= 4;
-            touch(law, wall, &g, &mut hist.h[2], -V3::z(), p.z + r - cyl.length, V3::new(p.x, p.y, cyl.length), &mut out);
+            touch(
+                law,
+                wall,
+                &g,
+                &mut hist.h[2],
+                -V3::z(),
+                p.z + r - cyl.length,
+                V3::new(p.x, p.y, cyl.length),
+                &mut out,
+            );
         } else {
             if hist.touching & 4 != 0 {
-            hist.h[2] = ContactHistory::default();
-            hist.touching &= !4;
-        }
+                hist.h[2] = ContactHistory::default();
+                hist.touching &= !4;
+            }
         }
     }
     out

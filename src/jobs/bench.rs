@@ -69,7 +69,7 @@ pub struct BenchCase {
     pub wall_time_s: f64,
     /// particles x steps / wall time (1/s).
     pub particle_steps_per_s: f64,
-        /// particles x steps / wall time of the fastest fifth of the steps (1/s).
+    /// particles x steps / wall time of the fastest fifth of the steps (1/s).
     pub best_particle_steps_per_s: f64,
     /// Wall time per DEM step (us).
     pub us_per_step: f64,
@@ -146,7 +146,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                 for _ in 0..10 {
                     dem.step(&env);
                 }
-                                let r0 = dem.counters.rebuilds;
+                let r0 = dem.counters.rebuilds;
                 // Five timed segments: the machine is shared, so report the best one beside
                 // the mean of all.
                 let seg = steps.div_ceil(5);
@@ -167,7 +167,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                     threads: th,
                     steps,
                     wall_time_s: wall,
-                                        particle_steps_per_s: (n as u64 * steps) as f64 / wall,
+                    particle_steps_per_s: (n as u64 * steps) as f64 / wall,
                     best_particle_steps_per_s: (n as u64 * seg) as f64 / best,
                     us_per_step: wall / steps as f64 * 1e6,
                     bytes_per_grain: dem.heap_bytes() as f64 / n as f64,
