@@ -64,9 +64,12 @@ enum Cmd {
         /// Thread counts, e.g. 1,2.
         #[arg(long, value_delimiter = ',')]
         threads: Option<Vec<usize>>,
-        /// Particle-steps timed per case.
+                /// Particle-steps timed per case.
         #[arg(long)]
         particle_steps: Option<f64>,
+        /// Neighbour-list skin over the largest grain diameter.
+        #[arg(long)]
+        skin_fraction: Option<f64>,
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -268,6 +271,7 @@ fn main() -> Result<()> {
             scales,
             threads,
             particle_steps,
+            skin_fraction,
             json,
         } => {
             let mut s = jobs::bench::BenchSettings::default();
@@ -280,6 +284,7 @@ fn main() -> Result<()> {
             if let Some(v) = particle_steps {
                 s.particle_steps = v;
             }
+            s.skin_fraction = skin_fraction;
             eprintln!(
                 "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s"
             );

@@ -100,6 +100,17 @@ struct Slot {
     f_t_damp: V3,
 }
 
+/// The forces on grain i from the pairs it owns (j > i), summed by the pair stage in pair
+/// order; the gather stage adds the pairs that name i as partner.
+#[derive(Clone, Copy, Debug, Default)]
+struct OwnSum {
+    f: V3,
+    tq: V3,
+    d_n: V3,
+    d_t: V3,
+    d_tq: V3,
+}
+
 /// What the walls and the frame do in one step.
 #[derive(Clone, Copy, Debug)]
 pub struct StepEnv {
@@ -251,6 +262,8 @@ pub struct Dem<L: ContactLaw> {
     wall_hist: Vec<walls::WallHistory>,
     #[serde(skip)]
     slots: Vec<Slot>,
+    #[serde(skip)]
+    own: Vec<OwnSum>,
     /// Solver counters.
     pub counters: Counters,
 }
@@ -279,6 +292,7 @@ impl<L: ContactLaw> Dem<L> {
             active: Vec::new(),
             wall_hist: vec![walls::WallHistory::default(); n],
             slots: Vec::new(),
+            own: Vec::new(),
             counters: Counters::default(),
         };
         let origin = walls.map(|_| V3::zeros()).unwrap_or_default();
@@ -534,17 +548,18 @@ impl<L: ContactLaw> Dem<L> {
             sr = s2;
             ar = a2;
         }
-        let g = &self.grains;
+                let g = &self.grains;
         let law = &self.law_gg;
         let period = self.period_z;
-        let body = |(b, (hist, (slots, act))): (
-            usize,
-            (&mut [ContactHistory], (&mut [Slot], &mut [u8])),
-        )| {
+        self.own.resize(n, OwnSum::default());
+        let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
+        type Chunk<'a> = (usize, ((&'a mut [ContactHistory], (&'a mut [Slot], &'a mut [u8])), &'a mut [OwnSum]));
+        let body = |(b, ((hist, (slots, act)), own)): Chunk| {
             let mut t = StepTotals::default();
             let k0 = list.start[b * BLOCK] as usize;
             for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                 let (pi, vi, wi, ri, mi) = (g.pos[i], g.vel[i], g.omega[i], g.radius[i], g.mass[i]);
+                let mut o = OwnSum::default();
                 for k in list.pairs_of(i) {
                     let j = list.nbr[k] as usize;
                     let mut d = pi - g.pos[j];
@@ -587,21 +602,23 @@ impl<L: ContactLaw> Dem<L> {
                     for q in 0..3 {
                         t.spring_gg[q] += f.energy[q];
                     }
-                    t.slip_gg[0] += f.slip[0];
+                                        t.slip_gg[0] += f.slip[0];
                     t.slip_gg[1] += f.slip[1];
                     t.gg_contacts += 1;
+                    o.f += nrm * f.f_n + f.f_t;
+                    o.tq += f.m_r - nrm.cross(&f.f_t) * ri;
+                    o.d_n += nrm * f.f_n_damp;
+                    o.d_t += f.f_t_damp;
+                    o.d_tq -= nrm.cross(&f.f_t_damp) * ri;
                 }
+                own[i - b * BLOCK] = o;
             }
             t
         };
         let parts: Vec<StepTotals> = if parallel(n) {
-            hs.into_par_iter()
-                .zip(ss.into_par_iter())
-                .enumerate()
-                .map(body)
-                .collect()
+            hs.into_par_iter().zip(ss.into_par_iter()).zip(owns.into_par_iter()).enumerate().map(body).collect()
         } else {
-            hs.into_iter().zip(ss).enumerate().map(body).collect()
+            hs.into_iter().zip(ss).zip(owns).enumerate().map(body).collect()
         };
         sum_totals(&parts)
     }
@@ -610,9 +627,10 @@ impl<L: ContactLaw> Dem<L> {
         let dt = env.dt;
         let half = 0.5 * dt;
         let g_eff = env.gravity - env.frame_accel;
-        let list = &self.list;
+                let list = &self.list;
         let slots = &self.slots;
         let active = &self.active;
+        let own = &self.own;
         let walls = self.walls;
         let law_w = &self.law_gw;
         let period = self.period_z;
@@ -640,24 +658,9 @@ impl<L: ContactLaw> Dem<L> {
             for q in 0..pos.len() {
                 let i = b * BLOCK + q;
                 let (ri, mi) = (radius[i], mass[i]);
-                let mut f = V3::zeros();
-                let mut tq = V3::zeros();
-                // Dashpot parts, for the dissipation books: normal force, tangential force
-                // and its torque.
-                let mut d_n = V3::zeros();
-                let mut d_t = V3::zeros();
-                let mut d_tq = V3::zeros();
-                for k in list.pairs_of(i) {
-                    if active[k] == 0 {
-                        continue;
-                    }
-                    let s = &slots[k];
-                    f += s.n * s.f_n + s.f_t;
-                    tq += s.m_r - s.n.cross(&s.f_t) * ri;
-                    d_n += s.n * s.f_n_damp;
-                    d_t += s.f_t_damp;
-                    d_tq -= s.n.cross(&s.f_t_damp) * ri;
-                }
+                                // Own pairs were summed by the pair stage; d_*: the dashpot parts, for the
+                // dissipation books (normal force, tangential force and its torque).
+                let OwnSum { mut f, mut tq, mut d_n, mut d_t, mut d_tq } = own[i];
                 for &k in list.rev_of(i) {
                     if active[k as usize] == 0 {
                         continue;

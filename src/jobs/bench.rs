@@ -21,8 +21,11 @@ pub struct BenchSettings {
     pub particle_steps: f64,
     /// Settling of the 1x charge before spinning (s of simulated time). Default 0.15.
     pub settle_s: f64,
-    /// Spin-up at 20 rad/s before timing (s). Default 0.02.
+        /// Spin-up at 20 rad/s before timing (s). Default 0.02.
     pub warmup_s: f64,
+    /// Neighbour-list skin over the largest diameter (-). Default: the solver's, 0.2. The
+    /// skin changes the cost only: results are identical for any skin.
+    pub skin_fraction: Option<f64>,
 }
 
 impl Default for BenchSettings {
@@ -33,6 +36,7 @@ impl Default for BenchSettings {
             particle_steps: 5e7,
             settle_s: 0.15,
             warmup_s: 0.02,
+            skin_fraction: None,
         }
     }
 }
@@ -111,7 +115,10 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
         .into());
     }
     let mut cfg = drum_slice();
-    cfg.solver.settle_max_s = s.settle_s;
+        cfg.solver.settle_max_s = s.settle_s;
+    if let Some(k) = s.skin_fraction {
+        cfg.solver.skin_fraction = k;
+    }
     let t0 = Instant::now();
     let mut a = Absorber::new(&cfg)?;
     let settle_wall_s = t0.elapsed().as_secs_f64();
