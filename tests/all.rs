@@ -4,4 +4,5 @@ mod common;
 mod config;
 mod dem;
 mod jobs;
+mod layers;
 mod structure;

@@ -64,7 +64,7 @@ enum Cmd {
         /// Thread counts, e.g. 1,2.
         #[arg(long, value_delimiter = ',')]
         threads: Option<Vec<usize>>,
-                /// Particle-steps timed per case.
+        /// Particle-steps timed per case.
         #[arg(long)]
         particle_steps: Option<f64>,
         /// Neighbour-list skin over the largest grain diameter.

@@ -548,12 +548,18 @@ impl<L: ContactLaw> Dem<L> {
             sr = s2;
             ar = a2;
         }
-                let g = &self.grains;
+        let g = &self.grains;
         let law = &self.law_gg;
         let period = self.period_z;
         self.own.resize(n, OwnSum::default());
         let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
-        type Chunk<'a> = (usize, ((&'a mut [ContactHistory], (&'a mut [Slot], &'a mut [u8])), &'a mut [OwnSum]));
+        type Chunk<'a> = (
+            usize,
+            (
+                (&'a mut [ContactHistory], (&'a mut [Slot], &'a mut [u8])),
+                &'a mut [OwnSum],
+            ),
+        );
         let body = |(b, ((hist, (slots, act)), own)): Chunk| {
             let mut t = StepTotals::default();
             let k0 = list.start[b * BLOCK] as usize;
@@ -602,7 +608,7 @@ impl<L: ContactLaw> Dem<L> {
                     for q in 0..3 {
                         t.spring_gg[q] += f.energy[q];
                     }
-                                        t.slip_gg[0] += f.slip[0];
+                    t.slip_gg[0] += f.slip[0];
                     t.slip_gg[1] += f.slip[1];
                     t.gg_contacts += 1;
                     o.f += nrm * f.f_n + f.f_t;
@@ -616,9 +622,19 @@ impl<L: ContactLaw> Dem<L> {
             t
         };
         let parts: Vec<StepTotals> = if parallel(n) {
-            hs.into_par_iter().zip(ss.into_par_iter()).zip(owns.into_par_iter()).enumerate().map(body).collect()
+            hs.into_par_iter()
+                .zip(ss.into_par_iter())
+                .zip(owns.into_par_iter())
+                .enumerate()
+                .map(body)
+                .collect()
         } else {
-            hs.into_iter().zip(ss).zip(owns).enumerate().map(body).collect()
+            hs.into_iter()
+                .zip(ss)
+                .zip(owns)
+                .enumerate()
+                .map(body)
+                .collect()
         };
         sum_totals(&parts)
     }
@@ -627,7 +643,7 @@ impl<L: ContactLaw> Dem<L> {
         let dt = env.dt;
         let half = 0.5 * dt;
         let g_eff = env.gravity - env.frame_accel;
-                let list = &self.list;
+        let list = &self.list;
         let slots = &self.slots;
         let active = &self.active;
         let own = &self.own;
@@ -658,9 +674,15 @@ impl<L: ContactLaw> Dem<L> {
             for q in 0..pos.len() {
                 let i = b * BLOCK + q;
                 let (ri, mi) = (radius[i], mass[i]);
-                                // Own pairs were summed by the pair stage; d_*: the dashpot parts, for the
+                // Own pairs were summed by the pair stage; d_*: the dashpot parts, for the
                 // dissipation books (normal force, tangential force and its torque).
-                let OwnSum { mut f, mut tq, mut d_n, mut d_t, mut d_tq } = own[i];
+                let OwnSum {
+                    mut f,
+                    mut tq,
+                    mut d_n,
+                    mut d_t,
+                    mut d_tq,
+                } = own[i];
                 for &k in list.rev_of(i) {
                     if active[k as usize] == 0 {
                         continue;

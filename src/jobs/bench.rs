@@ -21,7 +21,7 @@ pub struct BenchSettings {
     pub particle_steps: f64,
     /// Settling of the 1x charge before spinning (s of simulated time). Default 0.15.
     pub settle_s: f64,
-        /// Spin-up at 20 rad/s before timing (s). Default 0.02.
+    /// Spin-up at 20 rad/s before timing (s). Default 0.02.
     pub warmup_s: f64,
     /// Neighbour-list skin over the largest diameter (-). Default: the solver's, 0.2. The
     /// skin changes the cost only: results are identical for any skin.
@@ -115,7 +115,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
         .into());
     }
     let mut cfg = drum_slice();
-        cfg.solver.settle_max_s = s.settle_s;
+    cfg.solver.settle_max_s = s.settle_s;
     if let Some(k) = s.skin_fraction {
         cfg.solver.skin_fraction = k;
     }

@@ -638,6 +638,9 @@ pub struct RunSettings {
     /// Communication step (s). Default 1e-3.
     #[serde(default = "default_comm")]
     pub comm_step_s: f64,
+    /// Initial displacement of the absorber floor, first mode, from rest (m). Default 0.
+    #[serde(default)]
+    pub initial_displacement_m: f64,
 }
 
 fn default_comm() -> f64 {
@@ -731,13 +734,23 @@ pub fn run(job: &RunJob, progress: Progress) -> Result<(RunSummary, CoupledSerie
     };
     let duration = r.duration_s.unwrap_or(default_duration);
     positive("run.duration_s", duration)?;
+    if !r.initial_displacement_m.is_finite() || r.initial_displacement_m.abs() > 100.0 {
+        return Err(ConfigError::new(
+            "run.initial_displacement_m",
+            r.initial_displacement_m,
+            "must be finite, |x0| <= 100 m",
+        )
+        .into());
+    }
     let mut bare = Structure::new(&job.structure)?;
+    bare.set_initial_displacement(r.initial_displacement_m);
     let mut bare_s = Vec::new();
     coupling::run(&mut bare, None, &*ground, r.comm_step_s, duration, |s| {
         bare_s.push(*s);
         true
     })?;
     let mut s = Structure::new(&job.structure)?;
+    s.set_initial_displacement(r.initial_displacement_m);
     let mut a = Absorber::new(&job.absorber)?;
     let steps0 = a.dem_steps();
     let t0 = Instant::now();

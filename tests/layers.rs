@@ -1,0 +1,74 @@
+//! Architecture: the physics layers name no FMI, zenoh, C ABI, file or CLI machinery.
+use std::path::Path;
+
+fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            sources(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn physics_layers_know_nothing_of_fmi_zenoh_or_the_cli() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    for (layer, banned) in [
+        (
+            "dem",
+            &[
+                "extern \"C\"",
+                "zenoh",
+                "fmi2",
+                "std::fs",
+                "clap",
+                "anyhow",
+                "crate::absorber",
+                "crate::jobs",
+            ][..],
+        ),
+        (
+            "absorber",
+            &[
+                "extern \"C\"",
+                "zenoh",
+                "fmi2",
+                "std::fs",
+                "clap",
+                "anyhow",
+                "crate::jobs",
+            ][..],
+        ),
+        (
+            "structure",
+            &[
+                "extern \"C\"",
+                "zenoh",
+                "fmi2",
+                "std::fs",
+                "clap",
+                "anyhow",
+                "crate::absorber",
+                "crate::jobs",
+            ][..],
+        ),
+    ] {
+        let mut files = Vec::new();
+        sources(&root.join(layer), &mut files);
+        assert!(!files.is_empty());
+        for f in files {
+            // Code only: the docs may well say what a layer does not know.
+            let text: String = std::fs::read_to_string(&f)
+                .unwrap()
+                .lines()
+                .filter(|l| !l.trim_start().starts_with("//"))
+                .collect::<Vec<_>>()
+                .join("\n");
+            for b in banned {
+                assert!(!text.contains(b), "{} mentions `{b}`", f.display());
+            }
+        }
+    }
+}
