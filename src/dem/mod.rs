@@ -584,16 +584,18 @@ impl<L: ContactLaw> Dem<L> {
                         continue;
                     }
                     *a = 1;
-                    let dist = d2.sqrt();
-                    let nrm = d / dist;
+                                        let dist = d2.sqrt();
                     let mj = g.mass[j];
+                    // One division gives 1/dist, m_eff and r_eff together.
+                    let (ms, inv) = (mi + mj, 1.0 / (dist * (mi + mj) * rs));
+                    let nrm = d * (ms * rs * inv);
                     let c = ContactInput {
                         overlap: rs - dist,
                         normal: nrm,
                         v_rel: vi - g.vel[j] - (wi * ri + g.omega[j] * rj).cross(&nrm),
                         w_rel: wi - g.omega[j],
-                        m_eff: mi * mj / (mi + mj),
-                        r_eff: ri * rj / rs,
+                                                m_eff: mi * mj * rs * dist * inv,
+                        r_eff: ri * rj * ms * dist * inv,
                         dt,
                     };
                     let f: ContactForce = law.force(&c, h);

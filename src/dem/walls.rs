@@ -153,7 +153,8 @@ pub fn wall_contacts<L: ContactLaw>(
     let lim = cyl.radius - r;
     if lim <= 0.0 || rho2 > lim * lim {
         let rho = rho2.sqrt();
-        let u = V3::new(rel.x / rho, rel.y / rho, 0.0);
+                let inv = 1.0 / rho;
+        let u = V3::new(rel.x * inv, rel.y * inv, 0.0);
         let q = V3::new(
             wall.centre.x + u.x * cyl.radius,
             wall.centre.y + u.y * cyl.radius,
