@@ -83,7 +83,7 @@ pub fn place(cfg: &AbsorberConfig, centre: V3) -> Result<Grains, ConfigError> {
             (0.0, 0.0)
         };
         let mut row = 0usize;
-        let mut y = -rmax - (rmax / row_h).floor() * 0.0;
+        let mut y = -rmax;
         while y + oy <= rmax {
             let yy = y + oy;
             let off = if row % 2 == 1 { 0.5 * s } else { 0.0 } + ox;

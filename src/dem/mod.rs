@@ -584,7 +584,7 @@ impl<L: ContactLaw> Dem<L> {
                         continue;
                     }
                     *a = 1;
-                                        let dist = d2.sqrt();
+                    let dist = d2.sqrt();
                     let mj = g.mass[j];
                     // One division gives 1/dist, m_eff and r_eff together.
                     let (ms, inv) = (mi + mj, 1.0 / (dist * (mi + mj) * rs));
@@ -594,7 +594,7 @@ impl<L: ContactLaw> Dem<L> {
                         normal: nrm,
                         v_rel: vi - g.vel[j] - (wi * ri + g.omega[j] * rj).cross(&nrm),
                         w_rel: wi - g.omega[j],
-                                                m_eff: mi * mj * rs * dist * inv,
+                        m_eff: mi * mj * rs * dist * inv,
                         r_eff: ri * rj * ms * dist * inv,
                         dt,
                     };

@@ -86,6 +86,7 @@ struct GrainAt {
 }
 
 /// One contact of grain `g` with a wall at point `q`, normal `n` (wall to grain).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn touch<L: ContactLaw>(
     law: &L,
@@ -153,7 +154,7 @@ pub fn wall_contacts<L: ContactLaw>(
     let lim = cyl.radius - r;
     if lim <= 0.0 || rho2 > lim * lim {
         let rho = rho2.sqrt();
-                let inv = 1.0 / rho;
+        let inv = 1.0 / rho;
         let u = V3::new(rel.x * inv, rel.y * inv, 0.0);
         let q = V3::new(
             wall.centre.x + u.x * cyl.radius,

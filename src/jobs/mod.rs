@@ -480,12 +480,14 @@ pub struct RolldownJob {
 
 impl Default for RolldownJob {
     fn default() -> Self {
-        let mut absorber = AbsorberConfig::default();
-        absorber.track = TrackConfig::Incline {
-            angle_deg: 35.0,
-            height_m: 0.2,
-            blend_radius_m: 0.1,
-            rolling_loss_n_s_m: 0.0,
+        let absorber = AbsorberConfig {
+            track: TrackConfig::Incline {
+                angle_deg: 35.0,
+                height_m: 0.2,
+                blend_radius_m: 0.1,
+                rolling_loss_n_s_m: 0.0,
+            },
+            ..AbsorberConfig::default()
         };
         RolldownJob {
             absorber,

@@ -24,6 +24,15 @@ pub struct StructureState {
     pub v: Vec<f64>,
 }
 
+/// The exact discrete-time system for one step size: z' = phi z + g0 u0 + g1 (u1 - u0).
+#[derive(Clone, Debug)]
+struct Discrete {
+    dt: f64,
+    phi: DMatrix<f64>,
+    g0: DMatrix<f64>,
+    g1: DMatrix<f64>,
+}
+
 /// A linear structure with exact stepping.
 #[derive(Clone, Debug)]
 pub struct Structure {
@@ -33,7 +42,7 @@ pub struct Structure {
     m_inv: DMatrix<f64>,
     floor: usize,
     st: StructureState,
-    cache: Option<(f64, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)>,
+    cache: Option<Discrete>,
 }
 
 impl Structure {
@@ -185,10 +194,12 @@ impl Structure {
     /// force `f` (N) on the absorber floor, constant over the step.
     pub fn step(&mut self, dt: f64, ag0: f64, ag1: f64, f: f64) {
         let n = self.floors();
-        if self.cache.as_ref().map(|c| c.0) != Some(dt) {
+        if self.cache.as_ref().map(|c| c.dt) != Some(dt) {
             self.cache = Some(self.discretise(dt));
         }
-        let (_, phi, g0, g1) = self.cache.as_ref().unwrap();
+        let Some(Discrete { phi, g0, g1, .. }) = self.cache.as_ref() else {
+            unreachable!("set above")
+        };
         let mut z = DVector::zeros(2 * n);
         for i in 0..n {
             z[i] = self.st.x[i];
@@ -205,7 +216,7 @@ impl Structure {
     }
 
     /// Phi, Gamma0 (hold) and Gamma1 (ramp) for inputs u = (a_g, F).
-    fn discretise(&self, dt: f64) -> (f64, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    fn discretise(&self, dt: f64) -> Discrete {
         let n = self.floors();
         let s = 2 * n + 4;
         let mut big = DMatrix::zeros(s, s);
@@ -226,7 +237,7 @@ impl Structure {
         let phi = e.view((0, 0), (2 * n, 2 * n)).into_owned();
         let g0 = e.view((0, 2 * n), (2 * n, 2)).into_owned();
         let g1 = e.view((0, 2 * n + 2), (2 * n, 2)).into_owned();
-        (dt, phi, g0, g1)
+        Discrete { dt, phi, g0, g1 }
     }
 }
 
