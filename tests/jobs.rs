@@ -110,3 +110,32 @@ fn rolldown_stops_on_the_floor() {
         s.stats.energy_balance_rel_error
     );
 }
+
+#[test]
+fn a_run_stopped_by_a_fault_keeps_its_series() {
+    let dir = std::env::temp_dir().join(format!("gsa-fault-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("run.toml");
+    // Resonant shaking grows the floor acceleration past what the absorber accepts (1000 m/s^2).
+    std::fs::write(
+        &cfg,
+        "[absorber.charge]\nfill_level = 0.0\n\
+         [structure]\nkind = \"sdof\"\nmass_kg = 10.0\nstiffness_n_m = 394.78\ndamping_ratio = 0.0\n\
+         [run]\nground = { kind = \"harmonic\", amplitude_m_s2 = 900.0, frequency_hz = 1.0 }\nduration_s = 20.0\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
+        .args(["run", "--out"])
+        .arg(&dir)
+        .arg("--config")
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("a_x") && err.contains("1000"), "{err}");
+    let partial =
+        std::fs::read_to_string(dir.join("run.partial.csv")).expect("partial series written");
+    let rows = partial.lines().count();
+    assert!(rows > 10 && rows < 20_000, "{rows} rows");
+}

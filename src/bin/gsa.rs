@@ -136,13 +136,29 @@ fn job<S: Serialize, R>(
     c: &Common,
     name: &str,
     header: &[&str],
-    run: impl FnOnce(jobs::Progress) -> gsa::error::Result<(S, R)>,
+    run: impl FnOnce(jobs::Progress) -> jobs::JobResult<S, R>,
     rows: impl Fn(&R) -> Vec<Vec<f64>>,
     text: impl FnOnce(&S),
 ) -> Result<()> {
     let pb = bar(name);
-    let (sum, series) = run(&|f| pb.set_position((f * 1000.0) as u64))?;
+    let res = run(&|f| pb.set_position((f * 1000.0) as u64));
     pb.finish_and_clear();
+    let (sum, series) = match res {
+        Ok(x) => x,
+        Err(jobs::Failed { error, partial }) => {
+            // Keep what was computed before the fault.
+            let kept = rows(&partial);
+            if let (Some(dir), false) = (&c.out, kept.is_empty()) {
+                let p = dir.join(format!("{name}.partial.csv"));
+                output::write_csv(&p, header, kept)?;
+                return Err(anyhow::Error::new(error).context(format!(
+                    "stopped; the series up to the fault is in {}",
+                    p.display()
+                )));
+            }
+            return Err(error.into());
+        }
+    };
     if let Some(dir) = &c.out {
         output::write_csv(&dir.join(format!("{name}.csv")), header, rows(&series))?;
         write_json(dir, "summary.json", &sum)?;
@@ -325,10 +341,12 @@ fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
     let mut empty = sand.clone();
     empty.absorber.charge.fill_level = Some(0.0);
     let pb = bar("empty");
-    let (se, te) = jobs::decay(&empty, &|f| pb.set_position((f * 1000.0) as u64))?;
+    let (se, te) =
+        jobs::decay(&empty, &|f| pb.set_position((f * 1000.0) as u64)).map_err(|f| f.error)?;
     pb.finish_and_clear();
     let pb = bar("1 % sand");
-    let (ss, ts) = jobs::decay(&sand, &|f| pb.set_position((f * 1000.0) as u64))?;
+    let (ss, ts) =
+        jobs::decay(&sand, &|f| pb.set_position((f * 1000.0) as u64)).map_err(|f| f.error)?;
     pb.finish_and_clear();
     output::write_csv(
         &out.join("decay_empty.csv"),

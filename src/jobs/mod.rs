@@ -15,6 +15,43 @@ use crate::structure::Structure;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
+/// A job that stopped on an error, with the time series it had produced up to the fault, so
+/// that no computed data is lost.
+#[derive(Debug)]
+pub struct Failed<R> {
+    /// Why it stopped.
+    pub error: Error,
+    /// The series up to the fault (empty when nothing ran).
+    pub partial: R,
+}
+
+impl<R: Default> From<Error> for Failed<R> {
+    fn from(error: Error) -> Self {
+        Failed {
+            error,
+            partial: R::default(),
+        }
+    }
+}
+
+impl<R: Default> From<ConfigError> for Failed<R> {
+    fn from(e: ConfigError) -> Self {
+        Failed {
+            error: e.into(),
+            partial: R::default(),
+        }
+    }
+}
+
+impl<R> std::fmt::Display for Failed<R> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.error.fmt(f)
+    }
+}
+
+/// Result of a job: summary and series, or the error with the partial series.
+pub type JobResult<S, R> = std::result::Result<(S, R), Failed<R>>;
+
 /// Progress callback: fraction done in [0, 1].
 pub type Progress<'a> = &'a dyn Fn(f64);
 
@@ -222,7 +259,7 @@ impl CoupledSeries {
 }
 
 /// Runs a free decay.
-pub fn decay(job: &DecayJob, progress: Progress) -> Result<(DecaySummary, CoupledSeries)> {
+pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, CoupledSeries> {
     let d = &job.decay;
     positive("decay.duration_s", d.duration_s)?;
     positive("decay.comm_step_s", d.comm_step_s)?;
@@ -246,7 +283,7 @@ pub fn decay(job: &DecayJob, progress: Progress) -> Result<(DecaySummary, Couple
     let mut series = CoupledSeries::default();
     let floor = s.absorber_floor();
     let n_steps = (d.duration_s / d.comm_step_s).round().max(1.0);
-    coupling::run(
+    let done = coupling::run(
         &mut s,
         absorber.as_mut(),
         &|_| 0.0,
@@ -259,7 +296,13 @@ pub fn decay(job: &DecayJob, progress: Progress) -> Result<(DecaySummary, Couple
             }
             true
         },
-    )?;
+    );
+    if let Err(error) = done {
+        return Err(Failed {
+            error,
+            partial: series,
+        });
+    }
     let t: Vec<f64> = series.samples.iter().map(|x| x.t_s).collect();
     let x: Vec<f64> = series
         .samples
@@ -385,7 +428,7 @@ pub struct DrumSummary {
 }
 
 /// Runs the drum speeds.
-pub fn drum(job: &DrumJob, progress: Progress) -> Result<(DrumSummary, Vec<Output>)> {
+pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Output>> {
     let d = &job.drum;
     if d.speeds_rad_s.is_empty() {
         return Err(
@@ -425,7 +468,15 @@ pub fn drum(job: &DrumJob, progress: Progress) -> Result<(DrumSummary, Vec<Outpu
         a.set_spin(w, d.ramp_s)?;
         let n_pre = ((d.ramp_s + d.settle_s) / d.sample_s).round() as u64;
         for _ in 0..n_pre {
-            series.push(a.step(d.sample_s, &Input::default())?);
+            match a.step(d.sample_s, &Input::default()) {
+                Ok(o) => series.push(o),
+                Err(error) => {
+                    return Err(Failed {
+                        error,
+                        partial: series,
+                    });
+                }
+            }
             done += d.sample_s;
             progress(done / total);
         }
@@ -433,7 +484,15 @@ pub fn drum(job: &DrumJob, progress: Progress) -> Result<(DrumSummary, Vec<Outpu
         let n_m = (d.measure_s / d.sample_s).round().max(1.0) as u64;
         let (mut wall, mut nb, mut spin) = (0.0, 0.0, 0.0);
         for _ in 0..n_m {
-            let o = a.step(d.sample_s, &Input::default())?;
+            let o = match a.step(d.sample_s, &Input::default()) {
+                Ok(o) => o,
+                Err(error) => {
+                    return Err(Failed {
+                        error,
+                        partial: series,
+                    });
+                }
+            };
             wall += o.wall_contact_fraction;
             nb += o.mean_neighbours;
             spin += a.charge_spin();
@@ -539,7 +598,7 @@ pub struct RolldownSummary {
 pub type RolldownStats = RunStats;
 
 /// Runs a roll-down.
-pub fn rolldown(job: &RolldownJob, progress: Progress) -> Result<(RolldownSummary, Vec<Output>)> {
+pub fn rolldown(job: &RolldownJob, progress: Progress) -> JobResult<RolldownSummary, Vec<Output>> {
     let r = &job.rolldown;
     positive("rolldown.max_time_s", r.max_time_s)?;
     positive("rolldown.sample_s", r.sample_s)?;
@@ -566,7 +625,15 @@ pub fn rolldown(job: &RolldownJob, progress: Progress) -> Result<(RolldownSummar
     let n = (r.max_time_s / r.sample_s).round() as u64;
     let mut on_floor = false;
     for k in 0..n {
-        let o = a.step(r.sample_s, &Input::default())?;
+        let o = match a.step(r.sample_s, &Input::default()) {
+            Ok(o) => o,
+            Err(error) => {
+                return Err(Failed {
+                    error,
+                    partial: series,
+                });
+            }
+        };
         if !on_floor && o.track_position_m >= floor {
             on_floor = true;
             sum.floor_speed_m_s = o.track_speed_m_s;
@@ -705,7 +772,7 @@ pub struct RunSummary {
 }
 
 /// Runs a structure with and without the absorber under ground motion.
-pub fn run(job: &RunJob, progress: Progress) -> Result<(RunSummary, CoupledSeries)> {
+pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSeries> {
     let r = &job.run;
     positive("run.comm_step_s", r.comm_step_s)?;
     let (ground, default_duration): (Box<dyn Fn(f64) -> f64>, f64) = match &r.ground {
@@ -758,7 +825,7 @@ pub fn run(job: &RunJob, progress: Progress) -> Result<(RunSummary, CoupledSerie
     let t0 = Instant::now();
     let mut series = CoupledSeries::default();
     let n = (duration / r.comm_step_s).round().max(1.0);
-    coupling::run(
+    let done = coupling::run(
         &mut s,
         Some(&mut a),
         &*ground,
@@ -771,7 +838,13 @@ pub fn run(job: &RunJob, progress: Progress) -> Result<(RunSummary, CoupledSerie
             }
             true
         },
-    )?;
+    );
+    if let Err(error) = done {
+        return Err(Failed {
+            error,
+            partial: series,
+        });
+    }
     let with = response(&series.samples);
     let b = response(&bare_s);
     let red = |x: f64, y: f64| if y > 0.0 { 1.0 - x / y } else { 0.0 };
