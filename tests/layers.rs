@@ -15,46 +15,22 @@ fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 #[test]
 fn physics_layers_know_nothing_of_fmi_zenoh_or_the_cli() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    for (layer, banned) in [
-        (
-            "dem",
-            &[
-                "extern \"C\"",
-                "zenoh",
-                "fmi2",
-                "std::fs",
-                "clap",
-                "anyhow",
-                "crate::absorber",
-                "crate::jobs",
-            ][..],
-        ),
-        (
-            "absorber",
-            &[
-                "extern \"C\"",
-                "zenoh",
-                "fmi2",
-                "std::fs",
-                "clap",
-                "anyhow",
-                "crate::jobs",
-            ][..],
-        ),
-        (
-            "structure",
-            &[
-                "extern \"C\"",
-                "zenoh",
-                "fmi2",
-                "std::fs",
-                "clap",
-                "anyhow",
-                "crate::absorber",
-                "crate::jobs",
-            ][..],
-        ),
+    // Foreign machinery no physics layer may name, and the layers above each one.
+    let foreign = [
+        "extern \"C\"",
+        "zenoh",
+        "fmi2",
+        "std::fs",
+        "clap",
+        "anyhow",
+        "crate::jobs",
+    ];
+    for (layer, above) in [
+        ("dem", &["crate::absorber", "crate::structure"][..]),
+        ("absorber", &[][..]),
+        ("structure", &["crate::absorber"][..]),
     ] {
+        let banned: Vec<&str> = foreign.iter().chain(above).copied().collect();
         let mut files = Vec::new();
         sources(&root.join(layer), &mut files);
         assert!(!files.is_empty());
@@ -66,7 +42,7 @@ fn physics_layers_know_nothing_of_fmi_zenoh_or_the_cli() {
                 .filter(|l| !l.trim_start().starts_with("//"))
                 .collect::<Vec<_>>()
                 .join("\n");
-            for b in banned {
+            for b in &banned {
                 assert!(!text.contains(b), "{} mentions `{b}`", f.display());
             }
         }

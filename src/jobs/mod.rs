@@ -280,29 +280,15 @@ pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, Coup
     };
     let steps0 = absorber.as_ref().map(|a| a.dem_steps()).unwrap_or(0);
     let t0 = Instant::now();
-    let mut series = CoupledSeries::default();
     let floor = s.absorber_floor();
-    let n_steps = (d.duration_s / d.comm_step_s).round().max(1.0);
-    let done = coupling::run(
+    let series = coupled(
         &mut s,
         absorber.as_mut(),
         &|_| 0.0,
         d.comm_step_s,
         d.duration_s,
-        |smp| {
-            series.samples.push(*smp);
-            if series.samples.len() % 200 == 0 {
-                progress(series.samples.len() as f64 / n_steps);
-            }
-            true
-        },
-    );
-    if let Err(error) = done {
-        return Err(Failed {
-            error,
-            partial: series,
-        });
-    }
+        progress,
+    )?;
     let t: Vec<f64> = series.samples.iter().map(|x| x.t_s).collect();
     let x: Vec<f64> = series
         .samples
@@ -350,6 +336,34 @@ pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, Coup
     };
     progress(1.0);
     Ok((summary, series))
+}
+
+/// A coupled run sampled at every communication step, with progress; on a fault, the samples
+/// up to it come back with the error.
+fn coupled(
+    s: &mut Structure,
+    absorber: Option<&mut Absorber>,
+    ground: &dyn Fn(f64) -> f64,
+    dt: f64,
+    duration: f64,
+    progress: Progress,
+) -> std::result::Result<CoupledSeries, Failed<CoupledSeries>> {
+    let mut series = CoupledSeries::default();
+    let n = (duration / dt).round().max(1.0);
+    let done = coupling::run(s, absorber, ground, dt, duration, |smp| {
+        series.samples.push(*smp);
+        if series.samples.len() % 200 == 0 {
+            progress(series.samples.len() as f64 / n);
+        }
+        true
+    });
+    match done {
+        Ok(()) => Ok(series),
+        Err(error) => Err(Failed {
+            error,
+            partial: series,
+        }),
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -823,28 +837,14 @@ pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSer
     let mut a = Absorber::new(&job.absorber)?;
     let steps0 = a.dem_steps();
     let t0 = Instant::now();
-    let mut series = CoupledSeries::default();
-    let n = (duration / r.comm_step_s).round().max(1.0);
-    let done = coupling::run(
+    let series = coupled(
         &mut s,
         Some(&mut a),
         &*ground,
         r.comm_step_s,
         duration,
-        |smp| {
-            series.samples.push(*smp);
-            if series.samples.len() % 200 == 0 {
-                progress(series.samples.len() as f64 / n);
-            }
-            true
-        },
-    );
-    if let Err(error) = done {
-        return Err(Failed {
-            error,
-            partial: series,
-        });
-    }
+        progress,
+    )?;
     let with = response(&series.samples);
     let b = response(&bare_s);
     let red = |x: f64, y: f64| if y > 0.0 { 1.0 - x / y } else { 0.0 };
