@@ -348,15 +348,8 @@ impl Absorber {
         let t0 = std::time::Instant::now();
         let dt = self.p.dt;
         let env = StepEnv {
-            gravity: V3::new(0.0, -G, 0.0),
-            frame_accel: V3::zeros(),
-            wall: WallMotion {
-                centre,
-                velocity: V3::zeros(),
-                spin: 0.0,
-            },
-            dt,
             drag: SETTLE_DRAG,
+            ..StepEnv::held(centre, 0.0, dt)
         };
         let max_steps = (self.cfg.solver.settle_max_s / dt).ceil() as u64;
         let vtol = self.cfg.solver.settle_speed_m_s;

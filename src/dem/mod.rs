@@ -127,6 +127,24 @@ pub struct StepEnv {
     pub drag: f64,
 }
 
+impl StepEnv {
+    /// True gravity (0, -g, 0), no frame acceleration, no drag; walls held at `centre` and
+    /// spinning at `spin` (rad/s).
+    pub fn held(centre: V3, spin: f64, dt: f64) -> Self {
+        StepEnv {
+            gravity: V3::new(0.0, -crate::G, 0.0),
+            frame_accel: V3::zeros(),
+            wall: WallMotion {
+                centre,
+                velocity: V3::zeros(),
+                spin,
+            },
+            dt,
+            drag: 0.0,
+        }
+    }
+}
+
 /// Sums over one step, combined in a fixed order.
 ///
 /// Dissipation is booked from the dissipative parts of the contact forces alone (dashpots,

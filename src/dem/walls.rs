@@ -75,6 +75,17 @@ pub struct WallHistory {
     pub touching: u8,
 }
 
+impl WallHistory {
+    /// Contact `k` is off: forget its history (only written when it was on).
+    #[inline(always)]
+    fn release(&mut self, k: usize) {
+        if self.touching & (1 << k) != 0 {
+            self.h[k] = ContactHistory::default();
+            self.touching &= !(1 << k);
+        }
+    }
+}
+
 /// Grain state and step, as one wall contact needs them.
 #[derive(Clone, Copy)]
 struct GrainAt {
@@ -174,10 +185,7 @@ pub fn wall_contacts<L: ContactLaw>(
         );
         out.touches_cylinder = true;
     } else {
-        if hist.touching & 1 != 0 {
-            hist.h[0] = ContactHistory::default();
-            hist.touching &= !1;
-        }
+        hist.release(0);
     }
     if ends {
         if p.z < r {
@@ -193,10 +201,7 @@ pub fn wall_contacts<L: ContactLaw>(
                 &mut out,
             );
         } else {
-            if hist.touching & 2 != 0 {
-                hist.h[1] = ContactHistory::default();
-                hist.touching &= !2;
-            }
+            hist.release(1);
         }
         if p.z > cyl.length - r {
             hist.touching |= 4;
@@ -211,10 +216,7 @@ pub fn wall_contacts<L: ContactLaw>(
                 &mut out,
             );
         } else {
-            if hist.touching & 4 != 0 {
-                hist.h[2] = ContactHistory::default();
-                hist.touching &= !4;
-            }
+            hist.release(2);
         }
     }
     out

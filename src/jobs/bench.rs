@@ -3,9 +3,9 @@
 
 use crate::absorber::{Absorber, Input};
 use crate::config::{AbsorberConfig, MotionConfig};
-use crate::dem::{Dem, Grains, StepEnv, WallMotion};
+use crate::dem::{Dem, Grains, StepEnv};
 use crate::error::{ConfigError, Result};
-use crate::{G, V3};
+use crate::V3;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -138,17 +138,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                 .build()
                 .map_err(|e| ConfigError::new("bench.threads", th, e.to_string()))?;
             let mut dem = dem0.clone();
-            let env = StepEnv {
-                gravity: V3::new(0.0, -G, 0.0),
-                frame_accel: V3::zeros(),
-                wall: WallMotion {
-                    centre,
-                    velocity: V3::zeros(),
-                    spin: 20.0,
-                },
-                dt,
-                drag: 0.0,
-            };
+            let env = StepEnv::held(centre, 20.0, dt);
             let case = pool.install(|| {
                 for _ in 0..10 {
                     dem.step(&env);
