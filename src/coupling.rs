@@ -50,8 +50,9 @@ pub fn run(
     if !observe(&first) {
         return Ok(());
     }
-    for _ in 0..steps {
-        let (ag0, ag1) = (ground(t), ground(t + dt));
+    let t0 = t;
+    for k in 0..steps {
+        let (ag0, ag1) = (ground(t), ground(t0 + (k + 1) as f64 * dt));
         let a_floor = structure.floor_acceleration(f);
         let out = match absorber.as_deref_mut() {
             Some(a) => a.step(
@@ -65,7 +66,8 @@ pub fn run(
         };
         f = out.f_x_n;
         structure.step(dt, ag0, ag1, f);
-        t += dt;
+        // From the step count, not a running sum: the same instants as any FMI master's.
+        t = t0 + (k + 1) as f64 * dt;
         let s = Sample {
             t_s: t,
             floor_displacement_m: structure.floor_displacement(),

@@ -45,6 +45,29 @@ pub enum Error {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// A co-simulation variable set outside its type or range.
+    #[error("variable `{name}` = {value}: must be {allowed}")]
+    Variable {
+        /// Variable name.
+        name: String,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// An FMI call that returned fmi2Discard, fmi2Error or fmi2Fatal, with what the FMU logged.
+    #[error("{call} returned status {status}: {}", if log.is_empty() { "(nothing logged)".to_string() } else { log.join(" | ") })]
+    Fmi {
+        /// The function.
+        call: String,
+        /// Its fmi2Status (2 Discard, 3 Error, 4 Fatal).
+        status: i32,
+        /// Messages logged during the call.
+        log: Vec<String>,
+    },
+    /// A call that the object's state does not allow (step before initialisation, ...).
+    #[error("{0}")]
+    State(String),
     /// The simulation left the physically meaningful range (non-finite state, escaped grain).
     #[error("simulation diverged at t = {time_s} s: {detail}")]
     Diverged {

@@ -10,6 +10,9 @@
 //! - [`structure`]: SDOF and shear building, exact linear stepping;
 //! - [`coupling`]: the in-process co-simulation loop (the exchange an FMU offers);
 //! - [`analysis`]: peaks, log decrement, frequencies;
+//! - [`variables`]: the variable tables of the co-simulation models (GranularAbsorber,
+//!   ShearBuilding), which feed the modelDescription, the FMU and the bridge;
+//! - [`cosim`]: co-simulation slaves over those tables, the API the FMU and bridge drive;
 //! - [`jobs`]: the CLI's scenarios (drum, decay, roll-down, run, bench) as library calls.
 //!
 //! The step pipeline of one communication step, [`absorber::Absorber::step`]:
@@ -21,13 +24,19 @@
 pub mod absorber;
 pub mod analysis;
 pub mod config;
+pub mod cosim;
 pub mod coupling;
 pub mod dem;
 pub mod error;
 pub mod ground_motion;
+#[cfg(feature = "host")]
+pub mod host;
 pub mod jobs;
+#[cfg(feature = "xml")]
+pub mod model_description;
 pub mod rng;
 pub mod structure;
+pub mod variables;
 
 /// Three-vector of f64 (SI units of whatever it holds).
 pub type V3 = nalgebra::Vector3<f64>;

@@ -3,6 +3,7 @@ mod absorber;
 mod common;
 mod config;
 mod dem;
+mod fmi;
 mod jobs;
 mod layers;
 mod structure;

@@ -241,16 +241,28 @@ impl Absorber {
     /// Validates the configuration, places the charge and settles it at rest in the container
     /// held at its initial position.
     pub fn new(cfg: &AbsorberConfig) -> Result<Self> {
+        Self::with_progress(cfg, &mut |_| {})
+    }
+
+    /// As [`Absorber::new`], calling `progress` every few thousand settling steps.
+    pub fn with_progress(
+        cfg: &AbsorberConfig,
+        progress: &mut (dyn FnMut(&SettleReport) + Send),
+    ) -> Result<Self> {
         cfg.validate()?;
         let pool = make_pool(cfg.solver.threads)?;
-        let run = || Self::build(cfg, pool.clone());
+        let mut run = || Self::build(cfg, pool.clone(), progress);
         match &pool {
             Some(p) => p.install(run),
             None => run(),
         }
     }
 
-    fn build(cfg: &AbsorberConfig, pool: Option<Arc<rayon::ThreadPool>>) -> Result<Self> {
+    fn build(
+        cfg: &AbsorberConfig,
+        pool: Option<Arc<rayon::ThreadPool>>,
+        progress: &mut (dyn FnMut(&SettleReport) + Send),
+    ) -> Result<Self> {
         let c = &cfg.container;
         let track = Track::new(&cfg.track, c.outer_radius_m);
         let c_roll = match cfg.track {
@@ -335,7 +347,7 @@ impl Absorber {
             pool,
             settle: SettleReport::default(),
         };
-        a.settle_charge(centre)?;
+        a.settle_charge(centre, progress)?;
         if a.st.drive.is_none() {
             a.st.s_dot = cfg.initial.speed_m_s;
             a.st.spin = -a.st.s_dot / a.p.r_o;
@@ -344,7 +356,11 @@ impl Absorber {
         Ok(a)
     }
 
-    fn settle_charge(&mut self, centre: V3) -> Result<()> {
+    fn settle_charge(
+        &mut self,
+        centre: V3,
+        progress: &mut (dyn FnMut(&SettleReport) + Send),
+    ) -> Result<()> {
         let t0 = std::time::Instant::now();
         let dt = self.p.dt;
         let env = StepEnv {
@@ -380,6 +396,10 @@ impl Absorber {
                     }
                     if rep.steps >= max_steps {
                         break;
+                    }
+                    if rep.steps % 5000 == 0 {
+                        rep.time_s = rep.steps as f64 * dt;
+                        progress(&rep);
                     }
                 }
             }

@@ -1,7 +1,6 @@
 //! Writing results: CSV time series with a units header, SVG line charts.
 
 use crate::error::{Error, Result};
-use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
 
@@ -40,6 +39,7 @@ pub struct Line<'a> {
 }
 
 /// Draws `lines` as an SVG line chart.
+#[cfg(feature = "charts")]
 pub fn plot_lines(
     path: &Path,
     title: &str,
@@ -47,6 +47,7 @@ pub fn plot_lines(
     y_label: &str,
     lines: &[Line],
 ) -> Result<()> {
+    use plotters::prelude::*;
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     }

@@ -1,5 +1,7 @@
 //! `gsa`: the command line. Thin: reads TOML, calls the library's jobs, writes CSV/SVG/JSON.
 
+mod fmu;
+
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use gsa::jobs::{self, output};
@@ -56,6 +58,45 @@ enum Cmd {
     Rolldown(Common),
     /// A structure with the absorber under ground motion (config required).
     Run(Common),
+    /// FMUs: build and pack them, write their modelDescription files, inspect one.
+    Fmu {
+        #[command(subcommand)]
+        cmd: FmuCmd,
+    },
+    /// Couple an absorber FMU with a structure FMU (or the built-in structure) and write CSV.
+    Cosim {
+        /// The absorber FMU (GranularAbsorber.fmu).
+        #[arg(long)]
+        absorber: PathBuf,
+        /// A structure FMU with inputs a_g, F_absorber and outputs a_roof, x_roof.
+        #[arg(long)]
+        structure: Option<PathBuf>,
+        /// TOML of the built-in structure (a [structure]-style table: kind = "sdof" or
+        /// "shear_building"); the lab prototype's strip when neither this nor --structure.
+        #[arg(long)]
+        structure_config: Option<PathBuf>,
+        /// Ground acceleration record (CSV with a unit in its header); none: a_g = 0.
+        #[arg(long)]
+        ground: Option<PathBuf>,
+        /// Factor on the record.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Communication step (s).
+        #[arg(long, default_value_t = 1e-3)]
+        step: f64,
+        /// Stop time (s).
+        #[arg(long, default_value_t = 10.0)]
+        stop: f64,
+        /// Absorber parameter, name=value (repeatable), e.g. --set slice_length=0.02.
+        #[arg(long)]
+        set: Vec<String>,
+        /// Structure FMU parameter, name=value (repeatable).
+        #[arg(long)]
+        set_structure: Vec<String>,
+        /// Folder for cosim.csv.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// DEM throughput on the drum slice at 1x, 10x, 100x grains, 1 and 2 threads.
     Bench {
         /// Grain multiples, e.g. 1,10,100.
@@ -73,6 +114,40 @@ enum Cmd {
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum FmuCmd {
+    /// Build the FMU binary (cargo zigbuild, glibc 2.17) and pack GranularAbsorber.fmu and
+    /// ShearBuilding.fmu.
+    Build {
+        /// Folder for the .fmu files.
+        #[arg(long, default_value = "target/fmu-out")]
+        out: PathBuf,
+        /// Build with plain cargo for this machine's glibc (no cargo-zigbuild needed).
+        #[arg(long)]
+        native: bool,
+        /// Pack this already built libgsa_fmu.so instead of building.
+        #[arg(long)]
+        so: Option<PathBuf>,
+        /// Cargo.toml of the gsa workspace (default: the one gsa was built from).
+        #[arg(long)]
+        manifest_path: Option<PathBuf>,
+    },
+    /// Write modelDescription/<model>.xml from the variable tables.
+    Xml {
+        /// Folder.
+        #[arg(long, default_value = "modelDescription")]
+        dir: PathBuf,
+        /// Only check that the files are up to date.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Print an FMU's identity and variables.
+    Info {
+        /// The .fmu file.
+        path: PathBuf,
     },
 }
 
@@ -283,6 +358,34 @@ fn main() -> Result<()> {
                 },
             )
         }
+        Cmd::Fmu { cmd } => match cmd {
+            FmuCmd::Build { out, native, so, manifest_path } => fmu::build(&out, native, so, manifest_path),
+            FmuCmd::Xml { dir, check } => fmu::xml(&dir, check),
+            FmuCmd::Info { path } => fmu::info(&path),
+        },
+        Cmd::Cosim {
+            absorber,
+            structure,
+            structure_config,
+            ground,
+            scale,
+            step,
+            stop,
+            set,
+            set_structure,
+            out,
+        } => fmu::run(fmu::CosimArgs {
+            absorber,
+            structure,
+            config: structure_config,
+            ground,
+            scale,
+            step,
+            stop,
+            set,
+            set_structure,
+            out,
+        }),
         Cmd::Bench {
             scales,
             threads,

@@ -1,0 +1,297 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{b6b85b15-da7b-f607-5984-73befea2100d}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+      <DisplayUnit name="g" factor="0.10197162129779283"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+      <DisplayUnit name="kN" factor="0.001"/>
+    </Unit>
+    <Unit name="kg.m/s">
+      <BaseUnit kg="1" m="1" s="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+      <DisplayUnit name="kN/m" factor="0.001"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+      <DisplayUnit name="g" factor="1000"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+      <DisplayUnit name="mJ" factor="1000"/>
+    </Unit>
+    <Unit name="W">
+      <BaseUnit kg="1" m="2" s="-3"/>
+      <DisplayUnit name="mW" factor="1000"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Initialisation, steps refused, state get and set"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal, with the reason"/>
+    <Category name="logProgress" description="Progress of charge placement and settling"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="a_x" valueReference="1" description="Absolute horizontal acceleration of the structure at the track, along the sway (m/s2)" causality="input" variability="continuous">
+      <Real unit="m/s2" displayUnit="g" min="-1000" max="1000" start="0"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="a_y" valueReference="2" description="Absolute vertical acceleration of the structure at the track, up positive, gravity excluded (m/s2)" causality="input" variability="continuous">
+      <Real unit="m/s2" displayUnit="g" min="-1000" max="1000" start="0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="F_x" valueReference="10" description="Horizontal force of the absorber on the structure, impulse-averaged over the last step (N)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="F_y" valueReference="11" description="Vertical force of the absorber on the structure, impulse-averaged over the last step; -m_tot g at rest (N)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="phi" valueReference="12" description="Container angle on the track, phi = s / (R_t - R_o), 0 at the lowest point (rad)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="phi_dot" valueReference="13" description="Angular velocity of the container on the track, d phi / dt (rad/s)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="spin" valueReference="14" description="Container spin about its own axis, -s_dot / R_o when rolling without slip (rad/s)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="charge_kinetic_energy" valueReference="15" description="Kinetic energy of the sand charge, translation and rotation, in the track frame (J)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J" displayUnit="mJ"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="dissipated_energy" valueReference="16" description="Energy dissipated by the charge and the track loss since initialisation (J)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J" displayUnit="mJ"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="dissipation_power" valueReference="17" description="Mean dissipation power over the last step (W)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="W" displayUnit="mW"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="wall_contact_fraction" valueReference="18" description="Fraction of grains touching the cylindrical wall, mean over the last step (1)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="F_x_inst" valueReference="19" description="Horizontal force from the container&apos;s own force balance, mean over the DEM sub-steps of the last step (N)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="F_y_inst" valueReference="20" description="Vertical force from the container&apos;s own force balance, mean over the DEM sub-steps (N)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="momentum_x" valueReference="21" description="Momentum of container and charge relative to the track frame, x: over a run, the sum of F_x h equals -m_tot times the integral of a_x minus its change (kg.m/s)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg.m/s"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="momentum_y" valueReference="22" description="Momentum of container and charge relative to the track frame, y (kg.m/s)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg.m/s"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="charge_mass" valueReference="30" description="Mass of the sand charge in the whole container (kg)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="grain_count" valueReference="31" description="Number of grains simulated (in the slice when slice_length &gt; 0) (1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="total_mass" valueReference="32" description="Container plus charge, m_tot (kg)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="container_frequency" valueReference="33" description="Small-amplitude rolling frequency of the empty container on the track (Hz)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="dem_time_step_used" valueReference="34" description="DEM time step in use (s)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="track_radius" valueReference="100" description="Radius R_t of the concave circular track; tunes the pendulum (m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.001" max="1000" start="0.7"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="track_rolling_loss" valueReference="101" description="Viscous rolling loss c_roll of container on track (N.s/m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" max="1000000" start="0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="outer_radius" valueReference="102" description="Outer (rolling) radius R_o of the container (m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0001" max="100" start="0.04"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="inner_radius" valueReference="103" description="Inner radius R_i of the grain space, below outer_radius (m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0001" max="100" start="0.0389"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="length" valueReference="104" description="Inner length of the container between its end walls (m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0001" max="100" start="0.2"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="container_mass" valueReference="105" description="Container mass m_c, shell and end caps (kg)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.000001" max="1000000000" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="polar_moment" valueReference="106" description="Container polar moment I_c about its axis; 0 derives it from the geometry (kg.m2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" max="1000000000" start="0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="fill_level" valueReference="107" description="Bulk volume of the charge over the inner volume; used when charge_mass_set = 0 (1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="1" start="0.01"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="charge_mass_set" valueReference="108" description="Charge mass in the whole container; 0 takes it from fill_level (kg)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" max="1000000000" start="0"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="diameter_min" valueReference="109" description="Smallest grain diameter; diameters are uniform between min and max (m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.000001" max="1" start="0.001"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="diameter_max" valueReference="110" description="Largest grain diameter (m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.000001" max="1" start="0.0014"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="grain_density" valueReference="111" description="Solid density of the grains (kg/m3)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" min="1" max="100000" start="2645"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="bulk_density" valueReference="112" description="Loose bulk density of the charge, converts fill level to mass (kg/m3)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" min="1" max="100000" start="1600"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="k_n" valueReference="113" description="Normal contact stiffness k_n of the linear spring-dashpot law (N/m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0.000001" max="1000000000000" start="600"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="restitution" valueReference="114" description="Coefficient of restitution e, grain-grain (1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.001" max="1" start="0.75"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="friction" valueReference="115" description="Grain-grain Coulomb friction coefficient mu (1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.7"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="wall_friction" valueReference="116" description="Grain-wall Coulomb friction coefficient (1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.7"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="rolling_friction" valueReference="117" description="Rolling friction coefficient mu_r, standing in for grain shape (1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="dem_time_step" valueReference="118" description="DEM time step; 0 picks t_c / 20 from the lightest pair (s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="0.01" start="0"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="slice_length" valueReference="119" description="Simulate a periodic axial slice of this length standing in for the whole length; 0 simulates it all (m)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="100" start="0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="initial_angle" valueReference="120" description="Initial container angle on the track; the charge settles there, held (rad)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="-1.5" max="1.5" start="0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="wall_restitution" valueReference="121" description="Coefficient of restitution against the walls; 0 uses restitution (1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="settle_max_time" valueReference="122" description="Longest settling of the charge during initialisation (s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="1000" start="2"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="settle_speed" valueReference="123" description="Settling ends when the RMS grain speed falls below this; then every grain is stopped (m/s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0.000000001" max="1" start="0.001"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="seed" valueReference="0" description="Seed of grain diameters and placement" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2147483647" start="1"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="threads" valueReference="1" description="Worker threads; 0 uses all cores. Results do not depend on it" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1024" start="0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,191 @@
+//! `gsa fmu ...` and `gsa cosim`: build and pack the FMUs, write the modelDescription files,
+//! couple FMUs through the library's FMI host.
+
+use anyhow::{Context, Result, bail};
+use gsa::host::{self, Fmu, cosim};
+use gsa::model_description;
+use gsa::variables::models;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The target triple that pins glibc 2.17 under cargo-zigbuild.
+const ZIG_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+fn cargo() -> Command {
+    Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+}
+
+fn target_dir(manifest: &Path) -> Result<PathBuf> {
+    let out = cargo()
+        .args(["metadata", "--format-version", "1", "--no-deps", "--manifest-path"])
+        .arg(manifest)
+        .output()
+        .context("running cargo metadata")?;
+    if !out.status.success() {
+        bail!("cargo metadata failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)?;
+    Ok(PathBuf::from(v["target_directory"].as_str().context("no target_directory")?))
+}
+
+/// Builds the FMU binary and packs GranularAbsorber.fmu and ShearBuilding.fmu into `out`.
+pub fn build(out: &Path, native: bool, so: Option<PathBuf>, manifest: Option<PathBuf>) -> Result<()> {
+    let manifest = manifest.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"));
+    let so = match so {
+        Some(p) => p,
+        None => {
+            let zig = Command::new("cargo-zigbuild").arg("--version").output().is_ok_and(|o| o.status.success());
+            let mut cmd = cargo();
+            let sub = if native {
+                cmd.args(["build", "--profile", "fmu", "-p", "gsa-fmu"]);
+                "fmu".to_string()
+            } else if zig {
+                cmd.args(["zigbuild", "--profile", "fmu", "-p", "gsa-fmu", "--target", ZIG_TARGET]);
+                "x86_64-unknown-linux-gnu/fmu".to_string()
+            } else {
+                bail!(
+                    "cargo-zigbuild not found: it builds the FMU binary against glibc 2.17 so that it \
+                     loads on older Linux. Install it with `pip install ziglang cargo-zigbuild`, or \
+                     pass --native to build for this machine's glibc only"
+                );
+            };
+            cmd.arg("--manifest-path").arg(&manifest);
+            eprintln!("gsa fmu build: {cmd:?}");
+            let st = cmd.status().context("running cargo")?;
+            if !st.success() {
+                bail!("building the FMU binary failed ({st})");
+            }
+            target_dir(&manifest)?.join(sub).join("libgsa_fmu.so")
+        }
+    };
+    for info in models() {
+        let r = host::package(info, &so, out)?;
+        println!("{} ({} bytes, GUID {})", r.path.display(), r.bytes, info.guid());
+    }
+    Ok(())
+}
+
+/// Writes (or with `check`, compares) modelDescription/<identifier>.xml for each model.
+pub fn xml(dir: &Path, check: bool) -> Result<()> {
+    let mut stale = Vec::new();
+    for info in models() {
+        let p = dir.join(format!("{}.xml", info.identifier));
+        let text = model_description::write(info);
+        if check {
+            if std::fs::read_to_string(&p).ok().as_deref() != Some(text.as_str()) {
+                stale.push(p.display().to_string());
+            }
+        } else {
+            std::fs::create_dir_all(dir)?;
+            std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+            println!("{}", p.display());
+        }
+    }
+    if !stale.is_empty() {
+        bail!("stale: {}; regenerate with `cargo run --release -- fmu xml`", stale.join(", "));
+    }
+    Ok(())
+}
+
+/// Prints an FMU's identity and variables.
+pub fn info(path: &Path) -> Result<()> {
+    let fmu = Fmu::open(path)?;
+    let d = fmu.description();
+    println!("{} (FMI {}), GUID {}", d.model_name, d.fmi_version, d.guid);
+    for v in &d.variables {
+        println!(
+            "  {:<24} {:<8} {:<20} {:<8} start {:<10} {}",
+            v.name,
+            v.kind,
+            v.causality,
+            v.unit.clone().unwrap_or_default(),
+            v.start.clone().unwrap_or_default(),
+            v.description
+        );
+    }
+    Ok(())
+}
+
+/// Options of `gsa cosim`.
+pub struct CosimArgs {
+    pub absorber: PathBuf,
+    pub structure: Option<PathBuf>,
+    pub config: Option<PathBuf>,
+    pub ground: Option<PathBuf>,
+    pub scale: f64,
+    pub step: f64,
+    pub stop: f64,
+    pub set: Vec<String>,
+    pub set_structure: Vec<String>,
+    pub out: Option<PathBuf>,
+}
+
+fn pairs(v: &[String]) -> Result<Vec<(String, f64)>> {
+    v.iter()
+        .map(|s| {
+            let (k, x) = s.split_once('=').with_context(|| format!("--set {s}: expected name=value"))?;
+            let x: f64 = x.trim().parse().with_context(|| format!("--set {s}: value is not a number"))?;
+            Ok((k.trim().to_string(), x))
+        })
+        .collect()
+}
+
+fn start(fmu: &Fmu, name: &str, set: &[(String, f64)]) -> Result<host::Instance> {
+    let mut i = fmu.instantiate(name, true)?;
+    i.set_debug_logging(true, &["logStatusError", "logProgress"])?;
+    i.setup_experiment(0.0)?;
+    i.enter_initialization_mode()?;
+    for (k, v) in set {
+        i.set_by_name(k, *v).with_context(|| format!("setting {k} = {v} on {name}"))?;
+    }
+    i.exit_initialization_mode()?;
+    for r in i.take_log() {
+        eprintln!("{name}: {}", r.text);
+    }
+    Ok(i)
+}
+
+/// `gsa cosim`: couple and write cosim.csv.
+pub fn run(a: CosimArgs) -> Result<()> {
+    if !(a.step.is_finite() && a.step > 0.0 && a.stop.is_finite() && a.stop > 0.0) {
+        bail!("--step and --stop must be finite and > 0 (s)");
+    }
+    let ground = match &a.ground {
+        Some(p) => Some(gsa::ground_motion::Record::from_csv(&p.display().to_string(), a.scale)?),
+        None => None,
+    };
+    let g = |t: f64| ground.as_ref().map_or(0.0, |r| r.at(t));
+    let absorber_fmu = Fmu::open(&a.absorber)?;
+    let mut absorber = start(&absorber_fmu, "absorber", &pairs(&a.set)?)?;
+    let points = match (&a.structure, &a.config) {
+        (Some(p), None) => {
+            let fmu = Fmu::open(p)?;
+            let mut s = start(&fmu, "structure", &pairs(&a.set_structure)?)?;
+            cosim::run(&mut absorber, cosim::StructureSide::Fmu(&mut s), &g, a.step, a.stop)?
+        }
+        (None, cfg) => {
+            let cfg: gsa::config::StructureConfig = match cfg {
+                Some(p) => gsa::jobs::read_toml(&p.display().to_string())?,
+                None => Default::default(),
+            };
+            let mut s = gsa::structure::Structure::new(&cfg)?;
+            cosim::run(&mut absorber, cosim::StructureSide::Builtin(&mut s), &g, a.step, a.stop)?
+        }
+        (Some(_), Some(_)) => bail!("give --structure (an FMU) or --structure-config (built-in), not both"),
+    };
+    let peak = points.iter().map(|p| p.x_floor_m.abs()).fold(0.0, f64::max);
+    let last = points.last().copied().unwrap_or_default();
+    println!(
+        "{} steps of {} s: peak floor displacement {:.4e} m, absorber dissipated {:.4e} J",
+        points.len() - 1,
+        a.step,
+        peak,
+        last.dissipated_j
+    );
+    if let Some(dir) = &a.out {
+        let p = dir.join("cosim.csv");
+        gsa::jobs::output::write_csv(&p, &cosim::Point::HEADER, points.iter().map(|p| p.row()))?;
+        println!("{}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,95 @@
+//! ShearBuilding behind a slave: storeys, masses, stiffnesses and modal damping ratio ->
+//! [`Structure`]; ground acceleration (linear over the step with its derivative) and the
+//! absorber's roof force (held) -> one exact step. SI units.
+
+use super::Model;
+use crate::config::{DampingConfig, StructureConfig};
+use crate::error::{ConfigError, Error, Result};
+use crate::structure::{Structure, StructureState};
+use crate::variables::building::{MAX_STOREYS, MODEL};
+use nalgebra::DVector;
+
+/// The structure configuration the parameter values describe.
+pub fn config(values: &[f64]) -> StructureConfig {
+    let p = |name: &str| values[MODEL.index(name)];
+    let n = (p("storeys") as usize).clamp(1, MAX_STOREYS);
+    StructureConfig::ShearBuilding {
+        masses_kg: (1..=n).map(|i| p(&format!("m_{i}"))).collect(),
+        stiffnesses_n_m: (1..=n).map(|i| p(&format!("k_{i}"))).collect(),
+        damping: DampingConfig::Modal {
+            ratio: p("damping_ratio"),
+        },
+        absorber_floor: None,
+    }
+}
+
+struct BuildingModel {
+    s: Structure,
+}
+
+pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>> {
+    let cfg = config(values);
+    let s = Structure::new(&cfg).map_err(|e| match e {
+        Error::Config(c) => Error::Config(ConfigError {
+            field: format!("parameters of ShearBuilding ({})", c.field),
+            ..c
+        }),
+        other => other,
+    })?;
+    let f: Vec<String> = s.frequencies_hz().iter().map(|f| format!("{f:.4}")).collect();
+    log(&format!("{} storeys, natural frequencies {} Hz", s.floors(), f.join(", ")));
+    Ok(Box::new(BuildingModel { s }))
+}
+
+fn idx(name: &str) -> usize {
+    MODEL.index(name)
+}
+
+impl Model for BuildingModel {
+    fn step(&mut self, h: f64, values: &mut [f64], ders: &[f64]) -> Result<()> {
+        let ia = idx("a_g");
+        let ag0 = values[ia];
+        let ag1 = ag0 + ders[ia] * h;
+        self.s.step(h, ag0, ag1, values[idx("F_absorber")]);
+        if self.s.state().x.iter().chain(&self.s.state().v).any(|x| !x.is_finite()) {
+            return Err(Error::Diverged {
+                time_s: self.s.state().time_s,
+                detail: "non-finite floor displacement".into(),
+            });
+        }
+        self.outputs(values);
+        Ok(())
+    }
+
+    fn outputs(&self, values: &mut [f64]) {
+        let f = values[idx("F_absorber")];
+        let st = self.s.state();
+        let n = self.s.floors();
+        values[idx("a_roof")] = self.s.floor_acceleration(f);
+        values[idx("x_roof")] = st.x[n - 1];
+        values[idx("v_roof")] = st.v[n - 1];
+        let x = DVector::from_column_slice(&st.x);
+        let v = DVector::from_column_slice(&st.v);
+        let restoring = self.s.stiffness_matrix() * x + self.s.damping_matrix() * v;
+        values[idx("base_shear")] = restoring.sum();
+        for i in 0..MAX_STOREYS {
+            values[idx(&format!("x_{}", i + 1))] = st.x.get(i).copied().unwrap_or(0.0);
+        }
+    }
+
+    fn save(&self) -> Vec<u8> {
+        serde_json::to_vec(self.s.state()).expect("structure state serialises")
+    }
+
+    fn load(&mut self, bytes: &[u8]) -> Result<()> {
+        let st: StructureState = serde_json::from_slice(bytes).map_err(|e| Error::Parse {
+            path: "ShearBuilding state".into(),
+            message: e.to_string(),
+        })?;
+        if st.x.len() != self.s.floors() || st.v.len() != self.s.floors() {
+            return Err(Error::State("the state has another storey count".into()));
+        }
+        self.s.set_state(st);
+        Ok(())
+    }
+}

@@ -1,0 +1,51 @@
+//! Packs a model's FMU archive: modelDescription.xml from the variable table, the binary as
+//! binaries/linux64/<modelIdentifier>.so, a documentation page and a resources note.
+
+use crate::error::{Error, Result};
+use crate::model_description;
+use crate::variables::ModelInfo;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// What `package` wrote.
+#[derive(Clone, Debug)]
+pub struct PackageReport {
+    /// The .fmu file.
+    pub path: PathBuf,
+    /// Its size (bytes).
+    pub bytes: u64,
+}
+
+/// Writes `<out_dir>/<identifier>.fmu` around the shared library `so`.
+pub fn package(info: &ModelInfo, so: &Path, out_dir: &Path) -> Result<PackageReport> {
+    let io = |path: &Path, e: std::io::Error| Error::Io { path: path.display().to_string(), source: e };
+    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse { path: path.display().to_string(), message: e.to_string() };
+    let binary = std::fs::read(so).map_err(|e| io(so, e))?;
+    std::fs::create_dir_all(out_dir).map_err(|e| io(out_dir, e))?;
+    let path = out_dir.join(format!("{}.fmu", info.identifier));
+    let file = std::fs::File::create(&path).map_err(|e| io(&path, e))?;
+    let mut z = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let so_opts = opts.unix_permissions(0o755);
+    let resources = format!(
+        "{} {} by gsa {}: no resources are needed; the model is in the binary.\n",
+        info.identifier,
+        info.guid(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let entries: [(String, &[u8], _); 4] = [
+        ("modelDescription.xml".into(), model_description::write(info).into_bytes().leak(), opts),
+        (format!("binaries/linux64/{}.so", info.identifier), &binary, so_opts),
+        ("documentation/index.html".into(), model_description::documentation(info).into_bytes().leak(), opts),
+        ("resources/README.txt".into(), resources.into_bytes().leak(), opts),
+    ];
+    for (name, data, o) in entries {
+        z.start_file(name, o).map_err(|e| zerr(&path, e))?;
+        z.write_all(data).map_err(|e| io(&path, e))?;
+    }
+    z.finish().map_err(|e| zerr(&path, e))?;
+    let bytes = std::fs::metadata(&path).map_err(|e| io(&path, e))?.len();
+    Ok(PackageReport { path, bytes })
+}

@@ -1,0 +1,174 @@
+//! Variable table of GranularAbsorber: the rolling container with its DEM charge on a circular
+//! track. Inputs: the structure's absolute acceleration at the track; outputs: the absorber's
+//! force on the structure and diagnostics. Defaults: the lab prototype of physics.md section 8
+//! on the 0.7 m track at 1 % fill. SI units.
+
+use super::{ModelInfo, Variable, calculated, input, int_param, output, param};
+
+/// Value references (Real unless noted). Stable: append, never renumber.
+pub mod vr {
+    #![allow(missing_docs)]
+    pub const A_X: u32 = 1;
+    pub const A_Y: u32 = 2;
+    pub const F_X: u32 = 10;
+    pub const F_Y: u32 = 11;
+    pub const PHI: u32 = 12;
+    pub const PHI_DOT: u32 = 13;
+    pub const SPIN: u32 = 14;
+    pub const CHARGE_KINETIC: u32 = 15;
+    pub const DISSIPATED: u32 = 16;
+    pub const DISSIPATION_POWER: u32 = 17;
+    pub const WALL_FRACTION: u32 = 18;
+    pub const F_X_INST: u32 = 19;
+    pub const F_Y_INST: u32 = 20;
+    pub const MOMENTUM_X: u32 = 21;
+    pub const MOMENTUM_Y: u32 = 22;
+    pub const CHARGE_MASS: u32 = 30;
+    pub const GRAIN_COUNT: u32 = 31;
+    pub const TOTAL_MASS: u32 = 32;
+    pub const CONTAINER_FREQUENCY: u32 = 33;
+    pub const DEM_DT_USED: u32 = 34;
+    pub const TRACK_RADIUS: u32 = 100;
+    pub const TRACK_ROLLING_LOSS: u32 = 101;
+    pub const OUTER_RADIUS: u32 = 102;
+    pub const INNER_RADIUS: u32 = 103;
+    pub const LENGTH: u32 = 104;
+    pub const CONTAINER_MASS: u32 = 105;
+    pub const POLAR_MOMENT: u32 = 106;
+    pub const FILL_LEVEL: u32 = 107;
+    pub const CHARGE_MASS_SET: u32 = 108;
+    pub const DIAMETER_MIN: u32 = 109;
+    pub const DIAMETER_MAX: u32 = 110;
+    pub const GRAIN_DENSITY: u32 = 111;
+    pub const BULK_DENSITY: u32 = 112;
+    pub const K_N: u32 = 113;
+    pub const RESTITUTION: u32 = 114;
+    pub const FRICTION: u32 = 115;
+    pub const WALL_FRICTION: u32 = 116;
+    pub const ROLLING_FRICTION: u32 = 117;
+    pub const DEM_DT: u32 = 118;
+    pub const SLICE_LENGTH: u32 = 119;
+    pub const INITIAL_ANGLE: u32 = 120;
+    pub const WALL_RESTITUTION: u32 = 121;
+    pub const SETTLE_MAX: u32 = 122;
+    pub const SETTLE_SPEED: u32 = 123;
+    /// Integer.
+    pub const SEED: u32 = 0;
+    /// Integer.
+    pub const THREADS: u32 = 1;
+}
+
+const fn with_display(mut v: Variable, d: &'static str) -> Variable {
+    v.display_unit = Some(d);
+    v
+}
+
+/// The table, in modelDescription order.
+pub const VARIABLES: &[Variable] = &[
+    input("a_x", vr::A_X, 1000.0, "m/s2", "g",
+        "Absolute horizontal acceleration of the structure at the track, along the sway (m/s2)"),
+    input("a_y", vr::A_Y, 1000.0, "m/s2", "g",
+        "Absolute vertical acceleration of the structure at the track, up positive, gravity excluded (m/s2)"),
+    output("F_x", vr::F_X, "N", Some("kN"),
+        "Horizontal force of the absorber on the structure, impulse-averaged over the last step (N)"),
+    output("F_y", vr::F_Y, "N", Some("kN"),
+        "Vertical force of the absorber on the structure, impulse-averaged over the last step; -m_tot g at rest (N)"),
+    output("phi", vr::PHI, "rad", Some("deg"),
+        "Container angle on the track, phi = s / (R_t - R_o), 0 at the lowest point (rad)"),
+    output("phi_dot", vr::PHI_DOT, "rad/s", None,
+        "Angular velocity of the container on the track, d phi / dt (rad/s)"),
+    output("spin", vr::SPIN, "rad/s", None,
+        "Container spin about its own axis, -s_dot / R_o when rolling without slip (rad/s)"),
+    output("charge_kinetic_energy", vr::CHARGE_KINETIC, "J", Some("mJ"),
+        "Kinetic energy of the sand charge, translation and rotation, in the track frame (J)"),
+    output("dissipated_energy", vr::DISSIPATED, "J", Some("mJ"),
+        "Energy dissipated by the charge and the track loss since initialisation (J)"),
+    output("dissipation_power", vr::DISSIPATION_POWER, "W", Some("mW"),
+        "Mean dissipation power over the last step (W)"),
+    output("wall_contact_fraction", vr::WALL_FRACTION, "1", None,
+        "Fraction of grains touching the cylindrical wall, mean over the last step (1)"),
+    output("F_x_inst", vr::F_X_INST, "N", Some("kN"),
+        "Horizontal force from the container's own force balance, mean over the DEM sub-steps of the last step (N)"),
+    output("F_y_inst", vr::F_Y_INST, "N", Some("kN"),
+        "Vertical force from the container's own force balance, mean over the DEM sub-steps (N)"),
+    output("momentum_x", vr::MOMENTUM_X, "kg.m/s", None,
+        "Momentum of container and charge relative to the track frame, x: over a run, the sum of F_x h equals -m_tot times the integral of a_x minus its change (kg.m/s)"),
+    output("momentum_y", vr::MOMENTUM_Y, "kg.m/s", None,
+        "Momentum of container and charge relative to the track frame, y (kg.m/s)"),
+    calculated("charge_mass", vr::CHARGE_MASS, "kg",
+        "Mass of the sand charge in the whole container (kg)"),
+    calculated("grain_count", vr::GRAIN_COUNT, "1",
+        "Number of grains simulated (in the slice when slice_length > 0) (1)"),
+    calculated("total_mass", vr::TOTAL_MASS, "kg",
+        "Container plus charge, m_tot (kg)"),
+    calculated("container_frequency", vr::CONTAINER_FREQUENCY, "Hz",
+        "Small-amplitude rolling frequency of the empty container on the track (Hz)"),
+    calculated("dem_time_step_used", vr::DEM_DT_USED, "s",
+        "DEM time step in use (s)"),
+    param("track_radius", vr::TRACK_RADIUS, 0.7, 0.001, 1000.0, "m",
+        "Radius R_t of the concave circular track; tunes the pendulum (m)"),
+    param("track_rolling_loss", vr::TRACK_ROLLING_LOSS, 0.0, 0.0, 1e6, "N.s/m",
+        "Viscous rolling loss c_roll of container on track (N.s/m)"),
+    param("outer_radius", vr::OUTER_RADIUS, 0.040, 1e-4, 100.0, "m",
+        "Outer (rolling) radius R_o of the container (m)"),
+    param("inner_radius", vr::INNER_RADIUS, 0.0389, 1e-4, 100.0, "m",
+        "Inner radius R_i of the grain space, below outer_radius (m)"),
+    param("length", vr::LENGTH, 0.200, 1e-4, 100.0, "m",
+        "Inner length of the container between its end walls (m)"),
+    param("container_mass", vr::CONTAINER_MASS, 0.100, 1e-6, 1e9, "kg",
+        "Container mass m_c, shell and end caps (kg)"),
+    param("polar_moment", vr::POLAR_MOMENT, 0.0, 0.0, 1e9, "kg.m2",
+        "Container polar moment I_c about its axis; 0 derives it from the geometry (kg.m2)"),
+    param("fill_level", vr::FILL_LEVEL, 0.01, 0.0, 1.0, "1",
+        "Bulk volume of the charge over the inner volume; used when charge_mass_set = 0 (1)"),
+    param("charge_mass_set", vr::CHARGE_MASS_SET, 0.0, 0.0, 1e9, "kg",
+        "Charge mass in the whole container; 0 takes it from fill_level (kg)"),
+    param("diameter_min", vr::DIAMETER_MIN, 1.0e-3, 1e-6, 1.0, "m",
+        "Smallest grain diameter; diameters are uniform between min and max (m)"),
+    param("diameter_max", vr::DIAMETER_MAX, 1.4e-3, 1e-6, 1.0, "m",
+        "Largest grain diameter (m)"),
+    param("grain_density", vr::GRAIN_DENSITY, 2645.0, 1.0, 1e5, "kg/m3",
+        "Solid density of the grains (kg/m3)"),
+    param("bulk_density", vr::BULK_DENSITY, 1600.0, 1.0, 1e5, "kg/m3",
+        "Loose bulk density of the charge, converts fill level to mass (kg/m3)"),
+    param("k_n", vr::K_N, 600.0, 1e-6, 1e12, "N/m",
+        "Normal contact stiffness k_n of the linear spring-dashpot law (N/m)"),
+    param("restitution", vr::RESTITUTION, 0.75, 1e-3, 1.0, "1",
+        "Coefficient of restitution e, grain-grain (1)"),
+    param("friction", vr::FRICTION, 0.7, 0.0, 10.0, "1",
+        "Grain-grain Coulomb friction coefficient mu (1)"),
+    param("wall_friction", vr::WALL_FRICTION, 0.7, 0.0, 10.0, "1",
+        "Grain-wall Coulomb friction coefficient (1)"),
+    param("rolling_friction", vr::ROLLING_FRICTION, 0.0, 0.0, 10.0, "1",
+        "Rolling friction coefficient mu_r, standing in for grain shape (1)"),
+    param("dem_time_step", vr::DEM_DT, 0.0, 0.0, 1e-2, "s",
+        "DEM time step; 0 picks t_c / 20 from the lightest pair (s)"),
+    param("slice_length", vr::SLICE_LENGTH, 0.0, 0.0, 100.0, "m",
+        "Simulate a periodic axial slice of this length standing in for the whole length; 0 simulates it all (m)"),
+    with_display(param("initial_angle", vr::INITIAL_ANGLE, 0.0, -1.5, 1.5, "rad",
+        "Initial container angle on the track; the charge settles there, held (rad)"), "deg"),
+    param("wall_restitution", vr::WALL_RESTITUTION, 0.0, 0.0, 1.0, "1",
+        "Coefficient of restitution against the walls; 0 uses restitution (1)"),
+    param("settle_max_time", vr::SETTLE_MAX, 2.0, 0.0, 1000.0, "s",
+        "Longest settling of the charge during initialisation (s)"),
+    param("settle_speed", vr::SETTLE_SPEED, 1e-3, 1e-9, 1.0, "m/s",
+        "Settling ends when the RMS grain speed falls below this; then every grain is stopped (m/s)"),
+    int_param("seed", vr::SEED, 1.0, 0.0, 2147483647.0,
+        "Seed of grain diameters and placement"),
+    int_param("threads", vr::THREADS, 0.0, 0.0, 1024.0,
+        "Worker threads; 0 uses all cores. Results do not depend on it"),
+];
+
+/// GranularAbsorber.
+pub static MODEL: ModelInfo = ModelInfo {
+    identifier: "GranularAbsorber",
+    description: "Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, \
+                  DEM charge two-way coupled with the container (SI units)",
+    variables: VARIABLES,
+    // The force is the impulse of the step just taken: no output depends on an input at the
+    // same instant, so masters need no algebraic loop.
+    feedthrough: &[],
+    default_step_s: 1e-3,
+    default_stop_s: 10.0,
+};
+
