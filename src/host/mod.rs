@@ -6,7 +6,7 @@
 pub mod cosim;
 mod package;
 
-pub use package::{package, PackageReport};
+pub use package::{PackageReport, package, package_ssp};
 
 use crate::error::{Error, Result};
 use crate::model_description::reader::{self, Description};

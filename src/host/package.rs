@@ -49,3 +49,27 @@ pub fn package(info: &ModelInfo, so: &Path, out_dir: &Path) -> Result<PackageRep
     let bytes = std::fs::metadata(&path).map_err(|e| io(&path, e))?.len();
     Ok(PackageReport { path, bytes })
 }
+
+/// Writes an SSP archive: `ssd` as SystemStructure.ssd and each FMU under resources/.
+pub fn package_ssp(ssd: &str, fmus: &[PathBuf], out: &Path) -> Result<PackageReport> {
+    let io = |path: &Path, e: std::io::Error| Error::Io { path: path.display().to_string(), source: e };
+    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse { path: path.display().to_string(), message: e.to_string() };
+    let file = std::fs::File::create(out).map_err(|e| io(out, e))?;
+    let mut z = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    z.start_file("SystemStructure.ssd", opts).map_err(|e| zerr(out, e))?;
+    z.write_all(ssd.as_bytes()).map_err(|e| io(out, e))?;
+    for f in fmus {
+        let name = f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let data = std::fs::read(f).map_err(|e| io(f, e))?;
+        // Stored: an FMU is already compressed.
+        z.start_file(format!("resources/{name}"), opts.compression_method(zip::CompressionMethod::Stored))
+            .map_err(|e| zerr(out, e))?;
+        z.write_all(&data).map_err(|e| io(out, e))?;
+    }
+    z.finish().map_err(|e| zerr(out, e))?;
+    let bytes = std::fs::metadata(out).map_err(|e| io(out, e))?.len();
+    Ok(PackageReport { path: out.to_path_buf(), bytes })
+}

@@ -58,10 +58,15 @@ pub fn build(out: &Path, native: bool, so: Option<PathBuf>, manifest: Option<Pat
             target_dir(&manifest)?.join(sub).join("libgsa_fmu.so")
         }
     };
+    let mut packed = Vec::new();
     for info in models() {
         let r = host::package(info, &so, out)?;
         println!("{} ({} bytes, GUID {})", r.path.display(), r.bytes, info.guid());
+        packed.push(r.path);
     }
+    let ssd = include_str!("../../../examples/ssp/SystemStructure.ssd");
+    let r = host::package_ssp(ssd, &packed, &out.join("BuildingWithAbsorber.ssp"))?;
+    println!("{} ({} bytes)", r.path.display(), r.bytes);
     Ok(())
 }
 
