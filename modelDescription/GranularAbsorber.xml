@@ -64,10 +64,10 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Initialisation, steps refused, state get and set"/>
-    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
-    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard"/>
-    <Category name="logStatusError" description="Calls that returned fmi2Error, with the reason"/>
-    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal, with the reason"/>
+    <Category name="logStatusWarning" description="Calls that returned a warning"/>
+    <Category name="logStatusDiscard" description="Calls that were discarded"/>
+    <Category name="logStatusError" description="Calls refused with an error, with the reason"/>
+    <Category name="logStatusFatal" description="Fatal errors (an internal error caught), with the reason"/>
     <Category name="logProgress" description="Progress of charge placement and settling"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>

@@ -61,8 +61,10 @@ fn decay_summary_through_the_cli_has_every_figure() {
 
 #[test]
 fn drum_centrifuges_at_high_speed_and_shears_at_low_speed() {
-    let mut job = jobs::DrumJob::default();
-    job.absorber = small_drum(250, 0.0);
+    let mut job = jobs::DrumJob {
+        absorber: small_drum(250, 0.0),
+        ..Default::default()
+    };
     job.drum.speeds_rad_s = vec![6.0, 90.0];
     job.drum.ramp_s = 0.05;
     job.drum.settle_s = 0.15;

@@ -29,6 +29,9 @@ fn physics_layers_know_nothing_of_fmi_zenoh_or_the_cli() {
         ("dem", &["crate::absorber", "crate::structure"][..]),
         ("absorber", &[][..]),
         ("structure", &["crate::absorber"][..]),
+        // The co-simulation models drive the physics; FMI and zenoh sit above them.
+        ("variables", &["crate::host", "crate::cosim"][..]),
+        ("cosim", &["crate::host", "crate::model_description"][..]),
     ] {
         let banned: Vec<&str> = foreign.iter().chain(above).copied().collect();
         let mut files = Vec::new();
@@ -47,4 +50,22 @@ fn physics_layers_know_nothing_of_fmi_zenoh_or_the_cli() {
             }
         }
     }
+}
+
+#[test]
+fn the_fmu_crate_links_the_physics_only() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let manifest = std::fs::read_to_string(root.join("fmu/Cargo.toml")).unwrap();
+    let deps = manifest.split("[dependencies]").nth(1).unwrap();
+    let names: Vec<&str> = deps
+        .lines()
+        .filter(|l| !l.trim_start().starts_with('#') && l.contains('='))
+        .map(|l| l.split('=').next().unwrap().trim())
+        .collect();
+    assert_eq!(names, ["gsa"], "the FMU depends on the library alone");
+    assert!(
+        deps.contains("default-features = false"),
+        "without the CLI and FMI-host features"
+    );
+    assert!(!names.iter().any(|n| n.contains("zenoh")));
 }

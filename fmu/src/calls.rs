@@ -14,7 +14,10 @@ pub fn set_debug_logging(
     categories: *const fmi2String,
 ) -> Outcome {
     let cats = slice(categories, n, "categories")?;
-    let known: Vec<&str> = gsa::variables::LOG_CATEGORIES.iter().map(|(c, _)| *c).collect();
+    let known: Vec<&str> = gsa::variables::LOG_CATEGORIES
+        .iter()
+        .map(|(c, _)| *c)
+        .collect();
     let mut set = std::collections::HashSet::new();
     for &c in cats {
         let Some(c) = text(c) else {
@@ -22,7 +25,10 @@ pub fn set_debug_logging(
         };
         let c = c.to_string_lossy().into_owned();
         if !known.contains(&c.as_str()) {
-            return refuse(format!("unknown log category {c:?}; known: {}", known.join(", ")));
+            return refuse(format!(
+                "unknown log category {c:?}; known: {}",
+                known.join(", ")
+            ));
         }
         set.insert(c);
     }
@@ -32,7 +38,9 @@ pub fn set_debug_logging(
 }
 
 pub fn setup_experiment(i: &mut Instance, start: f64) -> Outcome {
-    i.slave.set_time(start).map_err(|e| Failure::Refused(e.to_string()))?;
+    i.slave
+        .set_time(start)
+        .map_err(|e| Failure::Refused(e.to_string()))?;
     Ok(FMI2_OK)
 }
 
@@ -44,8 +52,7 @@ pub fn enter_initialization_mode(i: &mut Instance) -> Outcome {
 pub fn exit_initialization_mode(i: &mut Instance) -> Outcome {
     let logger = i.logger;
     let name = i.name.clone();
-    let on = i.logging_on
-        && (i.categories.is_empty() || i.categories.contains("logProgress"));
+    let on = i.logging_on && (i.categories.is_empty() || i.categories.contains("logProgress"));
     let mut log = move |m: &str| {
         if on {
             logger.send(&name, FMI2_OK, "logProgress", m);
@@ -81,7 +88,12 @@ pub fn get_real(i: &mut Instance, vr: *const fmi2ValueReference, n: usize, v: *m
     Ok(FMI2_OK)
 }
 
-pub fn get_integer(i: &mut Instance, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> Outcome {
+pub fn get_integer(
+    i: &mut Instance,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2Integer,
+) -> Outcome {
     let (vr, v) = (slice(vr, n, "vr")?, slice_mut(v, n, "value")?);
     for (r, out) in vr.iter().zip(v) {
         *out = i.slave.get(i.index(Kind::Integer, *r)?) as fmi2Integer;
@@ -101,17 +113,29 @@ fn set_values(i: &mut Instance, kind: Kind, vr: &[fmi2ValueReference], v: &[f64]
         idx.push(k);
     }
     for (k, x) in idx.into_iter().zip(v) {
-        i.slave.set(k, *x).map_err(|e| Failure::Refused(e.to_string()))?;
+        i.slave
+            .set(k, *x)
+            .map_err(|e| Failure::Refused(e.to_string()))?;
     }
     Ok(FMI2_OK)
 }
 
-pub fn set_real(i: &mut Instance, vr: *const fmi2ValueReference, n: usize, v: *const f64) -> Outcome {
+pub fn set_real(
+    i: &mut Instance,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const f64,
+) -> Outcome {
     let (vr, v) = (slice(vr, n, "vr")?, slice(v, n, "value")?);
     set_values(i, Kind::Real, vr, v)
 }
 
-pub fn set_integer(i: &mut Instance, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> Outcome {
+pub fn set_integer(
+    i: &mut Instance,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Integer,
+) -> Outcome {
     let (vr, v) = (slice(vr, n, "vr")?, slice(v, n, "value")?);
     let v: Vec<f64> = v.iter().map(|&x| x as f64).collect();
     set_values(i, Kind::Integer, vr, &v)
@@ -136,16 +160,24 @@ pub fn set_input_derivatives(
     order: *const fmi2Integer,
     v: *const f64,
 ) -> Outcome {
-    let (vr, order, v) = (slice(vr, n, "vr")?, slice(order, n, "order")?, slice(v, n, "value")?);
+    let (vr, order, v) = (
+        slice(vr, n, "vr")?,
+        slice(order, n, "order")?,
+        slice(v, n, "value")?,
+    );
     // Check all before setting any, so a refused call changes nothing.
     let mut idx = Vec::with_capacity(n);
     for ((r, o), x) in vr.iter().zip(order).zip(v) {
         let k = i.index(Kind::Real, *r)?;
-        i.slave.check_derivative(k, *o, *x).map_err(|e| Failure::Refused(e.to_string()))?;
+        i.slave
+            .check_derivative(k, *o, *x)
+            .map_err(|e| Failure::Refused(e.to_string()))?;
         idx.push(k);
     }
     for ((k, o), x) in idx.into_iter().zip(order).zip(v) {
-        i.slave.set_derivative(k, *o, *x).map_err(|e| Failure::Refused(e.to_string()))?;
+        i.slave
+            .set_derivative(k, *o, *x)
+            .map_err(|e| Failure::Refused(e.to_string()))?;
     }
     Ok(FMI2_OK)
 }
@@ -172,9 +204,13 @@ pub fn get_fmu_state(i: &mut Instance, out: *mut fmi2FMUstate) -> Outcome {
 pub fn set_fmu_state(i: &mut Instance, s: fmi2FMUstate) -> Outcome {
     let st = i.fmu_state(s)?.clone();
     if !i.slave.is_initialised() {
-        return refuse("restore a state after fmi2ExitInitializationMode (the model must be built)");
+        return refuse(
+            "restore a state after fmi2ExitInitializationMode (the model must be built)",
+        );
     }
-    i.slave.set_state(&st).map_err(|e| Failure::Refused(e.to_string()))?;
+    i.slave
+        .set_state(&st)
+        .map_err(|e| Failure::Refused(e.to_string()))?;
     i.state = State::StepComplete;
     i.log("logEvents", "FMU state restored");
     Ok(FMI2_OK)
@@ -207,14 +243,22 @@ pub fn serialized_size(i: &mut Instance, s: fmi2FMUstate, size: *mut usize) -> O
 pub fn serialize(i: &mut Instance, s: fmi2FMUstate, buf: *mut fmi2Byte, size: usize) -> Outcome {
     let bytes = i.fmu_state(s)?.to_bytes();
     if size < bytes.len() {
-        return refuse(format!("buffer of {size} bytes is smaller than the state ({} bytes)", bytes.len()));
+        return refuse(format!(
+            "buffer of {size} bytes is smaller than the state ({} bytes)",
+            bytes.len()
+        ));
     }
     let out = slice_mut(buf as *mut u8, bytes.len(), "serializedState")?;
     out.copy_from_slice(&bytes);
     Ok(FMI2_OK)
 }
 
-pub fn deserialize(i: &mut Instance, buf: *const fmi2Byte, size: usize, out: *mut fmi2FMUstate) -> Outcome {
+pub fn deserialize(
+    i: &mut Instance,
+    buf: *const fmi2Byte,
+    size: usize,
+    out: *mut fmi2FMUstate,
+) -> Outcome {
     if out.is_null() {
         return refuse("FMUstate is null");
     }
@@ -235,7 +279,9 @@ pub fn do_step(i: &mut Instance, t: f64, h: f64) -> Outcome {
     match i.slave.step(t, h) {
         Ok(()) => Ok(FMI2_OK),
         // Bad arguments change nothing: the master may retry with a correct step.
-        Err(e @ (gsa::error::Error::Input { .. } | gsa::error::Error::State(_))) => refuse(e.to_string()),
+        Err(e @ (gsa::error::Error::Input { .. } | gsa::error::Error::State(_))) => {
+            refuse(e.to_string())
+        }
         Err(e) => Err(Failure::Model(e.to_string())),
     }
 }
@@ -245,7 +291,13 @@ pub fn get_status(i: &mut Instance, kind: fmi2StatusKind, value: *mut fmi2Status
         return refuse("only fmi2DoStepStatus is a fmi2Status, into a non-null pointer");
     }
     // SAFETY: non-null pointer to the host's variable.
-    unsafe { *value = if i.state == State::StepComplete { FMI2_OK } else { FMI2_ERROR } };
+    unsafe {
+        *value = if i.state == State::StepComplete {
+            FMI2_OK
+        } else {
+            FMI2_ERROR
+        }
+    };
     Ok(FMI2_OK)
 }
 
@@ -258,7 +310,11 @@ pub fn get_real_status(i: &mut Instance, kind: fmi2StatusKind, value: *mut f64) 
     Ok(FMI2_OK)
 }
 
-pub fn get_boolean_status(_: &mut Instance, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> Outcome {
+pub fn get_boolean_status(
+    _: &mut Instance,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> Outcome {
     if value.is_null() || kind != FMI2_TERMINATED {
         return refuse("only fmi2Terminated is a Boolean status, into a non-null pointer");
     }
@@ -268,11 +324,15 @@ pub fn get_boolean_status(_: &mut Instance, kind: fmi2StatusKind, value: *mut fm
 }
 
 pub fn no_status(_: &mut Instance, what: &str, _kind: fmi2StatusKind) -> Outcome {
-    refuse(format!("no {what} status: doStep never returns fmi2Pending"))
+    refuse(format!(
+        "no {what} status: doStep never returns fmi2Pending"
+    ))
 }
 
 pub fn unsupported(_: &mut Instance, what: &str) -> Outcome {
-    refuse(format!("{what} is not provided (see the modelDescription capability flags)"))
+    refuse(format!(
+        "{what} is not provided (see the modelDescription capability flags)"
+    ))
 }
 
 /// fmi2Instantiate: checks its arguments, finds the model by GUID, makes the instance.
@@ -292,7 +352,12 @@ pub fn instantiate(
     let name_c = text(name).map(|c| c.to_owned());
     let shown = name_c.clone().unwrap_or_else(|| c"(null)".to_owned());
     let fail = |msg: &str| {
-        logger.send(&shown, FMI2_ERROR, "logStatusError", &format!("fmi2Instantiate: {msg}"));
+        logger.send(
+            &shown,
+            FMI2_ERROR,
+            "logStatusError",
+            &format!("fmi2Instantiate: {msg}"),
+        );
         std::ptr::null_mut()
     };
     let Some(name_c) = name_c else {
@@ -320,7 +385,10 @@ pub fn instantiate(
         ));
     };
     let inst = Instance::new(name_c, logger, logging_on != FMI2_FALSE, info);
-    inst.log("logEvents", &format!("instantiated {} ({guid})", info.identifier));
+    inst.log(
+        "logEvents",
+        &format!("instantiated {} ({guid})", info.identifier),
+    );
     Box::into_raw(Box::new(inst)) as *mut c_void
 }
 
@@ -337,4 +405,3 @@ pub fn free_instance(c: fmi2Component) {
 
 pub static TYPES_PLATFORM: &std::ffi::CStr = c"default";
 pub static VERSION: &std::ffi::CStr = c"2.0";
-

@@ -60,10 +60,22 @@ pub enum Func {
 /// The state table (FMI 2.0 section 4.2.4), in one place.
 const TABLE: &[(Func, &str, u8)] = &[
     (Func::SetDebugLogging, "fmi2SetDebugLogging", ANY_BUT_FATAL),
-    (Func::FreeInstance, "fmi2FreeInstance", ANY_BUT_FATAL | FATAL),
+    (
+        Func::FreeInstance,
+        "fmi2FreeInstance",
+        ANY_BUT_FATAL | FATAL,
+    ),
     (Func::SetupExperiment, "fmi2SetupExperiment", INST),
-    (Func::EnterInitializationMode, "fmi2EnterInitializationMode", INST),
-    (Func::ExitInitializationMode, "fmi2ExitInitializationMode", INIT),
+    (
+        Func::EnterInitializationMode,
+        "fmi2EnterInitializationMode",
+        INST,
+    ),
+    (
+        Func::ExitInitializationMode,
+        "fmi2ExitInitializationMode",
+        INIT,
+    ),
     (Func::Terminate, "fmi2Terminate", STEP | FAIL),
     (Func::Reset, "fmi2Reset", ANY_BUT_FATAL),
     (Func::GetValues, "fmi2Get*", INIT | STEP | FAIL | TERM | ERR),
@@ -71,12 +83,36 @@ const TABLE: &[(Func, &str, u8)] = &[
     (Func::GetFMUstate, "fmi2GetFMUstate", ANY_BUT_FATAL),
     (Func::SetFMUstate, "fmi2SetFMUstate", ANY_BUT_FATAL),
     (Func::FreeFMUstate, "fmi2FreeFMUstate", ANY_BUT_FATAL),
-    (Func::SerializedFMUstateSize, "fmi2SerializedFMUstateSize", ANY_BUT_FATAL),
-    (Func::SerializeFMUstate, "fmi2SerializeFMUstate", ANY_BUT_FATAL),
-    (Func::DeSerializeFMUstate, "fmi2DeSerializeFMUstate", ANY_BUT_FATAL),
-    (Func::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", INIT | STEP | FAIL | TERM | ERR),
-    (Func::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", INST | INIT | STEP),
-    (Func::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", STEP | FAIL | TERM | ERR),
+    (
+        Func::SerializedFMUstateSize,
+        "fmi2SerializedFMUstateSize",
+        ANY_BUT_FATAL,
+    ),
+    (
+        Func::SerializeFMUstate,
+        "fmi2SerializeFMUstate",
+        ANY_BUT_FATAL,
+    ),
+    (
+        Func::DeSerializeFMUstate,
+        "fmi2DeSerializeFMUstate",
+        ANY_BUT_FATAL,
+    ),
+    (
+        Func::GetDirectionalDerivative,
+        "fmi2GetDirectionalDerivative",
+        INIT | STEP | FAIL | TERM | ERR,
+    ),
+    (
+        Func::SetRealInputDerivatives,
+        "fmi2SetRealInputDerivatives",
+        INST | INIT | STEP,
+    ),
+    (
+        Func::GetRealOutputDerivatives,
+        "fmi2GetRealOutputDerivatives",
+        STEP | FAIL | TERM | ERR,
+    ),
     (Func::DoStep, "fmi2DoStep", STEP),
     (Func::CancelStep, "fmi2CancelStep", 0),
     (Func::GetStatus, "fmi2Get*Status", STEP | FAIL | TERM),
@@ -178,7 +214,11 @@ impl Instance {
 
     /// Errors are always reported: they are the only account of why a call failed.
     pub fn log_error(&self, status: fmi2Status, msg: &str) {
-        let category = if status == FMI2_FATAL { "logStatusFatal" } else { "logStatusError" };
+        let category = if status == FMI2_FATAL {
+            "logStatusFatal"
+        } else {
+            "logStatusError"
+        };
         self.logger.send(&self.name, status, category, msg);
     }
 
@@ -262,7 +302,11 @@ pub fn guard(c: fmi2Component, f: Func, body: impl FnOnce(&mut Instance) -> Outc
     if inst.state as u8 & mask == 0 {
         let msg = format!("{name} is not allowed in state {:?}", inst.state);
         inst.log_error(FMI2_ERROR, &msg);
-        return if inst.state == State::Fatal { FMI2_FATAL } else { FMI2_ERROR };
+        return if inst.state == State::Fatal {
+            FMI2_FATAL
+        } else {
+            FMI2_ERROR
+        };
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
         Ok(Ok(status)) => status,
@@ -277,7 +321,10 @@ pub fn guard(c: fmi2Component, f: Func, body: impl FnOnce(&mut Instance) -> Outc
         }
         Err(p) => {
             inst.state = State::Fatal;
-            inst.log_error(FMI2_FATAL, &format!("{name}: internal error (panic): {}", panic_text(&*p)));
+            inst.log_error(
+                FMI2_FATAL,
+                &format!("{name}: internal error (panic): {}", panic_text(&*p)),
+            );
             FMI2_FATAL
         }
     }

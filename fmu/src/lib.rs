@@ -26,8 +26,15 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status {
-    guard(c, Func::SetDebugLogging, |i| calls::set_debug_logging(i, on, n, cats))
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    cats: *const fmi2String,
+) -> fmi2Status {
+    guard(c, Func::SetDebugLogging, |i| {
+        calls::set_debug_logging(i, on, n, cats)
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -40,7 +47,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
-    catch(std::ptr::null_mut(), || calls::instantiate(name, kind, guid, functions, logging_on))
+    catch(std::ptr::null_mut(), || {
+        calls::instantiate(name, kind, guid, functions, logging_on)
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -57,17 +66,27 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _stop_defined: fmi2Boolean,
     _stop: fmi2Real,
 ) -> fmi2Status {
-    guard(c, Func::SetupExperiment, |i| calls::setup_experiment(i, start))
+    guard(c, Func::SetupExperiment, |i| {
+        calls::setup_experiment(i, start)
+    })
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    guard(c, Func::EnterInitializationMode, calls::enter_initialization_mode)
+    guard(
+        c,
+        Func::EnterInitializationMode,
+        calls::enter_initialization_mode,
+    )
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    guard(c, Func::ExitInitializationMode, calls::exit_initialization_mode)
+    guard(
+        c,
+        Func::ExitInitializationMode,
+        calls::exit_initialization_mode,
+    )
 }
 
 #[unsafe(no_mangle)]
@@ -81,42 +100,82 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2Real,
+) -> fmi2Status {
     guard(c, Func::GetValues, |i| calls::get_real(i, vr, n, v))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2Integer,
+) -> fmi2Status {
     guard(c, Func::GetValues, |i| calls::get_integer(i, vr, n, v))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    _v: *mut fmi2Boolean,
+) -> fmi2Status {
     guard(c, Func::GetValues, |i| calls::none_of(i, "Boolean", vr, n))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    _v: *mut fmi2String,
+) -> fmi2Status {
     guard(c, Func::GetValues, |i| calls::none_of(i, "String", vr, n))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Real,
+) -> fmi2Status {
     guard(c, Func::SetValues, |i| calls::set_real(i, vr, n, v))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Integer,
+) -> fmi2Status {
     guard(c, Func::SetValues, |i| calls::set_integer(i, vr, n, v))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *const fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    _v: *const fmi2Boolean,
+) -> fmi2Status {
     guard(c, Func::SetValues, |i| calls::none_of(i, "Boolean", vr, n))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, _v: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    _v: *const fmi2String,
+) -> fmi2Status {
     guard(c, Func::SetValues, |i| calls::none_of(i, "String", vr, n))
 }
 
@@ -136,18 +195,38 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    guard(c, Func::SerializedFMUstateSize, |i| calls::serialized_size(i, s, size))
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    s: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    guard(c, Func::SerializedFMUstateSize, |i| {
+        calls::serialized_size(i, s, size)
+    })
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, buf: *mut fmi2Byte, size: usize) -> fmi2Status {
-    guard(c, Func::SerializeFMUstate, |i| calls::serialize(i, s, buf, size))
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    s: fmi2FMUstate,
+    buf: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    guard(c, Func::SerializeFMUstate, |i| {
+        calls::serialize(i, s, buf, size)
+    })
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, buf: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
-    guard(c, Func::DeSerializeFMUstate, |i| calls::deserialize(i, buf, size, s))
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    buf: *const fmi2Byte,
+    size: usize,
+    s: *mut fmi2FMUstate,
+) -> fmi2Status {
+    guard(c, Func::DeSerializeFMUstate, |i| {
+        calls::deserialize(i, buf, size, s)
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -160,7 +239,9 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dv_known: *const fmi2Real,
     _dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    guard(c, Func::GetDirectionalDerivative, |i| calls::unsupported(i, "fmi2GetDirectionalDerivative"))
+    guard(c, Func::GetDirectionalDerivative, |i| {
+        calls::unsupported(i, "fmi2GetDirectionalDerivative")
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -171,7 +252,9 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     order: *const fmi2Integer,
     v: *const fmi2Real,
 ) -> fmi2Status {
-    guard(c, Func::SetRealInputDerivatives, |i| calls::set_input_derivatives(i, vr, n, order, v))
+    guard(c, Func::SetRealInputDerivatives, |i| {
+        calls::set_input_derivatives(i, vr, n, order, v)
+    })
 }
 
 #[unsafe(no_mangle)]
@@ -183,42 +266,71 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _v: *mut fmi2Real,
 ) -> fmi2Status {
     guard(c, Func::GetRealOutputDerivatives, |i| {
-        calls::unsupported(i, "fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder = 0)")
+        calls::unsupported(
+            i,
+            "fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder = 0)",
+        )
     })
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_prior: fmi2Boolean,
+) -> fmi2Status {
     guard(c, Func::DoStep, |i| calls::do_step(i, t, h))
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    guard(c, Func::CancelStep, |i| calls::unsupported(i, "fmi2CancelStep (doStep never pends)"))
+    guard(c, Func::CancelStep, |i| {
+        calls::unsupported(i, "fmi2CancelStep (doStep never pends)")
+    })
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    k: fmi2StatusKind,
+    v: *mut fmi2Status,
+) -> fmi2Status {
     guard(c, Func::GetStatus, |i| calls::get_status(i, k, v))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    k: fmi2StatusKind,
+    v: *mut fmi2Real,
+) -> fmi2Status {
     guard(c, Func::GetStatus, |i| calls::get_real_status(i, k, v))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, _v: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    k: fmi2StatusKind,
+    _v: *mut fmi2Integer,
+) -> fmi2Status {
     guard(c, Func::GetStatus, |i| calls::no_status(i, "Integer", k))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    k: fmi2StatusKind,
+    v: *mut fmi2Boolean,
+) -> fmi2Status {
     guard(c, Func::GetStatus, |i| calls::get_boolean_status(i, k, v))
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, _v: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    k: fmi2StatusKind,
+    _v: *mut fmi2String,
+) -> fmi2Status {
     guard(c, Func::GetStatus, |i| calls::no_status(i, "String", k))
 }
-

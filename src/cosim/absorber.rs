@@ -76,7 +76,11 @@ pub fn config(values: &[f64]) -> AbsorberConfig {
         },
         motion: Default::default(),
         charge: ChargeConfig {
-            fill_level: if charge_mass.is_some() { None } else { Some(p("fill_level")) },
+            fill_level: if charge_mass.is_some() {
+                None
+            } else {
+                Some(p("fill_level"))
+            },
             charge_mass_kg: charge_mass,
             grain_count: None,
             diameter_min_m: p("diameter_min"),
@@ -140,7 +144,11 @@ pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Resul
         r.steps,
         r.wall_time_s,
         r.rms_speed_m_s,
-        if r.settled || absorber.particles() == 0 { "" } else { "; stopped at settle_max_time" }
+        if r.settled || absorber.particles() == 0 {
+            ""
+        } else {
+            "; stopped at settle_max_time"
+        }
     ));
     let pendulum_length = absorber.track().pendulum_length().unwrap_or(1.0);
     Ok(Box::new(AbsorberModel {
@@ -186,7 +194,11 @@ impl Model for AbsorberModel {
         let set = |values: &mut [f64], name: &str, x: f64| values[idx(name)] = x;
         set(values, "F_x", f_x);
         set(values, "F_y", f_y);
-        let (fxi, fyi) = if self.at_rest { (f_x, f_y) } else { (o.f_x_inst_n, o.f_y_inst_n) };
+        let (fxi, fyi) = if self.at_rest {
+            (f_x, f_y)
+        } else {
+            (o.f_x_inst_n, o.f_y_inst_n)
+        };
         set(values, "F_x_inst", fxi);
         set(values, "F_y_inst", fyi);
         let st = a.state();
@@ -203,7 +215,11 @@ impl Model for AbsorberModel {
         set(values, "charge_mass", a.charge_mass());
         set(values, "grain_count", a.particles() as f64);
         set(values, "total_mass", a.total_mass());
-        set(values, "container_frequency", a.container_frequency_hz().unwrap_or(0.0));
+        set(
+            values,
+            "container_frequency",
+            a.container_frequency_hz().unwrap_or(0.0),
+        );
         set(values, "dem_time_step_used", a.dem_dt());
     }
 

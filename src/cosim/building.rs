@@ -36,8 +36,21 @@ pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Resul
         }),
         other => other,
     })?;
-    let f: Vec<String> = s.frequencies_hz().iter().map(|f| format!("{f:.4}")).collect();
-    log(&format!("{} storeys, natural frequencies {} Hz", s.floors(), f.join(", ")));
+    let mut s = s;
+    let x0 = values[MODEL.index("initial_roof_displacement")];
+    if x0 != 0.0 {
+        s.set_initial_displacement(x0);
+    }
+    let f: Vec<String> = s
+        .frequencies_hz()
+        .iter()
+        .map(|f| format!("{f:.4}"))
+        .collect();
+    log(&format!(
+        "{} storeys, natural frequencies {} Hz",
+        s.floors(),
+        f.join(", ")
+    ));
     Ok(Box::new(BuildingModel { s }))
 }
 
@@ -51,7 +64,14 @@ impl Model for BuildingModel {
         let ag0 = values[ia];
         let ag1 = ag0 + ders[ia] * h;
         self.s.step(h, ag0, ag1, values[idx("F_absorber")]);
-        if self.s.state().x.iter().chain(&self.s.state().v).any(|x| !x.is_finite()) {
+        if self
+            .s
+            .state()
+            .x
+            .iter()
+            .chain(&self.s.state().v)
+            .any(|x| !x.is_finite())
+        {
             return Err(Error::Diverged {
                 time_s: self.s.state().time_s,
                 detail: "non-finite floor displacement".into(),

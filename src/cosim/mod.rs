@@ -235,7 +235,9 @@ impl Slave {
             ));
         };
         if !s.initialised {
-            return Err(Error::State("the state was saved before initialisation".into()));
+            return Err(Error::State(
+                "the state was saved before initialisation".into(),
+            ));
         }
         let params_differ = self.info.variables.iter().enumerate().any(|(i, v)| {
             v.causality == Causality::Parameter && s.values[i].to_bits() != self.values[i].to_bits()

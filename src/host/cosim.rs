@@ -40,11 +40,27 @@ pub struct Point {
 impl Point {
     /// CSV header with units.
     pub const HEADER: [&'static str; 8] = [
-        "t (s)", "a_g (m/s^2)", "x_floor (m)", "a_floor (m/s^2)", "F_x (N)", "F_y (N)", "phi (rad)", "dissipated (J)",
+        "t (s)",
+        "a_g (m/s^2)",
+        "x_floor (m)",
+        "a_floor (m/s^2)",
+        "F_x (N)",
+        "F_y (N)",
+        "phi (rad)",
+        "dissipated (J)",
     ];
     /// The row for CSV.
     pub fn row(&self) -> Vec<f64> {
-        vec![self.t_s, self.a_g_m_s2, self.x_floor_m, self.a_floor_m_s2, self.f_x_n, self.f_y_n, self.phi_rad, self.dissipated_j]
+        vec![
+            self.t_s,
+            self.a_g_m_s2,
+            self.x_floor_m,
+            self.a_floor_m_s2,
+            self.f_x_n,
+            self.f_y_n,
+            self.phi_rad,
+            self.dissipated_j,
+        ]
     }
 }
 
@@ -58,9 +74,17 @@ pub fn run(
     stop: f64,
 ) -> Result<Vec<Point>> {
     let va = [absorber.vr("a_x")?];
-    let vf = [absorber.vr("F_x")?, absorber.vr("F_y")?, absorber.vr("phi")?, absorber.vr("dissipated_energy")?];
+    let vf = [
+        absorber.vr("F_x")?,
+        absorber.vr("F_y")?,
+        absorber.vr("phi")?,
+        absorber.vr("dissipated_energy")?,
+    ];
     let vs = match &structure {
-        StructureSide::Fmu(s) => Some(([s.vr("a_g")?, s.vr("F_absorber")?], [s.vr("a_roof")?, s.vr("x_roof")?])),
+        StructureSide::Fmu(s) => Some((
+            [s.vr("a_g")?, s.vr("F_absorber")?],
+            [s.vr("a_roof")?, s.vr("x_roof")?],
+        )),
         StructureSide::Builtin(_) => None,
     };
     let floor = |s: &mut StructureSide, f: f64| -> Result<(f64, f64)> {
@@ -78,7 +102,13 @@ pub fn run(
     let mut f = 0.0;
     let mut t = 0.0;
     let (a0, x0) = floor(&mut structure, f)?;
-    let mut points = vec![Point { t_s: t, a_g_m_s2: ground(t), x_floor_m: x0, a_floor_m_s2: a0, ..Point::default() }];
+    let mut points = vec![Point {
+        t_s: t,
+        a_g_m_s2: ground(t),
+        x_floor_m: x0,
+        a_floor_m_s2: a0,
+        ..Point::default()
+    }];
     for k in 0..steps {
         let t1 = (k + 1) as f64 * h;
         let (ag0, ag1) = (ground(t), ground(t1));
@@ -98,7 +128,16 @@ pub fn run(
         }
         t = t1;
         let (a1, x1) = floor(&mut structure, f)?;
-        points.push(Point { t_s: t, a_g_m_s2: ag1, x_floor_m: x1, a_floor_m_s2: a1, f_x_n: f, f_y_n: o[1], phi_rad: o[2], dissipated_j: o[3] });
+        points.push(Point {
+            t_s: t,
+            a_g_m_s2: ag1,
+            x_floor_m: x1,
+            a_floor_m_s2: a1,
+            f_x_n: f,
+            f_y_n: o[1],
+            phi_rad: o[2],
+            dissipated_j: o[3],
+        });
     }
     Ok(points)
 }

@@ -20,15 +20,40 @@ type Status = c_int;
 
 /// The 34 functions of an FMI 2.0 Co-Simulation binary.
 pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
-    "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal", "fmi2GetInteger",
-    "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
-    "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
 ];
 
 #[repr(C)]
@@ -42,7 +67,13 @@ struct CallbackFunctions {
 
 unsafe extern "C" {
     /// Variadic in C: declared here with the fixed part only, which is how it is passed.
-    fn gsa_host_logger(env: *mut c_void, instance: *const c_char, status: c_int, cat: *const c_char, fmt: *const c_char);
+    fn gsa_host_logger(
+        env: *mut c_void,
+        instance: *const c_char,
+        status: c_int,
+        cat: *const c_char,
+        fmt: *const c_char,
+    );
 }
 
 unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
@@ -79,14 +110,28 @@ struct Sink {
     echo: bool,
 }
 
-unsafe extern "C" fn sink_log(sink: *mut c_void, _inst: *const c_char, status: c_int, cat: *const c_char, text: *const c_char) {
+unsafe extern "C" fn sink_log(
+    sink: *mut c_void,
+    _inst: *const c_char,
+    status: c_int,
+    cat: *const c_char,
+    text: *const c_char,
+) {
     let _ = std::panic::catch_unwind(|| {
         // SAFETY: the environment is the Sink this host made; strings are NUL-terminated.
         let sink = unsafe { &*(sink as *const Sink) };
         let s = |p: *const c_char| {
-            if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned() }
+            if p.is_null() {
+                String::new()
+            } else {
+                unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+            }
         };
-        let r = LogRecord { status, category: s(cat), text: s(text) };
+        let r = LogRecord {
+            status,
+            category: s(cat),
+            text: s(text),
+        };
         if sink.echo {
             eprintln!("[{}] {}", r.category, r.text);
         }
@@ -132,12 +177,16 @@ impl Fmu {
         static COUNT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!("gsa-fmu-{}-{n}", std::process::id()));
-        let file = std::fs::File::open(path).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| load_err(path, format!("not an FMU archive: {e}")))?;
-        zip.extract(&dir).map_err(|e| load_err(path, format!("cannot unpack: {e}")))?;
-        Self::from_dir(&dir, true).map_err(|e| {
+        let file = std::fs::File::open(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        let mut zip = zip::ZipArchive::new(file)
+            .map_err(|e| load_err(path, format!("not an FMU archive: {e}")))?;
+        zip.extract(&dir)
+            .map_err(|e| load_err(path, format!("cannot unpack: {e}")))?;
+        Self::from_dir(&dir, true).inspect_err(|_| {
             let _ = std::fs::remove_dir_all(&dir);
-            e
         })
     }
 
@@ -148,12 +197,18 @@ impl Fmu {
 
     fn from_dir(dir: &Path, owned_dir: bool) -> Result<Fmu> {
         let md = dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&md).map_err(|e| Error::Io { path: md.display().to_string(), source: e })?;
+        let xml = std::fs::read_to_string(&md).map_err(|e| Error::Io {
+            path: md.display().to_string(),
+            source: e,
+        })?;
         let desc = reader::parse(&xml).map_err(|e| load_err(&md, e.to_string()))?;
         let Some(id) = desc.cs_identifier.clone() else {
             return Err(load_err(&md, "the FMU has no CoSimulation interface"));
         };
-        let so = dir.join("binaries").join("linux64").join(format!("{id}.so"));
+        let so = dir
+            .join("binaries")
+            .join("linux64")
+            .join(format!("{id}.so"));
         // SAFETY: loading a shared library runs its initialisers; an FMU is trusted code.
         let lib = unsafe { Library::new(&so) }.map_err(|e| load_err(&so, e.to_string()))?;
         let missing: Vec<&str> = FMI2_CS_FUNCTIONS
@@ -162,10 +217,18 @@ impl Fmu {
             .copied()
             .collect();
         if !missing.is_empty() {
-            return Err(load_err(&so, format!("missing FMI 2.0 functions: {}", missing.join(", "))));
+            return Err(load_err(
+                &so,
+                format!("missing FMI 2.0 functions: {}", missing.join(", ")),
+            ));
         }
         Ok(Fmu {
-            inner: Arc::new(Loaded { desc, dir: dir.to_path_buf(), owned_dir, lib: Some(lib) }),
+            inner: Arc::new(Loaded {
+                desc,
+                dir: dir.to_path_buf(),
+                owned_dir,
+                lib: Some(lib),
+            }),
         })
     }
 
@@ -186,8 +249,17 @@ impl Fmu {
     }
 
     /// As `instantiate`, passing `guid` instead of the FMU's (to test GUID checks).
-    pub fn instantiate_with_guid(&self, name: &str, guid: &str, logging_on: bool) -> Result<Instance> {
-        let sink = Box::new(Sink { log: sink_log, records: Mutex::new(Vec::new()), echo: std::env::var_os("GSA_FMU_ECHO").is_some() });
+    pub fn instantiate_with_guid(
+        &self,
+        name: &str,
+        guid: &str,
+        logging_on: bool,
+    ) -> Result<Instance> {
+        let sink = Box::new(Sink {
+            log: sink_log,
+            records: Mutex::new(Vec::new()),
+            echo: std::env::var_os("GSA_FMU_ECHO").is_some(),
+        });
         let cb = Box::new(CallbackFunctions {
             logger: gsa_host_logger,
             allocate,
@@ -195,18 +267,47 @@ impl Fmu {
             step_finished: std::ptr::null(),
             env: &*sink as *const Sink as *mut c_void,
         });
-        let c_name = CString::new(name).map_err(|_| Error::State("instance name has a NUL".into()))?;
+        let c_name =
+            CString::new(name).map_err(|_| Error::State("instance name has a NUL".into()))?;
         let c_guid = CString::new(guid).map_err(|_| Error::State("GUID has a NUL".into()))?;
         let res = format!("file://{}/resources", self.inner.dir.display());
         let c_res = CString::new(res).map_err(|_| Error::State("path has a NUL".into()))?;
-        type Inst = unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Component;
+        type Inst = unsafe extern "C" fn(
+            *const c_char,
+            c_int,
+            *const c_char,
+            *const c_char,
+            *const CallbackFunctions,
+            c_int,
+            c_int,
+        ) -> Component;
         let f: Inst = self.sym("fmi2Instantiate")?;
         // SAFETY: arguments per FMI 2.0; `cb` and `sink` outlive the instance (owned by it).
-        let c = unsafe { f(c_name.as_ptr(), 1, c_guid.as_ptr(), c_res.as_ptr(), &*cb, 0, logging_on as c_int) };
-        let inst = Instance { fmu: self.inner.clone(), c, _cb: cb, sink, name: name.to_string() };
+        let c = unsafe {
+            f(
+                c_name.as_ptr(),
+                1,
+                c_guid.as_ptr(),
+                c_res.as_ptr(),
+                &*cb,
+                0,
+                logging_on as c_int,
+            )
+        };
+        let inst = Instance {
+            fmu: self.inner.clone(),
+            c,
+            _cb: cb,
+            sink,
+            name: name.to_string(),
+        };
         if c.is_null() {
             let log = inst.take_log().into_iter().map(|r| r.text).collect();
-            return Err(Error::Fmi { call: "fmi2Instantiate".into(), status: 3, log });
+            return Err(Error::Fmi {
+                call: "fmi2Instantiate".into(),
+                status: 3,
+                log,
+            });
         }
         Ok(inst)
     }
@@ -218,7 +319,10 @@ impl Fmu {
 
 impl Loaded {
     fn sym<T: Copy>(&self, name: &str) -> Result<T> {
-        let lib = self.lib.as_ref().expect("library loaded while the FMU lives");
+        let lib = self
+            .lib
+            .as_ref()
+            .expect("library loaded while the FMU lives");
         // SAFETY: T is the FMI 2.0 signature of `name`.
         unsafe { lib.get::<T>(name.as_bytes()) }
             .map(|s| *s)
@@ -257,7 +361,11 @@ impl Instance {
 
     /// Messages logged since the last call of this.
     pub fn take_log(&self) -> Vec<LogRecord> {
-        self.sink.records.lock().map(|mut v| std::mem::take(&mut *v)).unwrap_or_default()
+        self.sink
+            .records
+            .lock()
+            .map(|mut v| std::mem::take(&mut *v))
+            .unwrap_or_default()
     }
 
     fn check(&self, call: &str, st: Status) -> Result<()> {
@@ -265,36 +373,73 @@ impl Instance {
             return Ok(());
         }
         let log = self.take_log();
-        Err(Error::Fmi { call: call.into(), status: st, log: log.into_iter().map(|r| r.text).collect() })
+        Err(Error::Fmi {
+            call: call.into(),
+            status: st,
+            log: log.into_iter().map(|r| r.text).collect(),
+        })
     }
 
     /// Value reference of a variable by name.
     pub fn vr(&self, name: &str) -> Result<u32> {
-        self.fmu.desc.variable(name).map(|v| v.vr).ok_or_else(|| Error::State(format!("{}: no variable {name}", self.fmu.desc.model_name)))
+        self.fmu.desc.variable(name).map(|v| v.vr).ok_or_else(|| {
+            Error::State(format!("{}: no variable {name}", self.fmu.desc.model_name))
+        })
     }
 
     /// fmi2SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let c: Vec<CString> = categories.iter().map(|s| CString::new(*s).unwrap_or_default()).collect();
+        let c: Vec<CString> = categories
+            .iter()
+            .map(|s| CString::new(*s).unwrap_or_default())
+            .collect();
         let p: Vec<*const c_char> = c.iter().map(|s| s.as_ptr()).collect();
-        call!(self, "fmi2SetDebugLogging", unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> Status, on as c_int, p.len(), p.as_ptr())
+        call!(
+            self,
+            "fmi2SetDebugLogging",
+            unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> Status,
+            on as c_int,
+            p.len(),
+            p.as_ptr()
+        )
     }
 
     /// fmi2SetupExperiment with a start time (s).
     pub fn setup_experiment(&mut self, start: f64) -> Result<()> {
-        call!(self, "fmi2SetupExperiment", unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> Status, 0, 0.0, start, 0, 0.0)
+        call!(
+            self,
+            "fmi2SetupExperiment",
+            unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> Status,
+            0,
+            0.0,
+            start,
+            0,
+            0.0
+        )
     }
     /// fmi2EnterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        call!(self, "fmi2EnterInitializationMode", unsafe extern "C" fn(Component) -> Status,)
+        call!(
+            self,
+            "fmi2EnterInitializationMode",
+            unsafe extern "C" fn(Component) -> Status,
+        )
     }
     /// fmi2ExitInitializationMode.
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        call!(self, "fmi2ExitInitializationMode", unsafe extern "C" fn(Component) -> Status,)
+        call!(
+            self,
+            "fmi2ExitInitializationMode",
+            unsafe extern "C" fn(Component) -> Status,
+        )
     }
     /// fmi2Terminate.
     pub fn terminate(&mut self) -> Result<()> {
-        call!(self, "fmi2Terminate", unsafe extern "C" fn(Component) -> Status,)
+        call!(
+            self,
+            "fmi2Terminate",
+            unsafe extern "C" fn(Component) -> Status,
+        )
     }
     /// fmi2Reset.
     pub fn reset(&mut self) -> Result<()> {
@@ -303,33 +448,71 @@ impl Instance {
     /// fmi2SetReal.
     pub fn set_real(&mut self, vr: &[u32], v: &[f64]) -> Result<()> {
         assert_eq!(vr.len(), v.len());
-        call!(self, "fmi2SetReal", unsafe extern "C" fn(Component, *const c_uint, usize, *const f64) -> Status, vr.as_ptr(), vr.len(), v.as_ptr())
+        call!(
+            self,
+            "fmi2SetReal",
+            unsafe extern "C" fn(Component, *const c_uint, usize, *const f64) -> Status,
+            vr.as_ptr(),
+            vr.len(),
+            v.as_ptr()
+        )
     }
     /// fmi2GetReal.
     pub fn get_real(&mut self, vr: &[u32]) -> Result<Vec<f64>> {
         let mut v = vec![0.0; vr.len()];
-        call!(self, "fmi2GetReal", unsafe extern "C" fn(Component, *const c_uint, usize, *mut f64) -> Status, vr.as_ptr(), vr.len(), v.as_mut_ptr())?;
+        call!(
+            self,
+            "fmi2GetReal",
+            unsafe extern "C" fn(Component, *const c_uint, usize, *mut f64) -> Status,
+            vr.as_ptr(),
+            vr.len(),
+            v.as_mut_ptr()
+        )?;
         Ok(v)
     }
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vr: &[u32], v: &[i32]) -> Result<()> {
         assert_eq!(vr.len(), v.len());
-        call!(self, "fmi2SetInteger", unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> Status, vr.as_ptr(), vr.len(), v.as_ptr())
+        call!(
+            self,
+            "fmi2SetInteger",
+            unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> Status,
+            vr.as_ptr(),
+            vr.len(),
+            v.as_ptr()
+        )
     }
     /// fmi2GetInteger.
     pub fn get_integer(&mut self, vr: &[u32]) -> Result<Vec<i32>> {
         let mut v = vec![0; vr.len()];
-        call!(self, "fmi2GetInteger", unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> Status, vr.as_ptr(), vr.len(), v.as_mut_ptr())?;
+        call!(
+            self,
+            "fmi2GetInteger",
+            unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> Status,
+            vr.as_ptr(),
+            vr.len(),
+            v.as_mut_ptr()
+        )?;
         Ok(v)
     }
     /// Sets a variable by name from a number, as Real or Integer per its declaration.
     pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<()> {
-        let v = self.fmu.desc.variable(name).cloned().ok_or_else(|| Error::State(format!("{}: no variable {name}", self.fmu.desc.model_name)))?;
+        let v = self.fmu.desc.variable(name).cloned().ok_or_else(|| {
+            Error::State(format!("{}: no variable {name}", self.fmu.desc.model_name))
+        })?;
         match v.kind.as_str() {
             "Real" => self.set_real(&[v.vr], &[value]),
-            "Integer" if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 => self.set_integer(&[v.vr], &[value as i32]),
-            "Integer" => Err(Error::Variable { name: name.into(), value, allowed: "an integer".into() }),
-            k => Err(Error::State(format!("{name}: {k} variables are not settable from a number"))),
+            "Integer" if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 => {
+                self.set_integer(&[v.vr], &[value as i32])
+            }
+            "Integer" => Err(Error::Variable {
+                name: name.into(),
+                value,
+                allowed: "an integer".into(),
+            }),
+            k => Err(Error::State(format!(
+                "{name}: {k} variables are not settable from a number"
+            ))),
         }
     }
     /// Gets a Real variable by name.
@@ -340,38 +523,94 @@ impl Instance {
     /// fmi2SetRealInputDerivatives (order 1 for each).
     pub fn set_input_derivatives(&mut self, vr: &[u32], v: &[f64]) -> Result<()> {
         let order = vec![1 as c_int; vr.len()];
-        call!(self, "fmi2SetRealInputDerivatives", unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int, *const f64) -> Status, vr.as_ptr(), vr.len(), order.as_ptr(), v.as_ptr())
+        call!(
+            self,
+            "fmi2SetRealInputDerivatives",
+            unsafe extern "C" fn(
+                Component,
+                *const c_uint,
+                usize,
+                *const c_int,
+                *const f64,
+            ) -> Status,
+            vr.as_ptr(),
+            vr.len(),
+            order.as_ptr(),
+            v.as_ptr()
+        )
     }
     /// fmi2DoStep from `t` by `h` (s).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
-        call!(self, "fmi2DoStep", unsafe extern "C" fn(Component, f64, f64, c_int) -> Status, t, h, 1)
+        call!(
+            self,
+            "fmi2DoStep",
+            unsafe extern "C" fn(Component, f64, f64, c_int) -> Status,
+            t,
+            h,
+            1
+        )
     }
     /// fmi2GetFMUstate into a new state.
     pub fn get_state(&mut self) -> Result<FmuState> {
         let mut p: *mut c_void = std::ptr::null_mut();
-        call!(self, "fmi2GetFMUstate", unsafe extern "C" fn(Component, *mut *mut c_void) -> Status, &mut p)?;
+        call!(
+            self,
+            "fmi2GetFMUstate",
+            unsafe extern "C" fn(Component, *mut *mut c_void) -> Status,
+            &mut p
+        )?;
         Ok(FmuState { ptr: p })
     }
     /// fmi2SetFMUstate.
     pub fn set_state(&mut self, s: &FmuState) -> Result<()> {
-        call!(self, "fmi2SetFMUstate", unsafe extern "C" fn(Component, *mut c_void) -> Status, s.ptr)
+        call!(
+            self,
+            "fmi2SetFMUstate",
+            unsafe extern "C" fn(Component, *mut c_void) -> Status,
+            s.ptr
+        )
     }
     /// fmi2FreeFMUstate.
     pub fn free_state(&mut self, mut s: FmuState) -> Result<()> {
-        call!(self, "fmi2FreeFMUstate", unsafe extern "C" fn(Component, *mut *mut c_void) -> Status, &mut s.ptr)
+        call!(
+            self,
+            "fmi2FreeFMUstate",
+            unsafe extern "C" fn(Component, *mut *mut c_void) -> Status,
+            &mut s.ptr
+        )
     }
     /// fmi2SerializedFMUstateSize + fmi2SerializeFMUstate.
     pub fn serialize(&mut self, s: &FmuState) -> Result<Vec<u8>> {
         let mut n = 0usize;
-        call!(self, "fmi2SerializedFMUstateSize", unsafe extern "C" fn(Component, *mut c_void, *mut usize) -> Status, s.ptr, &mut n)?;
+        call!(
+            self,
+            "fmi2SerializedFMUstateSize",
+            unsafe extern "C" fn(Component, *mut c_void, *mut usize) -> Status,
+            s.ptr,
+            &mut n
+        )?;
         let mut buf = vec![0u8; n];
-        call!(self, "fmi2SerializeFMUstate", unsafe extern "C" fn(Component, *mut c_void, *mut c_char, usize) -> Status, s.ptr, buf.as_mut_ptr() as *mut c_char, n)?;
+        call!(
+            self,
+            "fmi2SerializeFMUstate",
+            unsafe extern "C" fn(Component, *mut c_void, *mut c_char, usize) -> Status,
+            s.ptr,
+            buf.as_mut_ptr() as *mut c_char,
+            n
+        )?;
         Ok(buf)
     }
     /// fmi2DeSerializeFMUstate into a new state.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<FmuState> {
         let mut p: *mut c_void = std::ptr::null_mut();
-        call!(self, "fmi2DeSerializeFMUstate", unsafe extern "C" fn(Component, *const c_char, usize, *mut *mut c_void) -> Status, bytes.as_ptr() as *const c_char, bytes.len(), &mut p)?;
+        call!(
+            self,
+            "fmi2DeSerializeFMUstate",
+            unsafe extern "C" fn(Component, *const c_char, usize, *mut *mut c_void) -> Status,
+            bytes.as_ptr() as *const c_char,
+            bytes.len(),
+            &mut p
+        )?;
         Ok(FmuState { ptr: p })
     }
     /// Calls any function of the form `fmi2Status f(fmi2Component)` by name: for tests of
@@ -397,7 +636,10 @@ impl Drop for Instance {
         if self.c.is_null() {
             return;
         }
-        if let Ok(f) = self.fmu.sym::<unsafe extern "C" fn(Component)>("fmi2FreeInstance") {
+        if let Ok(f) = self
+            .fmu
+            .sym::<unsafe extern "C" fn(Component)>("fmi2FreeInstance")
+        {
             // SAFETY: live instance, freed once.
             unsafe { f(self.c) };
         }

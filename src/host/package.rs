@@ -18,8 +18,14 @@ pub struct PackageReport {
 
 /// Writes `<out_dir>/<identifier>.fmu` around the shared library `so`.
 pub fn package(info: &ModelInfo, so: &Path, out_dir: &Path) -> Result<PackageReport> {
-    let io = |path: &Path, e: std::io::Error| Error::Io { path: path.display().to_string(), source: e };
-    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse { path: path.display().to_string(), message: e.to_string() };
+    let io = |path: &Path, e: std::io::Error| Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    };
+    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
     let binary = std::fs::read(so).map_err(|e| io(so, e))?;
     std::fs::create_dir_all(out_dir).map_err(|e| io(out_dir, e))?;
     let path = out_dir.join(format!("{}.fmu", info.identifier));
@@ -36,10 +42,26 @@ pub fn package(info: &ModelInfo, so: &Path, out_dir: &Path) -> Result<PackageRep
         env!("CARGO_PKG_VERSION")
     );
     let entries: [(String, &[u8], _); 4] = [
-        ("modelDescription.xml".into(), model_description::write(info).into_bytes().leak(), opts),
-        (format!("binaries/linux64/{}.so", info.identifier), &binary, so_opts),
-        ("documentation/index.html".into(), model_description::documentation(info).into_bytes().leak(), opts),
-        ("resources/README.txt".into(), resources.into_bytes().leak(), opts),
+        (
+            "modelDescription.xml".into(),
+            model_description::write(info).into_bytes().leak(),
+            opts,
+        ),
+        (
+            format!("binaries/linux64/{}.so", info.identifier),
+            &binary,
+            so_opts,
+        ),
+        (
+            "documentation/index.html".into(),
+            model_description::documentation(info).into_bytes().leak(),
+            opts,
+        ),
+        (
+            "resources/README.txt".into(),
+            resources.into_bytes().leak(),
+            opts,
+        ),
     ];
     for (name, data, o) in entries {
         z.start_file(name, o).map_err(|e| zerr(&path, e))?;
@@ -52,24 +74,40 @@ pub fn package(info: &ModelInfo, so: &Path, out_dir: &Path) -> Result<PackageRep
 
 /// Writes an SSP archive: `ssd` as SystemStructure.ssd and each FMU under resources/.
 pub fn package_ssp(ssd: &str, fmus: &[PathBuf], out: &Path) -> Result<PackageReport> {
-    let io = |path: &Path, e: std::io::Error| Error::Io { path: path.display().to_string(), source: e };
-    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse { path: path.display().to_string(), message: e.to_string() };
+    let io = |path: &Path, e: std::io::Error| Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    };
+    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
     let file = std::fs::File::create(out).map_err(|e| io(out, e))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
-    z.start_file("SystemStructure.ssd", opts).map_err(|e| zerr(out, e))?;
+    z.start_file("SystemStructure.ssd", opts)
+        .map_err(|e| zerr(out, e))?;
     z.write_all(ssd.as_bytes()).map_err(|e| io(out, e))?;
     for f in fmus {
-        let name = f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = f
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let data = std::fs::read(f).map_err(|e| io(f, e))?;
         // Stored: an FMU is already compressed.
-        z.start_file(format!("resources/{name}"), opts.compression_method(zip::CompressionMethod::Stored))
-            .map_err(|e| zerr(out, e))?;
+        z.start_file(
+            format!("resources/{name}"),
+            opts.compression_method(zip::CompressionMethod::Stored),
+        )
+        .map_err(|e| zerr(out, e))?;
         z.write_all(&data).map_err(|e| io(out, e))?;
     }
     z.finish().map_err(|e| zerr(out, e))?;
     let bytes = std::fs::metadata(out).map_err(|e| io(out, e))?.len();
-    Ok(PackageReport { path: out.to_path_buf(), bytes })
+    Ok(PackageReport {
+        path: out.to_path_buf(),
+        bytes,
+    })
 }

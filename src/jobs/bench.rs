@@ -1,11 +1,11 @@
 //! `gsa bench`: DEM throughput on the rotating drum slice of the issue, at 1x, 10x and 100x
 //! the grains, on 1 and 2 threads. Prints figures; asserts nothing.
 
+use crate::V3;
 use crate::absorber::{Absorber, Input};
 use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::{Dem, Grains, StepEnv};
 use crate::error::{ConfigError, Result};
-use crate::V3;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 

@@ -117,7 +117,9 @@ pub fn parse(xml: &str) -> Result<Description> {
             "ScalarVariable" => {
                 let vr = get("valueReference")
                     .and_then(|s| s.parse().ok())
-                    .ok_or_else(|| parse_err(format!("variable {:?} has no valueReference", get("name"))))?;
+                    .ok_or_else(|| {
+                        parse_err(format!("variable {:?} has no valueReference", get("name")))
+                    })?;
                 let v = ScalarVariable {
                     name: get("name").ok_or_else(|| parse_err("a variable has no name".into()))?,
                     vr,

@@ -118,23 +118,142 @@ pub struct Unit {
 
 /// Every unit the models use.
 pub const UNITS: &[Unit] = &[
-    Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0, display: &[] },
-    Unit { name: "m", kg: 0, m: 1, s: 0, rad: 0, display: &[("mm", 1e3)] },
-    Unit { name: "m/s", kg: 0, m: 1, s: -1, rad: 0, display: &[] },
-    Unit { name: "m/s2", kg: 0, m: 1, s: -2, rad: 0, display: &[("g", 1.0 / crate::G)] },
-    Unit { name: "N", kg: 1, m: 1, s: -2, rad: 0, display: &[("kN", 1e-3)] },
-    Unit { name: "kg.m/s", kg: 1, m: 1, s: -1, rad: 0, display: &[] },
-    Unit { name: "N/m", kg: 1, m: 0, s: -2, rad: 0, display: &[("kN/m", 1e-3)] },
-    Unit { name: "N.s/m", kg: 1, m: 0, s: -1, rad: 0, display: &[] },
-    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0, display: &[("g", 1e3)] },
-    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0, display: &[] },
-    Unit { name: "kg/m3", kg: 1, m: -3, s: 0, rad: 0, display: &[] },
-    Unit { name: "Hz", kg: 0, m: 0, s: -1, rad: 0, display: &[] },
-    Unit { name: "s", kg: 0, m: 0, s: 1, rad: 0, display: &[] },
-    Unit { name: "rad", kg: 0, m: 0, s: 0, rad: 1, display: &[("deg", 180.0 / std::f64::consts::PI)] },
-    Unit { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1, display: &[] },
-    Unit { name: "J", kg: 1, m: 2, s: -2, rad: 0, display: &[("mJ", 1e3)] },
-    Unit { name: "W", kg: 1, m: 2, s: -3, rad: 0, display: &[("mW", 1e3)] },
+    Unit {
+        name: "1",
+        kg: 0,
+        m: 0,
+        s: 0,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "m",
+        kg: 0,
+        m: 1,
+        s: 0,
+        rad: 0,
+        display: &[("mm", 1e3)],
+    },
+    Unit {
+        name: "m/s",
+        kg: 0,
+        m: 1,
+        s: -1,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "m/s2",
+        kg: 0,
+        m: 1,
+        s: -2,
+        rad: 0,
+        display: &[("g", 1.0 / crate::G)],
+    },
+    Unit {
+        name: "N",
+        kg: 1,
+        m: 1,
+        s: -2,
+        rad: 0,
+        display: &[("kN", 1e-3)],
+    },
+    Unit {
+        name: "kg.m/s",
+        kg: 1,
+        m: 1,
+        s: -1,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "N/m",
+        kg: 1,
+        m: 0,
+        s: -2,
+        rad: 0,
+        display: &[("kN/m", 1e-3)],
+    },
+    Unit {
+        name: "N.s/m",
+        kg: 1,
+        m: 0,
+        s: -1,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "kg",
+        kg: 1,
+        m: 0,
+        s: 0,
+        rad: 0,
+        display: &[("g", 1e3)],
+    },
+    Unit {
+        name: "kg.m2",
+        kg: 1,
+        m: 2,
+        s: 0,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "kg/m3",
+        kg: 1,
+        m: -3,
+        s: 0,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "Hz",
+        kg: 0,
+        m: 0,
+        s: -1,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "s",
+        kg: 0,
+        m: 0,
+        s: 1,
+        rad: 0,
+        display: &[],
+    },
+    Unit {
+        name: "rad",
+        kg: 0,
+        m: 0,
+        s: 0,
+        rad: 1,
+        display: &[("deg", 180.0 / std::f64::consts::PI)],
+    },
+    Unit {
+        name: "rad/s",
+        kg: 0,
+        m: 0,
+        s: -1,
+        rad: 1,
+        display: &[],
+    },
+    Unit {
+        name: "J",
+        kg: 1,
+        m: 2,
+        s: -2,
+        rad: 0,
+        display: &[("mJ", 1e3)],
+    },
+    Unit {
+        name: "W",
+        kg: 1,
+        m: 2,
+        s: -3,
+        rad: 0,
+        display: &[("mW", 1e3)],
+    },
 ];
 
 /// Looks a unit up by name.
@@ -237,7 +356,10 @@ impl ModelInfo {
             }
             let has_start = matches!(a.causality, Causality::Parameter | Causality::Input);
             if has_start != a.start.is_some() {
-                return Err(format!("{}: start must be given exactly for parameters and inputs", a.name));
+                return Err(format!(
+                    "{}: start must be given exactly for parameters and inputs",
+                    a.name
+                ));
             }
             if let Some(s) = a.start {
                 a.check(s).map_err(|e| e.to_string())?;
@@ -254,11 +376,20 @@ impl ModelInfo {
 
 /// Log categories the FMUs offer.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Initialisation, steps refused, state get and set"),
-    ("logStatusWarning", "Calls that returned fmi2Warning"),
-    ("logStatusDiscard", "Calls that returned fmi2Discard"),
-    ("logStatusError", "Calls that returned fmi2Error, with the reason"),
-    ("logStatusFatal", "Calls that returned fmi2Fatal, with the reason"),
+    (
+        "logEvents",
+        "Initialisation, steps refused, state get and set",
+    ),
+    ("logStatusWarning", "Calls that returned a warning"),
+    ("logStatusDiscard", "Calls that were discarded"),
+    (
+        "logStatusError",
+        "Calls refused with an error, with the reason",
+    ),
+    (
+        "logStatusFatal",
+        "Fatal errors (an internal error caught), with the reason",
+    ),
     ("logProgress", "Progress of charge placement and settling"),
 ];
 

@@ -47,15 +47,23 @@ fn bits(v: &[f64]) -> Vec<u64> {
 /// The outputs that matter, after `n` steps of `h` under a_x = 0.3 sin(3 t) (with derivative).
 fn drive(i: &mut Instance, t0: f64, n: usize, h: f64) -> Vec<f64> {
     let vin = [i.vr("a_x").unwrap()];
-    let vout: Vec<u32> = ["F_x", "F_y", "phi", "phi_dot", "dissipated_energy", "momentum_x"]
-        .iter()
-        .map(|n| i.vr(n).unwrap())
-        .collect();
+    let vout: Vec<u32> = [
+        "F_x",
+        "F_y",
+        "phi",
+        "phi_dot",
+        "dissipated_energy",
+        "momentum_x",
+    ]
+    .iter()
+    .map(|n| i.vr(n).unwrap())
+    .collect();
     let mut out = Vec::new();
     for k in 0..n {
         let t = t0 + k as f64 * h;
         i.set_real(&vin, &[0.3 * (3.0 * t).sin()]).unwrap();
-        i.set_input_derivatives(&vin, &[0.9 * (3.0 * t).cos()]).unwrap();
+        i.set_input_derivatives(&vin, &[0.9 * (3.0 * t).cos()])
+            .unwrap();
         i.do_step(t, h).unwrap();
         out.extend(i.get_real(&vout).unwrap());
     }
@@ -79,7 +87,14 @@ fn packaged_absorber_matches_the_library_bit_for_bit() {
     let mut i = started(absorber_fmu(), "a", SMALL);
     let mut s = Structure::new(&StructureConfig::default()).unwrap();
     s.set_initial_displacement(0.02);
-    let pts = cosim::run(&mut i, cosim::StructureSide::Builtin(&mut s), &|_| 0.0, h, n as f64 * h).unwrap();
+    let pts = cosim::run(
+        &mut i,
+        cosim::StructureSide::Builtin(&mut s),
+        &|_| 0.0,
+        h,
+        n as f64 * h,
+    )
+    .unwrap();
     assert_eq!(pts.len(), lib.len());
     for (k, (p, l)) in pts.iter().zip(&lib).enumerate().skip(1) {
         assert_eq!(
@@ -89,12 +104,19 @@ fn packaged_absorber_matches_the_library_bit_for_bit() {
             [p.x_floor_m, p.f_x_n, p.f_y_n]
         );
     }
-    assert!(lib.last().unwrap()[1].abs() > 1e-3, "the run must move the absorber");
+    assert!(
+        lib.last().unwrap()[1].abs() > 1e-3,
+        "the run must move the absorber"
+    );
 }
 
 #[test]
 fn shear_building_fmu_matches_the_library_structure_bit_for_bit() {
-    let mut i = started(building_fmu(), "b", &[("storeys", 3.0), ("damping_ratio", 0.02)]);
+    let mut i = started(
+        building_fmu(),
+        "b",
+        &[("storeys", 3.0), ("damping_ratio", 0.02)],
+    );
     let cfg = StructureConfig::ShearBuilding {
         masses_kg: vec![2.0; 3],
         stiffnesses_n_m: vec![2500.0; 3],
@@ -103,7 +125,11 @@ fn shear_building_fmu_matches_the_library_structure_bit_for_bit() {
     };
     let mut s = Structure::new(&cfg).unwrap();
     let [va, vf] = [i.vr("a_g").unwrap(), i.vr("F_absorber").unwrap()];
-    let vo = [i.vr("a_roof").unwrap(), i.vr("x_roof").unwrap(), i.vr("x_1").unwrap()];
+    let vo = [
+        i.vr("a_roof").unwrap(),
+        i.vr("x_roof").unwrap(),
+        i.vr("x_1").unwrap(),
+    ];
     let h = 2e-3;
     let ag = |t: f64| 0.5 * (7.0 * t).sin();
     for k in 0..500 {
@@ -125,7 +151,15 @@ fn shear_building_fmu_matches_the_library_structure_bit_for_bit() {
 fn at_rest_the_absorber_pushes_its_weight_and_an_empty_container_the_rolling_reaction() {
     // Charge settled and at rest, no input: the force is the weight, before and after a step.
     // (Settled to 1e-6 m/s, and steps of 0.1 s, so the settling residue does not show.)
-    let mut i = started(absorber_fmu(), "rest", &[("slice_length", 0.006), ("settle_speed", 1e-6), ("settle_max_time", 5.0)]);
+    let mut i = started(
+        absorber_fmu(),
+        "rest",
+        &[
+            ("slice_length", 0.006),
+            ("settle_speed", 1e-6),
+            ("settle_max_time", 5.0),
+        ],
+    );
     let m_tot = i.get_by_name("total_mass").unwrap();
     let w = m_tot * gsa::G;
     assert_eq!(i.get_by_name("F_y").unwrap(), -w);
@@ -147,10 +181,16 @@ fn at_rest_the_absorber_pushes_its_weight_and_an_empty_container_the_rolling_rea
     e.set_by_name("a_x", a_x).unwrap();
     e.do_step(0.0, 1e-3).unwrap();
     let c = AbsorberConfig::default().container;
-    let (m_c, i_r2) = (c.mass_kg, c.polar_moment() / (c.outer_radius_m * c.outer_radius_m));
+    let (m_c, i_r2) = (
+        c.mass_kg,
+        c.polar_moment() / (c.outer_radius_m * c.outer_radius_m),
+    );
     let fx_expected = -m_c * a_x * i_r2 / (m_c + i_r2);
     let fx = e.get_by_name("F_x").unwrap();
-    assert!((fx - fx_expected).abs() < 1e-4 * fx_expected.abs(), "F_x {fx} vs {fx_expected}");
+    assert!(
+        (fx - fx_expected).abs() < 1e-4 * fx_expected.abs(),
+        "F_x {fx} vs {fx_expected}"
+    );
     let fy = e.get_by_name("F_y").unwrap();
     assert!((fy + m_c * gsa::G).abs() < 1e-6 * m_c * gsa::G, "F_y {fy}");
     // Held container (the limit the issue states) would give -m_c a_x; rolling is not that.
@@ -162,7 +202,10 @@ fn impulse_is_conserved_through_the_fmi_boundary() {
     // sum F h = -m_tot sum mean(a) h - (p(T) - p(0)) in x; in y with g added.
     let mut i = started(absorber_fmu(), "impulse", SMALL);
     let m_tot = i.get_by_name("total_mass").unwrap();
-    let p0 = [i.get_by_name("momentum_x").unwrap(), i.get_by_name("momentum_y").unwrap()];
+    let p0 = [
+        i.get_by_name("momentum_x").unwrap(),
+        i.get_by_name("momentum_y").unwrap(),
+    ];
     let h = 2e-3;
     let (mut jx, mut jy, mut ax_int, mut scale) = (0.0, 0.0, 0.0, 0.0);
     let va = [i.vr("a_x").unwrap()];
@@ -178,13 +221,26 @@ fn impulse_is_conserved_through_the_fmi_boundary() {
         scale += fx.abs() * h;
         ax_int += (a + 0.5 * da * h) * h;
     }
-    let p1 = [i.get_by_name("momentum_x").unwrap(), i.get_by_name("momentum_y").unwrap()];
+    let p1 = [
+        i.get_by_name("momentum_x").unwrap(),
+        i.get_by_name("momentum_y").unwrap(),
+    ];
     let t = 250.0 * h;
     let ex = jx - (-m_tot * ax_int - (p1[0] - p0[0]));
     let ey = jy - (-m_tot * gsa::G * t - (p1[1] - p0[1]));
-    assert!(p1[0].abs() > 1e-4, "the run must move the charge: p_x {}", p1[0]);
-    assert!(ex.abs() < 1e-9 * scale, "x impulse residual {ex:e} of {scale:e}");
-    assert!(ey.abs() < 1e-9 * m_tot * gsa::G * t, "y impulse residual {ey:e}");
+    assert!(
+        p1[0].abs() > 1e-4,
+        "the run must move the charge: p_x {}",
+        p1[0]
+    );
+    assert!(
+        ex.abs() < 1e-9 * scale,
+        "x impulse residual {ex:e} of {scale:e}"
+    );
+    assert!(
+        ey.abs() < 1e-9 * m_tot * gsa::G * t,
+        "y impulse residual {ey:e}"
+    );
 }
 
 #[test]
@@ -221,7 +277,10 @@ fn refused(r: gsa::error::Result<()>, needle: &str) {
     match r {
         Err(e) => {
             let t = e.to_string();
-            assert!(t.contains("status 3") && t.contains(needle), "expected fmi2Error about {needle:?}, got: {t}");
+            assert!(
+                t.contains("status 3") && t.contains(needle),
+                "expected fmi2Error about {needle:?}, got: {t}"
+            );
         }
         Ok(()) => panic!("expected fmi2Error about {needle:?}, got fmi2OK"),
     }
@@ -231,7 +290,10 @@ fn refused(r: gsa::error::Result<()>, needle: &str) {
 fn misuse_is_refused_with_a_logged_reason_and_the_instance_stays_usable() {
     let f = absorber_fmu();
     // Wrong GUID: no instance, and the log says why.
-    let e = f.instantiate_with_guid("bad", "{00000000-0000-0000-0000-000000000000}", true).err().unwrap();
+    let e = f
+        .instantiate_with_guid("bad", "{00000000-0000-0000-0000-000000000000}", true)
+        .err()
+        .unwrap();
     assert!(e.to_string().contains("GUID"), "{e}");
 
     let mut i = f.instantiate("misuse", true).unwrap();
@@ -253,16 +315,35 @@ fn misuse_is_refused_with_a_logged_reason_and_the_instance_stays_usable() {
     refused(i.set_by_name("a_x", f64::NAN), "a_x");
     refused(i.set_by_name("a_x", 1e6), "a_x");
     refused(i.set_by_name("k_n", 100.0), "fixed parameter");
-    refused(i.set_input_derivatives(&[i.vr("F_x").unwrap()], &[1.0]), "input");
+    refused(
+        i.set_input_derivatives(&[i.vr("F_x").unwrap()], &[1.0]),
+        "input",
+    );
     refused(i.call_plain("fmi2CancelStep"), "not allowed");
-    refused(i.call_plain("fmi2EnterInitializationMode"), "not allowed in state StepComplete");
+    refused(
+        i.call_plain("fmi2EnterInitializationMode"),
+        "not allowed in state StepComplete",
+    );
     i.do_step(0.0, 1e-3).unwrap();
     assert!(i.get_by_name("F_y").unwrap() < 0.0);
     // Null pointers with a nonzero count.
     type GetReal = unsafe extern "C" fn(*mut std::ffi::c_void, *const u32, usize, *mut f64) -> i32;
     let get: GetReal = i.symbol("fmi2GetReal").unwrap();
-    assert_eq!(unsafe { get(i.raw(), std::ptr::null(), 1, std::ptr::null_mut()) }, 3);
-    assert_eq!(unsafe { get(std::ptr::null_mut(), std::ptr::null(), 0, std::ptr::null_mut()) }, 3);
+    assert_eq!(
+        unsafe { get(i.raw(), std::ptr::null(), 1, std::ptr::null_mut()) },
+        3
+    );
+    assert_eq!(
+        unsafe {
+            get(
+                std::ptr::null_mut(),
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+            )
+        },
+        3
+    );
     assert!(i.take_log().iter().any(|r| r.text.contains("null")));
     i.do_step(1e-3, 1e-3).unwrap();
 
@@ -288,7 +369,11 @@ fn misuse_is_refused_with_a_logged_reason_and_the_instance_stays_usable() {
 #[test]
 fn two_instances_in_one_process_stay_independent() {
     let h = 1e-3;
-    let other = [("slice_length", 0.006), ("initial_angle", -0.05), ("seed", 7.0)];
+    let other = [
+        ("slice_length", 0.006),
+        ("initial_angle", -0.05),
+        ("seed", 7.0),
+    ];
     let solo_a = drive(&mut started(absorber_fmu(), "a", SMALL), 0.0, 60, h);
     let solo_b = drive(&mut started(absorber_fmu(), "b", &other), 0.0, 60, h);
     assert_ne!(bits(&solo_a), bits(&solo_b));
@@ -306,12 +391,20 @@ fn two_instances_in_one_process_stay_independent() {
 
 fn drive_one(i: &mut Instance, t: f64, h: f64) -> Vec<f64> {
     let vin = [i.vr("a_x").unwrap()];
-    let vout: Vec<u32> = ["F_x", "F_y", "phi", "phi_dot", "dissipated_energy", "momentum_x"]
-        .iter()
-        .map(|n| i.vr(n).unwrap())
-        .collect();
+    let vout: Vec<u32> = [
+        "F_x",
+        "F_y",
+        "phi",
+        "phi_dot",
+        "dissipated_energy",
+        "momentum_x",
+    ]
+    .iter()
+    .map(|n| i.vr(n).unwrap())
+    .collect();
     i.set_real(&vin, &[0.3 * (3.0 * t).sin()]).unwrap();
-    i.set_input_derivatives(&vin, &[0.9 * (3.0 * t).cos()]).unwrap();
+    i.set_input_derivatives(&vin, &[0.9 * (3.0 * t).cos()])
+        .unwrap();
     i.do_step(t, h).unwrap();
     i.get_real(&vout).unwrap()
 }
@@ -328,13 +421,28 @@ fn a_thousand_instantiate_free_cycles_leave_memory_bounded() {
     // runs this test alone.
     if std::env::var_os("GSA_MEMORY_CHILD").is_none() {
         let out = std::process::Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "fmi::boundary::a_thousand_instantiate_free_cycles_leave_memory_bounded", "--nocapture", "--test-threads", "1"])
+            .args([
+                "--exact",
+                "fmi::boundary::a_thousand_instantiate_free_cycles_leave_memory_bounded",
+                "--nocapture",
+                "--test-threads",
+                "1",
+            ])
             .env("GSA_MEMORY_CHILD", "1")
             .output()
             .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success() && text.contains("RSS grew"), "child failed:\n{text}");
-        eprintln!("{}", text.lines().find(|l| l.contains("RSS grew")).unwrap_or_default());
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.success() && text.contains("RSS grew"),
+            "child failed:\n{text}"
+        );
+        eprintln!(
+            "{}",
+            text.lines()
+                .find(|l| l.contains("RSS grew"))
+                .unwrap_or_default()
+        );
         return;
     }
     let cycle = |k: usize| {
@@ -345,7 +453,7 @@ fn a_thousand_instantiate_free_cycles_leave_memory_bounded() {
         let bytes = b.serialize(&s).unwrap();
         b.deserialize(&bytes).unwrap(); // left for fmi2FreeInstance to free
         let mut a = absorber_fmu().instantiate("cycle", false).unwrap();
-        if k % 100 == 0 {
+        if k.is_multiple_of(100) {
             a.enter_initialization_mode().unwrap();
             a.set_by_name("fill_level", 0.0).unwrap();
             a.exit_initialization_mode().unwrap();
@@ -363,5 +471,9 @@ fn a_thousand_instantiate_free_cycles_leave_memory_bounded() {
     }
     let grown = rss_bytes().saturating_sub(before);
     eprintln!("RSS grew {} kB over 1000 cycles", grown / 1024);
-    assert!(grown < 4 << 20, "RSS grew {} kB over 1000 cycles", grown / 1024);
+    assert!(
+        grown < 4 << 20,
+        "RSS grew {} kB over 1000 cycles",
+        grown / 1024
+    );
 }

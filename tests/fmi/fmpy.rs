@@ -6,14 +6,20 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmpy").join(name);
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("fmpy")
+        .join(name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
 fn fmpy(args: &[&str]) -> String {
-    let out = Command::new(venv().join("bin/fmpy")).args(args).output().expect("running fmpy");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let out = Command::new(venv().join("bin/fmpy"))
+        .args(args)
+        .output()
+        .expect("running fmpy");
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "fmpy {args:?} failed:\n{text}");
     text
 }
@@ -21,10 +27,19 @@ fn fmpy(args: &[&str]) -> String {
 fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(p).unwrap();
     let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(|s| s.trim_matches('"').to_string()).collect();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|s| s.trim_matches('"').to_string())
+        .collect();
     let rows = lines
         .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|x| x.trim().parse::<f64>().unwrap()).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.trim().parse::<f64>().unwrap())
+                .collect()
+        })
         .collect();
     (header, rows)
 }
@@ -41,37 +56,76 @@ fn fmpy_validates_both_fmus_and_simulates_them_from_input_files() {
     let mut s = String::from("\"time\",\"a_x\"\n");
     for k in 0..=40 {
         let t = k as f64 * 0.005;
-        s.push_str(&format!("{t},{}\n", 0.5 * (2.0 * std::f64::consts::PI * 2.0 * t).sin()));
+        s.push_str(&format!(
+            "{t},{}\n",
+            0.5 * (2.0 * std::f64::consts::PI * 2.0 * t).sin()
+        ));
     }
     std::fs::write(&input, s).unwrap();
     let out = dir.join("absorber.csv");
     fmpy(&[
-        "simulate", fmu("GranularAbsorber").to_str().unwrap(),
-        "--input-file", input.to_str().unwrap(),
-        "--output-file", out.to_str().unwrap(),
-        "--stop-time", "0.2", "--step-size", "0.001",
-        "--start-values", "slice_length", "0.006",
-        "--output-variables", "F_x", "F_y", "phi", "total_mass",
+        "simulate",
+        fmu("GranularAbsorber").to_str().unwrap(),
+        "--input-file",
+        input.to_str().unwrap(),
+        "--output-file",
+        out.to_str().unwrap(),
+        "--stop-time",
+        "0.2",
+        "--step-size",
+        "0.001",
+        "--start-values",
+        "slice_length",
+        "0.006",
+        "--output-variables",
+        "F_x",
+        "F_y",
+        "phi",
+        "total_mass",
     ]);
     let (h, rows) = read_csv(&out);
-    let col = |n: &str| h.iter().position(|c| c == n).unwrap_or_else(|| panic!("no column {n} in {h:?}"));
+    let col = |n: &str| {
+        h.iter()
+            .position(|c| c == n)
+            .unwrap_or_else(|| panic!("no column {n} in {h:?}"))
+    };
     assert!(rows.len() >= 200, "{} rows", rows.len());
     let m_tot = rows[0][col("total_mass")];
     let fy_mean = rows.iter().map(|r| r[col("F_y")]).sum::<f64>() / rows.len() as f64;
-    assert!((fy_mean + m_tot * gsa::G).abs() < 0.02 * m_tot * gsa::G, "mean F_y {fy_mean} vs -m g");
+    assert!(
+        (fy_mean + m_tot * gsa::G).abs() < 0.02 * m_tot * gsa::G,
+        "mean F_y {fy_mean} vs -m g"
+    );
     let fx_peak = rows.iter().map(|r| r[col("F_x")].abs()).fold(0.0, f64::max);
-    assert!(fx_peak > 0.2 * m_tot * 0.5 && fx_peak < 2.0 * m_tot * 0.5, "peak F_x {fx_peak}");
+    assert!(
+        fx_peak > 0.2 * m_tot * 0.5 && fx_peak < 2.0 * m_tot * 0.5,
+        "peak F_x {fx_peak}"
+    );
 
     // The building under a_g from an input file sways.
     let input = dir.join("a_g.csv");
-    std::fs::write(&input, std::fs::read_to_string(dir.join("a_x.csv")).unwrap().replace("\"a_x\"", "\"a_g\"")).unwrap();
+    std::fs::write(
+        &input,
+        std::fs::read_to_string(dir.join("a_x.csv"))
+            .unwrap()
+            .replace("\"a_x\"", "\"a_g\""),
+    )
+    .unwrap();
     let out = dir.join("building.csv");
     fmpy(&[
-        "simulate", fmu("ShearBuilding").to_str().unwrap(),
-        "--input-file", input.to_str().unwrap(),
-        "--output-file", out.to_str().unwrap(),
-        "--stop-time", "0.2", "--step-size", "0.001",
-        "--output-variables", "x_roof", "a_roof",
+        "simulate",
+        fmu("ShearBuilding").to_str().unwrap(),
+        "--input-file",
+        input.to_str().unwrap(),
+        "--output-file",
+        out.to_str().unwrap(),
+        "--stop-time",
+        "0.2",
+        "--step-size",
+        "0.001",
+        "--output-variables",
+        "x_roof",
+        "a_roof",
     ]);
     let (h, rows) = read_csv(&out);
     let c = h.iter().position(|c| c == "x_roof").unwrap();
@@ -86,7 +140,10 @@ fn a_python_master_loop_reproduces_gsa_cosim() {
     let mut s = String::from("time,acc (m/s^2)\n");
     for k in 0..=600 {
         let t = k as f64 * 5e-4;
-        s.push_str(&format!("{t},{}\n", 1.5 * (2.0 * std::f64::consts::PI * 1.2 * t).sin()));
+        s.push_str(&format!(
+            "{t},{}\n",
+            1.5 * (2.0 * std::f64::consts::PI * 1.2 * t).sin()
+        ));
     }
     std::fs::write(&ground, s).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_gsa"))
@@ -96,21 +153,47 @@ fn a_python_master_loop_reproduces_gsa_cosim() {
         .arg(fmu("ShearBuilding"))
         .arg("--ground")
         .arg(&ground)
-        .args(["--step", "1e-3", "--stop", "0.3", "--set", "slice_length=0.006", "--out"])
+        .args([
+            "--step",
+            "1e-3",
+            "--stop",
+            "0.3",
+            "--set",
+            "slice_length=0.006",
+            "--out",
+        ])
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(out.status.success(), "gsa cosim: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "gsa cosim: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let py_csv = dir.join("python.csv");
-    python("master_loop.py", &[
-        fmus().to_str().unwrap(), ground.to_str().unwrap(), "1e-3", "0.3", py_csv.to_str().unwrap(), "slice_length=0.006",
-    ]);
+    python(
+        "master_loop.py",
+        &[
+            fmus().to_str().unwrap(),
+            ground.to_str().unwrap(),
+            "1e-3",
+            "0.3",
+            py_csv.to_str().unwrap(),
+            "slice_length=0.006",
+        ],
+    );
     let (hg, g) = read_csv(&dir.join("cosim.csv"));
     let (hp, p) = read_csv(&py_csv);
     assert_eq!(g.len(), p.len() + 1, "gsa has the t = 0 point too");
     let mut worst = [0.0f64; 3];
-    for (j, name) in ["x_floor (m)", "a_floor (m/s^2)", "F_x (N)"].iter().enumerate() {
-        let (cg, cp) = (hg.iter().position(|c| c == name).unwrap(), hp.iter().position(|c| c == name).unwrap());
+    for (j, name) in ["x_floor (m)", "a_floor (m/s^2)", "F_x (N)"]
+        .iter()
+        .enumerate()
+    {
+        let (cg, cp) = (
+            hg.iter().position(|c| c == name).unwrap(),
+            hp.iter().position(|c| c == name).unwrap(),
+        );
         let scale = g.iter().map(|r| r[cg].abs()).fold(0.0, f64::max);
         assert!(scale > 0.0, "{name} never moves");
         for (rg, rp) in g[1..].iter().zip(&p) {

@@ -24,13 +24,25 @@ pub fn venv() -> &'static Path {
                 .status()
                 .is_ok_and(|s| s.success());
         if !ready {
-            let made = Command::new("python3").arg("-m").arg("venv").arg(&dir).status();
-            assert!(made.is_ok_and(|s| s.success()), "python3 -m venv {} failed", dir.display());
+            let made = Command::new("python3")
+                .arg("-m")
+                .arg("venv")
+                .arg(&dir)
+                .status();
+            assert!(
+                made.is_ok_and(|s| s.success()),
+                "python3 -m venv {} failed",
+                dir.display()
+            );
             let pip = Command::new(&py)
                 .args(["-m", "pip", "install", "-q", "-r"])
                 .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/requirements.txt"))
                 .status();
-            assert!(pip.is_ok_and(|s| s.success()), "pip install into {} failed", dir.display());
+            assert!(
+                pip.is_ok_and(|s| s.success()),
+                "pip install into {} failed",
+                dir.display()
+            );
         }
         dir
     })
@@ -67,7 +79,9 @@ pub fn fmu(name: &str) -> PathBuf {
 
 /// Runs a Python script of tests/python with the venv's Python; returns stdout.
 pub fn python(script: &str, args: &[&str]) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python").join(script);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/python")
+        .join(script);
     let out = Command::new(venv().join("bin/python"))
         .arg(&path)
         .args(args)

@@ -9,7 +9,8 @@ use std::process::Command;
 #[test]
 fn variable_tables_are_consistent_and_defaults_are_the_lab_prototype() {
     for m in models() {
-        m.check_table().unwrap_or_else(|e| panic!("{}: {e}", m.identifier));
+        m.check_table()
+            .unwrap_or_else(|e| panic!("{}: {e}", m.identifier));
         assert!(m.variables.iter().any(|v| v.causality == Causality::Input));
     }
     assert_ne!(models()[0].guid(), models()[1].guid());
@@ -76,6 +77,11 @@ fn fmu_binaries_export_exactly_the_fmi2_functions_and_need_glibc_2_17_at_most() 
             })
             .max()
             .expect("the binary links glibc");
-        assert!(highest <= (2, 17), "{name} needs GLIBC_{}.{}", highest.0, highest.1);
+        assert!(
+            highest <= (2, 17),
+            "{name} needs GLIBC_{}.{}",
+            highest.0,
+            highest.1
+        );
     }
 }

@@ -17,30 +17,60 @@ fn cargo() -> Command {
 
 fn target_dir(manifest: &Path) -> Result<PathBuf> {
     let out = cargo()
-        .args(["metadata", "--format-version", "1", "--no-deps", "--manifest-path"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--manifest-path",
+        ])
         .arg(manifest)
         .output()
         .context("running cargo metadata")?;
     if !out.status.success() {
-        bail!("cargo metadata failed: {}", String::from_utf8_lossy(&out.stderr));
+        bail!(
+            "cargo metadata failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     let v: serde_json::Value = serde_json::from_slice(&out.stdout)?;
-    Ok(PathBuf::from(v["target_directory"].as_str().context("no target_directory")?))
+    Ok(PathBuf::from(
+        v["target_directory"]
+            .as_str()
+            .context("no target_directory")?,
+    ))
 }
 
 /// Builds the FMU binary and packs GranularAbsorber.fmu and ShearBuilding.fmu into `out`.
-pub fn build(out: &Path, native: bool, so: Option<PathBuf>, manifest: Option<PathBuf>) -> Result<()> {
-    let manifest = manifest.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"));
+pub fn build(
+    out: &Path,
+    native: bool,
+    so: Option<PathBuf>,
+    manifest: Option<PathBuf>,
+) -> Result<()> {
+    let manifest =
+        manifest.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"));
     let so = match so {
         Some(p) => p,
         None => {
-            let zig = Command::new("cargo-zigbuild").arg("--version").output().is_ok_and(|o| o.status.success());
+            let zig = Command::new("cargo-zigbuild")
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success());
             let mut cmd = cargo();
             let sub = if native {
                 cmd.args(["build", "--profile", "fmu", "-p", "gsa-fmu"]);
                 "fmu".to_string()
             } else if zig {
-                cmd.args(["zigbuild", "--profile", "fmu", "-p", "gsa-fmu", "--target", ZIG_TARGET]);
+                cmd.args([
+                    "zigbuild",
+                    "--profile",
+                    "fmu",
+                    "-p",
+                    "gsa-fmu",
+                    "--target",
+                    ZIG_TARGET,
+                ]);
                 "x86_64-unknown-linux-gnu/fmu".to_string()
             } else {
                 bail!(
@@ -61,7 +91,12 @@ pub fn build(out: &Path, native: bool, so: Option<PathBuf>, manifest: Option<Pat
     let mut packed = Vec::new();
     for info in models() {
         let r = host::package(info, &so, out)?;
-        println!("{} ({} bytes, GUID {})", r.path.display(), r.bytes, info.guid());
+        println!(
+            "{} ({} bytes, GUID {})",
+            r.path.display(),
+            r.bytes,
+            info.guid()
+        );
         packed.push(r.path);
     }
     let ssd = include_str!("../../../examples/ssp/SystemStructure.ssd");
@@ -87,7 +122,10 @@ pub fn xml(dir: &Path, check: bool) -> Result<()> {
         }
     }
     if !stale.is_empty() {
-        bail!("stale: {}; regenerate with `cargo run --release -- fmu xml`", stale.join(", "));
+        bail!(
+            "stale: {}; regenerate with `cargo run --release -- fmu xml`",
+            stale.join(", ")
+        );
     }
     Ok(())
 }
@@ -128,8 +166,13 @@ pub struct CosimArgs {
 fn pairs(v: &[String]) -> Result<Vec<(String, f64)>> {
     v.iter()
         .map(|s| {
-            let (k, x) = s.split_once('=').with_context(|| format!("--set {s}: expected name=value"))?;
-            let x: f64 = x.trim().parse().with_context(|| format!("--set {s}: value is not a number"))?;
+            let (k, x) = s
+                .split_once('=')
+                .with_context(|| format!("--set {s}: expected name=value"))?;
+            let x: f64 = x
+                .trim()
+                .parse()
+                .with_context(|| format!("--set {s}: value is not a number"))?;
             Ok((k.trim().to_string(), x))
         })
         .collect()
@@ -141,7 +184,8 @@ fn start(fmu: &Fmu, name: &str, set: &[(String, f64)]) -> Result<host::Instance>
     i.setup_experiment(0.0)?;
     i.enter_initialization_mode()?;
     for (k, v) in set {
-        i.set_by_name(k, *v).with_context(|| format!("setting {k} = {v} on {name}"))?;
+        i.set_by_name(k, *v)
+            .with_context(|| format!("setting {k} = {v} on {name}"))?;
     }
     i.exit_initialization_mode()?;
     for r in i.take_log() {
@@ -156,7 +200,10 @@ pub fn run(a: CosimArgs) -> Result<()> {
         bail!("--step and --stop must be finite and > 0 (s)");
     }
     let ground = match &a.ground {
-        Some(p) => Some(gsa::ground_motion::Record::from_csv(&p.display().to_string(), a.scale)?),
+        Some(p) => Some(gsa::ground_motion::Record::from_csv(
+            &p.display().to_string(),
+            a.scale,
+        )?),
         None => None,
     };
     let g = |t: f64| ground.as_ref().map_or(0.0, |r| r.at(t));
@@ -166,7 +213,13 @@ pub fn run(a: CosimArgs) -> Result<()> {
         (Some(p), None) => {
             let fmu = Fmu::open(p)?;
             let mut s = start(&fmu, "structure", &pairs(&a.set_structure)?)?;
-            cosim::run(&mut absorber, cosim::StructureSide::Fmu(&mut s), &g, a.step, a.stop)?
+            cosim::run(
+                &mut absorber,
+                cosim::StructureSide::Fmu(&mut s),
+                &g,
+                a.step,
+                a.stop,
+            )?
         }
         (None, cfg) => {
             let cfg: gsa::config::StructureConfig = match cfg {
@@ -174,9 +227,17 @@ pub fn run(a: CosimArgs) -> Result<()> {
                 None => Default::default(),
             };
             let mut s = gsa::structure::Structure::new(&cfg)?;
-            cosim::run(&mut absorber, cosim::StructureSide::Builtin(&mut s), &g, a.step, a.stop)?
+            cosim::run(
+                &mut absorber,
+                cosim::StructureSide::Builtin(&mut s),
+                &g,
+                a.step,
+                a.stop,
+            )?
         }
-        (Some(_), Some(_)) => bail!("give --structure (an FMU) or --structure-config (built-in), not both"),
+        (Some(_), Some(_)) => {
+            bail!("give --structure (an FMU) or --structure-config (built-in), not both")
+        }
     };
     let peak = points.iter().map(|p| p.x_floor_m.abs()).fold(0.0, f64::max);
     let last = points.last().copied().unwrap_or_default();
@@ -191,6 +252,99 @@ pub fn run(a: CosimArgs) -> Result<()> {
         let p = dir.join("cosim.csv");
         gsa::jobs::output::write_csv(&p, &cosim::Point::HEADER, points.iter().map(|p| p.row()))?;
         println!("{}", p.display());
+    }
+    Ok(())
+}
+
+/// `gsa fmu bench`: per-step cost of the FMU glue over the library (empty container), and the
+/// lab prototype's free decay (20 mm slice, 1 % fill, from 65 mm) in process and through the
+/// host with both FMUs. Prints figures; asserts nothing.
+pub fn bench(fmus: &Path, steps: usize, decay_s: f64) -> Result<()> {
+    use gsa::absorber::{Absorber, Input};
+    use std::time::Instant;
+    let h = 1e-3;
+    let input = |k: usize| 0.5 * (k as f64 * h * 3.0).sin();
+
+    let mut cfg = gsa::config::AbsorberConfig::default();
+    cfg.charge.fill_level = Some(0.0);
+    let mut a = Absorber::new(&cfg)?;
+    let t0 = Instant::now();
+    let mut lib = Vec::with_capacity(2 * steps);
+    for k in 0..steps {
+        let o = a.step(
+            h,
+            &Input {
+                a_x: input(k),
+                ..Input::default()
+            },
+        )?;
+        lib.extend([o.f_x_n, o.f_y_n]);
+    }
+    let lib_us = t0.elapsed().as_secs_f64() / steps as f64 * 1e6;
+
+    let fmu = Fmu::open(fmus.join("GranularAbsorber.fmu"))?;
+    let mut i = start(&fmu, "bench", &[("fill_level".into(), 0.0)])?;
+    let (va, vf) = ([i.vr("a_x")?], [i.vr("F_x")?, i.vr("F_y")?]);
+    let mut via = Vec::with_capacity(2 * steps);
+    let t0 = Instant::now();
+    for k in 0..steps {
+        i.set_real(&va, &[input(k)])?;
+        i.do_step(k as f64 * h, h)?;
+        via.extend(i.get_real(&vf)?);
+    }
+    let fmu_us = t0.elapsed().as_secs_f64() / steps as f64 * 1e6;
+    println!(
+        "empty container, {steps} steps of {h} s ({} DEM sub-steps each): library {lib_us:.3} us/step, \
+         FMU through the host {fmu_us:.3} us/step, glue {:.3} us/step (same results: {})",
+        (h / a.dem_dt()).round(),
+        fmu_us - lib_us,
+        lib.iter()
+            .zip(&via)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+
+    if decay_s > 0.0 {
+        let strip = gsa::config::StructureConfig::default();
+        let mut acfg = gsa::config::AbsorberConfig::default();
+        acfg.charge.fill_level = Some(0.01);
+        acfg.charge.slice_length_m = Some(0.02);
+        let t0 = Instant::now();
+        let mut a = Absorber::new(&acfg)?;
+        let mut s = gsa::structure::Structure::new(&strip)?;
+        s.set_initial_displacement(0.065);
+        gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, decay_s, |_| true)?;
+        let lib_s = t0.elapsed().as_secs_f64();
+        let lib_x = s.floor_displacement();
+
+        let t0 = Instant::now();
+        let mut ab = start(&fmu, "decay", &[("slice_length".into(), 0.02)])?;
+        let bf = Fmu::open(fmus.join("ShearBuilding.fmu"))?;
+        let strip_params = [
+            ("storeys", 1.0),
+            ("m_1", 10.5),
+            ("k_1", 142.0),
+            ("damping_ratio", 0.001),
+            ("initial_roof_displacement", 0.065),
+        ];
+        let strip_params: Vec<(String, f64)> = strip_params
+            .iter()
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect();
+        let mut b = start(&bf, "strip", &strip_params)?;
+        let pts = cosim::run(
+            &mut ab,
+            cosim::StructureSide::Fmu(&mut b),
+            &|_| 0.0,
+            h,
+            decay_s,
+        )?;
+        let fmu_s = t0.elapsed().as_secs_f64();
+        let fmu_x = pts.last().map_or(0.0, |p| p.x_floor_m);
+        println!(
+            "lab prototype free decay, {decay_s} s, {} grains (20 mm slice): in process {lib_s:.1} s wall, \
+             two FMUs through the host {fmu_s:.1} s wall (x at the end {lib_x:.6e} and {fmu_x:.6e} m)",
+            a.particles()
+        );
     }
     Ok(())
 }

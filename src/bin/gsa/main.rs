@@ -144,6 +144,18 @@ enum FmuCmd {
         #[arg(long)]
         check: bool,
     },
+    /// Time the FMU glue over the library, and a free decay in process and through FMUs.
+    Bench {
+        /// Folder with the packed FMUs.
+        #[arg(long, default_value = "target/fmu-out")]
+        fmus: PathBuf,
+        /// Steps of the empty-container timing.
+        #[arg(long, default_value_t = 20000)]
+        steps: usize,
+        /// Simulated time of the free decay (s); 0 skips it.
+        #[arg(long, default_value_t = 10.0)]
+        decay: f64,
+    },
     /// Print an FMU's identity and variables.
     Info {
         /// The .fmu file.
@@ -359,9 +371,15 @@ fn main() -> Result<()> {
             )
         }
         Cmd::Fmu { cmd } => match cmd {
-            FmuCmd::Build { out, native, so, manifest_path } => fmu::build(&out, native, so, manifest_path),
+            FmuCmd::Build {
+                out,
+                native,
+                so,
+                manifest_path,
+            } => fmu::build(&out, native, so, manifest_path),
             FmuCmd::Xml { dir, check } => fmu::xml(&dir, check),
             FmuCmd::Info { path } => fmu::info(&path),
+            FmuCmd::Bench { fmus, steps, decay } => fmu::bench(&fmus, steps, decay),
         },
         Cmd::Cosim {
             absorber,
