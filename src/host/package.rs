@@ -7,6 +7,20 @@ use crate::variables::ModelInfo;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+fn io(path: &Path, e: std::io::Error) -> Error {
+    Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    }
+}
+
+fn zerr(path: &Path, e: zip::result::ZipError) -> Error {
+    Error::Parse {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
 /// What `package` wrote.
 #[derive(Clone, Debug)]
 pub struct PackageReport {
@@ -18,18 +32,12 @@ pub struct PackageReport {
 
 /// Writes `<out_dir>/<identifier>.fmu` around the shared library `so`.
 pub fn package(info: &ModelInfo, so: &Path, out_dir: &Path) -> Result<PackageReport> {
-    let io = |path: &Path, e: std::io::Error| Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
-    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
     let binary = std::fs::read(so).map_err(|e| io(so, e))?;
     std::fs::create_dir_all(out_dir).map_err(|e| io(out_dir, e))?;
     let path = out_dir.join(format!("{}.fmu", info.identifier));
-    let file = std::fs::File::create(&path).map_err(|e| io(&path, e))?;
+    // Written aside and renamed, so a reader never sees half an archive.
+    let part = out_dir.join(format!(".{}.fmu.part", info.identifier));
+    let file = std::fs::File::create(&part).map_err(|e| io(&part, e))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
@@ -41,47 +49,36 @@ pub fn package(info: &ModelInfo, so: &Path, out_dir: &Path) -> Result<PackageRep
         info.guid(),
         env!("CARGO_PKG_VERSION")
     );
-    let entries: [(String, &[u8], _); 4] = [
+    let entries = [
         (
-            "modelDescription.xml".into(),
-            model_description::write(info).into_bytes().leak(),
+            "modelDescription.xml".to_string(),
+            model_description::write(info).into_bytes(),
             opts,
         ),
         (
             format!("binaries/linux64/{}.so", info.identifier),
-            &binary,
+            binary,
             so_opts,
         ),
         (
             "documentation/index.html".into(),
-            model_description::documentation(info).into_bytes().leak(),
+            model_description::documentation(info).into_bytes(),
             opts,
         ),
-        (
-            "resources/README.txt".into(),
-            resources.into_bytes().leak(),
-            opts,
-        ),
+        ("resources/README.txt".into(), resources.into_bytes(), opts),
     ];
     for (name, data, o) in entries {
         z.start_file(name, o).map_err(|e| zerr(&path, e))?;
-        z.write_all(data).map_err(|e| io(&path, e))?;
+        z.write_all(&data).map_err(|e| io(&path, e))?;
     }
     z.finish().map_err(|e| zerr(&path, e))?;
+    std::fs::rename(&part, &path).map_err(|e| io(&path, e))?;
     let bytes = std::fs::metadata(&path).map_err(|e| io(&path, e))?.len();
     Ok(PackageReport { path, bytes })
 }
 
 /// Writes an SSP archive: `ssd` as SystemStructure.ssd and each FMU under resources/.
 pub fn package_ssp(ssd: &str, fmus: &[PathBuf], out: &Path) -> Result<PackageReport> {
-    let io = |path: &Path, e: std::io::Error| Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
-    let zerr = |path: &Path, e: zip::result::ZipError| Error::Parse {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
     let file = std::fs::File::create(out).map_err(|e| io(out, e))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()

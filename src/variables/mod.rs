@@ -398,7 +398,31 @@ pub fn models() -> [&'static ModelInfo; 2] {
     [&absorber::MODEL, &building::MODEL]
 }
 
-/// Shorthand constructors for the tables.
+/// A variable with no start, range or unit: what the shorthand constructors fill in.
+const fn base(
+    name: &'static str,
+    vr: u32,
+    kind: Kind,
+    causality: Causality,
+    variability: Variability,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        name,
+        vr,
+        kind,
+        causality,
+        variability,
+        start: None,
+        min: None,
+        max: None,
+        unit: None,
+        display_unit: None,
+        description,
+    }
+}
+
+/// A fixed Real parameter with start, range and unit.
 pub(crate) const fn param(
     name: &'static str,
     vr: u32,
@@ -408,21 +432,22 @@ pub(crate) const fn param(
     unit: &'static str,
     description: &'static str,
 ) -> Variable {
-    Variable {
+    let mut v = base(
         name,
         vr,
-        kind: Kind::Real,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        start: Some(start),
-        min: Some(min),
-        max: Some(max),
-        unit: Some(unit),
-        display_unit: None,
+        Kind::Real,
+        Causality::Parameter,
+        Variability::Fixed,
         description,
-    }
+    );
+    v.start = Some(start);
+    v.min = Some(min);
+    v.max = Some(max);
+    v.unit = Some(unit);
+    v
 }
 
+/// A fixed Integer parameter with start and range.
 pub(crate) const fn int_param(
     name: &'static str,
     vr: u32,
@@ -431,21 +456,21 @@ pub(crate) const fn int_param(
     max: f64,
     description: &'static str,
 ) -> Variable {
-    Variable {
+    let mut v = base(
         name,
         vr,
-        kind: Kind::Integer,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        start: Some(start),
-        min: Some(min),
-        max: Some(max),
-        unit: None,
-        display_unit: None,
+        Kind::Integer,
+        Causality::Parameter,
+        Variability::Fixed,
         description,
-    }
+    );
+    v.start = Some(start);
+    v.min = Some(min);
+    v.max = Some(max);
+    v
 }
 
+/// A continuous Real input, start 0, within +-bound.
 pub(crate) const fn input(
     name: &'static str,
     vr: u32,
@@ -454,21 +479,23 @@ pub(crate) const fn input(
     display_unit: &'static str,
     description: &'static str,
 ) -> Variable {
-    Variable {
+    let mut v = base(
         name,
         vr,
-        kind: Kind::Real,
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        start: Some(0.0),
-        min: Some(-bound),
-        max: Some(bound),
-        unit: Some(unit),
-        display_unit: Some(display_unit),
+        Kind::Real,
+        Causality::Input,
+        Variability::Continuous,
         description,
-    }
+    );
+    v.start = Some(0.0);
+    v.min = Some(-bound);
+    v.max = Some(bound);
+    v.unit = Some(unit);
+    v.display_unit = Some(display_unit);
+    v
 }
 
+/// A continuous Real output.
 pub(crate) const fn output(
     name: &'static str,
     vr: u32,
@@ -476,38 +503,34 @@ pub(crate) const fn output(
     display_unit: Option<&'static str>,
     description: &'static str,
 ) -> Variable {
-    Variable {
+    let mut v = base(
         name,
         vr,
-        kind: Kind::Real,
-        causality: Causality::Output,
-        variability: Variability::Continuous,
-        start: None,
-        min: None,
-        max: None,
-        unit: Some(unit),
-        display_unit,
+        Kind::Real,
+        Causality::Output,
+        Variability::Continuous,
         description,
-    }
+    );
+    v.unit = Some(unit);
+    v.display_unit = display_unit;
+    v
 }
 
+/// A Real calculated parameter (computed when initialisation ends).
 pub(crate) const fn calculated(
     name: &'static str,
     vr: u32,
     unit: &'static str,
     description: &'static str,
 ) -> Variable {
-    Variable {
+    let mut v = base(
         name,
         vr,
-        kind: Kind::Real,
-        causality: Causality::CalculatedParameter,
-        variability: Variability::Fixed,
-        start: None,
-        min: None,
-        max: None,
-        unit: Some(unit),
-        display_unit: None,
+        Kind::Real,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
         description,
-    }
+    );
+    v.unit = Some(unit);
+    v
 }

@@ -46,28 +46,9 @@ fn bits(v: &[f64]) -> Vec<u64> {
 
 /// The outputs that matter, after `n` steps of `h` under a_x = 0.3 sin(3 t) (with derivative).
 fn drive(i: &mut Instance, t0: f64, n: usize, h: f64) -> Vec<f64> {
-    let vin = [i.vr("a_x").unwrap()];
-    let vout: Vec<u32> = [
-        "F_x",
-        "F_y",
-        "phi",
-        "phi_dot",
-        "dissipated_energy",
-        "momentum_x",
-    ]
-    .iter()
-    .map(|n| i.vr(n).unwrap())
-    .collect();
-    let mut out = Vec::new();
-    for k in 0..n {
-        let t = t0 + k as f64 * h;
-        i.set_real(&vin, &[0.3 * (3.0 * t).sin()]).unwrap();
-        i.set_input_derivatives(&vin, &[0.9 * (3.0 * t).cos()])
-            .unwrap();
-        i.do_step(t, h).unwrap();
-        out.extend(i.get_real(&vout).unwrap());
-    }
-    out
+    (0..n)
+        .flat_map(|k| drive_one(i, t0 + k as f64 * h, h))
+        .collect()
 }
 
 #[test]
@@ -429,6 +410,7 @@ fn a_thousand_instantiate_free_cycles_leave_memory_bounded() {
                 "1",
             ])
             .env("GSA_MEMORY_CHILD", "1")
+            .env("GSA_FMUS_DIR", super::fmus())
             .output()
             .unwrap();
         let text = String::from_utf8_lossy(&out.stdout).into_owned()

@@ -44,6 +44,26 @@ fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
+/// `fmpy simulate` of one FMU from an input file; returns the output CSV.
+fn simulate(name: &str, input: &Path, out: &Path, extra: &[&str]) -> (Vec<String>, Vec<Vec<f64>>) {
+    let fmu = fmu(name);
+    let mut args = vec![
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--input-file",
+        input.to_str().unwrap(),
+        "--output-file",
+        out.to_str().unwrap(),
+        "--stop-time",
+        "0.2",
+        "--step-size",
+        "0.001",
+    ];
+    args.extend(extra);
+    fmpy(&args);
+    read_csv(out)
+}
+
 #[test]
 fn fmpy_validates_both_fmus_and_simulates_them_from_input_files() {
     for name in ["GranularAbsorber", "ShearBuilding"] {
@@ -62,18 +82,7 @@ fn fmpy_validates_both_fmus_and_simulates_them_from_input_files() {
         ));
     }
     std::fs::write(&input, s).unwrap();
-    let out = dir.join("absorber.csv");
-    fmpy(&[
-        "simulate",
-        fmu("GranularAbsorber").to_str().unwrap(),
-        "--input-file",
-        input.to_str().unwrap(),
-        "--output-file",
-        out.to_str().unwrap(),
-        "--stop-time",
-        "0.2",
-        "--step-size",
-        "0.001",
+    let extra = [
         "--start-values",
         "slice_length",
         "0.006",
@@ -82,8 +91,13 @@ fn fmpy_validates_both_fmus_and_simulates_them_from_input_files() {
         "F_y",
         "phi",
         "total_mass",
-    ]);
-    let (h, rows) = read_csv(&out);
+    ];
+    let (h, rows) = simulate(
+        "GranularAbsorber",
+        &input,
+        &dir.join("absorber.csv"),
+        &extra,
+    );
     let col = |n: &str| {
         h.iter()
             .position(|c| c == n)
@@ -111,23 +125,12 @@ fn fmpy_validates_both_fmus_and_simulates_them_from_input_files() {
             .replace("\"a_x\"", "\"a_g\""),
     )
     .unwrap();
-    let out = dir.join("building.csv");
-    fmpy(&[
-        "simulate",
-        fmu("ShearBuilding").to_str().unwrap(),
-        "--input-file",
-        input.to_str().unwrap(),
-        "--output-file",
-        out.to_str().unwrap(),
-        "--stop-time",
-        "0.2",
-        "--step-size",
-        "0.001",
-        "--output-variables",
-        "x_roof",
-        "a_roof",
-    ]);
-    let (h, rows) = read_csv(&out);
+    let (h, rows) = simulate(
+        "ShearBuilding",
+        &input,
+        &dir.join("building.csv"),
+        &["--output-variables", "x_roof", "a_roof"],
+    );
     let c = h.iter().position(|c| c == "x_roof").unwrap();
     let peak = rows.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
     assert!(peak > 1e-5, "roof displacement {peak}");

@@ -60,6 +60,10 @@ pub fn path_env() -> std::ffi::OsString {
 pub fn fmus() -> &'static Path {
     static D: OnceLock<PathBuf> = OnceLock::new();
     D.get_or_init(|| {
+        // A child test process (see the memory test) uses its parent's build.
+        if let Some(d) = std::env::var_os("GSA_FMUS_DIR") {
+            return PathBuf::from(d);
+        }
         let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmus");
         let st = Command::new(env!("CARGO_BIN_EXE_gsa"))
             .args(["fmu", "build", "--out"])
