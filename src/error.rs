@@ -65,6 +65,9 @@ pub enum Error {
         /// Messages logged during the call.
         log: Vec<String>,
     },
+    /// The zenoh bridge or its client: transport, timeout or a refused request.
+    #[error("bridge: {0}")]
+    Bridge(String),
     /// A call that the object's state does not allow (step before initialisation, ...).
     #[error("{0}")]
     State(String),

@@ -23,6 +23,8 @@
 
 pub mod absorber;
 pub mod analysis;
+#[cfg(feature = "bridge")]
+pub mod bridge;
 pub mod config;
 pub mod cosim;
 pub mod coupling;

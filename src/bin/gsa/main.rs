@@ -97,6 +97,23 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Serve absorber instances over zenoh (lockstep request/reply); stops on SIGINT/SIGTERM.
+    Bridge {
+        /// TOML bridge configuration (prefix, instances and their parameters); one instance,
+        /// `absorber`, at the defaults when omitted.
+        #[arg(long, short)]
+        config: Option<PathBuf>,
+        /// zenoh configuration (JSON5): mode, endpoints, TLS, authentication, access control.
+        /// Default: peer mode.
+        #[arg(long)]
+        zenoh: Option<PathBuf>,
+        /// Also listen on this endpoint, e.g. tcp/0.0.0.0:7447 (repeatable).
+        #[arg(long)]
+        listen: Vec<String>,
+        /// Also connect to this endpoint, e.g. a router's tcp/10.0.0.1:7447 (repeatable).
+        #[arg(long)]
+        connect: Vec<String>,
+    },
     /// DEM throughput on the drum slice at 1x, 10x, 100x grains, 1 and 2 threads.
     Bench {
         /// Grain multiples, e.g. 1,10,100.
@@ -404,6 +421,12 @@ fn main() -> Result<()> {
             set_structure,
             out,
         }),
+        Cmd::Bridge {
+            config,
+            zenoh,
+            listen,
+            connect,
+        } => bridge(config, zenoh, listen, connect),
         Cmd::Bench {
             scales,
             threads,
@@ -524,4 +547,41 @@ fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
         );
         println!("plot: {}", plot.display());
     })
+}
+
+/// `gsa bridge`: start, serve until SIGINT/SIGTERM, stop cleanly.
+fn bridge(
+    config: Option<PathBuf>,
+    zenoh: Option<PathBuf>,
+    listen: Vec<String>,
+    connect: Vec<String>,
+) -> Result<()> {
+    let cfg: gsa::bridge::BridgeConfig = match &config {
+        Some(p) => jobs::read_toml(&p.display().to_string())?,
+        None => Default::default(),
+    };
+    let mut z = match &zenoh {
+        Some(p) => ::zenoh::Config::from_file(p)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
+        None => ::zenoh::Config::default(),
+    };
+    for (key, list) in [("listen/endpoints", &listen), ("connect/endpoints", &connect)] {
+        if !list.is_empty() {
+            z.insert_json5(key, &serde_json::to_string(list)?)
+                .map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
+        }
+    }
+    let (tx, rx) = std::sync::mpsc::channel();
+    ctrlc::set_handler(move || {
+        let _ = tx.send(());
+    })
+    .context("installing the SIGINT/SIGTERM handler")?;
+    let log: gsa::bridge::server::Log = std::sync::Arc::new(|m: &str| eprintln!("gsa bridge: {m}"));
+    let b = gsa::bridge::Bridge::start(&cfg, z, log)?;
+    eprintln!("gsa bridge: ready (SIGINT or SIGTERM stops it)");
+    let _ = rx.recv();
+    eprintln!("gsa bridge: stopping");
+    b.stop()?;
+    eprintln!("gsa bridge: stopped");
+    Ok(())
 }
