@@ -1,5 +1,6 @@
 //! The one integration-test binary, laid out like src/.
 mod absorber;
+mod bridge;
 mod common;
 mod config;
 mod dem;

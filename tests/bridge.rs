@@ -1,0 +1,313 @@
+//! The zenoh bridge on loopback: lockstep coupling equal to the in-process library, exactly-once
+//! steps, refusals, credentials and access control, faults on either side.
+
+use gsa::absorber::Absorber;
+use gsa::bridge::protocol::StepRequest;
+use gsa::bridge::{Bridge, BridgeConfig, Client, local_config};
+use gsa::config::{AbsorberConfig, StructureConfig};
+use gsa::structure::Structure;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+const SMALL: &[(&str, f64)] = &[("slice_length", 0.006), ("initial_angle", 0.1)];
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+fn endpoint(port: u16) -> String {
+    format!("tcp/127.0.0.1:{port}")
+}
+
+fn config(instances: &[(&str, &[(&str, f64)])]) -> BridgeConfig {
+    let mut c = BridgeConfig::default();
+    c.instance = instances
+        .iter()
+        .map(|(id, p)| gsa::bridge::config::InstanceConfig {
+            id: id.to_string(),
+            parameters: p.iter().map(|(k, v)| (k.to_string(), *v)).collect::<BTreeMap<_, _>>(),
+        })
+        .collect();
+    c
+}
+
+fn quiet() -> gsa::bridge::server::Log {
+    std::sync::Arc::new(|_: &str| {})
+}
+
+/// A bridge on a fresh loopback port, peer mode.
+fn serve(instances: &[(&str, &[(&str, f64)])]) -> (Bridge, u16) {
+    let port = free_port();
+    let z = local_config(&[&endpoint(port)], &[]).unwrap();
+    (Bridge::start(&config(instances), z, quiet()).unwrap(), port)
+}
+
+fn client(port: u16, id: &str) -> Client {
+    let z = local_config(&[], &[&endpoint(port)]).unwrap();
+    Client::connect(z, "gsa", id, Duration::from_secs(20)).unwrap()
+}
+
+fn small_config() -> AbsorberConfig {
+    let mut c = AbsorberConfig::default();
+    c.charge.fill_level = Some(0.01);
+    c.charge.slice_length_m = Some(0.006);
+    c.initial.angle_rad = 0.1;
+    c
+}
+
+/// The lab prototype's strip released from 20 mm, stepped in this process, with the absorber
+/// behind `step(seq, t, a_x) -> F_x`. Returns (x, F) per step.
+fn couple(n: u64, h: f64, mut step: impl FnMut(u64, f64, f64) -> f64) -> Vec<[f64; 2]> {
+    let mut s = Structure::new(&StructureConfig::default()).unwrap();
+    s.set_initial_displacement(0.02);
+    let mut f = 0.0;
+    (0..n)
+        .map(|k| {
+            let t = k as f64 * h;
+            f = step(k + 1, t, s.floor_acceleration(f));
+            s.step(h, 0.0, 0.0, f);
+            [s.floor_displacement(), f]
+        })
+        .collect()
+}
+
+fn in_process(n: u64, h: f64) -> Vec<[f64; 2]> {
+    let mut a = Absorber::new(&small_config()).unwrap();
+    let mut s = Structure::new(&StructureConfig::default()).unwrap();
+    s.set_initial_displacement(0.02);
+    let mut out = Vec::new();
+    gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, n as f64 * h, |p| {
+        out.push([p.floor_displacement_m, p.absorber.f_x_n]);
+        true
+    })
+    .unwrap();
+    out.remove(0);
+    out
+}
+
+fn step_req(seq: u64, t: f64, a_x: f64) -> StepRequest {
+    StepRequest { seq, t, dt: 1e-3, a_x, a_y: 0.0 }
+}
+
+fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
+    v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect()
+}
+
+#[test]
+fn a_building_coupled_through_the_bridge_matches_the_library_bit_for_bit() {
+    let (bridge, port) = serve(&[("roof", SMALL)]);
+    let c = client(port, "roof");
+    let h = 1e-3;
+    let via = couple(200, h, |seq, t, a| c.step(&step_req(seq, t, a)).unwrap().outputs[0]);
+    let lib = in_process(200, h);
+    assert_eq!(bits(&via), bits(&lib));
+    assert!(lib.last().unwrap()[1].abs() > 1e-3);
+    let info = c.info().unwrap();
+    assert_eq!(info["next_seq"], 201);
+    assert_eq!(info["outputs"][0]["name"], "F_x");
+    bridge.stop().unwrap();
+}
+
+#[test]
+fn a_repeated_seq_is_answered_without_stepping_and_a_gap_is_refused() {
+    let (_bridge, port) = serve(&[("roof", SMALL)]);
+    let c = client(port, "roof");
+    let r1 = c.step(&step_req(1, 0.0, 0.2)).unwrap();
+    let r2 = c.step(&step_req(2, 1e-3, 0.3)).unwrap();
+    // The same request again (a retry after a lost reply): the same reply, no second step.
+    let again = c.step(&step_req(2, 1e-3, 0.3)).unwrap();
+    assert_eq!(again, r2);
+    assert_eq!(c.info().unwrap()["next_seq"], 3);
+    assert_ne!(r1.outputs, r2.outputs);
+    let e = c.step(&step_req(5, 2e-3, 0.3)).unwrap_err().to_string();
+    assert!(e.contains("expected seq 3"), "{e}");
+    let e = c.step(&step_req(1, 0.0, 0.2)).unwrap_err().to_string();
+    assert!(e.contains("expected seq 3"), "{e}");
+    let e = c.step(&step_req(2, 1e-3, 0.9)).unwrap_err().to_string();
+    assert!(e.contains("already stepped with other inputs"), "{e}");
+    // A restart from a saved state reproduces the trajectory.
+    let (seq, state) = c.save().unwrap();
+    assert_eq!(seq, 3);
+    let run = |c: &Client| -> Vec<Vec<f64>> {
+        (3..40u64)
+            .map(|k| c.step(&step_req(k, (k - 1) as f64 * 1e-3, 0.5 * (k as f64 * 0.1).sin())).unwrap().outputs)
+            .collect()
+    };
+    let first = run(&c);
+    assert_eq!(c.restore(seq, &state).unwrap(), 3);
+    let second = run(&c);
+    assert_eq!(first, second);
+    // Reset: back to seq 1 and time 0.
+    assert_eq!(c.reset().unwrap(), 1);
+    assert_eq!(c.step(&step_req(1, 0.0, 0.2)).unwrap(), r1);
+}
+
+#[test]
+fn malformed_and_non_finite_inputs_get_error_replies_and_the_bridge_serves_on() {
+    let (_bridge, port) = serve(&[("roof", &[("fill_level", 0.0)])]);
+    let c = client(port, "roof");
+    let refused = |r: gsa::error::Result<gsa::bridge::protocol::StepReply>, needle: &str| {
+        let e = r.unwrap_err().to_string();
+        assert!(e.contains("refused") && e.contains(needle), "expected a refusal about {needle:?}: {e}");
+    };
+    refused(c.step_raw(vec![1, 2, 3]), "malformed step request");
+    refused(c.step_raw(vec![0; 39]), "malformed step request");
+    refused(c.step(&step_req(1, 0.0, f64::NAN)), "a_x");
+    refused(c.step(&step_req(1, 0.0, f64::INFINITY)), "a_x");
+    refused(c.step(&StepRequest { a_y: f64::NEG_INFINITY, ..step_req(1, 0.0, 0.0) }), "a_y");
+    refused(c.step(&step_req(1, 0.0, 1e9)), "a_x");
+    refused(c.step(&StepRequest { dt: 0.0, ..step_req(1, 0.0, 0.1) }), "communicationStepSize");
+    refused(c.step(&StepRequest { dt: f64::NAN, ..step_req(1, 0.0, 0.1) }), "communicationStepSize");
+    refused(c.step(&step_req(1, 0.5, 0.1)), "differs from the slave's time");
+    let bad_state = c.restore(1, b"not a state");
+    assert!(bad_state.unwrap_err().to_string().contains("state not restored"));
+    // Nothing of that stepped: seq 1 is still next, and it works.
+    let r = c.step(&step_req(1, 0.0, 0.1)).unwrap();
+    assert_eq!((r.seq, r.t_end), (1, 1e-3));
+    assert!(r.outputs.iter().all(|x| x.is_finite()));
+}
+
+fn example_zenoh(file: &str, listen: Option<u16>, connect: Option<u16>) -> zenoh::Config {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut z = zenoh::Config::from_file(root.join("examples/bridge").join(file)).unwrap();
+    let dict = root.join("examples/bridge/credentials.txt");
+    if listen.is_some() {
+        z.insert_json5("transport/auth/usrpwd/dictionary_file", &format!("{:?}", dict.display().to_string())).unwrap();
+    }
+    let list = |p: Option<u16>| serde_json::to_string(&p.map(endpoint).into_iter().collect::<Vec<_>>()).unwrap();
+    z.insert_json5("listen/endpoints", &list(listen)).unwrap();
+    z.insert_json5("connect/endpoints", &list(connect)).unwrap();
+    z
+}
+
+fn client_as(port: u16, id: &str, user: Option<(&str, &str)>) -> gsa::error::Result<Client> {
+    let mut z = example_zenoh("usrpwd_client.json5", None, Some(port));
+    match user {
+        Some((u, p)) => {
+            z.insert_json5("transport/auth/usrpwd/user", &format!("{u:?}")).unwrap();
+            z.insert_json5("transport/auth/usrpwd/password", &format!("{p:?}")).unwrap();
+        }
+        None => z.insert_json5("transport/auth/usrpwd", "{}").unwrap(),
+    }
+    Client::connect(z, "gsa", id, Duration::from_secs(3))
+}
+
+fn can_step(c: gsa::error::Result<Client>) -> bool {
+    c.and_then(|c| c.step(&step_req(1, 0.0, 0.0))).is_ok()
+}
+
+#[test]
+fn only_clients_with_the_right_credentials_and_permissions_can_step() {
+    let empty: &[(&str, f64)] = &[("fill_level", 0.0)];
+    // User and password.
+    let port = free_port();
+    let _b = Bridge::start(&config(&[("roof", empty)]), example_zenoh("usrpwd_bridge.json5", Some(port), None), quiet()).unwrap();
+    assert!(!can_step(client_as(port, "roof", Some(("alice", "wrong")))), "wrong password stepped");
+    assert!(!can_step(client_as(port, "roof", Some(("mallory", "x")))), "unknown user stepped");
+    assert!(!can_step(client_as(port, "roof", None)), "anonymous client stepped");
+    assert!(can_step(client_as(port, "roof", Some(("alice", "alice-secret")))), "alice could not step");
+
+    // Access control: alice may step `roof` only; bob, authenticated, nothing.
+    let port = free_port();
+    let _b = Bridge::start(
+        &config(&[("roof", empty), ("lobby", empty)]),
+        example_zenoh("acl_bridge.json5", Some(port), None),
+        quiet(),
+    )
+    .unwrap();
+    assert!(can_step(client_as(port, "roof", Some(("alice", "alice-secret")))), "alice could not step roof");
+    assert!(!can_step(client_as(port, "lobby", Some(("alice", "alice-secret")))), "alice stepped lobby");
+    assert!(!can_step(client_as(port, "roof", Some(("bob", "bob-secret")))), "bob stepped roof");
+}
+
+#[test]
+fn a_client_whose_bridge_is_gone_gets_a_clear_error_within_its_timeout() {
+    let (bridge, port) = serve(&[("roof", &[("fill_level", 0.0)])]);
+    let z = local_config(&[], &[&endpoint(port)]).unwrap();
+    let c = Client::connect(z, "gsa", "roof", Duration::from_secs(2)).unwrap();
+    assert!(c.alive().unwrap());
+    c.step(&step_req(1, 0.0, 0.0)).unwrap();
+    bridge.stop().unwrap();
+    let t0 = Instant::now();
+    let e = c.step(&step_req(2, 1e-3, 0.0)).unwrap_err().to_string();
+    let waited = t0.elapsed();
+    assert!(e.contains("no reply within"), "{e}");
+    assert!(waited < Duration::from_secs(4), "waited {waited:?}");
+    assert!(!c.alive().unwrap(), "the liveliness token outlived the bridge");
+}
+
+/// The killed client of the test below: couples the strip through the bridge, writing a
+/// checkpoint (seq done, building state, force) after every step, until it is killed.
+fn killed_client(port: u16, checkpoint: &Path) {
+    let c = client(port, "roof");
+    let mut s = Structure::new(&StructureConfig::default()).unwrap();
+    s.set_initial_displacement(0.02);
+    let (h, mut f) = (1e-3, 0.0);
+    for k in 0..u64::MAX {
+        let t = k as f64 * h;
+        f = c.step(&step_req(k + 1, t, s.floor_acceleration(f))).unwrap().outputs[0];
+        s.step(h, 0.0, 0.0, f);
+        let cp = serde_json::json!({ "seq": k + 1, "state": s.state(), "f": f });
+        std::fs::write(checkpoint.with_extension("tmp"), cp.to_string()).unwrap();
+        std::fs::rename(checkpoint.with_extension("tmp"), checkpoint).unwrap();
+        if k == 60 {
+            eprintln!("CHILD AT 60");
+        }
+    }
+}
+
+#[test]
+fn a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches() {
+    if let Some(port) = std::env::var_os("GSA_BRIDGE_CHILD_PORT") {
+        let port: u16 = port.to_str().unwrap().parse().unwrap();
+        killed_client(port, Path::new(&std::env::var_os("GSA_BRIDGE_CHECKPOINT").unwrap()));
+        return;
+    }
+    let (_bridge, port) = serve(&[("roof", SMALL)]);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bridge-kill");
+    std::fs::create_dir_all(&dir).unwrap();
+    let checkpoint = dir.join("checkpoint.json");
+    let _ = std::fs::remove_file(&checkpoint);
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "bridge::a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches", "--nocapture"])
+        .env("GSA_BRIDGE_CHILD_PORT", port.to_string())
+        .env("GSA_BRIDGE_CHECKPOINT", &checkpoint)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Kill it (SIGKILL, no goodbye) once it is well into the run.
+    let t0 = Instant::now();
+    loop {
+        let seq = std::fs::read_to_string(&checkpoint)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["seq"].as_u64());
+        if seq.is_some_and(|s| s >= 60) {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(120), "the child client did not get going");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // A new client resumes from the checkpoint; if the bridge had stepped once more than the
+    // checkpoint records, the repeated seq is answered from the cache, not stepped again.
+    let cp: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&checkpoint).unwrap()).unwrap();
+    let done = cp["seq"].as_u64().unwrap();
+    let mut s = Structure::new(&StructureConfig::default()).unwrap();
+    s.set_state(serde_json::from_value(cp["state"].clone()).unwrap());
+    let mut f = cp["f"].as_f64().unwrap();
+    let c = client(port, "roof");
+    let next = c.info().unwrap()["next_seq"].as_u64().unwrap();
+    assert!(next == done + 1 || next == done + 2, "bridge at seq {next}, checkpoint at {done}");
+    let h = 1e-3;
+    let mut resumed = Vec::new();
+    for k in done..200 {
+        f = c.step(&step_req(k + 1, k as f64 * h, s.floor_acceleration(f))).unwrap().outputs[0];
+        s.step(h, 0.0, 0.0, f);
+        resumed.push([s.floor_displacement(), f]);
+    }
+    let lib = in_process(200, h);
+    assert_eq!(bits(&resumed), bits(&lib[done as usize..]));
+}
