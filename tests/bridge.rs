@@ -311,3 +311,97 @@ fn a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches() {
     let lib = in_process(200, h);
     assert_eq!(bits(&resumed), bits(&lib[done as usize..]));
 }
+
+fn tls_config(file: &str, certs: &Path, port: u16, listen: bool) -> zenoh::Config {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut z = zenoh::Config::from_file(root.join("examples/bridge").join(file)).unwrap();
+    let e = format!("[\"tls/localhost:{port}\"]");
+    z.insert_json5(if listen { "listen/endpoints" } else { "connect/endpoints" }, &e).unwrap();
+    z.insert_json5(if listen { "connect/endpoints" } else { "listen/endpoints" }, "[]").unwrap();
+    for k in ["root_ca_certificate", "listen_certificate", "listen_private_key", "connect_certificate", "connect_private_key"] {
+        let key = format!("transport/link/tls/{k}");
+        if let Ok(v) = z.get_json(&key)
+            && let Ok(Some(p)) = serde_json::from_str::<Option<String>>(&v)
+        {
+            let file = Path::new(&p).file_name().unwrap();
+            z.insert_json5(&key, &format!("{:?}", certs.join(file).display().to_string())).unwrap();
+        }
+    }
+    z
+}
+
+fn certs(name: &str, cn: &str) -> std::path::PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("certs").join(name);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bridge/make_certs.sh");
+    let st = std::process::Command::new("bash").arg(script).arg(&dir).arg(cn).status().unwrap();
+    assert!(st.success(), "make_certs.sh (openssl) failed");
+    dir
+}
+
+#[test]
+fn over_tls_only_clients_with_a_certificate_of_the_ca_can_step() {
+    let good = certs("good", "alice");
+    let other = certs("other-ca", "mallory");
+    let port = free_port();
+    let _b = Bridge::start(&config(&[("roof", &[("fill_level", 0.0)])]), tls_config("tls_bridge.json5", &good, port, true), quiet()).unwrap();
+    let connect = |z: zenoh::Config| Client::connect(z, "gsa", "roof", Duration::from_secs(3));
+    assert!(can_step(connect(tls_config("tls_client.json5", &good, port, false))), "a client of the CA could not step");
+    // Trusting the bridge's CA but presenting a certificate of another CA.
+    let mut foreign = tls_config("tls_client.json5", &other, port, false);
+    foreign
+        .insert_json5("transport/link/tls/root_ca_certificate", &format!("{:?}", good.join("ca.pem").display().to_string()))
+        .unwrap();
+    assert!(!can_step(connect(foreign)), "a client with another CA's certificate stepped");
+    let mut anonymous = tls_config("tls_client.json5", &good, port, false);
+    anonymous.insert_json5("transport/link/tls/connect_certificate", "null").unwrap();
+    anonymous.insert_json5("transport/link/tls/connect_private_key", "null").unwrap();
+    assert!(!can_step(connect(anonymous)), "a client without a certificate stepped");
+}
+
+#[test]
+fn the_python_client_couples_a_building_to_the_same_trajectory() {
+    let (_bridge, port) = serve(&[("roof", SMALL)]);
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bridge-python.csv");
+    crate::fmi::python("bridge_couple.py", &[
+        crate::fmi::fmus().to_str().unwrap(), &endpoint(port), "roof", "200", out.to_str().unwrap(),
+    ]);
+    let rows: Vec<[f64; 2]> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut it = l.split(',').map(|x| x.parse::<f64>().unwrap());
+            [it.next().unwrap(), it.next().unwrap()]
+        })
+        .collect();
+    let lib = in_process(200, 1e-3);
+    assert_eq!(rows.len(), lib.len());
+    // The FMU's modal damping matrix and the SDOF's c = 2 zeta sqrt(k m) agree to rounding.
+    let (xs, fs) = (0.02, lib.iter().map(|p| p[1].abs()).fold(0.0, f64::max));
+    let mut worst = [0.0f64; 2];
+    for (k, (p, l)) in rows.iter().zip(&lib).enumerate() {
+        worst = [worst[0].max((p[0] - l[0]).abs() / xs), worst[1].max((p[1] - l[1]).abs() / fs)];
+        assert!(worst[0] < 1e-9 && worst[1] < 1e-6, "step {k}: {p:?} vs {l:?}");
+    }
+    eprintln!("python client vs in process, worst relative difference in x and F: {worst:?}");
+}
+
+#[test]
+fn telemetry_is_published_every_n_steps() {
+    let (_bridge, port) = serve(&[("roof", &[("fill_level", 0.0)])]);
+    let z = local_config(&[], &[&endpoint(port)]).unwrap();
+    let session = zenoh::Wait::wait(zenoh::open(z)).unwrap();
+    let sub = zenoh::Wait::wait(session.declare_subscriber("gsa/roof/telemetry")).unwrap();
+    std::thread::sleep(Duration::from_millis(300)); // let the subscription reach the bridge
+    let c = client(port, "roof");
+    for k in 1..=30u64 {
+        c.step(&step_req(k, (k - 1) as f64 * 1e-3, 0.1)).unwrap();
+    }
+    let mut seqs = Vec::new();
+    while let Ok(Some(s)) = sub.recv_timeout(Duration::from_secs(2)) {
+        seqs.push(gsa::bridge::protocol::StepReply::decode(s.payload()).unwrap().seq);
+        if seqs.len() == 3 {
+            break;
+        }
+    }
+    assert_eq!(seqs, [10, 20, 30]);
+}

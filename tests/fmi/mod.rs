@@ -20,7 +20,7 @@ pub fn venv() -> &'static Path {
         let py = dir.join("bin/python");
         let ready = py.exists()
             && Command::new(&py)
-                .args(["-c", "import fmpy, ziglang"])
+                .args(["-c", "import fmpy, ziglang, zenoh"])
                 .status()
                 .is_ok_and(|s| s.success());
         if !ready {
