@@ -13,7 +13,11 @@ use std::time::{Duration, Instant};
 const SMALL: &[(&str, f64)] = &[("slice_length", 0.006), ("initial_angle", 0.1)];
 
 fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
 }
 
 fn endpoint(port: u16) -> String {
@@ -21,15 +25,19 @@ fn endpoint(port: u16) -> String {
 }
 
 fn config(instances: &[(&str, &[(&str, f64)])]) -> BridgeConfig {
-    let mut c = BridgeConfig::default();
-    c.instance = instances
-        .iter()
-        .map(|(id, p)| gsa::bridge::config::InstanceConfig {
-            id: id.to_string(),
-            parameters: p.iter().map(|(k, v)| (k.to_string(), *v)).collect::<BTreeMap<_, _>>(),
-        })
-        .collect();
-    c
+    BridgeConfig {
+        instance: instances
+            .iter()
+            .map(|(id, p)| gsa::bridge::config::InstanceConfig {
+                id: id.to_string(),
+                parameters: p
+                    .iter()
+                    .map(|(k, v)| (k.to_string(), *v))
+                    .collect::<BTreeMap<_, _>>(),
+            })
+            .collect(),
+        ..BridgeConfig::default()
+    }
 }
 
 fn quiet() -> gsa::bridge::server::Log {
@@ -87,7 +95,13 @@ fn in_process(n: u64, h: f64) -> Vec<[f64; 2]> {
 }
 
 fn step_req(seq: u64, t: f64, a_x: f64) -> StepRequest {
-    StepRequest { seq, t, dt: 1e-3, a_x, a_y: 0.0 }
+    StepRequest {
+        seq,
+        t,
+        dt: 1e-3,
+        a_x,
+        a_y: 0.0,
+    }
 }
 
 fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
@@ -99,7 +113,9 @@ fn a_building_coupled_through_the_bridge_matches_the_library_bit_for_bit() {
     let (bridge, port) = serve(&[("roof", SMALL)]);
     let c = client(port, "roof");
     let h = 1e-3;
-    let via = couple(200, h, |seq, t, a| c.step(&step_req(seq, t, a)).unwrap().outputs[0]);
+    let via = couple(200, h, |seq, t, a| {
+        c.step(&step_req(seq, t, a)).unwrap().outputs[0]
+    });
     let lib = in_process(200, h);
     assert_eq!(bits(&via), bits(&lib));
     assert!(lib.last().unwrap()[1].abs() > 1e-3);
@@ -131,7 +147,15 @@ fn a_repeated_seq_is_answered_without_stepping_and_a_gap_is_refused() {
     assert_eq!(seq, 3);
     let run = |c: &Client| -> Vec<Vec<f64>> {
         (3..40u64)
-            .map(|k| c.step(&step_req(k, (k - 1) as f64 * 1e-3, 0.5 * (k as f64 * 0.1).sin())).unwrap().outputs)
+            .map(|k| {
+                c.step(&step_req(
+                    k,
+                    (k - 1) as f64 * 1e-3,
+                    0.5 * (k as f64 * 0.1).sin(),
+                ))
+                .unwrap()
+                .outputs
+            })
             .collect()
     };
     let first = run(&c);
@@ -149,19 +173,48 @@ fn malformed_and_non_finite_inputs_get_error_replies_and_the_bridge_serves_on() 
     let c = client(port, "roof");
     let refused = |r: gsa::error::Result<gsa::bridge::protocol::StepReply>, needle: &str| {
         let e = r.unwrap_err().to_string();
-        assert!(e.contains("refused") && e.contains(needle), "expected a refusal about {needle:?}: {e}");
+        assert!(
+            e.contains("refused") && e.contains(needle),
+            "expected a refusal about {needle:?}: {e}"
+        );
     };
     refused(c.step_raw(vec![1, 2, 3]), "malformed step request");
     refused(c.step_raw(vec![0; 39]), "malformed step request");
     refused(c.step(&step_req(1, 0.0, f64::NAN)), "a_x");
     refused(c.step(&step_req(1, 0.0, f64::INFINITY)), "a_x");
-    refused(c.step(&StepRequest { a_y: f64::NEG_INFINITY, ..step_req(1, 0.0, 0.0) }), "a_y");
+    refused(
+        c.step(&StepRequest {
+            a_y: f64::NEG_INFINITY,
+            ..step_req(1, 0.0, 0.0)
+        }),
+        "a_y",
+    );
     refused(c.step(&step_req(1, 0.0, 1e9)), "a_x");
-    refused(c.step(&StepRequest { dt: 0.0, ..step_req(1, 0.0, 0.1) }), "communicationStepSize");
-    refused(c.step(&StepRequest { dt: f64::NAN, ..step_req(1, 0.0, 0.1) }), "communicationStepSize");
-    refused(c.step(&step_req(1, 0.5, 0.1)), "differs from the slave's time");
+    refused(
+        c.step(&StepRequest {
+            dt: 0.0,
+            ..step_req(1, 0.0, 0.1)
+        }),
+        "communicationStepSize",
+    );
+    refused(
+        c.step(&StepRequest {
+            dt: f64::NAN,
+            ..step_req(1, 0.0, 0.1)
+        }),
+        "communicationStepSize",
+    );
+    refused(
+        c.step(&step_req(1, 0.5, 0.1)),
+        "differs from the slave's time",
+    );
     let bad_state = c.restore(1, b"not a state");
-    assert!(bad_state.unwrap_err().to_string().contains("state not restored"));
+    assert!(
+        bad_state
+            .unwrap_err()
+            .to_string()
+            .contains("state not restored")
+    );
     // Nothing of that stepped: seq 1 is still next, and it works.
     let r = c.step(&step_req(1, 0.0, 0.1)).unwrap();
     assert_eq!((r.seq, r.t_end), (1, 1e-3));
@@ -173,9 +226,15 @@ fn example_zenoh(file: &str, listen: Option<u16>, connect: Option<u16>) -> zenoh
     let mut z = zenoh::Config::from_file(root.join("examples/bridge").join(file)).unwrap();
     let dict = root.join("examples/bridge/credentials.txt");
     if listen.is_some() {
-        z.insert_json5("transport/auth/usrpwd/dictionary_file", &format!("{:?}", dict.display().to_string())).unwrap();
+        z.insert_json5(
+            "transport/auth/usrpwd/dictionary_file",
+            &format!("{:?}", dict.display().to_string()),
+        )
+        .unwrap();
     }
-    let list = |p: Option<u16>| serde_json::to_string(&p.map(endpoint).into_iter().collect::<Vec<_>>()).unwrap();
+    let list = |p: Option<u16>| {
+        serde_json::to_string(&p.map(endpoint).into_iter().collect::<Vec<_>>()).unwrap()
+    };
     z.insert_json5("listen/endpoints", &list(listen)).unwrap();
     z.insert_json5("connect/endpoints", &list(connect)).unwrap();
     z
@@ -185,8 +244,10 @@ fn client_as(port: u16, id: &str, user: Option<(&str, &str)>) -> gsa::error::Res
     let mut z = example_zenoh("usrpwd_client.json5", None, Some(port));
     match user {
         Some((u, p)) => {
-            z.insert_json5("transport/auth/usrpwd/user", &format!("{u:?}")).unwrap();
-            z.insert_json5("transport/auth/usrpwd/password", &format!("{p:?}")).unwrap();
+            z.insert_json5("transport/auth/usrpwd/user", &format!("{u:?}"))
+                .unwrap();
+            z.insert_json5("transport/auth/usrpwd/password", &format!("{p:?}"))
+                .unwrap();
         }
         None => z.insert_json5("transport/auth/usrpwd", "{}").unwrap(),
     }
@@ -202,11 +263,28 @@ fn only_clients_with_the_right_credentials_and_permissions_can_step() {
     let empty: &[(&str, f64)] = &[("fill_level", 0.0)];
     // User and password.
     let port = free_port();
-    let _b = Bridge::start(&config(&[("roof", empty)]), example_zenoh("usrpwd_bridge.json5", Some(port), None), quiet()).unwrap();
-    assert!(!can_step(client_as(port, "roof", Some(("alice", "wrong")))), "wrong password stepped");
-    assert!(!can_step(client_as(port, "roof", Some(("mallory", "x")))), "unknown user stepped");
-    assert!(!can_step(client_as(port, "roof", None)), "anonymous client stepped");
-    assert!(can_step(client_as(port, "roof", Some(("alice", "alice-secret")))), "alice could not step");
+    let _b = Bridge::start(
+        &config(&[("roof", empty)]),
+        example_zenoh("usrpwd_bridge.json5", Some(port), None),
+        quiet(),
+    )
+    .unwrap();
+    assert!(
+        !can_step(client_as(port, "roof", Some(("alice", "wrong")))),
+        "wrong password stepped"
+    );
+    assert!(
+        !can_step(client_as(port, "roof", Some(("mallory", "x")))),
+        "unknown user stepped"
+    );
+    assert!(
+        !can_step(client_as(port, "roof", None)),
+        "anonymous client stepped"
+    );
+    assert!(
+        can_step(client_as(port, "roof", Some(("alice", "alice-secret")))),
+        "alice could not step"
+    );
 
     // Access control: alice may step `roof` only; bob, authenticated, nothing.
     let port = free_port();
@@ -216,9 +294,18 @@ fn only_clients_with_the_right_credentials_and_permissions_can_step() {
         quiet(),
     )
     .unwrap();
-    assert!(can_step(client_as(port, "roof", Some(("alice", "alice-secret")))), "alice could not step roof");
-    assert!(!can_step(client_as(port, "lobby", Some(("alice", "alice-secret")))), "alice stepped lobby");
-    assert!(!can_step(client_as(port, "roof", Some(("bob", "bob-secret")))), "bob stepped roof");
+    assert!(
+        can_step(client_as(port, "roof", Some(("alice", "alice-secret")))),
+        "alice could not step roof"
+    );
+    assert!(
+        !can_step(client_as(port, "lobby", Some(("alice", "alice-secret")))),
+        "alice stepped lobby"
+    );
+    assert!(
+        !can_step(client_as(port, "roof", Some(("bob", "bob-secret")))),
+        "bob stepped roof"
+    );
 }
 
 #[test]
@@ -234,7 +321,10 @@ fn a_client_whose_bridge_is_gone_gets_a_clear_error_within_its_timeout() {
     let waited = t0.elapsed();
     assert!(e.contains("no reply within"), "{e}");
     assert!(waited < Duration::from_secs(4), "waited {waited:?}");
-    assert!(!c.alive().unwrap(), "the liveliness token outlived the bridge");
+    assert!(
+        !c.alive().unwrap(),
+        "the liveliness token outlived the bridge"
+    );
 }
 
 /// The killed client of the test below: couples the strip through the bridge, writing a
@@ -246,7 +336,10 @@ fn killed_client(port: u16, checkpoint: &Path) {
     let (h, mut f) = (1e-3, 0.0);
     for k in 0..u64::MAX {
         let t = k as f64 * h;
-        f = c.step(&step_req(k + 1, t, s.floor_acceleration(f))).unwrap().outputs[0];
+        f = c
+            .step(&step_req(k + 1, t, s.floor_acceleration(f)))
+            .unwrap()
+            .outputs[0];
         s.step(h, 0.0, 0.0, f);
         let cp = serde_json::json!({ "seq": k + 1, "state": s.state(), "f": f });
         std::fs::write(checkpoint.with_extension("tmp"), cp.to_string()).unwrap();
@@ -261,7 +354,10 @@ fn killed_client(port: u16, checkpoint: &Path) {
 fn a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches() {
     if let Some(port) = std::env::var_os("GSA_BRIDGE_CHILD_PORT") {
         let port: u16 = port.to_str().unwrap().parse().unwrap();
-        killed_client(port, Path::new(&std::env::var_os("GSA_BRIDGE_CHECKPOINT").unwrap()));
+        killed_client(
+            port,
+            Path::new(&std::env::var_os("GSA_BRIDGE_CHECKPOINT").unwrap()),
+        );
         return;
     }
     let (_bridge, port) = serve(&[("roof", SMALL)]);
@@ -270,7 +366,11 @@ fn a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches() {
     let checkpoint = dir.join("checkpoint.json");
     let _ = std::fs::remove_file(&checkpoint);
     let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "bridge::a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches", "--nocapture"])
+        .args([
+            "--exact",
+            "bridge::a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches",
+            "--nocapture",
+        ])
         .env("GSA_BRIDGE_CHILD_PORT", port.to_string())
         .env("GSA_BRIDGE_CHECKPOINT", &checkpoint)
         .stderr(std::process::Stdio::piped())
@@ -286,25 +386,35 @@ fn a_client_killed_mid_run_is_resumed_by_a_new_one_and_the_run_matches() {
         if seq.is_some_and(|s| s >= 60) {
             break;
         }
-        assert!(t0.elapsed() < Duration::from_secs(120), "the child client did not get going");
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the child client did not get going"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     child.kill().unwrap();
     child.wait().unwrap();
     // A new client resumes from the checkpoint; if the bridge had stepped once more than the
     // checkpoint records, the repeated seq is answered from the cache, not stepped again.
-    let cp: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&checkpoint).unwrap()).unwrap();
+    let cp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&checkpoint).unwrap()).unwrap();
     let done = cp["seq"].as_u64().unwrap();
     let mut s = Structure::new(&StructureConfig::default()).unwrap();
     s.set_state(serde_json::from_value(cp["state"].clone()).unwrap());
     let mut f = cp["f"].as_f64().unwrap();
     let c = client(port, "roof");
     let next = c.info().unwrap()["next_seq"].as_u64().unwrap();
-    assert!(next == done + 1 || next == done + 2, "bridge at seq {next}, checkpoint at {done}");
+    assert!(
+        next == done + 1 || next == done + 2,
+        "bridge at seq {next}, checkpoint at {done}"
+    );
     let h = 1e-3;
     let mut resumed = Vec::new();
     for k in done..200 {
-        f = c.step(&step_req(k + 1, k as f64 * h, s.floor_acceleration(f))).unwrap().outputs[0];
+        f = c
+            .step(&step_req(k + 1, k as f64 * h, s.floor_acceleration(f)))
+            .unwrap()
+            .outputs[0];
         s.step(h, 0.0, 0.0, f);
         resumed.push([s.floor_displacement(), f]);
     }
@@ -316,24 +426,57 @@ fn tls_config(file: &str, certs: &Path, port: u16, listen: bool) -> zenoh::Confi
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut z = zenoh::Config::from_file(root.join("examples/bridge").join(file)).unwrap();
     let e = format!("[\"tls/localhost:{port}\"]");
-    z.insert_json5(if listen { "listen/endpoints" } else { "connect/endpoints" }, &e).unwrap();
-    z.insert_json5(if listen { "connect/endpoints" } else { "listen/endpoints" }, "[]").unwrap();
-    for k in ["root_ca_certificate", "listen_certificate", "listen_private_key", "connect_certificate", "connect_private_key"] {
+    z.insert_json5(
+        if listen {
+            "listen/endpoints"
+        } else {
+            "connect/endpoints"
+        },
+        &e,
+    )
+    .unwrap();
+    z.insert_json5(
+        if listen {
+            "connect/endpoints"
+        } else {
+            "listen/endpoints"
+        },
+        "[]",
+    )
+    .unwrap();
+    for k in [
+        "root_ca_certificate",
+        "listen_certificate",
+        "listen_private_key",
+        "connect_certificate",
+        "connect_private_key",
+    ] {
         let key = format!("transport/link/tls/{k}");
         if let Ok(v) = z.get_json(&key)
             && let Ok(Some(p)) = serde_json::from_str::<Option<String>>(&v)
         {
             let file = Path::new(&p).file_name().unwrap();
-            z.insert_json5(&key, &format!("{:?}", certs.join(file).display().to_string())).unwrap();
+            z.insert_json5(
+                &key,
+                &format!("{:?}", certs.join(file).display().to_string()),
+            )
+            .unwrap();
         }
     }
     z
 }
 
 fn certs(name: &str, cn: &str) -> std::path::PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("certs").join(name);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("certs")
+        .join(name);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bridge/make_certs.sh");
-    let st = std::process::Command::new("bash").arg(script).arg(&dir).arg(cn).status().unwrap();
+    let st = std::process::Command::new("bash")
+        .arg(script)
+        .arg(&dir)
+        .arg(cn)
+        .status()
+        .unwrap();
     assert!(st.success(), "make_certs.sh (openssl) failed");
     dir
 }
@@ -343,28 +486,56 @@ fn over_tls_only_clients_with_a_certificate_of_the_ca_can_step() {
     let good = certs("good", "alice");
     let other = certs("other-ca", "mallory");
     let port = free_port();
-    let _b = Bridge::start(&config(&[("roof", &[("fill_level", 0.0)])]), tls_config("tls_bridge.json5", &good, port, true), quiet()).unwrap();
+    let _b = Bridge::start(
+        &config(&[("roof", &[("fill_level", 0.0)])]),
+        tls_config("tls_bridge.json5", &good, port, true),
+        quiet(),
+    )
+    .unwrap();
     let connect = |z: zenoh::Config| Client::connect(z, "gsa", "roof", Duration::from_secs(3));
-    assert!(can_step(connect(tls_config("tls_client.json5", &good, port, false))), "a client of the CA could not step");
+    assert!(
+        can_step(connect(tls_config("tls_client.json5", &good, port, false))),
+        "a client of the CA could not step"
+    );
     // Trusting the bridge's CA but presenting a certificate of another CA.
     let mut foreign = tls_config("tls_client.json5", &other, port, false);
     foreign
-        .insert_json5("transport/link/tls/root_ca_certificate", &format!("{:?}", good.join("ca.pem").display().to_string()))
+        .insert_json5(
+            "transport/link/tls/root_ca_certificate",
+            &format!("{:?}", good.join("ca.pem").display().to_string()),
+        )
         .unwrap();
-    assert!(!can_step(connect(foreign)), "a client with another CA's certificate stepped");
+    assert!(
+        !can_step(connect(foreign)),
+        "a client with another CA's certificate stepped"
+    );
     let mut anonymous = tls_config("tls_client.json5", &good, port, false);
-    anonymous.insert_json5("transport/link/tls/connect_certificate", "null").unwrap();
-    anonymous.insert_json5("transport/link/tls/connect_private_key", "null").unwrap();
-    assert!(!can_step(connect(anonymous)), "a client without a certificate stepped");
+    anonymous
+        .insert_json5("transport/link/tls/connect_certificate", "null")
+        .unwrap();
+    anonymous
+        .insert_json5("transport/link/tls/connect_private_key", "null")
+        .unwrap();
+    assert!(
+        !can_step(connect(anonymous)),
+        "a client without a certificate stepped"
+    );
 }
 
 #[test]
 fn the_python_client_couples_a_building_to_the_same_trajectory() {
     let (_bridge, port) = serve(&[("roof", SMALL)]);
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bridge-python.csv");
-    crate::fmi::python("bridge_couple.py", &[
-        crate::fmi::fmus().to_str().unwrap(), &endpoint(port), "roof", "200", out.to_str().unwrap(),
-    ]);
+    crate::fmi::python(
+        "bridge_couple.py",
+        &[
+            crate::fmi::fmus().to_str().unwrap(),
+            &endpoint(port),
+            "roof",
+            "200",
+            out.to_str().unwrap(),
+        ],
+    );
     let rows: Vec<[f64; 2]> = std::fs::read_to_string(&out)
         .unwrap()
         .lines()
@@ -379,8 +550,14 @@ fn the_python_client_couples_a_building_to_the_same_trajectory() {
     let (xs, fs) = (0.02, lib.iter().map(|p| p[1].abs()).fold(0.0, f64::max));
     let mut worst = [0.0f64; 2];
     for (k, (p, l)) in rows.iter().zip(&lib).enumerate() {
-        worst = [worst[0].max((p[0] - l[0]).abs() / xs), worst[1].max((p[1] - l[1]).abs() / fs)];
-        assert!(worst[0] < 1e-9 && worst[1] < 1e-6, "step {k}: {p:?} vs {l:?}");
+        worst = [
+            worst[0].max((p[0] - l[0]).abs() / xs),
+            worst[1].max((p[1] - l[1]).abs() / fs),
+        ];
+        assert!(
+            worst[0] < 1e-9 && worst[1] < 1e-6,
+            "step {k}: {p:?} vs {l:?}"
+        );
     }
     eprintln!("python client vs in process, worst relative difference in x and F: {worst:?}");
 }
@@ -398,7 +575,11 @@ fn telemetry_is_published_every_n_steps() {
     }
     let mut seqs = Vec::new();
     while let Ok(Some(s)) = sub.recv_timeout(Duration::from_secs(2)) {
-        seqs.push(gsa::bridge::protocol::StepReply::decode(s.payload()).unwrap().seq);
+        seqs.push(
+            gsa::bridge::protocol::StepReply::decode(s.payload())
+                .unwrap()
+                .seq,
+        );
         if seqs.len() == 3 {
             break;
         }

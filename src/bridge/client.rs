@@ -18,11 +18,21 @@ pub struct Client {
 impl Client {
     /// Opens a zenoh session with `config` for instance `id` under `prefix`; every request
     /// waits at most `timeout` for its reply.
-    pub fn connect(config: zenoh::Config, prefix: &str, id: &str, timeout: Duration) -> Result<Client> {
+    pub fn connect(
+        config: zenoh::Config,
+        prefix: &str,
+        id: &str,
+        timeout: Duration,
+    ) -> Result<Client> {
         let session = zenoh::open(config)
             .wait()
             .map_err(|e| Error::Bridge(format!("opening the zenoh session: {e}")))?;
-        Ok(Client { session, prefix: prefix.into(), id: id.into(), timeout })
+        Ok(Client {
+            session,
+            prefix: prefix.into(),
+            id: id.into(),
+            timeout,
+        })
     }
 
     fn query(&self, what: &str, payload: Option<ZBytes>) -> Result<ZBytes> {
@@ -36,7 +46,8 @@ impl Client {
             Ok(r) => match r.result() {
                 Ok(sample) => Ok(sample.payload().clone()),
                 Err(e) => {
-                    let msg: String = z_deserialize(e.payload()).unwrap_or_else(|_| "(unreadable error)".into());
+                    let msg: String =
+                        z_deserialize(e.payload()).unwrap_or_else(|_| "(unreadable error)".into());
                     Err(Error::Bridge(format!("{k}: refused: {msg}")))
                 }
             },

@@ -76,8 +76,7 @@ impl Default for BridgeConfig {
 
 fn segment_ok(s: &str) -> bool {
     !s.is_empty()
-        && s
-            .chars()
+        && s.chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
@@ -93,7 +92,11 @@ impl BridgeConfig {
             ));
         }
         if self.instance.is_empty() {
-            return Err(ConfigError::new("instance", "[]", "must list at least one instance"));
+            return Err(ConfigError::new(
+                "instance",
+                "[]",
+                "must list at least one instance",
+            ));
         }
         for (k, i) in self.instance.iter().enumerate() {
             if !segment_ok(&i.id) {
@@ -104,15 +107,27 @@ impl BridgeConfig {
                 ));
             }
             if self.instance[..k].iter().any(|o| o.id == i.id) {
-                return Err(ConfigError::new(format!("instance[{k}].id"), &i.id, "must be unique"));
+                return Err(ConfigError::new(
+                    format!("instance[{k}].id"),
+                    &i.id,
+                    "must be unique",
+                ));
             }
             for (name, value) in &i.parameters {
                 let field = format!("instance[{k}].parameters.{name}");
                 let Some((_, var)) = MODEL.by_name(name) else {
-                    return Err(ConfigError::new(field, name, "is not a parameter of GranularAbsorber (see `gsa fmu info`)"));
+                    return Err(ConfigError::new(
+                        field,
+                        name,
+                        "is not a parameter of GranularAbsorber (see `gsa fmu info`)",
+                    ));
                 };
                 if var.causality != Causality::Parameter {
-                    return Err(ConfigError::new(field, name, "is not a parameter (an input, output or calculated value)"));
+                    return Err(ConfigError::new(
+                        field,
+                        name,
+                        "is not a parameter (an input, output or calculated value)",
+                    ));
                 }
                 var.check(*value)
                     .map_err(|e| ConfigError::new(field, value, e.to_string()))?;

@@ -23,7 +23,15 @@ pub fn local_config(listen: &[&str], connect: &[&str]) -> crate::error::Result<z
     };
     set(&mut c, "mode", "\"peer\"".into())?;
     set(&mut c, "scouting/multicast/enabled", "false".into())?;
-    set(&mut c, "listen/endpoints", serde_json::to_string(listen).unwrap_or_default())?;
-    set(&mut c, "connect/endpoints", serde_json::to_string(connect).unwrap_or_default())?;
+    set(
+        &mut c,
+        "listen/endpoints",
+        serde_json::to_string(listen).unwrap_or_default(),
+    )?;
+    set(
+        &mut c,
+        "connect/endpoints",
+        serde_json::to_string(connect).unwrap_or_default(),
+    )?;
     Ok(c)
 }

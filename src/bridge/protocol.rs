@@ -59,7 +59,13 @@ impl StepRequest {
                 b.len()
             )
         })?;
-        Ok(StepRequest { seq, t, dt, a_x, a_y })
+        Ok(StepRequest {
+            seq,
+            t,
+            dt,
+            a_x,
+            a_y,
+        })
     }
 }
 
@@ -72,7 +78,11 @@ impl StepReply {
     pub fn decode(b: &ZBytes) -> Result<Self, String> {
         let (seq, t_end, outputs): (u64, f64, Vec<f64>) =
             z_deserialize(b).map_err(|_| "malformed step reply".to_string())?;
-        Ok(StepReply { seq, t_end, outputs })
+        Ok(StepReply {
+            seq,
+            t_end,
+            outputs,
+        })
     }
 }
 

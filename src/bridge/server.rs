@@ -84,7 +84,10 @@ impl Served {
 
     fn step(&mut self, q: &Query) {
         let Some(payload) = q.payload() else {
-            return self.refuse(q, "a step request needs a payload (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y)".into());
+            return self.refuse(
+                q,
+                "a step request needs a payload (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y)".into(),
+            );
         };
         let req = match StepRequest::decode(payload) {
             Ok(r) => r,
@@ -101,13 +104,25 @@ impl Served {
                 // A retry after a lost reply: answer again, do not step again.
                 return Self::reply(q, bytes.clone());
             }
-            return self.refuse(q, format!("seq {} was already stepped with other inputs", req.seq));
+            return self.refuse(
+                q,
+                format!("seq {} was already stepped with other inputs", req.seq),
+            );
         }
         if req.seq != self.next_seq {
-            return self.refuse(q, format!("seq {} out of order: expected seq {}", req.seq, self.next_seq));
+            return self.refuse(
+                q,
+                format!(
+                    "seq {} out of order: expected seq {}",
+                    req.seq, self.next_seq
+                ),
+            );
         }
         if let Some(f) = &self.failed {
-            return self.refuse(q, format!("the instance failed ({f}): reset it or restore a state"));
+            return self.refuse(
+                q,
+                format!("the instance failed ({f}): reset it or restore a state"),
+            );
         }
         // Check both inputs before setting either: a refused step changes nothing.
         let (ix, iy) = (MODEL.index("a_x"), MODEL.index("a_y"));
@@ -120,7 +135,9 @@ impl Served {
         let _ = self.slave.set(iy, req.a_y);
         match self.slave.step(req.t, req.dt) {
             Ok(()) => {}
-            Err(e @ (Error::Input { .. } | Error::State(_))) => return self.refuse(q, e.to_string()),
+            Err(e @ (Error::Input { .. } | Error::State(_))) => {
+                return self.refuse(q, e.to_string());
+            }
             Err(e) => {
                 self.failed = Some(e.to_string());
                 return self.refuse(q, format!("step failed: {e}"));
@@ -150,7 +167,13 @@ impl Served {
             })
         };
         let pick = |c: Causality| -> Vec<serde_json::Value> {
-            MODEL.variables.iter().enumerate().filter(|(_, v)| v.causality == c).map(|(i, v)| var(v, i)).collect()
+            MODEL
+                .variables
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == c)
+                .map(|(i, v)| var(v, i))
+                .collect()
         };
         let info = serde_json::json!({
             "id": self.id,
@@ -176,7 +199,11 @@ impl Served {
     fn reset(&mut self, q: &Query) {
         let inst = InstanceConfig {
             id: self.id.clone(),
-            parameters: self.params.iter().map(|(i, v)| (MODEL.variables[*i].name.to_string(), *v)).collect(),
+            parameters: self
+                .params
+                .iter()
+                .map(|(i, v)| (MODEL.variables[*i].name.to_string(), *v))
+                .collect(),
         };
         match build(&inst, &self.log) {
             Ok((slave, _)) => {
@@ -197,7 +224,12 @@ impl Served {
         };
         let (seq, bytes): (u64, Vec<u8>) = match z_deserialize(payload) {
             Ok(x) => x,
-            Err(_) => return self.refuse(q, "malformed state: expected (u64 next_seq, list<u8> state)".into()),
+            Err(_) => {
+                return self.refuse(
+                    q,
+                    "malformed state: expected (u64 next_seq, list<u8> state)".into(),
+                );
+            }
         };
         let restored = SlaveState::from_bytes(&bytes).and_then(|s| self.slave.set_state(&s));
         match restored {
@@ -222,8 +254,15 @@ impl Bridge {
             let (slave, params) = build(inst, &log)?;
             built.push((inst.id.clone(), slave, params));
         }
-        let session = zenoh::open(zenoh_config).wait().map_err(|e| transport("opening the zenoh session", e))?;
-        let mut b = Bridge { session: None, queryables: Vec::new(), tokens: Vec::new(), workers: Vec::new() };
+        let session = zenoh::open(zenoh_config)
+            .wait()
+            .map_err(|e| transport("opening the zenoh session", e))?;
+        let mut b = Bridge {
+            session: None,
+            queryables: Vec::new(),
+            tokens: Vec::new(),
+            workers: Vec::new(),
+        };
         let prefix = &cfg.bridge.prefix;
         for (id, slave, params) in built {
             let (tx, rx) = mpsc::channel::<Job>();
@@ -265,7 +304,9 @@ impl Bridge {
                 telemetry: Some(telemetry),
                 log: log.clone(),
             };
-            log(&format!("serving {prefix}/{id}/{{step,info,reset,state,telemetry}}"));
+            log(&format!(
+                "serving {prefix}/{id}/{{step,info,reset,state,telemetry}}"
+            ));
             b.workers.push(std::thread::spawn(move || {
                 while let Ok(job) = rx.recv() {
                     // A panic in one request must not take the instance down unanswered.
@@ -303,7 +344,9 @@ impl Bridge {
             let _ = w.join();
         }
         if let Some(s) = self.session.take() {
-            s.close().wait().map_err(|e| transport("closing the session", e))?;
+            s.close()
+                .wait()
+                .map_err(|e| transport("closing the session", e))?;
         }
         Ok(())
     }

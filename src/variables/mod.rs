@@ -422,6 +422,28 @@ const fn base(
     }
 }
 
+/// A fixed parameter of `kind` with start and range.
+const fn ranged(
+    name: &'static str,
+    vr: u32,
+    kind: Kind,
+    range: [f64; 3],
+    description: &'static str,
+) -> Variable {
+    let mut v = base(
+        name,
+        vr,
+        kind,
+        Causality::Parameter,
+        Variability::Fixed,
+        description,
+    );
+    v.start = Some(range[0]);
+    v.min = Some(range[1]);
+    v.max = Some(range[2]);
+    v
+}
+
 /// A fixed Real parameter with start, range and unit.
 pub(crate) const fn param(
     name: &'static str,
@@ -432,17 +454,7 @@ pub(crate) const fn param(
     unit: &'static str,
     description: &'static str,
 ) -> Variable {
-    let mut v = base(
-        name,
-        vr,
-        Kind::Real,
-        Causality::Parameter,
-        Variability::Fixed,
-        description,
-    );
-    v.start = Some(start);
-    v.min = Some(min);
-    v.max = Some(max);
+    let mut v = ranged(name, vr, Kind::Real, [start, min, max], description);
     v.unit = Some(unit);
     v
 }
@@ -456,18 +468,7 @@ pub(crate) const fn int_param(
     max: f64,
     description: &'static str,
 ) -> Variable {
-    let mut v = base(
-        name,
-        vr,
-        Kind::Integer,
-        Causality::Parameter,
-        Variability::Fixed,
-        description,
-    );
-    v.start = Some(start);
-    v.min = Some(min);
-    v.max = Some(max);
-    v
+    ranged(name, vr, Kind::Integer, [start, min, max], description)
 }
 
 /// A continuous Real input, start 0, within +-bound.

@@ -1,5 +1,6 @@
 //! `gsa`: the command line. Thin: reads TOML, calls the library's jobs, writes CSV/SVG/JSON.
 
+mod bridge;
 mod fmu;
 
 use anyhow::{Context, Result};
@@ -113,6 +114,15 @@ enum Cmd {
         /// Also connect to this endpoint, e.g. a router's tcp/10.0.0.1:7447 (repeatable).
         #[arg(long)]
         connect: Vec<String>,
+    },
+    /// Round-trip time of the bridge on loopback (empty container: only the transport).
+    BridgeBench {
+        /// Steps timed.
+        #[arg(long, default_value_t = 5000)]
+        steps: usize,
+        /// Also time the Python client (examples/gsa_zenoh.py) with this Python.
+        #[arg(long)]
+        python: Option<PathBuf>,
     },
     /// DEM throughput on the drum slice at 1x, 10x, 100x grains, 1 and 2 threads.
     Bench {
@@ -426,7 +436,8 @@ fn main() -> Result<()> {
             zenoh,
             listen,
             connect,
-        } => bridge(config, zenoh, listen, connect),
+        } => bridge::serve(config, zenoh, listen, connect),
+        Cmd::BridgeBench { steps, python } => bridge::bench(steps, python),
         Cmd::Bench {
             scales,
             threads,
@@ -547,41 +558,4 @@ fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
         );
         println!("plot: {}", plot.display());
     })
-}
-
-/// `gsa bridge`: start, serve until SIGINT/SIGTERM, stop cleanly.
-fn bridge(
-    config: Option<PathBuf>,
-    zenoh: Option<PathBuf>,
-    listen: Vec<String>,
-    connect: Vec<String>,
-) -> Result<()> {
-    let cfg: gsa::bridge::BridgeConfig = match &config {
-        Some(p) => jobs::read_toml(&p.display().to_string())?,
-        None => Default::default(),
-    };
-    let mut z = match &zenoh {
-        Some(p) => ::zenoh::Config::from_file(p)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
-        None => ::zenoh::Config::default(),
-    };
-    for (key, list) in [("listen/endpoints", &listen), ("connect/endpoints", &connect)] {
-        if !list.is_empty() {
-            z.insert_json5(key, &serde_json::to_string(list)?)
-                .map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
-        }
-    }
-    let (tx, rx) = std::sync::mpsc::channel();
-    ctrlc::set_handler(move || {
-        let _ = tx.send(());
-    })
-    .context("installing the SIGINT/SIGTERM handler")?;
-    let log: gsa::bridge::server::Log = std::sync::Arc::new(|m: &str| eprintln!("gsa bridge: {m}"));
-    let b = gsa::bridge::Bridge::start(&cfg, z, log)?;
-    eprintln!("gsa bridge: ready (SIGINT or SIGTERM stops it)");
-    let _ = rx.recv();
-    eprintln!("gsa bridge: stopping");
-    b.stop()?;
-    eprintln!("gsa bridge: stopped");
-    Ok(())
 }
