@@ -29,6 +29,7 @@ fn config(instances: &[(&str, &[(&str, f64)])]) -> BridgeConfig {
         instance: instances
             .iter()
             .map(|(id, p)| gsa::bridge::config::InstanceConfig {
+                absorber_file: None,
                 id: id.to_string(),
                 parameters: p
                     .iter()
@@ -585,4 +586,90 @@ fn telemetry_is_published_every_n_steps() {
         }
     }
     assert_eq!(seqs, [10, 20, 30]);
+}
+
+#[test]
+fn absorber_files_of_the_cli_become_table_parameters_and_back() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for f in [
+        "lab_prototype_1pct.toml",
+        "lab_prototype_empty.toml",
+        "el_centro_5storey.toml",
+    ] {
+        let inst = gsa::bridge::config::InstanceConfig {
+            id: "x".into(),
+            absorber_file: Some(root.join("examples").join(f).display().to_string()),
+            ..Default::default()
+        };
+        let params = inst.resolved().unwrap_or_else(|e| panic!("{f}: {e}"));
+        let mut values = gsa::variables::absorber::MODEL.start_values();
+        for (k, v) in &params {
+            values[gsa::variables::absorber::MODEL.index(k)] = *v;
+        }
+        let back = gsa::cosim::absorber_config(&values);
+        #[derive(serde::Deserialize)]
+        struct W {
+            absorber: AbsorberConfig,
+        }
+        let mut cfg =
+            gsa::jobs::read_toml::<W>(&root.join("examples").join(f).display().to_string())
+                .unwrap()
+                .absorber;
+        if cfg.charge.charge_mass_kg.is_none() {
+            cfg.charge.fill_level.get_or_insert(0.01);
+        }
+        assert_eq!(back, cfg, "{f}");
+    }
+    // What the co-simulation model does not have is named.
+    let inst = gsa::bridge::config::InstanceConfig {
+        id: "x".into(),
+        absorber_file: Some(
+            root.join("examples/rolldown_35deg.toml")
+                .display()
+                .to_string(),
+        ),
+        ..Default::default()
+    };
+    let e = inst.resolved().unwrap_err().to_string();
+    assert!(e.contains("track.kind"), "{e}");
+}
+
+#[test]
+fn gsa_bridge_stops_cleanly_on_sigterm() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bridge-sigterm");
+    std::fs::create_dir_all(&dir).unwrap();
+    let toml = dir.join("bridge.toml");
+    std::fs::write(
+        &toml,
+        "[[instance]]\nid = \"roof\"\nparameters = { fill_level = 0.0 }\n",
+    )
+    .unwrap();
+    let port = free_port();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
+        .args(["bridge", "--config"])
+        .arg(&toml)
+        .args(["--listen", &endpoint(port)])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let z = local_config(&[], &[&endpoint(port)]).unwrap();
+    let c = Client::connect(z, "gsa", "roof", Duration::from_secs(2)).unwrap();
+    let t0 = Instant::now();
+    while c.info().is_err() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the bridge did not come up"
+        );
+    }
+    c.step(&step_req(1, 0.0, 0.1)).unwrap();
+    let st = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {err}", out.status);
+    assert!(err.contains("stopped"), "{err}");
+    assert!(!c.alive().unwrap());
 }

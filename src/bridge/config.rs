@@ -9,6 +9,11 @@
 //! [[instance]]
 //! id = "roof"
 //! parameters = { slice_length = 0.02, track_radius = 0.35 }
+//!
+//! [[instance]]
+//! id = "prototype"
+//! absorber_file = "examples/lab_prototype_1pct.toml"   # an absorber TOML of the CLI
+//! parameters = { slice_length = 0.02 }                 # over the file's values
 //! ```
 
 use crate::error::ConfigError;
@@ -48,20 +53,56 @@ impl Default for BridgeSettings {
 }
 
 /// One served absorber.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InstanceConfig {
     /// Its id, the key segment after the prefix: letters, digits, '-' and '_'.
     pub id: String,
-    /// Parameters by variable-table name (SI units); the others keep their defaults.
+    /// An absorber TOML of the CLI (e.g. examples/lab_prototype_1pct.toml, a file with an
+    /// `[absorber]` table or the absorber keys at the top), read first; relative to the
+    /// working directory.
+    #[serde(default)]
+    pub absorber_file: Option<String>,
+    /// Parameters by variable-table name (SI units), over the file's; the others keep their
+    /// defaults.
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
+}
+
+impl InstanceConfig {
+    /// The parameters: the absorber file's (if any), then `parameters` over them.
+    pub fn resolved(&self) -> crate::error::Result<BTreeMap<String, f64>> {
+        let mut out = BTreeMap::new();
+        if let Some(f) = &self.absorber_file {
+            let text = std::fs::read_to_string(f).map_err(|e| crate::error::Error::Io {
+                path: f.clone(),
+                source: e,
+            })?;
+            #[derive(Deserialize)]
+            struct Wrapped {
+                absorber: crate::config::AbsorberConfig,
+            }
+            let cfg = crate::jobs::parse_toml::<Wrapped>(&text)
+                .map(|w| w.absorber)
+                .or_else(|_| crate::jobs::parse_toml::<crate::config::AbsorberConfig>(&text))
+                .map_err(|m| crate::error::Error::Parse {
+                    path: f.clone(),
+                    message: m,
+                })?;
+            cfg.validate()?;
+            for (k, v) in crate::cosim::absorber_parameters(&cfg)? {
+                out.insert(k.to_string(), v);
+            }
+        }
+        out.extend(self.parameters.iter().map(|(k, v)| (k.clone(), *v)));
+        Ok(out)
+    }
 }
 
 fn default_instances() -> Vec<InstanceConfig> {
     vec![InstanceConfig {
         id: "absorber".into(),
-        parameters: BTreeMap::new(),
+        ..InstanceConfig::default()
     }]
 }
 

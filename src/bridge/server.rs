@@ -51,8 +51,8 @@ struct Served {
 fn build(inst: &InstanceConfig, log: &Log) -> Result<(Slave, Vec<(usize, f64)>)> {
     let mut slave = Slave::new(&MODEL);
     let mut params = Vec::new();
-    for (name, v) in &inst.parameters {
-        let (i, _) = MODEL.by_name(name).expect("validated");
+    for (name, v) in &inst.resolved()? {
+        let (i, _) = MODEL.by_name(name).expect("table names, validated");
         slave.set(i, *v)?;
         params.push((i, *v));
     }
@@ -199,6 +199,7 @@ impl Served {
     fn reset(&mut self, q: &Query) {
         let inst = InstanceConfig {
             id: self.id.clone(),
+            absorber_file: None,
             parameters: self
                 .params
                 .iter()

@@ -249,3 +249,95 @@ impl Model for AbsorberModel {
         Ok(())
     }
 }
+
+/// The parameter values (by table name) that describe `cfg`, the inverse of [`config`]. The
+/// co-simulation model has the circular track and the rolling container only, and the solver
+/// settings of the table: the error names the first key it cannot carry.
+pub fn parameters_from_config(cfg: &AbsorberConfig) -> Result<Vec<(&'static str, f64)>> {
+    let no = |field: &str, why: &str| -> Error {
+        ConfigError::new(field, "set", why.to_string()).into()
+    };
+    let defaults = AbsorberConfig::default();
+    let TrackConfig::Circular {
+        radius_m,
+        rolling_loss_n_s_m,
+    } = cfg.track
+    else {
+        return Err(no(
+            "track.kind",
+            "the co-simulation model has the circular track only",
+        ));
+    };
+    if cfg.motion != defaults.motion {
+        return Err(no(
+            "motion.kind",
+            "the co-simulation model is the rolling container",
+        ));
+    }
+    if cfg.charge.grain_count.is_some() {
+        return Err(no(
+            "charge.grain_count",
+            "give fill_level or charge_mass_kg instead",
+        ));
+    }
+    if cfg.material.k_t_ratio != defaults.material.k_t_ratio {
+        return Err(no(
+            "material.k_t_ratio",
+            "is not a parameter of the co-simulation model",
+        ));
+    }
+    let s = &cfg.solver;
+    let d = &defaults.solver;
+    for (f, a, b) in [
+        ("solver.dt_fraction", s.dt_fraction, d.dt_fraction),
+        ("solver.empty_dt_s", s.empty_dt_s, d.empty_dt_s),
+        ("solver.skin_fraction", s.skin_fraction, d.skin_fraction),
+        ("initial.speed_m_s", cfg.initial.speed_m_s, 0.0),
+    ] {
+        if a != b {
+            return Err(no(
+                f,
+                "is not a parameter of the co-simulation model; leave it at its default",
+            ));
+        }
+    }
+    if cfg.charge.seed > i32::MAX as u64 {
+        return Err(
+            ConfigError::new("charge.seed", cfg.charge.seed, "must be <= 2147483647 here").into(),
+        );
+    }
+    let c = &cfg.container;
+    let polar = match (c.polar_moment_kg_m2, c.end_cap_thickness_m) {
+        (None, None) => 0.0,
+        _ => c.polar_moment(),
+    };
+    let m = &cfg.material;
+    Ok(vec![
+        ("track_radius", radius_m),
+        ("track_rolling_loss", rolling_loss_n_s_m),
+        ("outer_radius", c.outer_radius_m),
+        ("inner_radius", c.inner_radius_m),
+        ("length", c.length_m),
+        ("container_mass", c.mass_kg),
+        ("polar_moment", polar),
+        ("fill_level", cfg.charge.fill_level.unwrap_or(0.01)),
+        ("charge_mass_set", cfg.charge.charge_mass_kg.unwrap_or(0.0)),
+        ("diameter_min", cfg.charge.diameter_min_m),
+        ("diameter_max", cfg.charge.diameter_max_m),
+        ("grain_density", cfg.charge.density_kg_m3),
+        ("bulk_density", cfg.charge.bulk_density_kg_m3),
+        ("k_n", m.k_n_n_m),
+        ("restitution", m.restitution),
+        ("wall_restitution", m.wall_restitution.unwrap_or(0.0)),
+        ("friction", m.friction),
+        ("wall_friction", m.wall_friction),
+        ("rolling_friction", m.rolling_friction),
+        ("dem_time_step", s.dt_s),
+        ("slice_length", cfg.charge.slice_length_m.unwrap_or(0.0)),
+        ("initial_angle", cfg.initial.angle_rad),
+        ("settle_max_time", s.settle_max_s),
+        ("settle_speed", s.settle_speed_m_s),
+        ("seed", cfg.charge.seed as f64),
+        ("threads", s.threads as f64),
+    ])
+}

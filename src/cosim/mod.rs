@@ -12,6 +12,7 @@ mod absorber;
 mod building;
 
 pub use absorber::config as absorber_config;
+pub use absorber::parameters_from_config as absorber_parameters;
 pub use building::config as building_config;
 
 use crate::error::{Error, Result};
