@@ -38,6 +38,7 @@ pub mod jobs;
 pub mod model_description;
 pub mod rng;
 pub mod structure;
+pub mod study;
 pub mod variables;
 
 /// Three-vector of f64 (SI units of whatever it holds).

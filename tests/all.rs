@@ -8,3 +8,4 @@ mod fmi;
 mod jobs;
 mod layers;
 mod structure;
+mod study;

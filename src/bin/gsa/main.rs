@@ -2,6 +2,7 @@
 
 mod bridge;
 mod fmu;
+mod tune;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -123,6 +124,26 @@ enum Cmd {
         /// Also time the Python client (examples/gsa_zenoh.py) with this Python.
         #[arg(long)]
         python: Option<PathBuf>,
+    },
+    /// The track radius that tunes the container (charge included) to a frequency, the mass
+    /// ratios and the classical TMD baselines.
+    Tune {
+        /// Target frequency (Hz); default: the structure's first mode.
+        #[arg(long)]
+        frequency: Option<f64>,
+        /// TOML with an [absorber] table (and optionally [structure]); the lab prototype when
+        /// omitted.
+        #[arg(long, short)]
+        config: Option<PathBuf>,
+        /// TOML with a [structure] table (overrides the one in --config).
+        #[arg(long)]
+        structure_config: Option<PathBuf>,
+        /// Also find the radius by simulated free rolls (secant iterations; minutes).
+        #[arg(long)]
+        measure: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// DEM throughput on the drum slice at 1x, 10x, 100x grains, 1 and 2 threads.
     Bench {
@@ -438,6 +459,13 @@ fn main() -> Result<()> {
             connect,
         } => bridge::serve(config, zenoh, listen, connect),
         Cmd::BridgeBench { steps, python } => bridge::bench(steps, python),
+        Cmd::Tune {
+            frequency,
+            config,
+            structure_config,
+            measure,
+            json,
+        } => tune::tune(frequency, config, structure_config, measure, json),
         Cmd::Bench {
             scales,
             threads,

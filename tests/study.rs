@@ -1,0 +1,71 @@
+//! Studies: the classical TMD baseline against a numerical optimisation of the exact 2-DOF
+//! response.
+
+use gsa::study::tmd::{self, Excitation};
+
+#[test]
+fn tmd_formulas_equal_a_numerical_optimisation_of_the_exact_two_dof_response() {
+    for mu in [0.01, 0.05, 0.1] {
+        for e in [
+            Excitation::HarmonicForce,
+            Excitation::RandomForce,
+            Excitation::RandomGround,
+        ] {
+            let formula = tmd::optimal(mu, e);
+            let num = tmd::optimise(mu, e);
+            eprintln!("mu {mu} {e:?}: formula {formula:?}, numerical {num:?}");
+            let rel = |a: f64, b: f64| (a - b).abs() / b;
+            assert!(
+                rel(formula.frequency_ratio, num.frequency_ratio) < 1e-4,
+                "{mu} {e:?} f"
+            );
+            assert!(
+                rel(formula.damping_ratio, num.damping_ratio) < 1e-4,
+                "{mu} {e:?} zeta"
+            );
+        }
+        // Den Hartog's classical fixed points: exact in f for equal fixed points, close in zeta.
+        let (dh, exact) = (tmd::den_hartog(mu), tmd::harmonic_force(mu));
+        assert!((dh.damping_ratio - exact.damping_ratio).abs() < 0.05 * exact.damping_ratio);
+    }
+}
+
+#[test]
+fn the_tuned_track_radius_brackets_the_measured_frequency_of_the_charged_container() {
+    use gsa::study::tune;
+    // Empty: the radius gives the target exactly through the library's own frequency formula.
+    let mut empty = gsa::config::AbsorberConfig::default();
+    empty.charge.fill_level = Some(0.0);
+    let t = tune::tune(&empty, 0.585).unwrap();
+    empty.track = gsa::config::TrackConfig::Circular {
+        radius_m: t.radius_empty_m,
+        rolling_loss_n_s_m: 0.0,
+    };
+    let f = gsa::absorber::container_frequency(&empty).unwrap();
+    assert!((f - 0.585).abs() < 1e-9, "empty container at {f} Hz");
+    let measured = tune::measure(&empty, 0.02, 2).unwrap();
+    assert!(
+        (measured - 0.585).abs() < 2e-3 * 0.585,
+        "empty container measured at {measured} Hz"
+    );
+
+    // Charged (a 6 mm slice at 3 %): on any track the measured frequency lies between the
+    // sliding and the rigid limit (at this small amplitude, close to the rigid one).
+    let mut c = gsa::config::AbsorberConfig::default();
+    c.charge.fill_level = Some(0.03);
+    c.charge.slice_length_m = Some(0.006);
+    let t = tune::tune(&c, 0.585).unwrap();
+    eprintln!("{t:?}");
+    assert!(t.charge.depth_m > 0.0 && t.charge.depth_m < c.container.inner_radius_m);
+    for r in [t.radius_sliding_m, 0.7] {
+        let (f_s, f_r) = tune::limits(&c, &t.charge, r);
+        let mut cr = c.clone();
+        cr.track = gsa::config::TrackConfig::Circular {
+            radius_m: r,
+            rolling_loss_n_s_m: 0.0,
+        };
+        let f = tune::measure(&cr, 0.02, 1).unwrap();
+        eprintln!("track {r:.4} m: sliding {f_s:.4} Hz, measured {f:.4} Hz, rigid {f_r:.4} Hz");
+        assert!(f_s < f && f < f_r, "{f_s} < {f} < {f_r}");
+    }
+}
