@@ -99,12 +99,7 @@ pub fn charge(cfg: &AbsorberConfig) -> Result<Charge> {
         .fold(V3::zeros(), |s, (p, w)| s + p * *w)
         / m;
     let mut i = 0.0;
-    for ((p, w), (r, j)) in g
-        .pos
-        .iter()
-        .zip(&g.mass)
-        .zip(g.radius.iter().zip(&g.inertia))
-    {
+    for ((p, w), j) in g.pos.iter().zip(&g.mass).zip(&g.inertia) {
         let d = p - cm;
         i += w * (d.x * d.x + d.y * d.y) + j;
     }
