@@ -13,6 +13,10 @@
 //! - [`variables`]: the variable tables of the co-simulation models (GranularAbsorber,
 //!   ShearBuilding), which feed the modelDescription, the FMU and the bridge;
 //! - [`cosim`]: co-simulation slaves over those tables, the API the FMU and bridge drive;
+//! - [`model_description`] (feature `xml`): modelDescription.xml written from a table, and read;
+//! - [`host`] (feature `host`): an FMI 2.0 Co-Simulation importer, packaging, `gsa cosim`;
+//! - [`bridge`] (feature `bridge`): the zenoh lockstep service and its Rust client;
+//! - [`study`]: the classical TMD baselines and the tuning of the track radius;
 //! - [`jobs`]: the CLI's scenarios (drum, decay, roll-down, run, bench) as library calls.
 //!
 //! The step pipeline of one communication step, [`absorber::Absorber::step`]:
