@@ -69,3 +69,76 @@ fn the_tuned_track_radius_brackets_the_measured_frequency_of_the_charged_contain
         assert!(f_s < f && f < f_r, "{f_s} < {f} < {f_r}");
     }
 }
+
+#[test]
+fn damping_and_amplitude_extraction_recover_synthetic_viscous_and_coulomb_decays() {
+    use gsa::study::decay::{self, Envelope};
+    let (w, dt) = (2.0 * std::f64::consts::PI * 0.585, 2e-3);
+    let t: Vec<f64> = (0..30_000).map(|k| k as f64 * dt).collect();
+    // Linear viscous, zeta = 0.02, from 65 mm.
+    let zeta: f64 = 0.02;
+    let wd = w * (1.0 - zeta * zeta).sqrt();
+    let x: Vec<f64> = t
+        .iter()
+        .map(|&t| 0.065 * (-zeta * w * t).exp() * (wd * t).cos())
+        .collect();
+    let p = decay::peaks(&t, &x);
+    let d = decay::damping_vs_amplitude(&p);
+    assert!(d.len() > 10);
+    for q in &d {
+        assert!(
+            (q.zeta - zeta).abs() < 1e-4 * zeta,
+            "zeta {} at {}",
+            q.zeta,
+            q.amplitude
+        );
+    }
+    let e = decay::envelope(&p).unwrap();
+    assert_eq!(e.kind, Envelope::Exponential);
+    assert!(
+        (e.zeta - zeta).abs() < 1e-4 * zeta,
+        "envelope zeta {}",
+        e.zeta
+    );
+    assert!(d.windows(2).all(|w| w[1].amplitude < w[0].amplitude));
+
+    // Coulomb friction: each half cycle oscillates about +-delta = F/k, so every cycle loses
+    // 4 delta; the envelope is linear and the apparent zeta grows as the amplitude falls.
+    let delta = 1.5e-3;
+    let half = std::f64::consts::PI / w;
+    let x: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            let n = (t / half).floor();
+            let x_n = 0.065 - 2.0 * delta * n; // |extreme| at the start of half cycle n
+            if x_n <= delta {
+                return 0.0; // stuck
+            }
+            let s = if n as i64 % 2 == 0 { 1.0 } else { -1.0 };
+            s * (delta + (x_n - delta) * (w * (t - n * half)).cos())
+        })
+        .collect();
+    let p = decay::peaks(&t, &x);
+    let d = decay::damping_vs_amplitude(&p);
+    assert!(d.len() > 5);
+    for q in &d {
+        assert!(
+            (q.amplitude_loss - 4.0 * delta).abs() < 1e-6,
+            "loss {} vs {}",
+            q.amplitude_loss,
+            4.0 * delta
+        );
+    }
+    assert!(
+        d.windows(2).all(|w| w[1].zeta > w[0].zeta),
+        "friction damps small motions more"
+    );
+    let e = decay::envelope(&p).unwrap();
+    assert_eq!(e.kind, Envelope::Linear);
+    assert!(
+        (e.loss_per_cycle - 4.0 * delta).abs() < 1e-3 * 4.0 * delta,
+        "loss per cycle {}",
+        e.loss_per_cycle
+    );
+    assert!(e.r2_linear > 0.999_999);
+}
