@@ -142,3 +142,98 @@ fn damping_and_amplitude_extraction_recover_synthetic_viscous_and_coulomb_decays
     );
     assert!(e.r2_linear > 0.999_999);
 }
+
+const STUDY: &str = r#"
+[structure]
+kind = "sdof"
+mass_kg = 2.0
+stiffness_n_m = 2000.0
+damping_ratio = 0.002
+
+[absorber.charge]
+slice_length_m = 0.006
+
+[decay]
+duration_s = 1.0
+
+[study]
+amplitudes_m = [0.01, 0.02]
+grid = { "charge.fill_level" = [0.0, 0.02] }
+"#;
+
+fn study(text: &str) -> gsa::study::sweep::StudyConfig {
+    gsa::jobs::parse_toml(text).unwrap()
+}
+
+#[test]
+fn an_interrupted_and_resumed_study_gives_the_same_table() {
+    use gsa::study::sweep;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-resume");
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = study(STUDY);
+    let full = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
+    assert_eq!((full.ran, full.cached, full.results.len()), (4, 0, 4));
+    let table = sweep::csv(&full);
+    // The empty container adds little damping to the strip; the charge adds more.
+    let r = &full.results;
+    assert!(r.iter().all(|c| c.zeta_envelope.is_finite()));
+    assert!(r[2].zeta_envelope > r[0].zeta_envelope, "{table}");
+    // Interrupt: lose two cached cases (as a killed run would), resume: only they run again.
+    let mut files: Vec<_> = std::fs::read_dir(dir.join("cache"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    for f in &files[..2] {
+        std::fs::remove_file(f).unwrap();
+    }
+    let resumed = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
+    assert_eq!((resumed.ran, resumed.cached), (2, 2));
+    assert_eq!(sweep::csv(&resumed), table);
+}
+
+#[test]
+fn bad_study_files_fail_before_any_case_runs_naming_the_problem() {
+    use gsa::study::sweep;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-bad");
+    let _ = std::fs::remove_dir_all(&dir);
+    let cases = [
+        (
+            STUDY.replace("charge.fill_level", "charge.fill_levle"),
+            "charge.fill_levle",
+        ),
+        (
+            STUDY.replace("[0.0, 0.02]", "[]"),
+            "must list at least one value",
+        ),
+        (
+            STUDY.replace(
+                "grid = { \"charge.fill_level\" = [0.0, 0.02] }",
+                "grid = {}",
+            ),
+            "study.grid",
+        ),
+        (
+            STUDY
+                .replace("charge.fill_level", "container.inner_radius_m")
+                .replace("[0.0, 0.02]", "[0.05]"),
+            "inner_radius",
+        ),
+        (
+            STUDY
+                .replace("charge.fill_level", "charge.seed")
+                .replace("[0.0, 0.02]", "[1.5]"),
+            "whole number",
+        ),
+    ];
+    for (text, needle) in cases {
+        let e = sweep::run(&study(&text), &dir, &|_, _| panic!("a case ran"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(needle), "expected {needle:?} in: {e}");
+    }
+    assert!(
+        !dir.join("cache").exists(),
+        "nothing may be written before the cases are checked"
+    );
+}

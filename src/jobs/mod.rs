@@ -258,8 +258,8 @@ impl CoupledSeries {
     }
 }
 
-/// Runs a free decay.
-pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, CoupledSeries> {
+/// Checks a free-decay job (settings, structure, absorber) without running anything.
+pub fn check_decay(job: &DecayJob) -> Result<()> {
     let d = &job.decay;
     positive("decay.duration_s", d.duration_s)?;
     positive("decay.comm_step_s", d.comm_step_s)?;
@@ -271,6 +271,15 @@ pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, Coup
         )
         .into());
     }
+    job.structure.validate()?;
+    job.absorber.validate()?;
+    Ok(())
+}
+
+/// Runs a free decay.
+pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, CoupledSeries> {
+    check_decay(job)?;
+    let d = &job.decay;
     let mut s = Structure::new(&job.structure)?;
     s.set_initial_displacement(d.initial_displacement_m);
     let mut absorber = if d.with_absorber {

@@ -125,6 +125,16 @@ enum Cmd {
         #[arg(long)]
         python: Option<PathBuf>,
     },
+    /// A cached, parallel sweep of free decays over absorber keys and amplitudes (writes
+    /// study.csv, study.json and cache/ under --out).
+    Study {
+        /// The study file ([absorber], [structure], [decay], [study] with amplitudes and grid).
+        #[arg(long, short)]
+        config: PathBuf,
+        /// Output folder (the cache lives here: rerun to resume or extend).
+        #[arg(long, default_value = "study-out")]
+        out: PathBuf,
+    },
     /// The track radius that tunes the container (charge included) to a frequency, the mass
     /// ratios and the classical TMD baselines.
     Tune {
@@ -459,6 +469,32 @@ fn main() -> Result<()> {
             connect,
         } => bridge::serve(config, zenoh, listen, connect),
         Cmd::BridgeBench { steps, python } => bridge::bench(steps, python),
+        Cmd::Study { config, out } => {
+            let cfg: gsa::study::sweep::StudyConfig =
+                jobs::read_toml(&config.display().to_string())?;
+            let n = cfg.cases()?.len();
+            let pb = bar("study");
+            pb.set_length(n as u64);
+            let t0 = std::time::Instant::now();
+            let rep = gsa::study::sweep::run(&cfg, &out, &|i, _| pb.set_position(i as u64))?;
+            pb.finish_and_clear();
+            let wall = t0.elapsed().as_secs_f64();
+            std::fs::write(out.join("study.csv"), gsa::study::sweep::csv(&rep))?;
+            write_json(&out, "study.json", &rep)?;
+            print!("{}", gsa::study::sweep::csv(&rep));
+            println!(
+                "{n} cases ({} run, {} from the cache) in {wall:.1} s wall: {:.2} cases per minute; {}",
+                rep.ran,
+                rep.cached,
+                if rep.ran > 0 {
+                    rep.ran as f64 / wall * 60.0
+                } else {
+                    0.0
+                },
+                out.join("study.csv").display()
+            );
+            Ok(())
+        }
         Cmd::Tune {
             frequency,
             config,
