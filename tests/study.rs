@@ -27,6 +27,14 @@ fn tmd_formulas_equal_a_numerical_optimisation_of_the_exact_two_dof_response() {
         // Den Hartog's classical fixed points: exact in f for equal fixed points, close in zeta.
         let (dh, exact) = (tmd::den_hartog(mu), tmd::harmonic_force(mu));
         assert!((dh.damping_ratio - exact.damping_ratio).abs() < 0.05 * exact.damping_ratio);
+        // Warburton's fixed points for harmonic ground motion: their peak within 0.5 % of the
+        // numerically optimal peak of the exact ground-excited response.
+        let e = Excitation::HarmonicGround;
+        let (fp, num) = (tmd::optimal(mu, e), tmd::optimise(mu, e));
+        let (p_fp, p_num) = (tmd::peak(mu, fp, e), tmd::peak(mu, num, e));
+        eprintln!("mu {mu} harmonic ground: fixed points {fp:?} peak {p_fp}, optimum {num:?} peak {p_num}");
+        assert!(p_fp >= p_num * (1.0 - 1e-9) && p_fp < 1.005 * p_num, "{p_fp} vs {p_num}");
+        assert!((fp.frequency_ratio - num.frequency_ratio).abs() < 0.01 * num.frequency_ratio);
     }
 }
 

@@ -10,7 +10,6 @@ use crate::analysis;
 use crate::config::{AbsorberConfig, MotionConfig, StructureConfig, TrackConfig};
 use crate::coupling;
 use crate::error::{ConfigError, Error, Result};
-use crate::ground_motion::Record;
 use crate::structure::Structure;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -679,30 +678,7 @@ pub fn rolldown(job: &RolldownJob, progress: Progress) -> JobResult<RolldownSumm
 // ---------------------------------------------------------------------------------------------
 // Forced run
 
-/// Ground motion of `gsa run`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum GroundConfig {
-    /// A recorded accelerogram: CSV with header `time,acc (g)` or `time,acc (m/s^2)`.
-    Record {
-        /// Path of the CSV file.
-        file: String,
-        /// Factor on the acceleration (-). Default 1.
-        #[serde(default = "one")]
-        scale: f64,
-    },
-    /// a_g = amplitude sin(2 pi f t).
-    Harmonic {
-        /// Amplitude (m/s^2).
-        amplitude_m_s2: f64,
-        /// Frequency (Hz).
-        frequency_hz: f64,
-    },
-}
-
-fn one() -> f64 {
-    1.0
-}
+pub use crate::ground_motion::GroundConfig;
 
 /// `gsa run`: a structure with the absorber under ground motion.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -740,7 +716,7 @@ fn default_comm() -> f64 {
 }
 
 /// Response figures of one structure run.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Response {
     /// Peak |displacement| of the absorber floor (m).
     pub peak_displacement_m: f64,
@@ -752,7 +728,8 @@ pub struct Response {
     pub rms_acceleration_m_s2: f64,
 }
 
-fn response(s: &[coupling::Sample]) -> Response {
+/// Peak and RMS figures of the absorber floor over `s`.
+pub fn response(s: &[coupling::Sample]) -> Response {
     let n = s.len().max(1) as f64;
     Response {
         peak_displacement_m: s
@@ -787,43 +764,32 @@ pub struct RunSummary {
     pub peak_displacement_reduction: f64,
     /// 1 - RMS displacement with / bare (-).
     pub rms_displacement_reduction: f64,
+    /// 1 - peak absolute acceleration with / bare (-).
+    pub peak_acceleration_reduction: f64,
+    /// 1 - RMS absolute acceleration with / bare (-).
+    pub rms_acceleration_reduction: f64,
+    /// Absorber mass m_tot (kg).
+    pub absorber_mass_kg: f64,
+    /// Absorber mass over structure mass (-).
+    pub mass_ratio: f64,
     /// Largest |track angle| of the container (rad).
     pub max_track_angle_rad: f64,
+    /// Largest |distance along the track| of the container from its lowest point (m).
+    pub max_stroke_m: f64,
+    /// Time the container spins fast enough to pin the charge to its wall,
+    /// spin^2 R_i >= g (s).
+    pub centrifuging_time_s: f64,
     /// Run figures.
     #[serde(flatten)]
     pub stats: RunStats,
 }
 
-/// Runs a structure with and without the absorber under ground motion.
-pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSeries> {
+/// Checks a forced run (settings, motion, structure, absorber) and builds its ground motion
+/// and duration (s), running nothing.
+pub fn prepare_run(job: &RunJob) -> Result<(crate::ground_motion::Ground, f64)> {
     let r = &job.run;
     positive("run.comm_step_s", r.comm_step_s)?;
-    let (ground, default_duration): (Box<dyn Fn(f64) -> f64>, f64) = match &r.ground {
-        GroundConfig::Record { file, scale } => {
-            let rec = Record::from_csv(file, *scale)?;
-            let d = rec.duration();
-            (Box::new(move |t| rec.at(t)), d)
-        }
-        GroundConfig::Harmonic {
-            amplitude_m_s2,
-            frequency_hz,
-        } => {
-            if !amplitude_m_s2.is_finite() || amplitude_m_s2.abs() > 1e3 {
-                return Err(ConfigError::new(
-                    "run.ground.amplitude_m_s2",
-                    amplitude_m_s2,
-                    "must be finite, |a| <= 1000 m/s^2",
-                )
-                .into());
-            }
-            positive("run.ground.frequency_hz", *frequency_hz)?;
-            let (a, f) = (*amplitude_m_s2, *frequency_hz);
-            (
-                Box::new(move |t| a * (2.0 * std::f64::consts::PI * f * t).sin()),
-                20.0,
-            )
-        }
-    };
+    let (ground, default_duration) = r.ground.build(r.duration_s, r.comm_step_s)?;
     let duration = r.duration_s.unwrap_or(default_duration);
     positive("run.duration_s", duration)?;
     if !r.initial_displacement_m.is_finite() || r.initial_displacement_m.abs() > 100.0 {
@@ -834,13 +800,38 @@ pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSer
         )
         .into());
     }
-    let mut bare = Structure::new(&job.structure)?;
-    bare.set_initial_displacement(r.initial_displacement_m);
-    let mut bare_s = Vec::new();
-    coupling::run(&mut bare, None, &*ground, r.comm_step_s, duration, |s| {
-        bare_s.push(*s);
+    job.structure.validate()?;
+    job.absorber.validate()?;
+    Ok((ground, duration))
+}
+
+/// A linear structure alone (optionally carrying a linear TMD) under the run's motion, every
+/// communication step sampled.
+pub fn structure_run(
+    structure: &StructureConfig,
+    tmd: Option<&crate::structure::AttachedTmd>,
+    ground: &crate::ground_motion::Ground,
+    r: &RunSettings,
+    duration: f64,
+) -> Result<Vec<coupling::Sample>> {
+    let mut s = Structure::new(structure)?;
+    s.set_initial_displacement(r.initial_displacement_m);
+    if let Some(t) = tmd {
+        s = s.with_tmd(t);
+    }
+    let mut out = Vec::new();
+    coupling::run(&mut s, None, &**ground, r.comm_step_s, duration, |x| {
+        out.push(*x);
         true
     })?;
+    Ok(out)
+}
+
+/// Runs a structure with and without the absorber under ground motion.
+pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSeries> {
+    let r = &job.run;
+    let (ground, duration) = prepare_run(job)?;
+    let bare_s = structure_run(&job.structure, None, &ground, r, duration)?;
     let mut s = Structure::new(&job.structure)?;
     s.set_initial_displacement(r.initial_displacement_m);
     let mut a = Absorber::new(&job.absorber)?;
@@ -857,18 +848,39 @@ pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSer
     let with = response(&series.samples);
     let b = response(&bare_s);
     let red = |x: f64, y: f64| if y > 0.0 { 1.0 - x / y } else { 0.0 };
+    let most = |f: &dyn Fn(&Output) -> f64| {
+        series
+            .samples
+            .iter()
+            .fold(0.0, |m: f64, x| m.max(f(&x.absorber).abs()))
+    };
     let summary = RunSummary {
         peak_displacement_reduction: red(with.peak_displacement_m, b.peak_displacement_m),
         rms_displacement_reduction: red(with.rms_displacement_m, b.rms_displacement_m),
-        max_track_angle_rad: series
-            .samples
-            .iter()
-            .fold(0.0, |m, x| m.max(x.absorber.track_angle_rad.abs())),
+        peak_acceleration_reduction: red(with.peak_acceleration_m_s2, b.peak_acceleration_m_s2),
+        rms_acceleration_reduction: red(with.rms_acceleration_m_s2, b.rms_acceleration_m_s2),
+        absorber_mass_kg: a.total_mass(),
+        mass_ratio: a.total_mass() / s.total_mass(),
+        max_track_angle_rad: most(&|o| o.track_angle_rad),
+        max_stroke_m: most(&|o| o.track_position_m),
+        centrifuging_time_s: centrifuging_time(&series.samples, &job.absorber, r.comm_step_s),
         with_absorber: with,
         bare: b,
         stats: stats(&a, steps0, t0),
     };
     Ok((summary, series))
+}
+
+/// Time (s) over `samples`, one step `dt` (s) each, during which the container's spin pins
+/// the charge to its wall: spin^2 R_i >= g, the drum's critical speed.
+pub fn centrifuging_time(samples: &[coupling::Sample], a: &AbsorberConfig, dt: f64) -> f64 {
+    let r_i = a.container.inner_radius_m;
+    samples
+        .iter()
+        .skip(1)
+        .filter(|s| s.absorber.spin_rad_s.powi(2) * r_i >= crate::G)
+        .count() as f64
+        * dt
 }
 
 /// Reads a TOML job file into `T`, naming the file and the offending key on error.

@@ -24,6 +24,19 @@ pub struct StructureState {
     pub v: Vec<f64>,
 }
 
+/// A linear tuned mass damper attached to the absorber floor (see `Structure::with_tmd`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AttachedTmd {
+    /// Mass moving with the floor (kg).
+    pub rigid_mass_kg: f64,
+    /// The damper's moving mass (kg).
+    pub mass_kg: f64,
+    /// Spring to the floor (N/m).
+    pub stiffness_n_m: f64,
+    /// Dashpot to the floor (N s/m).
+    pub damping_n_s_m: f64,
+}
+
 /// The exact discrete-time system for one step size: z' = phi z + g0 u0 + g1 (u1 - u0).
 #[derive(Clone, Debug)]
 struct Discrete {
@@ -174,6 +187,60 @@ impl Structure {
         let s = x0 / col[self.floor];
         self.st.x = col.iter().map(|p| p * s).collect();
         self.st.v = vec![0.0; self.floors()];
+    }
+
+    /// The first mode as one degree of freedom at the absorber floor: (modal mass kg, modal
+    /// stiffness N/m) of the mode shape scaled to 1 at that floor.
+    pub fn first_mode_at_floor(&self) -> (f64, f64) {
+        let phi = self.mode_shapes();
+        let col = phi.column(0);
+        let shape = col / col[self.floor];
+        (
+            (shape.transpose() * &self.m * &shape)[(0, 0)],
+            (shape.transpose() * &self.k * &shape)[(0, 0)],
+        )
+    }
+
+    /// This structure carrying a linear tuned mass damper on the absorber floor: `rigid_kg`
+    /// added to the floor's mass, and one more degree of freedom (mass `tmd.mass_kg`) joined to
+    /// the floor by a spring and a dashpot. The damper starts at the floor's displacement and
+    /// velocity (at rest on it); the structure's own damping matrix is kept.
+    pub fn with_tmd(&self, tmd: &AttachedTmd) -> Structure {
+        let n = self.floors();
+        let f = self.floor;
+        let grow = |a: &DMatrix<f64>| {
+            let mut b = DMatrix::zeros(n + 1, n + 1);
+            b.view_mut((0, 0), (n, n)).copy_from(a);
+            b
+        };
+        let (mut m, mut k, mut c) = (grow(&self.m), grow(&self.k), grow(&self.c));
+        m[(f, f)] += tmd.rigid_mass_kg;
+        m[(n, n)] = tmd.mass_kg;
+        for (mat, v) in [(&mut k, tmd.stiffness_n_m), (&mut c, tmd.damping_n_s_m)] {
+            mat[(f, f)] += v;
+            mat[(n, n)] += v;
+            mat[(f, n)] -= v;
+            mat[(n, f)] -= v;
+        }
+        let m_inv = DMatrix::from_diagonal(&m.diagonal().map(|x| 1.0 / x));
+        let mut st = self.st.clone();
+        st.x.push(st.x[f]);
+        st.v.push(st.v[f]);
+        Structure {
+            m,
+            c,
+            k,
+            m_inv,
+            floor: f,
+            st,
+            cache: None,
+        }
+    }
+
+    /// Displacement of the last degree of freedom relative to the absorber floor (m): the
+    /// stroke of a damper added by `with_tmd`.
+    pub fn last_relative_displacement(&self) -> f64 {
+        self.st.x[self.floors() - 1] - self.st.x[self.floor]
     }
 
     /// Absolute acceleration of every floor under absorber force `f` (N) (m/s^2).

@@ -1,7 +1,8 @@
-//! `gsa study` (first part): a full-factorial grid over absorber keys and free-decay amplitudes,
-//! every case checked before any runs, cases run in parallel across rayon's pool, each result
-//! cached under a hash of its full configuration so an interrupted or extended study runs only
-//! what is new. Loading: free decay only so far. SI units.
+//! `gsa study`: a grid or list over any key of the job (absorber keys by default), cases
+//! checked before any runs, run in parallel across rayon's pool, each result cached under a
+//! hash of its full configuration so an interrupted or extended study runs only what is new.
+//! Loading: free decay from one or more amplitudes (`[decay]` and `study.amplitudes_m`) or
+//! ground motion (`[run]`: sine, stepped sine sweep, record, white noise). SI units.
 //!
 //! ```toml
 //! [absorber.charge]
@@ -12,11 +13,14 @@
 //! amplitudes_m = [0.065]
 //! grid = { "charge.fill_level" = [0.0, 0.01, 0.02], "track.radius_m" = [0.5, 0.7] }
 //! ```
+//!
+//! A key's first segment may name the job's section: `absorber.`, `structure.`, `decay.` or
+//! `run.` (e.g. `run.ground.frequency_hz`); any other key is an absorber key.
 
-use super::decay::{self, Envelope};
+pub use super::case::{Case, CaseJob, CaseResult};
 use crate::config::{AbsorberConfig, StructureConfig};
 use crate::error::{ConfigError, Error, Result};
-use crate::jobs::{DecayJob, DecaySettings};
+use crate::jobs::{DecayJob, DecaySettings, RunJob, RunSettings};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -32,70 +36,57 @@ pub struct StudyConfig {
     /// The structure (default: the lab prototype's strip).
     #[serde(default)]
     pub structure: StructureConfig,
-    /// Free-decay settings (the amplitude comes from `study.amplitudes_m`).
+    /// Free-decay settings (the amplitude comes from `study.amplitudes_m`); the loading when
+    /// `[run]` is absent.
     #[serde(default)]
-    pub decay: DecaySettings,
+    pub decay: Option<DecaySettings>,
+    /// Ground motion and run settings, as in `gsa run`: the loading when given.
+    #[serde(default)]
+    pub run: Option<RunSettings>,
     /// The sweep.
     pub study: Sweep,
 }
 
-/// The sweep: every combination of the grid values and the amplitudes is a case.
+/// The sweep: every entry of `list` (or one empty entry) combined with every combination of
+/// the `grid` values and, for free decay, every amplitude.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sweep {
-    /// Initial displacements of the absorber floor (m); default: decay.initial_displacement_m.
+    /// Initial displacements of the absorber floor (m), free decay only; default:
+    /// decay.initial_displacement_m.
     #[serde(default)]
     pub amplitudes_m: Vec<f64>,
-    /// Dotted absorber keys (as in the absorber TOML, e.g. "charge.fill_level") and their values.
+    /// Keys and the values each takes; every combination is a case.
+    #[serde(default)]
     pub grid: BTreeMap<String, Vec<f64>>,
-}
-
-/// One case: its grid values and the job it runs.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Case {
-    /// Values of the grid keys, in key order.
-    pub values: Vec<f64>,
-    /// Initial displacement (m).
-    pub amplitude_m: f64,
-    /// The full job.
-    pub job: DecayJob,
-}
-
-/// Metrics of one case.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CaseResult {
-    /// Values of the grid keys, in key order.
-    pub values: Vec<f64>,
-    /// Initial displacement (m).
-    pub amplitude_m: f64,
-    /// Absorber mass over structure mass (-).
-    pub mass_ratio: f64,
-    /// Damping ratio of the exponential envelope fit (-).
-    pub zeta_envelope: f64,
-    /// Damping ratio from the first peak pair (-).
-    pub zeta_first_cycle: f64,
-    /// Whether the envelope is closer to linear (friction-like) than exponential.
-    pub friction_like: bool,
-    /// Damping ratio against amplitude from successive peak pairs: (amplitude m, zeta).
-    pub zeta_vs_amplitude: Vec<(f64, f64)>,
-    /// Grains simulated.
-    pub particles: usize,
+    /// Cases given one by one, each a table of key = value (all with the same keys).
+    #[serde(default)]
+    pub list: Vec<BTreeMap<String, f64>>,
+    /// Cases (0-based, in table order) whose time histories are charted; default: the best
+    /// and the worst.
+    #[serde(default)]
+    pub history_cases: Vec<usize>,
 }
 
 fn bad(field: &str, value: impl std::fmt::Display, why: &str) -> Error {
     ConfigError::new(field, value, why.to_string()).into()
 }
 
-/// The absorber with `key` (dotted) set to `value`; unknown keys are refused by name.
-fn set_key(base: &AbsorberConfig, key: &str, value: f64) -> Result<AbsorberConfig> {
-    let field = format!("study.grid.\"{key}\"");
-    let mut v = serde_json::to_value(base).map_err(|e| bad(&field, key, &e.to_string()))?;
-    let mut at = &mut v;
-    for seg in key.split('.') {
+/// `job` (as JSON) with `key` (dotted, see the module docs) set to `value`; unknown keys are
+/// refused by name.
+fn set_key(job: &mut serde_json::Value, key: &str, value: f64) -> Result<()> {
+    let field = format!("study.\"{key}\"");
+    let sections = ["absorber", "structure", "decay", "run"];
+    let path: Vec<&str> = match key.split('.').next() {
+        Some(first) if sections.contains(&first) => key.split('.').collect(),
+        _ => std::iter::once("absorber").chain(key.split('.')).collect(),
+    };
+    let mut at = job;
+    for seg in &path {
         at = at
             .as_object_mut()
-            .and_then(|o| o.get_mut(seg))
-            .ok_or_else(|| bad(&field, key, "is not a key of the absorber configuration"))?;
+            .and_then(|o| o.get_mut(*seg))
+            .ok_or_else(|| bad(&field, key, "is not a key of the study's job"))?;
     }
     *at = if at.is_u64() || at.is_i64() {
         if value.fract() != 0.0 || value < 0.0 {
@@ -107,20 +98,47 @@ fn set_key(base: &AbsorberConfig, key: &str, value: f64) -> Result<AbsorberConfi
     } else {
         return Err(bad(&field, key, "is not a number key (a table or text)"));
     };
-    serde_json::from_value(v).map_err(|e| bad(&field, value, &e.to_string()))
+    Ok(())
+}
+
+/// Where a case error came from.
+fn in_case(e: Error, values: &[f64], amp: Option<f64>) -> Error {
+    match e {
+        Error::Config(c) => Error::Config(ConfigError {
+            field: match amp {
+                Some(a) => format!("{} (case {values:?}, amplitude {a} m)", c.field),
+                None => format!("{} (case {values:?})", c.field),
+            },
+            ..c
+        }),
+        other => other,
+    }
 }
 
 impl StudyConfig {
+    /// The table's key columns: the list's keys, then the grid's.
+    pub fn keys(&self) -> Vec<String> {
+        let mut k: Vec<String> = self
+            .study
+            .list
+            .first()
+            .map(|e| e.keys().cloned().collect())
+            .unwrap_or_default();
+        k.extend(self.study.grid.keys().cloned());
+        k
+    }
+
     /// Every case, each validated: the error names the problem before anything runs.
     pub fn cases(&self) -> Result<Vec<Case>> {
-        if self.study.grid.is_empty() {
+        let st = &self.study;
+        if st.grid.is_empty() && st.list.is_empty() {
             return Err(bad(
                 "study.grid",
                 "{}",
-                "must name at least one absorber key",
+                "must name at least one key (or give study.list)",
             ));
         }
-        for (k, vals) in &self.study.grid {
+        for (k, vals) in &st.grid {
             if vals.is_empty() {
                 return Err(bad(
                     &format!("study.grid.\"{k}\""),
@@ -129,47 +147,99 @@ impl StudyConfig {
                 ));
             }
         }
-        let amps = if self.study.amplitudes_m.is_empty() {
-            vec![self.decay.initial_displacement_m]
-        } else {
-            self.study.amplitudes_m.clone()
+        if let Some(first) = st.list.first() {
+            for (i, e) in st.list.iter().enumerate() {
+                if e.keys().ne(first.keys()) {
+                    return Err(bad(
+                        &format!("study.list[{i}]"),
+                        format!("{:?}", e.keys().collect::<Vec<_>>()),
+                        &format!("must set the same keys as study.list[0]: {:?}", first.keys().collect::<Vec<_>>()),
+                    ));
+                }
+                if let Some(k) = e.keys().find(|k| st.grid.contains_key(*k)) {
+                    return Err(bad(&format!("study.list[{i}].\"{k}\""), k, "is also a grid key"));
+                }
+            }
+        }
+        if self.run.is_some() && self.decay.is_some() {
+            return Err(bad(
+                "decay",
+                "[decay] and [run]",
+                "give one loading: [decay] (free decay) or [run] (ground motion)",
+            ));
+        }
+        if self.run.is_some() && !st.amplitudes_m.is_empty() {
+            return Err(bad(
+                "study.amplitudes_m",
+                format!("{:?}", st.amplitudes_m),
+                "is for free decay; a forced study sets run.initial_displacement_m",
+            ));
+        }
+        // The base job: a record is read once and carried inline (see GroundConfig::Samples).
+        let base = match &self.run {
+            Some(r) => {
+                let mut r = r.clone();
+                r.ground = r.ground.embedded()?;
+                CaseJob::Forced(RunJob {
+                    absorber: self.absorber.clone(),
+                    structure: self.structure.clone(),
+                    run: r,
+                })
+            }
+            None => CaseJob::Decay(DecayJob {
+                absorber: self.absorber.clone(),
+                structure: self.structure.clone(),
+                decay: self.decay.clone().unwrap_or_default(),
+            }),
         };
-        let keys: Vec<&String> = self.study.grid.keys().collect();
-        let mut combos: Vec<Vec<f64>> = vec![vec![]];
-        for k in &keys {
+        let amps: Vec<Option<f64>> = match &base {
+            CaseJob::Forced(_) => vec![None],
+            CaseJob::Decay(d) if st.amplitudes_m.is_empty() => {
+                vec![Some(d.decay.initial_displacement_m)]
+            }
+            CaseJob::Decay(_) => st.amplitudes_m.iter().map(|a| Some(*a)).collect(),
+        };
+        let mut combos: Vec<Vec<(String, f64)>> = if st.list.is_empty() {
+            vec![vec![]]
+        } else {
+            st.list
+                .iter()
+                .map(|e| e.iter().map(|(k, v)| (k.clone(), *v)).collect())
+                .collect()
+        };
+        for (k, vals) in &st.grid {
             combos = combos
                 .into_iter()
                 .flat_map(|c| {
-                    self.study.grid[*k].iter().map(move |v| {
+                    vals.iter().map(move |v| {
                         let mut c = c.clone();
-                        c.push(*v);
+                        c.push((k.clone(), *v));
                         c
                     })
                 })
                 .collect();
         }
+        let base_json = serde_json::to_value(&base).map_err(|e| bad("study", "job", &e.to_string()))?;
         let mut out = Vec::new();
-        for values in combos {
-            let mut a = self.absorber.clone();
-            for (k, v) in keys.iter().zip(&values) {
-                a = set_key(&a, k, *v)?;
-            }
+        for combo in combos {
+            let values: Vec<f64> = combo.iter().map(|c| c.1).collect();
             for &amp in &amps {
-                let job = DecayJob {
-                    absorber: a.clone(),
-                    structure: self.structure.clone(),
-                    decay: DecaySettings {
-                        initial_displacement_m: amp,
-                        ..self.decay.clone()
-                    },
-                };
-                crate::jobs::check_decay(&job).map_err(|e| match e {
-                    Error::Config(c) => Error::Config(ConfigError {
-                        field: format!("{} (case {values:?}, amplitude {amp} m)", c.field),
-                        ..c
-                    }),
-                    other => other,
+                // The job's sections sit beside its `kind` tag.
+                let mut v = base_json.clone();
+                for (k, x) in &combo {
+                    set_key(&mut v, k, *x).map_err(|e| in_case(e, &values, amp))?;
+                }
+                if let Some(a) = amp {
+                    set_key(&mut v, "decay.initial_displacement_m", a)?;
+                }
+                let job: CaseJob = serde_json::from_value(v).map_err(|e| {
+                    in_case(bad("study", format!("{values:?}"), &e.to_string()), &values, amp)
                 })?;
+                match &job {
+                    CaseJob::Decay(j) => crate::jobs::check_decay(j),
+                    CaseJob::Forced(j) => crate::jobs::prepare_run(j).map(|_| ()),
+                }
+                .map_err(|e| in_case(e, &values, amp))?;
                 out.push(Case {
                     values: values.clone(),
                     amplitude_m: amp,
@@ -182,11 +252,17 @@ impl StudyConfig {
 }
 
 /// FNV-1a hash of the case's full configuration and the gsa version, as 16 hex digits.
+/// Thread counts are left out: results do not depend on them.
 pub fn case_hash(c: &Case) -> String {
+    let mut job = c.job.clone();
+    match &mut job {
+        CaseJob::Decay(j) => j.absorber.solver.threads = 0,
+        CaseJob::Forced(j) => j.absorber.solver.threads = 0,
+    }
     let text = format!(
         "{}|{}",
         env!("CARGO_PKG_VERSION"),
-        serde_json::to_string(&c.job).unwrap_or_default()
+        serde_json::to_string(&job).unwrap_or_default()
     );
     let mut h: u64 = 0xcbf29ce484222325;
     for b in text.bytes() {
@@ -196,32 +272,51 @@ pub fn case_hash(c: &Case) -> String {
     format!("{h:016x}")
 }
 
-fn run_case(c: &Case) -> Result<CaseResult> {
-    let (s, _) = crate::jobs::decay(&c.job, &|_| {}).map_err(|f| f.error)?;
-    let peaks: Vec<(f64, f64)> = s
-        .peak_times_s
-        .iter()
-        .copied()
-        .zip(s.peaks_m.iter().copied())
-        .collect();
-    let env = decay::envelope(&peaks);
-    let dva = decay::damping_vs_amplitude(&peaks);
-    Ok(CaseResult {
-        values: c.values.clone(),
-        amplitude_m: c.amplitude_m,
-        mass_ratio: s.mass_ratio,
-        zeta_envelope: env.map_or(f64::NAN, |e| e.zeta),
-        zeta_first_cycle: dva.first().map_or(f64::NAN, |d| d.zeta),
-        friction_like: env.is_some_and(|e| e.kind == Envelope::Linear),
-        zeta_vs_amplitude: dva.iter().map(|d| (d.amplitude, d.zeta)).collect(),
-        particles: s.stats.particles,
-    })
+/// A study's result cache: one JSON file per case under `<out>/cache/`, named by its hash.
+pub struct Cache {
+    dir: std::path::PathBuf,
+}
+
+impl Cache {
+    /// Opens (creating) `<out>/cache/`.
+    pub fn open(out: &Path) -> Result<Self> {
+        let dir = out.join("cache");
+        std::fs::create_dir_all(&dir).map_err(|e| Error::Io {
+            path: dir.display().to_string(),
+            source: e,
+        })?;
+        Ok(Cache { dir })
+    }
+
+    fn path(&self, c: &Case) -> std::path::PathBuf {
+        self.dir.join(format!("{}.json", case_hash(c)))
+    }
+
+    /// The cached result of `c`, if any (an unreadable entry counts as absent).
+    pub fn get(&self, c: &Case) -> Option<CaseResult> {
+        std::fs::read(self.path(c))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<CaseResult>(&b).ok())
+    }
+
+    /// Stores the result of `c`: written aside and renamed, so an interrupted write leaves no
+    /// half result.
+    pub fn put(&self, c: &Case, r: &CaseResult) -> Result<()> {
+        let p = self.path(c);
+        let tmp = p.with_extension(format!("part{}", std::process::id()));
+        let io = |e| Error::Io {
+            path: p.display().to_string(),
+            source: e,
+        };
+        std::fs::write(&tmp, serde_json::to_vec(r).expect("serialises")).map_err(io)?;
+        std::fs::rename(&tmp, &p).map_err(io)
+    }
 }
 
 /// What a study run did.
 #[derive(Clone, Debug, Serialize)]
 pub struct StudyReport {
-    /// Grid keys, in column order.
+    /// Key columns, in order.
     pub keys: Vec<String>,
     /// Results in case order.
     pub results: Vec<CaseResult>,
@@ -229,6 +324,8 @@ pub struct StudyReport {
     pub ran: usize,
     /// Cases taken from the cache.
     pub cached: usize,
+    /// Cases handed to a second worker after their first one disappeared (distributed runs).
+    pub requeued: usize,
 }
 
 /// Runs every case not yet in `<out>/cache/`, in parallel; `done(i, n)` after each case.
@@ -238,33 +335,17 @@ pub fn run(
     done: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<StudyReport> {
     let cases = cfg.cases()?;
-    let cache = out.join("cache");
-    std::fs::create_dir_all(&cache).map_err(|e| Error::Io {
-        path: cache.display().to_string(),
-        source: e,
-    })?;
+    let cache = Cache::open(out)?;
     let n = cases.len();
     let counter = std::sync::atomic::AtomicUsize::new(0);
     let results: Vec<Result<(CaseResult, bool)>> = cases
         .par_iter()
         .map(|c| {
-            let p = cache.join(format!("{}.json", case_hash(c)));
-            let cached = std::fs::read(&p)
-                .ok()
-                .and_then(|b| serde_json::from_slice::<CaseResult>(&b).ok());
-            let r = match cached {
+            let r = match cache.get(c) {
                 Some(r) => (r, true),
                 None => {
-                    let r = run_case(c)?;
-                    // Written aside and renamed: an interrupted write leaves no half result.
-                    let tmp = p.with_extension("part");
-                    let io = |e| Error::Io {
-                        path: p.display().to_string(),
-                        source: e,
-                    };
-                    std::fs::write(&tmp, serde_json::to_vec(&r).expect("serialises"))
-                        .map_err(io)?;
-                    std::fs::rename(&tmp, &p).map_err(io)?;
+                    let r = super::case::run_case(c)?;
+                    cache.put(c, &r)?;
                     (r, false)
                 }
             };
@@ -276,10 +357,11 @@ pub fn run(
         })
         .collect();
     let mut rep = StudyReport {
-        keys: cfg.study.grid.keys().cloned().collect(),
+        keys: cfg.keys(),
         results: Vec::new(),
         ran: 0,
         cached: 0,
+        requeued: 0,
     };
     for r in results {
         let (r, c) = r?;
@@ -293,23 +375,80 @@ pub fn run(
     Ok(rep)
 }
 
-/// The study table as CSV (columns carry their units).
+fn opt(x: Option<f64>) -> String {
+    x.map_or(String::new(), |v| v.to_string())
+}
+
+/// The study table as CSV (columns carry their units; TMD columns are the equivalent linear
+/// tuned mass damper under the same loading).
 pub fn csv(rep: &StudyReport) -> String {
     let mut s: String = rep.keys.iter().map(|k| format!("{k},")).collect();
-    s.push_str("amplitude (m),mass ratio (-),zeta envelope (-),zeta first cycle (-),friction-like (0/1),particles\n");
+    let forced = rep
+        .results
+        .first()
+        .is_some_and(|r| r.absorber.forced().is_some());
+    if forced {
+        s.push_str("mass ratio (-),TMD mass ratio (-),peak displacement reduction (-),RMS displacement reduction (-),peak acceleration reduction (-),RMS acceleration reduction (-),stroke (m),track angle (rad),centrifuging (s),FRF peak (m),bare FRF peak (m),TMD peak displacement reduction (-),TMD RMS displacement reduction (-),TMD peak acceleration reduction (-),TMD RMS acceleration reduction (-),TMD stroke (m),TMD FRF peak (m),particles\n");
+    } else {
+        s.push_str("amplitude (m),mass ratio (-),TMD mass ratio (-),zeta envelope (-),zeta first cycle (-),friction-like (0/1),beats (0/1),settling time (s),energy first cycle (J),TMD zeta envelope (-),TMD beats (0/1),TMD settling time (s),particles\n");
+    }
+    let frf_peak = |f: &super::case::ForcedMetrics| {
+        if f.frf.is_empty() {
+            String::new()
+        } else {
+            f.frf.iter().fold(0.0, |m: f64, p| m.max(p.1)).to_string()
+        }
+    };
     for r in &rep.results {
         for v in &r.values {
             s.push_str(&format!("{v},"));
         }
-        s.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            r.amplitude_m,
-            r.mass_ratio,
-            r.zeta_envelope,
-            r.zeta_first_cycle,
-            r.friction_like as u8,
-            r.particles
-        ));
+        match (&r.absorber, &r.tmd.metrics, &r.bare) {
+            (
+                super::case::Metrics::Forced(a),
+                super::case::Metrics::Forced(t),
+                super::case::Metrics::Forced(b),
+            ) => s.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                r.mass_ratio,
+                r.tmd.mass_ratio,
+                a.peak_displacement_reduction,
+                a.rms_displacement_reduction,
+                a.peak_acceleration_reduction,
+                a.rms_acceleration_reduction,
+                a.max_stroke_m,
+                opt(a.max_track_angle_rad),
+                opt(a.centrifuging_time_s),
+                frf_peak(a),
+                frf_peak(b),
+                t.peak_displacement_reduction,
+                t.rms_displacement_reduction,
+                t.peak_acceleration_reduction,
+                t.rms_acceleration_reduction,
+                t.max_stroke_m,
+                frf_peak(t),
+                r.particles
+            )),
+            (super::case::Metrics::Decay(a), super::case::Metrics::Decay(t), _) => {
+                s.push_str(&format!(
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                    opt(r.amplitude_m),
+                    r.mass_ratio,
+                    r.tmd.mass_ratio,
+                    a.zeta_envelope,
+                    a.zeta_first_cycle,
+                    a.friction_like as u8,
+                    a.beats as u8,
+                    opt(a.settling_time_s),
+                    a.energy_per_cycle_j.first().map_or(String::new(), |e| e.1.to_string()),
+                    t.zeta_envelope,
+                    t.beats as u8,
+                    opt(t.settling_time_s),
+                    r.particles
+                ))
+            }
+            _ => s.push('\n'),
+        }
     }
     s
 }

@@ -15,7 +15,7 @@
 use std::f64::consts::PI;
 
 /// Optimal TMD tuning.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tuning {
     /// Frequency ratio f = omega_a / omega_p (-).
     pub frequency_ratio: f64,
@@ -32,6 +32,8 @@ pub enum Excitation {
     RandomForce,
     /// White-noise ground acceleration; minimise the relative displacement variance (H2).
     RandomGround,
+    /// Harmonic ground acceleration; minimise the peak relative displacement (H-infinity).
+    HarmonicGround,
 }
 
 /// Den Hartog's classical fixed-point tuning for harmonic force (approximate in zeta).
@@ -53,6 +55,15 @@ pub fn harmonic_force(mu: f64) -> Tuning {
     Tuning {
         frequency_ratio: f,
         damping_ratio: z,
+    }
+}
+
+/// Warburton's fixed-point tuning for harmonic ground acceleration, the relative displacement
+/// of the primary minimised (approximate in zeta, as Den Hartog's).
+pub fn harmonic_ground(mu: f64) -> Tuning {
+    Tuning {
+        frequency_ratio: (1.0 - 0.5 * mu).sqrt() / (1.0 + mu),
+        damping_ratio: (3.0 * mu / (8.0 * (1.0 + mu) * (1.0 - 0.5 * mu))).sqrt(),
     }
 }
 
@@ -86,6 +97,7 @@ pub fn optimal(mu: f64, e: Excitation) -> Tuning {
         Excitation::HarmonicForce => harmonic_force(mu),
         Excitation::RandomForce => random_force(mu),
         Excitation::RandomGround => random_ground(mu),
+        Excitation::HarmonicGround => harmonic_ground(mu),
     }
 }
 
@@ -99,7 +111,9 @@ pub fn response(mu: f64, t: Tuning, e: Excitation, r: f64) -> f64 {
     let di = (1.0 - r2) * qi - mu * qi * r2;
     let (nr, ni) = match e {
         Excitation::HarmonicForce | Excitation::RandomForce => (qr - r2, qi),
-        Excitation::RandomGround => ((1.0 + mu) * qr - r2, (1.0 + mu) * qi),
+        Excitation::RandomGround | Excitation::HarmonicGround => {
+            ((1.0 + mu) * qr - r2, (1.0 + mu) * qi)
+        }
     };
     ((nr * nr + ni * ni) / (dr * dr + di * di)).sqrt()
 }
@@ -171,7 +185,7 @@ pub fn optimise(mu: f64, e: Excitation) -> Tuning {
             damping_ratio: z,
         };
         match e {
-            Excitation::HarmonicForce => peak(mu, t, e),
+            Excitation::HarmonicForce | Excitation::HarmonicGround => peak(mu, t, e),
             Excitation::RandomForce | Excitation::RandomGround => variance(mu, t, e),
         }
     };

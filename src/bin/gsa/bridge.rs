@@ -6,6 +6,27 @@ use gsa::bridge::{Bridge, BridgeConfig, Client, local_config};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// A zenoh configuration from an optional JSON5 file plus endpoints given on the command line.
+pub fn zenoh_config(
+    file: Option<&std::path::Path>,
+    listen: &[String],
+    connect: &[String],
+) -> Result<::zenoh::Config> {
+    let mut z = match file {
+        Some(p) => {
+            ::zenoh::Config::from_file(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
+        }
+        None => ::zenoh::Config::default(),
+    };
+    for (key, list) in [("listen/endpoints", listen), ("connect/endpoints", connect)] {
+        if !list.is_empty() {
+            z.insert_json5(key, &serde_json::to_string(list)?)
+                .map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
+        }
+    }
+    Ok(z)
+}
+
 /// `gsa bridge`: start, serve until SIGINT/SIGTERM, stop cleanly.
 pub fn serve(
     config: Option<PathBuf>,
@@ -17,21 +38,7 @@ pub fn serve(
         Some(p) => gsa::jobs::read_toml(&p.display().to_string())?,
         None => Default::default(),
     };
-    let mut z = match &zenoh {
-        Some(p) => {
-            ::zenoh::Config::from_file(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
-        }
-        None => ::zenoh::Config::default(),
-    };
-    for (key, list) in [
-        ("listen/endpoints", &listen),
-        ("connect/endpoints", &connect),
-    ] {
-        if !list.is_empty() {
-            z.insert_json5(key, &serde_json::to_string(list)?)
-                .map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
-        }
-    }
+    let z = zenoh_config(zenoh.as_deref(), &listen, &connect)?;
     let (tx, rx) = std::sync::mpsc::channel();
     ctrlc::set_handler(move || {
         let _ = tx.send(());

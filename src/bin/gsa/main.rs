@@ -2,6 +2,7 @@
 
 mod bridge;
 mod fmu;
+mod study;
 mod tune;
 
 use anyhow::{Context, Result};
@@ -125,15 +126,54 @@ enum Cmd {
         #[arg(long)]
         python: Option<PathBuf>,
     },
-    /// A cached, parallel sweep of free decays over absorber keys and amplitudes (writes
-    /// study.csv, study.json and cache/ under --out).
+    /// A cached, parallel sweep (free decay or ground motion) over absorber, structure or
+    /// loading keys, beside the equivalent TMD; writes study.csv, study.json, charts (PNG,
+    /// SVG), index.html and cache/ under --out.
     Study {
-        /// The study file ([absorber], [structure], [decay], [study] with amplitudes and grid).
+        /// The study file ([absorber], [structure], [decay] or [run], [study] with a grid or a
+        /// list).
         #[arg(long, short)]
         config: PathBuf,
         /// Output folder (the cache lives here: rerun to resume or extend).
         #[arg(long, default_value = "study-out")]
         out: PathBuf,
+        /// Hand the cases to `gsa worker` processes over zenoh instead of running them here.
+        #[arg(long)]
+        distributed: bool,
+        /// Key prefix of the workers.
+        #[arg(long, default_value = gsa::study::distributed::PREFIX)]
+        prefix: String,
+        /// zenoh configuration (JSON5) for --distributed.
+        #[arg(long)]
+        zenoh: Option<PathBuf>,
+        /// Listen on this endpoint for workers, e.g. tcp/0.0.0.0:7450 (repeatable).
+        #[arg(long)]
+        listen: Vec<String>,
+        /// Connect to this endpoint, e.g. a router (repeatable).
+        #[arg(long)]
+        connect: Vec<String>,
+        /// Skip the charts and the HTML index.
+        #[arg(long)]
+        no_charts: bool,
+    },
+    /// Offer to run study cases over zenoh for a `gsa study --distributed` coordinator, until
+    /// SIGINT or SIGTERM.
+    Worker {
+        /// This worker's name (letters, digits, '-', '_'); default: host name and process id.
+        #[arg(long)]
+        id: Option<String>,
+        /// Key prefix of the study.
+        #[arg(long, default_value = gsa::study::distributed::PREFIX)]
+        prefix: String,
+        /// zenoh configuration (JSON5).
+        #[arg(long)]
+        zenoh: Option<PathBuf>,
+        /// Listen on this endpoint (repeatable).
+        #[arg(long)]
+        listen: Vec<String>,
+        /// Connect to this endpoint, e.g. the coordinator's tcp/10.0.0.1:7450 (repeatable).
+        #[arg(long)]
+        connect: Vec<String>,
     },
     /// The track radius that tunes the container (charge included) to a frequency, the mass
     /// ratios and the classical TMD baselines.
@@ -469,32 +509,28 @@ fn main() -> Result<()> {
             connect,
         } => bridge::serve(config, zenoh, listen, connect),
         Cmd::BridgeBench { steps, python } => bridge::bench(steps, python),
-        Cmd::Study { config, out } => {
-            let cfg: gsa::study::sweep::StudyConfig =
-                jobs::read_toml(&config.display().to_string())?;
-            let n = cfg.cases()?.len();
-            let pb = bar("study");
-            pb.set_length(n as u64);
-            let t0 = std::time::Instant::now();
-            let rep = gsa::study::sweep::run(&cfg, &out, &|i, _| pb.set_position(i as u64))?;
-            pb.finish_and_clear();
-            let wall = t0.elapsed().as_secs_f64();
-            std::fs::write(out.join("study.csv"), gsa::study::sweep::csv(&rep))?;
-            write_json(&out, "study.json", &rep)?;
-            print!("{}", gsa::study::sweep::csv(&rep));
-            println!(
-                "{n} cases ({} run, {} from the cache) in {wall:.1} s wall: {:.2} cases per minute; {}",
-                rep.ran,
-                rep.cached,
-                if rep.ran > 0 {
-                    rep.ran as f64 / wall * 60.0
-                } else {
-                    0.0
-                },
-                out.join("study.csv").display()
-            );
-            Ok(())
-        }
+        Cmd::Study {
+            config,
+            out,
+            distributed,
+            prefix,
+            zenoh,
+            listen,
+            connect,
+            no_charts,
+        } => study::study(
+            &config,
+            &out,
+            distributed.then(|| (prefix, zenoh, listen, connect)),
+            !no_charts,
+        ),
+        Cmd::Worker {
+            id,
+            prefix,
+            zenoh,
+            listen,
+            connect,
+        } => study::worker(id, &prefix, zenoh, listen, connect),
         Cmd::Tune {
             frequency,
             config,

@@ -1,0 +1,91 @@
+//! `gsa study` and `gsa worker`: thin over `gsa::study::{sweep, charts, distributed}`.
+
+use anyhow::{Context, Result};
+use gsa::study::{charts, distributed, sweep};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Where the workers are: prefix, zenoh file, listen and connect endpoints.
+pub type Workers = (String, Option<PathBuf>, Vec<String>, Vec<String>);
+
+/// `gsa study`: run (here or on workers), write the table, the charts and the index.
+pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) -> Result<()> {
+    let cfg: sweep::StudyConfig = gsa::jobs::read_toml(&config.display().to_string())?;
+    let n = cfg.cases()?.len();
+    let pb = super::bar("study");
+    pb.set_length(n as u64);
+    let t0 = std::time::Instant::now();
+    let rep = match workers {
+        None => sweep::run(&cfg, out, &|i, _| pb.set_position(i as u64))?,
+        Some((prefix, zenoh, listen, connect)) => {
+            let z = super::bridge::zenoh_config(zenoh.as_deref(), &listen, &connect)?;
+            let pb2 = pb.clone();
+            distributed::run(
+                &cfg,
+                out,
+                z,
+                &prefix,
+                &|i, _| pb.set_position(i as u64),
+                &move |m| pb2.println(format!("gsa study: {m}")),
+            )?
+        }
+    };
+    pb.finish_and_clear();
+    let wall = t0.elapsed().as_secs_f64();
+    let table = sweep::csv(&rep);
+    std::fs::write(out.join("study.csv"), &table)
+        .with_context(|| format!("writing {}", out.join("study.csv").display()))?;
+    super::write_json(out, "study.json", &rep)?;
+    print!("{table}");
+    if draw {
+        let files = charts::write(
+            &rep,
+            &format!("gsa study: {}", config.display()),
+            &cfg.study.history_cases,
+            out,
+        )?;
+        println!("charts: {} files; open {}", files.len(), out.join("index.html").display());
+    }
+    println!(
+        "{n} cases ({} run, {} from the cache{}) in {wall:.1} s wall: {:.2} cases per minute; {}",
+        rep.ran,
+        rep.cached,
+        if rep.requeued > 0 {
+            format!(", {} handed out again after a worker went", rep.requeued)
+        } else {
+            String::new()
+        },
+        if rep.ran > 0 {
+            rep.ran as f64 / wall * 60.0
+        } else {
+            0.0
+        },
+        out.join("study.csv").display()
+    );
+    Ok(())
+}
+
+/// `gsa worker`: serve cases until SIGINT or SIGTERM.
+pub fn worker(
+    id: Option<String>,
+    prefix: &str,
+    zenoh: Option<PathBuf>,
+    listen: Vec<String>,
+    connect: Vec<String>,
+) -> Result<()> {
+    let id = id.unwrap_or_else(|| {
+        let host = std::fs::read_to_string("/etc/hostname").unwrap_or_else(|_| "worker".into());
+        let host: String = host
+            .trim()
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+            .collect();
+        format!("{host}-{}", std::process::id())
+    });
+    let z = super::bridge::zenoh_config(zenoh.as_deref(), &listen, &connect)?;
+    static STOP: AtomicBool = AtomicBool::new(false);
+    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
+        .context("installing the SIGINT/SIGTERM handler")?;
+    distributed::worker(z, prefix, &id, &STOP, &|m| eprintln!("gsa worker: {m}"))?;
+    Ok(())
+}

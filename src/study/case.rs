@@ -1,0 +1,439 @@
+//! One study case: its job, the metrics it yields, and the linear TMD it is compared with.
+//! A case runs the same way wherever it runs (locally or on a `gsa worker`), and its result
+//! holds no wall time, so the study table depends on the configuration alone. SI units.
+//!
+//! The equivalent TMD. A container rolling on a circular track, centre offset u along the
+//! track from its lowest point, obeys B u'' + (m_tot g / L) u = -m_tot a_floor and pushes
+//! F = -m_tot (a_floor + u'') on the floor, with B = m_c + I_c / R_o^2 + m_s the rolling mass
+//! (charge sliding). A linear TMD of mass m_d on a rigid mass m_r pushes
+//! F = -(m_r + m_d) a_floor - m_d z'' with z'' + omega^2 z = -a_floor. The two are the same
+//! device when u = (m_tot / B) z: m_d = m_tot^2 / B and m_r = m_tot - m_d. The rolling inertia
+//! therefore lowers the damper mass below m_tot; the rest rides on the floor as dead mass.
+
+use super::decay::{self, Envelope};
+use super::tmd::{self, Tuning};
+use crate::config::{DampingConfig, StructureConfig};
+use crate::coupling::Sample;
+use crate::error::Result;
+use crate::ground_motion::GroundConfig;
+use crate::jobs::{self, DecayJob, Response, RunJob};
+use crate::structure::{AttachedTmd, Structure};
+use serde::{Deserialize, Serialize};
+
+/// What a case runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum CaseJob {
+    /// Free decay from an initial displacement.
+    Decay(DecayJob),
+    /// Ground motion (harmonic, sweep, record, white noise).
+    Forced(RunJob),
+}
+
+/// A case as handed to whoever runs it: the job plus its place in the table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Values of the study's keys, in column order.
+    pub values: Vec<f64>,
+    /// Initial displacement of a free decay (m); None for forced cases.
+    pub amplitude_m: Option<f64>,
+    /// The full job.
+    pub job: CaseJob,
+}
+
+/// Free-decay metrics of the absorber floor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DecayMetrics {
+    /// Damping ratio of the exponential envelope fit (-); NaN when no envelope fits.
+    pub zeta_envelope: f64,
+    /// Damping ratio from the first peak pair (-).
+    pub zeta_first_cycle: f64,
+    /// The envelope is closer to linear (friction-like) than exponential.
+    pub friction_like: bool,
+    /// A peak rises more than 5 % of the initial amplitude above an earlier one: energy
+    /// swings between structure and absorber.
+    pub beats: bool,
+    /// Time after which every positive peak stays below 10 % of the first (s); None when the
+    /// run ends first.
+    pub settling_time_s: Option<f64>,
+    /// Damping ratio against amplitude from successive peak pairs: (amplitude m, zeta -).
+    pub zeta_vs_amplitude: Vec<(f64, f64)>,
+    /// Structural energy lost per cycle against amplitude: (amplitude m, J), the first mode's
+    /// strain energy k x^2 / 2 at successive peaks.
+    pub energy_per_cycle_j: Vec<(f64, f64)>,
+}
+
+/// Forced-response metrics of the absorber floor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ForcedMetrics {
+    /// Peak and RMS displacement and absolute acceleration.
+    pub response: Response,
+    /// 1 - peak displacement / bare (-).
+    pub peak_displacement_reduction: f64,
+    /// 1 - RMS displacement / bare (-).
+    pub rms_displacement_reduction: f64,
+    /// 1 - peak absolute acceleration / bare (-).
+    pub peak_acceleration_reduction: f64,
+    /// 1 - RMS absolute acceleration / bare (-).
+    pub rms_acceleration_reduction: f64,
+    /// Largest stroke of the device relative to the floor (m): distance along the track, or
+    /// the TMD's relative displacement.
+    pub max_stroke_m: f64,
+    /// Largest |track angle| (rad); the granular absorber only.
+    pub max_track_angle_rad: Option<f64>,
+    /// Time spent centrifuging, spin^2 R_i >= g (s); the granular absorber only.
+    pub centrifuging_time_s: Option<f64>,
+    /// Steady amplitude against frequency, (Hz, m): the largest |x| over the second half of
+    /// each dwell of a sweep, or of the run of a sine; empty for other motions.
+    pub frf: Vec<(f64, f64)>,
+}
+
+/// Metrics of one run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Metrics {
+    /// Free decay.
+    Decay(DecayMetrics),
+    /// Ground motion.
+    Forced(ForcedMetrics),
+}
+
+impl Metrics {
+    /// The decay metrics, if a decay.
+    pub fn decay(&self) -> Option<&DecayMetrics> {
+        match self {
+            Metrics::Decay(d) => Some(d),
+            Metrics::Forced(_) => None,
+        }
+    }
+    /// The forced metrics, if forced.
+    pub fn forced(&self) -> Option<&ForcedMetrics> {
+        match self {
+            Metrics::Forced(f) => Some(f),
+            Metrics::Decay(_) => None,
+        }
+    }
+}
+
+/// The linear TMD that stands beside a case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TmdCase {
+    /// Which tuning rule (Den Hartog, Warburton, Sadek et al.).
+    pub rule: String,
+    /// Its frequency ratio and damping ratio.
+    pub tuning: Tuning,
+    /// Its mass ratio m_d / (M_1 + m_r), M_1 the first mode's mass at the absorber floor (-).
+    pub mass_ratio: f64,
+    /// Spring, dashpot and masses.
+    pub device: AttachedTmd,
+    /// Its metrics under the same loading.
+    pub metrics: Metrics,
+}
+
+/// Decimated time histories of a case (at most `HISTORY_POINTS` samples).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct History {
+    /// Time (s).
+    pub t_s: Vec<f64>,
+    /// Absorber floor displacement with the granular absorber (m).
+    pub with_absorber_m: Vec<f64>,
+    /// The same with the equivalent TMD (m).
+    pub with_tmd_m: Vec<f64>,
+    /// The bare structure (m).
+    pub bare_m: Vec<f64>,
+}
+
+/// Samples kept per history.
+pub const HISTORY_POINTS: usize = 800;
+
+/// The result of one case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// Values of the study's keys, in column order.
+    pub values: Vec<f64>,
+    /// Initial displacement of a free decay (m).
+    pub amplitude_m: Option<f64>,
+    /// Absorber mass m_tot over the structure's mass (-).
+    pub mass_ratio: f64,
+    /// Absorber mass m_tot (kg).
+    pub absorber_mass_kg: f64,
+    /// Grains simulated.
+    pub particles: usize,
+    /// The granular absorber.
+    pub absorber: Metrics,
+    /// The bare structure under the same loading.
+    pub bare: Metrics,
+    /// The equivalent linear TMD.
+    pub tmd: TmdCase,
+    /// Time histories.
+    pub history: History,
+}
+
+/// Free-decay metrics from the floor's displacement history; `k_modal` (N/m) is the first
+/// mode's stiffness at the absorber floor.
+pub fn decay_metrics(t: &[f64], x: &[f64], k_modal: f64) -> DecayMetrics {
+    let peaks = decay::peaks(t, x);
+    let env = decay::envelope(&peaks);
+    let dva = decay::damping_vs_amplitude(&peaks);
+    let first = peaks.first().map_or(0.0, |p| p.1);
+    let mut lowest = f64::INFINITY;
+    let mut beats = false;
+    for p in &peaks {
+        if p.1 > lowest + 0.05 * first {
+            beats = true;
+        }
+        lowest = lowest.min(p.1);
+    }
+    let settling_time_s = match peaks.iter().rposition(|p| p.1 >= 0.1 * first) {
+        Some(i) if i + 1 < peaks.len() => Some(peaks[i + 1].0),
+        _ => None,
+    };
+    DecayMetrics {
+        zeta_envelope: env.map_or(f64::NAN, |e| e.zeta),
+        zeta_first_cycle: dva.first().map_or(f64::NAN, |d| d.zeta),
+        friction_like: env.is_some_and(|e| e.kind == Envelope::Linear),
+        beats,
+        settling_time_s,
+        zeta_vs_amplitude: dva.iter().map(|d| (d.amplitude, d.zeta)).collect(),
+        energy_per_cycle_j: peaks
+            .windows(2)
+            .map(|w| {
+                (
+                    0.5 * (w[0].1 + w[1].1),
+                    0.5 * k_modal * (w[0].1 * w[0].1 - w[1].1 * w[1].1),
+                )
+            })
+            .collect(),
+    }
+}
+
+/// Steady amplitude at each sweep step (or over the second half of a sine's run): (Hz, m).
+fn frf(ground: &GroundConfig, duration: f64, s: &[Sample]) -> Vec<(f64, f64)> {
+    let steps = match ground {
+        GroundConfig::Harmonic { frequency_hz, .. } => vec![(*frequency_hz, 0.0, duration)],
+        g => g.sweep_steps(),
+    };
+    steps
+        .iter()
+        .map(|&(f, t0, t1)| {
+            let from = t0 + 0.5 * (t1 - t0);
+            let amp = s
+                .iter()
+                .filter(|p| p.t_s >= from && p.t_s <= t1)
+                .fold(0.0, |m: f64, p| m.max(p.floor_displacement_m.abs()));
+            (f, amp)
+        })
+        .collect()
+}
+
+fn reduction(x: f64, bare: f64) -> f64 {
+    if bare > 0.0 { 1.0 - x / bare } else { 0.0 }
+}
+
+fn forced_metrics(
+    s: &[Sample],
+    bare: &Response,
+    ground: &GroundConfig,
+    duration: f64,
+    stroke: f64,
+) -> ForcedMetrics {
+    let r = jobs::response(s);
+    ForcedMetrics {
+        peak_displacement_reduction: reduction(r.peak_displacement_m, bare.peak_displacement_m),
+        rms_displacement_reduction: reduction(r.rms_displacement_m, bare.rms_displacement_m),
+        peak_acceleration_reduction: reduction(
+            r.peak_acceleration_m_s2,
+            bare.peak_acceleration_m_s2,
+        ),
+        rms_acceleration_reduction: reduction(r.rms_acceleration_m_s2, bare.rms_acceleration_m_s2),
+        response: r,
+        max_stroke_m: stroke,
+        max_track_angle_rad: None,
+        centrifuging_time_s: None,
+        frf: frf(ground, duration, s),
+    }
+}
+
+/// Damping ratio of the structure's first mode (-), as configured.
+fn structure_damping(s: &StructureConfig) -> f64 {
+    match s {
+        StructureConfig::Sdof { damping_ratio, .. } => *damping_ratio,
+        StructureConfig::ShearBuilding { damping, .. } => match damping {
+            DampingConfig::Modal { ratio } | DampingConfig::Rayleigh { ratio, .. } => *ratio,
+        },
+    }
+}
+
+/// The equivalent linear TMD of an absorber of mass `m_tot` and rolling mass `b` (kg) on
+/// `structure`, tuned by the rule for the loading (`ground` None: free decay).
+pub fn equivalent_tmd(
+    structure: &StructureConfig,
+    m_tot: f64,
+    b: f64,
+    ground: Option<&GroundConfig>,
+) -> Result<(String, Tuning, f64, AttachedTmd)> {
+    let s = Structure::new(structure)?;
+    let (m1, k1) = s.first_mode_at_floor();
+    let m_d = m_tot * m_tot / b;
+    let m_r = m_tot - m_d;
+    let mu = m_d / (m1 + m_r);
+    let (rule, t) = match ground {
+        None => ("Den Hartog (free decay)", tmd::den_hartog(mu)),
+        Some(GroundConfig::Harmonic { .. } | GroundConfig::SineSweep { .. }) => (
+            "Warburton, harmonic ground motion",
+            tmd::harmonic_ground(mu),
+        ),
+        Some(GroundConfig::WhiteNoise { .. }) => (
+            "Warburton, white-noise ground motion",
+            tmd::random_ground(mu),
+        ),
+        Some(GroundConfig::Record { .. } | GroundConfig::Samples { .. }) => (
+            "Sadek et al., seismic",
+            tmd::sadek(mu, structure_damping(structure)),
+        ),
+    };
+    let omega = (k1 / (m1 + m_r)).sqrt() * t.frequency_ratio;
+    Ok((
+        rule.to_string(),
+        t,
+        mu,
+        AttachedTmd {
+            rigid_mass_kg: m_r,
+            mass_kg: m_d,
+            stiffness_n_m: m_d * omega * omega,
+            damping_n_s_m: 2.0 * t.damping_ratio * m_d * omega,
+        },
+    ))
+}
+
+/// Every `step`-th sample's floor displacement, to at most `HISTORY_POINTS` points.
+fn decimate(s: &[Sample]) -> (Vec<f64>, Vec<f64>) {
+    let step = s.len().div_ceil(HISTORY_POINTS).max(1);
+    s.iter()
+        .step_by(step)
+        .map(|p| (p.t_s, p.floor_displacement_m))
+        .unzip()
+}
+
+/// The rolling mass B = m_tot + I_c / R_o^2 (kg) of an absorber of mass `m_tot` (kg).
+fn rolling_mass(m_tot: f64, cfg: &crate::config::AbsorberConfig) -> f64 {
+    let c = &cfg.container;
+    m_tot + c.polar_moment() / (c.outer_radius_m * c.outer_radius_m)
+}
+
+/// Runs one case: the granular absorber, the bare structure and the equivalent TMD.
+pub fn run_case(c: &Case) -> Result<CaseResult> {
+    match &c.job {
+        CaseJob::Decay(job) => {
+            let (summary, series) = jobs::decay(job, &|_| {}).map_err(|f| f.error)?;
+            let m_tot = summary.absorber_mass_kg;
+            let b = rolling_mass(m_tot, &job.absorber);
+            let (rule, tuning, mu, device) = equivalent_tmd(&job.structure, m_tot, b, None)?;
+            let s = Structure::new(&job.structure)?;
+            let (_, k1) = s.first_mode_at_floor();
+            let linear = |tmd: Option<&AttachedTmd>| -> Result<Vec<Sample>> {
+                let mut s = Structure::new(&job.structure)?;
+                s.set_initial_displacement(job.decay.initial_displacement_m);
+                if let Some(t) = tmd {
+                    s = s.with_tmd(t);
+                }
+                let mut out = Vec::new();
+                crate::coupling::run(
+                    &mut s,
+                    None,
+                    &|_| 0.0,
+                    job.decay.comm_step_s,
+                    job.decay.duration_s,
+                    |x| {
+                        out.push(*x);
+                        true
+                    },
+                )?;
+                Ok(out)
+            };
+            let (tmd_s, bare_s) = (linear(Some(&device))?, linear(None)?);
+            let m = |s: &[Sample]| {
+                let (t, x): (Vec<f64>, Vec<f64>) =
+                    s.iter().map(|p| (p.t_s, p.floor_displacement_m)).unzip();
+                Metrics::Decay(decay_metrics(&t, &x, k1))
+            };
+            Ok(CaseResult {
+                values: c.values.clone(),
+                amplitude_m: c.amplitude_m,
+                mass_ratio: summary.mass_ratio,
+                absorber_mass_kg: summary.absorber_mass_kg,
+                particles: summary.stats.particles,
+                absorber: m(&series.samples),
+                bare: m(&bare_s),
+                tmd: TmdCase {
+                    rule,
+                    tuning,
+                    mass_ratio: mu,
+                    device,
+                    metrics: m(&tmd_s),
+                },
+                history: history(&series.samples, &tmd_s, &bare_s),
+            })
+        }
+        CaseJob::Forced(job) => {
+            let (ground, duration) = jobs::prepare_run(job)?;
+            let (summary, series) = jobs::run(job, &|_| {}).map_err(|f| f.error)?;
+            let m_tot = summary.absorber_mass_kg;
+            let b = rolling_mass(m_tot, &job.absorber);
+            let g = &job.run.ground;
+            let (rule, tuning, mu, device) = equivalent_tmd(&job.structure, m_tot, b, Some(g))?;
+            let bare_s = jobs::structure_run(&job.structure, None, &ground, &job.run, duration)?;
+            // The TMD run, stepped here (as coupling::run does) to read the damper's stroke.
+            let mut s = Structure::new(&job.structure)?;
+            s.set_initial_displacement(job.run.initial_displacement_m);
+            let mut s = s.with_tmd(&device);
+            let dt = job.run.comm_step_s;
+            let sample = |s: &Structure, t: f64| Sample {
+                t_s: t,
+                floor_displacement_m: s.floor_displacement(),
+                floor_acceleration_m_s2: s.floor_acceleration(0.0),
+                ground_acceleration_m_s2: ground(t),
+                absorber: Default::default(),
+            };
+            let mut tmd_s = vec![sample(&s, 0.0)];
+            let mut stroke: f64 = 0.0;
+            for k in 0..(duration / dt).round() as u64 {
+                let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+                s.step(dt, ground(t0), ground(t1), 0.0);
+                stroke = stroke.max(s.last_relative_displacement().abs());
+                tmd_s.push(sample(&s, t1));
+            }
+            let bare = jobs::response(&bare_s);
+            let mut with = forced_metrics(&series.samples, &bare, g, duration, summary.max_stroke_m);
+            with.max_track_angle_rad = Some(summary.max_track_angle_rad);
+            with.centrifuging_time_s = Some(summary.centrifuging_time_s);
+            Ok(CaseResult {
+                values: c.values.clone(),
+                amplitude_m: None,
+                mass_ratio: summary.mass_ratio,
+                absorber_mass_kg: m_tot,
+                particles: summary.stats.particles,
+                absorber: Metrics::Forced(with),
+                bare: Metrics::Forced(forced_metrics(&bare_s, &bare, g, duration, 0.0)),
+                tmd: TmdCase {
+                    rule,
+                    tuning,
+                    mass_ratio: mu,
+                    device,
+                    metrics: Metrics::Forced(forced_metrics(&tmd_s, &bare, g, duration, stroke)),
+                },
+                history: history(&series.samples, &tmd_s, &bare_s),
+            })
+        }
+    }
+}
+
+fn history(with: &[Sample], tmd: &[Sample], bare: &[Sample]) -> History {
+    let (t_s, with_absorber_m) = decimate(with);
+    History {
+        t_s,
+        with_absorber_m,
+        with_tmd_m: decimate(tmd).1,
+        bare_m: decimate(bare).1,
+    }
+}

@@ -1,0 +1,533 @@
+//! Design charts of a study (PNG and SVG, drawn with plotters) and an HTML index page that
+//! shows them beside the study table. Every chart puts the granular absorber beside the
+//! equivalent linear TMD (dashed, same colour). SI units on every axis.
+
+use super::case::{CaseResult, Metrics};
+use super::sweep::{StudyReport, csv};
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// A line or a set of points.
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+    /// Colour index.
+    pub colour: usize,
+    /// Dashed (the TMD) rather than solid.
+    pub dashed: bool,
+    /// Markers at the points.
+    pub markers: bool,
+}
+
+/// One chart.
+pub struct Chart {
+    /// File stem (`<stem>.png`, `<stem>.svg`).
+    pub stem: String,
+    /// Title.
+    pub title: String,
+    /// x axis, with unit.
+    pub x_label: String,
+    /// y axis, with unit.
+    pub y_label: String,
+    /// What it shows.
+    pub series: Vec<Series>,
+    /// One line for the index page.
+    pub caption: String,
+}
+
+const FONT: &[u8] = include_bytes!("charts/DejaVuSans.ttf");
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The bitmap backend has no system fonts: it draws text with this one (DejaVu Sans,
+        // its licence beside it).
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+    RGBColor(0, 0, 0),
+];
+
+fn bounds(c: &Chart) -> Option<(f64, f64, f64, f64)> {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for s in &c.series {
+        for &(x, y) in &s.points {
+            if x.is_finite() && y.is_finite() {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    if !x0.is_finite() {
+        return None;
+    }
+    let (dx, dy) = ((x1 - x0).max(1e-12), (y1 - y0).max(1e-12 + 0.1 * y1.abs()));
+    Some((x0 - 0.03 * dx, x1 + 0.03 * dx, y0 - 0.08 * dy, y1 + 0.08 * dy))
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    c: &Chart,
+) -> std::result::Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let Some((x0, x1, y0, y1)) = bounds(c) else {
+        return Ok(());
+    };
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&c.title, ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(78)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(c.x_label.as_str())
+        .y_desc(c.y_label.as_str())
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for s in &c.series {
+        let col = COLOURS[s.colour % COLOURS.len()];
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect();
+        let style = col.stroke_width(2);
+        let anno = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style))?
+        } else {
+            chart.draw_series(LineSeries::new(pts.clone(), style))?
+        };
+        anno.label(s.label.as_str()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+        });
+        if s.markers {
+            let filled = !s.dashed;
+            chart.draw_series(pts.iter().map(|&p| {
+                Circle::new(
+                    p,
+                    4,
+                    if filled {
+                        col.filled()
+                    } else {
+                        col.stroke_width(2)
+                    },
+                )
+            }))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::other(e.to_string()),
+    }
+}
+
+/// Draws `c` as `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
+pub fn render(dir: &Path, c: &Chart) -> Result<()> {
+    register_font();
+    let png = dir.join(format!("{}.png", c.stem));
+    let svg = dir.join(format!("{}.svg", c.stem));
+    draw(BitMapBackend::new(&png, (1000, 600)).into_drawing_area(), c)
+        .map_err(|e| io_err(&png, e))?;
+    draw(SVGBackend::new(&svg, (1000, 600)).into_drawing_area(), c).map_err(|e| io_err(&svg, e))
+}
+
+/// The figure of merit a case is ranked by: the envelope damping ratio of a free decay, the
+/// RMS displacement reduction of a forced run.
+pub fn merit(m: &Metrics) -> f64 {
+    match m {
+        Metrics::Decay(d) => d.zeta_envelope,
+        Metrics::Forced(f) => f.rms_displacement_reduction,
+    }
+}
+
+fn merit_label(forced: bool) -> &'static str {
+    if forced {
+        "RMS displacement reduction (-)"
+    } else {
+        "damping ratio, envelope fit (-)"
+    }
+}
+
+fn group_label(keys: &[String], r: &CaseResult) -> String {
+    let mut parts: Vec<String> = keys
+        .iter()
+        .zip(&r.values)
+        .skip(1)
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect();
+    if let Some(a) = r.amplitude_m {
+        parts.push(format!("x0 = {a} m"));
+    }
+    if parts.is_empty() {
+        "granular".into()
+    } else {
+        parts.join(", ")
+    }
+}
+
+fn case_label(keys: &[String], r: &CaseResult) -> String {
+    let mut parts: Vec<String> = keys
+        .iter()
+        .zip(&r.values)
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect();
+    if let Some(a) = r.amplitude_m {
+        parts.push(format!("x0 = {a} m"));
+    }
+    parts.join(", ")
+}
+
+/// The charts of a study report.
+pub fn charts(rep: &StudyReport, history_cases: &[usize]) -> Vec<Chart> {
+    let r = &rep.results;
+    let Some(first) = r.first() else {
+        return Vec::new();
+    };
+    let forced = first.absorber.forced().is_some();
+    let keys = &rep.keys;
+    let mut out = Vec::new();
+    // 1. The figure of merit against the first key, one line per value of the others.
+    if let Some(k0) = keys.first() {
+        let mut groups: Vec<(String, Vec<&CaseResult>)> = Vec::new();
+        for c in r {
+            let g = group_label(keys, c);
+            match groups.iter_mut().find(|x| x.0 == g) {
+                Some(x) => x.1.push(c),
+                None => groups.push((g, vec![c])),
+            }
+        }
+        let mut series = Vec::new();
+        for (i, (g, cs)) in groups.iter().enumerate().take(8) {
+            let mut pts: Vec<(f64, f64, f64)> = cs
+                .iter()
+                .map(|c| (c.values[0], merit(&c.absorber), merit(&c.tmd.metrics)))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            series.push(Series {
+                label: g.clone(),
+                points: pts.iter().map(|p| (p.0, p.1)).collect(),
+                colour: i,
+                dashed: false,
+                markers: true,
+            });
+            series.push(Series {
+                label: format!("TMD, {g}"),
+                points: pts.iter().map(|p| (p.0, p.2)).collect(),
+                colour: i,
+                dashed: true,
+                markers: false,
+            });
+        }
+        let stem = format!(
+            "{}_vs_{}",
+            if forced { "reduction" } else { "damping" },
+            k0.replace(['.', '/', ' '], "_")
+        );
+        out.push(Chart {
+            stem,
+            title: format!("{} against {k0}", merit_label(forced)),
+            x_label: k0.clone(),
+            y_label: merit_label(forced).into(),
+            series,
+            caption: format!(
+                "{} against {k0}, one line per value of the other keys; dashed: the equivalent linear TMD.",
+                merit_label(forced)
+            ),
+        });
+    }
+    // 2. Damping against amplitude (free decay): successive peak pairs.
+    if !forced {
+        let mut series = Vec::new();
+        let mut order: Vec<&CaseResult> = r.iter().collect();
+        order.sort_by(|a, b| merit(&b.absorber).total_cmp(&merit(&a.absorber)));
+        for (i, c) in order.iter().take(6).enumerate() {
+            if let Some(d) = c.absorber.decay() {
+                series.push(Series {
+                    label: case_label(keys, c),
+                    points: d.zeta_vs_amplitude.clone(),
+                    colour: i,
+                    dashed: false,
+                    markers: true,
+                });
+            }
+            if i == 0
+                && let Some(d) = c.tmd.metrics.decay()
+            {
+                series.push(Series {
+                    label: format!("TMD, {}", case_label(keys, c)),
+                    points: d.zeta_vs_amplitude.clone(),
+                    colour: i,
+                    dashed: true,
+                    markers: false,
+                });
+            }
+        }
+        out.push(Chart {
+            stem: "damping_vs_amplitude".into(),
+            title: "Damping ratio against amplitude (peak pairs)".into(),
+            x_label: "amplitude of the absorber floor (m)".into(),
+            y_label: "damping ratio (-)".into(),
+            series,
+            caption: "Damping ratio from successive peak pairs against the mean amplitude of the pair, for the six best cases; dashed: the TMD beside the best.".into(),
+        });
+    }
+    // 3. Against the mass ratio.
+    let mut pts: Vec<(f64, f64, f64)> = r
+        .iter()
+        .map(|c| (c.mass_ratio, merit(&c.absorber), merit(&c.tmd.metrics)))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.push(Chart {
+        stem: "merit_vs_mass_ratio".into(),
+        title: format!("{} against mass ratio", merit_label(forced)),
+        x_label: "absorber mass / structure mass (-)".into(),
+        y_label: merit_label(forced).into(),
+        series: vec![
+            Series {
+                label: "granular absorber".into(),
+                points: pts.iter().map(|p| (p.0, p.1)).collect(),
+                colour: 0,
+                dashed: false,
+                markers: true,
+            },
+            Series {
+                label: "equivalent TMD".into(),
+                points: pts.iter().map(|p| (p.0, p.2)).collect(),
+                colour: 1,
+                dashed: true,
+                markers: true,
+            },
+        ],
+        caption: format!(
+            "{} of every case against its mass ratio m_tot / M, beside the equivalent TMD.",
+            merit_label(forced)
+        ),
+    });
+    // 4. Frequency response (sine or sweep).
+    if let Some(fb) = first.bare.forced().filter(|f| !f.frf.is_empty()) {
+        let multi = fb.frf.len() > 1;
+        let mut series = vec![Series {
+            label: "bare structure".into(),
+            points: fb.frf.clone(),
+            colour: 7,
+            dashed: false,
+            markers: true,
+        }];
+        if multi {
+            for (i, c) in r.iter().take(6).enumerate() {
+                if let Some(f) = c.absorber.forced() {
+                    series.push(Series {
+                        label: case_label(keys, c),
+                        points: f.frf.clone(),
+                        colour: i,
+                        dashed: false,
+                        markers: true,
+                    });
+                }
+            }
+            if let Some(f) = first.tmd.metrics.forced() {
+                series.push(Series {
+                    label: format!("TMD, {}", case_label(keys, first)),
+                    points: f.frf.clone(),
+                    colour: 0,
+                    dashed: true,
+                    markers: false,
+                });
+            }
+        } else {
+            // One frequency per case: the curve runs across the cases (frequency as a key).
+            let mut g: Vec<(f64, f64, f64, f64)> = r
+                .iter()
+                .filter_map(|c| {
+                    let (a, t, b) = (
+                        c.absorber.forced()?.frf.first()?,
+                        c.tmd.metrics.forced()?.frf.first()?,
+                        c.bare.forced()?.frf.first()?,
+                    );
+                    Some((a.0, a.1, t.1, b.1))
+                })
+                .collect();
+            g.sort_by(|a, b| a.0.total_cmp(&b.0));
+            series[0].points = g.iter().map(|p| (p.0, p.3)).collect();
+            series.push(Series {
+                label: "granular absorber".into(),
+                points: g.iter().map(|p| (p.0, p.1)).collect(),
+                colour: 0,
+                dashed: false,
+                markers: true,
+            });
+            series.push(Series {
+                label: "equivalent TMD".into(),
+                points: g.iter().map(|p| (p.0, p.2)).collect(),
+                colour: 1,
+                dashed: true,
+                markers: false,
+            });
+        }
+        out.push(Chart {
+            stem: "frequency_response".into(),
+            title: "Steady amplitude of the absorber floor".into(),
+            x_label: "excitation frequency (Hz)".into(),
+            y_label: "amplitude (m)".into(),
+            series,
+            caption: "Steady amplitude (largest |x| over the second half of each dwell) with and without the absorber, and with the equivalent TMD.".into(),
+        });
+    }
+    // 5. Time histories.
+    let chosen: Vec<usize> = if history_cases.is_empty() {
+        let mut idx: Vec<usize> = (0..r.len()).collect();
+        idx.sort_by(|a, b| merit(&r[*b].absorber).total_cmp(&merit(&r[*a].absorber)));
+        let mut v = vec![idx[0]];
+        if idx.len() > 1 {
+            v.push(*idx.last().expect("len > 1"));
+        }
+        v
+    } else {
+        history_cases.iter().copied().filter(|i| *i < r.len()).collect()
+    };
+    for i in chosen {
+        let c = &r[i];
+        let h = &c.history;
+        let zip = |y: &[f64]| h.t_s.iter().copied().zip(y.iter().copied()).collect();
+        out.push(Chart {
+            stem: format!("history_case_{i}"),
+            title: format!("Case {i}: {}", case_label(keys, c)),
+            x_label: "time (s)".into(),
+            y_label: "absorber floor displacement (m)".into(),
+            series: vec![
+                Series {
+                    label: "bare structure".into(),
+                    points: zip(&h.bare_m),
+                    colour: 7,
+                    dashed: false,
+                    markers: false,
+                },
+                Series {
+                    label: "granular absorber".into(),
+                    points: zip(&h.with_absorber_m),
+                    colour: 0,
+                    dashed: false,
+                    markers: false,
+                },
+                Series {
+                    label: "equivalent TMD".into(),
+                    points: zip(&h.with_tmd_m),
+                    colour: 1,
+                    dashed: true,
+                    markers: false,
+                },
+            ],
+            caption: format!("Time history of case {i} ({}).", case_label(keys, c)),
+        });
+    }
+    out
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Draws every chart under `out` and writes `out/index.html`; returns the files written.
+pub fn write(rep: &StudyReport, title: &str, history_cases: &[usize], out: &Path) -> Result<Vec<PathBuf>> {
+    let charts = charts(rep, history_cases);
+    let mut files = Vec::new();
+    let mut figs = String::new();
+    for c in &charts {
+        render(out, c)?;
+        files.push(out.join(format!("{}.png", c.stem)));
+        files.push(out.join(format!("{}.svg", c.stem)));
+        figs.push_str(&format!(
+            "<figure><img src=\"{0}.png\" alt=\"{1}\" width=\"1000\"><figcaption>{2} <a href=\"{0}.svg\">SVG</a></figcaption></figure>\n",
+            c.stem,
+            escape(&c.title),
+            escape(&c.caption)
+        ));
+    }
+    let table = csv(rep);
+    let mut rows = table.lines();
+    let mut html_table = String::from("<table>\n<thead><tr>");
+    if let Some(h) = rows.next() {
+        for c in h.split(',') {
+            html_table.push_str(&format!("<th>{}</th>", escape(c)));
+        }
+    }
+    html_table.push_str("</tr></thead>\n<tbody>\n");
+    for (i, row) in rows.enumerate() {
+        html_table.push_str(&format!("<tr><td>{i}</td>"));
+        for c in row.split(',') {
+            let shown = c
+                .parse::<f64>()
+                .map(|v| {
+                    if v == 0.0 || (1e-3..1e4).contains(&v.abs()) {
+                        format!("{v:.4}")
+                    } else {
+                        format!("{v:.3e}")
+                    }
+                })
+                .unwrap_or_else(|_| c.to_string());
+            html_table.push_str(&format!("<td>{}</td>", escape(&shown)));
+        }
+        html_table.push_str("</tr>\n");
+    }
+    html_table.push_str("</tbody></table>\n");
+    let html_table = html_table.replacen("<thead><tr>", "<thead><tr><th>case</th>", 1);
+    let tmd_rule = rep
+        .results
+        .first()
+        .map(|r| r.tmd.rule.clone())
+        .unwrap_or_default();
+    let page = format!(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}table{{border-collapse:collapse;font-size:12px}}td,th{{border:1px solid #bbb;padding:2px 5px;text-align:right}}figure{{margin:2em 0}}</style></head><body>\n<h1>{t}</h1>\n<p>{n} cases ({ran} run now, {cached} from the cache). SI units. TMD: the equivalent linear tuned mass damper (mass m_tot<sup>2</sup>/B, the rest as dead mass), tuned by {rule}. Data: <a href=\"study.csv\">study.csv</a>, <a href=\"study.json\">study.json</a>.</p>\n{figs}<h2>Table</h2>\n{html_table}</body></html>\n",
+        t = escape(title),
+        n = rep.results.len(),
+        ran = rep.ran,
+        cached = rep.cached,
+        rule = escape(&tmd_rule),
+    );
+    let index = out.join("index.html");
+    std::fs::write(&index, page).map_err(|e| Error::Io {
+        path: index.display().to_string(),
+        source: e,
+    })?;
+    files.push(index);
+    Ok(files)
+}

@@ -1,0 +1,272 @@
+//! Sweeps spread over `gsa worker` processes on any number of machines, over zenoh.
+//!
+//! Keys (under a prefix, default `gsa/study`):
+//! - `<prefix>/workers/<id>`: a worker's liveliness token, present while it runs;
+//! - `<prefix>/workers/<id>/run`: its queryable. A query carries one case as JSON (the
+//!   [`Case`], job and all, a record's samples inline); the reply is
+//!   `{"ok": CaseResult}` or `{"err": "message"}`, also JSON.
+//!
+//! The coordinator hands each case to one idle worker and waits. When a worker's token goes
+//! (killed, crashed, cut off) its case goes back to the front of the queue for the next idle
+//! worker. Results go into the same cache as a local run, so a distributed study, a local one
+//! and any mix resume from each other, and the table is the same: a case's result depends on
+//! its configuration only (any thread count, any machine of the same float semantics).
+
+use super::case::{Case, CaseResult, run_case};
+use super::sweep::{Cache, StudyConfig, StudyReport, case_hash};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+use zenoh::Wait;
+use zenoh::bytes::ZBytes;
+use zenoh::sample::SampleKind;
+
+/// Default key prefix.
+pub const PREFIX: &str = "gsa/study";
+
+/// How long the coordinator waits for one case's result (s): longer than any case should take.
+pub const CASE_TIMEOUT_S: u64 = 7 * 24 * 3600;
+
+#[derive(Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Wire {
+    Ok(Box<CaseResult>),
+    Err(String),
+}
+
+fn z(what: &str, e: impl std::fmt::Display) -> Error {
+    Error::Bridge(format!("{what}: {e}"))
+}
+
+/// What a worker did.
+#[derive(Clone, Debug, Default)]
+pub struct WorkerStats {
+    /// Cases run.
+    pub cases: usize,
+}
+
+/// Serves cases as worker `id` until `stop` is set; `log` gets one line per event.
+pub fn worker(
+    zenoh_config: zenoh::Config,
+    prefix: &str,
+    id: &str,
+    stop: &AtomicBool,
+    log: &dyn Fn(&str),
+) -> Result<WorkerStats> {
+    if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+        return Err(crate::error::ConfigError::new(
+            "worker id",
+            id,
+            "must be letters, digits, '-' or '_'",
+        )
+        .into());
+    }
+    let session = zenoh::open(zenoh_config)
+        .wait()
+        .map_err(|e| z("opening the zenoh session", e))?;
+    let queryable = session
+        .declare_queryable(format!("{prefix}/workers/{id}/run"))
+        .wait()
+        .map_err(|e| z("declaring the worker's queryable", e))?;
+    let _token = session
+        .liveliness()
+        .declare_token(format!("{prefix}/workers/{id}"))
+        .wait()
+        .map_err(|e| z("declaring the worker's liveliness token", e))?;
+    log(&format!("worker {id} ready under {prefix}"));
+    let mut stats = WorkerStats::default();
+    while !stop.load(Ordering::Relaxed) {
+        let q = match queryable.recv_timeout(Duration::from_millis(200)) {
+            Ok(Some(q)) => q,
+            Ok(None) => continue,
+            Err(e) => return Err(z("the worker's queryable closed", e)),
+        };
+        let bytes = q.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+        let reply = match serde_json::from_slice::<Case>(&bytes) {
+            Err(e) => Wire::Err(format!("not a case: {e}")),
+            Ok(case) => {
+                let h = case_hash(&case);
+                log(&format!("running case {h} {:?}", case.values));
+                let t0 = std::time::Instant::now();
+                let r = run_case(&case);
+                log(&format!(
+                    "case {h} done in {:.1} s",
+                    t0.elapsed().as_secs_f64()
+                ));
+                stats.cases += 1;
+                match r {
+                    Ok(r) => Wire::Ok(Box::new(r)),
+                    Err(e) => Wire::Err(e.to_string()),
+                }
+            }
+        };
+        let body = serde_json::to_vec(&reply).expect("serialises");
+        if let Err(e) = q.reply(q.key_expr().clone(), ZBytes::from(body)).wait() {
+            log(&format!("reply lost: {e}"));
+        }
+    }
+    log(&format!("worker {id} stopped after {} cases", stats.cases));
+    Ok(stats)
+}
+
+/// Runs a study's uncached cases on the workers that offer themselves under `prefix`;
+/// `done(i, n)` after each case, `log` for worker events.
+pub fn run(
+    cfg: &StudyConfig,
+    out: &Path,
+    zenoh_config: zenoh::Config,
+    prefix: &str,
+    done: &(dyn Fn(usize, usize) + Sync),
+    log: &dyn Fn(&str),
+) -> Result<StudyReport> {
+    let cases = cfg.cases()?;
+    let cache = Cache::open(out)?;
+    let n = cases.len();
+    let mut results: Vec<Option<CaseResult>> = cases.iter().map(|c| cache.get(c)).collect();
+    let cached = results.iter().filter(|r| r.is_some()).count();
+    let mut finished = cached;
+    done(finished, n);
+    let mut pending: VecDeque<usize> = (0..n).filter(|i| results[*i].is_none()).collect();
+    let mut rep = StudyReport {
+        keys: cfg.keys(),
+        results: Vec::new(),
+        ran: 0,
+        cached,
+        requeued: 0,
+    };
+    if !pending.is_empty() {
+        let session = zenoh::open(zenoh_config)
+            .wait()
+            .map_err(|e| z("opening the zenoh session", e))?;
+        let workers = session
+            .liveliness()
+            .declare_subscriber(format!("{prefix}/workers/*"))
+            .history(true)
+            .wait()
+            .map_err(|e| z("watching the workers", e))?;
+        let mut idle: BTreeSet<String> = BTreeSet::new();
+        let mut alive: BTreeSet<String> = BTreeSet::new();
+        // Workers whose query ended with no reply: back to work after a grace period unless
+        // their token goes in the meantime.
+        let mut probation: Vec<(String, std::time::Instant)> = Vec::new();
+        let mut busy = BTreeMap::new();
+        let mut failures = vec![0u32; n];
+        let mut waiting_said = false;
+        while finished < n {
+            while let Ok(Some(s)) = workers.try_recv() {
+                let Some(id) = s.key_expr().as_str().rsplit('/').next().map(String::from) else {
+                    continue;
+                };
+                match s.kind() {
+                    SampleKind::Put => {
+                        log(&format!("worker {id} joined"));
+                        alive.insert(id.clone());
+                        if !busy.contains_key(&id) {
+                            idle.insert(id);
+                        }
+                    }
+                    SampleKind::Delete => {
+                        idle.remove(&id);
+                        alive.remove(&id);
+                        if let Some((i, _)) = busy.remove(&id) {
+                            log(&format!("worker {id} gone: case {i} queued again"));
+                            pending.push_front(i);
+                            rep.requeued += 1;
+                        } else {
+                            log(&format!("worker {id} left"));
+                        }
+                    }
+                }
+            }
+            while !pending.is_empty() && !idle.is_empty() {
+                let id = idle.pop_first().expect("not empty");
+                let i = pending.pop_front().expect("not empty");
+                let body = serde_json::to_vec(&cases[i]).expect("serialises");
+                let rx = session
+                    .get(format!("{prefix}/workers/{id}/run"))
+                    .payload(ZBytes::from(body))
+                    .timeout(Duration::from_secs(CASE_TIMEOUT_S))
+                    .wait()
+                    .map_err(|e| z("sending a case", e))?;
+                busy.insert(id, (i, rx));
+            }
+            let mut freed = Vec::new();
+            for (id, (i, rx)) in &busy {
+                let reply = match rx.try_recv() {
+                    Ok(None) => continue,
+                    Ok(Some(r)) => r,
+                    // The query ended with no reply (its worker went away mid-case).
+                    Err(_) => {
+                        freed.push((id.clone(), *i, None));
+                        continue;
+                    }
+                };
+                let wire = match reply.result() {
+                    Ok(sample) => serde_json::from_slice::<Wire>(&sample.payload().to_bytes())
+                        .map_err(|e| format!("unreadable reply: {e}")),
+                    Err(e) => Err(format!(
+                        "refused: {}",
+                        String::from_utf8_lossy(&e.payload().to_bytes())
+                    )),
+                };
+                freed.push((id.clone(), *i, Some(wire)));
+            }
+            for (id, i, wire) in freed {
+                busy.remove(&id);
+                match wire {
+                    Some(Ok(Wire::Ok(r))) => {
+                        cache.put(&cases[i], &r)?;
+                        results[i] = Some(*r);
+                        finished += 1;
+                        rep.ran += 1;
+                        done(finished, n);
+                        idle.insert(id);
+                    }
+                    // A case that fails fails the same anywhere: the study stops on it.
+                    Some(Ok(Wire::Err(m))) => {
+                        return Err(Error::Bridge(format!("case {i} on worker {id}: {m}")));
+                    }
+                    Some(Err(m)) => {
+                        failures[i] += 1;
+                        if failures[i] >= 3 {
+                            return Err(Error::Bridge(format!(
+                                "case {i}: {m}, three times; last on worker {id}"
+                            )));
+                        }
+                        log(&format!("case {i} on worker {id}: {m}; queued again"));
+                        pending.push_front(i);
+                        rep.requeued += 1;
+                        idle.insert(id);
+                    }
+                    None => {
+                        log(&format!("case {i} on worker {id}: no reply; queued again"));
+                        pending.push_front(i);
+                        rep.requeued += 1;
+                        probation.push((id, std::time::Instant::now()));
+                    }
+                }
+            }
+            probation.retain(|(id, since)| {
+                if since.elapsed() < Duration::from_secs(2) {
+                    return true;
+                }
+                if alive.contains(id) && !busy.contains_key(id) {
+                    idle.insert(id.clone());
+                }
+                false
+            });
+            if busy.is_empty() && idle.is_empty() && !waiting_said {
+                log("waiting for workers (start `gsa worker` with the same zenoh endpoints)");
+                waiting_said = true;
+            } else if !busy.is_empty() {
+                waiting_said = false;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+    rep.results = results.into_iter().map(|r| r.expect("every case done")).collect();
+    Ok(rep)
+}
