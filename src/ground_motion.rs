@@ -142,8 +142,8 @@ pub enum GroundConfig {
         /// Time at each frequency (s).
         dwell_s: f64,
     },
-    /// Band-limited white noise: equal-amplitude sines, one per 1/duration Hz in the band,
-    /// with phases drawn from `seed`; periodic over the run's duration.
+    /// Band-limited white noise: equal-amplitude sines at the multiples of 1/duration in the
+    /// band, phases drawn from `seed`; periodic over the run's duration.
     WhiteNoise {
         /// RMS acceleration (m/s^2).
         rms_m_s2: f64,
@@ -288,7 +288,7 @@ impl GroundConfig {
                     )
                     .into());
                 };
-                if (hi - lo) * d < 1.0 {
+                if ((lo * d).ceil()..=(hi * d).floor()).is_empty() {
                     return Err(cfg_err(
                         "band_hz",
                         format!("[{lo}, {hi}]"),
@@ -333,13 +333,14 @@ impl GroundConfig {
 }
 
 /// Band-limited white noise of RMS `rms` (m/s^2) between `lo` and `hi` (Hz), sampled every
-/// `dt` (s) over `duration` (s): sines at (j + 1/2)/duration Hz in the band, equal amplitudes,
-/// phases uniform from `seed`. The RMS over the duration is `rms` to within the sampling.
+/// `dt` (s) over `duration` (s): sines at j / duration Hz in the band, equal amplitudes,
+/// phases uniform from `seed`. Whole periods over the duration make them orthogonal, so the
+/// RMS over the duration is `rms` to within the sampling.
 pub fn white_noise(rms: f64, lo: f64, hi: f64, seed: u64, duration: f64, dt: f64) -> Record {
     let df = 1.0 / duration;
     let mut rng = crate::rng::Rng::new(seed);
     let comps: Vec<(f64, f64)> = (0..)
-        .map(|j| (j as f64 + 0.5) * df)
+        .map(|j| j as f64 * df)
         .take_while(|f| *f <= hi)
         .filter(|f| *f >= lo)
         .map(|f| (2.0 * std::f64::consts::PI * f, rng.range(0.0, 2.0 * std::f64::consts::PI)))

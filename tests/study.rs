@@ -184,8 +184,9 @@ fn an_interrupted_and_resumed_study_gives_the_same_table() {
     let table = sweep::csv(&full);
     // The empty container adds little damping to the strip; the charge adds more.
     let r = &full.results;
-    assert!(r.iter().all(|c| c.zeta_envelope.is_finite()));
-    assert!(r[2].zeta_envelope > r[0].zeta_envelope, "{table}");
+    let zeta = |i: usize| r[i].absorber.decay().unwrap().zeta_envelope;
+    assert!((0..4).all(|i| zeta(i).is_finite()));
+    assert!(zeta(2) > zeta(0), "{table}");
     // Interrupt: lose two cached cases (as a killed run would), resume: only they run again.
     let mut files: Vec<_> = std::fs::read_dir(dir.join("cache"))
         .unwrap()
@@ -233,6 +234,33 @@ fn bad_study_files_fail_before_any_case_runs_naming_the_problem() {
                 .replace("[0.0, 0.02]", "[1.5]"),
             "whole number",
         ),
+        (
+            format!("{STUDY}\n[run]\nground = {{ kind = \"harmonic\", amplitude_m_s2 = 0.1, frequency_hz = 5.0 }}\n"),
+            "give one loading",
+        ),
+        (
+            STUDY
+                .replace("[decay]\nduration_s = 1.0", "[run]\nground = { kind = \"harmonic\", amplitude_m_s2 = 0.1, frequency_hz = 5.0 }")
+                .replace("amplitudes_m = [0.01, 0.02]\n", "")
+                .replace("charge.fill_level", "run.ground.frequency_hzz"),
+            "run.ground.frequency_hzz",
+        ),
+        (
+            STUDY
+                .replace("[decay]\nduration_s = 1.0", "[run]\nground = { kind = \"white_noise\", rms_m_s2 = 0.1, band_hz = [1.0, 8.0] }")
+                .replace("amplitudes_m = [0.01, 0.02]\n", ""),
+            "run.duration_s",
+        ),
+        (
+            STUDY.replace("[decay]\nduration_s = 1.0", "[run]\nground = { kind = \"harmonic\", amplitude_m_s2 = 0.1, frequency_hz = 5.0 }"),
+            "study.amplitudes_m",
+        ),
+        (
+            STUDY
+                .replace("[decay]\nduration_s = 1.0", "[run]\nground = { kind = \"sine_sweep\", amplitude_m_s2 = 0.1, frequencies_hz = [4.0, -5.0], dwell_s = 2.0 }")
+                .replace("amplitudes_m = [0.01, 0.02]\n", ""),
+            "run.ground.frequencies_hz",
+        ),
     ];
     for (text, needle) in cases {
         let e = sweep::run(&study(&text), &dir, &|_, _| panic!("a case ran"))
@@ -244,4 +272,205 @@ fn bad_study_files_fail_before_any_case_runs_naming_the_problem() {
         !dir.join("cache").exists(),
         "nothing may be written before the cases are checked"
     );
+}
+
+#[test]
+fn an_empty_rolling_container_moves_the_structure_as_its_equivalent_tmd() {
+    use gsa::config::{AbsorberConfig, StructureConfig, TrackConfig};
+    use gsa::jobs::{self, RunJob, RunSettings};
+    use gsa::structure::AttachedTmd;
+    // The strip, undamped, under a small sine near its frequency; the empty container tuned
+    // to it. The study's equivalence (case.rs): a damper of mass m_tot^2 / B, the rest dead.
+    let structure = StructureConfig::Sdof {
+        mass_kg: 10.5,
+        stiffness_n_m: 142.0,
+        damping_ratio: 0.0,
+    };
+    let mut a = AbsorberConfig::default();
+    a.charge.fill_level = Some(0.0);
+    let radius = gsa::study::tune::tune(&a, 0.585).unwrap().radius_empty_m;
+    a.track = TrackConfig::Circular {
+        radius_m: radius,
+        rolling_loss_n_s_m: 0.0,
+    };
+    let job = RunJob {
+        absorber: a.clone(),
+        structure: structure.clone(),
+        run: RunSettings {
+            ground: gsa::ground_motion::GroundConfig::Harmonic {
+                amplitude_m_s2: 0.005,
+                frequency_hz: 0.5,
+            },
+            duration_s: Some(30.0),
+            comm_step_s: 1e-3,
+            initial_displacement_m: 0.0,
+        },
+    };
+    let (summary, series) = jobs::run(&job, &|_| {}).unwrap();
+    let (ground, duration) = jobs::prepare_run(&job).unwrap();
+    let c = &a.container;
+    let m_tot = summary.absorber_mass_kg;
+    let b = m_tot + c.polar_moment() / (c.outer_radius_m * c.outer_radius_m);
+    let omega = 2.0 * std::f64::consts::PI * gsa::absorber::container_frequency(&a).unwrap();
+    let tmd = |m_d: f64| AttachedTmd {
+        rigid_mass_kg: m_tot - m_d,
+        mass_kg: m_d,
+        stiffness_n_m: m_d * omega * omega,
+        damping_n_s_m: 0.0,
+    };
+    let gap = |m_d: f64| {
+        let s = jobs::structure_run(&structure, Some(&tmd(m_d)), &ground, &job.run, duration)
+            .unwrap();
+        let peak = series
+            .samples
+            .iter()
+            .fold(0.0, |m: f64, p| m.max(p.floor_displacement_m.abs()));
+        let diff = series
+            .samples
+            .iter()
+            .zip(&s)
+            .fold(0.0, |m: f64, (p, q)| {
+                m.max((p.floor_displacement_m - q.floor_displacement_m).abs())
+            });
+        diff / peak
+    };
+    let (equivalent, naive) = (gap(m_tot * m_tot / b), gap(m_tot));
+    eprintln!(
+        "stroke {:.4} m, angle {:.4} rad; worst gap to the equivalent TMD {equivalent:.2e}, to a TMD of mass m_tot {naive:.2e}",
+        summary.max_stroke_m, summary.max_track_angle_rad
+    );
+    assert!(summary.max_track_angle_rad < 0.1, "small motion");
+    assert!(equivalent < 0.02, "{equivalent}");
+    assert!(naive > 5.0 * equivalent, "{naive} vs {equivalent}");
+}
+
+#[test]
+fn ground_motions_carry_their_stated_content_and_a_sweep_recovers_the_analytic_frf() {
+    use gsa::ground_motion::{GroundConfig, white_noise};
+    // White noise: its RMS, and nothing outside its band.
+    let (rms, lo, hi, d, dt) = (0.3, 1.0, 4.0, 40.0, 1e-3);
+    let w = white_noise(rms, lo, hi, 7, d, dt);
+    let n = (d / dt).round() as usize;
+    let got = (w.a[..n].iter().map(|a| a * a).sum::<f64>() / n as f64).sqrt();
+    assert!((got - rms).abs() < 1e-6 * rms, "rms {got}");
+    let dft = |f: f64| {
+        let (mut re, mut im) = (0.0, 0.0);
+        for k in 0..n {
+            let ph = 2.0 * std::f64::consts::PI * f * k as f64 * dt;
+            re += w.a[k] * ph.cos();
+            im += w.a[k] * ph.sin();
+        }
+        (re * re + im * im).sqrt() / n as f64
+    };
+    let inside = dft(2.0);
+    for f in [0.5, 0.9, 4.2, 6.0] {
+        assert!(dft(f) < 1e-6 * inside, "{f} Hz: {} vs {inside}", dft(f));
+    }
+    assert_eq!(white_noise(rms, lo, hi, 7, d, dt), w, "the seed decides");
+    assert_ne!(white_noise(rms, lo, hi, 8, d, dt).a, w.a);
+    // A stepped sweep on a damped SDOF (1 Hz, zeta 0.1): the steady amplitudes are
+    // a / sqrt((wn^2 - w^2)^2 + (2 zeta wn w)^2).
+    let structure = gsa::config::StructureConfig::Sdof {
+        mass_kg: 1.0,
+        stiffness_n_m: (2.0 * std::f64::consts::PI).powi(2),
+        damping_ratio: 0.1,
+    };
+    let freqs = vec![0.6, 0.9, 1.0, 1.1, 1.5];
+    let g = GroundConfig::SineSweep {
+        amplitude_m_s2: 0.1,
+        frequencies_hz: freqs.clone(),
+        dwell_s: 30.0,
+    };
+    let r = gsa::jobs::RunSettings {
+        ground: g.clone(),
+        duration_s: None,
+        comm_step_s: 2e-3,
+        initial_displacement_m: 0.0,
+    };
+    let (ground, duration) = g.build(None, r.comm_step_s).unwrap();
+    assert_eq!(duration, 150.0);
+    let s = gsa::jobs::structure_run(&structure, None, &ground, &r, duration).unwrap();
+    let frf = gsa::study::case::frf(&g, duration, &s);
+    let wn = 2.0 * std::f64::consts::PI;
+    for (f, amp) in frf {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let exact = 0.1 / ((wn * wn - w * w).powi(2) + (2.0 * 0.1 * wn * w).powi(2)).sqrt();
+        eprintln!("{f} Hz: {amp:.6e} m, analytic {exact:.6e} m");
+        // The transient of each frequency step has decayed by exp(-zeta wn 15 s) = 1e-4.
+        assert!((amp - exact).abs() < 2e-3 * exact, "{f} Hz: {amp} vs {exact}");
+    }
+}
+
+#[test]
+fn a_study_on_two_workers_one_killed_gives_the_local_table() {
+    use gsa::study::{distributed, sweep};
+    use std::io::BufRead;
+    let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-distributed");
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let cfg = study(
+        &STUDY.replace("[0.0, 0.02]", "[0.02, 0.03]"),
+    );
+    let local = sweep::run(&cfg, &root.join("local"), &|_, _| {}).unwrap();
+    assert_eq!(local.ran, 4);
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let prefix = format!("gsa-test/study-{}", std::process::id());
+    let zfile = root.join("worker.json5");
+    std::fs::write(
+        &zfile,
+        format!("{{ mode: \"peer\", scouting: {{ multicast: {{ enabled: false }} }}, connect: {{ endpoints: [\"{ep}\"] }} }}"),
+    )
+    .unwrap();
+    let spawn = |id: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
+            .args(["worker", "--id", id, "--prefix", &prefix, "--zenoh"])
+            .arg(&zfile)
+            .env("RAYON_NUM_THREADS", "1")
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (mut doomed, mut steady) = (spawn("doomed"), spawn("steady"));
+    // Kill the first worker the moment it starts a case.
+    let err = doomed.stderr.take().unwrap();
+    let pid = doomed.id();
+    let killer = std::thread::spawn(move || {
+        for line in std::io::BufReader::new(err).lines() {
+            let line = line.unwrap_or_default();
+            if line.contains("running case") {
+                let _ = std::process::Command::new("kill")
+                    .args(["-KILL", &pid.to_string()])
+                    .status();
+                return true;
+            }
+        }
+        false
+    });
+    let z = gsa::bridge::local_config(&[&ep], &[]).unwrap();
+    let log = std::sync::Mutex::new(Vec::new());
+    let dist = distributed::run(&cfg, &root.join("distributed"), z, &prefix, &|_, _| {}, &|m| {
+        log.lock().unwrap().push(m.to_string())
+    })
+    .unwrap();
+    let _ = steady.kill();
+    let _ = steady.wait();
+    let _ = doomed.wait();
+    let log = log.into_inner().unwrap();
+    eprintln!("{}", log.join("\n"));
+    assert!(killer.join().unwrap(), "the doomed worker never started a case");
+    assert!(dist.requeued >= 1, "the killed worker's case must be handed out again");
+    assert_eq!(dist.ran, 4);
+    assert_eq!(sweep::csv(&dist), sweep::csv(&local));
+    assert_eq!(
+        serde_json::to_string(&dist.results).unwrap(),
+        serde_json::to_string(&local.results).unwrap()
+    );
+    // The distributed cache serves a local rerun.
+    let again = sweep::run(&cfg, &root.join("distributed"), &|_, _| {}).unwrap();
+    assert_eq!((again.cached, again.ran), (4, 0));
 }

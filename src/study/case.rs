@@ -208,7 +208,7 @@ pub fn decay_metrics(t: &[f64], x: &[f64], k_modal: f64) -> DecayMetrics {
 }
 
 /// Steady amplitude at each sweep step (or over the second half of a sine's run): (Hz, m).
-fn frf(ground: &GroundConfig, duration: f64, s: &[Sample]) -> Vec<(f64, f64)> {
+pub fn frf(ground: &GroundConfig, duration: f64, s: &[Sample]) -> Vec<(f64, f64)> {
     let steps = match ground {
         GroundConfig::Harmonic { frequency_hz, .. } => vec![(*frequency_hz, 0.0, duration)],
         g => g.sweep_steps(),

@@ -34,7 +34,10 @@ pub fn tune(
     let target = frequency.unwrap_or(f_s);
     let t = tune::tune(&file.absorber, target)?;
     let mu = t.total_mass_kg / modal_mass;
-    let mu_eff = t.effective_mass_kg / modal_mass;
+    // The rolling device equals a TMD of mass m_tot^2 / B on m_tot - m_tot^2 / B of dead mass
+    // (gsa::study::case); the ratio uses the modal mass with that dead mass on it.
+    let m_d = t.total_mass_kg * t.total_mass_kg / t.effective_mass_kg;
+    let mu_eff = m_d / (modal_mass + t.total_mass_kg - m_d);
     let zeta_s = match &scfg {
         gsa::config::StructureConfig::Sdof { damping_ratio, .. } => *damping_ratio,
         gsa::config::StructureConfig::ShearBuilding { damping, .. } => match damping {
@@ -57,7 +60,7 @@ pub fn tune(
     };
     let summary = serde_json::json!({
         "structure_frequency_hz": f_s, "modal_mass_kg": modal_mass, "target_hz": target,
-        "tuned": t, "mass_ratio": mu, "effective_mass_ratio": mu_eff,
+        "tuned": t, "mass_ratio": mu, "equivalent_tmd_mass_kg": m_d, "effective_mass_ratio": mu_eff,
         "tmd": baselines.iter().map(|(n, b)| serde_json::json!({"excitation": n, "tuning": b,
             "target_hz": b.frequency_ratio * f_s})).collect::<Vec<_>>(),
         "measured": measured.map(|(r, f)| serde_json::json!({"radius_m": r, "frequency_hz": f})),
@@ -70,7 +73,7 @@ pub fn tune(
         "structure: first mode {f_s:.4} Hz, modal mass {modal_mass:.4} kg at the absorber floor"
     );
     println!(
-        "charge {:.4} kg, centre {:.4} m below the axis; m_tot {:.4} kg (mu {mu:.4}), effective rolling mass {:.4} kg (mu_eff {mu_eff:.4})",
+        "charge {:.4} kg, centre {:.4} m below the axis; m_tot {:.4} kg (mu {mu:.4}), rolling mass B {:.4} kg, equivalent TMD mass m_tot^2/B {m_d:.4} kg (mu_eff {mu_eff:.4})",
         t.charge.mass_kg, t.charge.depth_m, t.total_mass_kg, t.effective_mass_kg
     );
     println!(
@@ -87,7 +90,7 @@ pub fn tune(
     );
     for (n, b) in &baselines {
         println!(
-            "TMD of the same effective mass, {n}: f = {:.4} ({:.4} Hz), zeta = {:.4}",
+            "equivalent TMD, {n}: f = {:.4} ({:.4} Hz), zeta = {:.4}",
             b.frequency_ratio,
             b.frequency_ratio * f_s,
             b.damping_ratio
