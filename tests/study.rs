@@ -199,6 +199,41 @@ fn an_interrupted_and_resumed_study_gives_the_same_table() {
     let resumed = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
     assert_eq!((resumed.ran, resumed.cached), (2, 2));
     assert_eq!(sweep::csv(&resumed), table);
+    // The charts and the index page: every chart as PNG and SVG, each linked from the page.
+    let files = gsa::study::charts::write(&resumed, "resume test", &[], &dir).unwrap();
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let pngs: Vec<_> = files.iter().filter(|f| f.extension().is_some_and(|e| e == "png")).collect();
+    assert!(pngs.len() >= 4, "{files:?}");
+    for f in &files {
+        let b = std::fs::read(f).unwrap();
+        match f.extension().and_then(|e| e.to_str()) {
+            Some("png") => {
+                assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{f:?}");
+                let name = f.file_name().unwrap().to_str().unwrap();
+                assert!(index.contains(name), "{name} not on the index page");
+            }
+            Some("svg") => assert!(String::from_utf8_lossy(&b).contains("<svg"), "{f:?}"),
+            _ => assert!(index.contains("<table>") && index.contains("TMD")),
+        }
+    }
+}
+
+#[test]
+fn a_case_too_short_for_a_damping_figure_is_cached_and_read_back() {
+    use gsa::study::sweep;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-nan");
+    let _ = std::fs::remove_dir_all(&dir);
+    // 0.1 s at 5 Hz: no second peak, so no damping ratio (NaN, null in JSON).
+    let cfg = study(
+        &STUDY
+            .replace("duration_s = 1.0", "duration_s = 0.1")
+            .replace("[0.0, 0.02]", "[0.0]"),
+    );
+    let first = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
+    assert!(first.results[0].absorber.decay().unwrap().zeta_envelope.is_nan());
+    let again = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
+    assert_eq!((again.ran, again.cached), (0, 2));
+    assert_eq!(sweep::csv(&again), sweep::csv(&first));
 }
 
 #[test]

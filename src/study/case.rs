@@ -45,8 +45,10 @@ pub struct Case {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DecayMetrics {
     /// Damping ratio of the exponential envelope fit (-); NaN when no envelope fits.
+    #[serde(with = "nan_as_null")]
     pub zeta_envelope: f64,
-    /// Damping ratio from the first peak pair (-).
+    /// Damping ratio from the first peak pair (-); NaN without two peaks.
+    #[serde(with = "nan_as_null")]
     pub zeta_first_cycle: f64,
     /// The envelope is closer to linear (friction-like) than exponential.
     pub friction_like: bool,
@@ -61,6 +63,22 @@ pub struct DecayMetrics {
     /// Structural energy lost per cycle against amplitude: (amplitude m, J), the first mode's
     /// strain energy k x^2 / 2 at successive peaks.
     pub energy_per_cycle_j: Vec<(f64, f64)>,
+}
+
+/// JSON has no NaN: a missing figure is written as null and read back as NaN, so that a
+/// result survives the cache and the wire bit for bit.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if x.is_nan() {
+            s.serialize_none()
+        } else {
+            s.serialize_f64(*x)
+        }
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
 }
 
 /// Forced-response metrics of the absorber floor.

@@ -158,14 +158,20 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
     }
 }
 
-/// Draws `c` as `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
-pub fn render(dir: &Path, c: &Chart) -> Result<()> {
+/// Draws `c` as `<dir>/<stem>.png` and `<dir>/<stem>.svg`; false (nothing drawn) when it has
+/// no finite point.
+pub fn render(dir: &Path, c: &Chart) -> Result<bool> {
+    if bounds(c).is_none() {
+        return Ok(false);
+    }
     register_font();
     let png = dir.join(format!("{}.png", c.stem));
     let svg = dir.join(format!("{}.svg", c.stem));
     draw(BitMapBackend::new(&png, (1000, 600)).into_drawing_area(), c)
         .map_err(|e| io_err(&png, e))?;
-    draw(SVGBackend::new(&svg, (1000, 600)).into_drawing_area(), c).map_err(|e| io_err(&svg, e))
+    draw(SVGBackend::new(&svg, (1000, 600)).into_drawing_area(), c)
+        .map_err(|e| io_err(&svg, e))?;
+    Ok(true)
 }
 
 /// The figure of merit a case is ranked by: the envelope damping ratio of a free decay, the
@@ -472,7 +478,9 @@ pub fn write(rep: &StudyReport, title: &str, history_cases: &[usize], out: &Path
     let mut files = Vec::new();
     let mut figs = String::new();
     for c in &charts {
-        render(out, c)?;
+        if !render(out, c)? {
+            continue;
+        }
         files.push(out.join(format!("{}.png", c.stem)));
         files.push(out.join(format!("{}.svg", c.stem)));
         figs.push_str(&format!(
