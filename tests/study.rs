@@ -492,9 +492,11 @@ fn a_study_on_two_workers_one_killed_gives_the_local_table() {
         log.lock().unwrap().push(m.to_string())
     })
     .unwrap();
-    let _ = steady.kill();
-    let _ = steady.wait();
-    let _ = doomed.wait();
+    // (Killing an already killed worker is a no-op; one never killed must not outlive the test.)
+    for w in [&mut steady, &mut doomed] {
+        let _ = w.kill();
+        let _ = w.wait();
+    }
     let log = log.into_inner().unwrap();
     eprintln!("{}", log.join("\n"));
     assert!(killer.join().unwrap(), "the doomed worker never started a case");
