@@ -27,14 +27,15 @@ pub struct Sample {
 }
 
 /// Runs `duration` (s) at communication step `dt` (s); `ground(t)` gives a_g (m/s^2).
-/// `observe` sees the initial point and every step's end; return false from it to stop.
+/// `observe` sees the initial point and every step's end, with the structure as it then is;
+/// return false from it to stop.
 pub fn run(
     structure: &mut Structure,
     mut absorber: Option<&mut Absorber>,
     ground: &dyn Fn(f64) -> f64,
     dt: f64,
     duration: f64,
-    mut observe: impl FnMut(&Sample) -> bool,
+    mut observe: impl FnMut(&Sample, &Structure) -> bool,
 ) -> Result<()> {
     let steps = (duration / dt).round() as u64;
     let mut f = 0.0;
@@ -47,7 +48,7 @@ pub fn run(
         ground_acceleration_m_s2: ground(t),
         absorber: Output::default(),
     };
-    if !observe(&first) {
+    if !observe(&first, structure) {
         return Ok(());
     }
     let t0 = t;
@@ -75,7 +76,7 @@ pub fn run(
             ground_acceleration_m_s2: ag1,
             absorber: out,
         };
-        if !observe(&s) {
+        if !observe(&s, structure) {
             break;
         }
     }

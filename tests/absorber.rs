@@ -171,7 +171,7 @@ fn structure_with_empty_container_beats_at_the_two_dof_eigenfrequencies() {
         .unwrap();
         s.set_initial_displacement(x0);
         let (mut t, mut x) = (Vec::new(), Vec::new());
-        gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, 1e-3, 30.0, |smp| {
+        gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, 1e-3, 30.0, |smp, _| {
             t.push(smp.t_s);
             x.push(smp.floor_displacement_m);
             true

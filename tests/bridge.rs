@@ -86,7 +86,7 @@ fn in_process(n: u64, h: f64) -> Vec<[f64; 2]> {
     let mut s = Structure::new(&StructureConfig::default()).unwrap();
     s.set_initial_displacement(0.02);
     let mut out = Vec::new();
-    gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, n as f64 * h, |p| {
+    gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, n as f64 * h, |p, _| {
         out.push([p.floor_displacement_m, p.absorber.f_x_n]);
         true
     })

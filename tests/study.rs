@@ -354,8 +354,9 @@ fn an_empty_rolling_container_moves_the_structure_as_its_equivalent_tmd() {
         damping_n_s_m: 0.0,
     };
     let gap = |m_d: f64| {
-        let s = jobs::structure_run(&structure, Some(&tmd(m_d)), &ground, &job.run, duration)
-            .unwrap();
+        let (s, _) =
+            jobs::structure_run(&structure, Some(&tmd(m_d)), &*ground, 1e-3, duration, 0.0)
+                .unwrap();
         let peak = series
             .samples
             .iter()
@@ -424,7 +425,8 @@ fn ground_motions_carry_their_stated_content_and_a_sweep_recovers_the_analytic_f
     };
     let (ground, duration) = g.build(None, r.comm_step_s).unwrap();
     assert_eq!(duration, 150.0);
-    let s = gsa::jobs::structure_run(&structure, None, &ground, &r, duration).unwrap();
+    let (s, _) =
+        gsa::jobs::structure_run(&structure, None, &*ground, r.comm_step_s, duration, 0.0).unwrap();
     let frf = gsa::study::case::frf(&g, duration, &s);
     let wn = 2.0 * std::f64::consts::PI;
     for (f, amp) in frf {

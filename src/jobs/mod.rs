@@ -358,7 +358,7 @@ fn coupled(
 ) -> std::result::Result<CoupledSeries, Failed<CoupledSeries>> {
     let mut series = CoupledSeries::default();
     let n = (duration / dt).round().max(1.0);
-    let done = coupling::run(s, absorber, ground, dt, duration, |smp| {
+    let done = coupling::run(s, absorber, ground, dt, duration, |smp, _| {
         series.samples.push(*smp);
         if series.samples.len() % 200 == 0 {
             progress(series.samples.len() as f64 / n);
@@ -805,33 +805,45 @@ pub fn prepare_run(job: &RunJob) -> Result<(crate::ground_motion::Ground, f64)> 
     Ok((ground, duration))
 }
 
-/// A linear structure alone (optionally carrying a linear TMD) under the run's motion, every
-/// communication step sampled.
+/// A linear structure alone, optionally carrying a linear TMD, released from `x0` (m, first
+/// mode) under `ground` for `duration` at step `dt` (s), every step sampled. Also returns the
+/// TMD's largest |displacement relative to the floor| (m; 0 without one).
 pub fn structure_run(
     structure: &StructureConfig,
     tmd: Option<&crate::structure::AttachedTmd>,
-    ground: &crate::ground_motion::Ground,
-    r: &RunSettings,
+    ground: &dyn Fn(f64) -> f64,
+    dt: f64,
     duration: f64,
-) -> Result<Vec<coupling::Sample>> {
+    x0: f64,
+) -> Result<(Vec<coupling::Sample>, f64)> {
     let mut s = Structure::new(structure)?;
-    s.set_initial_displacement(r.initial_displacement_m);
+    s.set_initial_displacement(x0);
     if let Some(t) = tmd {
         s = s.with_tmd(t);
     }
-    let mut out = Vec::new();
-    coupling::run(&mut s, None, &**ground, r.comm_step_s, duration, |x| {
+    let (mut out, mut stroke) = (Vec::new(), 0.0f64);
+    coupling::run(&mut s, None, ground, dt, duration, |x, st| {
         out.push(*x);
+        if tmd.is_some() {
+            stroke = stroke.max(st.last_relative_displacement().abs());
+        }
         true
     })?;
-    Ok(out)
+    Ok((out, stroke))
 }
 
 /// Runs a structure with and without the absorber under ground motion.
 pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSeries> {
     let r = &job.run;
     let (ground, duration) = prepare_run(job)?;
-    let bare_s = structure_run(&job.structure, None, &ground, r, duration)?;
+    let (bare_s, _) = structure_run(
+        &job.structure,
+        None,
+        &*ground,
+        r.comm_step_s,
+        duration,
+        r.initial_displacement_m,
+    )?;
     let mut s = Structure::new(&job.structure)?;
     s.set_initial_displacement(r.initial_displacement_m);
     let mut a = Absorber::new(&job.absorber)?;

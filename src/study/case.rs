@@ -349,25 +349,17 @@ pub fn run_case(c: &Case) -> Result<CaseResult> {
             let (rule, tuning, mu, device) = equivalent_tmd(&job.structure, m_tot, b, None)?;
             let s = Structure::new(&job.structure)?;
             let (_, k1) = s.first_mode_at_floor();
-            let linear = |tmd: Option<&AttachedTmd>| -> Result<Vec<Sample>> {
-                let mut s = Structure::new(&job.structure)?;
-                s.set_initial_displacement(job.decay.initial_displacement_m);
-                if let Some(t) = tmd {
-                    s = s.with_tmd(t);
-                }
-                let mut out = Vec::new();
-                crate::coupling::run(
-                    &mut s,
-                    None,
+            let d = &job.decay;
+            let linear = |tmd: Option<&AttachedTmd>| {
+                jobs::structure_run(
+                    &job.structure,
+                    tmd,
                     &|_| 0.0,
-                    job.decay.comm_step_s,
-                    job.decay.duration_s,
-                    |x| {
-                        out.push(*x);
-                        true
-                    },
-                )?;
-                Ok(out)
+                    d.comm_step_s,
+                    d.duration_s,
+                    d.initial_displacement_m,
+                )
+                .map(|r| r.0)
             };
             let (tmd_s, bare_s) = (linear(Some(&device))?, linear(None)?);
             let m = |s: &[Sample]| {
@@ -400,27 +392,18 @@ pub fn run_case(c: &Case) -> Result<CaseResult> {
             let b = rolling_mass(m_tot, &job.absorber);
             let g = &job.run.ground;
             let (rule, tuning, mu, device) = equivalent_tmd(&job.structure, m_tot, b, Some(g))?;
-            let bare_s = jobs::structure_run(&job.structure, None, &ground, &job.run, duration)?;
-            // The TMD run, stepped here (as coupling::run does) to read the damper's stroke.
-            let mut s = Structure::new(&job.structure)?;
-            s.set_initial_displacement(job.run.initial_displacement_m);
-            let mut s = s.with_tmd(&device);
-            let dt = job.run.comm_step_s;
-            let sample = |s: &Structure, t: f64| Sample {
-                t_s: t,
-                floor_displacement_m: s.floor_displacement(),
-                floor_acceleration_m_s2: s.floor_acceleration(0.0),
-                ground_acceleration_m_s2: ground(t),
-                absorber: Default::default(),
+            let r = &job.run;
+            let run = |tmd| {
+                jobs::structure_run(
+                    &job.structure,
+                    tmd,
+                    &*ground,
+                    r.comm_step_s,
+                    duration,
+                    r.initial_displacement_m,
+                )
             };
-            let mut tmd_s = vec![sample(&s, 0.0)];
-            let mut stroke: f64 = 0.0;
-            for k in 0..(duration / dt).round() as u64 {
-                let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
-                s.step(dt, ground(t0), ground(t1), 0.0);
-                stroke = stroke.max(s.last_relative_displacement().abs());
-                tmd_s.push(sample(&s, t1));
-            }
+            let ((bare_s, _), (tmd_s, stroke)) = (run(None)?, run(Some(&device))?);
             let bare = jobs::response(&bare_s);
             let mut with = forced_metrics(&series.samples, &bare, g, duration, summary.max_stroke_m);
             with.max_track_angle_rad = Some(summary.max_track_angle_rad);

@@ -59,7 +59,7 @@ fn packaged_absorber_matches_the_library_bit_for_bit() {
     let mut s = Structure::new(&StructureConfig::default()).unwrap();
     s.set_initial_displacement(0.02);
     let mut lib = Vec::new();
-    gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, n as f64 * h, |p| {
+    gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, n as f64 * h, |p, _| {
         lib.push([p.floor_displacement_m, p.absorber.f_x_n, p.absorber.f_y_n]);
         true
     })

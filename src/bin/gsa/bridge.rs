@@ -6,39 +6,49 @@ use gsa::bridge::{Bridge, BridgeConfig, Client, local_config};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-/// A zenoh configuration from an optional JSON5 file plus endpoints given on the command line.
-pub fn zenoh_config(
-    file: Option<&std::path::Path>,
-    listen: &[String],
-    connect: &[String],
-) -> Result<::zenoh::Config> {
-    let mut z = match file {
-        Some(p) => {
-            ::zenoh::Config::from_file(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?
+/// The zenoh options of `gsa bridge`, `gsa study --distributed` and `gsa worker`.
+#[derive(clap::Args, Debug)]
+pub struct ZenohArgs {
+    /// zenoh configuration (JSON5): mode, endpoints, TLS, authentication, access control.
+    /// Default: peer mode.
+    #[arg(long)]
+    pub zenoh: Option<PathBuf>,
+    /// Also listen on this endpoint, e.g. tcp/0.0.0.0:7447 (repeatable).
+    #[arg(long)]
+    pub listen: Vec<String>,
+    /// Also connect to this endpoint, e.g. a router's tcp/10.0.0.1:7447 (repeatable).
+    #[arg(long)]
+    pub connect: Vec<String>,
+}
+
+impl ZenohArgs {
+    /// The configuration file (or zenoh's defaults) plus the endpoints given.
+    pub fn config(&self) -> Result<::zenoh::Config> {
+        let mut z = match &self.zenoh {
+            Some(p) => ::zenoh::Config::from_file(p)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
+            None => ::zenoh::Config::default(),
+        };
+        for (key, list) in [
+            ("listen/endpoints", &self.listen),
+            ("connect/endpoints", &self.connect),
+        ] {
+            if !list.is_empty() {
+                z.insert_json5(key, &serde_json::to_string(list)?)
+                    .map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
+            }
         }
-        None => ::zenoh::Config::default(),
-    };
-    for (key, list) in [("listen/endpoints", listen), ("connect/endpoints", connect)] {
-        if !list.is_empty() {
-            z.insert_json5(key, &serde_json::to_string(list)?)
-                .map_err(|e| anyhow::anyhow!("{key}: {e}"))?;
-        }
+        Ok(z)
     }
-    Ok(z)
 }
 
 /// `gsa bridge`: start, serve until SIGINT/SIGTERM, stop cleanly.
-pub fn serve(
-    config: Option<PathBuf>,
-    zenoh: Option<PathBuf>,
-    listen: Vec<String>,
-    connect: Vec<String>,
-) -> Result<()> {
+pub fn serve(config: Option<PathBuf>, net: &ZenohArgs) -> Result<()> {
     let cfg: BridgeConfig = match &config {
         Some(p) => gsa::jobs::read_toml(&p.display().to_string())?,
         None => Default::default(),
     };
-    let z = zenoh_config(zenoh.as_deref(), &listen, &connect)?;
+    let z = net.config()?;
     let (tx, rx) = std::sync::mpsc::channel();
     ctrlc::set_handler(move || {
         let _ = tx.send(());

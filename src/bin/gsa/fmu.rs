@@ -312,7 +312,7 @@ pub fn bench(fmus: &Path, steps: usize, decay_s: f64) -> Result<()> {
         let mut a = Absorber::new(&acfg)?;
         let mut s = gsa::structure::Structure::new(&strip)?;
         s.set_initial_displacement(0.065);
-        gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, decay_s, |_| true)?;
+        gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, decay_s, |_, _| true)?;
         let lib_s = t0.elapsed().as_secs_f64();
         let lib_x = s.floor_displacement();
 

@@ -106,16 +106,8 @@ enum Cmd {
         /// `absorber`, at the defaults when omitted.
         #[arg(long, short)]
         config: Option<PathBuf>,
-        /// zenoh configuration (JSON5): mode, endpoints, TLS, authentication, access control.
-        /// Default: peer mode.
-        #[arg(long)]
-        zenoh: Option<PathBuf>,
-        /// Also listen on this endpoint, e.g. tcp/0.0.0.0:7447 (repeatable).
-        #[arg(long)]
-        listen: Vec<String>,
-        /// Also connect to this endpoint, e.g. a router's tcp/10.0.0.1:7447 (repeatable).
-        #[arg(long)]
-        connect: Vec<String>,
+        #[command(flatten)]
+        net: bridge::ZenohArgs,
     },
     /// Round-trip time of the bridge on loopback (empty container: only the transport).
     BridgeBench {
@@ -143,15 +135,9 @@ enum Cmd {
         /// Key prefix of the workers.
         #[arg(long, default_value = gsa::study::distributed::PREFIX)]
         prefix: String,
-        /// zenoh configuration (JSON5) for --distributed.
-        #[arg(long)]
-        zenoh: Option<PathBuf>,
-        /// Listen on this endpoint for workers, e.g. tcp/0.0.0.0:7450 (repeatable).
-        #[arg(long)]
-        listen: Vec<String>,
-        /// Connect to this endpoint, e.g. a router (repeatable).
-        #[arg(long)]
-        connect: Vec<String>,
+        /// zenoh settings for --distributed (e.g. --listen tcp/0.0.0.0:7450 for the workers).
+        #[command(flatten)]
+        net: bridge::ZenohArgs,
         /// Skip the charts and the HTML index.
         #[arg(long)]
         no_charts: bool,
@@ -165,15 +151,9 @@ enum Cmd {
         /// Key prefix of the study.
         #[arg(long, default_value = gsa::study::distributed::PREFIX)]
         prefix: String,
-        /// zenoh configuration (JSON5).
-        #[arg(long)]
-        zenoh: Option<PathBuf>,
-        /// Listen on this endpoint (repeatable).
-        #[arg(long)]
-        listen: Vec<String>,
-        /// Connect to this endpoint, e.g. the coordinator's tcp/10.0.0.1:7450 (repeatable).
-        #[arg(long)]
-        connect: Vec<String>,
+        /// zenoh settings (e.g. --connect tcp/<coordinator>:7450).
+        #[command(flatten)]
+        net: bridge::ZenohArgs,
     },
     /// The track radius that tunes the container (charge included) to a frequency, the mass
     /// ratios and the classical TMD baselines.
@@ -502,35 +482,17 @@ fn main() -> Result<()> {
             set_structure,
             out,
         }),
-        Cmd::Bridge {
-            config,
-            zenoh,
-            listen,
-            connect,
-        } => bridge::serve(config, zenoh, listen, connect),
+        Cmd::Bridge { config, net } => bridge::serve(config, &net),
         Cmd::BridgeBench { steps, python } => bridge::bench(steps, python),
         Cmd::Study {
             config,
             out,
             distributed,
             prefix,
-            zenoh,
-            listen,
-            connect,
+            net,
             no_charts,
-        } => study::study(
-            &config,
-            &out,
-            distributed.then(|| (prefix, zenoh, listen, connect)),
-            !no_charts,
-        ),
-        Cmd::Worker {
-            id,
-            prefix,
-            zenoh,
-            listen,
-            connect,
-        } => study::worker(id, &prefix, zenoh, listen, connect),
+        } => study::study(&config, &out, distributed.then_some((prefix, net)), !no_charts),
+        Cmd::Worker { id, prefix, net } => study::worker(id, &prefix, &net),
         Cmd::Tune {
             frequency,
             config,

@@ -2,11 +2,11 @@
 
 use anyhow::{Context, Result};
 use gsa::study::{charts, distributed, sweep};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Where the workers are: prefix, zenoh file, listen and connect endpoints.
-pub type Workers = (String, Option<PathBuf>, Vec<String>, Vec<String>);
+/// Where the workers are: key prefix and zenoh settings.
+pub type Workers = (String, super::bridge::ZenohArgs);
 
 /// `gsa study`: run (here or on workers), write the table, the charts and the index.
 pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) -> Result<()> {
@@ -17,8 +17,8 @@ pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) ->
     let t0 = std::time::Instant::now();
     let rep = match workers {
         None => sweep::run(&cfg, out, &|i, _| pb.set_position(i as u64))?,
-        Some((prefix, zenoh, listen, connect)) => {
-            let z = super::bridge::zenoh_config(zenoh.as_deref(), &listen, &connect)?;
+        Some((prefix, net)) => {
+            let z = net.config()?;
             let pb2 = pb.clone();
             distributed::run(
                 &cfg,
@@ -66,13 +66,7 @@ pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) ->
 }
 
 /// `gsa worker`: serve cases until SIGINT or SIGTERM.
-pub fn worker(
-    id: Option<String>,
-    prefix: &str,
-    zenoh: Option<PathBuf>,
-    listen: Vec<String>,
-    connect: Vec<String>,
-) -> Result<()> {
+pub fn worker(id: Option<String>, prefix: &str, net: &super::bridge::ZenohArgs) -> Result<()> {
     let id = id.unwrap_or_else(|| {
         let host = std::fs::read_to_string("/etc/hostname").unwrap_or_else(|_| "worker".into());
         let host: String = host
@@ -82,7 +76,7 @@ pub fn worker(
             .collect();
         format!("{host}-{}", std::process::id())
     });
-    let z = super::bridge::zenoh_config(zenoh.as_deref(), &listen, &connect)?;
+    let z = net.config()?;
     static STOP: AtomicBool = AtomicBool::new(false);
     ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
         .context("installing the SIGINT/SIGTERM handler")?;
