@@ -26,7 +26,8 @@ pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) ->
                 z,
                 &prefix,
                 &|i, _| pb.set_position(i as u64),
-                &move |m| pb2.println(format!("gsa study: {m}")),
+                // suspend, not println: the line must show even when the bar is hidden.
+                &move |m| pb2.suspend(|| eprintln!("gsa study: {m}")),
             )?
         }
     };
