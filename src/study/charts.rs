@@ -191,11 +191,13 @@ fn merit_label(forced: bool) -> &'static str {
     }
 }
 
-fn group_label(keys: &[String], r: &CaseResult) -> String {
+/// "key = value, ..., x0 = a m" for a case, its first `skip` keys left out (a group of cases
+/// that differ only in those).
+fn label(keys: &[String], r: &CaseResult, skip: usize) -> String {
     let mut parts: Vec<String> = keys
         .iter()
         .zip(&r.values)
-        .skip(1)
+        .skip(skip)
         .map(|(k, v)| format!("{k} = {v}"))
         .collect();
     if let Some(a) = r.amplitude_m {
@@ -208,16 +210,12 @@ fn group_label(keys: &[String], r: &CaseResult) -> String {
     }
 }
 
+fn group_label(keys: &[String], r: &CaseResult) -> String {
+    label(keys, r, 1)
+}
+
 fn case_label(keys: &[String], r: &CaseResult) -> String {
-    let mut parts: Vec<String> = keys
-        .iter()
-        .zip(&r.values)
-        .map(|(k, v)| format!("{k} = {v}"))
-        .collect();
-    if let Some(a) = r.amplitude_m {
-        parts.push(format!("x0 = {a} m"));
-    }
-    parts.join(", ")
+    label(keys, r, 0)
 }
 
 /// The charts of a study report.
