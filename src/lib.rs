@@ -17,7 +17,8 @@
 //! - [`host`] (feature `host`): an FMI 2.0 Co-Simulation importer, packaging, `gsa cosim`;
 //! - [`bridge`] (feature `bridge`): the zenoh lockstep service and its Rust client;
 //! - [`study`]: the classical TMD baselines and the tuning of the track radius;
-//! - [`jobs`]: the CLI's scenarios (drum, decay, roll-down, run, bench) as library calls.
+//! - [`jobs`]: the CLI's scenarios (drum, decay, roll-down, run, bench) as library calls;
+//! - [`charts`] (feature `charts`): PNG and SVG line charts with a bundled font.
 //!
 //! The step pipeline of one communication step, [`absorber::Absorber::step`]:
 //! for each DEM sub-step: half drift container and grains -> neighbour list if needed ->
@@ -27,6 +28,8 @@
 
 pub mod absorber;
 pub mod analysis;
+#[cfg(feature = "charts")]
+pub mod charts;
 #[cfg(feature = "bridge")]
 pub mod bridge;
 pub mod config;

@@ -1,6 +1,7 @@
 //! The one integration-test binary, laid out like src/.
 mod absorber;
 mod bridge;
+mod cli;
 mod common;
 mod config;
 mod dem;

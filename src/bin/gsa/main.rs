@@ -276,6 +276,9 @@ fn write_json<T: Serialize>(dir: &Path, name: &str, v: &T) -> Result<()> {
 }
 
 fn fmt_zeta(z: &[f64]) -> String {
+    if z.is_empty() {
+        return "(too few peaks)".into();
+    }
     z.iter()
         .take(4)
         .map(|x| format!("{:.4}", x))
@@ -548,7 +551,7 @@ struct DemoSummary {
     sand: jobs::DecaySummary,
 }
 
-/// The lab prototype (physics.md section 8) on the 0.7 m track, released from 65 mm: the
+/// The lab prototype (docs/model.md section 10) on the 0.7 m track, released from 65 mm: the
 /// empty container and 1 % fill. A 20 mm periodic slice stands in for the 200 mm container.
 fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
     let mut sand = jobs::DecayJob::default();
@@ -575,23 +578,26 @@ fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
         &jobs::CoupledSeries::header(),
         ts.rows(),
     )?;
-    let plot = out.join("decay.svg");
-    output::plot_lines(
-        &plot,
-        "Lab prototype free decay, 0.7 m track, from 65 mm",
-        "time (s)",
-        "structure displacement (m)",
-        &[
-            output::Line {
-                label: "empty container",
-                points: &te.displacement(),
-            },
-            output::Line {
-                label: "1 % sand fill",
-                points: &ts.displacement(),
-            },
+    let line = |label: &str, points: Vec<(f64, f64)>, colour| gsa::charts::Series {
+        label: label.into(),
+        points,
+        colour,
+        dashed: false,
+        markers: false,
+    };
+    let chart = gsa::charts::Chart {
+        stem: "decay".into(),
+        title: "Lab prototype free decay, 0.7 m track, from 65 mm".into(),
+        x_label: "time (s)".into(),
+        y_label: "structure displacement (m)".into(),
+        series: vec![
+            line("empty container", te.displacement(), 0),
+            line("1 % sand fill", ts.displacement(), 1),
         ],
-    )?;
+        caption: String::new(),
+    };
+    gsa::charts::render(out, &chart)?;
+    let plot = out.join("decay.svg");
     let sum = DemoSummary {
         empty: se,
         sand: ss,
@@ -618,6 +624,6 @@ fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
             s.sand.stats.particle_steps_per_s,
             s.sand.stats.energy_balance_rel_error
         );
-        println!("plot: {}", plot.display());
+        println!("plot: {} (and decay.png)", plot.display());
     })
 }

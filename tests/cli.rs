@@ -1,0 +1,136 @@
+//! Every CLI command that writes files, run as a user would (the built binary, small cases):
+//! the files it promises exist and hold what their format says. The README's main command,
+//! `gsa demo`, is among them (a short duration), so a demo that cannot draw its plot fails here.
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gsa-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn gsa(args: &[&str], dir: &Path) {
+    let out = Command::new(env!("CARGO_BIN_EXE_gsa"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "gsa {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A CSV file with the given header start and at least `rows` data rows, every field a number.
+fn check_csv(p: &Path, header_start: &str, rows: usize) {
+    let s = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let mut lines = s.lines();
+    let h = lines.next().unwrap_or_default();
+    assert!(h.starts_with(header_start), "{}: header {h}", p.display());
+    let n = h.split(',').count();
+    let mut count = 0;
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        assert_eq!(f.len(), n, "{}: row {l}", p.display());
+        assert!(
+            f.iter().all(|x| x.parse::<f64>().is_ok()),
+            "{}: row {l}",
+            p.display()
+        );
+        count += 1;
+    }
+    assert!(count >= rows, "{}: {count} rows", p.display());
+}
+
+fn check_json(p: &Path, keys: &[&str]) -> serde_json::Value {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    for k in keys {
+        assert!(v.pointer(k).is_some(), "{} lacks {k}", p.display());
+    }
+    v
+}
+
+/// A PNG (signature, IHDR of the size drawn) and an SVG whose text was laid out with the
+/// bundled font (the axis label is there as text).
+fn check_chart(dir: &Path, stem: &str, label: &str) {
+    let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert_eq!(&png[12..16], b"IHDR");
+    let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+    assert!(
+        svg.contains("<svg") && svg.contains("<polyline"),
+        "{stem}.svg has no line"
+    );
+    assert!(svg.contains(label), "{stem}.svg lacks its label {label:?}");
+}
+
+#[test]
+fn the_main_command_demo_writes_its_plot_series_and_summary() {
+    let d = out_dir("demo");
+    gsa(&["demo", "--duration", "0.3", "--out", "demo"], &d);
+    let d = d.join("demo");
+    check_chart(&d, "decay", "structure displacement (m)");
+    for f in ["decay_empty.csv", "decay_sand.csv"] {
+        check_csv(&d.join(f), "t_s,floor_displacement_m", 250);
+    }
+    let v = check_json(
+        &d.join("summary.json"),
+        &["/empty/peaks_m", "/sand/particles"],
+    );
+    assert!(v["sand"]["particles"].as_u64().unwrap() > 100);
+    assert_eq!(v["empty"]["particles"].as_u64().unwrap(), 0);
+}
+
+#[test]
+fn drum_rolldown_and_run_write_their_series_and_summaries() {
+    let d = out_dir("jobs");
+    let small = "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\n\
+                 length_m = 0.012\nmass_kg = 0.02\n[absorber.charge]\ngrain_count = 60\n\
+                 diameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n";
+    let cases: [(&str, String, &str); 3] = [
+        (
+            "drum",
+            format!(
+                "{small}[drum]\nspeeds_rad_s = [5.0, 10.0]\nramp_s = 0.02\nsettle_s = 0.05\nmeasure_s = 0.05\n"
+            ),
+            "/speeds/1/dissipation_w",
+        ),
+        (
+            "rolldown",
+            format!(
+                "{small}[absorber.track]\nkind = \"incline\"\nangle_deg = 35.0\nheight_m = 0.02\nblend_radius_m = 0.02\n\
+                 [rolldown]\nmax_time_s = 0.4\n"
+            ),
+            "/floor_speed_m_s",
+        ),
+        (
+            "run",
+            format!(
+                "{small}[absorber.track]\nkind = \"circular\"\nradius_m = 0.45\n\
+                 [structure]\nkind = \"sdof\"\nmass_kg = 5.0\nstiffness_n_m = 70.0\ndamping_ratio = 0.01\n\
+                 [run]\nground = {{ kind = \"harmonic\", amplitude_m_s2 = 0.2, frequency_hz = 0.6 }}\nduration_s = 0.3\n"
+            ),
+            "/peak_displacement_reduction",
+        ),
+    ];
+    for (cmd, toml, key) in cases {
+        let cfg = d.join(format!("{cmd}.toml"));
+        std::fs::write(&cfg, toml).unwrap();
+        let out = d.join(format!("{cmd}-out"));
+        gsa(
+            &[
+                cmd,
+                "--config",
+                cfg.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &d,
+        );
+        check_csv(&out.join(format!("{cmd}.csv")), "t_s,", 20);
+        check_json(&out.join("summary.json"), &["/particles", key]);
+    }
+}
