@@ -81,75 +81,75 @@
       <Real unit="m/s2" displayUnit="g" min="-1000" max="1000" start="0"/>
     </ScalarVariable>
     <!-- index 3 -->
-    <ScalarVariable name="F_x" valueReference="10" description="Horizontal force of the absorber on the structure, impulse-averaged over the last step (N)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="F_x" valueReference="10" description="Horizontal force of the absorber on the structure, impulse-averaged over the last step (N) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <!-- index 4 -->
-    <ScalarVariable name="F_y" valueReference="11" description="Vertical force of the absorber on the structure, impulse-averaged over the last step; -m_tot g at rest (N)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="F_y" valueReference="11" description="Vertical force of the absorber on the structure, impulse-averaged over the last step; -m_tot g at rest (N) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="phi" valueReference="12" description="Container angle on the track, phi = s / (R_t - R_o), 0 at the lowest point (rad)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi" valueReference="12" description="Container angle on the track, phi = s / (R_t - R_o), 0 at the lowest point (rad) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 6 -->
-    <ScalarVariable name="phi_dot" valueReference="13" description="Angular velocity of the container on the track, d phi / dt (rad/s)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi_dot" valueReference="13" description="Angular velocity of the container on the track, d phi / dt (rad/s) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="spin" valueReference="14" description="Container spin about its own axis, -s_dot / R_o when rolling without slip (rad/s)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="spin" valueReference="14" description="Container spin about its own axis, -s_dot / R_o when rolling without slip (rad/s) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 8 -->
-    <ScalarVariable name="charge_kinetic_energy" valueReference="15" description="Kinetic energy of the sand charge, translation and rotation, in the track frame (J)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="charge_kinetic_energy" valueReference="15" description="Kinetic energy of the sand charge, translation and rotation, in the track frame (J) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="J" displayUnit="mJ"/>
     </ScalarVariable>
     <!-- index 9 -->
-    <ScalarVariable name="dissipated_energy" valueReference="16" description="Energy dissipated by the charge and the track loss since initialisation (J)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dissipated_energy" valueReference="16" description="Energy dissipated by the charge and the track loss since initialisation (J) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="J" displayUnit="mJ"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="dissipation_power" valueReference="17" description="Mean dissipation power over the last step (W)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dissipation_power" valueReference="17" description="Mean dissipation power over the last step (W) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="W" displayUnit="mW"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="wall_contact_fraction" valueReference="18" description="Fraction of grains touching the cylindrical wall, mean over the last step (1)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wall_contact_fraction" valueReference="18" description="Fraction of grains touching the cylindrical wall, mean over the last step (1) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- index 12 -->
-    <ScalarVariable name="F_x_inst" valueReference="19" description="Horizontal force from the container&apos;s own force balance, mean over the DEM sub-steps of the last step (N)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="F_x_inst" valueReference="19" description="Horizontal force from the container&apos;s own force balance, mean over the DEM sub-steps of the last step (N) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <!-- index 13 -->
-    <ScalarVariable name="F_y_inst" valueReference="20" description="Vertical force from the container&apos;s own force balance, mean over the DEM sub-steps (N)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="F_y_inst" valueReference="20" description="Vertical force from the container&apos;s own force balance, mean over the DEM sub-steps (N) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <!-- index 14 -->
-    <ScalarVariable name="momentum_x" valueReference="21" description="Momentum of container and charge relative to the track frame, x: over a run, the sum of F_x h equals -m_tot times the integral of a_x minus its change (kg.m/s)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="momentum_x" valueReference="21" description="Momentum of container and charge relative to the track frame, x: over a run, the sum of F_x h equals -m_tot times the integral of a_x minus its change (kg.m/s) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="kg.m/s"/>
     </ScalarVariable>
     <!-- index 15 -->
-    <ScalarVariable name="momentum_y" valueReference="22" description="Momentum of container and charge relative to the track frame, y (kg.m/s)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="momentum_y" valueReference="22" description="Momentum of container and charge relative to the track frame, y (kg.m/s) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="kg.m/s"/>
     </ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="charge_mass" valueReference="30" description="Mass of the sand charge in the whole container (kg)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="charge_mass" valueReference="30" description="Mass of the sand charge in the whole container (kg) Reads 0 until initialisation ends and the model is built." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="grain_count" valueReference="31" description="Number of grains simulated (in the slice when slice_length &gt; 0) (1)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="grain_count" valueReference="31" description="Number of grains simulated (in the slice when slice_length &gt; 0) (1) Reads 0 until initialisation ends and the model is built." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="total_mass" valueReference="32" description="Container plus charge, m_tot (kg)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="total_mass" valueReference="32" description="Container plus charge, m_tot (kg) Reads 0 until initialisation ends and the model is built." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="container_frequency" valueReference="33" description="Small-amplitude rolling frequency of the empty container on the track (Hz)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="container_frequency" valueReference="33" description="Small-amplitude rolling frequency of the empty container on the track (Hz) Reads 0 until initialisation ends and the model is built." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
     <!-- index 20 -->
-    <ScalarVariable name="dem_time_step_used" valueReference="34" description="DEM time step in use (s)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="dem_time_step_used" valueReference="34" description="DEM time step in use (s) Reads 0 until initialisation ends and the model is built." causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 21 -->

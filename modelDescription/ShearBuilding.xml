@@ -48,19 +48,19 @@
       <Real unit="N" displayUnit="kN" min="-1000000000000" max="1000000000000" start="0"/>
     </ScalarVariable>
     <!-- index 3 -->
-    <ScalarVariable name="a_roof" valueReference="10" description="Absolute horizontal acceleration of the roof under the current F_absorber (m/s2)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_roof" valueReference="10" description="Absolute horizontal acceleration of the roof under the current F_absorber (m/s2) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2" displayUnit="g"/>
     </ScalarVariable>
     <!-- index 4 -->
-    <ScalarVariable name="x_roof" valueReference="11" description="Roof displacement relative to the ground (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_roof" valueReference="11" description="Roof displacement relative to the ground (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="v_roof" valueReference="12" description="Roof velocity relative to the ground (m/s)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v_roof" valueReference="12" description="Roof velocity relative to the ground (m/s) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 6 -->
-    <ScalarVariable name="base_shear" valueReference="13" description="Base shear: force of the structure on the ground, 1^T (K x + C v) (N)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="base_shear" valueReference="13" description="Base shear: force of the structure on the ground, 1^T (K x + C v) (N) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <!-- index 7 -->
@@ -76,43 +76,43 @@
       <Real unit="m" min="-100" max="100" start="0"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="x_1" valueReference="20" description="Displacement of floor 1 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_1" valueReference="20" description="Displacement of floor 1 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="x_2" valueReference="21" description="Displacement of floor 2 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_2" valueReference="21" description="Displacement of floor 2 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 12 -->
-    <ScalarVariable name="x_3" valueReference="22" description="Displacement of floor 3 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_3" valueReference="22" description="Displacement of floor 3 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 13 -->
-    <ScalarVariable name="x_4" valueReference="23" description="Displacement of floor 4 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_4" valueReference="23" description="Displacement of floor 4 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 14 -->
-    <ScalarVariable name="x_5" valueReference="24" description="Displacement of floor 5 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_5" valueReference="24" description="Displacement of floor 5 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 15 -->
-    <ScalarVariable name="x_6" valueReference="25" description="Displacement of floor 6 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_6" valueReference="25" description="Displacement of floor 6 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="x_7" valueReference="26" description="Displacement of floor 7 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_7" valueReference="26" description="Displacement of floor 7 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="x_8" valueReference="27" description="Displacement of floor 8 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_8" valueReference="27" description="Displacement of floor 8 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="x_9" valueReference="28" description="Displacement of floor 9 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_9" valueReference="28" description="Displacement of floor 9 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="x_10" valueReference="29" description="Displacement of floor 10 relative to the ground; 0 above the roof (m)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x_10" valueReference="29" description="Displacement of floor 10 relative to the ground; 0 above the roof (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 20 -->

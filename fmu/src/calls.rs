@@ -50,15 +50,15 @@ pub fn enter_initialization_mode(i: &mut Instance) -> Outcome {
 }
 
 pub fn exit_initialization_mode(i: &mut Instance) -> Outcome {
-    let logger = i.logger;
-    let name = i.name.clone();
-    let on = i.logging_on && (i.categories.is_empty() || i.categories.contains("logProgress"));
-    let mut log = move |m: &str| {
-        if on {
-            logger.send(&name, FMI2_OK, "logProgress", m);
-        }
-    };
-    match i.slave.initialise(&mut log) {
+    // Settling runs on the model's thread pool, and FMI 2.0 promises nothing of a logger
+    // called from a thread the host does not know: progress is queued there and delivered
+    // here, on the caller's thread, before the call returns.
+    let mut queued: Vec<String> = Vec::new();
+    let result = i.slave.initialise(&mut |m: &str| queued.push(m.to_string()));
+    for m in &queued {
+        i.log("logProgress", m);
+    }
+    match result {
         Ok(()) => {
             i.state = State::StepComplete;
             i.log("logEvents", "initialised");
@@ -203,15 +203,16 @@ pub fn get_fmu_state(i: &mut Instance, out: *mut fmi2FMUstate) -> Outcome {
 
 pub fn set_fmu_state(i: &mut Instance, s: fmi2FMUstate) -> Outcome {
     let st = i.fmu_state(s)?.clone();
-    if !i.slave.is_initialised() {
-        return refuse(
-            "restore a state after fmi2ExitInitializationMode (the model must be built)",
-        );
-    }
+    // The state carries every parameter: the slave rebuilds its model from it in any phase,
+    // also after a failed initialisation.
     i.slave
         .set_state(&st)
         .map_err(|e| Failure::Refused(e.to_string()))?;
-    i.state = State::StepComplete;
+    i.state = match (i.slave.is_initialised(), i.state) {
+        (true, _) => State::StepComplete,
+        (false, State::InitializationMode) => State::InitializationMode,
+        (false, _) => State::Instantiated,
+    };
     i.log("logEvents", "FMU state restored");
     Ok(FMI2_OK)
 }
@@ -264,6 +265,10 @@ pub fn deserialize(
     }
     let bytes = slice(buf as *const u8, size, "serializedState")?;
     let st = SlaveState::from_bytes(bytes).map_err(|e| Failure::Refused(e.to_string()))?;
+    // Refuse another model's state here, not at the later fmi2SetFMUstate.
+    i.slave
+        .check_state(&st)
+        .map_err(|e| Failure::Refused(e.to_string()))?;
     // SAFETY: non-null pointer to the host's fmi2FMUstate variable.
     let slot = unsafe { &mut *out };
     if !slot.is_null() && i.fmu_state(*slot).is_ok() {

@@ -141,14 +141,16 @@ pub fn refuse<T>(msg: impl Into<String>) -> Result<T, Failure> {
     Err(Failure::Refused(msg.into()))
 }
 
-/// The host's logger and its environment. FMI allows logging from any thread of the FMU.
+/// The host's logger and its environment. gsa calls it only on the host's own thread, during
+/// a call into the FMU: messages raised on the model's pool threads are queued and sent by the
+/// call before it returns (FMI 2.0 does not promise a logger that is safe from other threads).
 #[derive(Clone, Copy)]
 pub struct Logger {
     cb: fmi2CallbackLogger,
     env: fmi2ComponentEnvironment,
 }
-// SAFETY: the FMI host owns both pointers for the instance's lifetime and the standard lets the
-// FMU call the logger during any call it is in; gsa only calls it during such calls.
+// SAFETY: the FMI host owns both pointers for the instance's lifetime; gsa calls the logger
+// only on the thread of a call the host made into the FMU (see above), never from the pool.
 unsafe impl Send for Logger {}
 
 impl Logger {
@@ -363,4 +365,51 @@ pub fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], 
 pub fn text<'a>(p: *const c_char) -> Option<&'a CStr> {
     // SAFETY: the host passes null or a NUL-terminated string.
     (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn instance() -> fmi2Component {
+        let logger = Logger::new(None, std::ptr::null_mut());
+        let inst = Instance::new(
+            c"t".to_owned(),
+            logger,
+            false,
+            &gsa::variables::absorber::MODEL,
+        );
+        Box::into_raw(Box::new(inst)) as fmi2Component
+    }
+
+    #[test]
+    fn a_panic_in_a_call_becomes_fmi2_fatal_and_only_free_instance_is_left() {
+        let c = instance();
+        let st = guard(c, Func::SetValues, |_| panic!("boom"));
+        assert_eq!(st, FMI2_FATAL);
+        // SAFETY: the instance made above, not yet freed.
+        assert_eq!(unsafe { &*(c as *const Instance) }.state, State::Fatal);
+        // Every later call but FreeInstance is refused with fmi2Fatal, without running.
+        let st = guard(c, Func::GetValues, |_| unreachable!("ran in the Fatal state"));
+        assert_eq!(st, FMI2_FATAL);
+        assert_eq!(guard(c, Func::Reset, |_| unreachable!()), FMI2_FATAL);
+        let freed = guard(c, Func::FreeInstance, |_| Ok(FMI2_OK));
+        assert_eq!(freed, FMI2_OK);
+        // SAFETY: made by `instance`, freed once.
+        drop(unsafe { Box::from_raw(c as *mut Instance) });
+    }
+
+    #[test]
+    fn a_refusal_leaves_the_state_and_a_model_failure_moves_to_error() {
+        let c = instance();
+        let st = guard(c, Func::SetValues, |_| refuse("no"));
+        assert_eq!(st, FMI2_ERROR);
+        // SAFETY: as above.
+        assert_eq!(unsafe { &*(c as *const Instance) }.state, State::Instantiated);
+        let st = guard(c, Func::SetValues, |_| Err(Failure::Model("broke".into())));
+        assert_eq!(st, FMI2_ERROR);
+        assert_eq!(unsafe { &*(c as *const Instance) }.state, State::Error);
+        assert_eq!(guard(std::ptr::null_mut(), Func::GetValues, |_| Ok(FMI2_OK)), FMI2_ERROR);
+        drop(unsafe { Box::from_raw(c as *mut Instance) });
+    }
 }

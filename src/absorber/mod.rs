@@ -1,5 +1,5 @@
 //! The absorber: a container rolling on a track in the structure's frame, its DEM charge, the
-//! reaction force on the structure and the energy books (physics.md sections 2-4 and 6).
+//! reaction force on the structure and the energy books (docs/model.md sections 2-5 and 7).
 //!
 //! Frame T translates with the structure at the track: x along the sway, y up, z along the
 //! cylinder. Every body in T feels g_eff = (-a_x, -g - a_y, 0). The container has one degree of
@@ -105,7 +105,7 @@ impl Books {
     }
 }
 
-/// Energy report (physics.md section 6), in J.
+/// Energy report (docs/model.md section 7), in J.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyReport {
     /// Kinetic energy of the grains (J).
@@ -199,20 +199,36 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// Serialises to bytes (JSON; floats round-trip exactly).
+    /// Serialises to compact bytes: the configuration as JSON text (it has tagged enums), then
+    /// the state in postcard's binary format (floats bit for bit).
     pub fn to_bytes(&self) -> Vec<u8> {
-        serde_json::to_vec(self).expect("snapshot serialises")
+        let cfg = serde_json::to_string(&self.config).expect("configuration serialises");
+        postcard::to_stdvec(&(cfg, &self.state)).expect("snapshot serialises")
     }
     /// Serialises the evolving state alone (no configuration), e.g. to compare two runs.
     pub fn state_bytes(&self) -> Vec<u8> {
-        serde_json::to_vec(&self.state).expect("state serialises")
+        self.state.to_bytes()
     }
-    /// Reads bytes written by `to_bytes`.
+    /// Reads bytes written by `to_bytes`; trailing bytes are refused.
     pub fn from_bytes(b: &[u8]) -> Result<Self> {
-        serde_json::from_slice(b).map_err(|e| Error::Parse {
+        let bad = |m: String| Error::Parse {
             path: "snapshot".into(),
-            message: e.to_string(),
-        })
+            message: m,
+        };
+        let ((cfg, state), rest): ((String, State), _) =
+            postcard::take_from_bytes(b).map_err(|e| bad(e.to_string()))?;
+        if !rest.is_empty() {
+            return Err(bad(format!("{} trailing bytes", rest.len())));
+        }
+        let config = serde_json::from_str(&cfg).map_err(|e| bad(e.to_string()))?;
+        Ok(Snapshot { config, state })
+    }
+}
+
+impl State {
+    /// The state in postcard's compact binary format (floats bit for bit).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        postcard::to_stdvec(self).expect("state serialises")
     }
 }
 
@@ -263,16 +279,7 @@ impl Absorber {
         pool: Option<Arc<rayon::ThreadPool>>,
         progress: &mut (dyn FnMut(&SettleReport) + Send),
     ) -> Result<Self> {
-        let c = &cfg.container;
-        let track = Track::new(&cfg.track, c.outer_radius_m);
-        let c_roll = match cfg.track {
-            TrackConfig::Circular {
-                rolling_loss_n_s_m, ..
-            }
-            | TrackConfig::Incline {
-                rolling_loss_n_s_m, ..
-            } => rolling_loss_n_s_m,
-        };
+        let track = Track::new(&cfg.track, cfg.container.outer_radius_m);
         let s0 = match (&cfg.track, &cfg.motion) {
             (TrackConfig::Circular { .. }, _) => {
                 cfg.initial.angle_rad * track.pendulum_length().unwrap_or(0.0)
@@ -281,68 +288,20 @@ impl Absorber {
         };
         let centre = track.at(s0).c;
         let grains = charge::place(cfg, centre)?;
-        let m = &cfg.material;
-        let k_t = m.k_t_ratio * m.k_n_n_m;
-        let law_gg = LinearSpringDashpot::new(
-            m.k_n_n_m,
-            k_t,
-            m.restitution,
-            m.friction,
-            m.rolling_friction,
-        );
-        let law_gw = LinearSpringDashpot::new(
-            m.k_n_n_m,
-            k_t,
-            m.wall_restitution.unwrap_or(m.restitution),
-            m.wall_friction,
-            m.rolling_friction,
-        );
-        let walls = CylinderWalls {
-            radius: c.inner_radius_m,
-            length: charge::simulated_length(cfg),
-        };
-        let skin = cfg.solver.skin_fraction * cfg.charge.diameter_max_m;
-        let period = cfg.charge.slice_length_m;
+        let (law_gg, law_gw, walls, period, skin) = dem_setup(cfg);
         let dem = Dem::new(grains, law_gg, law_gw, Some(walls), period, skin);
-        let dt = if cfg.solver.dt_s > 0.0 {
-            cfg.solver.dt_s
-        } else {
-            dem.auto_dt(cfg.solver.dt_fraction)
-                .unwrap_or(cfg.solver.empty_dt_s)
-        };
-        let scale = c.length_m / charge::simulated_length(cfg);
-        let p = Params {
-            m_c: c.mass_kg,
-            m_eff: c.effective_mass(),
-            r_o: c.outer_radius_m,
-            c_roll,
-            scale,
-            dt,
-            track,
-        };
-        let drive = match cfg.motion {
-            MotionConfig::Rolling => None,
-            MotionConfig::Spin { spin_rad_s, ramp_s } => Some(Drive {
-                target: spin_rad_s,
-                rate: if ramp_s > 0.0 {
-                    spin_rad_s.abs() / ramp_s
-                } else {
-                    f64::INFINITY
-                },
-            }),
-        };
         let st = State {
             time_s: 0.0,
             s: s0,
             s_dot: 0.0,
             spin: 0.0,
-            drive,
+            drive: drive(cfg),
             dem,
             books: Books::default(),
         };
         let mut a = Absorber {
             cfg: cfg.clone(),
-            p,
+            p: params(cfg, track, &st.dem),
             st,
             pool,
             settle: SettleReport::default(),
@@ -354,6 +313,22 @@ impl Absorber {
         }
         a.open_books();
         Ok(a)
+    }
+
+    /// An absorber of configuration `cfg` in the saved state `st` (of an absorber of the same
+    /// configuration, thread count aside), without placing or settling: what a restore into a
+    /// fresh instance needs. A state that does not fit the configuration is refused.
+    pub fn from_state(cfg: &AbsorberConfig, st: State) -> Result<Self> {
+        cfg.validate()?;
+        check_state(cfg, &st)?;
+        let track = Track::new(&cfg.track, cfg.container.outer_radius_m);
+        Ok(Absorber {
+            cfg: cfg.clone(),
+            p: params(cfg, track, &st.dem),
+            st,
+            pool: make_pool(cfg.solver.threads)?,
+            settle: SettleReport::default(),
+        })
     }
 
     fn settle_charge(
@@ -442,7 +417,7 @@ impl Absorber {
         (ke_g, ke_c, pe, spring)
     }
 
-    /// Energy books now (physics.md section 6).
+    /// Energy books now (docs/model.md section 7).
     pub fn energy(&self) -> EnergyReport {
         let (ke_g, ke_c, pe, spring) = self.energy_parts();
         let b = &self.st.books;
@@ -572,7 +547,15 @@ impl Absorber {
             )
             .into());
         }
-        self.st = s.state.clone();
+        self.restore_state(s.state.clone())
+    }
+
+    /// Restores an evolving state saved from an absorber of the same configuration; one that
+    /// does not fit it (other grains, laws or walls, broken neighbour list) is refused and
+    /// nothing changes.
+    pub fn restore_state(&mut self, st: State) -> Result<()> {
+        check_state(&self.cfg, &st)?;
+        self.st = st;
         Ok(())
     }
 
@@ -778,6 +761,109 @@ fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> R
             allowed,
         })
     }
+}
+
+/// The contact laws, walls, period and neighbour skin a configuration gives its DEM.
+fn dem_setup(
+    cfg: &AbsorberConfig,
+) -> (
+    LinearSpringDashpot,
+    LinearSpringDashpot,
+    CylinderWalls,
+    Option<f64>,
+    f64,
+) {
+    let m = &cfg.material;
+    let k_t = m.k_t_ratio * m.k_n_n_m;
+    let law_gg = LinearSpringDashpot::new(
+        m.k_n_n_m,
+        k_t,
+        m.restitution,
+        m.friction,
+        m.rolling_friction,
+    );
+    let law_gw = LinearSpringDashpot::new(
+        m.k_n_n_m,
+        k_t,
+        m.wall_restitution.unwrap_or(m.restitution),
+        m.wall_friction,
+        m.rolling_friction,
+    );
+    let walls = CylinderWalls {
+        radius: cfg.container.inner_radius_m,
+        length: charge::simulated_length(cfg),
+    };
+    let skin = cfg.solver.skin_fraction * cfg.charge.diameter_max_m;
+    (law_gg, law_gw, walls, cfg.charge.slice_length_m, skin)
+}
+
+/// The prescribed spin of a drum configuration (None: the container rolls).
+fn drive(cfg: &AbsorberConfig) -> Option<Drive> {
+    match cfg.motion {
+        MotionConfig::Rolling => None,
+        MotionConfig::Spin { spin_rad_s, ramp_s } => Some(Drive {
+            target: spin_rad_s,
+            rate: if ramp_s > 0.0 {
+                spin_rad_s.abs() / ramp_s
+            } else {
+                f64::INFINITY
+            },
+        }),
+    }
+}
+
+/// The fixed quantities of `cfg` with the charge `dem` (its lightest pair sets the step).
+fn params(cfg: &AbsorberConfig, track: Track, dem: &Dem<LinearSpringDashpot>) -> Params {
+    let c = &cfg.container;
+    let c_roll = match cfg.track {
+        TrackConfig::Circular {
+            rolling_loss_n_s_m, ..
+        }
+        | TrackConfig::Incline {
+            rolling_loss_n_s_m, ..
+        } => rolling_loss_n_s_m,
+    };
+    let dt = if cfg.solver.dt_s > 0.0 {
+        cfg.solver.dt_s
+    } else {
+        dem.auto_dt(cfg.solver.dt_fraction)
+            .unwrap_or(cfg.solver.empty_dt_s)
+    };
+    Params {
+        m_c: c.mass_kg,
+        m_eff: c.effective_mass(),
+        r_o: c.outer_radius_m,
+        c_roll,
+        scale: c.length_m / charge::simulated_length(cfg),
+        dt,
+        track,
+    }
+}
+
+/// Whether a saved state fits `cfg`: the same laws, walls, period and skin, a drive exactly
+/// when the configuration prescribes one, and a consistent grain set and neighbour list (so a
+/// foreign or corrupted state is refused here rather than failing later).
+fn check_state(cfg: &AbsorberConfig, st: &State) -> Result<()> {
+    let bad = |why: String| -> Error {
+        ConfigError::new("state", "does not fit", format!("must come from an absorber of this configuration: {why}")).into()
+    };
+    let (law_gg, law_gw, walls, period, skin) = dem_setup(cfg);
+    let d = &st.dem;
+    if *d.law() != law_gg || *d.wall_law() != law_gw {
+        return Err(bad("other contact laws".into()));
+    }
+    if d.walls() != Some(walls) || d.period_z() != period || d.skin().to_bits() != skin.to_bits() {
+        return Err(bad("other walls, period or neighbour skin".into()));
+    }
+    if st.drive.is_some() != drive(cfg).is_some() {
+        return Err(bad("other container motion".into()));
+    }
+    d.check_consistent().map_err(bad)?;
+    let finite = [st.time_s, st.s, st.s_dot, st.spin].iter().all(|x| x.is_finite());
+    if !finite {
+        return Err(bad("non-finite container state".into()));
+    }
+    Ok(())
 }
 
 fn make_pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>> {

@@ -2,7 +2,7 @@
 //! [`Absorber::step`], step outputs -> output values. SI units.
 
 use super::Model;
-use crate::absorber::{Absorber, Input, Output, Snapshot};
+use crate::absorber::{Absorber, Input, Output, State};
 use crate::config::{
     AbsorberConfig, ChargeConfig, ContainerConfig, InitialConfig, MaterialConfig, SolverConfig,
     TrackConfig,
@@ -224,30 +224,33 @@ impl Model for AbsorberModel {
     }
 
     fn save(&self) -> Vec<u8> {
-        let mut b = self.absorber.snapshot().to_bytes();
         // The last step's outputs travel with the state: they are what getReal returns.
-        b.push(b'\n');
-        b.extend(serde_json::to_vec(&(self.last, self.at_rest)).expect("outputs serialise"));
-        b
+        postcard::to_stdvec(&(self.absorber.state(), self.last, self.at_rest))
+            .expect("absorber state serialises")
     }
 
     fn load(&mut self, bytes: &[u8]) -> Result<()> {
-        let bad = |m: String| Error::Parse {
-            path: "GranularAbsorber state".into(),
-            message: m,
-        };
-        let cut = bytes
-            .iter()
-            .rposition(|&c| c == b'\n')
-            .ok_or_else(|| bad("truncated".into()))?;
-        let snap = Snapshot::from_bytes(&bytes[..cut])?;
-        let (last, at_rest): (Output, bool) =
-            serde_json::from_slice(&bytes[cut + 1..]).map_err(|e| bad(e.to_string()))?;
-        self.absorber.restore(&snap)?;
+        let (st, last, at_rest): (State, Output, bool) = super::decode(bytes, "GranularAbsorber state")?;
+        self.absorber.restore_state(st).map_err(rename)?;
         self.last = last;
         self.at_rest = at_rest;
         Ok(())
     }
+}
+
+/// A model rebuilt from its parameter values and a saved state, without settling.
+pub(super) fn restore(values: &[f64], bytes: &[u8]) -> Result<Box<dyn Model>> {
+    let cfg = config(values);
+    cfg.validate().map_err(|e| rename(e.into()))?;
+    let (st, last, at_rest): (State, Output, bool) = super::decode(bytes, "GranularAbsorber state")?;
+    let absorber = Absorber::from_state(&cfg, st).map_err(rename)?;
+    let pendulum_length = absorber.track().pendulum_length().unwrap_or(1.0);
+    Ok(Box::new(AbsorberModel {
+        absorber,
+        last,
+        at_rest,
+        pendulum_length,
+    }))
 }
 
 /// The parameter values (by table name) that describe `cfg`, the inverse of [`config`]. The

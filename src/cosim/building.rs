@@ -98,18 +98,26 @@ impl Model for BuildingModel {
     }
 
     fn save(&self) -> Vec<u8> {
-        serde_json::to_vec(self.s.state()).expect("structure state serialises")
+        postcard::to_stdvec(self.s.state()).expect("structure state serialises")
     }
 
     fn load(&mut self, bytes: &[u8]) -> Result<()> {
-        let st: StructureState = serde_json::from_slice(bytes).map_err(|e| Error::Parse {
-            path: "ShearBuilding state".into(),
-            message: e.to_string(),
-        })?;
+        let st: StructureState = super::decode(bytes, "ShearBuilding state")?;
+        let finite = st.x.iter().chain(&st.v).all(|x| x.is_finite()) && st.time_s.is_finite();
+        if !finite {
+            return Err(Error::State("the state holds a non-finite displacement or velocity".into()));
+        }
         if st.x.len() != self.s.floors() || st.v.len() != self.s.floors() {
             return Err(Error::State("the state has another storey count".into()));
         }
         self.s.set_state(st);
         Ok(())
     }
+}
+
+/// A model rebuilt from its parameter values and a saved state (building it is cheap).
+pub(super) fn restore(values: &[f64], bytes: &[u8]) -> Result<Box<dyn Model>> {
+    let mut m = build(values, &mut |_| {})?;
+    m.load(bytes)?;
+    Ok(m)
 }

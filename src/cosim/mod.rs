@@ -33,13 +33,29 @@ pub(crate) trait Model: Send {
 }
 
 type Build = fn(&[f64], &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>>;
+type Restore = fn(&[f64], &[u8]) -> Result<Box<dyn Model>>;
 
-fn builder(info: &ModelInfo) -> Build {
+/// How a table's model is built from parameters (placing and settling the charge), and rebuilt
+/// from parameters and a saved state (no settling).
+fn builder(info: &ModelInfo) -> (Build, Restore) {
     match info.identifier {
-        "GranularAbsorber" => absorber::build,
-        "ShearBuilding" => building::build,
+        "GranularAbsorber" => (absorber::build, absorber::restore),
+        "ShearBuilding" => (building::build, building::restore),
         other => unreachable!("no model behind table {other}"),
     }
+}
+
+/// Decodes a model's postcard state, refusing short, malformed or over-long bytes.
+pub(crate) fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T> {
+    let bad = |m: String| Error::Parse {
+        path: what.into(),
+        message: m,
+    };
+    let (v, rest) = postcard::take_from_bytes(bytes).map_err(|e| bad(e.to_string()))?;
+    if !rest.is_empty() {
+        return Err(bad(format!("{} trailing bytes", rest.len())));
+    }
+    Ok(v)
 }
 
 /// The model whose GUID this is.
@@ -61,10 +77,12 @@ pub struct Slave {
     model: Option<Box<dyn Model>>,
 }
 
-/// A saved slave state, restorable bit for bit.
+/// A saved slave state, restorable bit for bit: every variable value (so every parameter, and
+/// the model can be rebuilt from it in any instance of the same model), the input derivatives,
+/// the time and the model's evolving state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SlaveState {
-    model: String,
+    guid: String,
     time: f64,
     values: Vec<f64>,
     ders: Vec<f64>,
@@ -72,17 +90,45 @@ pub struct SlaveState {
     blob: Vec<u8>,
 }
 
+/// The first bytes of a serialised state.
+pub const STATE_MAGIC: &[u8; 8] = b"GSASTATE";
+/// The format of serialised states: bumped whenever their layout changes, and checked.
+pub const STATE_FORMAT: u32 = 2;
+
 impl SlaveState {
-    /// Serialises to bytes.
+    /// Serialises to bytes: [`STATE_MAGIC`], [`STATE_FORMAT`] (u32 little-endian), then the
+    /// state in postcard's compact binary format.
     pub fn to_bytes(&self) -> Vec<u8> {
-        serde_json::to_vec(self).expect("slave state serialises")
+        let mut b = Vec::with_capacity(self.blob.len() + 8 * self.values.len() * 2 + 64);
+        b.extend_from_slice(STATE_MAGIC);
+        b.extend_from_slice(&STATE_FORMAT.to_le_bytes());
+        postcard::to_io(self, &mut b).expect("slave state serialises");
+        b
     }
-    /// Reads bytes from `to_bytes`.
+    /// Reads bytes from `to_bytes`, refusing foreign, truncated or other-format bytes.
     pub fn from_bytes(b: &[u8]) -> Result<Self> {
-        serde_json::from_slice(b).map_err(|e| Error::Parse {
+        let bad = |m: String| Error::Parse {
             path: "serialized FMU state".into(),
-            message: e.to_string(),
-        })
+            message: m,
+        };
+        if b.len() < 12 || &b[..8] != STATE_MAGIC {
+            return Err(bad(format!(
+                "not a gsa state ({} bytes without the {:?} header)",
+                b.len(),
+                std::str::from_utf8(STATE_MAGIC).unwrap_or_default()
+            )));
+        }
+        let format = u32::from_le_bytes([b[8], b[9], b[10], b[11]]);
+        if format != STATE_FORMAT {
+            return Err(bad(format!(
+                "state format {format}, this gsa reads format {STATE_FORMAT}"
+            )));
+        }
+        decode(&b[12..], "serialized FMU state")
+    }
+    /// The GUID of the model that saved it.
+    pub fn guid(&self) -> &str {
+        &self.guid
     }
 }
 
@@ -178,7 +224,7 @@ impl Slave {
     /// Builds the model from the parameters (places and settles the charge for the absorber),
     /// reporting progress through `log`.
     pub fn initialise(&mut self, log: &mut (dyn FnMut(&str) + Send)) -> Result<()> {
-        let model = builder(self.info)(&self.values, log)?;
+        let model = builder(self.info).0(&self.values, log)?;
         model.outputs(&mut self.values);
         self.model = Some(model);
         Ok(())
@@ -210,10 +256,10 @@ impl Slave {
         Ok(())
     }
 
-    /// Saves everything that evolves.
+    /// Saves everything that evolves, with every parameter.
     pub fn state(&self) -> SlaveState {
         SlaveState {
-            model: self.info.identifier.to_string(),
+            guid: self.info.guid(),
             time: self.time,
             values: self.values.clone(),
             ders: self.ders.clone(),
@@ -222,35 +268,70 @@ impl Slave {
         }
     }
 
-    /// Restores a state saved by an initialised slave with the same parameters.
-    pub fn set_state(&mut self, s: &SlaveState) -> Result<()> {
-        if s.model != self.info.identifier || s.values.len() != self.values.len() {
+    fn is_neutral(&self, i: usize) -> bool {
+        self.info.result_neutral.contains(&self.info.variables[i].name)
+    }
+
+    /// Checks a state against this slave's table: the model's GUID, one value and one
+    /// derivative per variable, every value finite and every parameter in its range.
+    pub fn check_state(&self, s: &SlaveState) -> Result<()> {
+        let guid = self.info.guid();
+        if s.guid != guid {
             return Err(Error::State(format!(
-                "the state belongs to model {}, not {}",
-                s.model, self.info.identifier
+                "the state belongs to the model with GUID {}, not to {} ({guid})",
+                s.guid, self.info.identifier
             )));
         }
-        let Some(model) = self.model.as_mut() else {
-            return Err(Error::State(
-                "a state can be restored into an initialised instance only".into(),
-            ));
-        };
-        if !s.initialised {
-            return Err(Error::State(
-                "the state was saved before initialisation".into(),
-            ));
+        let n = self.info.variables.len();
+        if s.values.len() != n || s.ders.len() != n {
+            return Err(Error::State(format!(
+                "the state has {} values and {} derivatives; {} has {n} variables",
+                s.values.len(),
+                s.ders.len(),
+                self.info.identifier
+            )));
         }
-        let params_differ = self.info.variables.iter().enumerate().any(|(i, v)| {
-            v.causality == Causality::Parameter && s.values[i].to_bits() != self.values[i].to_bits()
+        if !s.time.is_finite() || s.ders.iter().any(|d| !d.is_finite()) {
+            return Err(Error::State("the state's time or an input derivative is not finite".into()));
+        }
+        for (v, x) in self.info.variables.iter().zip(&s.values) {
+            let checked = matches!(v.causality, Causality::Parameter | Causality::Input);
+            if checked || !x.is_finite() {
+                v.check(*x).map_err(|e| Error::State(format!("in the state: {e}")))?;
+            }
+        }
+        if s.initialised == s.blob.is_empty() {
+            // An initialised model always saves something, an uninitialised one nothing.
+            if s.initialised {
+                return Err(Error::State("the state is initialised but holds no model state".into()));
+            }
+            return Err(Error::State("the state is uninitialised but holds a model state".into()));
+        }
+        Ok(())
+    }
+
+    /// Restores a state saved by any slave of the same model, in any phase: the model is
+    /// rebuilt from the state's parameters (without settling) unless this slave already runs
+    /// with the same ones. Parameters that change no result (the thread count) keep this
+    /// slave's values. A state that does not fit is refused and nothing changes.
+    pub fn set_state(&mut self, s: &SlaveState) -> Result<()> {
+        self.check_state(s)?;
+        let mut values = s.values.clone();
+        for i in 0..values.len() {
+            if self.is_neutral(i) {
+                values[i] = self.values[i];
+            }
+        }
+        let same_parameters = self.info.variables.iter().enumerate().all(|(i, v)| {
+            v.causality != Causality::Parameter || values[i].to_bits() == self.values[i].to_bits()
         });
-        if params_differ {
-            return Err(Error::State(
-                "the state was saved by an instance with other parameters".into(),
-            ));
+        match (&mut self.model, s.initialised) {
+            (_, false) => self.model = None,
+            (Some(m), true) if same_parameters => m.load(&s.blob)?,
+            _ => self.model = Some(builder(self.info).1(&values, &s.blob)?),
         }
-        model.load(&s.blob)?;
         self.time = s.time;
-        self.values.clone_from(&s.values);
+        self.values = values;
         self.ders.clone_from(&s.ders);
         Ok(())
     }

@@ -338,6 +338,63 @@ impl<L: ContactLaw> Dem<L> {
     pub fn skin(&self) -> f64 {
         self.skin
     }
+    /// Checks that a deserialised solver is whole: every per-grain array as long as the grain
+    /// count, positive finite radii and masses, and a neighbour list whose indices all point
+    /// inside (a broken one would fail out of bounds in the next step). The reason on failure.
+    pub fn check_consistent(&self) -> std::result::Result<(), String> {
+        let g = &self.grains;
+        let n = g.len();
+        let lens = [
+            ("vel", g.vel.len()),
+            ("omega", g.omega.len()),
+            ("radius", g.radius.len()),
+            ("mass", g.mass.len()),
+            ("inertia", g.inertia.len()),
+            ("inv_mass", g.inv_mass.len()),
+            ("inv_inertia", g.inv_inertia.len()),
+            ("wall histories", self.wall_hist.len()),
+            ("list reference positions", self.list.ref_pos.len()),
+        ];
+        if let Some((what, len)) = lens.iter().find(|(_, l)| *l != n) {
+            return Err(format!("{what}: {len} entries for {n} grains"));
+        }
+        let positive = |x: &f64| x.is_finite() && *x > 0.0;
+        if !(g.radius.iter().all(positive) && g.mass.iter().all(positive) && g.inertia.iter().all(positive)) {
+            return Err("a grain radius, mass or inertia is not positive and finite".into());
+        }
+        let finite = |v: &V3| v.iter().all(|x| x.is_finite());
+        if !(g.pos.iter().all(finite) && g.vel.iter().all(finite) && g.omega.iter().all(finite)) {
+            return Err("a grain position or velocity is not finite".into());
+        }
+        let l = &self.list;
+        let m = l.nbr.len();
+        let csr = |start: &[u32], len: usize| {
+            start.len() == n + 1
+                && start[0] == 0
+                && start[n] as usize == len
+                && start.windows(2).all(|w| w[0] <= w[1])
+        };
+        if !csr(&l.start, m) || !csr(&l.rev_start, l.rev_pair.len()) || l.rev_pair.len() != m {
+            return Err("the neighbour list's offsets do not match its pairs".into());
+        }
+        for i in 0..n {
+            if l.nbr[l.pairs_of(i)].iter().any(|&j| j as usize <= i || j as usize >= n) {
+                return Err(format!("grain {i} has a neighbour outside (i, {n})"));
+            }
+        }
+        if l.rev_pair.iter().any(|&p| p as usize >= m) {
+            return Err("the neighbour list's transpose names a pair it lacks".into());
+        }
+        if self.pair_hist.len() != m || self.active.len() != m {
+            return Err(format!(
+                "{} pair histories and {} contact flags for {m} pairs",
+                self.pair_hist.len(),
+                self.active.len()
+            ));
+        }
+        Ok(())
+    }
+
     /// Heap memory held by grains, lists, histories and slots (bytes).
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;

@@ -100,6 +100,8 @@ pub struct LogRecord {
     pub category: String,
     /// Text.
     pub text: String,
+    /// The thread the FMU called the logger from (FMI 2.0 promises only the caller's).
+    pub thread: std::thread::ThreadId,
 }
 
 /// The component environment: the C shim calls `log` first, so it must lead.
@@ -131,6 +133,7 @@ unsafe extern "C" fn sink_log(
             status,
             category: s(cat),
             text: s(text),
+            thread: std::thread::current().id(),
         };
         if sink.echo {
             eprintln!("[{}] {}", r.category, r.text);
@@ -149,16 +152,16 @@ pub struct Fmu {
 struct Loaded {
     desc: Description,
     dir: PathBuf,
-    owned_dir: bool,
+    /// The private folder the archive was unpacked into (removed on Drop, after the library
+    /// is unloaded); None for a folder the caller gave.
+    owned_dir: Option<tempfile::TempDir>,
     lib: Option<Library>,
 }
 
 impl Drop for Loaded {
     fn drop(&mut self) {
         self.lib.take();
-        if self.owned_dir {
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
+        self.owned_dir.take();
     }
 }
 
@@ -169,33 +172,109 @@ fn load_err(path: &Path, message: impl Into<String>) -> Error {
     }
 }
 
+/// The most an FMU archive may unpack to (bytes): a zip bomb stops here, not at a full disk.
+pub const MAX_UNPACKED_BYTES: u64 = 2 << 30;
+/// The most files an FMU archive may hold.
+pub const MAX_ENTRIES: usize = 10_000;
+
+/// Unpacks `zip` into `dir`, entry by entry: names that would leave the folder are refused,
+/// and so is an archive that unpacks to more than `limit` bytes (counted as written, not as
+/// the archive claims) or holds more than [`MAX_ENTRIES`] files.
+pub fn unpack(path: &Path, file: std::fs::File, dir: &Path, limit: u64) -> Result<()> {
+    use std::io::Read;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| load_err(path, format!("not an FMU archive: {e}")))?;
+    if zip.len() > MAX_ENTRIES {
+        return Err(load_err(
+            path,
+            format!("{} files in the archive; at most {MAX_ENTRIES}", zip.len()),
+        ));
+    }
+    let mut total = 0u64;
+    for k in 0..zip.len() {
+        let mut entry = zip
+            .by_index(k)
+            .map_err(|e| load_err(path, format!("cannot unpack: {e}")))?;
+        let Some(name) = entry.enclosed_name() else {
+            return Err(load_err(
+                path,
+                format!("entry {:?} would unpack outside its folder", entry.name()),
+            ));
+        };
+        let target = dir.join(name);
+        let io = |e: std::io::Error| Error::Io {
+            path: target.display().to_string(),
+            source: e,
+        };
+        if entry.is_dir() {
+            std::fs::create_dir_all(&target).map_err(io)?;
+            continue;
+        }
+        if let Some(parent) = target.parent() {
+            std::fs::create_dir_all(parent).map_err(io)?;
+        }
+        let mut out = std::fs::File::create(&target).map_err(io)?;
+        let room = limit - total;
+        let n = std::io::copy(&mut (&mut entry).take(room + 1), &mut out).map_err(io)?;
+        total += n;
+        if total > limit {
+            return Err(load_err(
+                path,
+                format!("unpacks to more than {limit} bytes: refused"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `id` may be a modelIdentifier: FMI 2.0 makes it a C function prefix and a file
+/// name, so letters, digits and '_' only, not starting with a digit.
+pub fn valid_model_identifier(id: &str) -> bool {
+    let mut chars = id.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && id.len() <= 200
+}
+
 impl Fmu {
-    /// Unpacks `path` (a .fmu archive) into a temporary folder, reads its modelDescription and
-    /// loads binaries/linux64/<modelIdentifier>.so.
+    /// Unpacks `path` (a .fmu archive) into a fresh private folder (mode 0700, a new random
+    /// name under the temporary directory), reads its modelDescription and loads
+    /// binaries/linux64/<modelIdentifier>.so. At most [`MAX_UNPACKED_BYTES`] are unpacked.
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu> {
+        Self::open_limited(path, MAX_UNPACKED_BYTES)
+    }
+
+    /// As [`Fmu::open`] with another limit on the unpacked size (bytes).
+    pub fn open_limited(path: impl AsRef<Path>, limit: u64) -> Result<Fmu> {
         let path = path.as_ref();
-        static COUNT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let n = COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!("gsa-fmu-{}-{n}", std::process::id()));
         let file = std::fs::File::open(path).map_err(|e| Error::Io {
             path: path.display().to_string(),
             source: e,
         })?;
-        let mut zip = zip::ZipArchive::new(file)
-            .map_err(|e| load_err(path, format!("not an FMU archive: {e}")))?;
-        zip.extract(&dir)
-            .map_err(|e| load_err(path, format!("cannot unpack: {e}")))?;
-        Self::from_dir(&dir, true).inspect_err(|_| {
-            let _ = std::fs::remove_dir_all(&dir);
-        })
+        // A random name, created fresh (one that exists is never reused), mode 0700 so no
+        // other user can read or swap the binary before it is loaded.
+        use std::os::unix::fs::PermissionsExt;
+        let tmp = tempfile::Builder::new()
+            .prefix("gsa-fmu-")
+            .permissions(std::fs::Permissions::from_mode(0o700))
+            .tempdir()
+            .map_err(|e| Error::Io {
+                path: std::env::temp_dir().display().to_string(),
+                source: e,
+            })?;
+        unpack(path, file, tmp.path(), limit)?;
+        let dir = tmp.path().to_path_buf();
+        Self::from_dir(&dir, Some(tmp))
     }
 
     /// Uses an already unpacked FMU folder (kept on Drop).
     pub fn open_dir(dir: impl AsRef<Path>) -> Result<Fmu> {
-        Self::from_dir(dir.as_ref(), false)
+        Self::from_dir(dir.as_ref(), None)
     }
 
-    fn from_dir(dir: &Path, owned_dir: bool) -> Result<Fmu> {
+    fn from_dir(dir: &Path, owned_dir: Option<tempfile::TempDir>) -> Result<Fmu> {
         let md = dir.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&md).map_err(|e| Error::Io {
             path: md.display().to_string(),
@@ -205,6 +284,12 @@ impl Fmu {
         let Some(id) = desc.cs_identifier.clone() else {
             return Err(load_err(&md, "the FMU has no CoSimulation interface"));
         };
+        if !valid_model_identifier(&id) {
+            return Err(load_err(
+                &md,
+                format!("modelIdentifier {id:?} is not a plain C name (letters, digits, '_')"),
+            ));
+        }
         let so = dir
             .join("binaries")
             .join("linux64")
@@ -517,8 +602,14 @@ impl Instance {
     }
     /// Gets a Real variable by name.
     pub fn get_by_name(&mut self, name: &str) -> Result<f64> {
-        let vr = self.vr(name)?;
-        Ok(self.get_real(&[vr])?[0])
+        let v = self.fmu.desc.variable(name).cloned().ok_or_else(|| {
+            Error::State(format!("{}: no variable {name}", self.fmu.desc.model_name))
+        })?;
+        // An Integer's value reference names another variable among the Reals.
+        match v.kind.as_str() {
+            "Integer" => Ok(self.get_integer(&[v.vr])?[0] as f64),
+            _ => Ok(self.get_real(&[v.vr])?[0]),
+        }
     }
     /// fmi2SetRealInputDerivatives (order 1 for each).
     pub fn set_input_derivatives(&mut self, vr: &[u32], v: &[f64]) -> Result<()> {
@@ -547,7 +638,9 @@ impl Instance {
             unsafe extern "C" fn(Component, f64, f64, c_int) -> Status,
             t,
             h,
-            1
+            // noSetFMUStatePriorToCurrentPoint: false, since this host lets its user set any
+            // saved state, earlier ones included.
+            0
         )
     }
     /// fmi2GetFMUstate into a new state.

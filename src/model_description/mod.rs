@@ -112,7 +112,8 @@ pub fn write(info: &ModelInfo) -> String {
         let mut sv = BytesStart::new("ScalarVariable");
         sv.push_attribute(("name", v.name));
         sv.push_attribute(("valueReference", v.vr.to_string().as_str()));
-        sv.push_attribute(("description", v.description));
+        let description = v.full_description();
+        sv.push_attribute(("description", description.as_ref()));
         let (causality, variability, initial) = match (v.causality, v.variability) {
             (Causality::Parameter, _) => ("parameter", "fixed", Some("exact")),
             (Causality::CalculatedParameter, _) => {
@@ -237,7 +238,7 @@ pub fn documentation(info: &ModelInfo) -> String {
             v.name,
             v.unit.unwrap_or(""),
             v.start.map(|s| s.to_string()).unwrap_or_default(),
-            esc(v.description)
+            esc(&v.full_description())
         ));
     }
     h.push_str("</table>\n</body></html>\n");

@@ -1,6 +1,6 @@
 //! Variable table of GranularAbsorber: the rolling container with its DEM charge on a circular
 //! track. Inputs: the structure's absolute acceleration at the track; outputs: the absorber's
-//! force on the structure and diagnostics. Defaults: the lab prototype of physics.md section 8
+//! force on the structure and diagnostics. Defaults: the lab prototype of docs/model.md section 10
 //! on the 0.7 m track at 1 % fill. SI units.
 
 use super::{ModelInfo, Variable, calculated, input, int_param, output, param};
@@ -448,6 +448,7 @@ pub static MODEL: ModelInfo = ModelInfo {
     // The force is the impulse of the step just taken: no output depends on an input at the
     // same instant, so masters need no algebraic loop.
     feedthrough: &[],
+    result_neutral: &["threads"],
     default_step_s: 1e-3,
     default_stop_s: 10.0,
 };

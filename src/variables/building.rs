@@ -198,6 +198,7 @@ pub static MODEL: ModelInfo = ModelInfo {
                   acceleration and the absorber's roof force in, roof acceleration out (SI units)",
     variables: &VARIABLES,
     feedthrough: &[("a_roof", &["F_absorber"])],
+    result_neutral: &[],
     default_step_s: 1e-3,
     default_stop_s: 10.0,
 };

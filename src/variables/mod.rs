@@ -88,6 +88,20 @@ impl Variable {
         Ok(())
     }
 
+    /// The description as the modelDescription and the documentation page show it: outputs
+    /// and calculated parameters say what they read before the model exists (before the
+    /// co-simulation's initialisation ends).
+    pub fn full_description(&self) -> std::borrow::Cow<'static, str> {
+        match self.causality {
+            Causality::Output | Causality::CalculatedParameter => format!(
+                "{} Reads 0 until initialisation ends and the model is built.",
+                self.description
+            )
+            .into(),
+            _ => self.description.into(),
+        }
+    }
+
     fn range_text(&self) -> String {
         let u = self.unit.map(|u| format!(" {u}")).unwrap_or_default();
         match (self.min, self.max) {
@@ -273,6 +287,9 @@ pub struct ModelInfo {
     /// Outputs that depend directly on inputs at the same instant: (output, inputs). Every
     /// other output depends on no input (it is computed in the step).
     pub feedthrough: &'static [(&'static str, &'static [&'static str])],
+    /// Parameters that change no result (the thread count): a saved state restores into an
+    /// instance whatever their values, and the instance keeps its own.
+    pub result_neutral: &'static [&'static str],
     /// Default communication step for masters (s).
     pub default_step_s: f64,
     /// Default stop time for masters (s).

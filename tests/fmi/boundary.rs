@@ -9,9 +9,9 @@ use gsa::structure::Structure;
 use std::sync::OnceLock;
 
 /// A small charge (186 grains in a 6 mm slice) so each instance settles in about a second.
-const SMALL: &[(&str, f64)] = &[("slice_length", 0.006), ("initial_angle", 0.1)];
+pub(super) const SMALL: &[(&str, f64)] = &[("slice_length", 0.006), ("initial_angle", 0.1)];
 
-fn small_config() -> AbsorberConfig {
+pub(super) fn small_config() -> AbsorberConfig {
     let mut c = AbsorberConfig::default();
     c.charge.fill_level = Some(0.01);
     c.charge.slice_length_m = Some(0.006);
@@ -19,17 +19,17 @@ fn small_config() -> AbsorberConfig {
     c
 }
 
-fn absorber_fmu() -> &'static Fmu {
+pub(super) fn absorber_fmu() -> &'static Fmu {
     static F: OnceLock<Fmu> = OnceLock::new();
     F.get_or_init(|| Fmu::open(fmu("GranularAbsorber")).unwrap())
 }
 
-fn building_fmu() -> &'static Fmu {
+pub(super) fn building_fmu() -> &'static Fmu {
     static F: OnceLock<Fmu> = OnceLock::new();
     F.get_or_init(|| Fmu::open(fmu("ShearBuilding")).unwrap())
 }
 
-fn started(f: &Fmu, name: &str, set: &[(&str, f64)]) -> Instance {
+pub(super) fn started(f: &Fmu, name: &str, set: &[(&str, f64)]) -> Instance {
     let mut i = f.instantiate(name, true).unwrap();
     i.setup_experiment(0.0).unwrap();
     i.enter_initialization_mode().unwrap();
@@ -40,12 +40,12 @@ fn started(f: &Fmu, name: &str, set: &[(&str, f64)]) -> Instance {
     i
 }
 
-fn bits(v: &[f64]) -> Vec<u64> {
+pub(super) fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
 /// The outputs that matter, after `n` steps of `h` under a_x = 0.3 sin(3 t) (with derivative).
-fn drive(i: &mut Instance, t0: f64, n: usize, h: f64) -> Vec<f64> {
+pub(super) fn drive(i: &mut Instance, t0: f64, n: usize, h: f64) -> Vec<f64> {
     (0..n)
         .flat_map(|k| drive_one(i, t0 + k as f64 * h, h))
         .collect()
@@ -245,16 +245,18 @@ fn fmu_state_get_set_and_serialisation_round_trip_bit_for_bit() {
     let s3 = j.deserialize(&bytes).unwrap();
     j.set_state(&s3).unwrap();
     assert_eq!(bits(&drive(&mut j, 30.0 * h, 40, h)), bits(&first));
-    // Not into one with other parameters.
+    // Into one with other parameters: the state carries its own, so the instance becomes the
+    // one that saved it.
     let mut k = started(absorber_fmu(), "other", &[("slice_length", 0.006)]);
     let s4 = k.deserialize(&bytes).unwrap();
-    let err = k.set_state(&s4).unwrap_err().to_string();
-    assert!(err.contains("other parameters"), "{err}");
+    k.set_state(&s4).unwrap();
+    assert_eq!(k.get_by_name("initial_angle").unwrap(), 0.1);
+    assert_eq!(bits(&drive(&mut k, 30.0 * h, 40, h)), bits(&first));
     i.free_state(s).unwrap();
     i.free_state(s2).unwrap();
 }
 
-fn refused(r: gsa::error::Result<()>, needle: &str) {
+pub(super) fn refused(r: gsa::error::Result<()>, needle: &str) {
     match r {
         Err(e) => {
             let t = e.to_string();

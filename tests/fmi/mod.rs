@@ -5,6 +5,8 @@
 mod boundary;
 mod fmpy;
 mod package;
+mod host;
+mod states;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -259,6 +259,54 @@ pub fn run(a: CosimArgs) -> Result<()> {
 /// `gsa fmu bench`: per-step cost of the FMU glue over the library (empty container), and the
 /// lab prototype's free decay (20 mm slice, 1 % fill, from 65 mm) in process and through the
 /// host with both FMUs. Prints figures; asserts nothing.
+/// Size and time of the FMU state calls on the demo's charge (618 grains, 20 mm slice, after
+/// 200 steps): fmi2GetFMUstate, serialise (size query and copy), deserialise and set.
+fn state_timing(fmu: &Fmu) -> Result<()> {
+    use std::time::Instant;
+    let h = 1e-3;
+    let mut i = start(fmu, "states", &[("slice_length".into(), 0.02)])?;
+    let va = [i.vr("a_x")?];
+    for k in 0..200 {
+        i.set_real(&va, &[0.5 * (k as f64 * h * 3.0).sin()])?;
+        i.do_step(k as f64 * h, h)?;
+    }
+    let n = 20;
+    let time = |f: &mut dyn FnMut() -> Result<()>| -> Result<f64> {
+        let t0 = Instant::now();
+        for _ in 0..n {
+            f()?;
+        }
+        Ok(t0.elapsed().as_secs_f64() / n as f64 * 1e3)
+    };
+    let mut states = Vec::new();
+    let get_ms = time(&mut || {
+        states.push(i.get_state()?);
+        Ok(())
+    })?;
+    let s = states.pop().expect("a state");
+    let mut bytes = Vec::new();
+    let ser_ms = time(&mut || {
+        bytes = i.serialize(&s)?;
+        Ok(())
+    })?;
+    let set_ms = time(&mut || {
+        let d = i.deserialize(&bytes)?;
+        i.set_state(&d)?;
+        i.free_state(d).map_err(Into::into)
+    })?;
+    for st in states.into_iter().chain([s]) {
+        i.free_state(st)?;
+    }
+    println!(
+        "FMU state, {} grains: fmi2GetFMUstate {get_ms:.3} ms, serialise {ser_ms:.3} ms to {} bytes \
+         ({:.0} B/grain), deserialise + set {set_ms:.3} ms",
+        i.get_by_name("grain_count")?,
+        bytes.len(),
+        bytes.len() as f64 / i.get_by_name("grain_count")?.max(1.0)
+    );
+    Ok(())
+}
+
 pub fn bench(fmus: &Path, steps: usize, decay_s: f64) -> Result<()> {
     use gsa::absorber::{Absorber, Input};
     use std::time::Instant;
@@ -302,6 +350,8 @@ pub fn bench(fmus: &Path, steps: usize, decay_s: f64) -> Result<()> {
             .zip(&via)
             .all(|(x, y)| x.to_bits() == y.to_bits())
     );
+
+    state_timing(&fmu)?;
 
     if decay_s > 0.0 {
         let strip = gsa::config::StructureConfig::default();
