@@ -3,19 +3,80 @@
     gsa bridge --config examples/bridge/bridge.toml --listen tcp/127.0.0.1:7447 &
     python examples/gsa_zenoh.py --connect tcp/127.0.0.1:7447 --id roof
 
-Payloads use zenoh's own serialisation (zenoh.ext.z_serialize), byte layouts in the README:
-step request (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y); reply (u64 seq, f64 t_end,
-list<f64> outputs); errors are reply errors carrying a string.
+Payloads use the layout of zenoh's own serialisation (little-endian numbers, a list or string
+is a LEB128 count then the items), byte layouts in the README: step request (u64 seq, f64 t,
+f64 dt, f64 a_x, f64 a_y); reply (u64 seq, f64 t_end, list<f64> outputs); errors are reply
+errors carrying a string. Replies are parsed by hand with every count checked against the
+bytes present and a cap, so a hostile bridge cannot make this client allocate what it claims.
 """
 import argparse
 import json
+import struct
 
 import zenoh
-from zenoh.ext import UInt64, z_deserialize, z_serialize
+
+MAX_OUTPUTS = 4096
+MAX_TEXT_BYTES = 1 << 20
+MAX_STATE_BYTES = 64 << 20
 
 
 class BridgeError(RuntimeError):
-    """A refused request, or no reply within the timeout."""
+    """A refused request, a malformed reply, or no reply within the timeout."""
+
+
+class _Reader:
+    """Reads one payload front to back; every length is checked before it is used."""
+
+    def __init__(self, b, what):
+        self.b, self.at, self.what = bytes(b), 0, what
+
+    def _take(self, n, field):
+        if n > len(self.b) - self.at:
+            raise BridgeError(f'malformed {self.what}: {field} needs {n} bytes at {self.at}, '
+                              f'{len(self.b) - self.at} left')
+        s = self.b[self.at:self.at + n]
+        self.at += n
+        return s
+
+    def u64(self, field):
+        return struct.unpack('<Q', self._take(8, field))[0]
+
+    def f64(self, field):
+        return struct.unpack('<d', self._take(8, field))[0]
+
+    def count(self, field, item, cap):
+        n = 0
+        for k in range(10):
+            byte = self._take(1, field)[0]
+            n |= (byte & 0x7f) << (7 * k)
+            if byte & 0x80 == 0:
+                if n > cap or n > (len(self.b) - self.at) // item:
+                    raise BridgeError(f'malformed {self.what}: {field} claims {n} items')
+                return n
+        raise BridgeError(f'malformed {self.what}: {field}: LEB128 count too long')
+
+    def f64s(self, field, cap):
+        n = self.count(field, 8, cap)
+        return list(struct.unpack(f'<{n}d', self._take(8 * n, field)))
+
+    def blob(self, field, cap):
+        return self._take(self.count(field, 1, cap), field)
+
+    def text(self, field, cap=MAX_TEXT_BYTES):
+        return self.blob(field, cap).decode('utf-8')
+
+    def end(self):
+        if self.at != len(self.b):
+            raise BridgeError(f'malformed {self.what}: {len(self.b) - self.at} trailing bytes')
+
+
+def _leb128(n):
+    out = bytearray()
+    while True:
+        byte, n = n & 0x7f, n >> 7
+        out.append(byte | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
 
 
 class GsaClient:
@@ -29,38 +90,52 @@ class GsaClient:
         key = f'{self.key}/{what}'
         for reply in self.session.get(key, payload=payload, timeout=self.timeout):
             if reply.ok is not None:
-                return reply.ok.payload
-            raise BridgeError(f'{key}: refused: {z_deserialize(str, reply.err.payload)}')
+                return reply.ok.payload.to_bytes()
+            r = _Reader(reply.err.payload.to_bytes(), 'error reply')
+            raise BridgeError(f'{key}: refused: {r.text("message")}')
         raise BridgeError(f'{key}: no reply within {self.timeout} s: is the bridge running, '
                           'reachable and allowing this client?')
 
+    def _one(self, what, payload, read, label):
+        r = _Reader(self._query(what, payload), label)
+        value = read(r)
+        r.end()
+        return value
+
     def info(self):
-        return json.loads(z_deserialize(str, self._query('info')))
+        return json.loads(self._one('info', None, lambda r: r.text('info'), 'info reply'))
 
     def step(self, seq, t, dt, a_x, a_y=0.0):
         """One lockstep step: returns (seq, t_end, {output name: value})."""
-        p = self._query('step', z_serialize((UInt64(seq), float(t), float(dt), float(a_x), float(a_y))))
-        s, t_end, out = z_deserialize(tuple[UInt64, float, list[float]], p)
-        return int(s), t_end, dict(zip(self.outputs, out))
+        req = struct.pack('<Qdddd', seq, t, dt, a_x, a_y)
+        s, t_end, out = self._one('step', req, lambda r: (r.u64('seq'), r.f64('t_end'),
+                                                          r.f64s('outputs', MAX_OUTPUTS)),
+                                  'step reply')
+        return s, t_end, dict(zip(self.outputs, out))
 
     def reset(self):
-        return int(z_deserialize(UInt64, self._query('reset')))
+        return self._one('reset', None, lambda r: r.u64('next_seq'), 'reset reply')
 
     def save(self):
         """(next seq, state bytes)."""
-        seq, state = z_deserialize(tuple[UInt64, bytes], self._query('state'))
-        return int(seq), state
+        return self._one('state', None, lambda r: (r.u64('next_seq'),
+                                                   r.blob('state', MAX_STATE_BYTES)), 'state reply')
 
     def restore(self, next_seq, state):
-        return int(z_deserialize(UInt64, self._query('state', z_serialize((UInt64(next_seq), state)))))
+        payload = struct.pack('<Q', next_seq) + _leb128(len(state)) + bytes(state)
+        return self._one('state', payload, lambda r: r.u64('next_seq'), 'restore reply')
 
 
 def session(connect=None, config=None):
-    """A zenoh session: from a JSON5 file, or peer mode connecting to `connect` endpoints."""
+    """A zenoh session: from a JSON5 file, or peer mode connecting to `connect` endpoints only
+    (no multicast or gossip scouting, listening on loopback)."""
     conf = zenoh.Config.from_file(config) if config else zenoh.Config()
+    if not config:
+        conf.insert_json5('scouting/multicast/enabled', 'false')
+        conf.insert_json5('scouting/gossip/enabled', 'false')
+        conf.insert_json5('listen/endpoints', json.dumps(['tcp/127.0.0.1:0']))
     if connect:
         conf.insert_json5('connect/endpoints', json.dumps(connect))
-        conf.insert_json5('scouting/multicast/enabled', 'false')
     return zenoh.open(conf)
 
 

@@ -673,3 +673,309 @@ fn gsa_bridge_stops_cleanly_on_sigterm() {
     assert!(err.contains("stopped"), "{err}");
     assert!(!c.alive().unwrap());
 }
+
+/// (next seq, info JSON, state bytes) of an instance: what must not move when a request is
+/// refused.
+fn snapshot_of(c: &Client) -> (u64, serde_json::Value, Vec<u8>) {
+    let (seq, state) = c.save().unwrap();
+    let info = c.info().unwrap();
+    (seq, info, state)
+}
+
+fn leb128(mut n: u64) -> Vec<u8> {
+    let mut out = Vec::new();
+    loop {
+        let b = (n & 0x7f) as u8;
+        n >>= 7;
+        if n == 0 {
+            out.push(b);
+            return out;
+        }
+        out.push(b | 0x80);
+    }
+}
+
+#[test]
+fn hostile_payloads_are_refused_and_leave_bridge_and_instance_untouched() {
+    let (_bridge, port) = serve(&[("roof", &[("fill_level", 0.0)])]);
+    let c = client(port, "roof");
+    for k in 1..=3 {
+        c.step(&step_req(k, (k - 1) as f64 * 1e-3, 0.2)).unwrap();
+    }
+    let before = snapshot_of(&c);
+    let (_, good_state) = c.save().unwrap();
+    let seq1 = 1u64.to_le_bytes().to_vec();
+    let cat = |parts: &[&[u8]]| parts.concat();
+    let cases: Vec<(&str, &str, Vec<u8>, &str)> = vec![
+        // 17 bytes: a seq and a count near 2^63: nothing may be allocated for it.
+        ("state", "17-byte huge count", cat(&[&seq1, &leb128(1 << 63)]), "claims"),
+        ("state", "count past the cap", cat(&[&seq1, &leb128(1 << 40), &[0; 8]]), "claims"),
+        (
+            "state",
+            "truncated list",
+            cat(&[&seq1, &leb128(1000), &[7u8; 999]]),
+            "the bytes hold 999",
+        ),
+        ("state", "list without its count", seq1.clone(), "needs 1 bytes"),
+        ("state", "count of 11 LEB128 bytes", cat(&[&seq1, &[0x80; 11]]), "longer than 10"),
+        (
+            "state",
+            "trailing bytes",
+            cat(&[&seq1, &leb128(good_state.len() as u64), &good_state, &[0]]),
+            "1 trailing bytes",
+        ),
+        ("state", "not a state", cat(&[&seq1, &leb128(5), b"hello"]), "not a gsa state"),
+        (
+            "state",
+            "a state cut short",
+            cat(&[&seq1, &leb128(40), &good_state[..40]]),
+            "state not restored",
+        ),
+        ("step", "41 bytes", vec![0; 41], "1 trailing bytes"),
+        ("step", "39 bytes", vec![0; 39], "needs 8 bytes"),
+    ];
+    for (what, label, payload, needle) in cases {
+        let e = c.raw(what, Some(payload)).unwrap_err().to_string();
+        assert!(e.contains("refused") && e.contains(needle), "{label}: {e}");
+    }
+    let after = snapshot_of(&c);
+    assert_eq!(before.0, after.0, "next_seq moved");
+    assert_eq!(before.1, after.1, "info moved");
+    assert!(before.2 == after.2, "the state changed bit-wise");
+    // And it still serves: seq 4 steps.
+    assert_eq!(c.step(&step_req(4, 3e-3, 0.2)).unwrap().seq, 4);
+}
+
+#[test]
+fn a_refused_step_changes_nothing_inputs_included() {
+    let (_bridge, port) = serve(&[("roof", &[("fill_level", 0.0)])]);
+    let c = client(port, "roof");
+    c.step(&step_req(1, 0.0, 0.3)).unwrap();
+    let before = snapshot_of(&c);
+    // Right seq, wrong time: refused after the inputs were read.
+    let e = c.step(&step_req(2, 0.5, 5.0)).unwrap_err().to_string();
+    assert!(e.contains("differs from the slave's time"), "{e}");
+    let e = c
+        .step(&StepRequest {
+            dt: -1.0,
+            ..step_req(2, 1e-3, 5.0)
+        })
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("communicationStepSize"), "{e}");
+    let after = snapshot_of(&c);
+    let a_x = |info: &serde_json::Value| {
+        info["inputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|v| v["name"] == "a_x")
+            .unwrap()["value"]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(a_x(&after.1), 0.3, "the refused step left its a_x behind");
+    assert!(before == after, "a refused step changed the instance");
+}
+
+#[test]
+fn wildcards_are_refused_for_step_reset_state_and_replies_carry_each_instance_key() {
+    let empty: &[(&str, f64)] = &[("fill_level", 0.0)];
+    let (_bridge, port) = serve(&[("roof", empty), ("base", empty)]);
+    let s = zenoh::Wait::wait(zenoh::open(local_config(&[], &[&endpoint(port)]).unwrap())).unwrap();
+    let get = |k: &str, payload: Option<Vec<u8>>| {
+        let mut g = s.get(k).timeout(Duration::from_secs(5));
+        if let Some(p) = payload {
+            g = g.payload(p);
+        }
+        let rx = zenoh::Wait::wait(g).unwrap();
+        let mut out = Vec::new();
+        while let Ok(r) = rx.recv() {
+            out.push(match r.result() {
+                Ok(sample) => Ok(sample.key_expr().as_str().to_string()),
+                Err(e) => Err(gsa::bridge::protocol::read_text(e.payload(), "error").unwrap()),
+            });
+        }
+        out
+    };
+    let mut keys: Vec<String> = get("gsa/*/info", None).into_iter().map(|r| r.unwrap()).collect();
+    keys.sort();
+    assert_eq!(keys, ["gsa/base/info", "gsa/roof/info"]);
+    let step = step_req(1, 0.0, 0.1).encode().to_bytes().into_owned();
+    for (k, p) in [
+        ("gsa/*/step", Some(step)),
+        ("gsa/*/reset", None),
+        ("gsa/*/state", None),
+    ] {
+        let replies = get(k, p);
+        assert!(!replies.is_empty(), "{k}: no reply");
+        for r in replies {
+            let e = r.expect_err(&format!("{k} was answered"));
+            assert!(e.contains("must name one instance exactly"), "{k}: {e}");
+        }
+    }
+    // Nothing stepped: both instances still expect seq 1.
+    for id in ["roof", "base"] {
+        assert_eq!(client(port, id).info().unwrap()["next_seq"], 1);
+    }
+}
+
+#[test]
+fn a_full_queue_refuses_at_once_and_the_instance_serves_on() {
+    let mut cfg = config(&[("roof", &[("slice_length", 0.006), ("fill_level", 0.02)])]);
+    cfg.bridge.queue_capacity = 1;
+    let port = free_port();
+    let z = local_config(&[&endpoint(port)], &[]).unwrap();
+    let _b = Bridge::start(&cfg, z, quiet()).unwrap();
+    let s = zenoh::Wait::wait(zenoh::open(local_config(&[], &[&endpoint(port)]).unwrap())).unwrap();
+    // A reset keeps the worker settling the charge while the other requests arrive.
+    let mut pending = vec![zenoh::Wait::wait(s.get("gsa/roof/reset").timeout(Duration::from_secs(60))).unwrap()];
+    std::thread::sleep(Duration::from_millis(50));
+    for _ in 0..8 {
+        pending.push(zenoh::Wait::wait(s.get("gsa/roof/info").timeout(Duration::from_secs(60))).unwrap());
+    }
+    let (mut full, mut answered) = (0, 0);
+    for rx in pending {
+        let r = rx.recv().expect("every request gets a reply");
+        match r.result() {
+            Ok(_) => answered += 1,
+            Err(e) => {
+                let m = gsa::bridge::protocol::read_text(e.payload(), "error").unwrap();
+                assert!(m.contains("queue full (1 requests waiting)"), "{m}");
+                full += 1;
+            }
+        }
+    }
+    assert!(full >= 6, "{full} refused as full, {answered} answered");
+    assert!(answered >= 2, "the reset and the queued request: {answered}");
+    assert_eq!(client(port, "roof").info().unwrap()["next_seq"], 1);
+}
+
+#[test]
+fn a_second_bridge_refuses_to_serve_an_id_already_alive() {
+    let (_first, port) = serve(&[("roof", &[("fill_level", 0.0)])]);
+    let z = local_config(&[], &[&endpoint(port)]).unwrap();
+    let e = Bridge::start(&config(&[("roof", &[("fill_level", 0.0)])]), z, quiet())
+        .err()
+        .expect("a second bridge served roof")
+        .to_string();
+    assert!(e.contains("already served"), "{e}");
+    // Another id on the same network is fine.
+    let z = local_config(&[], &[&endpoint(port)]).unwrap();
+    Bridge::start(&config(&[("base", &[("fill_level", 0.0)])]), z, quiet()).unwrap();
+}
+
+#[test]
+fn the_default_configuration_listens_on_loopback_only_and_scouts_nothing() {
+    let z = local_config(&[], &[]).unwrap();
+    let get = |k: &str| z.get_json(k).unwrap();
+    assert_eq!(get("mode"), "\"peer\"");
+    assert_eq!(get("scouting/multicast/enabled"), "false");
+    assert_eq!(get("scouting/gossip/enabled"), "false");
+    assert_eq!(get("listen/endpoints"), "[\"tcp/127.0.0.1:0\"]");
+    assert_eq!(get("connect/endpoints"), "[]");
+}
+
+#[test]
+fn the_acl_example_lets_alice_step_and_read_info_and_nothing_else() {
+    let empty: &[(&str, f64)] = &[("fill_level", 0.0)];
+    for (file, acl) in [("acl_bridge.json5", true), ("usrpwd_bridge.json5", false)] {
+        let port = free_port();
+        let b = Bridge::start(
+            &config(&[("roof", empty)]),
+            example_zenoh(file, Some(port), None),
+            quiet(),
+        )
+        .unwrap();
+        let alice = client_as(port, "roof", Some(("alice", "alice-secret"))).unwrap();
+        assert!(alice.step(&step_req(1, 0.0, 0.1)).is_ok(), "{file}: alice could not step");
+        assert!(alice.info().is_ok(), "{file}: alice could not read info");
+        let denied = [
+            ("reset", alice.reset().is_err()),
+            ("state", alice.save().is_err()),
+        ];
+        for (what, is_denied) in denied {
+            assert_eq!(is_denied, acl, "{file}: alice's {what}");
+        }
+        // Alice declares a queryable under the instance's keys; with the ACL, the bridge
+        // never routes a query to it.
+        let z = example_zenoh("usrpwd_client.json5", None, Some(port));
+        let s = zenoh::Wait::wait(zenoh::open(z)).unwrap();
+        let _q = zenoh::Wait::wait(
+            s.declare_queryable("gsa/roof/extra")
+                .callback(|q| {
+                    let _ = zenoh::Wait::wait(q.reply("gsa/roof/extra", vec![1u8]));
+                }),
+        )
+        .unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        let rx = zenoh::Wait::wait(
+            b.session()
+                .get("gsa/roof/extra")
+                .timeout(Duration::from_secs(2)),
+        )
+        .unwrap();
+        let reached = rx.recv().is_ok_and(|r| r.result().is_ok());
+        assert_eq!(reached, !acl, "{file}: alice's queryable reached: {reached}");
+    }
+}
+
+#[test]
+fn make_certs_leaves_private_keys_readable_by_the_owner_only() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = certs("modes", "alice");
+    for f in ["ca-key.pem", "bridge-key.pem", "client-key.pem"] {
+        let mode = std::fs::metadata(dir.join(f)).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o600, "{f}: mode {mode:o}");
+    }
+}
+
+#[test]
+fn a_hostile_bridge_cannot_make_the_clients_allocate_what_its_replies_claim() {
+    // A fake bridge: queryables under `evil/roof/` answering with crafted payloads.
+    let port = free_port();
+    let evil = zenoh::Wait::wait(zenoh::open(local_config(&[&endpoint(port)], &[]).unwrap())).unwrap();
+    let seq1 = 1u64.to_le_bytes().to_vec();
+    let huge = leb128(1 << 63);
+    let replies: Vec<(&str, Vec<u8>)> = vec![
+        ("state", [&seq1[..], &huge].concat()),
+        ("step", [&seq1[..], &0f64.to_le_bytes(), &huge].concat()),
+        ("reset", [&seq1[..], &[0]].concat()),
+        ("info", [&leb128(1 << 40)[..], b"{}"].concat()),
+    ];
+    let mut qs = Vec::new();
+    for (what, bytes) in replies {
+        let k = format!("evil/roof/{what}");
+        let reply_key = k.clone();
+        qs.push(
+            zenoh::Wait::wait(evil.declare_queryable(&k).callback(move |q| {
+                let _ = zenoh::Wait::wait(q.reply(reply_key.clone(), bytes.clone()));
+            }))
+            .unwrap(),
+        );
+    }
+    let z = local_config(&[], &[&endpoint(port)]).unwrap();
+    let c = Client::connect(z, "evil", "roof", Duration::from_secs(5)).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let errors = [
+        ("state", c.save().err().map(|e| e.to_string())),
+        ("step", c.step(&step_req(1, 0.0, 0.0)).err().map(|e| e.to_string())),
+        ("reset", c.reset().err().map(|e| e.to_string())),
+        ("info", c.info().err().map(|e| e.to_string())),
+    ];
+    for (what, e) in errors {
+        let e = e.unwrap_or_else(|| panic!("{what}: the crafted reply was accepted"));
+        assert!(e.contains("malformed"), "{what}: {e}");
+    }
+    drop(qs);
+    drop(evil);
+    // The Python client, against the same kind of bridge.
+    let port = free_port();
+    let out = crate::fmi::python("hostile_bridge.py", &[&endpoint(port)]);
+    for what in ["state", "step", "reset"] {
+        assert!(
+            out.lines().any(|l| l.starts_with(&format!("{what}: refused: malformed"))),
+            "python {what}: {out}"
+        );
+    }
+}

@@ -6,6 +6,8 @@
 set -euo pipefail
 dir="${1:?usage: make_certs.sh DIR [CLIENT_CN]}"
 cn="${2:-alice}"
+# Private keys are readable by their owner only: made under umask 077, checked below.
+umask 077
 mkdir -p "$dir"
 cd "$dir"
 openssl req -x509 -newkey rsa:2048 -nodes -keyout ca-key.pem -out ca.pem -days 365 \
@@ -20,4 +22,6 @@ leaf() { # name cn san
 }
 leaf bridge localhost "DNS:localhost,IP:127.0.0.1"
 leaf client "$cn" "DNS:$cn"
+chmod 600 ./*-key.pem
+chmod 644 ./ca.pem ./*-cert.pem
 echo "wrote $dir/{ca,bridge-cert,bridge-key,client-cert,client-key}.pem"

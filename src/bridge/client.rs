@@ -1,11 +1,10 @@
 //! A Rust client of the bridge (used by the tests and by anyone coupling from Rust).
 
-use super::protocol::{StepReply, StepRequest, key};
+use super::protocol::{self, StepReply, StepRequest, key};
 use crate::error::{Error, Result};
 use std::time::Duration;
 use zenoh::Wait;
 use zenoh::bytes::ZBytes;
-use zenoh_ext::{z_deserialize, z_serialize};
 
 /// A session bound to one instance, `<prefix>/<id>`.
 pub struct Client {
@@ -13,6 +12,7 @@ pub struct Client {
     prefix: String,
     id: String,
     timeout: Duration,
+    max_state_bytes: usize,
 }
 
 impl Client {
@@ -32,7 +32,14 @@ impl Client {
             prefix: prefix.into(),
             id: id.into(),
             timeout,
+            max_state_bytes: protocol::DEFAULT_MAX_STATE_BYTES,
         })
+    }
+
+    /// Refuse saved states larger than `n` bytes (default 64 MiB) in replies.
+    pub fn with_max_state_bytes(mut self, n: usize) -> Self {
+        self.max_state_bytes = n;
+        self
     }
 
     fn query(&self, what: &str, payload: Option<ZBytes>) -> Result<ZBytes> {
@@ -46,8 +53,8 @@ impl Client {
             Ok(r) => match r.result() {
                 Ok(sample) => Ok(sample.payload().clone()),
                 Err(e) => {
-                    let msg: String =
-                        z_deserialize(e.payload()).unwrap_or_else(|_| "(unreadable error)".into());
+                    let msg = protocol::read_text(e.payload(), "error reply")
+                        .unwrap_or_else(|m| format!("(unreadable error: {m})"));
                     Err(Error::Bridge(format!("{k}: refused: {msg}")))
                 }
             },
@@ -67,26 +74,33 @@ impl Client {
     /// The instance's description (JSON).
     pub fn info(&self) -> Result<serde_json::Value> {
         let b = self.query("info", None)?;
-        let s: String = z_deserialize(&b).map_err(|_| Error::Bridge("malformed info".into()))?;
+        let s = protocol::read_text(&b, "info reply").map_err(Error::Bridge)?;
         serde_json::from_str(&s).map_err(|e| Error::Bridge(format!("info is not JSON: {e}")))
     }
 
     /// Rebuilds the instance from its parameters; returns the next seq (1).
     pub fn reset(&self) -> Result<u64> {
         let b = self.query("reset", None)?;
-        z_deserialize(&b).map_err(|_| Error::Bridge("malformed reset reply".into()))
+        protocol::read_seq(&b, "reset reply").map_err(Error::Bridge)
     }
 
     /// Saves the instance's state: (next seq, state bytes, the FMU's serialisation).
     pub fn save(&self) -> Result<(u64, Vec<u8>)> {
         let b = self.query("state", None)?;
-        z_deserialize(&b).map_err(|_| Error::Bridge("malformed state reply".into()))
+        protocol::read_state(&b, "state reply", self.max_state_bytes).map_err(Error::Bridge)
     }
 
     /// Restores a saved state; returns the next seq.
     pub fn restore(&self, next_seq: u64, state: &[u8]) -> Result<u64> {
-        let b = self.query("state", Some(z_serialize(&(next_seq, state.to_vec()))))?;
-        z_deserialize(&b).map_err(|_| Error::Bridge("malformed restore reply".into()))
+        let b = self.query("state", Some(protocol::state(next_seq, state)))?;
+        protocol::read_seq(&b, "restore reply").map_err(Error::Bridge)
+    }
+
+    /// Sends raw bytes to `<prefix>/<id>/<what>` and returns the raw reply (for tests of
+    /// malformed payloads and of what the bridge refuses).
+    pub fn raw(&self, what: &str, payload: Option<Vec<u8>>) -> Result<Vec<u8>> {
+        let b = self.query(what, payload.map(ZBytes::from))?;
+        Ok(b.to_bytes().into_owned())
     }
 
     /// Sends raw bytes as a step request (for tests of malformed payloads).

@@ -5,6 +5,8 @@
 //! [bridge]
 //! prefix = "gsa"          # keys are <prefix>/<id>/step, ...
 //! telemetry_every = 10    # publish telemetry every N steps (0: never)
+//! queue_capacity = 64     # requests waiting per instance before new ones are refused
+//! max_state_bytes = 67108864   # largest state a `state` restore may carry (bytes)
 //!
 //! [[instance]]
 //! id = "roof"
@@ -41,6 +43,12 @@ pub struct BridgeSettings {
     pub prefix: String,
     /// Telemetry every N steps; 0 publishes none. Default 10.
     pub telemetry_every: u64,
+    /// Requests that may wait per instance; one more is refused with "queue full", so a flood
+    /// cannot grow the bridge's memory. Default 64, in [1, 65536].
+    pub queue_capacity: usize,
+    /// The largest state (bytes) a `state` restore may carry; larger payloads are refused
+    /// before anything is allocated. Default 64 MiB, in [1 KiB, 4 GiB].
+    pub max_state_bytes: usize,
 }
 
 impl Default for BridgeSettings {
@@ -48,6 +56,8 @@ impl Default for BridgeSettings {
         BridgeSettings {
             prefix: "gsa".into(),
             telemetry_every: 10,
+            queue_capacity: 64,
+            max_state_bytes: super::protocol::DEFAULT_MAX_STATE_BYTES,
         }
     }
 }
@@ -130,6 +140,21 @@ impl BridgeConfig {
                 "bridge.prefix",
                 p,
                 "must be '/'-separated segments of letters, digits, '-' and '_'",
+            ));
+        }
+        let b = &self.bridge;
+        if !(1..=65536).contains(&b.queue_capacity) {
+            return Err(ConfigError::new(
+                "bridge.queue_capacity",
+                b.queue_capacity,
+                "must be in [1, 65536]",
+            ));
+        }
+        if !(1024..=(4usize << 30)).contains(&b.max_state_bytes) {
+            return Err(ConfigError::new(
+                "bridge.max_state_bytes",
+                b.max_state_bytes,
+                "must be in [1024, 4294967296] bytes",
             ));
         }
         if self.instance.is_empty() {

@@ -1,6 +1,7 @@
 //! The bridge's wire protocol: key expressions and payloads in zenoh's own serialisation
 //! (zenoh-ext `z_serialize`: little-endian numbers, tuples as their fields in order, sequences
-//! and strings as a LEB128 count then the items). Layouts, byte offsets from 0:
+//! and strings as a LEB128 count then the items), parsed by hand in [`super::wire`] with every
+//! length checked against the bytes present and a cap. Layouts, byte offsets from 0:
 //!
 //! - step request, `<prefix>/<id>/step`: (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y), 40 bytes:
 //!   seq 0..8, t 8..16, dt 16..24, a_x 24..32, a_y 32..40 (s, s, m/s^2, m/s^2).
@@ -16,9 +17,22 @@
 //! - telemetry (`<prefix>/<id>/telemetry`, published): (u64 seq, f64 t_end, list<f64> outputs)
 //!   every `telemetry_every` steps.
 //! - liveliness token `<prefix>/<id>/alive` while the instance is served.
+//!
+//! Replies carry the instance's own key. step, reset and state must name one instance: a
+//! query whose key expression is a wildcard is refused (info answers wildcards, one reply per
+//! instance on its own key).
 
+use super::wire::{Reader, Writer};
 use zenoh::bytes::ZBytes;
-use zenoh_ext::{z_deserialize, z_serialize};
+
+/// The most outputs a step reply may list.
+pub const MAX_OUTPUTS: usize = 4096;
+/// The most bytes of a text payload (info, error messages).
+pub const MAX_TEXT_BYTES: usize = 1 << 20;
+/// The default cap on a saved state's bytes (64 MiB: the lab prototype's whole charge takes
+/// about 5 MiB); `[bridge] max_state_bytes` and [`super::Client::with_max_state_bytes`]
+/// change it.
+pub const DEFAULT_MAX_STATE_BYTES: usize = 64 << 20;
 
 /// One lockstep request.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,44 +60,92 @@ pub struct StepReply {
     pub outputs: Vec<f64>,
 }
 
+fn bytes_of(b: &ZBytes) -> std::borrow::Cow<'_, [u8]> {
+    b.to_bytes()
+}
+
 impl StepRequest {
-    /// zenoh-serialised bytes.
+    /// Payload bytes (40).
     pub fn encode(&self) -> ZBytes {
-        z_serialize(&(self.seq, self.t, self.dt, self.a_x, self.a_y))
+        let w = Writer::default().u64(self.seq).f64(self.t).f64(self.dt).f64(self.a_x).f64(self.a_y);
+        ZBytes::from(w.0)
     }
-    /// Parses a request payload.
+    /// Parses a request payload: exactly 40 bytes.
     pub fn decode(b: &ZBytes) -> Result<Self, String> {
-        let (seq, t, dt, a_x, a_y): (u64, f64, f64, f64, f64) = z_deserialize(b).map_err(|_| {
-            format!(
-                "malformed step request ({} bytes): expected (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y), 40 bytes",
-                b.len()
-            )
-        })?;
-        Ok(StepRequest {
-            seq,
-            t,
-            dt,
-            a_x,
-            a_y,
-        })
+        let b = bytes_of(b);
+        let mut r = Reader::new(&b, "step request, expected (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y) in 40 bytes");
+        let req = StepRequest {
+            seq: r.u64("seq")?,
+            t: r.f64("t")?,
+            dt: r.f64("dt")?,
+            a_x: r.f64("a_x")?,
+            a_y: r.f64("a_y")?,
+        };
+        r.end()?;
+        Ok(req)
     }
 }
 
 impl StepReply {
-    /// zenoh-serialised bytes.
+    /// Payload bytes.
     pub fn encode(&self) -> ZBytes {
-        z_serialize(&(self.seq, self.t_end, self.outputs.clone()))
+        ZBytes::from(Writer::default().u64(self.seq).f64(self.t_end).f64s(&self.outputs).0)
     }
-    /// Parses a reply payload.
+    /// Parses a reply payload (at most [`MAX_OUTPUTS`] outputs).
     pub fn decode(b: &ZBytes) -> Result<Self, String> {
-        let (seq, t_end, outputs): (u64, f64, Vec<f64>) =
-            z_deserialize(b).map_err(|_| "malformed step reply".to_string())?;
-        Ok(StepReply {
-            seq,
-            t_end,
-            outputs,
-        })
+        let b = bytes_of(b);
+        let mut r = Reader::new(&b, "step reply");
+        let reply = StepReply {
+            seq: r.u64("seq")?,
+            t_end: r.f64("t_end")?,
+            outputs: r.f64s("outputs", MAX_OUTPUTS)?,
+        };
+        r.end()?;
+        Ok(reply)
     }
+}
+
+/// A text payload (info JSON, error messages).
+pub fn text(s: &str) -> ZBytes {
+    ZBytes::from(Writer::default().string(s).0)
+}
+
+/// Parses a text payload of at most [`MAX_TEXT_BYTES`].
+pub fn read_text(b: &ZBytes, what: &'static str) -> Result<String, String> {
+    let b = bytes_of(b);
+    let mut r = Reader::new(&b, what);
+    let s = r.string("text", MAX_TEXT_BYTES)?;
+    r.end()?;
+    Ok(s)
+}
+
+/// A `u64 next_seq` payload (reset and restore replies).
+pub fn seq(next_seq: u64) -> ZBytes {
+    ZBytes::from(Writer::default().u64(next_seq).0)
+}
+
+/// Parses a `u64 next_seq` payload.
+pub fn read_seq(b: &ZBytes, what: &'static str) -> Result<u64, String> {
+    let b = bytes_of(b);
+    let mut r = Reader::new(&b, what);
+    let n = r.u64("next_seq")?;
+    r.end()?;
+    Ok(n)
+}
+
+/// A `(u64 next_seq, list<u8> state)` payload.
+pub fn state(next_seq: u64, bytes: &[u8]) -> ZBytes {
+    ZBytes::from(Writer::default().u64(next_seq).bytes(bytes).0)
+}
+
+/// Parses a `(u64 next_seq, list<u8> state)` payload whose state has at most `max_bytes`.
+pub fn read_state(b: &ZBytes, what: &'static str, max_bytes: usize) -> Result<(u64, Vec<u8>), String> {
+    let b = bytes_of(b);
+    let mut r = Reader::new(&b, what);
+    let n = r.u64("next_seq")?;
+    let s = r.bytes("state", max_bytes)?.to_vec();
+    r.end()?;
+    Ok((n, s))
 }
 
 /// Key of an instance's endpoint: `<prefix>/<id>/<what>`.

@@ -1,8 +1,10 @@
 //! The serving side: one worker thread per instance owns its slave and answers its queries in
-//! order, so steps are applied exactly once and in sequence.
+//! order, so steps are applied exactly once and in sequence. Each instance's queue is bounded:
+//! a request that finds it full is refused at once. Replies carry the instance's own key, and
+//! step, reset and state refuse wildcard key expressions.
 
 use super::config::{BridgeConfig, InstanceConfig};
-use super::protocol::{StepReply, StepRequest, key};
+use super::protocol::{self, StepReply, StepRequest, key};
 use crate::cosim::{Slave, SlaveState};
 use crate::error::{Error, Result};
 use crate::variables::{Causality, absorber::MODEL};
@@ -11,7 +13,6 @@ use std::thread::JoinHandle;
 use zenoh::Wait;
 use zenoh::bytes::ZBytes;
 use zenoh::query::Query;
-use zenoh_ext::{z_deserialize, z_serialize};
 
 fn transport(what: &str, e: impl std::fmt::Display) -> Error {
     Error::Bridge(format!("{what}: {e}"))
@@ -27,6 +28,14 @@ enum Job {
     State(Query),
 }
 
+impl Job {
+    fn query(&self) -> &Query {
+        match self {
+            Job::Step(q) | Job::Info(q) | Job::Reset(q) | Job::State(q) => q,
+        }
+    }
+}
+
 /// A running bridge; `stop` (or Drop) undeclares everything and closes the session.
 pub struct Bridge {
     session: Option<zenoh::Session>,
@@ -37,6 +46,9 @@ pub struct Bridge {
 
 struct Served {
     id: String,
+    /// `<prefix>/<id>`: replies go out on `<base>/<what>`.
+    base: String,
+    max_state_bytes: usize,
     params: Vec<(usize, f64)>,
     slave: Slave,
     next_seq: u64,
@@ -73,16 +85,35 @@ impl Served {
             .collect()
     }
 
-    fn reply(q: &Query, b: ZBytes) {
-        let _ = q.reply(q.key_expr().clone(), b).wait();
+    fn reply(&self, q: &Query, what: &str, b: ZBytes) {
+        let _ = q.reply(format!("{}/{what}", self.base), b).wait();
     }
 
     fn refuse(&self, q: &Query, msg: String) {
         (self.log)(&format!("{}: refused: {msg}", self.id));
-        let _ = q.reply_err(z_serialize(&msg)).wait();
+        let _ = q.reply_err(protocol::text(&msg)).wait();
+    }
+
+    /// Whether `q` names this instance's `what` key exactly (no wildcard); refuses it if not.
+    fn exact(&self, q: &Query, what: &str) -> bool {
+        let own = format!("{}/{what}", self.base);
+        if q.key_expr().as_str() == own {
+            return true;
+        }
+        self.refuse(
+            q,
+            format!(
+                "{what} must name one instance exactly ({own}), not {}",
+                q.key_expr().as_str()
+            ),
+        );
+        false
     }
 
     fn step(&mut self, q: &Query) {
+        if !self.exact(q, "step") {
+            return;
+        }
         let Some(payload) = q.payload() else {
             return self.refuse(
                 q,
@@ -102,7 +133,7 @@ impl Served {
                 .all(|(a, b)| a.to_bits() == b.to_bits());
             if same {
                 // A retry after a lost reply: answer again, do not step again.
-                return Self::reply(q, bytes.clone());
+                return self.reply(q, "step", bytes.clone());
             }
             return self.refuse(
                 q,
@@ -131,11 +162,15 @@ impl Served {
                 return self.refuse(q, e.to_string());
             }
         }
+        // A refused step changes nothing: the inputs go back to what they were.
+        let before = (self.slave.get(ix), self.slave.get(iy));
         let _ = self.slave.set(ix, req.a_x);
         let _ = self.slave.set(iy, req.a_y);
         match self.slave.step(req.t, req.dt) {
             Ok(()) => {}
             Err(e @ (Error::Input { .. } | Error::State(_))) => {
+                let _ = self.slave.set(ix, before.0);
+                let _ = self.slave.set(iy, before.1);
                 return self.refuse(q, e.to_string());
             }
             Err(e) => {
@@ -149,7 +184,7 @@ impl Served {
             outputs: self.outputs(),
         };
         let bytes = reply.encode();
-        Self::reply(q, bytes.clone());
+        self.reply(q, "step", bytes.clone());
         self.last = Some((req, bytes.clone()));
         self.next_seq += 1;
         if let Some(p) = &self.telemetry
@@ -193,10 +228,13 @@ impl Served {
                 "errors": "reply error with a string",
             },
         });
-        Self::reply(q, z_serialize(&info.to_string()));
+        self.reply(q, "info", protocol::text(&info.to_string()));
     }
 
     fn reset(&mut self, q: &Query) {
+        if !self.exact(q, "reset") {
+            return;
+        }
         let inst = InstanceConfig {
             id: self.id.clone(),
             absorber_file: None,
@@ -212,38 +250,57 @@ impl Served {
                 self.next_seq = 1;
                 self.last = None;
                 self.failed = None;
-                Self::reply(q, z_serialize(&self.next_seq));
+                self.reply(q, "reset", protocol::seq(self.next_seq));
             }
             Err(e) => self.refuse(q, format!("reset failed: {e}")),
         }
     }
 
     fn state(&mut self, q: &Query) {
+        if !self.exact(q, "state") {
+            return;
+        }
         let Some(payload) = q.payload() else {
             let bytes = self.slave.state().to_bytes();
-            return Self::reply(q, z_serialize(&(self.next_seq, bytes)));
+            return self.reply(q, "state", protocol::state(self.next_seq, &bytes));
         };
-        let (seq, bytes): (u64, Vec<u8>) = match z_deserialize(payload) {
+        let (seq, bytes) = match protocol::read_state(
+            payload,
+            "state, expected (u64 next_seq, list<u8> state)",
+            self.max_state_bytes,
+        ) {
             Ok(x) => x,
-            Err(_) => {
-                return self.refuse(
-                    q,
-                    "malformed state: expected (u64 next_seq, list<u8> state)".into(),
-                );
-            }
+            Err(e) => return self.refuse(q, e),
         };
+        if seq == 0 {
+            return self.refuse(q, "next_seq must be >= 1".into());
+        }
         let restored = SlaveState::from_bytes(&bytes).and_then(|s| self.slave.set_state(&s));
         match restored {
             Ok(()) => {
                 self.next_seq = seq;
                 self.last = None;
                 self.failed = None;
-                Self::reply(q, z_serialize(&self.next_seq));
+                self.reply(q, "state", protocol::seq(self.next_seq));
             }
             Err(e) => self.refuse(q, format!("state not restored: {e}")),
         }
     }
 }
+
+/// Whether another session already serves `<prefix>/<id>` (its liveliness token answers).
+fn already_served(session: &zenoh::Session, prefix: &str, id: &str) -> Result<bool> {
+    let replies = session
+        .liveliness()
+        .get(key(prefix, id, "alive"))
+        .timeout(std::time::Duration::from_millis(ALIVE_CHECK_MS))
+        .wait()
+        .map_err(|e| transport("asking who serves the instance", e))?;
+    Ok(replies.recv().is_ok_and(|r| r.result().is_ok()))
+}
+
+/// How long the start waits for an existing instance's liveliness token (ms).
+const ALIVE_CHECK_MS: u64 = 1000;
 
 impl Bridge {
     /// Builds and settles every instance, then serves them on a zenoh session opened with
@@ -266,7 +323,13 @@ impl Bridge {
         };
         let prefix = &cfg.bridge.prefix;
         for (id, slave, params) in built {
-            let (tx, rx) = mpsc::channel::<Job>();
+            if already_served(&session, prefix, &id)? {
+                return Err(Error::Bridge(format!(
+                    "instance {prefix}/{id} is already served by another bridge on this \
+                     network: refusing to serve it twice (give this one another id or prefix)"
+                )));
+            }
+            let (tx, rx) = mpsc::sync_channel::<Job>(cfg.bridge.queue_capacity);
             for (what, make) in [
                 ("step", Job::Step as fn(Query) -> Job),
                 ("info", Job::Info),
@@ -274,10 +337,17 @@ impl Bridge {
                 ("state", Job::State),
             ] {
                 let tx = tx.clone();
+                let capacity = cfg.bridge.queue_capacity;
                 let q = session
                     .declare_queryable(key(prefix, &id, what))
                     .callback(move |q| {
-                        let _ = tx.send(make(q));
+                        if let Err(mpsc::TrySendError::Full(job)) = tx.try_send(make(q)) {
+                            let q = job.query();
+                            let msg = format!(
+                                "queue full ({capacity} requests waiting): retry later"
+                            );
+                            let _ = q.reply_err(protocol::text(&msg)).wait();
+                        }
                     })
                     .wait()
                     .map_err(|e| transport("declaring a queryable", e))?;
@@ -296,6 +366,8 @@ impl Bridge {
             );
             let mut served = Served {
                 id: id.clone(),
+                base: format!("{prefix}/{id}"),
+                max_state_bytes: cfg.bridge.max_state_bytes,
                 params,
                 slave,
                 next_seq: 1,
@@ -318,11 +390,8 @@ impl Bridge {
                         Job::State(q) => served.state(q),
                     }));
                     if r.is_err() {
-                        let q = match &job {
-                            Job::Step(q) | Job::Info(q) | Job::Reset(q) | Job::State(q) => q,
-                        };
                         served.failed = Some("internal error".into());
-                        served.refuse(q, "internal error (panic); reset the instance".into());
+                        served.refuse(job.query(), "internal error (panic); reset the instance".into());
                     }
                 }
                 served.telemetry.take();
@@ -330,6 +399,11 @@ impl Bridge {
         }
         b.session = Some(session);
         Ok(b)
+    }
+
+    /// The bridge's zenoh session (to declare more on it, or look at the network from it).
+    pub fn session(&self) -> &zenoh::Session {
+        self.session.as_ref().expect("the session lives until stop")
     }
 
     /// Undeclares the keys and the tokens, lets the workers finish, closes the session.

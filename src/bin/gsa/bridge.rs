@@ -9,26 +9,30 @@ use std::time::{Duration, Instant};
 /// The zenoh options of `gsa bridge`, `gsa study --distributed` and `gsa worker`.
 #[derive(clap::Args, Debug)]
 pub struct ZenohArgs {
-    /// zenoh configuration (JSON5): mode, endpoints, TLS, authentication, access control.
-    /// Default: peer mode.
+    /// zenoh configuration (JSON5): mode, endpoints, scouting, TLS, authentication, access
+    /// control. Without it: peer mode, no multicast or gossip scouting, no connection made by
+    /// itself, listening only on --listen (loopback if none is given).
     #[arg(long)]
     pub zenoh: Option<PathBuf>,
-    /// Also listen on this endpoint, e.g. tcp/0.0.0.0:7447 (repeatable).
+    /// Listen on this endpoint, e.g. tcp/127.0.0.1:7447 (repeatable). Default: loopback on a
+    /// free port.
     #[arg(long)]
     pub listen: Vec<String>,
-    /// Also connect to this endpoint, e.g. a router's tcp/10.0.0.1:7447 (repeatable).
+    /// Connect to this endpoint, e.g. a router's tcp/10.0.0.1:7447 (repeatable).
     #[arg(long)]
     pub connect: Vec<String>,
 }
 
 impl ZenohArgs {
-    /// The configuration file (or zenoh's defaults) plus the endpoints given.
+    /// The configuration file plus the endpoints given, or gsa's closed default.
     pub fn config(&self) -> Result<::zenoh::Config> {
-        let mut z = match &self.zenoh {
-            Some(p) => ::zenoh::Config::from_file(p)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
-            None => ::zenoh::Config::default(),
+        let Some(p) = &self.zenoh else {
+            let l: Vec<&str> = self.listen.iter().map(String::as_str).collect();
+            let c: Vec<&str> = self.connect.iter().map(String::as_str).collect();
+            return Ok(local_config(&l, &c)?);
         };
+        let mut z = ::zenoh::Config::from_file(p)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
         for (key, list) in [
             ("listen/endpoints", &self.listen),
             ("connect/endpoints", &self.connect),
