@@ -17,7 +17,7 @@ pub fn positive_peaks(t: &[f64], x: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Damping ratio from the logarithmic decrement over `n` cycles starting at peak `i`:
-/// 2 pi zeta = ln(x_i / x_{i+n}) / n (physics.md section 8).
+/// 2 pi zeta = ln(x_i / x_{i+n}) / n (docs/model.md section 9).
 pub fn log_decrement_zeta(peaks: &[f64], i: usize, n: usize) -> Option<f64> {
     let (a, b) = (*peaks.get(i)?, *peaks.get(i + n)?);
     if a > 0.0 && b > 0.0 {

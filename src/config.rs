@@ -1,7 +1,7 @@
 //! Serde configuration of the absorber and the structures, with validation.
 //!
 //! Every struct denies unknown keys; every key names its SI unit in its name or doc and has a
-//! default: the lab prototype of physics.md section 8 (container of radius 40 mm, 200 mm long,
+//! default: the lab prototype of docs/model.md section 10 (container of radius 40 mm, 200 mm long,
 //! 100 g, on the 0.7 m track, 1 % fill of 1.0-1.4 mm sand). `validate` names the first field
 //! outside its allowed range.
 
@@ -219,7 +219,7 @@ impl Default for ChargeConfig {
     }
 }
 
-/// Contact law parameters (physics.md section 5).
+/// Contact law parameters (docs/model.md section 6).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MaterialConfig {

@@ -68,7 +68,7 @@ pub trait ContactLaw: Send + Sync + Clone {
 }
 
 /// Linear spring-dashpot normal law, tangential spring with history and Coulomb cap, and an
-/// elastic-plastic spring-dashpot rolling resistance (Ai et al. 2011), as in physics.md section 5.
+/// elastic-plastic spring-dashpot rolling resistance (Ai et al. 2011), as in docs/model.md section 6.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LinearSpringDashpot {
     /// Normal stiffness k_n (N/m).

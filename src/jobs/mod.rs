@@ -67,7 +67,7 @@ pub struct RunStats {
     pub wall_time_s: f64,
     /// particles x steps / wall time (1/s).
     pub particle_steps_per_s: f64,
-    /// Energy balance error of physics.md section 6 (-).
+    /// Energy balance error of docs/model.md section 7 (-).
     pub energy_balance_rel_error: f64,
     /// Dissipated energy, split (J).
     pub dissipated_j: Dissipated,
