@@ -55,7 +55,9 @@ fn contact_time_matches_law() {
     // Duration of the measured contact equals t_c of the law.
     let mut dem = two_grains(1.2e-3, 0.2, 0.0, 0.75, 0.7);
     let m = dem.grains.mass[0];
-    let tc = dem.law().contact_time(0.5 * m);
+    let tc = dem
+        .law()
+        .contact_time(&gsa::dem::contact::Collision::lightest(0.5 * m, 0.3e-3));
     let dt = tc / 400.0;
     let mut t_in = None;
     let mut t_out = None;

@@ -383,10 +383,10 @@ impl Absorber {
         rep.wall_time_s = t0.elapsed().as_secs_f64();
         self.st.dem.stop_all();
         let sc = self.p.scale;
-        for k in 0..3 {
-            self.st.books.spring[0][k] = last.spring_gg[k] * sc;
-            self.st.books.spring[1][k] = last.spring_gw[k] * sc;
-        }
+        self.st.books.spring = [
+            spring_books(&last.grain_grain.spring, sc),
+            spring_books(&last.grain_wall.spring, sc),
+        ];
         self.settle = rep;
         Ok(())
     }
@@ -679,10 +679,13 @@ impl Absorber {
         let sc = p.scale;
         let fp = tot.wall_force * sc;
         let tp = tot.wall_torque_z * sc;
-        let fd = [tot.wall_damp_force[0] * sc, tot.wall_damp_force[1] * sc];
+        let fd = [
+            tot.wall_damp_force.normal * sc,
+            tot.wall_damp_force.tangential * sc,
+        ];
         let td = [
-            tot.wall_damp_torque_z[0] * sc,
-            tot.wall_damp_torque_z[1] * sc,
+            tot.wall_damp_torque_z.normal * sc,
+            tot.wall_damp_torque_z.tangential * sc,
         ];
         // Work of the dashpot forces on the wall side of grain-wall contacts.
         let mut wall_damp = [0.0; 2];
@@ -723,16 +726,14 @@ impl Absorber {
                 st.spin = sp1;
             }
         }
-        b.grain_grain[NORMAL] -= tot.damp_gg[0] * sc;
-        b.grain_grain[TANGENTIAL] += tot.slip_gg[0] * sc - tot.damp_gg[1] * sc;
-        b.grain_grain[ROLLING] += tot.slip_gg[1] * sc;
-        b.grain_wall[NORMAL] -= tot.damp_gw[0] * sc + wall_damp[0];
-        b.grain_wall[TANGENTIAL] += tot.slip_gw[0] * sc - tot.damp_gw[1] * sc - wall_damp[1];
-        b.grain_wall[ROLLING] += tot.slip_gw[1] * sc;
-        for k in 0..3 {
-            b.spring[0][k] = tot.spring_gg[k] * sc;
-            b.spring[1][k] = tot.spring_gw[k] * sc;
-        }
+        let (gg, gw) = (&tot.grain_grain, &tot.grain_wall);
+        b.grain_grain[NORMAL] -= gg.damp_normal * sc;
+        b.grain_grain[TANGENTIAL] += gg.loss.sliding * sc - gg.damp_tangential * sc;
+        b.grain_grain[ROLLING] += gg.loss.rolling * sc;
+        b.grain_wall[NORMAL] -= gw.damp_normal * sc + wall_damp[0];
+        b.grain_wall[TANGENTIAL] += gw.loss.sliding * sc - gw.damp_tangential * sc - wall_damp[1];
+        b.grain_wall[ROLLING] += gw.loss.rolling * sc;
+        b.spring = [spring_books(&gg.spring, sc), spring_books(&gw.spring, sc)];
         b.work_frame += tot.frame_work * sc;
         st.time_s += h;
         let ke = sc * tot.kinetic
@@ -761,6 +762,12 @@ fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> R
             allowed,
         })
     }
+}
+
+/// Spring energies of a step, scaled to the whole container, in the books' order (normal,
+/// tangential, rolling).
+fn spring_books(s: &crate::dem::contact::Springs, scale: f64) -> [f64; 3] {
+    [s.normal * scale, s.tangential * scale, s.rolling * scale]
 }
 
 /// The contact laws, walls, period and neighbour skin a configuration gives its DEM.
@@ -899,18 +906,12 @@ pub fn container_frequency(cfg: &AbsorberConfig) -> Option<f64> {
 
 /// Helper for tests and tools: the contact time of the lightest grain pair under `cfg` (s).
 pub fn contact_time(cfg: &AbsorberConfig) -> f64 {
-    let m = &cfg.material;
-    let law = LinearSpringDashpot::new(
-        m.k_n_n_m,
-        m.k_t_ratio * m.k_n_n_m,
-        m.restitution,
-        m.friction,
-        m.rolling_friction,
-    );
+    let (law, _, _, _, _) = dem_setup(cfg);
     let m_min = charge::mean_grain_mass(
         cfg.charge.diameter_min_m,
         cfg.charge.diameter_min_m,
         cfg.charge.density_kg_m3,
     );
-    law.contact_time(0.5 * m_min)
+    let r_min = 0.5 * cfg.charge.diameter_min_m;
+    law.contact_time(&crate::dem::contact::Collision::lightest(0.5 * m_min, 0.5 * r_min))
 }

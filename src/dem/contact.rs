@@ -2,8 +2,10 @@
 //!
 //! The solver finds contacts, measures overlap and relative motion, and hands them to a
 //! [`ContactLaw`]; the law returns forces split by kind (normal, tangential, rolling) and the
-//! elastic energy it stores. A Hertz-Mindlin law or another shape model plugs in here without
-//! touching neighbour search, walls or integration. All quantities SI.
+//! elastic energy it stores. A Hertz-Mindlin law plugs in here without
+//! touching neighbour search or integration; a shape model plugs in at the narrow phase
+//! ([`super::narrow`]), which computes the geometry every stage hands to the law. All
+//! quantities SI.
 
 use crate::V3;
 use serde::{Deserialize, Serialize};
@@ -45,8 +47,8 @@ pub struct ContactForce {
     pub f_t: V3,
     /// Rolling-resistance torque (N m).
     pub m_r: V3,
-    /// Elastic energy stored: normal, tangential, rolling spring (J).
-    pub energy: [f64; 3],
+    /// Elastic energy stored in the normal, tangential and rolling springs (J).
+    pub spring: Springs,
     /// Dissipative part of the normal force, f_n - k_n delta (N): the dashpot, or what the
     /// clamp at zero removed of the spring.
     pub f_n_damp: f64,
@@ -56,15 +58,94 @@ pub struct ContactForce {
     /// Energy dissipated by the tangential and rolling caps this step (J): the capped force,
     /// averaged over the step as the springs' own energy bookkeeping does,
     /// (k/2)(trial - capped) . (old + capped), times the slip (trial - capped).
-    pub slip: [f64; 2],
+    pub loss: Losses,
+}
+
+/// Elastic energy of a contact's springs, or a sum of them (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Springs {
+    /// Normal spring (J).
+    pub normal: f64,
+    /// Tangential spring (J).
+    pub tangential: f64,
+    /// Rolling spring (J).
+    pub rolling: f64,
+}
+
+impl Springs {
+    /// Adds `o`, part by part.
+    #[inline(always)]
+    pub fn add(&mut self, o: &Springs) {
+        self.normal += o.normal;
+        self.tangential += o.tangential;
+        self.rolling += o.rolling;
+    }
+    /// `self` times `k`.
+    pub fn scaled(&self, k: f64) -> Springs {
+        Springs {
+            normal: self.normal * k,
+            tangential: self.tangential * k,
+            rolling: self.rolling * k,
+        }
+    }
+    /// All three (J).
+    pub fn total(&self) -> f64 {
+        self.normal + self.tangential + self.rolling
+    }
+}
+
+/// Energy the caps took from the springs: Coulomb sliding and rolling (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Losses {
+    /// Sliding at the Coulomb cap (J).
+    pub sliding: f64,
+    /// Rolling at the rolling-resistance cap (J).
+    pub rolling: f64,
+}
+
+impl Losses {
+    /// Adds `o`, part by part.
+    #[inline(always)]
+    pub fn add(&mut self, o: &Losses) {
+        self.sliding += o.sliding;
+        self.rolling += o.rolling;
+    }
+}
+
+/// A binary collision, as the time-step estimate sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Collision {
+    /// Effective mass (kg).
+    pub m_eff: f64,
+    /// Effective radius (m).
+    pub r_eff: f64,
+    /// Normal impact speed (m/s).
+    pub v_impact: f64,
+}
+
+impl Collision {
+    /// Impact speed assumed for the step estimate (m/s): the charge of an absorber moves at
+    /// well under this; a law whose contact time falls with speed is then on the safe side.
+    pub const IMPACT_SPEED: f64 = 1.0;
+
+    /// The collision of effective mass `m_eff` and radius `r_eff` at [`Self::IMPACT_SPEED`].
+    pub fn lightest(m_eff: f64, r_eff: f64) -> Self {
+        Collision {
+            m_eff,
+            r_eff,
+            v_impact: Self::IMPACT_SPEED,
+        }
+    }
 }
 
 /// A contact force model.
 pub trait ContactLaw: Send + Sync + Clone {
     /// Forces for one contact; updates the contact's history in place.
     fn force(&self, c: &ContactInput, h: &mut ContactHistory) -> ContactForce;
-    /// Duration of a binary collision of effective mass `m_eff` (s).
-    fn contact_time(&self, m_eff: f64) -> f64;
+    /// Duration of the binary collision `c` (s): the time step is a fraction of the shortest.
+    /// The linear law's depends on the effective mass alone; a Hertz law's also on the radius
+    /// and the impact speed.
+    fn contact_time(&self, c: &Collision) -> f64;
 }
 
 /// Linear spring-dashpot normal law, tangential spring with history and Coulomb cap, and an
@@ -221,19 +302,22 @@ impl ContactLaw for LinearSpringDashpot {
             f_n,
             f_t,
             m_r,
-            energy: [
-                0.5 * self.k_n * c.overlap * c.overlap,
-                0.5 * self.k_t * xi.norm_squared(),
-                e_r,
-            ],
+            spring: Springs {
+                normal: 0.5 * self.k_n * c.overlap * c.overlap,
+                tangential: 0.5 * self.k_t * xi.norm_squared(),
+                rolling: e_r,
+            },
             f_n_damp: f_n - self.k_n * c.overlap,
             f_t_damp,
-            slip: [slip_t, slip_r],
+            loss: Losses {
+                sliding: slip_t,
+                rolling: slip_r,
+            },
         }
     }
 
-    fn contact_time(&self, m_eff: f64) -> f64 {
+    fn contact_time(&self, c: &Collision) -> f64 {
         // t_c = pi / sqrt(k/m - (C_n / 2m)^2) with C_n = 2 beta sqrt(m k).
-        std::f64::consts::PI / (self.k_n / m_eff * (1.0 - self.beta * self.beta)).sqrt()
+        std::f64::consts::PI / (self.k_n / c.m_eff * (1.0 - self.beta * self.beta)).sqrt()
     }
 }

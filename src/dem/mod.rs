@@ -14,11 +14,12 @@
 //! SI units throughout.
 
 pub mod contact;
+pub mod narrow;
 pub mod neighbours;
 pub mod walls;
 
 use crate::V3;
-use contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
+use contact::{Collision, ContactForce, ContactHistory, ContactLaw, Losses, Springs};
 use neighbours::{BLOCK, NeighbourList};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -152,27 +153,19 @@ impl StepEnv {
 /// springs and of the velocity update, so that the energy balance is a real check.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct StepTotals {
-    /// Work of the normal and tangential dashpot forces of grain-grain contacts on the
-    /// grains over the step (J, negative: dissipated).
-    pub damp_gg: [f64; 2],
-    /// The same for grain-wall contacts, grain side only (J).
-    pub damp_gw: [f64; 2],
-    /// Energy removed by the tangential (sliding) and rolling caps, grain-grain (J).
-    pub slip_gg: [f64; 2],
-    /// Energy removed by the tangential (sliding) and rolling caps, grain-wall (J).
-    pub slip_gw: [f64; 2],
-    /// Elastic energy in grain-grain contact springs, normal/tangential/rolling (J).
-    pub spring_gg: [f64; 3],
-    /// Elastic energy in grain-wall contact springs, normal/tangential/rolling (J).
-    pub spring_gw: [f64; 3],
+    /// What the grain-grain contacts did.
+    pub grain_grain: ContactBooks,
+    /// What the grain-wall contacts did, grain side only (the wall's side is in the wall
+    /// force and torque below).
+    pub grain_wall: ContactBooks,
     /// Force of the grains on the walls (N).
     pub wall_force: V3,
     /// z torque of the grains on the walls about the wall axis (N m).
     pub wall_torque_z: f64,
     /// Normal and tangential dashpot parts of `wall_force` (N).
-    pub wall_damp_force: [V3; 2],
+    pub wall_damp_force: NormalTangential<V3>,
     /// Normal and tangential dashpot parts of `wall_torque_z` (N m).
-    pub wall_damp_torque_z: [f64; 2],
+    pub wall_damp_torque_z: NormalTangential<f64>,
     /// Work of the frame's pseudo-force -m a on the grains (J).
     pub frame_work: f64,
     /// Grains touching the cylindrical wall.
@@ -183,20 +176,50 @@ pub struct StepTotals {
     pub kinetic: f64,
 }
 
+/// What one family of contacts (grain-grain or grain-wall) did over one step.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct ContactBooks {
+    /// Work of the normal dashpot forces on the grains (J, negative: dissipated).
+    pub damp_normal: f64,
+    /// Work of the tangential dashpot forces and their torques on the grains (J, negative).
+    pub damp_tangential: f64,
+    /// Energy the sliding and rolling caps took from the springs (J, positive).
+    pub loss: Losses,
+    /// Elastic energy in the contact springs after the step (J).
+    pub spring: Springs,
+}
+
+impl ContactBooks {
+    fn add(&mut self, o: &ContactBooks) {
+        self.damp_normal += o.damp_normal;
+        self.damp_tangential += o.damp_tangential;
+        self.loss.add(&o.loss);
+        self.spring.add(&o.spring);
+    }
+}
+
+/// A quantity split into its normal and tangential parts.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct NormalTangential<T> {
+    /// Normal part.
+    pub normal: T,
+    /// Tangential part.
+    pub tangential: T,
+}
+
+impl<T: std::ops::AddAssign + Copy> NormalTangential<T> {
+    fn add(&mut self, o: &NormalTangential<T>) {
+        self.normal += o.normal;
+        self.tangential += o.tangential;
+    }
+}
+
 impl StepTotals {
     fn add(&mut self, o: &StepTotals) {
-        for k in 0..2 {
-            self.damp_gg[k] += o.damp_gg[k];
-            self.damp_gw[k] += o.damp_gw[k];
-            self.slip_gg[k] += o.slip_gg[k];
-            self.slip_gw[k] += o.slip_gw[k];
-            self.wall_damp_force[k] += o.wall_damp_force[k];
-            self.wall_damp_torque_z[k] += o.wall_damp_torque_z[k];
-        }
-        for k in 0..3 {
-            self.spring_gg[k] += o.spring_gg[k];
-            self.spring_gw[k] += o.spring_gw[k];
-        }
+        self.grain_grain.add(&o.grain_grain);
+        self.grain_wall.add(&o.grain_wall);
+        self.wall_damp_force.add(&o.wall_damp_force);
+        self.wall_damp_torque_z.add(&o.wall_damp_torque_z);
         self.wall_force += o.wall_force;
         self.wall_torque_z += o.wall_torque_z;
         self.frame_work += o.frame_work;
@@ -429,10 +452,11 @@ impl<L: ContactLaw> Dem<L> {
         if !m_min.is_finite() {
             return None;
         }
+        let r_min = self.grains.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         Some(
             self.law_gg
-                .contact_time(0.5 * m_min)
-                .min(self.law_gw.contact_time(m_min))
+                .contact_time(&Collision::lightest(0.5 * m_min, 0.5 * r_min))
+                .min(self.law_gw.contact_time(&Collision::lightest(m_min, r_min)))
                 / fraction,
         )
     }
@@ -647,33 +671,20 @@ impl<L: ContactLaw> Dem<L> {
                     if let Some(l) = period {
                         d.z = min_image(d.z, l);
                     }
-                    let rj = g.radius[j];
-                    let rs = ri + rj;
                     let d2 = d.norm_squared();
                     let (h, s, a) = (&mut hist[k - k0], &mut slots[k - k0], &mut act[k - k0]);
-                    if d2 >= rs * rs {
+                    let Some(c) = narrow::sphere_sphere(d, d2, ri, g.radius[j], mi, g.mass[j])
+                    else {
                         if *a != 0 {
                             *h = ContactHistory::default();
                             *a = 0;
                         }
                         continue;
-                    }
-                    *a = 1;
-                    let dist = d2.sqrt();
-                    let mj = g.mass[j];
-                    // One division gives 1/dist, m_eff and r_eff together.
-                    let (ms, inv) = (mi + mj, 1.0 / (dist * (mi + mj) * rs));
-                    let nrm = d * (ms * rs * inv);
-                    let c = ContactInput {
-                        overlap: rs - dist,
-                        normal: nrm,
-                        v_rel: vi - g.vel[j] - (wi * ri + g.omega[j] * rj).cross(&nrm),
-                        w_rel: wi - g.omega[j],
-                        m_eff: mi * mj * rs * dist * inv,
-                        r_eff: ri * rj * ms * dist * inv,
-                        dt,
                     };
-                    let f: ContactForce = law.force(&c, h);
+                    *a = 1;
+                    let input = c.between_bodies(vi, g.vel[j], wi, g.omega[j], dt);
+                    let f: ContactForce = law.force(&input, h);
+                    let nrm = c.normal;
                     *s = Slot {
                         n: nrm,
                         f_n: f.f_n,
@@ -682,17 +693,14 @@ impl<L: ContactLaw> Dem<L> {
                         f_n_damp: f.f_n_damp,
                         f_t_damp: f.f_t_damp,
                     };
-                    for q in 0..3 {
-                        t.spring_gg[q] += f.energy[q];
-                    }
-                    t.slip_gg[0] += f.slip[0];
-                    t.slip_gg[1] += f.slip[1];
+                    t.grain_grain.spring.add(&f.spring);
+                    t.grain_grain.loss.add(&f.loss);
                     t.gg_contacts += 1;
                     o.f += nrm * f.f_n + f.f_t;
-                    o.tq += f.m_r - nrm.cross(&f.f_t) * ri;
+                    o.tq += f.m_r - nrm.cross(&f.f_t) * c.arm_i;
                     o.d_n += nrm * f.f_n_damp;
                     o.d_t += f.f_t_damp;
-                    o.d_tq -= nrm.cross(&f.f_t_damp) * ri;
+                    o.d_tq -= nrm.cross(&f.f_t_damp) * c.arm_i;
                 }
                 own[i - b * BLOCK] = o;
             }
@@ -795,19 +803,16 @@ impl<L: ContactLaw> Dem<L> {
                 let w1 = w0 + torque * (dt * inv_inertia[i]);
                 let vm = (v0 + v1) * 0.5;
                 let wm = (w0 + w1) * 0.5;
-                t.damp_gg[0] += d_n.dot(&vm) * dt;
-                t.damp_gg[1] += (d_t.dot(&vm) + d_tq.dot(&wm)) * dt;
-                t.damp_gw[0] += w.damp_n.dot(&vm) * dt;
-                t.damp_gw[1] += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
+                t.grain_grain.damp_normal += d_n.dot(&vm) * dt;
+                t.grain_grain.damp_tangential += (d_t.dot(&vm) + d_tq.dot(&wm)) * dt;
+                t.grain_wall.damp_normal += w.damp_n.dot(&vm) * dt;
+                t.grain_wall.damp_tangential +=
+                    (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
                 t.frame_work -= env.frame_accel.dot(&vm) * mi * dt;
-                for k in 0..3 {
-                    t.spring_gw[k] += w.energy[k];
-                }
-                for k in 0..2 {
-                    t.slip_gw[k] += w.slip[k];
-                    t.wall_damp_force[k] += w.damp_on_wall[k];
-                    t.wall_damp_torque_z[k] += w.damp_torque_on_wall[k];
-                }
+                t.grain_wall.spring.add(&w.spring);
+                t.grain_wall.loss.add(&w.loss);
+                t.wall_damp_force.add(&w.damp_on_wall);
+                t.wall_damp_torque_z.add(&w.damp_torque_on_wall);
                 t.wall_force += w.on_wall;
                 t.wall_torque_z += w.torque_on_wall;
                 t.wall_contacts += w.touches_cylinder as usize;

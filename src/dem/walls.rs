@@ -4,7 +4,9 @@
 //! `velocity`, and they spin at `spin` about z. A grain-wall contact uses the wall's own velocity
 //! at the contact point, v_c + omega x (q - c). Lengths in m, velocities in m/s.
 
-use super::contact::{ContactHistory, ContactInput, ContactLaw};
+use super::contact::{ContactHistory, ContactLaw, Losses, Springs};
+use super::NormalTangential;
+use super::narrow::{self, Contact};
 use crate::V3;
 use serde::{Deserialize, Serialize};
 
@@ -55,13 +57,13 @@ pub struct WallForces {
     /// z torque on the wall about its axis (N m).
     pub torque_on_wall: f64,
     /// Normal and tangential dashpot parts of the force on the wall (N).
-    pub damp_on_wall: [V3; 2],
+    pub damp_on_wall: NormalTangential<V3>,
     /// Normal and tangential dashpot parts of the z torque on the wall (N m).
-    pub damp_torque_on_wall: [f64; 2],
+    pub damp_torque_on_wall: NormalTangential<f64>,
     /// Elastic energy in the wall-contact springs, by kind (J).
-    pub energy: [f64; 3],
+    pub spring: Springs,
     /// Energy removed by the sliding and rolling caps (J).
-    pub slip: [f64; 2],
+    pub loss: Losses,
     /// The grain touches the cylindrical surface.
     pub touches_cylinder: bool,
 }
@@ -91,58 +93,45 @@ impl WallHistory {
 struct GrainAt {
     v: V3,
     w: V3,
-    r: f64,
-    m: f64,
     dt: f64,
 }
 
-/// One contact of grain `g` with a wall at point `q`, normal `n` (wall to grain).
-#[allow(clippy::too_many_arguments)]
+/// One contact `c` of grain `g` with a wall at point `q`: the law, then the sums.
 #[inline(always)]
 fn touch<L: ContactLaw>(
     law: &L,
     wall: &WallMotion,
     g: &GrainAt,
     h: &mut ContactHistory,
-    n: V3,
-    overlap: f64,
+    c: &Contact,
     q: V3,
     out: &mut WallForces,
 ) {
-    let c = ContactInput {
-        overlap,
-        normal: n,
-        v_rel: g.v - (g.w * g.r).cross(&n) - wall.velocity_at(q),
-        w_rel: g.w - V3::new(0.0, 0.0, wall.spin),
-        m_eff: g.m,
-        r_eff: g.r,
-        dt: g.dt,
-    };
-    let f = law.force(&c, h);
+    let input = c.against_wall(g.v, g.w, wall.velocity_at(q), V3::new(0.0, 0.0, wall.spin), g.dt);
+    let f = law.force(&input, h);
+    let n = c.normal;
     let force = n * f.f_n + f.f_t;
     let arm = q - wall.centre;
     let tz = |v: V3| arm.x * v.y - arm.y * v.x;
     out.f += force;
-    out.torque += f.m_r - n.cross(&f.f_t) * g.r;
+    out.torque += f.m_r - n.cross(&f.f_t) * c.arm_i;
     let dn = n * f.f_n_damp;
     out.damp_n += dn;
     out.damp_t += f.f_t_damp;
-    out.damp_torque -= n.cross(&f.f_t_damp) * g.r;
+    out.damp_torque -= n.cross(&f.f_t_damp) * c.arm_i;
     out.on_wall -= force;
     out.torque_on_wall -= tz(force) + f.m_r.z;
-    out.damp_on_wall[0] -= dn;
-    out.damp_on_wall[1] -= f.f_t_damp;
-    out.damp_torque_on_wall[0] -= tz(dn);
-    out.damp_torque_on_wall[1] -= tz(f.f_t_damp);
-    for k in 0..3 {
-        out.energy[k] += f.energy[k];
-    }
-    out.slip[0] += f.slip[0];
-    out.slip[1] += f.slip[1];
+    out.damp_on_wall.normal -= dn;
+    out.damp_on_wall.tangential -= f.f_t_damp;
+    out.damp_torque_on_wall.normal -= tz(dn);
+    out.damp_torque_on_wall.tangential -= tz(f.f_t_damp);
+    out.spring.add(&f.spring);
+    out.loss.add(&f.loss);
 }
 
 /// Contacts of one grain with the cylinder and (when `ends`) the end walls. `hist` holds the
-/// history of the cylinder, z = 0 and z = length contacts.
+/// history of the cylinder, z = 0 and z = length contacts. The geometry is the narrow phase's
+/// ([`narrow`]); this function only routes each contact to the law and sums.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn wall_contacts<L: ContactLaw>(
@@ -159,64 +148,29 @@ pub fn wall_contacts<L: ContactLaw>(
     hist: &mut WallHistory,
 ) -> WallForces {
     let mut out = WallForces::default();
-    let g = GrainAt { v, w, r, m, dt };
-    let rel = p - wall.centre;
-    let rho2 = rel.x * rel.x + rel.y * rel.y;
-    let lim = cyl.radius - r;
-    if lim <= 0.0 || rho2 > lim * lim {
-        let rho = rho2.sqrt();
-        let inv = 1.0 / rho;
-        let u = V3::new(rel.x * inv, rel.y * inv, 0.0);
-        let q = V3::new(
-            wall.centre.x + u.x * cyl.radius,
-            wall.centre.y + u.y * cyl.radius,
-            p.z,
-        );
-        hist.touching |= 1;
-        touch(
-            law,
-            wall,
-            &g,
-            &mut hist.h[0],
-            -u,
-            rho + r - cyl.radius,
-            q,
-            &mut out,
-        );
-        out.touches_cylinder = true;
-    } else {
-        hist.release(0);
+    let g = GrainAt { v, w, dt };
+    match narrow::sphere_in_cylinder(p - wall.centre, r, m, cyl.radius) {
+        Some((c, q)) => {
+            let q = V3::new(wall.centre.x + q.x, wall.centre.y + q.y, p.z);
+            hist.touching |= 1;
+            touch(law, wall, &g, &mut hist.h[0], &c, q, &mut out);
+            out.touches_cylinder = true;
+        }
+        None => hist.release(0),
     }
     if ends {
-        if p.z < r {
-            hist.touching |= 2;
-            touch(
-                law,
-                wall,
-                &g,
-                &mut hist.h[1],
-                V3::z(),
-                r - p.z,
-                V3::new(p.x, p.y, 0.0),
-                &mut out,
-            );
-        } else {
-            hist.release(1);
-        }
-        if p.z > cyl.length - r {
-            hist.touching |= 4;
-            touch(
-                law,
-                wall,
-                &g,
-                &mut hist.h[2],
-                -V3::z(),
-                p.z + r - cyl.length,
-                V3::new(p.x, p.y, cyl.length),
-                &mut out,
-            );
-        } else {
-            hist.release(2);
+        let planes = [
+            (1, r - p.z, V3::z(), 0.0),
+            (2, p.z + r - cyl.length, -V3::z(), cyl.length),
+        ];
+        for (k, overlap, n, z) in planes {
+            match narrow::sphere_plane(overlap, n, r, m) {
+                Some(c) => {
+                    hist.touching |= 1 << k;
+                    touch(law, wall, &g, &mut hist.h[k], &c, V3::new(p.x, p.y, z), &mut out);
+                }
+                None => hist.release(k),
+            }
         }
     }
     out

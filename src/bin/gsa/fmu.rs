@@ -256,9 +256,6 @@ pub fn run(a: CosimArgs) -> Result<()> {
     Ok(())
 }
 
-/// `gsa fmu bench`: per-step cost of the FMU glue over the library (empty container), and the
-/// lab prototype's free decay (20 mm slice, 1 % fill, from 65 mm) in process and through the
-/// host with both FMUs. Prints figures; asserts nothing.
 /// Size and time of the FMU state calls on the demo's charge (618 grains, 20 mm slice, after
 /// 200 steps): fmi2GetFMUstate, serialise (size query and copy), deserialise and set.
 fn state_timing(fmu: &Fmu) -> Result<()> {
@@ -307,6 +304,9 @@ fn state_timing(fmu: &Fmu) -> Result<()> {
     Ok(())
 }
 
+/// `gsa fmu bench`: per-step cost of the FMU glue over the library (empty container), and the
+/// lab prototype's free decay (20 mm slice, 1 % fill, from 65 mm) in process and through the
+/// host with both FMUs. Prints figures; asserts nothing.
 pub fn bench(fmus: &Path, steps: usize, decay_s: f64) -> Result<()> {
     use gsa::absorber::{Absorber, Input};
     use std::time::Instant;

@@ -1,0 +1,129 @@
+//! The narrow phase: where two bodies touch. Each function takes the geometry of a pair the
+//! broad phase (the neighbour list) proposed and returns the contact a law needs: the unit
+//! normal, the overlap, the lever arms from each centre to the contact point, the contact point
+//! on a wall, and the effective mass and radius of curvature. It holds no force model, so a
+//! law ([`super::contact::ContactLaw`]) and a shape are changed apart: a superquadric narrow
+//! phase returns the same [`Contact`] (its lever arms then leave the normal, see
+//! [`Contact::arm_i`]), and the stages call it where they call these.
+//!
+//! Kinematics that turn a contact and the bodies' motion into the law's input live here too,
+//! one function per kind of partner, so the force stages do no geometry. Lengths in m, masses
+//! in kg, velocities in m/s.
+
+use super::contact::ContactInput;
+use crate::V3;
+
+/// One contact, seen from body `i`.
+#[derive(Clone, Copy, Debug)]
+pub struct Contact {
+    /// Unit normal from the partner towards body `i`.
+    pub normal: V3,
+    /// Overlap along the normal (m), > 0.
+    pub overlap: f64,
+    /// Distance from `i`'s centre to the contact point along -normal (m): the lever arm of
+    /// a sphere, whose arm is -normal * arm_i. (A non-spherical shape adds an arm off the
+    /// normal; the kinematics below are where it enters.)
+    pub arm_i: f64,
+    /// The partner's lever arm along +normal (m); 0 for a wall.
+    pub arm_j: f64,
+    /// Effective mass m_i m_j / (m_i + m_j) (kg); m_i against a wall.
+    pub m_eff: f64,
+    /// Effective radius of curvature R_i R_j / (R_i + R_j) (m); R_i against a flat or concave
+    /// wall (its curvature is left out, as the law was calibrated).
+    pub r_eff: f64,
+}
+
+/// Two spheres at separation `d` = p_i - p_j (periodic image already taken), `d2` = |d|^2,
+/// radii `ri`, `rj` and masses `mi`, `mj`: the contact, or None when they do not overlap.
+#[inline(always)]
+pub fn sphere_sphere(d: V3, d2: f64, ri: f64, rj: f64, mi: f64, mj: f64) -> Option<Contact> {
+    let rs = ri + rj;
+    if d2 >= rs * rs {
+        return None;
+    }
+    let dist = d2.sqrt();
+    // One division gives 1/dist, m_eff and r_eff together.
+    let (ms, inv) = (mi + mj, 1.0 / (dist * (mi + mj) * rs));
+    Some(Contact {
+        normal: d * (ms * rs * inv),
+        overlap: rs - dist,
+        arm_i: ri,
+        arm_j: rj,
+        m_eff: mi * mj * rs * dist * inv,
+        r_eff: ri * rj * ms * dist * inv,
+    })
+}
+
+/// A sphere of radius `r`, mass `m`, at `rel` from the cylinder's axis point, inside a
+/// cylinder of radius `radius` (axis along z): the contact and its point relative to the axis
+/// point (x, y only; z is the sphere's), or None.
+#[inline(always)]
+pub fn sphere_in_cylinder(rel: V3, r: f64, m: f64, radius: f64) -> Option<(Contact, V3)> {
+    let rho2 = rel.x * rel.x + rel.y * rel.y;
+    let lim = radius - r;
+    if lim > 0.0 && rho2 <= lim * lim {
+        return None;
+    }
+    let rho = rho2.sqrt();
+    let inv = 1.0 / rho;
+    let u = V3::new(rel.x * inv, rel.y * inv, 0.0);
+    let c = Contact {
+        normal: -u,
+        overlap: rho + r - radius,
+        arm_i: r,
+        arm_j: 0.0,
+        m_eff: m,
+        r_eff: r,
+    };
+    Some((c, V3::new(u.x * radius, u.y * radius, 0.0)))
+}
+
+/// A sphere of radius `r`, mass `m` against a plane with unit normal `n` (pointing into the
+/// grain space), `overlap` = r minus the centre's height above the plane (m): the contact,
+/// or None when the overlap is not positive.
+#[inline(always)]
+pub fn sphere_plane(overlap: f64, n: V3, r: f64, m: f64) -> Option<Contact> {
+    if overlap <= 0.0 {
+        return None;
+    }
+    Some(Contact {
+        normal: n,
+        overlap,
+        arm_i: r,
+        arm_j: 0.0,
+        m_eff: m,
+        r_eff: r,
+    })
+}
+
+impl Contact {
+    /// The law's input for a contact between two free bodies with velocities `vi`, `vj` and
+    /// spins `wi`, `wj`, over a step `dt` (s).
+    #[inline(always)]
+    pub fn between_bodies(&self, vi: V3, vj: V3, wi: V3, wj: V3, dt: f64) -> ContactInput {
+        ContactInput {
+            overlap: self.overlap,
+            normal: self.normal,
+            v_rel: vi - vj - (wi * self.arm_i + wj * self.arm_j).cross(&self.normal),
+            w_rel: wi - wj,
+            m_eff: self.m_eff,
+            r_eff: self.r_eff,
+            dt,
+        }
+    }
+
+    /// The law's input for a contact of a body (velocity `v`, spin `w`) with a rigid wall whose
+    /// material moves at `v_wall` at the contact point and spins at `w_wall`, over `dt` (s).
+    #[inline(always)]
+    pub fn against_wall(&self, v: V3, w: V3, v_wall: V3, w_wall: V3, dt: f64) -> ContactInput {
+        ContactInput {
+            overlap: self.overlap,
+            normal: self.normal,
+            v_rel: v - (w * self.arm_i).cross(&self.normal) - v_wall,
+            w_rel: w - w_wall,
+            m_eff: self.m_eff,
+            r_eff: self.r_eff,
+            dt,
+        }
+    }
+}
