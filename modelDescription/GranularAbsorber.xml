@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{b6b85b15-da7b-f607-5984-73befea2100d}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{e868c3bd-0290-ddaf-28d2-ea26fcf47eb6}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -209,8 +209,8 @@
       <Real unit="N/m" min="0.000001" max="1000000000000" start="600"/>
     </ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="restitution" valueReference="114" description="Coefficient of restitution e, grain-grain (1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.001" max="1" start="0.75"/>
+    <ScalarVariable name="restitution" valueReference="114" description="Coefficient of restitution e, grain-grain; from 0.2079 (the clamped law&apos;s limit at damping ratio 1/sqrt 2) to 1 (1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2079" max="1" start="0.75"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="friction" valueReference="115" description="Grain-grain Coulomb friction coefficient mu (1)" causality="parameter" variability="fixed" initial="exact">
@@ -237,7 +237,7 @@
       <Real unit="rad" displayUnit="deg" min="-1.5" max="1.5" start="0"/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="wall_restitution" valueReference="121" description="Coefficient of restitution against the walls; 0 uses restitution (1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="wall_restitution" valueReference="121" description="Coefficient of restitution against the walls, 0.2079 to 1; 0 uses restitution (1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- index 43 -->

@@ -1,7 +1,8 @@
 //! Signal analysis for decays: peaks, logarithmic decrement, frequencies.
 
 /// Positive peaks of `x(t)` (local maxima above zero), refined by a parabola through the three
-/// samples around each: (time s, value).
+/// samples around each: (time s, value). The one peak finder of gsa: `gsa decay`, the demo
+/// and the studies all use it.
 pub fn positive_peaks(t: &[f64], x: &[f64]) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     for i in 1..x.len().saturating_sub(1) {
@@ -17,7 +18,8 @@ pub fn positive_peaks(t: &[f64], x: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Damping ratio from the logarithmic decrement over `n` cycles starting at peak `i`:
-/// 2 pi zeta = ln(x_i / x_{i+n}) / n (docs/model.md section 9).
+/// 2 pi zeta = ln(x_i / x_{i+n}) / n (docs/model.md section 9), the thesis's formula and the
+/// one formula of gsa (decay summaries and the studies' damping against amplitude).
 pub fn log_decrement_zeta(peaks: &[f64], i: usize, n: usize) -> Option<f64> {
     let (a, b) = (*peaks.get(i)?, *peaks.get(i + n)?);
     if a > 0.0 && b > 0.0 {

@@ -455,15 +455,12 @@ impl AbsorberConfig {
             "[1e-6, 1e12] N/m",
         )?;
         within("material.k_t_ratio", m.k_t_ratio, 0.0, 10.0, "[0, 10]")?;
-        within(
-            "material.restitution",
-            m.restitution,
-            1e-3,
-            1.0,
-            "[0.001, 1]",
-        )?;
+        // Below e(beta = 1/sqrt 2) the law would need a smaller step: refused, not clamped.
+        let e_min = crate::dem::contact::min_restitution();
+        let e_range = format!("[{e_min:.4}, 1] (lower needs a stiffer dashpot than t_c / 20 steps)");
+        within("material.restitution", m.restitution, e_min, 1.0, &e_range)?;
         if let Some(e) = m.wall_restitution {
-            within("material.wall_restitution", e, 1e-3, 1.0, "[0.001, 1]")?;
+            within("material.wall_restitution", e, e_min, 1.0, &e_range)?;
         }
         within("material.friction", m.friction, 0.0, 10.0, "[0, 10]")?;
         within(

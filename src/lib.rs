@@ -25,6 +25,27 @@
 //! pair forces -> gather, wall forces, kick, half drift -> container kick -> books.
 //!
 //! SI units everywhere (m, kg, s, N, J, rad).
+//!
+//! # Example
+//!
+//! The README's API snippet (a test keeps the two the same):
+//!
+//! ```
+//! use gsa::absorber::{Absorber, Input};
+//!
+//! fn main() -> Result<(), gsa::error::Error> {
+//!     let mut cfg = gsa::config::AbsorberConfig::default(); // the lab prototype, 1 % fill
+//!     cfg.charge.slice_length_m = Some(0.02); // a 20 mm periodic slice: 618 grains
+//!     let mut a = Absorber::new(&cfg)?; // places and settles the charge
+//!     let out = a.step(1e-3, &Input { a_x: 0.5, ..Input::default() })?; // one communication step
+//!     println!("F_x = {} N", out.f_x_n); // step-averaged by impulse
+//!     let snap = a.snapshot(); // whole state, bitwise restorable
+//!     a.step(1e-3, &Input::default())?;
+//!     a.restore(&snap)?;
+//!     assert_eq!(a.snapshot().state_bytes(), snap.state_bytes());
+//!     Ok(())
+//! }
+//! ```
 
 pub mod absorber;
 pub mod analysis;

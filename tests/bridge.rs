@@ -967,9 +967,10 @@ fn a_hostile_bridge_cannot_make_the_clients_allocate_what_its_replies_claim() {
         let e = e.unwrap_or_else(|| panic!("{what}: the crafted reply was accepted"));
         assert!(e.contains("malformed"), "{what}: {e}");
     }
-    drop(qs);
-    drop(evil);
-    // The Python client, against the same kind of bridge.
+}
+
+#[test]
+fn the_python_client_refuses_a_hostile_bridges_replies_too() {
     let port = free_port();
     let out = crate::fmi::python("hostile_bridge.py", &[&endpoint(port)]);
     for what in ["state", "step", "reset"] {

@@ -1,7 +1,7 @@
 //! DEM: binary collisions, conservation in a closed drum.
 use crate::common::*;
 use gsa::V3;
-use gsa::dem::contact::ContactLaw;
+use gsa::dem::contact::{ContactHistory, ContactInput, ContactLaw};
 
 #[test]
 fn head_on_collision_restitution_matches_e_within_1_percent() {
@@ -78,4 +78,85 @@ fn contact_time_matches_law() {
         rel(measured, tc) < 0.03,
         "contact {measured} s vs t_c {tc} s"
     );
+}
+
+/// Random contacts whose spring is under the Coulomb cap and whose dashpot takes the force
+/// over it, seen by the law directly.
+fn capped_by_the_dashpot() -> Vec<(ContactInput, ContactHistory)> {
+    let mut rng = gsa::rng::Rng::new(7);
+    let mut out = Vec::new();
+    while out.len() < 2000 {
+        let n = V3::new(0.0, 0.0, 1.0);
+        let u = |r: &mut gsa::rng::Rng| V3::new(r.uniform() - 0.5, r.uniform() - 0.5, 0.0);
+        let c = ContactInput {
+            overlap: 2e-5 * (0.2 + rng.uniform()),
+            normal: n,
+            v_rel: u(&mut rng) * (2.0 * rng.uniform()),
+            w_rel: V3::zeros(),
+            m_eff: 1e-6,
+            r_eff: 3e-4,
+            dt: 1e-6,
+        };
+        let h = ContactHistory {
+            xi: u(&mut rng) * 4e-5,
+            theta: V3::zeros(),
+        };
+        out.push((c, h));
+    }
+    out
+}
+
+#[test]
+fn a_tangential_force_capped_by_its_dashpot_dissipates_as_a_dashpot_and_stays_at_the_cap() {
+    let law = law(0.75, 0.5, 0.0);
+    let c_t = |m: f64| 2.0 * law.beta * (law.k_t * m).sqrt();
+    let mut seen = 0;
+    for (c, mut h) in capped_by_the_dashpot() {
+        let xi0 = h.xi;
+        let f = law.force(&c, &mut h);
+        let cap = law.mu * f.f_n;
+        let v_t = c.v_rel - c.normal * c.v_rel.dot(&c.normal);
+        let spring_under_cap = law.k_t * (xi0 + v_t * c.dt).norm() < cap;
+        let total = (-(xi0 + v_t * c.dt) * law.k_t - v_t * c_t(c.m_eff)).norm();
+        if !(spring_under_cap && total > cap) {
+            continue;
+        }
+        seen += 1;
+        assert!(f.f_t.norm() <= cap * (1.0 + 1e-12), "over the Coulomb cap");
+        assert!((f.f_t.norm() - cap).abs() <= 1e-9 * cap, "a sliding contact is at the cap");
+        // The dissipative part is a dashpot force: antiparallel to the sliding velocity and
+        // no larger than the whole dashpot, so it takes energy for any motion.
+        let d = f.f_t_damp;
+        assert!(d.dot(&v_t) <= 0.0, "the dissipative part does positive work");
+        assert!(d.cross(&v_t).norm() <= 1e-9 * d.norm() * v_t.norm(), "not a dashpot force");
+        assert!(d.norm() <= c_t(c.m_eff) * v_t.norm() * (1.0 + 1e-12));
+        // The spring keeps exactly the displacement it was given.
+        assert_eq!(h.xi, xi0 + v_t * c.dt);
+        assert_eq!(f.loss.sliding, 0.0);
+    }
+    assert!(seen > 100, "only {seen} contacts were capped by their dashpot");
+}
+
+#[test]
+fn a_restitution_the_clamped_law_cannot_meet_is_refused_not_clamped() {
+    use gsa::dem::contact::{beta_for_restitution, clamped_restitution, min_restitution};
+    let e_min = min_restitution();
+    assert!((e_min - 0.2079).abs() < 1e-4, "{e_min}");
+    for e in [e_min, 0.3, 0.6, 0.75, 0.99] {
+        let b = beta_for_restitution(e).unwrap();
+        assert!((clamped_restitution(b) - e).abs() < 1e-12, "{e}");
+    }
+    for e in [0.2, 0.1, 0.0, -0.5, f64::NAN, 1.01] {
+        let err = beta_for_restitution(e).unwrap_err();
+        assert!(err.contains("outside [0.2079, 1]"), "{e}: {err}");
+        assert!(gsa::dem::contact::LinearSpringDashpot::try_new(600.0, 171.0, e, 0.7, 0.0).is_err());
+    }
+    let mut cfg = gsa::config::AbsorberConfig::default();
+    cfg.material.restitution = 0.15;
+    let e = cfg.validate().unwrap_err().to_string();
+    assert!(e.contains("material.restitution") && e.contains("[0.2079, 1]"), "{e}");
+    cfg.material.restitution = 0.75;
+    cfg.material.wall_restitution = Some(0.1);
+    let e = cfg.validate().unwrap_err().to_string();
+    assert!(e.contains("material.wall_restitution"), "{e}");
 }

@@ -93,9 +93,12 @@ fn damping_and_amplitude_extraction_recover_synthetic_viscous_and_coulomb_decays
     let p = decay::peaks(&t, &x);
     let d = decay::damping_vs_amplitude(&p);
     assert!(d.len() > 10);
+    // The log decrement of one cycle of a viscous decay is 2 pi zeta / sqrt(1 - zeta^2), so
+    // the thesis's 2 pi zeta = ln(x_i / x_(i+1)) reads zeta / sqrt(1 - zeta^2).
+    let read = zeta / (1.0 - zeta * zeta).sqrt();
     for q in &d {
         assert!(
-            (q.zeta - zeta).abs() < 1e-4 * zeta,
+            (q.zeta - read).abs() < 1e-4 * zeta,
             "zeta {} at {}",
             q.zeta,
             q.amplitude
@@ -512,4 +515,24 @@ fn a_study_on_two_workers_one_killed_gives_the_local_table() {
     // The distributed cache serves a local rerun.
     let again = sweep::run(&cfg, &root.join("distributed"), &|_, _| {}).unwrap();
     assert_eq!((again.cached, again.ran), (4, 0));
+}
+
+#[test]
+fn gsa_decay_and_gsa_study_report_one_damping_figure_for_the_same_peaks() {
+    // A small charged container on the strip: the decay job's summary and the study's metrics
+    // of the same series give the same first-cycle zeta, to the bit, and the same peaks.
+    let mut job = gsa::jobs::DecayJob::default();
+    job.absorber.charge.slice_length_m = Some(0.006);
+    job.decay.duration_s = 6.0;
+    let (summary, series) = gsa::jobs::decay(&job, &|_| {}).map_err(|f| f.error).unwrap();
+    let t: Vec<f64> = series.samples.iter().map(|s| s.t_s).collect();
+    let x: Vec<f64> = series.samples.iter().map(|s| s.floor_displacement_m).collect();
+    let m = gsa::study::case::decay_metrics(&t, &x, 142.0);
+    let z = summary.zeta_log_decrement.cycles_1[0];
+    assert_eq!(m.zeta_first_cycle.to_bits(), z.to_bits(), "{} vs {z}", m.zeta_first_cycle);
+    let peaks: Vec<f64> = gsa::study::decay::peaks(&t, &x).iter().map(|p| p.1).collect();
+    assert_eq!(peaks, summary.peaks_m);
+    // And it is the thesis's 2 pi zeta = ln(x_0 / x_1).
+    let thesis = (peaks[0] / peaks[1]).ln() / (2.0 * std::f64::consts::PI);
+    assert_eq!(z, thesis);
 }

@@ -14,7 +14,7 @@
 pub mod charge;
 pub mod track;
 
-use crate::config::{AbsorberConfig, MotionConfig, TrackConfig};
+use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::contact::{ContactLaw, LinearSpringDashpot};
 use crate::dem::{
     CylinderWalls, Dem, NORMAL, ROLLING, StepEnv, StepTotals, TANGENTIAL, WallMotion,
@@ -280,12 +280,7 @@ impl Absorber {
         progress: &mut (dyn FnMut(&SettleReport) + Send),
     ) -> Result<Self> {
         let track = Track::new(&cfg.track, cfg.container.outer_radius_m);
-        let s0 = match (&cfg.track, &cfg.motion) {
-            (TrackConfig::Circular { .. }, _) => {
-                cfg.initial.angle_rad * track.pendulum_length().unwrap_or(0.0)
-            }
-            _ => 0.0,
-        };
+        let s0 = track.start(cfg.initial.angle_rad);
         let centre = track.at(s0).c;
         let grains = charge::place(cfg, centre)?;
         let (law_gg, law_gw, walls, period, skin) = dem_setup(cfg);
@@ -822,14 +817,7 @@ fn drive(cfg: &AbsorberConfig) -> Option<Drive> {
 /// The fixed quantities of `cfg` with the charge `dem` (its lightest pair sets the step).
 fn params(cfg: &AbsorberConfig, track: Track, dem: &Dem<LinearSpringDashpot>) -> Params {
     let c = &cfg.container;
-    let c_roll = match cfg.track {
-        TrackConfig::Circular {
-            rolling_loss_n_s_m, ..
-        }
-        | TrackConfig::Incline {
-            rolling_loss_n_s_m, ..
-        } => rolling_loss_n_s_m,
-    };
+    let c_roll = track.rolling_loss;
     let dt = if cfg.solver.dt_s > 0.0 {
         cfg.solver.dt_s
     } else {
@@ -894,14 +882,8 @@ fn make_pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>> {
 /// Small-amplitude frequency of the empty container on a circular track, rolling inertia
 /// included: sqrt(m_c g / (m_eff L)) / 2 pi with L = R_t - R_o (Hz). None on other tracks.
 pub fn container_frequency(cfg: &AbsorberConfig) -> Option<f64> {
-    match cfg.track {
-        TrackConfig::Circular { radius_m, .. } => {
-            let c = &cfg.container;
-            let l = radius_m - c.outer_radius_m;
-            Some((c.mass_kg * G / (c.effective_mass() * l)).sqrt() / (2.0 * std::f64::consts::PI))
-        }
-        TrackConfig::Incline { .. } => None,
-    }
+    let c = &cfg.container;
+    Track::new(&cfg.track, c.outer_radius_m).frequency_hz(c.mass_kg, c.effective_mass())
 }
 
 /// Helper for tests and tools: the contact time of the lightest grain pair under `cfg` (s).

@@ -4,15 +4,26 @@
 //! R_t gives a centre circle of radius L = R_t - R_o; an incline with a concave blend of radius
 //! R_f and a floor gives a line, an arc of radius R_f - R_o and a line. The container's dynamics
 //! need only the centre c(s), the unit tangent t(s) and the curvature kappa(s) (dt/ds = kappa n,
-//! n the left normal).
+//! n the left normal), the rolling loss, where the container starts and, on a pendulum track,
+//! the small-amplitude frequency: everything the rest of gsa asks of a track is a method of
+//! [`Track`], so a new shape (a measured polynomial ramp) is a new [`Shape`] and its arms here.
 
 use crate::V3;
 use crate::config::TrackConfig;
 use serde::{Deserialize, Serialize};
 
+/// The track under the rolling container: its centre path and its rolling loss.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Track {
+    /// The centre path.
+    pub shape: Shape,
+    /// Viscous rolling loss c_roll of container on track (N s/m).
+    pub rolling_loss: f64,
+}
+
 /// Centre path of the rolling container.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Track {
+pub enum Shape {
     /// Circle of radius `l` (m) about (0, l + r_o): the lowest centre position is (0, r_o).
     Circular {
         /// Centre-path radius L = R_t - R_o (m).
@@ -47,18 +58,24 @@ pub struct PathPoint {
 }
 
 impl Track {
-    /// Builds the centre path from the configuration and the container's outer radius (m).
+    /// Builds the track from the configuration and the container's outer radius (m).
     pub fn new(cfg: &TrackConfig, r_o: f64) -> Track {
-        match *cfg {
-            TrackConfig::Circular { radius_m, .. } => Track::Circular {
-                l: radius_m - r_o,
-                r_o,
-            },
+        let (shape, rolling_loss) = match *cfg {
+            TrackConfig::Circular {
+                radius_m,
+                rolling_loss_n_s_m,
+            } => (
+                Shape::Circular {
+                    l: radius_m - r_o,
+                    r_o,
+                },
+                rolling_loss_n_s_m,
+            ),
             TrackConfig::Incline {
                 angle_deg,
                 height_m,
                 blend_radius_m,
-                ..
+                rolling_loss_n_s_m,
             } => {
                 let theta = angle_deg.to_radians();
                 let (st, ct) = theta.sin_cos();
@@ -66,37 +83,69 @@ impl Track {
                 // touches it where the surface normal is (sin, cos).
                 let p1 = [-blend_radius_m * st, blend_radius_m * (1.0 - ct)];
                 let s1 = (height_m - p1[1]) / st;
-                Track::Incline {
+                let incline = Shape::Incline {
                     theta,
                     rb: blend_radius_m - r_o,
                     o: [0.0, blend_radius_m],
                     s1,
                     r_o,
-                }
+                };
+                (incline, rolling_loss_n_s_m)
             }
+        };
+        Track {
+            shape,
+            rolling_loss,
         }
     }
 
     /// Centre-path radius L of a circular track (m); None for other tracks.
     pub fn pendulum_length(&self) -> Option<f64> {
-        match self {
-            Track::Circular { l, .. } => Some(*l),
+        match self.shape {
+            Shape::Circular { l, .. } => Some(l),
             _ => None,
         }
     }
 
     /// Arc length of the start of the floor (m), for incline tracks.
     pub fn floor_start(&self) -> Option<f64> {
-        match self {
-            Track::Incline { theta, rb, s1, .. } => Some(s1 + rb * theta),
+        match self.shape {
+            Shape::Incline { theta, rb, s1, .. } => Some(s1 + rb * theta),
             _ => None,
         }
     }
 
+    /// Arc length where the container starts (m): `angle_rad` from the lowest point of a
+    /// pendulum track, the top of an incline (s = 0).
+    pub fn start(&self, angle_rad: f64) -> f64 {
+        match self.shape {
+            Shape::Circular { l, .. } => angle_rad * l,
+            Shape::Incline { .. } => 0.0,
+        }
+    }
+
+    /// Small-amplitude frequency of a container of mass `m_c` and rolling mass `m_eff`
+    /// (kg) on a pendulum track, sqrt(m_c g / (m_eff L)) / 2 pi (Hz): below the point
+    /// pendulum's, as the container's own rotation takes part. None on other tracks.
+    ///
+    /// ```
+    /// use gsa::absorber::Track;
+    /// use gsa::config::TrackConfig;
+    /// let t = Track::new(&TrackConfig::Circular { radius_m: 0.7, rolling_loss_n_s_m: 0.0 }, 0.04);
+    /// // A thin shell rolls with m_eff = 2 m_c: sqrt(2) below the point pendulum on L = 0.66 m.
+    /// let f = t.frequency_hz(0.1, 0.2).unwrap();
+    /// let point = (gsa::G / 0.66f64).sqrt() / (2.0 * std::f64::consts::PI);
+    /// assert!((f * 2f64.sqrt() - point).abs() < 1e-12);
+    /// ```
+    pub fn frequency_hz(&self, m_c: f64, m_eff: f64) -> Option<f64> {
+        let l = self.pendulum_length()?;
+        Some((m_c * crate::G / (m_eff * l)).sqrt() / (2.0 * std::f64::consts::PI))
+    }
+
     /// Centre, tangent and curvature at arc length `s` (m).
     pub fn at(&self, s: f64) -> PathPoint {
-        match *self {
-            Track::Circular { l, r_o } => {
+        match self.shape {
+            Shape::Circular { l, r_o } => {
                 let (sp, cp) = (s / l).sin_cos();
                 PathPoint {
                     c: V3::new(l * sp, r_o + l - l * cp, 0.0),
@@ -104,7 +153,7 @@ impl Track {
                     kappa: 1.0 / l,
                 }
             }
-            Track::Incline {
+            Shape::Incline {
                 theta,
                 rb,
                 o,

@@ -5,6 +5,17 @@
 //! claims 2^63 items is an error here, not an allocation.
 
 /// Reads one payload front to back.
+///
+/// ```
+/// use gsa::bridge::wire::{Reader, Writer};
+/// let w = Writer::default().u64(7).f64s(&[1.0, 2.0]);
+/// let mut r = Reader::new(&w.0, "example");
+/// assert_eq!((r.u64("seq").unwrap(), r.f64s("x", 8).unwrap()), (7, vec![1.0, 2.0]));
+/// r.end().unwrap();
+/// // A count the bytes cannot hold is refused before anything is allocated.
+/// let mut r = Reader::new(&[0xff, 0xff, 0xff, 0xff, 0x0f], "example");
+/// assert!(r.f64s("x", usize::MAX).unwrap_err().contains("the bytes hold 0"));
+/// ```
 pub struct Reader<'a> {
     b: &'a [u8],
     at: usize,
@@ -134,5 +145,33 @@ impl Writer {
     /// A UTF-8 string.
     pub fn string(self, s: &str) -> Self {
         self.bytes(s.as_bytes())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_round_trip_and_caps_and_lengths_are_checked() {
+        for n in [0usize, 1, 127, 128, 300, 16_383, 16_384, 1 << 21] {
+            let w = Writer::default().bytes(&vec![9u8; n]);
+            let mut r = Reader::new(&w.0, "t");
+            assert_eq!(r.bytes("b", n).unwrap().len(), n);
+            r.end().unwrap();
+            if n > 0 {
+                let mut r = Reader::new(&w.0, "t");
+                assert!(r.bytes("b", n - 1).unwrap_err().contains("at most"));
+                let cut = &w.0[..w.0.len() - 1];
+                assert!(Reader::new(cut, "t").bytes("b", n).is_err());
+            }
+        }
+        let s = Writer::default().string("hé");
+        assert_eq!(Reader::new(&s.0, "t").string("s", 10).unwrap(), "hé");
+        let bad = [2u8, 0xff, 0xfe];
+        assert!(Reader::new(&bad, "t").string("s", 10).unwrap_err().contains("UTF-8"));
+        let mut r = Reader::new(&[1, 2], "t");
+        r.take(1, "x").unwrap();
+        assert!(r.end().unwrap_err().contains("1 trailing"));
     }
 }

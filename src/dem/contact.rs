@@ -175,10 +175,18 @@ impl LinearSpringDashpot {
     /// beta = -ln e / sqrt(pi^2 + ln^2 e) holds only without the clamp: with it the grains part
     /// when the force vanishes, before the overlap does, and rebound faster (e = 0.6 would come
     /// out as 0.63).
+    ///
+    /// Panics on a restitution outside [[`min_restitution`], 1]; configurations are checked
+    /// before a law is built (`material.restitution`), and [`Self::try_new`] returns the error.
     pub fn new(k_n: f64, k_t: f64, restitution: f64, mu: f64, mu_r: f64) -> Self {
-        let beta = beta_for_restitution(restitution);
+        Self::try_new(k_n, k_t, restitution, mu, mu_r).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// As [`Self::new`], with an error for a restitution the law cannot meet.
+    pub fn try_new(k_n: f64, k_t: f64, e: f64, mu: f64, mu_r: f64) -> Result<Self, String> {
+        let beta = beta_for_restitution(e)?;
         let (damp_n, damp_t) = (2.0 * beta * k_n.sqrt(), 2.0 * beta * k_t.sqrt());
-        Self {
+        Ok(Self {
             k_n,
             k_t,
             beta,
@@ -186,13 +194,13 @@ impl LinearSpringDashpot {
             mu_r,
             damp_n,
             damp_t,
-        }
+        })
     }
 }
 
 /// Restitution of a binary collision under the clamped linear spring-dashpot with damping
-/// ratio `beta` < 1/sqrt 2 (Schwager and Poeschel 2007): the contact ends when the force
-/// k delta + C delta_dot first vanishes.
+/// ratio `beta` < 1 (Schwager and Poeschel 2007): the contact ends when the force
+/// k delta + C delta_dot first vanishes, before the overlap does.
 pub fn clamped_restitution(beta: f64) -> f64 {
     // Unit natural frequency: delta = e^{-beta t} sin(w t) / w, w = sqrt(1 - beta^2).
     let w = (1.0 - beta * beta).sqrt();
@@ -201,12 +209,28 @@ pub fn clamped_restitution(beta: f64) -> f64 {
     -(-beta * te).exp() * (c - beta / w * s)
 }
 
-/// Damping ratio whose clamped collision rebounds with restitution `e` in (0, 1].
-pub fn beta_for_restitution(e: f64) -> f64 {
-    if e >= 1.0 {
-        return 0.0;
+/// The lowest restitution the law meets: e at beta = 1/sqrt 2, about 0.208. A stronger
+/// dashpot (beta up to infinity gives e down to 0) would need time steps well below t_c / 20
+/// for the explicit dashpot to stay stable, so gsa refuses lower restitutions instead of
+/// meeting them with an unstable step.
+pub fn min_restitution() -> f64 {
+    clamped_restitution(std::f64::consts::FRAC_1_SQRT_2)
+}
+
+/// Damping ratio whose clamped collision rebounds with restitution `e` in
+/// [[`min_restitution`], 1]; an error naming the range otherwise (never a silent clamp).
+pub fn beta_for_restitution(e: f64) -> Result<f64, String> {
+    let e_min = min_restitution();
+    if !(e >= e_min && e <= 1.0) {
+        return Err(format!(
+            "restitution {e} is outside [{e_min:.4}, 1]: below {e_min:.4} the dashpot needs a \
+             smaller time step than gsa's t_c / 20"
+        ));
     }
-    // e(beta) falls monotonically from 1 at beta = 0; beyond 1/sqrt 2 the clamp acts at once.
+    if e == 1.0 {
+        return Ok(0.0);
+    }
+    // e(beta) falls monotonically from 1 at beta = 0 (and on past 1/sqrt 2, see above).
     let (mut lo, mut hi) = (0.0, std::f64::consts::FRAC_1_SQRT_2);
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
@@ -216,7 +240,7 @@ pub fn beta_for_restitution(e: f64) -> f64 {
             hi = mid
         }
     }
-    0.5 * (lo + hi)
+    Ok(0.5 * (lo + hi))
 }
 
 impl ContactLaw for LinearSpringDashpot {
@@ -265,10 +289,20 @@ impl ContactLaw for LinearSpringDashpot {
             -xi * self.k_t
         } else {
             let c_t = self.damp_t * sqrt_m;
-            let f = -xi * self.k_t - v_t * c_t;
+            let spring = -xi * self.k_t;
+            let dash = -v_t * c_t;
+            let f = spring + dash;
             let f2 = f.norm_squared();
             if f2 > cap * cap {
-                f * (cap / f2.sqrt())
+                // The spring is under the cap and the dashpot takes the force over it: only
+                // the part lambda of the dashpot acts that brings the force to the cap, with
+                // the spring as it is. So the dissipative part stays a dashpot force (it does
+                // negative work for any motion) and the spring stores exactly the work done on
+                // it; scaling spring and dashpot together would book part of the spring's
+                // energy as dissipated. lambda in (0, 1) solves |spring + lambda dash| = cap.
+                let (a2, ab, b2) = (spring.norm_squared(), spring.dot(&dash), dash.norm_squared());
+                let lambda = (-ab + (ab * ab + b2 * (cap * cap - a2)).max(0.0).sqrt()) / b2;
+                spring + dash * lambda
             } else {
                 f
             }

@@ -35,6 +35,16 @@ pub struct Contact {
 
 /// Two spheres at separation `d` = p_i - p_j (periodic image already taken), `d2` = |d|^2,
 /// radii `ri`, `rj` and masses `mi`, `mj`: the contact, or None when they do not overlap.
+///
+/// ```
+/// use gsa::V3;
+/// use gsa::dem::narrow::sphere_sphere;
+/// let d = V3::new(1.5e-3, 0.0, 0.0); // centres 1.5 mm apart, radii 1 mm: 0.5 mm overlap
+/// let c = sphere_sphere(d, d.norm_squared(), 1e-3, 1e-3, 2.0, 2.0).unwrap();
+/// assert!((c.overlap - 0.5e-3).abs() < 1e-15 && (c.normal - V3::x()).norm() < 1e-15);
+/// assert!((c.m_eff - 1.0).abs() < 1e-15 && (c.r_eff - 0.5e-3).abs() < 1e-18);
+/// assert!(sphere_sphere(d * 2.0, 4.0 * d.norm_squared(), 1e-3, 1e-3, 2.0, 2.0).is_none());
+/// ```
 #[inline(always)]
 pub fn sphere_sphere(d: V3, d2: f64, ri: f64, rj: f64, mi: f64, mj: f64) -> Option<Contact> {
     let rs = ri + rj;
@@ -125,5 +135,41 @@ impl Contact {
             r_eff: self.r_eff,
             dt,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sphere_pair_is_symmetric_and_its_kinematics_see_spin_at_the_contact_point() {
+        let d = V3::new(0.3e-3, -0.4e-3, 1.2e-3);
+        let (ri, rj, mi, mj) = (0.6e-3, 0.8e-3, 3e-6, 5e-6);
+        let a = sphere_sphere(d, d.norm_squared(), ri, rj, mi, mj).unwrap();
+        let b = sphere_sphere(-d, d.norm_squared(), rj, ri, mj, mi).unwrap();
+        assert!((a.normal + b.normal).norm() < 1e-15);
+        assert!((a.overlap - b.overlap).abs() < 1e-18);
+        assert!((a.m_eff - mi * mj / (mi + mj)).abs() < 1e-20);
+        assert!((a.r_eff - ri * rj / (ri + rj)).abs() < 1e-18);
+        assert!((a.normal.norm() - 1.0).abs() < 1e-15);
+        // Equal spins about the same axis: the contact points move together (pure rolling
+        // of two gears is the opposite), so only the part along the normal is left out.
+        let w = V3::new(0.0, 0.0, 100.0);
+        let v = a.between_bodies(V3::zeros(), V3::zeros(), w, -w * (ri / rj), 1e-6);
+        assert!(v.v_rel.norm() < 1e-15, "{}", v.v_rel);
+    }
+
+    #[test]
+    fn walls_touch_only_inside_their_reach() {
+        let (r, m, radius) = (1e-3, 1e-6, 10e-3);
+        assert!(sphere_in_cylinder(V3::new(8.9e-3, 0.0, 0.0), r, m, radius).is_none());
+        let (c, q) = sphere_in_cylinder(V3::new(0.0, -9.5e-3, 0.0), r, m, radius).unwrap();
+        assert!((c.overlap - 0.5e-3).abs() < 1e-15);
+        assert!((c.normal - V3::y()).norm() < 1e-15, "normal points inwards");
+        assert!((q - V3::new(0.0, -radius, 0.0)).norm() < 1e-15);
+        assert!(sphere_plane(0.0, V3::z(), r, m).is_none());
+        let p = sphere_plane(0.2e-3, V3::z(), r, m).unwrap();
+        assert_eq!((p.overlap, p.arm_i, p.arm_j), (0.2e-3, r, 0.0));
     }
 }

@@ -4,28 +4,16 @@
 
 use serde::Serialize;
 
-/// Positive peaks of a sampled signal, each refined by the parabola through its neighbours:
-/// (time, value).
-pub fn peaks(t: &[f64], x: &[f64]) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    for i in 1..x.len().saturating_sub(1) {
-        if x[i] > 0.0 && x[i] >= x[i - 1] && x[i] > x[i + 1] {
-            let (a, b, c) = (x[i - 1], x[i], x[i + 1]);
-            let den = a - 2.0 * b + c;
-            let p = if den != 0.0 { 0.5 * (a - c) / den } else { 0.0 };
-            let dt = t[i + 1] - t[i];
-            out.push((t[i] + p * dt, b - 0.25 * (a - c) * p));
-        }
-    }
-    out
-}
+/// Positive peaks of a sampled signal: the one peak finder of gsa, [`crate::analysis`]'s.
+pub use crate::analysis::positive_peaks as peaks;
 
 /// One point of damping against amplitude.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct DampingPoint {
     /// Geometric mean of the two peaks (signal unit).
     pub amplitude: f64,
-    /// Damping ratio from their logarithmic decrement, zeta = d / sqrt(4 pi^2 + d^2) (-).
+    /// Damping ratio from their logarithmic decrement, 2 pi zeta = ln(x_i / x_(i+1)), the one
+    /// formula of gsa ([`crate::analysis::log_decrement_zeta`]) (-).
     pub zeta: f64,
     /// Loss of amplitude over the cycle (signal unit): 4 F / k for Coulomb friction.
     pub amplitude_loss: f64,
@@ -36,13 +24,12 @@ pub fn damping_vs_amplitude(peaks: &[(f64, f64)]) -> Vec<DampingPoint> {
     peaks
         .windows(2)
         .filter(|w| w[0].1 > 0.0 && w[1].1 > 0.0)
-        .map(|w| {
-            let d = (w[0].1 / w[1].1).ln();
-            DampingPoint {
+        .filter_map(|w| {
+            Some(DampingPoint {
                 amplitude: (w[0].1 * w[1].1).sqrt(),
-                zeta: d / (4.0 * std::f64::consts::PI.powi(2) + d * d).sqrt(),
+                zeta: crate::analysis::log_decrement_zeta(&[w[0].1, w[1].1], 0, 1)?,
                 amplitude_loss: w[0].1 - w[1].1,
-            }
+            })
         })
         .collect()
 }

@@ -332,10 +332,10 @@ pub const VARIABLES: &[Variable] = &[
         "restitution",
         vr::RESTITUTION,
         0.75,
-        1e-3,
+        0.2079,
         1.0,
         "1",
-        "Coefficient of restitution e, grain-grain (1)",
+        "Coefficient of restitution e, grain-grain; from 0.2079 (the clamped law's limit at damping ratio 1/sqrt 2) to 1 (1)",
     ),
     param(
         "friction",
@@ -401,7 +401,7 @@ pub const VARIABLES: &[Variable] = &[
         0.0,
         1.0,
         "1",
-        "Coefficient of restitution against the walls; 0 uses restitution (1)",
+        "Coefficient of restitution against the walls, 0.2079 to 1; 0 uses restitution (1)",
     ),
     param(
         "settle_max_time",

@@ -58,6 +58,11 @@ pub fn path_env() -> std::ffi::OsString {
     p
 }
 
+/// Whether this is the fast tier (GSA_FAST set by .ci/fast): no Python, FMUs built natively.
+pub fn fast() -> bool {
+    std::env::var_os("GSA_FAST").is_some()
+}
+
 /// The folder with GranularAbsorber.fmu and ShearBuilding.fmu, built once per test run.
 pub fn fmus() -> &'static Path {
     static D: OnceLock<PathBuf> = OnceLock::new();
@@ -67,12 +72,15 @@ pub fn fmus() -> &'static Path {
             return PathBuf::from(d);
         }
         let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmus");
-        let st = Command::new(env!("CARGO_BIN_EXE_gsa"))
-            .args(["fmu", "build", "--out"])
-            .arg(&out)
-            .env("PATH", path_env())
-            .status()
-            .expect("running gsa fmu build");
+        let mut build = Command::new(env!("CARGO_BIN_EXE_gsa"));
+        build.args(["fmu", "build", "--out"]).arg(&out);
+        if fast() {
+            // The fast tier (.ci/fast): plain cargo for this machine's glibc, no venv.
+            build.arg("--native");
+        } else {
+            build.env("PATH", path_env());
+        }
+        let st = build.status().expect("running gsa fmu build");
         assert!(st.success(), "gsa fmu build failed");
         out
     })
