@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{e868c3bd-0290-ddaf-28d2-ea26fcf47eb6}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{84653007-9c59-832d-c518-ffe0bb3bfc58}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -153,107 +153,107 @@
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="track_radius" valueReference="100" description="Radius R_t of the concave circular track; tunes the pendulum (m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="track_radius" valueReference="100" description="Radius R_t of the concave circular track; tunes the pendulum (m; configuration key track.radius_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.001" max="1000" start="0.7"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="track_rolling_loss" valueReference="101" description="Viscous rolling loss c_roll of container on track (N.s/m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="track_rolling_loss" valueReference="101" description="Viscous rolling loss c_roll of container on track (N.s/m; configuration key track.rolling_loss_n_s_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" min="0" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="outer_radius" valueReference="102" description="Outer (rolling) radius R_o of the container (m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="outer_radius" valueReference="102" description="Outer (rolling) radius R_o of the container (m; configuration key container.outer_radius_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="100" start="0.04"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="inner_radius" valueReference="103" description="Inner radius R_i of the grain space, below outer_radius (m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="inner_radius" valueReference="103" description="Inner radius R_i of the grain space, at most the outer radius (m; configuration key container.inner_radius_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="100" start="0.0389"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="length" valueReference="104" description="Inner length of the container between its end walls (m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="length" valueReference="104" description="Inner length of the container between its end walls (m; configuration key container.length_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="100" start="0.2"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="container_mass" valueReference="105" description="Container mass m_c, shell and end caps (kg)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="container_mass" valueReference="105" description="Container mass m_c, shell and end caps (kg; configuration key container.mass_kg)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.000001" max="1000000000" start="0.1"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="polar_moment" valueReference="106" description="Container polar moment I_c about its axis; 0 derives it from the geometry (kg.m2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="polar_moment" valueReference="106" description="Container polar moment I_c about its axis; 0 leaves it out: derived from the geometry (shell and end caps) (kg.m2; configuration key container.polar_moment_kg_m2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0" max="1000000000" start="0"/>
     </ScalarVariable>
     <!-- index 28 -->
-    <ScalarVariable name="fill_level" valueReference="107" description="Bulk volume of the charge over the inner volume; used when charge_mass_set = 0 (1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fill_level" valueReference="107" description="Bulk volume of the charge over the container&apos;s inner volume, 0 for an empty container; charge_mass_set &gt; 0 takes its place (1; configuration key charge.fill_level)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="1" start="0.01"/>
     </ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="charge_mass_set" valueReference="108" description="Charge mass in the whole container; 0 takes it from fill_level (kg)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="charge_mass_set" valueReference="108" description="Charge mass in the whole container (the lab&apos;s 1 % was a weighed 7 g); 0 leaves it out: taken from the fill level (kg; configuration key charge.charge_mass_kg)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000000" start="0"/>
     </ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="diameter_min" valueReference="109" description="Smallest grain diameter; diameters are uniform between min and max (m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="diameter_min" valueReference="109" description="Smallest grain diameter; diameters are uniform between min and max (m; configuration key charge.diameter_min_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.000001" max="1" start="0.001"/>
     </ScalarVariable>
     <!-- index 31 -->
-    <ScalarVariable name="diameter_max" valueReference="110" description="Largest grain diameter (m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="diameter_max" valueReference="110" description="Largest grain diameter (m; configuration key charge.diameter_max_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.000001" max="1" start="0.0014"/>
     </ScalarVariable>
     <!-- index 32 -->
-    <ScalarVariable name="grain_density" valueReference="111" description="Solid density of the grains (kg/m3)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="grain_density" valueReference="111" description="Solid density of the grains (kg/m3; configuration key charge.density_kg_m3)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m3" min="1" max="100000" start="2645"/>
     </ScalarVariable>
     <!-- index 33 -->
-    <ScalarVariable name="bulk_density" valueReference="112" description="Loose bulk density of the charge, converts fill level to mass (kg/m3)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="bulk_density" valueReference="112" description="Loose bulk density of the charge, converts fill level to mass, at most the grain density (kg/m3; configuration key charge.bulk_density_kg_m3)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m3" min="1" max="100000" start="1600"/>
     </ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="k_n" valueReference="113" description="Normal contact stiffness k_n of the linear spring-dashpot law (N/m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="k_n" valueReference="113" description="Normal contact stiffness k_n of the linear spring-dashpot law (N/m; configuration key material.k_n_n_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" min="0.000001" max="1000000000000" start="600"/>
     </ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="restitution" valueReference="114" description="Coefficient of restitution e, grain-grain; from 0.2079 (the clamped law&apos;s limit at damping ratio 1/sqrt 2) to 1 (1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="restitution" valueReference="114" description="Coefficient of restitution e, grain-grain; from 0.2079 (the clamped law&apos;s limit at damping ratio 1/sqrt 2) to 1 (1; configuration key material.restitution)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.2079" max="1" start="0.75"/>
     </ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="friction" valueReference="115" description="Grain-grain Coulomb friction coefficient mu (1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="friction" valueReference="115" description="Grain-grain Coulomb friction coefficient mu (1; configuration key material.friction)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="0.7"/>
     </ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="wall_friction" valueReference="116" description="Grain-wall Coulomb friction coefficient (1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="wall_friction" valueReference="116" description="Grain-wall Coulomb friction coefficient (1; configuration key material.wall_friction)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="0.7"/>
     </ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="rolling_friction" valueReference="117" description="Rolling friction coefficient mu_r, standing in for grain shape (1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rolling_friction" valueReference="117" description="Rolling friction coefficient mu_r, standing in for grain shape (1; configuration key material.rolling_friction)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="0"/>
     </ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="dem_time_step" valueReference="118" description="DEM time step; 0 picks t_c / 20 from the lightest pair (s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dem_time_step" valueReference="118" description="DEM time step; 0 picks t_c / dt_fraction from the lightest pair (s; configuration key solver.dt_s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="0.01" start="0"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="slice_length" valueReference="119" description="Simulate a periodic axial slice of this length standing in for the whole length; 0 simulates it all (m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="slice_length" valueReference="119" description="Simulate a periodic axial slice of this length standing in for the whole length (at least three cut-offs); 0 leaves it out: the whole length is simulated (m; configuration key charge.slice_length_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="100" start="0"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="initial_angle" valueReference="120" description="Initial container angle on the track; the charge settles there, held (rad)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="initial_angle" valueReference="120" description="Initial container angle on a circular track, phi = s / L; the charge settles there, held (rad; configuration key initial.angle_rad)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-1.5" max="1.5" start="0"/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="wall_restitution" valueReference="121" description="Coefficient of restitution against the walls, 0.2079 to 1; 0 uses restitution (1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="wall_restitution" valueReference="121" description="Coefficient of restitution against the walls, 0.2079 to 1; 0 leaves it out: the grain-grain restitution (1; configuration key material.wall_restitution)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="settle_max_time" valueReference="122" description="Longest settling of the charge during initialisation (s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="settle_max_time" valueReference="122" description="Longest settling of the charge at start-up (s; configuration key solver.settle_max_s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1000" start="2"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="settle_speed" valueReference="123" description="Settling ends when the RMS grain speed falls below this; then every grain is stopped (m/s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="settle_speed" valueReference="123" description="Settling ends when the RMS grain speed falls below this; then every grain is stopped (m/s; configuration key solver.settle_speed_m_s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.000000001" max="1" start="0.001"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="seed" valueReference="0" description="Seed of grain diameters and placement" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="seed" valueReference="0" description="Seed of grain diameters and placement (1; configuration key charge.seed)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2147483647" start="1"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="threads" valueReference="1" description="Worker threads; 0 uses all cores. Results do not depend on it" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="threads" valueReference="1" description="Worker threads; 0 uses all cores. Results do not depend on it (1; configuration key solver.threads)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1024" start="0"/>
     </ScalarVariable>
   </ModelVariables>

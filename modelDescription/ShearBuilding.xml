@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ShearBuilding" guid="{f90f495a-6988-72cb-6a63-d79cf1410532}" description="Linear n-storey shear building with modal damping, stepped exactly; ground acceleration and the absorber&apos;s roof force in, roof acceleration out (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ShearBuilding" guid="{4bec80d3-119c-6ac6-30a1-2091424fd77c}" description="Linear n-storey shear building with modal damping, stepped exactly; ground acceleration and the absorber&apos;s roof force in, roof acceleration out (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ShearBuilding" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">

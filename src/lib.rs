@@ -13,6 +13,7 @@
 //! - [`variables`]: the variable tables of the co-simulation models (GranularAbsorber,
 //!   ShearBuilding), which feed the modelDescription, the FMU and the bridge;
 //! - [`cosim`]: co-simulation slaves over those tables, the API the FMU and bridge drive;
+//! - [`fmi2`]: the FMI 2.0 C types, declared once for the FMU crate and the host;
 //! - [`model_description`] (feature `xml`): modelDescription.xml written from a table, and read;
 //! - [`host`] (feature `host`): an FMI 2.0 Co-Simulation importer, packaging, `gsa cosim`;
 //! - [`bridge`] (feature `bridge`): the zenoh lockstep service and its Rust client;
@@ -58,6 +59,7 @@ pub mod cosim;
 pub mod coupling;
 pub mod dem;
 pub mod error;
+pub mod fmi2;
 pub mod ground_motion;
 #[cfg(feature = "host")]
 pub mod host;

@@ -20,7 +20,7 @@ fn bad_values_name_the_field_and_the_range() {
         (
             "[absorber.container]\nouter_radius_m = -0.04\n",
             "container.outer_radius_m",
-            "> 0",
+            "in [1e-4, 100] m",
         ),
         (
             "[absorber.charge]\nfill_level = 1.5\n",
@@ -127,4 +127,66 @@ fn shipped_example_configurations_parse_and_validate() {
             .absorber,
     );
     assert!((5000..8000).contains(&charge), "{charge} grains");
+}
+
+#[test]
+fn each_setting_is_defined_once_and_the_config_the_fmu_and_the_errors_follow_it() {
+    use gsa::config::settings::{self, ALL};
+    use gsa::variables::absorber::MODEL;
+    let d = gsa::config::AbsorberConfig::default();
+    for s in ALL {
+        // Defaults: the configuration's are the settings'.
+        let expect = if s.key == "charge.fill_level" { None } else { s.default };
+        assert_eq!(d.get(s.key), expect, "{}", s.key);
+        // Ranges: just outside is refused with the key and the range, the bounds pass.
+        for (x, ok) in [(s.min, true), (s.max, true), (s.max * 2.0 + 1.0, false)] {
+            let mut c = d.clone();
+            c.set(s.key, Some(x)).unwrap();
+            let e = gsa::config::settings::by_key(s.key).unwrap().check(x);
+            assert_eq!(e.is_ok(), ok, "{} = {x}", s.key);
+            if !ok {
+                let msg = c.validate().unwrap_err().to_string();
+                assert!(msg.contains(s.key) && msg.contains(&s.range_text()), "{msg}");
+            }
+        }
+    }
+    // NaN, which JSON cannot hold, is still refused as not finite, present or optional.
+    let mut c = d.clone();
+    c.material.k_n_n_m = f64::NAN;
+    let m = c.validate().unwrap_err().to_string();
+    assert!(m.contains("`material.k_n_n_m` = NaN: must be a finite"), "{m}");
+    let mut c = d.clone();
+    c.charge.fill_level = Some(f64::NAN);
+    assert!(c.validate().unwrap_err().to_string().contains("`charge.fill_level` = NaN: must be a finite"));
+    // The FMU parameters take start, range and unit from the setting they expose, and a value
+    // set through the table arrives at the configuration key.
+    let mut exposed = 0;
+    for (i, v) in MODEL.variables.iter().enumerate() {
+        let Some(s) = v.setting else { continue };
+        exposed += 1;
+        assert_eq!(v.max, Some(s.max), "{}", v.name);
+        assert_eq!(v.unit.is_none(), s.integer, "{}", v.name);
+        if s.default.is_some() {
+            assert_eq!((v.start, v.min), (s.default, Some(s.min)), "{}", v.name);
+        }
+        let mut values = MODEL.start_values();
+        let x = if s.integer { (s.min + 1.0).min(s.max) } else { 0.5 * (s.min + s.max) };
+        values[i] = x;
+        assert_eq!(gsa::cosim::absorber_config(&values).get(s.key), Some(x), "{}", v.name);
+    }
+    assert_eq!(exposed, 26);
+    // A setting the FMU does not carry, changed, is refused by key on the way to the FMU.
+    let mut c = d.clone();
+    c.set(settings::K_T_RATIO.key, Some(0.5)).unwrap();
+    let e = gsa::cosim::absorber_parameters(&c).unwrap_err().to_string();
+    assert!(e.contains("material.k_t_ratio") && e.contains("not a parameter"), "{e}");
+    // And an error of the configuration names the FMU parameter that caused it.
+    let mut values = MODEL.start_values();
+    values[MODEL.index("inner_radius")] = 0.05;
+    let mut slave = gsa::cosim::Slave::new(&MODEL);
+    for (k, x) in values.iter().enumerate() {
+        let _ = slave.set(k, *x);
+    }
+    let e = slave.initialise(&mut |_| {}).err().unwrap().to_string();
+    assert!(e.contains("parameter inner_radius (container.inner_radius_m)"), "{e}");
 }

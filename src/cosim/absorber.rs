@@ -3,49 +3,28 @@
 
 use super::Model;
 use crate::absorber::{Absorber, Input, Output, State};
-use crate::config::{
-    AbsorberConfig, ChargeConfig, ContainerConfig, InitialConfig, MaterialConfig, SolverConfig,
-    TrackConfig,
-};
+use crate::config::settings::{self, Setting};
+use crate::config::{AbsorberConfig, MotionConfig, TrackConfig};
 use crate::error::{ConfigError, Error, Result};
+use crate::variables::Variable;
 use crate::variables::absorber::MODEL;
 
-/// Configuration field -> parameter name, so errors name what the FMU user set.
-const FIELDS: &[(&str, &str)] = &[
-    ("track.radius_m", "track_radius"),
-    ("track.rolling_loss_n_s_m", "track_rolling_loss"),
-    ("container.outer_radius_m", "outer_radius"),
-    ("container.inner_radius_m", "inner_radius"),
-    ("container.length_m", "length"),
-    ("container.mass_kg", "container_mass"),
-    ("container.polar_moment_kg_m2", "polar_moment"),
-    ("charge.fill_level", "fill_level"),
-    ("charge.charge_mass_kg", "charge_mass_set"),
-    ("charge.diameter_min_m", "diameter_min"),
-    ("charge.diameter_max_m", "diameter_max"),
-    ("charge.density_kg_m3", "grain_density"),
-    ("charge.bulk_density_kg_m3", "bulk_density"),
-    ("charge.slice_length_m", "slice_length"),
-    ("material.k_n_n_m", "k_n"),
-    ("material.restitution", "restitution"),
-    ("material.wall_restitution", "wall_restitution"),
-    ("material.friction", "friction"),
-    ("material.wall_friction", "wall_friction"),
-    ("material.rolling_friction", "rolling_friction"),
-    ("solver.dt_s", "dem_time_step"),
-    ("solver.settle_max_s", "settle_max_time"),
-    ("solver.settle_speed_m_s", "settle_speed"),
-    ("solver.threads", "threads"),
-    ("initial.angle_rad", "initial_angle"),
-];
+/// The parameters that expose an absorber setting: (table index, variable, setting).
+fn exposed() -> impl Iterator<Item = (usize, &'static Variable, &'static Setting)> {
+    MODEL
+        .variables
+        .iter()
+        .enumerate()
+        .filter_map(|(i, v)| Some((i, v, v.setting?)))
+}
 
+/// Errors name what the FMU user set: the parameter, then the configuration key.
 fn rename(e: Error) -> Error {
     match e {
         Error::Config(c) => {
-            let field = FIELDS
-                .iter()
-                .find(|(f, _)| c.field == *f)
-                .map(|(_, p)| format!("parameter {p} ({})", c.field))
+            let field = exposed()
+                .find(|(_, _, s)| c.field == s.key)
+                .map(|(_, v, s)| format!("parameter {} ({})", v.name, s.key))
                 .unwrap_or(c.field);
             Error::Config(ConfigError { field, ..c })
         }
@@ -53,64 +32,21 @@ fn rename(e: Error) -> Error {
     }
 }
 
-fn positive_or_none(x: f64) -> Option<f64> {
-    (x > 0.0).then_some(x)
-}
-
-/// The absorber configuration the parameter values describe.
+/// The absorber configuration the parameter values describe: each exposed setting set from
+/// its parameter, 0 leaving an optional one out. The fill level is always given (0 is an empty
+/// container), and a charge mass above 0 takes its place.
 pub fn config(values: &[f64]) -> AbsorberConfig {
-    let p = |name: &str| values[MODEL.index(name)];
-    let charge_mass = positive_or_none(p("charge_mass_set"));
-    AbsorberConfig {
-        container: ContainerConfig {
-            outer_radius_m: p("outer_radius"),
-            inner_radius_m: p("inner_radius"),
-            length_m: p("length"),
-            mass_kg: p("container_mass"),
-            polar_moment_kg_m2: positive_or_none(p("polar_moment")),
-            end_cap_thickness_m: None,
-        },
-        track: TrackConfig::Circular {
-            radius_m: p("track_radius"),
-            rolling_loss_n_s_m: p("track_rolling_loss"),
-        },
-        motion: Default::default(),
-        charge: ChargeConfig {
-            fill_level: if charge_mass.is_some() {
-                None
-            } else {
-                Some(p("fill_level"))
-            },
-            charge_mass_kg: charge_mass,
-            grain_count: None,
-            diameter_min_m: p("diameter_min"),
-            diameter_max_m: p("diameter_max"),
-            density_kg_m3: p("grain_density"),
-            bulk_density_kg_m3: p("bulk_density"),
-            slice_length_m: positive_or_none(p("slice_length")),
-            seed: p("seed") as u64,
-        },
-        material: MaterialConfig {
-            k_n_n_m: p("k_n"),
-            restitution: p("restitution"),
-            wall_restitution: positive_or_none(p("wall_restitution")),
-            friction: p("friction"),
-            wall_friction: p("wall_friction"),
-            rolling_friction: p("rolling_friction"),
-            ..MaterialConfig::default()
-        },
-        solver: SolverConfig {
-            dt_s: p("dem_time_step"),
-            threads: p("threads") as usize,
-            settle_max_s: p("settle_max_time"),
-            settle_speed_m_s: p("settle_speed"),
-            ..SolverConfig::default()
-        },
-        initial: InitialConfig {
-            angle_rad: p("initial_angle"),
-            speed_m_s: 0.0,
-        },
+    let mut cfg = AbsorberConfig::default();
+    for (i, _, s) in exposed() {
+        let x = values[i];
+        let absent = s.default.is_none() && x == 0.0 && s.key != settings::FILL_LEVEL.key;
+        cfg.set(s.key, (!absent).then_some(x))
+            .expect("every exposed setting is a key of the default configuration");
     }
+    if cfg.charge.charge_mass_kg.is_some() {
+        cfg.charge.fill_level = None;
+    }
+    cfg
 }
 
 struct AbsorberModel {
@@ -254,93 +190,40 @@ pub(super) fn restore(values: &[f64], bytes: &[u8]) -> Result<Box<dyn Model>> {
 }
 
 /// The parameter values (by table name) that describe `cfg`, the inverse of [`config`]. The
-/// co-simulation model has the circular track and the rolling container only, and the solver
-/// settings of the table: the error names the first key it cannot carry.
+/// co-simulation model has the circular track and the rolling container only; a setting it
+/// does not expose must be at its default: the error names the first key it cannot carry.
 pub fn parameters_from_config(cfg: &AbsorberConfig) -> Result<Vec<(&'static str, f64)>> {
     let no = |field: &str, why: &str| -> Error {
         ConfigError::new(field, "set", why.to_string()).into()
     };
+    if !matches!(cfg.track, TrackConfig::Circular { .. }) {
+        return Err(no("track.kind", "the co-simulation model has the circular track only"));
+    }
+    if cfg.motion != MotionConfig::Rolling {
+        return Err(no("motion.kind", "the co-simulation model is the rolling container"));
+    }
+    // End caps of a given thickness are carried as the polar moment they give.
+    let mut cfg = cfg.clone();
+    if cfg.container.end_cap_thickness_m.is_some() {
+        cfg.container.polar_moment_kg_m2 = Some(cfg.container.polar_moment());
+        cfg.container.end_cap_thickness_m = None;
+    }
     let defaults = AbsorberConfig::default();
-    let TrackConfig::Circular {
-        radius_m,
-        rolling_loss_n_s_m,
-    } = cfg.track
-    else {
-        return Err(no(
-            "track.kind",
-            "the co-simulation model has the circular track only",
-        ));
-    };
-    if cfg.motion != defaults.motion {
-        return Err(no(
-            "motion.kind",
-            "the co-simulation model is the rolling container",
-        ));
-    }
-    if cfg.charge.grain_count.is_some() {
-        return Err(no(
-            "charge.grain_count",
-            "give fill_level or charge_mass_kg instead",
-        ));
-    }
-    if cfg.material.k_t_ratio != defaults.material.k_t_ratio {
-        return Err(no(
-            "material.k_t_ratio",
-            "is not a parameter of the co-simulation model",
-        ));
-    }
-    let s = &cfg.solver;
-    let d = &defaults.solver;
-    for (f, a, b) in [
-        ("solver.dt_fraction", s.dt_fraction, d.dt_fraction),
-        ("solver.empty_dt_s", s.empty_dt_s, d.empty_dt_s),
-        ("solver.skin_fraction", s.skin_fraction, d.skin_fraction),
-        ("initial.speed_m_s", cfg.initial.speed_m_s, 0.0),
-    ] {
-        if a != b {
+    for s in settings::ALL {
+        let carried = exposed().any(|(_, _, e)| e.key == s.key);
+        if !carried && cfg.get(s.key) != defaults.get(s.key) {
             return Err(no(
-                f,
+                s.key,
                 "is not a parameter of the co-simulation model; leave it at its default",
             ));
         }
     }
-    if cfg.charge.seed > i32::MAX as u64 {
-        return Err(
-            ConfigError::new("charge.seed", cfg.charge.seed, "must be <= 2147483647 here").into(),
-        );
-    }
-    let c = &cfg.container;
-    let polar = match (c.polar_moment_kg_m2, c.end_cap_thickness_m) {
-        (None, None) => 0.0,
-        _ => c.polar_moment(),
-    };
-    let m = &cfg.material;
-    Ok(vec![
-        ("track_radius", radius_m),
-        ("track_rolling_loss", rolling_loss_n_s_m),
-        ("outer_radius", c.outer_radius_m),
-        ("inner_radius", c.inner_radius_m),
-        ("length", c.length_m),
-        ("container_mass", c.mass_kg),
-        ("polar_moment", polar),
-        ("fill_level", cfg.charge.fill_level.unwrap_or(0.01)),
-        ("charge_mass_set", cfg.charge.charge_mass_kg.unwrap_or(0.0)),
-        ("diameter_min", cfg.charge.diameter_min_m),
-        ("diameter_max", cfg.charge.diameter_max_m),
-        ("grain_density", cfg.charge.density_kg_m3),
-        ("bulk_density", cfg.charge.bulk_density_kg_m3),
-        ("k_n", m.k_n_n_m),
-        ("restitution", m.restitution),
-        ("wall_restitution", m.wall_restitution.unwrap_or(0.0)),
-        ("friction", m.friction),
-        ("wall_friction", m.wall_friction),
-        ("rolling_friction", m.rolling_friction),
-        ("dem_time_step", s.dt_s),
-        ("slice_length", cfg.charge.slice_length_m.unwrap_or(0.0)),
-        ("initial_angle", cfg.initial.angle_rad),
-        ("settle_max_time", s.settle_max_s),
-        ("settle_speed", s.settle_speed_m_s),
-        ("seed", cfg.charge.seed as f64),
-        ("threads", s.threads as f64),
-    ])
+    Ok(exposed()
+        .map(|(_, v, s)| {
+            // Left out, the fill level is 1 % (and a charge mass overrides it anyway).
+            let absent = if s.key == settings::FILL_LEVEL.key { 0.01 } else { 0.0 };
+            let x = cfg.get(s.key).unwrap_or(absent);
+            (v.name, x)
+        })
+        .collect())
 }

@@ -15,64 +15,22 @@ use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-type Component = *mut c_void;
-type Status = c_int;
-
-/// The 34 functions of an FMI 2.0 Co-Simulation binary.
-pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
-
-#[repr(C)]
-struct CallbackFunctions {
-    logger: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
-    allocate: unsafe extern "C" fn(usize, usize) -> *mut c_void,
-    free: unsafe extern "C" fn(*mut c_void),
-    step_finished: *const c_void,
-    env: *mut c_void,
-}
+pub use crate::fmi2::FMI2_CS_FUNCTIONS;
+use crate::fmi2::{
+    fmi2CallbackFunctions as CallbackFunctions, fmi2Component as Component,
+    fmi2Status as Status,
+};
 
 unsafe extern "C" {
-    /// Variadic in C: declared here with the fixed part only, which is how it is passed.
+    /// The logger the FMU calls, printf-like: the C shim formats the message and hands it to
+    /// the Sink's `log`.
     fn gsa_host_logger(
         env: *mut c_void,
         instance: *const c_char,
         status: c_int,
         cat: *const c_char,
         fmt: *const c_char,
+        ...
     );
 }
 
@@ -346,11 +304,11 @@ impl Fmu {
             echo: std::env::var_os("GSA_FMU_ECHO").is_some(),
         });
         let cb = Box::new(CallbackFunctions {
-            logger: gsa_host_logger,
-            allocate,
-            free,
-            step_finished: std::ptr::null(),
-            env: &*sink as *const Sink as *mut c_void,
+            logger: Some(gsa_host_logger),
+            allocate_memory: Some(allocate),
+            free_memory: Some(free),
+            step_finished: None,
+            component_environment: &*sink as *const Sink as *mut c_void,
         });
         let c_name =
             CString::new(name).map_err(|_| Error::State("instance name has a NUL".into()))?;

@@ -77,28 +77,22 @@ fn bad(field: &str, value: impl std::fmt::Display, why: &str) -> Error {
 fn set_key(job: &mut serde_json::Value, key: &str, value: f64) -> Result<()> {
     let field = format!("study.\"{key}\"");
     let sections = ["absorber", "structure", "decay", "run"];
-    let path: Vec<&str> = match key.split('.').next() {
-        Some(first) if sections.contains(&first) => key.split('.').collect(),
-        _ => std::iter::once("absorber").chain(key.split('.')).collect(),
+    let (path, integer) = match key.split('.').next() {
+        Some(first) if sections.contains(&first) => (key.to_string(), false),
+        // An absorber setting: the one definition says whether it is a whole number.
+        _ => (
+            format!("absorber.{key}"),
+            crate::config::settings::by_key(key).is_some_and(|s| s.integer),
+        ),
     };
-    let mut at = job;
-    for seg in &path {
-        at = at
-            .as_object_mut()
-            .and_then(|o| o.get_mut(*seg))
-            .ok_or_else(|| bad(&field, key, "is not a key of the study's job"))?;
-    }
-    *at = if at.is_u64() || at.is_i64() {
-        if value.fract() != 0.0 || value < 0.0 {
-            return Err(bad(&field, value, "must be a whole number >= 0"));
-        }
-        serde_json::Value::from(value as u64)
-    } else if at.is_number() || at.is_null() {
-        serde_json::Value::from(value)
-    } else {
-        return Err(bad(&field, key, "is not a number key (a table or text)"));
-    };
-    Ok(())
+    crate::config::assign_as(job, &path, Some(value), integer).map_err(|e| {
+        let why = if e.allowed.contains("whole number") {
+            e.allowed
+        } else {
+            "is not a number key of the study's job".into()
+        };
+        bad(&field, value, &why)
+    })
 }
 
 /// Where a case error came from.

@@ -8,6 +8,7 @@
 pub mod absorber;
 pub mod building;
 
+use crate::config::settings::Setting;
 use crate::error::{Error, Result};
 
 /// Where a variable's value comes from (FMI 2.0 causality).
@@ -66,6 +67,10 @@ pub struct Variable {
     pub display_unit: Option<&'static str>,
     /// What it is, with its unit and meaning of special values.
     pub description: &'static str,
+    /// The absorber setting a parameter exposes (start, range, unit and text come from it,
+    /// and the co-simulation model maps the value to that configuration key); None for
+    /// inputs, outputs and parameters of their own.
+    pub setting: Option<&'static Setting>,
 }
 
 impl Variable {
@@ -92,6 +97,14 @@ impl Variable {
     /// and calculated parameters say what they read before the model exists (before the
     /// co-simulation's initialisation ends).
     pub fn full_description(&self) -> std::borrow::Cow<'static, str> {
+        if let Some(s) = self.setting {
+            let absent = if s.default.is_none() && self.start == Some(0.0) && !s.absent.is_empty() {
+                format!("; 0 leaves it out: {}", s.absent)
+            } else {
+                String::new()
+            };
+            return format!("{}{absent} ({}; configuration key {})", self.description, s.unit, s.key).into();
+        }
         match self.causality {
             Causality::Output | Causality::CalculatedParameter => format!(
                 "{} Reads 0 until initialisation ends and the model is built.",
@@ -436,6 +449,7 @@ const fn base(
         unit: None,
         display_unit: None,
         description,
+        setting: None,
     }
 }
 
@@ -458,6 +472,25 @@ const fn ranged(
     v.start = Some(range[0]);
     v.min = Some(range[1]);
     v.max = Some(range[2]);
+    v
+}
+
+/// A fixed parameter `name` (value reference `vr`) that exposes the absorber setting `s`: its
+/// start, range, unit and description are the setting's. An optional setting reads 0 when left
+/// out, so its range starts at 0 there.
+pub(crate) const fn setting(name: &'static str, vr: u32, s: &'static Setting) -> Variable {
+    let (kind, unit) = if s.integer {
+        (Kind::Integer, None)
+    } else {
+        (Kind::Real, Some(s.unit))
+    };
+    let (start, min) = match s.default {
+        Some(d) => (d, s.min),
+        None => (0.0, 0.0),
+    };
+    let mut v = ranged(name, vr, kind, [start, min, s.max], s.description);
+    v.unit = unit;
+    v.setting = Some(s);
     v
 }
 

@@ -2,11 +2,16 @@
 //!
 //! Every struct denies unknown keys; every key names its SI unit in its name or doc and has a
 //! default: the lab prototype of docs/model.md section 10 (container of radius 40 mm, 200 mm long,
-//! 100 g, on the 0.7 m track, 1 % fill of 1.0-1.4 mm sand). `validate` names the first field
-//! outside its allowed range.
+//! 100 g, on the 0.7 m track, 1 % fill of 1.0-1.4 mm sand). The absorber's scalar settings are
+//! defined once in [`settings`] (key, default, range, unit, meaning): the defaults below and the
+//! range checks of `validate` read them, [`AbsorberConfig::get`] and [`AbsorberConfig::set`]
+//! reach them by key. `validate` names the first field outside its allowed range.
+
+pub mod settings;
 
 use crate::error::ConfigError;
 use serde::{Deserialize, Serialize};
+use settings::default_of;
 
 type R = Result<(), ConfigError>;
 
@@ -84,10 +89,10 @@ pub struct ContainerConfig {
 impl Default for ContainerConfig {
     fn default() -> Self {
         ContainerConfig {
-            outer_radius_m: 0.040,
-            inner_radius_m: 0.0389,
-            length_m: 0.200,
-            mass_kg: 0.100,
+            outer_radius_m: default_of("container.outer_radius_m"),
+            inner_radius_m: default_of("container.inner_radius_m"),
+            length_m: default_of("container.length_m"),
+            mass_kg: default_of("container.mass_kg"),
             polar_moment_kg_m2: None,
             end_cap_thickness_m: None,
         }
@@ -153,8 +158,8 @@ fn default_blend() -> f64 {
 impl Default for TrackConfig {
     fn default() -> Self {
         TrackConfig::Circular {
-            radius_m: 0.7,
-            rolling_loss_n_s_m: 0.0,
+            radius_m: default_of("track.radius_m"),
+            rolling_loss_n_s_m: default_of("track.rolling_loss_n_s_m"),
         }
     }
 }
@@ -209,12 +214,12 @@ impl Default for ChargeConfig {
             fill_level: None,
             charge_mass_kg: None,
             grain_count: None,
-            diameter_min_m: 1.0e-3,
-            diameter_max_m: 1.4e-3,
-            density_kg_m3: 2645.0,
-            bulk_density_kg_m3: 1600.0,
+            diameter_min_m: default_of("charge.diameter_min_m"),
+            diameter_max_m: default_of("charge.diameter_max_m"),
+            density_kg_m3: default_of("charge.density_kg_m3"),
+            bulk_density_kg_m3: default_of("charge.bulk_density_kg_m3"),
             slice_length_m: None,
-            seed: 1,
+            seed: default_of("charge.seed") as u64,
         }
     }
 }
@@ -242,13 +247,13 @@ pub struct MaterialConfig {
 impl Default for MaterialConfig {
     fn default() -> Self {
         MaterialConfig {
-            k_n_n_m: 600.0,
-            k_t_ratio: 2.0 / 7.0,
-            restitution: 0.75,
+            k_n_n_m: default_of("material.k_n_n_m"),
+            k_t_ratio: default_of("material.k_t_ratio"),
+            restitution: default_of("material.restitution"),
             wall_restitution: None,
-            friction: 0.7,
-            wall_friction: 0.7,
-            rolling_friction: 0.0,
+            friction: default_of("material.friction"),
+            wall_friction: default_of("material.wall_friction"),
+            rolling_friction: default_of("material.rolling_friction"),
         }
     }
 }
@@ -277,13 +282,13 @@ pub struct SolverConfig {
 impl Default for SolverConfig {
     fn default() -> Self {
         SolverConfig {
-            dt_s: 0.0,
-            dt_fraction: 20.0,
-            empty_dt_s: 1e-4,
-            skin_fraction: 0.2,
-            threads: 0,
-            settle_max_s: 2.0,
-            settle_speed_m_s: 1e-3,
+            dt_s: default_of("solver.dt_s"),
+            dt_fraction: default_of("solver.dt_fraction"),
+            empty_dt_s: default_of("solver.empty_dt_s"),
+            skin_fraction: default_of("solver.skin_fraction"),
+            threads: default_of("solver.threads") as usize,
+            settle_max_s: default_of("solver.settle_max_s"),
+            settle_speed_m_s: default_of("solver.settle_speed_m_s"),
         }
     }
 }
@@ -298,12 +303,93 @@ pub struct InitialConfig {
     pub speed_m_s: f64,
 }
 
+/// The number at the dotted `key` of a configuration as JSON; None when the key is absent,
+/// null (an optional setting left out) or not a number.
+pub fn lookup(v: &serde_json::Value, key: &str) -> Option<f64> {
+    at_key(v, key)?.as_f64()
+}
+
+fn at_key<'a>(v: &'a serde_json::Value, key: &str) -> Option<&'a serde_json::Value> {
+    key.split('.').try_fold(v, |at, seg| at.get(seg))
+}
+
+/// Sets the dotted `key` of a configuration as JSON to `value` (None: null, an optional
+/// setting left out); whole numbers are written as such. Refused when the key is not there (a
+/// typo, or a key of another variant: `track.radius_m` on an incline) or holds no number.
+pub fn assign(v: &mut serde_json::Value, key: &str, value: Option<f64>) -> R {
+    assign_as(v, key, value, settings::by_key(key).is_some_and(|s| s.integer))
+}
+
+/// As [`assign`], with `integer` saying whether the key holds a whole number (for a key that
+/// is not a setting's, or is one under a prefix: a study's `absorber.charge.seed`).
+pub fn assign_as(v: &mut serde_json::Value, key: &str, value: Option<f64>, integer: bool) -> R {
+    let missing = || ConfigError::new(key, "set", "is not a number key of this configuration");
+    let (parent, leaf) = key.rsplit_once('.').unwrap_or(("", key));
+    let mut at = v;
+    for seg in parent.split('.').filter(|s| !s.is_empty()) {
+        at = at.get_mut(seg).ok_or_else(missing)?;
+    }
+    let slot = at.as_object_mut().and_then(|o| o.get_mut(leaf)).ok_or_else(missing)?;
+    let whole = slot.is_u64() || integer;
+    *slot = match value {
+        None => serde_json::Value::Null,
+        Some(x) if whole => {
+            if x.fract() != 0.0 || x < 0.0 || !x.is_finite() {
+                return Err(ConfigError::new(key, x, "must be a whole number >= 0"));
+            }
+            serde_json::Value::from(x as u64)
+        }
+        Some(x) if slot.is_number() || slot.is_null() => serde_json::Value::from(x),
+        Some(_) => return Err(missing()),
+    };
+    Ok(())
+}
+
 impl AbsorberConfig {
-    /// Checks every field; the error names the first one out of range.
+    /// The value of the setting `key` (dotted, see [`settings`]); None when it is left out or
+    /// not part of this configuration (`track.radius_m` on an incline).
+    pub fn get(&self, key: &str) -> Option<f64> {
+        lookup(&serde_json::to_value(self).ok()?, key)
+    }
+
+    /// Sets the setting `key` to `value` (None: leave it out). The value is not checked here:
+    /// [`AbsorberConfig::validate`] does that, naming the key.
+    pub fn set(&mut self, key: &str, value: Option<f64>) -> R {
+        let mut v = serde_json::to_value(&*self).expect("a configuration serialises");
+        assign(&mut v, key, value)?;
+        *self = serde_json::from_value(v)
+            .map_err(|e| ConfigError::new(key, "set", format!("cannot be set: {e}")))?;
+        Ok(())
+    }
+
+    /// Checks every field; the error names the first one out of range. The ranges of single
+    /// settings come from [`settings`]; the rules between fields follow.
     pub fn validate(&self) -> R {
+        let json = serde_json::to_value(self).expect("a configuration serialises");
+        for st in settings::ALL {
+            match at_key(&json, st.key) {
+                Some(v) if v.is_number() => st.check(v.as_f64().unwrap_or(f64::NAN))?,
+                // JSON writes NaN and infinities as null: a setting that always has a value
+                // and reads null is not finite.
+                Some(v) if v.is_null() && st.default.is_some() => st.check(f64::NAN)?,
+                _ => {}
+            }
+        }
+        // The optional settings read null when left out and when NaN: checked from the fields.
+        let (c, q, m) = (&self.container, &self.charge, &self.material);
+        for (key, value) in [
+            ("container.polar_moment_kg_m2", c.polar_moment_kg_m2),
+            ("container.end_cap_thickness_m", c.end_cap_thickness_m),
+            ("charge.fill_level", q.fill_level),
+            ("charge.charge_mass_kg", q.charge_mass_kg),
+            ("charge.slice_length_m", q.slice_length_m),
+            ("material.wall_restitution", m.wall_restitution),
+        ] {
+            if let Some(x) = value {
+                settings::by_key(key).expect("a setting").check(x)?;
+            }
+        }
         let c = &self.container;
-        positive("container.outer_radius_m", c.outer_radius_m)?;
-        positive("container.inner_radius_m", c.inner_radius_m)?;
         if c.inner_radius_m > c.outer_radius_m {
             return Err(ConfigError::new(
                 "container.inner_radius_m",
@@ -311,20 +397,8 @@ impl AbsorberConfig {
                 "must be in (0, container.outer_radius_m]",
             ));
         }
-        positive("container.length_m", c.length_m)?;
-        positive("container.mass_kg", c.mass_kg)?;
-        if let Some(i) = c.polar_moment_kg_m2 {
-            positive("container.polar_moment_kg_m2", i)?;
-        }
-        if let Some(t) = c.end_cap_thickness_m {
-            non_negative("container.end_cap_thickness_m", t)?;
-        }
         match &self.track {
-            TrackConfig::Circular {
-                radius_m,
-                rolling_loss_n_s_m,
-            } => {
-                positive("track.radius_m", *radius_m)?;
+            TrackConfig::Circular { radius_m, .. } => {
                 if *radius_m <= c.outer_radius_m {
                     return Err(ConfigError::new(
                         "track.radius_m",
@@ -332,13 +406,12 @@ impl AbsorberConfig {
                         "must exceed container.outer_radius_m",
                     ));
                 }
-                non_negative("track.rolling_loss_n_s_m", *rolling_loss_n_s_m)?;
             }
             TrackConfig::Incline {
                 angle_deg,
                 height_m,
                 blend_radius_m,
-                rolling_loss_n_s_m,
+                ..
             } => {
                 within("track.angle_deg", *angle_deg, 0.0, 89.0, "(0, 89]")?;
                 if *angle_deg <= 0.0 {
@@ -365,7 +438,6 @@ impl AbsorberConfig {
                         "must exceed the blend arc's height, blend_radius_m (1 - cos angle)",
                     ));
                 }
-                non_negative("track.rolling_loss_n_s_m", *rolling_loss_n_s_m)?;
             }
         }
         if let MotionConfig::Spin { spin_rad_s, ramp_s } = &self.motion {
@@ -389,14 +461,6 @@ impl AbsorberConfig {
                 "give at most one of fill_level, charge_mass_kg, grain_count",
             ));
         }
-        if let Some(f) = q.fill_level {
-            within("charge.fill_level", f, 0.0, 1.0, "[0, 1]")?;
-        }
-        if let Some(m) = q.charge_mass_kg {
-            non_negative("charge.charge_mass_kg", m)?;
-        }
-        positive("charge.diameter_min_m", q.diameter_min_m)?;
-        positive("charge.diameter_max_m", q.diameter_max_m)?;
         if q.diameter_max_m < q.diameter_min_m {
             return Err(ConfigError::new(
                 "charge.diameter_max_m",
@@ -418,23 +482,15 @@ impl AbsorberConfig {
                 "must be below container.length_m: grains larger than the gap",
             ));
         }
-        within(
-            "charge.density_kg_m3",
-            q.density_kg_m3,
-            1.0,
-            1e5,
-            "[1, 1e5] kg/m^3",
-        )?;
-        within(
-            "charge.bulk_density_kg_m3",
-            q.bulk_density_kg_m3,
-            1.0,
-            q.density_kg_m3,
-            "[1, charge.density_kg_m3] kg/m^3",
-        )?;
+        if q.bulk_density_kg_m3 > q.density_kg_m3 {
+            return Err(ConfigError::new(
+                "charge.bulk_density_kg_m3",
+                q.bulk_density_kg_m3,
+                "must be at most charge.density_kg_m3: a bulk is lighter than its grains",
+            ));
+        }
         let skin = self.solver.skin_fraction * q.diameter_max_m;
         if let Some(s) = q.slice_length_m {
-            positive("charge.slice_length_m", s)?;
             let min = 3.0 * (q.diameter_max_m + skin);
             if s < min || s > c.length_m {
                 return Err(ConfigError::new(
@@ -446,83 +502,20 @@ impl AbsorberConfig {
                 ));
             }
         }
-        let m = &self.material;
-        within(
-            "material.k_n_n_m",
-            m.k_n_n_m,
-            1e-6,
-            1e12,
-            "[1e-6, 1e12] N/m",
-        )?;
-        within("material.k_t_ratio", m.k_t_ratio, 0.0, 10.0, "[0, 10]")?;
-        // Below e(beta = 1/sqrt 2) the law would need a smaller step: refused, not clamped.
+        // The restitution's floor is the law's own (settings::RESTITUTION keeps the same
+        // number for the tables): refused, never clamped.
         let e_min = crate::dem::contact::min_restitution();
-        let e_range = format!("[{e_min:.4}, 1] (lower needs a stiffer dashpot than t_c / 20 steps)");
-        within("material.restitution", m.restitution, e_min, 1.0, &e_range)?;
-        if let Some(e) = m.wall_restitution {
-            within("material.wall_restitution", e, e_min, 1.0, &e_range)?;
+        let e_range = format!("must be in [{e_min:.4}, 1] (lower needs a stiffer dashpot than t_c / 20 steps)");
+        for (key, e) in [
+            ("material.restitution", Some(m.restitution)),
+            ("material.wall_restitution", m.wall_restitution),
+        ] {
+            if let Some(e) = e
+                && e < e_min
+            {
+                return Err(ConfigError::new(key, e, e_range.clone()));
+            }
         }
-        within("material.friction", m.friction, 0.0, 10.0, "[0, 10]")?;
-        within(
-            "material.wall_friction",
-            m.wall_friction,
-            0.0,
-            10.0,
-            "[0, 10]",
-        )?;
-        within(
-            "material.rolling_friction",
-            m.rolling_friction,
-            0.0,
-            10.0,
-            "[0, 10]",
-        )?;
-        let s = &self.solver;
-        within(
-            "solver.dt_s",
-            s.dt_s,
-            0.0,
-            1e-2,
-            "[0, 0.01] s (0 = automatic)",
-        )?;
-        within("solver.dt_fraction", s.dt_fraction, 5.0, 1e4, "[5, 1e4]")?;
-        within(
-            "solver.empty_dt_s",
-            s.empty_dt_s,
-            1e-7,
-            1e-2,
-            "[1e-7, 0.01] s",
-        )?;
-        within(
-            "solver.skin_fraction",
-            s.skin_fraction,
-            0.01,
-            2.0,
-            "[0.01, 2]",
-        )?;
-        if s.threads > 1024 {
-            return Err(ConfigError::new(
-                "solver.threads",
-                s.threads,
-                "must be in [0, 1024]",
-            ));
-        }
-        non_negative("solver.settle_max_s", s.settle_max_s)?;
-        positive("solver.settle_speed_m_s", s.settle_speed_m_s)?;
-        within(
-            "initial.angle_rad",
-            self.initial.angle_rad,
-            -1.5,
-            1.5,
-            "[-1.5, 1.5] rad",
-        )?;
-        within(
-            "initial.speed_m_s",
-            self.initial.speed_m_s,
-            -100.0,
-            100.0,
-            "[-100, 100] m/s",
-        )?;
         Ok(())
     }
 }
