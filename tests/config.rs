@@ -136,7 +136,11 @@ fn each_setting_is_defined_once_and_the_config_the_fmu_and_the_errors_follow_it(
     let d = gsa::config::AbsorberConfig::default();
     for s in ALL {
         // Defaults: the configuration's are the settings'.
-        let expect = if s.key == "charge.fill_level" { None } else { s.default };
+        let expect = if s.key == "charge.fill_level" {
+            None
+        } else {
+            s.default
+        };
         assert_eq!(d.get(s.key), expect, "{}", s.key);
         // Ranges: just outside is refused with the key and the range, the bounds pass.
         for (x, ok) in [(s.min, true), (s.max, true), (s.max * 2.0 + 1.0, false)] {
@@ -146,7 +150,10 @@ fn each_setting_is_defined_once_and_the_config_the_fmu_and_the_errors_follow_it(
             assert_eq!(e.is_ok(), ok, "{} = {x}", s.key);
             if !ok {
                 let msg = c.validate().unwrap_err().to_string();
-                assert!(msg.contains(s.key) && msg.contains(&s.range_text()), "{msg}");
+                assert!(
+                    msg.contains(s.key) && msg.contains(&s.range_text()),
+                    "{msg}"
+                );
             }
         }
     }
@@ -154,10 +161,18 @@ fn each_setting_is_defined_once_and_the_config_the_fmu_and_the_errors_follow_it(
     let mut c = d.clone();
     c.material.k_n_n_m = f64::NAN;
     let m = c.validate().unwrap_err().to_string();
-    assert!(m.contains("`material.k_n_n_m` = NaN: must be a finite"), "{m}");
+    assert!(
+        m.contains("`material.k_n_n_m` = NaN: must be a finite"),
+        "{m}"
+    );
     let mut c = d.clone();
     c.charge.fill_level = Some(f64::NAN);
-    assert!(c.validate().unwrap_err().to_string().contains("`charge.fill_level` = NaN: must be a finite"));
+    assert!(
+        c.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("`charge.fill_level` = NaN: must be a finite")
+    );
     // The FMU parameters take start, range and unit from the setting they expose, and a value
     // set through the table arrives at the configuration key.
     let mut exposed = 0;
@@ -170,16 +185,28 @@ fn each_setting_is_defined_once_and_the_config_the_fmu_and_the_errors_follow_it(
             assert_eq!((v.start, v.min), (s.default, Some(s.min)), "{}", v.name);
         }
         let mut values = MODEL.start_values();
-        let x = if s.integer { (s.min + 1.0).min(s.max) } else { 0.5 * (s.min + s.max) };
+        let x = if s.integer {
+            (s.min + 1.0).min(s.max)
+        } else {
+            0.5 * (s.min + s.max)
+        };
         values[i] = x;
-        assert_eq!(gsa::cosim::absorber_config(&values).get(s.key), Some(x), "{}", v.name);
+        assert_eq!(
+            gsa::cosim::absorber_config(&values).get(s.key),
+            Some(x),
+            "{}",
+            v.name
+        );
     }
     assert_eq!(exposed, 26);
     // A setting the FMU does not carry, changed, is refused by key on the way to the FMU.
     let mut c = d.clone();
     c.set(settings::K_T_RATIO.key, Some(0.5)).unwrap();
     let e = gsa::cosim::absorber_parameters(&c).unwrap_err().to_string();
-    assert!(e.contains("material.k_t_ratio") && e.contains("not a parameter"), "{e}");
+    assert!(
+        e.contains("material.k_t_ratio") && e.contains("not a parameter"),
+        "{e}"
+    );
     // And an error of the configuration names the FMU parameter that caused it.
     let mut values = MODEL.start_values();
     values[MODEL.index("inner_radius")] = 0.05;
@@ -188,5 +215,8 @@ fn each_setting_is_defined_once_and_the_config_the_fmu_and_the_errors_follow_it(
         let _ = slave.set(k, *x);
     }
     let e = slave.initialise(&mut |_| {}).err().unwrap().to_string();
-    assert!(e.contains("parameter inner_radius (container.inner_radius_m)"), "{e}");
+    assert!(
+        e.contains("parameter inner_radius (container.inner_radius_m)"),
+        "{e}"
+    );
 }

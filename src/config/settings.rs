@@ -72,12 +72,7 @@ const fn optional(
     }
 }
 
-const fn whole(
-    key: &'static str,
-    default: f64,
-    max: f64,
-    description: &'static str,
-) -> Setting {
+const fn whole(key: &'static str, default: f64, max: f64, description: &'static str) -> Setting {
     Setting {
         key,
         default: Some(default),
@@ -186,8 +181,16 @@ pub fn default_of(key: &str) -> f64 {
 impl Setting {
     /// The allowed range in words, with the unit.
     pub fn range_text(&self) -> String {
-        let unit = if self.unit == "1" { String::new() } else { format!(" {}", self.unit) };
-        let kind = if self.integer { "a whole number in" } else { "in" };
+        let unit = if self.unit == "1" {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        let kind = if self.integer {
+            "a whole number in"
+        } else {
+            "in"
+        };
         let num = |x: f64| {
             if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
                 format!("{x:e}")
@@ -195,19 +198,29 @@ impl Setting {
                 format!("{x}")
             }
         };
-        format!("must be {kind} [{}, {}]{unit}", num(self.min), num(self.max))
+        format!(
+            "must be {kind} [{}, {}]{unit}",
+            num(self.min),
+            num(self.max)
+        )
     }
 
     /// Checks a value against the range; the error names the key and the range.
     pub fn check(&self, x: f64) -> Result<(), crate::error::ConfigError> {
         if !x.is_finite() {
-            let text = self.range_text().replacen("must be", "must be a finite number,", 1);
+            let text = self
+                .range_text()
+                .replacen("must be", "must be a finite number,", 1);
             return Err(crate::error::ConfigError::new(self.key, x, text));
         }
         if x >= self.min && x <= self.max && (!self.integer || x.fract() == 0.0) {
             Ok(())
         } else {
-            Err(crate::error::ConfigError::new(self.key, x, self.range_text()))
+            Err(crate::error::ConfigError::new(
+                self.key,
+                x,
+                self.range_text(),
+            ))
         }
     }
 }

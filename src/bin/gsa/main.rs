@@ -1,7 +1,13 @@
 //! `gsa`: the command line. Thin: reads TOML, calls the library's jobs, writes CSV/SVG/JSON.
 
+mod bench;
 mod bridge;
+mod decay;
+mod demo;
+mod drum;
 mod fmu;
+mod rolldown;
+mod run;
 mod study;
 mod tune;
 
@@ -341,116 +347,11 @@ fn main() -> Result<()> {
             duration,
             out,
             json,
-        } => demo(duration, &out, json),
-        Cmd::Drum(c) => {
-            let mut j: jobs::DrumJob = load(&c)?;
-            set_threads(&c, &mut j.absorber);
-            let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
-            job(
-                &c,
-                "drum",
-                &jobs::ABSORBER_COLUMNS,
-                |p| jobs::drum(&j, p),
-                rows,
-                |s| {
-                    stats_line(&s.stats);
-                    println!(
-                        "{:>10} {:>14} {:>8} {:>8} {:>8} {:>6}",
-                        "omega", "dissipation_W", "shear", "wall", "neighb", "centr"
-                    );
-                    for p in &s.speeds {
-                        println!(
-                            "{:>10.2} {:>14.4e} {:>8.3} {:>8.3} {:>8.2} {:>6}",
-                            p.omega_rad_s,
-                            p.dissipation_w,
-                            p.shear_fraction,
-                            p.wall_contact_fraction,
-                            p.mean_neighbours,
-                            p.centrifuged
-                        );
-                    }
-                },
-            )
-        }
-        Cmd::Decay(c) => {
-            let mut j: jobs::DecayJob = load(&c)?;
-            set_threads(&c, &mut j.absorber);
-            job(
-                &c,
-                "decay",
-                &jobs::CoupledSeries::header(),
-                |p| jobs::decay(&j, p),
-                |r| r.rows().collect(),
-                |s| {
-                    println!(
-                        "structure {:.4} Hz, container on track {:?} Hz, mass ratio {:.4}",
-                        s.structure_freq_hz, s.absorber_freq_hz, s.mass_ratio
-                    );
-                    let peaks: Vec<String> = s
-                        .peaks_m
-                        .iter()
-                        .take(8)
-                        .map(|x| format!("{x:.4}"))
-                        .collect();
-                    println!("peaks (m): {}", peaks.join(" "));
-                    println!("zeta 1 cycle: {}", fmt_zeta(&s.zeta_log_decrement.cycles_1));
-                    println!(
-                        "zeta 3 cycles: {}",
-                        fmt_zeta(&s.zeta_log_decrement.cycles_3)
-                    );
-                    stats_line(&s.stats);
-                },
-            )
-        }
-        Cmd::Rolldown(c) => {
-            let mut j: jobs::RolldownJob = load(&c)?;
-            set_threads(&c, &mut j.absorber);
-            let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
-            job(
-                &c,
-                "rolldown",
-                &jobs::ABSORBER_COLUMNS,
-                |p| jobs::rolldown(&j, p),
-                rows,
-                |s| {
-                    println!(
-                        "stopping distance {:?} m, stop time {:?} s, speed on the floor {:.3} m/s",
-                        s.stopping_distance_m, s.stop_time_s, s.floor_speed_m_s
-                    );
-                    stats_line(&s.stats);
-                },
-            )
-        }
-        Cmd::Run(c) => {
-            let path = c
-                .config
-                .as_ref()
-                .context("gsa run needs --config FILE with a [run] section (ground motion)")?;
-            let mut j: jobs::RunJob = jobs::read_toml(&path.display().to_string())?;
-            set_threads(&c, &mut j.absorber);
-            job(
-                &c,
-                "run",
-                &jobs::CoupledSeries::header(),
-                |p| jobs::run(&j, p),
-                |r| r.rows().collect(),
-                |s| {
-                    println!(
-                        "peak displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
-                        s.with_absorber.peak_displacement_m,
-                        s.bare.peak_displacement_m,
-                        100.0 * s.peak_displacement_reduction
-                    );
-                    println!(
-                        "RMS displacement {:.4} m (bare {:.4} m): reduction {:.1} %",
-                        s.with_absorber.rms_displacement_m,
-                        s.bare.rms_displacement_m,
-                        100.0 * s.rms_displacement_reduction
-                    );
-                    stats_line(&s.stats);
-                },
-            )
-        }
+        } => demo::main(duration, &out, json),
+        Cmd::Drum(c) => drum::main(&c),
+        Cmd::Decay(c) => decay::main(&c),
+        Cmd::Rolldown(c) => rolldown::main(&c),
+        Cmd::Run(c) => run::main(&c),
         Cmd::Fmu { cmd } => match cmd {
             FmuCmd::Build {
                 out,
@@ -509,121 +410,6 @@ fn main() -> Result<()> {
             particle_steps,
             skin_fraction,
             json,
-        } => {
-            let mut s = jobs::bench::BenchSettings::default();
-            if let Some(v) = scales {
-                s.scales = v;
-            }
-            if let Some(v) = threads {
-                s.threads = v;
-            }
-            if let Some(v) = particle_steps {
-                s.particle_steps = v;
-            }
-            s.skin_fraction = skin_fraction;
-            eprintln!(
-                "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s"
-            );
-            let sum = jobs::bench::run(&s, &|c| {
-                eprintln!(
-                    "{:>9} grains {:>2} threads: {:>10.3e} particle-steps/s (best fifth {:.3e}) {:>9.1} us/step {:>6.0} B/grain",
-                    c.particles,
-                    c.threads,
-                    c.particle_steps_per_s,
-                    c.best_particle_steps_per_s,
-                    c.us_per_step,
-                    c.bytes_per_grain
-                )
-            })?;
-            emit(json, &sum, |s| {
-                println!(
-                    "base slice {} grains, settled in {:.1} s wall",
-                    s.base_particles, s.settle_wall_s
-                )
-            })
-        }
+        } => bench::main(scales, threads, particle_steps, skin_fraction, json),
     }
-}
-
-#[derive(Serialize)]
-struct DemoSummary {
-    empty: jobs::DecaySummary,
-    sand: jobs::DecaySummary,
-}
-
-/// The lab prototype (docs/model.md section 10) on the 0.7 m track, released from 65 mm: the
-/// empty container and 1 % fill. A 20 mm periodic slice stands in for the 200 mm container.
-fn demo(duration: f64, out: &Path, json: bool) -> Result<()> {
-    let mut sand = jobs::DecayJob::default();
-    sand.decay.duration_s = duration;
-    sand.absorber.charge.fill_level = Some(0.01);
-    sand.absorber.charge.slice_length_m = Some(0.02);
-    let mut empty = sand.clone();
-    empty.absorber.charge.fill_level = Some(0.0);
-    let pb = bar("empty");
-    let (se, te) =
-        jobs::decay(&empty, &|f| pb.set_position((f * 1000.0) as u64)).map_err(|f| f.error)?;
-    pb.finish_and_clear();
-    let pb = bar("1 % sand");
-    let (ss, ts) =
-        jobs::decay(&sand, &|f| pb.set_position((f * 1000.0) as u64)).map_err(|f| f.error)?;
-    pb.finish_and_clear();
-    output::write_csv(
-        &out.join("decay_empty.csv"),
-        &jobs::CoupledSeries::header(),
-        te.rows(),
-    )?;
-    output::write_csv(
-        &out.join("decay_sand.csv"),
-        &jobs::CoupledSeries::header(),
-        ts.rows(),
-    )?;
-    let line = |label: &str, points: Vec<(f64, f64)>, colour| gsa::charts::Series {
-        label: label.into(),
-        points,
-        colour,
-        dashed: false,
-        markers: false,
-    };
-    let chart = gsa::charts::Chart {
-        stem: "decay".into(),
-        title: "Lab prototype free decay, 0.7 m track, from 65 mm".into(),
-        x_label: "time (s)".into(),
-        y_label: "structure displacement (m)".into(),
-        series: vec![
-            line("empty container", te.displacement(), 0),
-            line("1 % sand fill", ts.displacement(), 1),
-        ],
-        caption: String::new(),
-    };
-    gsa::charts::render(out, &chart)?;
-    let plot = out.join("decay.svg");
-    let sum = DemoSummary {
-        empty: se,
-        sand: ss,
-    };
-    write_json(out, "summary.json", &sum)?;
-    emit(json, &sum, |s| {
-        println!(
-            "lab prototype: structure {:.3} Hz, container on the 0.7 m track {:.3} Hz",
-            s.sand.structure_freq_hz,
-            s.sand.absorber_freq_hz.unwrap_or(0.0)
-        );
-        for (name, d) in [("empty container", &s.empty), ("1 % sand fill", &s.sand)] {
-            println!(
-                "{name:>16}: mass ratio {:.4}, zeta (1 cycle) {}, zeta (3 cycles) {}",
-                d.mass_ratio,
-                fmt_zeta(&d.zeta_log_decrement.cycles_1),
-                fmt_zeta(&d.zeta_log_decrement.cycles_3)
-            );
-        }
-        println!(
-            "sand: {} grains (20 mm slice), dt {:.2e} s, {:.2e} particle-steps/s, energy balance error {:.2e}",
-            s.sand.stats.particles,
-            s.sand.stats.dem_dt_s,
-            s.sand.stats.particle_steps_per_s,
-            s.sand.stats.energy_balance_rel_error
-        );
-        println!("plot: {} (and decay.png)", plot.display());
-    })
 }

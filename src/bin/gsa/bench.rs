@@ -1,0 +1,44 @@
+//! `gsa bench`: DEM throughput on the drum slice; prints figures, asserts nothing.
+
+use super::*;
+
+/// Runs the benchmark cases and prints each as it finishes.
+pub fn main(
+    scales: Option<Vec<usize>>,
+    threads: Option<Vec<usize>>,
+    particle_steps: Option<f64>,
+    skin_fraction: Option<f64>,
+    json: bool,
+) -> Result<()> {
+    let mut s = jobs::bench::BenchSettings::default();
+    if let Some(v) = scales {
+        s.scales = v;
+    }
+    if let Some(v) = threads {
+        s.threads = v;
+    }
+    if let Some(v) = particle_steps {
+        s.particle_steps = v;
+    }
+    s.skin_fraction = skin_fraction;
+    eprintln!(
+        "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s"
+    );
+    let sum = jobs::bench::run(&s, &|c| {
+        eprintln!(
+            "{:>9} grains {:>2} threads: {:>10.3e} particle-steps/s (best fifth {:.3e}) {:>9.1} us/step {:>6.0} B/grain",
+            c.particles,
+            c.threads,
+            c.particle_steps_per_s,
+            c.best_particle_steps_per_s,
+            c.us_per_step,
+            c.bytes_per_grain
+        )
+    })?;
+    emit(json, &sum, |s| {
+        println!(
+            "base slice {} grains, settled in {:.1} s wall",
+            s.base_particles, s.settle_wall_s
+        )
+    })
+}

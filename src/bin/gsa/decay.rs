@@ -1,0 +1,35 @@
+//! `gsa decay`: free decay of a structure carrying the absorber; writes `decay.csv` and summary.json under --out.
+
+use super::*;
+
+/// Runs the job and prints its summary.
+pub fn main(c: &Common) -> Result<()> {
+    let mut j: jobs::DecayJob = load(&c)?;
+    set_threads(&c, &mut j.absorber);
+    job(
+        &c,
+        "decay",
+        &jobs::CoupledSeries::header(),
+        |p| jobs::decay(&j, p),
+        |r| r.rows().collect(),
+        |s| {
+            println!(
+                "structure {:.4} Hz, container on track {:?} Hz, mass ratio {:.4}",
+                s.structure_freq_hz, s.absorber_freq_hz, s.mass_ratio
+            );
+            let peaks: Vec<String> = s
+                .peaks_m
+                .iter()
+                .take(8)
+                .map(|x| format!("{x:.4}"))
+                .collect();
+            println!("peaks (m): {}", peaks.join(" "));
+            println!("zeta 1 cycle: {}", fmt_zeta(&s.zeta_log_decrement.cycles_1));
+            println!(
+                "zeta 3 cycles: {}",
+                fmt_zeta(&s.zeta_log_decrement.cycles_3)
+            );
+            stats_line(&s.stats);
+        },
+    )
+}

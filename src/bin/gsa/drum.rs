@@ -1,0 +1,35 @@
+//! `gsa drum`: steady rotation of the container at a list of speeds; writes `drum.csv` and summary.json under --out.
+
+use super::*;
+
+/// Runs the job and prints its summary.
+pub fn main(c: &Common) -> Result<()> {
+    let mut j: jobs::DrumJob = load(&c)?;
+    set_threads(&c, &mut j.absorber);
+    let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
+    job(
+        &c,
+        "drum",
+        &jobs::ABSORBER_COLUMNS,
+        |p| jobs::drum(&j, p),
+        rows,
+        |s| {
+            stats_line(&s.stats);
+            println!(
+                "{:>10} {:>14} {:>8} {:>8} {:>8} {:>6}",
+                "omega", "dissipation_W", "shear", "wall", "neighb", "centr"
+            );
+            for p in &s.speeds {
+                println!(
+                    "{:>10.2} {:>14.4e} {:>8.3} {:>8.3} {:>8.2} {:>6}",
+                    p.omega_rad_s,
+                    p.dissipation_w,
+                    p.shear_fraction,
+                    p.wall_contact_fraction,
+                    p.mean_neighbours,
+                    p.centrifuged
+                );
+            }
+        },
+    )
+}

@@ -1,0 +1,175 @@
+//! `gsa drum`: the container held at a fixed centre and spun at a list of speeds.
+
+use super::*;
+
+/// `gsa drum`: the container held at a fixed centre and spun at a list of speeds.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrumJob {
+    /// The absorber; its motion is replaced by the drum's prescribed spin.
+    pub absorber: AbsorberConfig,
+    /// Run settings.
+    pub drum: DrumSettings,
+}
+
+/// Drum settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrumSettings {
+    /// Spin speeds, in order (rad/s). Default [5, 10, 15, 20, 25, 30].
+    pub speeds_rad_s: Vec<f64>,
+    /// Ramp time from one speed to the next (s). Default 0.1.
+    pub ramp_s: f64,
+    /// Time at each speed before measuring (s). Default 0.5.
+    pub settle_s: f64,
+    /// Measuring time at each speed (s). Default 0.5.
+    pub measure_s: f64,
+    /// Sampling step of the series (s). Default 1e-3.
+    pub sample_s: f64,
+    /// Charge spin over drum spin above which the charge counts as centrifuged (-). Default 0.95.
+    pub centrifuge_ratio: f64,
+}
+
+impl Default for DrumSettings {
+    fn default() -> Self {
+        DrumSettings {
+            speeds_rad_s: vec![5.0, 10.0, 15.0, 20.0, 25.0, 30.0],
+            ramp_s: 0.1,
+            settle_s: 0.5,
+            measure_s: 0.5,
+            sample_s: 1e-3,
+            centrifuge_ratio: 0.95,
+        }
+    }
+}
+
+/// One speed of a drum run.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct DrumPoint {
+    /// Drum spin (rad/s).
+    pub omega_rad_s: f64,
+    /// Mean dissipation power over the measuring window (W).
+    pub dissipation_w: f64,
+    /// Tangential (shear: dashpot and sliding friction) share of it (-).
+    pub shear_fraction: f64,
+    /// Mean fraction of grains touching the cylindrical wall (-).
+    pub wall_contact_fraction: f64,
+    /// Mean grain-grain contacts per grain (-).
+    pub mean_neighbours: f64,
+    /// Mean charge spin over drum spin (-).
+    pub charge_spin_ratio: f64,
+    /// The charge turns with the drum (`charge_spin_ratio` above the threshold).
+    pub centrifuged: bool,
+}
+
+/// Result of `gsa drum`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct DrumSummary {
+    /// One entry per speed.
+    pub speeds: Vec<DrumPoint>,
+    /// Charge mass in the whole drum (kg).
+    pub charge_mass_kg: f64,
+    /// Run figures.
+    #[serde(flatten)]
+    pub stats: RunStats,
+}
+
+/// Runs the drum speeds.
+pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Output>> {
+    let d = &job.drum;
+    if d.speeds_rad_s.is_empty() {
+        return Err(
+            ConfigError::new("drum.speeds_rad_s", "[]", "must list at least one speed").into(),
+        );
+    }
+    for (i, w) in d.speeds_rad_s.iter().enumerate() {
+        if !w.is_finite() || w.abs() > 1e4 {
+            return Err(ConfigError::new(
+                format!("drum.speeds_rad_s[{i}]"),
+                w,
+                "must be finite, |omega| <= 1e4 rad/s",
+            )
+            .into());
+        }
+    }
+    positive("drum.sample_s", d.sample_s)?;
+    positive("drum.measure_s", d.measure_s)?;
+    for (f, v) in [("drum.ramp_s", d.ramp_s), ("drum.settle_s", d.settle_s)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(ConfigError::new(f, v, "must be a finite number >= 0").into());
+        }
+    }
+    let mut cfg = job.absorber.clone();
+    cfg.motion = MotionConfig::Spin {
+        spin_rad_s: 0.0,
+        ramp_s: 0.0,
+    };
+    let mut a = Absorber::new(&cfg)?;
+    let steps0 = a.dem_steps();
+    let t0 = Instant::now();
+    let mut series = Vec::new();
+    let mut points = Vec::new();
+    let total = d.speeds_rad_s.len() as f64 * (d.ramp_s + d.settle_s + d.measure_s);
+    let mut done = 0.0;
+    for &w in &d.speeds_rad_s {
+        a.set_spin(w, d.ramp_s)?;
+        let n_pre = ((d.ramp_s + d.settle_s) / d.sample_s).round() as u64;
+        for _ in 0..n_pre {
+            match a.step(d.sample_s, &Input::default()) {
+                Ok(o) => series.push(o),
+                Err(error) => {
+                    return Err(Failed {
+                        error,
+                        partial: series,
+                    });
+                }
+            }
+            done += d.sample_s;
+            progress(done / total);
+        }
+        let e0 = a.energy().dissipated;
+        let n_m = (d.measure_s / d.sample_s).round().max(1.0) as u64;
+        let (mut wall, mut nb, mut spin) = (0.0, 0.0, 0.0);
+        for _ in 0..n_m {
+            let o = match a.step(d.sample_s, &Input::default()) {
+                Ok(o) => o,
+                Err(error) => {
+                    return Err(Failed {
+                        error,
+                        partial: series,
+                    });
+                }
+            };
+            wall += o.wall_contact_fraction;
+            nb += o.mean_neighbours;
+            spin += a.charge_spin();
+            series.push(o);
+            done += d.sample_s;
+            progress(done / total);
+        }
+        let e1 = a.energy().dissipated;
+        let span = n_m as f64 * d.sample_s;
+        let diss = e1.total_j - e0.total_j;
+        let shear = (e1.tangential_grain_grain_j - e0.tangential_grain_grain_j)
+            + (e1.tangential_grain_wall_j - e0.tangential_grain_wall_j);
+        let ratio = if w != 0.0 { spin / n_m as f64 / w } else { 0.0 };
+        points.push(DrumPoint {
+            omega_rad_s: w,
+            dissipation_w: diss / span,
+            shear_fraction: if diss > 0.0 { shear / diss } else { 0.0 },
+            wall_contact_fraction: wall / n_m as f64,
+            mean_neighbours: nb / n_m as f64,
+            charge_spin_ratio: ratio,
+            centrifuged: w != 0.0 && ratio >= d.centrifuge_ratio,
+        });
+    }
+    let summary = DrumSummary {
+        speeds: points,
+        charge_mass_kg: a.charge_mass(),
+        stats: stats(&a, steps0, t0),
+    };
+    Ok((summary, series))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Roll-down
