@@ -5,20 +5,27 @@
 //! two-way coupled with the rolling container and with the structure.
 //!
 //! Layers, each depending only on those above it in this list:
-//! - [`dem`]: grains, contact laws, neighbour search, walls, time stepping;
+//! - [`config`]: the serde configurations; every absorber setting defined once in
+//!   [`config::settings`] (key, default, range, unit), which the layers below read;
+//! - [`dem`]: grains, contact laws, the narrow phase ([`dem::narrow`]), neighbour search,
+//!   walls, time stepping;
 //! - [`absorber`]: container, track, frames, reaction force, energy books, snapshots;
 //! - [`structure`]: SDOF and shear building, exact linear stepping;
 //! - [`coupling`]: the in-process co-simulation loop (the exchange an FMU offers);
-//! - [`analysis`]: peaks, log decrement, frequencies;
+//! - [`analysis`]: peaks, log decrement, frequencies (the one damping figure);
+//! - [`ground_motion`]: records, sines, sweeps and white noise at the base;
 //! - [`variables`]: the variable tables of the co-simulation models (GranularAbsorber,
-//!   ShearBuilding), which feed the modelDescription, the FMU and the bridge;
+//!   ShearBuilding), built from the settings, which feed the modelDescription, the FMU and
+//!   the bridge;
 //! - [`cosim`]: co-simulation slaves over those tables, the API the FMU and bridge drive;
 //! - [`fmi2`]: the FMI 2.0 C types, declared once for the FMU crate and the host;
 //! - [`model_description`] (feature `xml`): modelDescription.xml written from a table, and read;
 //! - [`host`] (feature `host`): an FMI 2.0 Co-Simulation importer, packaging, `gsa cosim`;
 //! - [`bridge`] (feature `bridge`): the zenoh lockstep service and its Rust client;
-//! - [`study`]: the classical TMD baselines and the tuning of the track radius;
-//! - [`jobs`]: the CLI's scenarios (drum, decay, roll-down, run, bench) as library calls;
+//! - [`jobs`]: the CLI's scenarios (drum, decay, roll-down, run, bench) as library calls,
+//!   one file each;
+//! - [`study`]: TMD baselines, the tuning of the track radius, sweeps of cases (over
+//!   [`jobs`]), charts, distributed sweeps;
 //! - [`charts`] (feature `charts`): PNG and SVG line charts with a bundled font.
 //!
 //! The step pipeline of one communication step, [`absorber::Absorber::step`]:

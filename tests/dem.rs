@@ -160,3 +160,67 @@ fn a_restitution_the_clamped_law_cannot_meet_is_refused_not_clamped() {
     let e = cfg.validate().unwrap_err().to_string();
     assert!(e.contains("material.wall_restitution"), "{e}");
 }
+
+#[test]
+fn a_rolling_spring_carried_by_a_turning_contact_keeps_its_length_and_its_torque() {
+    // A loaded rolling spring, no rolling motion, while the normal turns 0.5 degree a step for
+    // 60 steps: the torque keeps its magnitude (it would shrink by cos(0.5 deg) a step if the
+    // spring were only projected).
+    let law = law(0.75, 0.7, 0.2);
+    let mut h = ContactHistory {
+        xi: V3::zeros(),
+        theta: V3::new(2e-3, 0.0, 0.0),
+    };
+    let mut torque = None;
+    for k in 0..60 {
+        let a = (k as f64 * 0.5).to_radians();
+        let n = V3::new(0.0, a.cos(), a.sin());
+        let c = ContactInput {
+            overlap: 1e-5,
+            normal: n,
+            v_rel: V3::zeros(),
+            w_rel: V3::zeros(),
+            m_eff: 1e-6,
+            r_eff: 5e-4,
+            dt: 1e-6,
+        };
+        let f = law.force(&c, &mut h);
+        assert!(f.m_r.dot(&n).abs() < 1e-12 * f.m_r.norm(), "torque off the tangent plane");
+        let m = f.m_r.norm();
+        let first = *torque.get_or_insert(m);
+        assert!((m - first).abs() < 1e-9 * first, "step {k}: {m} vs {first}");
+    }
+}
+
+#[test]
+fn a_grain_rolling_on_a_wall_stops_where_the_rolling_torque_cap_says() {
+    // A sphere rolling without slip on the floor (z = 0 wall of a wide box) under gravity, its
+    // rolling resistance at the cap mu_r R F_n: a = -(5/7) mu_r g, so it stops after
+    // d = 7 v0^2 / (10 mu_r g).
+    let (d, v0, mu_r) = (2e-3, 0.05, 0.05);
+    let r = 0.5 * d;
+    let mut g = gsa::dem::Grains::new(vec![V3::new(0.0, 0.0, r * 0.999)], vec![r], 2645.0);
+    g.vel[0] = V3::new(v0, 0.0, 0.0);
+    g.omega[0] = V3::new(0.0, v0 / r, 0.0);
+    let l = law(0.75, 0.7, mu_r);
+    let walls = gsa::dem::CylinderWalls {
+        radius: 10.0,
+        length: 1.0,
+    };
+    let mut dem = gsa::dem::Dem::new(g, l.clone(), l, Some(walls), None, 0.2 * d);
+    let dt = dem.auto_dt(20.0).unwrap();
+    let mut env = free_env(dt);
+    env.gravity = V3::new(0.0, 0.0, -gsa::G);
+    let x0 = dem.grains.pos[0].x;
+    let mut stopped = None;
+    for k in 0..4_000_000 {
+        dem.step(&env);
+        if dem.grains.vel[0].x <= 0.0 {
+            stopped = Some((k, dem.grains.pos[0].x - x0));
+            break;
+        }
+    }
+    let (_, dist) = stopped.expect("the grain never stopped");
+    let expect = 7.0 * v0 * v0 / (10.0 * mu_r * gsa::G);
+    assert!(rel(dist, expect) < 0.03, "stopped after {dist} m, the cap predicts {expect} m");
+}

@@ -243,6 +243,29 @@ pub fn beta_for_restitution(e: f64) -> Result<f64, String> {
     Ok(0.5 * (lo + hi))
 }
 
+/// A spring displacement `v` carried into the tangent plane of the current normal `n`, its
+/// length kept (the contact's rotation stores or releases no energy).
+#[inline(always)]
+fn into_plane(mut v: V3, n: V3) -> V3 {
+    let v_n = v.dot(&n);
+    if v_n != 0.0 {
+        let old2 = v.norm_squared();
+        v -= n * v_n;
+        let new2 = v.norm_squared();
+        if new2 > 0.0 {
+            // sqrt(old2 / new2) = (1 - eps)^(-1/2), eps = v_n^2 / old2: tiny, as the normal
+            // turns little in one step; the series is exact to rounding there.
+            let eps = v_n * v_n / old2;
+            v *= if eps < 1e-4 {
+                1.0 + eps * (0.5 + 0.375 * eps)
+            } else {
+                (old2 / new2).sqrt()
+            };
+        }
+    }
+    v
+}
+
 impl ContactLaw for LinearSpringDashpot {
     #[inline(always)]
     fn force(&self, c: &ContactInput, h: &mut ContactHistory) -> ContactForce {
@@ -256,23 +279,7 @@ impl ContactLaw for LinearSpringDashpot {
         // Tangential spring: carry the history into the current tangent plane (keeping its
         // length, so rotation of the contact stores or releases no energy), then add this step.
         let v_t = c.v_rel - n * vn;
-        let mut xi = h.xi;
-        let xi_n = xi.dot(&n);
-        if xi_n != 0.0 {
-            let old2 = xi.norm_squared();
-            xi -= n * xi_n;
-            let new2 = xi.norm_squared();
-            if new2 > 0.0 {
-                // sqrt(old2 / new2) = (1 - eps)^(-1/2), eps = xi_n^2 / old2: tiny, as the
-                // normal turns little in one step; the series is exact to rounding there.
-                let eps = xi_n * xi_n / old2;
-                xi *= if eps < 1e-4 {
-                    1.0 + eps * (0.5 + 0.375 * eps)
-                } else {
-                    (old2 / new2).sqrt()
-                };
-            }
-        }
+        let mut xi = into_plane(h.xi, n);
         let old = xi;
         xi += v_t * c.dt;
         let cap = self.mu * f_n;
@@ -317,8 +324,9 @@ impl ContactLaw for LinearSpringDashpot {
         if self.mu_r > 0.0 {
             let k_r = 2.25 * self.k_n * self.mu_r * self.mu_r * c.r_eff * c.r_eff;
             let w_roll = c.w_rel - n * c.w_rel.dot(&n);
-            let mut th = h.theta;
-            th -= n * th.dot(&n);
+            // Carried into the tangent plane with its length kept, as the tangential spring:
+            // a contact that turns stores or releases no rolling energy.
+            let mut th = into_plane(h.theta, n);
             let th_old = th;
             th += w_roll * c.dt;
             let cap_r = self.mu_r * c.r_eff * f_n;

@@ -505,7 +505,9 @@ impl<L: ContactLaw> Dem<L> {
         (l, j)
     }
 
-    /// Sets all grain velocities and spins to zero (after settling) and clears histories.
+    /// Sets all grain velocities and spins to zero (after settling). The contact histories are
+    /// kept: the settled charge rests on its springs, and clearing them would release that
+    /// load as a jolt.
     pub fn stop_all(&mut self) {
         self.grains.vel.iter_mut().for_each(|v| *v = V3::zeros());
         self.grains.omega.iter_mut().for_each(|v| *v = V3::zeros());
