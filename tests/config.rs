@@ -127,6 +127,11 @@ fn shipped_example_configurations_parse_and_validate() {
             .absorber,
     );
     assert!((5000..8000).contains(&charge), "{charge} grains");
+    // The weighed 7 g charge: less than half of that.
+    let weighed = parse_toml::<DecayJob>(&read("lab_prototype_weighed_1pct.toml")).unwrap();
+    weighed.absorber.validate().unwrap();
+    let grains = gsa::absorber::charge::grain_count(&weighed.absorber);
+    assert!((2000..4000).contains(&grains), "{grains} grains in 7 g");
 }
 
 #[test]

@@ -33,7 +33,7 @@ fn sdof_log_decrement_and_frequency_match_the_settings() {
     assert!(rel(s.frequencies_hz()[0], f_n) < 1e-12);
     s.set_initial_displacement(0.065);
     let (t, x) = free_decay(&mut s, 1e-3, 20.0);
-    // 2 pi zeta / sqrt(1 - zeta^2) is the exact decrement; physics.md's 2 pi zeta differs by 0.02 %.
+    // 2 pi zeta / sqrt(1 - zeta^2) is the exact decrement; the thesis's 2 pi zeta (docs/model.md section 9) differs by 0.02 %.
     let z = measured_zeta(&t, &x) * (1.0 - zeta * zeta).sqrt();
     assert!(rel(z, zeta) < 1e-4, "zeta {z}");
     let f = analysis::zero_crossing_frequency(&t, &x).unwrap();

@@ -21,7 +21,7 @@ p.add_argument('--step', type=float, default=1e-3)
 a = p.parse_args()
 
 t0 = time.perf_counter()
-# The steel strip of physics.md section 8 as a 1-storey building, released from 65 mm.
+# The steel strip of docs/model.md section 10 as a 1-storey building, released from 65 mm.
 strip = ex.open_slave(os.path.join(a.fmus, 'ShearBuilding.fmu'), 'strip',
                       {'storeys': 1, 'm_1': 10.5, 'k_1': 142.0, 'damping_ratio': 0.001,
                        'initial_roof_displacement': 0.065})
