@@ -36,13 +36,16 @@ fn rename(e: Error) -> Error {
 /// its parameter, 0 leaving an optional one out. The fill level is always given (0 is an empty
 /// container), and a charge mass above 0 takes its place.
 pub fn config(values: &[f64]) -> AbsorberConfig {
-    let mut cfg = AbsorberConfig::default();
+    // One JSON form for all the settings, not a round trip per setting.
+    let mut json = serde_json::to_value(AbsorberConfig::default()).expect("a configuration serialises");
     for (i, _, s) in exposed() {
         let x = values[i];
         let absent = s.default.is_none() && x == 0.0 && s.key != settings::FILL_LEVEL.key;
-        cfg.set(s.key, (!absent).then_some(x))
+        crate::config::assign(&mut json, s.key, (!absent).then_some(x))
             .expect("every exposed setting is a key of the default configuration");
     }
+    let mut cfg: AbsorberConfig =
+        serde_json::from_value(json).expect("the table's values form a configuration");
     if cfg.charge.charge_mass_kg.is_some() {
         cfg.charge.fill_level = None;
     }
@@ -208,10 +211,14 @@ pub fn parameters_from_config(cfg: &AbsorberConfig) -> Result<Vec<(&'static str,
         cfg.container.polar_moment_kg_m2 = Some(cfg.container.polar_moment());
         cfg.container.end_cap_thickness_m = None;
     }
-    let defaults = AbsorberConfig::default();
+    let (ours, defaults) = (
+        serde_json::to_value(&cfg).expect("a configuration serialises"),
+        serde_json::to_value(AbsorberConfig::default()).expect("a configuration serialises"),
+    );
+    let get = |v: &serde_json::Value, key: &str| crate::config::lookup(v, key);
     for s in settings::ALL {
         let carried = exposed().any(|(_, _, e)| e.key == s.key);
-        if !carried && cfg.get(s.key) != defaults.get(s.key) {
+        if !carried && get(&ours, s.key) != get(&defaults, s.key) {
             return Err(no(
                 s.key,
                 "is not a parameter of the co-simulation model; leave it at its default",
@@ -222,7 +229,7 @@ pub fn parameters_from_config(cfg: &AbsorberConfig) -> Result<Vec<(&'static str,
         .map(|(_, v, s)| {
             // Left out, the fill level is 1 % (and a charge mass overrides it anyway).
             let absent = if s.key == settings::FILL_LEVEL.key { 0.01 } else { 0.0 };
-            let x = cfg.get(s.key).unwrap_or(absent);
+            let x = get(&ours, s.key).unwrap_or(absent);
             (v.name, x)
         })
         .collect())
