@@ -5,7 +5,8 @@
 
 Payloads use the layout of zenoh's own serialisation (little-endian numbers, a list or string
 is a LEB128 count then the items), byte layouts in the README: step request (u64 seq, f64 t,
-f64 dt, f64 a_x, f64 a_y); reply (u64 seq, f64 t_end, list<f64> outputs); errors are reply
+f64 dt, f64 a_x, f64 a_y) in 40 bytes for a level floor, or the same then (f64 theta,
+f64 theta_dot, f64 theta_ddot) in 64 bytes for a floor that tilts; reply (u64 seq, f64 t_end, list<f64> outputs); errors are reply
 errors carrying a string. Replies are parsed by hand with every count checked against the
 bytes present and a cap, so a hostile bridge cannot make this client allocate what it claims.
 """
@@ -105,9 +106,13 @@ class GsaClient:
     def info(self):
         return json.loads(self._one('info', None, lambda r: r.text('info'), 'info reply'))
 
-    def step(self, seq, t, dt, a_x, a_y=0.0):
-        """One lockstep step: returns (seq, t_end, {output name: value})."""
+    def step(self, seq, t, dt, a_x, a_y=0.0, theta=0.0, theta_dot=0.0, theta_ddot=0.0):
+        """One lockstep step: returns (seq, t_end, {output name: value}). Accelerations in
+        m/s^2; the floor's tilt theta (rad), its rate (rad/s) and angular acceleration (rad/s^2,
+        held over the step) at the step start; a level floor sends the 40-byte request."""
         req = struct.pack('<Qdddd', seq, t, dt, a_x, a_y)
+        if theta != 0.0 or theta_dot != 0.0 or theta_ddot != 0.0:
+            req += struct.pack('<ddd', theta, theta_dot, theta_ddot)
         s, t_end, out = self._one('step', req, lambda r: (r.u64('seq'), r.f64('t_end'),
                                                           r.f64s('outputs', MAX_OUTPUTS)),
                                   'step reply')

@@ -209,6 +209,7 @@ fn step_averaged_force_is_the_impulse_and_matches_the_container_balance() {
             a_y: 0.5 * (w * t).cos(),
             da_x: 3.0 * w * (w * t).cos(),
             da_y: -0.5 * w * (w * t).sin(),
+            ..Input::default()
         };
         let o = a.step(dt, &inp).unwrap();
         let p1 = gsa::V3::new(o.momentum_x, o.momentum_y, 0.0);

@@ -9,4 +9,5 @@ mod fmi;
 mod jobs;
 mod layers;
 mod structure;
+mod tilt;
 mod study;

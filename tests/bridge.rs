@@ -102,6 +102,7 @@ fn step_req(seq: u64, t: f64, a_x: f64) -> StepRequest {
         dt: 1e-3,
         a_x,
         a_y: 0.0,
+        ..StepRequest::default()
     }
 }
 
@@ -123,6 +124,55 @@ fn a_building_coupled_through_the_bridge_matches_the_library_bit_for_bit() {
     let info = c.info().unwrap();
     assert_eq!(info["next_seq"], 201);
     assert_eq!(info["outputs"][0]["name"], "F_x");
+    bridge.stop().unwrap();
+}
+
+#[test]
+fn a_tilting_floor_through_the_bridge_matches_the_library_bit_for_bit() {
+    let (bridge, port) = serve(&[("roof", SMALL)]);
+    let c = client(port, "roof");
+    let info = c.info().unwrap();
+    let at = |name: &str| {
+        info["outputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|o| o["name"] == name)
+            .unwrap()
+    };
+    let (ix, iy, im) = (at("F_x"), at("F_y"), at("M_z"));
+    let mut a = Absorber::new(&small_config()).unwrap();
+    let (h, w) = (1e-3, 2.0 * std::f64::consts::PI * 0.6);
+    for k in 0..100u64 {
+        let t = k as f64 * h;
+        let (sn, cs) = (w * t).sin_cos();
+        let req = StepRequest {
+            theta: 0.1 * sn,
+            theta_dot: 0.1 * w * cs,
+            theta_ddot: -0.1 * w * w * sn,
+            ..step_req(k + 1, t, 0.5 * cs)
+        };
+        // 64 bytes with the rotation; the library holds theta_ddot over the step too.
+        assert_eq!(req.encode().len(), 64);
+        let r = c.step(&req).unwrap();
+        let o = a
+            .step(
+                h,
+                &gsa::absorber::Input {
+                    a_x: req.a_x,
+                    theta: req.theta,
+                    theta_dot: req.theta_dot,
+                    theta_ddot: req.theta_ddot,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        let got = [r.outputs[ix], r.outputs[iy], r.outputs[im]].map(f64::to_bits);
+        assert_eq!(got, [o.f_x_n, o.f_y_n, o.m_z_n_m].map(f64::to_bits), "step {k}");
+    }
+    assert!(a.state().s.abs() > 1e-5, "the tilt moved the container");
+    // A level request still goes out in the 40-byte layout.
+    assert_eq!(step_req(101, 0.1, 0.0).encode().len(), 40);
     bridge.stop().unwrap();
 }
 
@@ -181,6 +231,21 @@ fn malformed_and_non_finite_inputs_get_error_replies_and_the_bridge_serves_on() 
     };
     refused(c.step_raw(vec![1, 2, 3]), "malformed step request");
     refused(c.step_raw(vec![0; 39]), "malformed step request");
+    refused(c.step_raw(vec![0; 48]), "malformed step request");
+    refused(
+        c.step(&StepRequest {
+            theta: 0.7,
+            ..step_req(1, 0.0, 0.0)
+        }),
+        "theta",
+    );
+    refused(
+        c.step(&StepRequest {
+            theta_dot: f64::NAN,
+            ..step_req(1, 0.0, 0.0)
+        }),
+        "theta_dot",
+    );
     refused(c.step(&step_req(1, 0.0, f64::NAN)), "a_x");
     refused(c.step(&step_req(1, 0.0, f64::INFINITY)), "a_x");
     refused(

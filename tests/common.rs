@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 use gsa::V3;
 use gsa::dem::contact::LinearSpringDashpot;
-use gsa::dem::{CylinderWalls, Dem, Grains, StepEnv, WallMotion};
+use gsa::dem::{CylinderWalls, Dem, FrameRotation, Grains, StepEnv, WallMotion};
 
 /// Relative difference |a - b| / |b|.
 pub fn rel(a: f64, b: f64) -> f64 {
@@ -14,6 +14,7 @@ pub fn free_env(dt: f64) -> StepEnv {
     StepEnv {
         gravity: V3::zeros(),
         frame_accel: V3::zeros(),
+        rotation: FrameRotation::default(),
         wall: WallMotion::default(),
         dt,
         drag: 0.0,

@@ -17,7 +17,8 @@ pub mod track;
 use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::contact::{ContactLaw, LinearSpringDashpot};
 use crate::dem::{
-    CylinderWalls, Dem, NORMAL, ROLLING, StepEnv, StepTotals, TANGENTIAL, WallMotion,
+    CylinderWalls, Dem, FrameRotation, NORMAL, ROLLING, StepEnv, StepTotals, TANGENTIAL,
+    WallMotion,
 };
 use crate::error::{ConfigError, Error, Result};
 use crate::{G, V3};
@@ -25,18 +26,87 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 pub use track::Track;
 
-/// Inputs over one communication step: the structure's absolute acceleration at the track at
-/// the step start (m/s^2) and its rate of change (m/s^3), for linear interpolation.
+/// Inputs over one communication step: the structure's motion at the mounting point O at the
+/// step start. Accelerations are inertial, in the structure's fixed axes (x along the sway, y
+/// up), linear over the step through their rates; the tilt theta of the floor about z and its
+/// rates follow exactly from theta_ddot, linear over the step through its rate. All zero for a
+/// floor that only translates (a shear building).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Input {
-    /// Horizontal acceleration a_x (m/s^2).
+    /// Horizontal acceleration a_x of O (m/s^2).
     pub a_x: f64,
-    /// Vertical acceleration a_y (m/s^2).
+    /// Vertical acceleration a_y of O (m/s^2).
     pub a_y: f64,
     /// d a_x / dt over the step (m/s^3); 0 holds a_x constant.
     pub da_x: f64,
     /// d a_y / dt over the step (m/s^3).
     pub da_y: f64,
+    /// Tilt theta of the floor about +z, counter-clockwise seen from +z (rad).
+    pub theta: f64,
+    /// Its rate theta_dot (rad/s).
+    pub theta_dot: f64,
+    /// Its angular acceleration theta_ddot (rad/s^2).
+    pub theta_ddot: f64,
+    /// d theta_ddot / dt over the step (rad/s^3); 0 holds theta_ddot constant.
+    pub dtheta_ddot: f64,
+}
+
+impl Input {
+    /// The frame's motion a time `tau` (s) into the step.
+    fn at(&self, tau: f64) -> FrameState {
+        let j = self.dtheta_ddot;
+        FrameState {
+            a: V3::new(self.a_x + self.da_x * tau, self.a_y + self.da_y * tau, 0.0),
+            theta: self.theta
+                + tau * (self.theta_dot + tau * (0.5 * self.theta_ddot + tau * j / 6.0)),
+            rate: self.theta_dot + tau * (self.theta_ddot + 0.5 * tau * j),
+            accel: self.theta_ddot + tau * j,
+        }
+    }
+}
+
+/// Largest tilt of the floor the track frame accepts (rad): a quarter turn would stand the
+/// track on its side; 0.5 rad (29 degrees) is far beyond any floor that carries an absorber.
+pub const MAX_TILT_RAD: f64 = 0.5;
+
+/// Motion of the track frame at one instant.
+#[derive(Clone, Copy, Debug, Default)]
+struct FrameState {
+    /// Inertial acceleration of O in fixed axes (m/s^2).
+    a: V3,
+    /// Tilt (rad), rate (rad/s), angular acceleration (rad/s^2).
+    theta: f64,
+    rate: f64,
+    accel: f64,
+}
+
+impl FrameState {
+    /// Gravity and O's acceleration turned into the track frame: R(-theta) (g - a) (m/s^2).
+    fn uniform(&self) -> V3 {
+        let d = V3::new(0.0, -G, 0.0) - self.a;
+        if self.theta == 0.0 {
+            return d;
+        }
+        let (sn, cs) = self.theta.sin_cos();
+        V3::new(cs * d.x + sn * d.y, -sn * d.x + cs * d.y, 0.0)
+    }
+    /// The uniform acceleration of the frame as the DEM takes it: true gravity minus
+    /// R(-theta) (g - a); exactly a with no tilt (m/s^2).
+    fn frame_accel(&self) -> V3 {
+        if self.theta == 0.0 {
+            self.a
+        } else {
+            V3::new(0.0, -G, 0.0) - self.uniform()
+        }
+    }
+    /// Turns a vector from the track frame into the fixed axes: R(theta) v.
+    fn to_fixed(&self, v: V3) -> V3 {
+        if self.theta == 0.0 {
+            return v;
+        }
+        let (sn, cs) = self.theta.sin_cos();
+        V3::new(cs * v.x - sn * v.y, sn * v.x + cs * v.y, v.z)
+    }
 }
 
 /// Outputs at the end of a communication step.
@@ -71,10 +141,17 @@ pub struct Output {
     pub wall_contact_fraction: f64,
     /// Mean number of grain-grain contacts per grain, mean over the step (-).
     pub mean_neighbours: f64,
-    /// Momentum of container and charge in the track frame, x (kg m/s).
+    /// Momentum of container and charge relative to axes that move with O without turning,
+    /// in the fixed axes, x (kg m/s); with no tilt, the momentum in the track frame.
     pub momentum_x: f64,
-    /// Momentum of container and charge in the track frame, y (kg m/s).
+    /// The same, y (kg m/s).
     pub momentum_y: f64,
+    /// Moment M_z of the absorber on the structure about O, step-averaged by angular impulse
+    /// (N m, counter-clockwise seen from +z).
+    pub m_z_n_m: f64,
+    /// Angular momentum about O of container and charge (spins included), relative to axes
+    /// that move with O without turning (kg m^2/s).
+    pub angular_momentum_z: f64,
 }
 
 /// Cumulative energy books (J), scaled to the whole container.
@@ -86,7 +163,8 @@ pub struct Books {
     pub grain_wall: [f64; 3],
     /// Dissipated by the rolling loss of container on track (J).
     pub track: f64,
-    /// Work of the frame's pseudo-force -m a on container and grains (J).
+    /// Work of the frame on container and grains: the pseudo-force -m a, the turned part of
+    /// gravity, and in a turning frame the Euler and centrifugal terms and the Euler torque (J).
     pub work_frame: f64,
     /// Work of the drive that prescribes the container's motion (J).
     pub work_drive: f64,
@@ -185,6 +263,8 @@ pub struct State {
     /// Container spin (rad/s).
     pub spin: f64,
     drive: Option<Drive>,
+    /// Tilt of the track frame (rad) and its rate (rad/s) at the end of the last step.
+    pub tilt: [f64; 2],
     /// The charge.
     pub dem: Dem<LinearSpringDashpot>,
     /// Energy books.
@@ -242,6 +322,11 @@ struct Params {
     scale: f64,
     dt: f64,
     track: Track,
+    /// The mounting point O in track coordinates (m): the track's lowest point is at
+    /// (0, h_t) above O, and the track coordinates have their origin there.
+    origin: V3,
+    /// Container polar moment I_c (kg m^2).
+    i_c: f64,
 }
 
 /// The granular absorber.
@@ -291,6 +376,7 @@ impl Absorber {
             s_dot: 0.0,
             spin: 0.0,
             drive: drive(cfg),
+            tilt: [0.0; 2],
             dem,
             books: Books::default(),
         };
@@ -554,13 +640,79 @@ impl Absorber {
         Ok(())
     }
 
-    /// Momentum of container and charge in the track frame (kg m/s).
+    /// Momentum of container and charge relative to axes that move with O without turning, in
+    /// the fixed axes, with the frame as it was at the end of the last step (kg m/s).
     pub fn momentum(&self) -> V3 {
-        let mut p = self.st.dem.momentum() * self.p.scale;
-        if self.st.drive.is_none() {
-            p += self.p.track.at(self.st.s).t * (self.p.m_c * self.st.s_dot);
+        let f = FrameState {
+            theta: self.st.tilt[0],
+            rate: self.st.tilt[1],
+            ..FrameState::default()
+        };
+        self.momenta(&f).0
+    }
+
+    /// The force (fixed axes, N) and the moment about O (N m) of the absorber at rest in the
+    /// track frame, on a floor at tilt `theta` (rad) that accelerates at `a` (m/s^2) without
+    /// turning: its weight and pseudo-force m_tot (g - a) through its centre of mass.
+    pub fn resting_load(&self, a: V3, theta: f64) -> (V3, f64) {
+        let m = self.total_mass();
+        let f = V3::new(-m * a.x, -m * (G + a.y), 0.0);
+        let frame = FrameState {
+            theta,
+            ..FrameState::default()
+        };
+        let (c, _, _) = self.container_motion();
+        let r = frame.to_fixed(self.mass_moment(self.st.dem.mass_moment(), c)) / m;
+        (f, r.x * f.y - r.y * f.x)
+    }
+
+    /// Angular momentum about O, as [`Absorber::momentum`] (kg m^2/s).
+    pub fn angular_momentum(&self) -> f64 {
+        let f = FrameState {
+            theta: self.st.tilt[0],
+            rate: self.st.tilt[1],
+            ..FrameState::default()
+        };
+        self.momenta(&f).1
+    }
+
+    /// The container's centre, velocity and spin in the track frame.
+    fn container_motion(&self) -> (V3, V3, f64) {
+        let pp = self.p.track.at(self.st.s);
+        match self.st.drive {
+            None => (pp.c, pp.t * self.st.s_dot, -self.st.s_dot / self.p.r_o),
+            Some(_) => (pp.c, V3::zeros(), self.st.spin),
         }
-        p
+    }
+
+    /// Momentum P' and angular momentum H'_z about O of container and charge, relative to axes
+    /// that move with O without turning, in the fixed axes, with the frame at tilt `f.theta`
+    /// turning at `f.rate` (kg m/s, kg m^2/s). The frame velocity of a body at r is
+    /// v + rate e_z x (r - O); spins count relative to the fixed axes.
+    fn momenta(&self, f: &FrameState) -> (V3, f64) {
+        let (p, st, sc) = (&self.p, &self.st, self.p.scale);
+        let (c, v_c, spin_c) = self.container_motion();
+        let mut mom = st.dem.momentum() * sc;
+        if st.drive.is_none() {
+            mom += self.p.track.at(st.s).t * (p.m_c * st.s_dot);
+        }
+        let (l, j) = st.dem.axial_spin(p.origin);
+        let d = c - p.origin;
+        let mut h = sc * l + p.m_c * (d.x * v_c.y - d.y * v_c.x) + p.i_c * spin_c;
+        if f.rate != 0.0 {
+            let mm = self.mass_moment(st.dem.mass_moment(), c);
+            mom += V3::new(-mm.y, mm.x, 0.0) * f.rate;
+            h += f.rate * (sc * j + p.m_c * (d.x * d.x + d.y * d.y) + p.i_c);
+        }
+        (f.to_fixed(mom), h)
+    }
+
+    /// First mass moment about O of charge (grain sum `grains`, kg m, simulated slice) and
+    /// container (centre `c`), in the track frame (kg m).
+    fn mass_moment(&self, grains: V3, c: V3) -> V3 {
+        let p = &self.p;
+        let m_g = p.scale * self.st.dem.mass();
+        grains * p.scale - p.origin * m_g + (c - p.origin) * p.m_c
     }
 
     /// Advances one communication step of `dt` (s) under `input`.
@@ -576,6 +728,28 @@ impl Absorber {
         check_input("a_y", input.a_y, 1e3, "finite, |a| <= 1000 m/s^2")?;
         check_input("da_x", input.da_x, 1e6, "finite, |da/dt| <= 1e6 m/s^3")?;
         check_input("da_y", input.da_y, 1e6, "finite, |da/dt| <= 1e6 m/s^3")?;
+        check_input("theta", input.theta, MAX_TILT_RAD, "finite, |theta| <= 0.5 rad")?;
+        check_input("theta_dot", input.theta_dot, 100.0, "finite, |theta_dot| <= 100 rad/s")?;
+        check_input(
+            "theta_ddot",
+            input.theta_ddot,
+            1e4,
+            "finite, |theta_ddot| <= 1e4 rad/s^2",
+        )?;
+        check_input(
+            "dtheta_ddot",
+            input.dtheta_ddot,
+            1e7,
+            "finite, |d theta_ddot/dt| <= 1e7 rad/s^3",
+        )?;
+        let end = input.at(dt);
+        if end.theta.abs() > MAX_TILT_RAD || !end.theta.is_finite() {
+            return Err(Error::Input {
+                name: "theta",
+                value: end.theta,
+                allowed: "|theta| <= 0.5 rad over the whole step (theta + theta_dot dt + ...)",
+            });
+        }
         let pool = self.pool.clone();
         match pool {
             Some(p) => p.install(|| self.step_inner(dt, input)),
@@ -586,31 +760,35 @@ impl Absorber {
     fn step_inner(&mut self, dt: f64, input: &Input) -> Result<Output> {
         let n = ((dt / self.p.dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
         let h = dt / n as f64;
-        let p0 = self.momentum();
+        let (p0, h0) = self.momenta(&input.at(0.0));
         let d0 = self.st.books.dissipated();
         let mut a_int = V3::zeros();
         let mut f_inst = V3::zeros();
+        // Integral of the moment of gravity and O's pseudo-force, r_cm x m_tot (g - a) (N m s).
+        let mut m_int = 0.0;
         let (mut wall, mut nbrs) = (0usize, 0usize);
+        let g = V3::new(0.0, -G, 0.0);
         for k in 0..n {
-            let tau = (k as f64 + 0.5) * h;
-            let a = V3::new(
-                input.a_x + input.da_x * tau,
-                input.a_y + input.da_y * tau,
-                0.0,
-            );
-            let (f, tot) = self.substep(h, a);
-            a_int += a * h;
+            let fm = input.at((k as f64 + 0.5) * h);
+            let (f, tot, mm) = self.substep(h, &fm);
+            a_int += fm.a * h;
             f_inst += f;
+            let r = fm.to_fixed(mm);
+            let w = g - fm.a;
+            m_int += (r.x * w.y - r.y * w.x) * h;
             wall += tot.wall_contacts;
             nbrs += tot.gg_contacts;
         }
-        let p1 = self.momentum();
+        let end = input.at(dt);
+        self.st.tilt = [end.theta, end.rate];
+        let (p1, h1) = self.momenta(&end);
         let m_tot = self.total_mass();
-        let g_mean = V3::new(0.0, -G, 0.0) - a_int / dt;
+        let g_mean = g - a_int / dt;
         let f = g_mean * m_tot - (p1 - p0) / dt;
+        let m_z = m_int / dt - (h1 - h0) / dt;
         f_inst /= n as f64;
-        if !(f.iter().all(|x| x.is_finite()) && self.st.s.is_finite() && self.st.s_dot.is_finite())
-        {
+        let finite = f.iter().all(|x| x.is_finite()) && m_z.is_finite();
+        if !(finite && self.st.s.is_finite() && self.st.s_dot.is_finite()) {
             return Err(Error::Diverged {
                 time_s: self.st.time_s,
                 detail: "non-finite force or container state; lower solver.dt_s or the input"
@@ -637,14 +815,25 @@ impl Absorber {
             mean_neighbours: 2.0 * nbrs as f64 / (n as f64 * ng),
             momentum_x: p1.x,
             momentum_y: p1.y,
+            m_z_n_m: m_z,
+            angular_momentum_z: h1,
         })
     }
 
-    /// One DEM sub-step of `h` (s) with frame acceleration `a` at its midpoint (m/s^2).
-    /// Returns the container-balance force on the structure (N) and the DEM totals.
-    fn substep(&mut self, h: f64, a: V3) -> (V3, StepTotals) {
+    /// One DEM sub-step of `h` (s) with the frame's motion `fm` at its midpoint. Returns the
+    /// container-balance force on the structure in the fixed axes (N), the DEM totals and the
+    /// first mass moment about O of the whole absorber at the midpoint, in the track frame
+    /// (kg m).
+    fn substep(&mut self, h: f64, fm: &FrameState) -> (V3, StepTotals, V3) {
         let g = V3::new(0.0, -G, 0.0);
-        let g_eff = g - a;
+        // The frame's uniform part (O's acceleration and the turned part of gravity) and its
+        // rotation about O: Euler, centrifugal and Coriolis terms.
+        let fa = fm.frame_accel();
+        let rot = FrameRotation {
+            rate: fm.rate,
+            accel: fm.accel,
+            origin: self.p.origin,
+        };
         let half = 0.5 * h;
         let p = &self.p;
         let st = &mut self.st;
@@ -666,7 +855,8 @@ impl Absorber {
         };
         let tot = st.dem.step(&StepEnv {
             gravity: g,
-            frame_accel: a,
+            frame_accel: fa,
+            rotation: rot,
             wall,
             dt: h,
             drag: 0.0,
@@ -685,21 +875,37 @@ impl Absorber {
         // Work of the dashpot forces on the wall side of grain-wall contacts.
         let mut wall_damp = [0.0; 2];
         let b = &mut st.books;
+        // Per unit mass on the container centre: gravity with the frame's uniform part, and
+        // the frame's work terms (Coriolis is normal to the path and does no work).
+        let g_c = g - fa;
+        let (mut excess, turning) = (-fa, rot.is_turning());
+        if turning {
+            excess += rot.at(pp.c);
+        }
         let f_inst;
         match &mut st.drive {
             None => {
-                let q = p.m_c * g_eff.dot(&pp.t) + fp.dot(&pp.t) - tp / p.r_o - p.c_roll * st.s_dot;
+                let mut q = p.m_c * g_c.dot(&pp.t) + fp.dot(&pp.t) - tp / p.r_o
+                    - p.c_roll * st.s_dot;
+                if turning {
+                    q += p.m_c * rot.at(pp.c).dot(&pp.t) + p.i_c * rot.accel / p.r_o;
+                }
                 let s_ddot = q / p.m_eff;
                 let sd1 = st.s_dot + s_ddot * h;
                 let sdm = 0.5 * (st.s_dot + sd1);
                 for k in 0..2 {
                     wall_damp[k] = (fd[k].dot(&pp.t) - td[k] / p.r_o) * sdm * h;
                 }
-                b.work_frame -= p.m_c * a.dot(&pp.t) * sdm * h;
+                b.work_frame += (p.m_c * excess.dot(&pp.t) + p.i_c * rot.accel / p.r_o) * sdm * h;
                 b.track += p.c_roll * st.s_dot * sdm * h;
                 let normal = V3::new(-pp.t.y, pp.t.x, 0.0);
                 let a_c = pp.t * s_ddot + normal * (pp.kappa * sdm * sdm);
-                f_inst = g_eff * p.m_c + fp - a_c * p.m_c;
+                let mut f = g_c * p.m_c + fp - a_c * p.m_c;
+                if turning {
+                    let coriolis = normal * (-2.0 * rot.rate * sdm);
+                    f += (rot.at(pp.c) + coriolis) * p.m_c;
+                }
+                f_inst = fm.to_fixed(f);
                 st.s_dot = sd1;
                 st.spin = -sd1 / p.r_o;
                 st.s += sd1 * half;
@@ -717,7 +923,11 @@ impl Absorber {
                 }
                 // The drive supplies whatever work the grains do against the moving wall.
                 b.work_drive -= tp * spm * h;
-                f_inst = g_eff * p.m_c + fp;
+                let mut f = g_c * p.m_c + fp;
+                if turning {
+                    f += rot.at(pp.c) * p.m_c;
+                }
+                f_inst = fm.to_fixed(f);
                 st.spin = sp1;
             }
         }
@@ -738,7 +948,8 @@ impl Absorber {
                 0.0
             };
         b.kinetic_peak = b.kinetic_peak.max(ke);
-        (f_inst, tot)
+        let mm = self.mass_moment(tot.mass_moment, pp.c);
+        (f_inst, tot, mm)
     }
 }
 
@@ -832,6 +1043,8 @@ fn params(cfg: &AbsorberConfig, track: Track, dem: &Dem<LinearSpringDashpot>) ->
         scale: c.length_m / charge::simulated_length(cfg),
         dt,
         track,
+        origin: V3::new(0.0, -cfg.mount.track_height_m, 0.0),
+        i_c: c.polar_moment(),
     }
 }
 

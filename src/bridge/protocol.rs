@@ -3,8 +3,12 @@
 //! and strings as a LEB128 count then the items), parsed by hand in [`super::wire`] with every
 //! length checked against the bytes present and a cap. Layouts, byte offsets from 0:
 //!
-//! - step request, `<prefix>/<id>/step`: (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y), 40 bytes:
-//!   seq 0..8, t 8..16, dt 16..24, a_x 24..32, a_y 32..40 (s, s, m/s^2, m/s^2).
+//! - step request, `<prefix>/<id>/step`, one of two layouts told apart by their length:
+//!   - 40 bytes, (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y): seq 0..8, t 8..16, dt 16..24,
+//!     a_x 24..32, a_y 32..40 (s, s, m/s^2, m/s^2); a floor that stays level (theta = 0);
+//!   - 64 bytes, the same then (f64 theta, f64 theta_dot, f64 theta_ddot): theta 40..48,
+//!     theta_dot 48..56, theta_ddot 56..64 (rad, rad/s, rad/s^2), the floor's tilt at the
+//!     step start; theta_ddot is held over the step.
 //! - step reply: (u64 seq, f64 t_end, list<f64> outputs): seq 0..8, t_end 8..16, LEB128 count,
 //!   then the outputs in the order `info` lists them (the variable table's outputs: F_x, F_y
 //!   in N first).
@@ -35,7 +39,7 @@ pub const MAX_TEXT_BYTES: usize = 1 << 20;
 pub const DEFAULT_MAX_STATE_BYTES: usize = 64 << 20;
 
 /// One lockstep request.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepRequest {
     /// Sequence number: 1 for the first step after start or reset, then +1.
     pub seq: u64,
@@ -43,11 +47,22 @@ pub struct StepRequest {
     pub t: f64,
     /// Step (s).
     pub dt: f64,
-    /// Absolute horizontal acceleration of the structure at the track (m/s^2).
+    /// Absolute horizontal acceleration of the structure at the mounting point (m/s^2).
     pub a_x: f64,
     /// Absolute vertical acceleration, gravity excluded (m/s^2).
     pub a_y: f64,
+    /// Tilt of the floor about the cylinder axis (rad); 0 for a level floor.
+    pub theta: f64,
+    /// Its rate (rad/s).
+    pub theta_dot: f64,
+    /// Its angular acceleration, held over the step (rad/s^2).
+    pub theta_ddot: f64,
 }
+
+/// Bytes of a step request without the rotation (theta = 0).
+pub const STEP_REQUEST_LEVEL_BYTES: usize = 40;
+/// Bytes of a step request with the rotation.
+pub const STEP_REQUEST_TILT_BYTES: usize = 64;
 
 /// One lockstep reply.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,22 +80,50 @@ fn bytes_of(b: &ZBytes) -> std::borrow::Cow<'_, [u8]> {
 }
 
 impl StepRequest {
-    /// Payload bytes (40).
+    /// The inputs, in the variable table's names.
+    pub fn inputs(&self) -> [(&'static str, f64); 5] {
+        [
+            ("a_x", self.a_x),
+            ("a_y", self.a_y),
+            ("theta", self.theta),
+            ("theta_dot", self.theta_dot),
+            ("theta_ddot", self.theta_ddot),
+        ]
+    }
+    /// True when the floor is level and still: the 40-byte layout carries it.
+    pub fn is_level(&self) -> bool {
+        [self.theta, self.theta_dot, self.theta_ddot].iter().all(|x| x.to_bits() == 0)
+    }
+    /// Payload bytes: 40 for a level floor (understood by every bridge), else 64.
     pub fn encode(&self) -> ZBytes {
-        let w = Writer::default().u64(self.seq).f64(self.t).f64(self.dt).f64(self.a_x).f64(self.a_y);
+        let mut w = Writer::default().u64(self.seq).f64(self.t).f64(self.dt).f64(self.a_x).f64(self.a_y);
+        if !self.is_level() {
+            w = w.f64(self.theta).f64(self.theta_dot).f64(self.theta_ddot);
+        }
         ZBytes::from(w.0)
     }
-    /// Parses a request payload: exactly 40 bytes.
+    /// Parses a request payload: exactly 40 bytes (theta = 0) or 64.
     pub fn decode(b: &ZBytes) -> Result<Self, String> {
         let b = bytes_of(b);
-        let mut r = Reader::new(&b, "step request, expected (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y) in 40 bytes");
-        let req = StepRequest {
+        let what = "step request, expected (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y) in 40 bytes \
+                    or the same then (f64 theta, f64 theta_dot, f64 theta_ddot) in 64";
+        if b.len() != STEP_REQUEST_LEVEL_BYTES && b.len() != STEP_REQUEST_TILT_BYTES {
+            return Err(format!("malformed {what} ({} bytes)", b.len()));
+        }
+        let mut r = Reader::new(&b, what);
+        let mut req = StepRequest {
             seq: r.u64("seq")?,
             t: r.f64("t")?,
             dt: r.f64("dt")?,
             a_x: r.f64("a_x")?,
             a_y: r.f64("a_y")?,
+            ..StepRequest::default()
         };
+        if b.len() == STEP_REQUEST_TILT_BYTES {
+            req.theta = r.f64("theta")?;
+            req.theta_dot = r.f64("theta_dot")?;
+            req.theta_ddot = r.f64("theta_ddot")?;
+        }
         r.end()?;
         Ok(req)
     }

@@ -117,7 +117,7 @@ impl Served {
         let Some(payload) = q.payload() else {
             return self.refuse(
                 q,
-                "a step request needs a payload (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y)".into(),
+                "a step request needs a payload (u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y[, f64 theta, f64 theta_dot, f64 theta_ddot])".into(),
             );
         };
         let req = match StepRequest::decode(payload) {
@@ -127,10 +127,12 @@ impl Served {
         if let Some((last, bytes)) = &self.last
             && last.seq == req.seq
         {
-            let same = [last.t, last.dt, last.a_x, last.a_y]
-                .iter()
-                .zip([req.t, req.dt, req.a_x, req.a_y])
-                .all(|(a, b)| a.to_bits() == b.to_bits());
+            let same = last.seq == req.seq
+                && [last.t, last.dt]
+                    .iter()
+                    .zip([req.t, req.dt])
+                    .chain(last.inputs().iter().map(|x| &x.1).zip(req.inputs().map(|x| x.1)))
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
             if same {
                 // A retry after a lost reply: answer again, do not step again.
                 return self.reply(q, "step", bytes.clone());
@@ -155,22 +157,24 @@ impl Served {
                 format!("the instance failed ({f}): reset it or restore a state"),
             );
         }
-        // Check both inputs before setting either: a refused step changes nothing.
-        let (ix, iy) = (MODEL.index("a_x"), MODEL.index("a_y"));
-        for (i, v) in [(ix, req.a_x), (iy, req.a_y)] {
+        // Check every input before setting any: a refused step changes nothing.
+        let inputs = req.inputs().map(|(name, v)| (MODEL.index(name), v));
+        for &(i, v) in &inputs {
             if let Err(e) = MODEL.variables[i].check(v) {
                 return self.refuse(q, e.to_string());
             }
         }
         // A refused step changes nothing: the inputs go back to what they were.
-        let before = (self.slave.get(ix), self.slave.get(iy));
-        let _ = self.slave.set(ix, req.a_x);
-        let _ = self.slave.set(iy, req.a_y);
+        let before = inputs.map(|(i, _)| (i, self.slave.get(i)));
+        for &(i, v) in &inputs {
+            let _ = self.slave.set(i, v);
+        }
         match self.slave.step(req.t, req.dt) {
             Ok(()) => {}
             Err(e @ (Error::Input { .. } | Error::State(_))) => {
-                let _ = self.slave.set(ix, before.0);
-                let _ = self.slave.set(iy, before.1);
+                for &(i, v) in &before {
+                    let _ = self.slave.set(i, v);
+                }
                 return self.refuse(q, e.to_string());
             }
             Err(e) => {
@@ -223,7 +227,7 @@ impl Served {
             "inputs": pick(Causality::Input),
             "outputs": pick(Causality::Output),
             "protocol": {
-                "step_request": "(u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y)",
+                "step_request": "(u64 seq, f64 t, f64 dt, f64 a_x, f64 a_y) in 40 bytes (level floor), or the same then (f64 theta, f64 theta_dot, f64 theta_ddot) in 64",
                 "step_reply": "(u64 seq, f64 t_end, list<f64> outputs in the order of `outputs`)",
                 "errors": "reply error with a string",
             },

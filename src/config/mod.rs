@@ -65,6 +65,25 @@ pub struct AbsorberConfig {
     pub solver: SolverConfig,
     /// Initial container state on the track.
     pub initial: InitialConfig,
+    /// Where the track sits on the structure.
+    pub mount: MountConfig,
+}
+
+/// Where the track sits on the structure: the structure's motion is given at the mounting
+/// point O, and the track turns with the floor about O.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MountConfig {
+    /// Height h_t of the track's lowest point above O (m). Default 0.
+    pub track_height_m: f64,
+}
+
+impl Default for MountConfig {
+    fn default() -> Self {
+        MountConfig {
+            track_height_m: default_of("mount.track_height_m"),
+        }
+    }
 }
 
 /// Container geometry and mass.

@@ -163,6 +163,8 @@ settings! {
         "Initial container angle on a circular track, phi = s / L; the charge settles there, held");
     INITIAL_SPEED = real("initial.speed_m_s", 0.0, -100.0, 100.0, "m/s",
         "Initial speed of the container centre along the track");
+    TRACK_HEIGHT = real("mount.track_height_m", 0.0, -10.0, 10.0, "m",
+        "Height h_t of the track's lowest point above the mounting point O, about which the floor tilts");
 }
 
 /// The setting with this key.

@@ -104,12 +104,16 @@ fn idx(name: &str) -> usize {
 
 impl Model for AbsorberModel {
     fn step(&mut self, h: f64, values: &mut [f64], ders: &[f64]) -> Result<()> {
-        let (ix, iy) = (idx("a_x"), idx("a_y"));
+        let (ix, iy, it) = (idx("a_x"), idx("a_y"), idx("theta_ddot"));
         let input = Input {
             a_x: values[ix],
             a_y: values[iy],
             da_x: ders[ix],
             da_y: ders[iy],
+            theta: values[idx("theta")],
+            theta_dot: values[idx("theta_dot")],
+            theta_ddot: values[it],
+            dtheta_ddot: ders[it],
         };
         self.last = self.absorber.step(h, &input)?;
         self.at_rest = false;
@@ -120,19 +124,19 @@ impl Model for AbsorberModel {
     fn outputs(&self, values: &mut [f64]) {
         let a = &self.absorber;
         let o = &self.last;
-        let (f_x, f_y) = if self.at_rest {
-            // Before the first step the charge rests in the container: F = m_tot g_eff.
-            let m = a.total_mass();
-            (
-                -m * values[idx("a_x")],
-                -m * (crate::G + values[idx("a_y")]),
-            )
+        let (f_x, f_y, m_z) = if self.at_rest {
+            // Before the first step the charge rests in the container: its weight and
+            // pseudo-force m_tot (g - a) act through its centre of mass.
+            let acc = crate::V3::new(values[idx("a_x")], values[idx("a_y")], 0.0);
+            let (f, m) = a.resting_load(acc, values[idx("theta")]);
+            (f.x, f.y, m)
         } else {
-            (o.f_x_n, o.f_y_n)
+            (o.f_x_n, o.f_y_n, o.m_z_n_m)
         };
         let set = |values: &mut [f64], name: &str, x: f64| values[idx(name)] = x;
         set(values, "F_x", f_x);
         set(values, "F_y", f_y);
+        set(values, "M_z", m_z);
         let (fxi, fyi) = if self.at_rest {
             (f_x, f_y)
         } else {
@@ -151,6 +155,7 @@ impl Model for AbsorberModel {
         let p = a.momentum();
         set(values, "momentum_x", p.x);
         set(values, "momentum_y", p.y);
+        set(values, "angular_momentum_z", a.angular_momentum());
         set(values, "charge_mass", a.charge_mass());
         set(values, "grain_count", a.particles() as f64);
         set(values, "total_mass", a.total_mass());

@@ -93,7 +93,7 @@ pub struct SlaveState {
 /// The first bytes of a serialised state.
 pub const STATE_MAGIC: &[u8; 8] = b"GSASTATE";
 /// The format of serialised states: bumped whenever their layout changes, and checked.
-pub const STATE_FORMAT: u32 = 2;
+pub const STATE_FORMAT: u32 = 3;
 
 impl SlaveState {
     /// Serialises to bytes: [`STATE_MAGIC`], [`STATE_FORMAT`] (u32 little-endian), then the

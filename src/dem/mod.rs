@@ -112,13 +112,63 @@ struct OwnSum {
     d_tq: V3,
 }
 
+/// The rotation of the frame the grains are simulated in, about +z through `origin`
+/// (docs/model.md section 2). In it a grain at r with velocity v feels, per unit mass, the
+/// Euler, centrifugal and Coriolis terms -alpha e_z x (r - o) + omega^2 (r - o)_xy
+/// - 2 omega e_z x v, and its spin (relative to the frame) the terms -alpha e_z - omega e_z x w.
+/// Zero rate and acceleration (the default) is a frame that only translates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameRotation {
+    /// Angular velocity omega of the frame about +z (rad/s), at the step's midpoint.
+    pub rate: f64,
+    /// Angular acceleration alpha of the frame about +z (rad/s^2), at the step's midpoint.
+    pub accel: f64,
+    /// A point of the rotation axis, in the frame's coordinates (m).
+    pub origin: V3,
+}
+
+impl FrameRotation {
+    /// True when the frame turns or starts to.
+    pub fn is_turning(&self) -> bool {
+        self.rate != 0.0 || self.accel != 0.0
+    }
+
+    /// The position-dependent pseudo-acceleration at r: Euler plus centrifugal (m/s^2).
+    #[inline]
+    pub fn at(&self, r: V3) -> V3 {
+        let d = V3::new(r.x - self.origin.x, r.y - self.origin.y, 0.0);
+        V3::new(self.accel * d.y, -self.accel * d.x, 0.0) + d * (self.rate * self.rate)
+    }
+
+    /// Kick in the turning frame: the velocity and spin after `dt` under the acceleration `acc`
+    /// and angular acceleration `ang` of the true forces plus the uniform and position terms.
+    /// The Coriolis term (and its spin counterpart) is taken at the step's mean velocity, solved
+    /// exactly: it turns the velocity and does no work, as in the continuous equations.
+    #[inline]
+    fn kick(&self, v0: V3, w0: V3, acc: V3, ang: V3, dt: f64) -> (V3, V3) {
+        // x1 + c e_z x x1 = b  =>  x1 = (b - c e_z x b) / (1 + c^2) in the plane.
+        let turn = |x0: V3, d: V3, c: f64| {
+            let b = x0 + d * dt - V3::new(-x0.y, x0.x, 0.0) * c;
+            let k = 1.0 / (1.0 + c * c);
+            V3::new((b.x + c * b.y) * k, (b.y - c * b.x) * k, b.z)
+        };
+        let c = self.rate * dt;
+        let v1 = turn(v0, acc, c);
+        let w1 = turn(w0, ang - V3::new(0.0, 0.0, self.accel), 0.5 * c);
+        (v1, w1)
+    }
+}
+
 /// What the walls and the frame do in one step.
 #[derive(Clone, Copy, Debug)]
 pub struct StepEnv {
     /// True gravity (m/s^2), e.g. (0, -9.81, 0).
     pub gravity: V3,
-    /// Acceleration of the frame (m/s^2) at the step's midpoint; grains feel gravity - this.
+    /// Uniform acceleration of the frame (m/s^2) at the step's midpoint; grains feel
+    /// gravity - this (a turned frame also puts the turned part of gravity here).
     pub frame_accel: V3,
+    /// The frame's rotation (none by default).
+    pub rotation: FrameRotation,
     /// Wall pose at the midpoint and wall velocity at the step start.
     pub wall: WallMotion,
     /// Step (s).
@@ -135,6 +185,7 @@ impl StepEnv {
         StepEnv {
             gravity: V3::new(0.0, -crate::G, 0.0),
             frame_accel: V3::zeros(),
+            rotation: FrameRotation::default(),
             wall: WallMotion {
                 centre,
                 velocity: V3::zeros(),
@@ -166,8 +217,11 @@ pub struct StepTotals {
     pub wall_damp_force: NormalTangential<V3>,
     /// Normal and tangential dashpot parts of `wall_torque_z` (N m).
     pub wall_damp_torque_z: NormalTangential<f64>,
-    /// Work of the frame's pseudo-force -m a on the grains (J).
+    /// Work of the frame's pseudo-forces on the grains: -m a, and in a turning frame the Euler
+    /// and centrifugal terms and the Euler torque (J). Coriolis does none.
     pub frame_work: f64,
+    /// First mass moment sum m_i r_i of the grains at the step's midpoint (kg m).
+    pub mass_moment: V3,
     /// Grains touching the cylindrical wall.
     pub wall_contacts: usize,
     /// Grain-grain contacts (pairs).
@@ -223,6 +277,7 @@ impl StepTotals {
         self.wall_force += o.wall_force;
         self.wall_torque_z += o.wall_torque_z;
         self.frame_work += o.frame_work;
+        self.mass_moment += o.mass_moment;
         self.wall_contacts += o.wall_contacts;
         self.gg_contacts += o.gg_contacts;
         self.kinetic += o.kinetic;
@@ -486,6 +541,12 @@ impl<L: ContactLaw> Dem<L> {
         (0..g.len()).fold(V3::zeros(), |p, i| p + g.vel[i] * g.mass[i])
     }
 
+    /// First mass moment sum m_i r_i of the grains (kg m).
+    pub fn mass_moment(&self) -> V3 {
+        let g = &self.grains;
+        (0..g.len()).fold(V3::zeros(), |p, i| p + g.pos[i] * g.mass[i])
+    }
+
     /// Total grain mass (kg).
     pub fn mass(&self) -> f64 {
         self.grains.mass.iter().sum()
@@ -730,6 +791,8 @@ impl<L: ContactLaw> Dem<L> {
         let dt = env.dt;
         let half = 0.5 * dt;
         let g_eff = env.gravity - env.frame_accel;
+        let rot = env.rotation;
+        let turning = rot.is_turning();
         let list = &self.list;
         let slots = &self.slots;
         let active = &self.active;
@@ -801,10 +864,21 @@ impl<L: ContactLaw> Dem<L> {
                 let torque = tq + w.torque;
                 let v0 = vel[q];
                 let w0 = omg[q];
-                let v1 = v0 + force * (dt * inv_mass[i]);
-                let w1 = w0 + torque * (dt * inv_inertia[i]);
+                let (v1, w1) = if turning {
+                    let b = rot.at(pos[q]);
+                    let k = rot.kick(v0, w0, force * inv_mass[i] + b, torque * inv_inertia[i], dt);
+                    let (vm, wm) = ((v0 + k.0) * 0.5, (w0 + k.1) * 0.5);
+                    t.frame_work += (b.dot(&vm) * mi - rot.accel * wm.z * inertia[i]) * dt;
+                    k
+                } else {
+                    (
+                        v0 + force * (dt * inv_mass[i]),
+                        w0 + torque * (dt * inv_inertia[i]),
+                    )
+                };
                 let vm = (v0 + v1) * 0.5;
                 let wm = (w0 + w1) * 0.5;
+                t.mass_moment += pos[q] * mi;
                 t.grain_grain.damp_normal += d_n.dot(&vm) * dt;
                 t.grain_grain.damp_tangential += (d_t.dot(&vm) + d_tq.dot(&wm)) * dt;
                 t.grain_wall.damp_normal += w.damp_n.dot(&vm) * dt;

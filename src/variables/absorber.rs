@@ -11,6 +11,9 @@ pub mod vr {
     #![allow(missing_docs)]
     pub const A_X: u32 = 1;
     pub const A_Y: u32 = 2;
+    pub const THETA: u32 = 3;
+    pub const THETA_DOT: u32 = 4;
+    pub const THETA_DDOT: u32 = 5;
     pub const F_X: u32 = 10;
     pub const F_Y: u32 = 11;
     pub const PHI: u32 = 12;
@@ -24,6 +27,8 @@ pub mod vr {
     pub const F_Y_INST: u32 = 20;
     pub const MOMENTUM_X: u32 = 21;
     pub const MOMENTUM_Y: u32 = 22;
+    pub const M_Z: u32 = 23;
+    pub const ANGULAR_MOMENTUM: u32 = 24;
     pub const CHARGE_MASS: u32 = 30;
     pub const GRAIN_COUNT: u32 = 31;
     pub const TOTAL_MASS: u32 = 32;
@@ -53,6 +58,7 @@ pub mod vr {
     pub const WALL_RESTITUTION: u32 = 121;
     pub const SETTLE_MAX: u32 = 122;
     pub const SETTLE_SPEED: u32 = 123;
+    pub const TRACK_HEIGHT: u32 = 124;
     /// Integer.
     pub const SEED: u32 = 0;
     /// Integer.
@@ -61,6 +67,11 @@ pub mod vr {
 
 const fn with_display(mut v: Variable, d: &'static str) -> Variable {
     v.display_unit = Some(d);
+    v
+}
+
+const fn no_display(mut v: Variable) -> Variable {
+    v.display_unit = None;
     v
 }
 
@@ -83,6 +94,30 @@ pub const VARIABLES: &[Variable] = &[
         "g",
         "Absolute vertical acceleration of the structure at the track, up positive, gravity excluded (m/s2)",
     ),
+    input(
+        "theta",
+        vr::THETA,
+        0.5,
+        "rad",
+        "deg",
+        "Tilt of the structure's top at the mounting point about the cylinder axis, counter-clockwise seen from +z; 0 for a floor that stays level (rad)",
+    ),
+    no_display(input(
+        "theta_dot",
+        vr::THETA_DOT,
+        100.0,
+        "rad/s",
+        "",
+        "Rate of the tilt, d theta / dt (rad/s)",
+    )),
+    no_display(input(
+        "theta_ddot",
+        vr::THETA_DDOT,
+        1e4,
+        "rad/s2",
+        "",
+        "Angular acceleration of the tilt, held over the step (or linear through its input derivative); theta and theta_dot over the step follow from it (rad/s2)",
+    )),
     output(
         "F_x",
         vr::F_X,
@@ -165,14 +200,28 @@ pub const VARIABLES: &[Variable] = &[
         vr::MOMENTUM_X,
         "kg.m/s",
         None,
-        "Momentum of container and charge relative to the track frame, x: over a run, the sum of F_x h equals -m_tot times the integral of a_x minus its change (kg.m/s)",
+        "Momentum of container and charge relative to axes that move with the mounting point without turning, x: over a run, the sum of F_x h equals -m_tot times the integral of a_x minus its change (kg.m/s)",
     ),
     output(
         "momentum_y",
         vr::MOMENTUM_Y,
         "kg.m/s",
         None,
-        "Momentum of container and charge relative to the track frame, y (kg.m/s)",
+        "Momentum of container and charge relative to axes that move with the mounting point without turning, y (kg.m/s)",
+    ),
+    output(
+        "M_z",
+        vr::M_Z,
+        "N.m",
+        None,
+        "Moment of the absorber on the structure about the mounting point, counter-clockwise seen from +z, impulse-averaged over the last step (N.m)",
+    ),
+    output(
+        "angular_momentum_z",
+        vr::ANGULAR_MOMENTUM,
+        "kg.m2/s",
+        None,
+        "Angular momentum of container and charge about the mounting point, spins included, relative to axes that move with it without turning (kg.m2/s)",
     ),
     calculated(
         "charge_mass",
@@ -234,6 +283,7 @@ pub const VARIABLES: &[Variable] = &[
     setting("wall_restitution", vr::WALL_RESTITUTION, &settings::WALL_RESTITUTION),
     setting("settle_max_time", vr::SETTLE_MAX, &settings::SETTLE_MAX),
     setting("settle_speed", vr::SETTLE_SPEED, &settings::SETTLE_SPEED),
+    setting("track_height", vr::TRACK_HEIGHT, &settings::TRACK_HEIGHT),
     setting("seed", vr::SEED, &settings::SEED),
     setting("threads", vr::THREADS, &settings::THREADS),
 ];

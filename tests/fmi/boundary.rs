@@ -92,6 +92,50 @@ fn packaged_absorber_matches_the_library_bit_for_bit() {
 }
 
 #[test]
+fn a_tilting_floor_through_the_fmu_matches_the_library_bit_for_bit() {
+    let mut a = Absorber::new(&small_config()).unwrap();
+    // At rest on a tilted floor (the tilt set before initialisation ends) the moment is the
+    // weight's, through the centre of mass.
+    let mut set = SMALL.to_vec();
+    set.push(("theta", 0.05));
+    let mut i = started(absorber_fmu(), "tilt", &set);
+    let at_rest = i.get_by_name("M_z").unwrap();
+    let (f0, m0) = a.resting_load(gsa::V3::zeros(), 0.05);
+    assert_eq!(at_rest.to_bits(), m0.to_bits(), "{at_rest} vs {m0}");
+    assert_eq!(i.get_by_name("F_y").unwrap().to_bits(), f0.y.to_bits());
+    let names = ["a_x", "theta", "theta_dot", "theta_ddot"];
+    let ins: Vec<u32> = names.iter().map(|n| i.vr(n).unwrap()).collect();
+    let outs: Vec<u32> = ["F_x", "F_y", "M_z"].iter().map(|n| i.vr(n).unwrap()).collect();
+    let (h, w) = (1e-3, 2.0 * std::f64::consts::PI * 0.6);
+    for k in 0..100 {
+        let t = k as f64 * h;
+        let (sn, cs) = (w * t).sin_cos();
+        let inp = gsa::absorber::Input {
+            a_x: 0.5 * cs,
+            theta: 0.1 * sn,
+            theta_dot: 0.1 * w * cs,
+            theta_ddot: -0.1 * w * w * sn,
+            ..Default::default()
+        };
+        i.set_real(&ins, &[inp.a_x, inp.theta, inp.theta_dot, inp.theta_ddot])
+            .unwrap();
+        i.do_step(t, h).unwrap();
+        let got = i.get_real(&outs).unwrap();
+        let o = a.step(h, &inp).unwrap();
+        assert_eq!(
+            bits(&got),
+            bits(&[o.f_x_n, o.f_y_n, o.m_z_n_m]),
+            "step {k}"
+        );
+    }
+    assert!(a.state().s.abs() > 1e-5, "the tilt moved the container");
+    // A tilt beyond the frame's range is refused by name, and the instance steps on.
+    i.set_by_name("theta", 0.9).unwrap_err();
+    i.set_by_name("theta", 0.0).unwrap();
+    i.do_step(0.1, h).unwrap();
+}
+
+#[test]
 fn shear_building_fmu_matches_the_library_structure_bit_for_bit() {
     let mut i = started(
         building_fmu(),

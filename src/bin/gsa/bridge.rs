@@ -139,6 +139,7 @@ pub fn bench(steps: usize, python: Option<PathBuf>) -> Result<()> {
         dt: h,
         a_x: 0.0,
         a_y: 0.0,
+        ..StepRequest::default()
     })?;
     t += h;
     let mut rtt = Vec::with_capacity(steps);
@@ -151,6 +152,7 @@ pub fn bench(steps: usize, python: Option<PathBuf>) -> Result<()> {
             dt: h,
             a_x: 0.1,
             a_y: 0.0,
+            ..StepRequest::default()
         })?;
         rtt.push(t0.elapsed().as_secs_f64());
         t = r.t_end;
