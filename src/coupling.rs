@@ -1,6 +1,7 @@
 //! In-process co-simulation of a structure and the absorber: once per communication step they
-//! exchange the absolute floor acceleration and the step-averaged force, exactly the exchange
-//! the FMU offers to an FMI master.
+//! exchange the absolute floor acceleration (and, where the floor tilts, its tilt and rates)
+//! and the step-averaged force (and moment), exactly the exchange the FMU offers to an FMI
+//! master.
 //!
 //! Per step [t, t + dt]: the absorber gets the floor's absolute acceleration at t (under the
 //! force of the previous step) and returns the impulse-averaged force over the step; the
@@ -20,6 +21,8 @@ pub struct Sample {
     pub floor_displacement_m: f64,
     /// Absorber floor absolute acceleration (m/s^2).
     pub floor_acceleration_m_s2: f64,
+    /// Absorber floor tilt about +z (rad); 0 where the floor stays level.
+    pub floor_tilt_rad: f64,
     /// Ground acceleration (m/s^2).
     pub ground_acceleration_m_s2: f64,
     /// Absorber output over the step ending at `t_s` (zeros without an absorber).
@@ -38,13 +41,21 @@ pub fn run(
     mut observe: impl FnMut(&Sample, &Structure) -> bool,
 ) -> Result<()> {
     let steps = (duration / dt).round() as u64;
-    let mut f = 0.0;
+    let (mut f, mut m_z) = (0.0, 0.0);
+    if let Some(a) = absorber.as_deref()
+        && structure.tilts()
+    {
+        // The absorber's weight loads a tilting floor with its moment from the first instant.
+        let acc = crate::V3::new(structure.floor_acceleration(0.0), 0.0, 0.0);
+        m_z = a.resting_load(acc, structure.floor_tilt()).1;
+    }
     let mut t = structure.state().time_s;
     // The absorber at rest pushes -m_tot a on the floor from the first instant.
     let first = Sample {
         t_s: t,
         floor_displacement_m: structure.floor_displacement(),
         floor_acceleration_m_s2: structure.floor_acceleration(0.0),
+        floor_tilt_rad: structure.floor_tilt(),
         ground_acceleration_m_s2: ground(t),
         absorber: Output::default(),
     };
@@ -54,25 +65,29 @@ pub fn run(
     let t0 = t;
     for k in 0..steps {
         let (ag0, ag1) = (ground(t), ground(t0 + (k + 1) as f64 * dt));
-        let a_floor = structure.floor_acceleration(f);
+        let mount = structure.mount(f, m_z);
         let out = match absorber.as_deref_mut() {
             Some(a) => a.step(
                 dt,
                 &Input {
-                    a_x: a_floor,
+                    a_x: mount.a_x,
+                    theta: mount.theta,
+                    theta_dot: mount.theta_dot,
+                    theta_ddot: mount.theta_ddot,
                     ..Input::default()
                 },
             )?,
             None => Output::default(),
         };
-        f = out.f_x_n;
-        structure.step(dt, ag0, ag1, f);
+        (f, m_z) = (out.f_x_n, out.m_z_n_m);
+        structure.step_loaded(dt, ag0, ag1, f, m_z);
         // From the step count, not a running sum: the same instants as any FMI master's.
         t = t0 + (k + 1) as f64 * dt;
         let s = Sample {
             t_s: t,
             floor_displacement_m: structure.floor_displacement(),
-            floor_acceleration_m_s2: structure.floor_acceleration(f),
+            floor_acceleration_m_s2: structure.mount(f, m_z).a_x,
+            floor_tilt_rad: structure.floor_tilt(),
             ground_acceleration_m_s2: ag1,
             absorber: out,
         };

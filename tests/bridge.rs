@@ -796,8 +796,9 @@ fn hostile_payloads_are_refused_and_leave_bridge_and_instance_untouched() {
             cat(&[&seq1, &leb128(40), &good_state[..40]]),
             "state not restored",
         ),
-        ("step", "41 bytes", vec![0; 41], "1 trailing bytes"),
-        ("step", "39 bytes", vec![0; 39], "needs 8 bytes"),
+        ("step", "41 bytes", vec![0; 41], "(41 bytes)"),
+        ("step", "39 bytes", vec![0; 39], "(39 bytes)"),
+        ("step", "65 bytes", vec![0; 65], "(65 bytes)"),
     ];
     for (what, label, payload, needle) in cases {
         let e = c.raw(what, Some(payload)).unwrap_err().to_string();

@@ -72,16 +72,22 @@ fn the_main_command_demo_writes_its_plot_series_and_summary() {
     let d = out_dir("demo");
     gsa(&["demo", "--duration", "0.3", "--out", "demo"], &d);
     let d = d.join("demo");
-    check_chart(&d, "decay", "structure displacement (m)");
-    for f in ["decay_empty.csv", "decay_sand.csv"] {
+    check_chart(&d, "decay", "strip tip displacement (m)");
+    for f in ["decay_empty.csv", "decay_sand.csv", "decay_sand_sdof.csv"] {
         check_csv(&d.join(f), "t_s,floor_displacement_m", 250);
     }
     let v = check_json(
         &d.join("summary.json"),
-        &["/empty/peaks_m", "/sand/particles"],
+        &["/empty/peaks_m", "/sand/particles", "/sand_sdof/particles", "/tip_mass_kg"],
     );
+    // The weighed 7 g charge (a 20 mm slice of it) on the tilting strip and on the SDOF one.
     assert!(v["sand"]["particles"].as_u64().unwrap() > 100);
+    assert_eq!(v["sand"]["particles"], v["sand_sdof"]["particles"]);
+    assert!((v["sand"]["absorber_mass_kg"].as_f64().unwrap() - 0.107).abs() < 1e-3);
     assert_eq!(v["empty"]["particles"].as_u64().unwrap(), 0);
+    // The tip mass puts the strip with the empty absorber at 0.585 Hz: about 10.2 kg.
+    let tip = v["tip_mass_kg"].as_f64().unwrap();
+    assert!((9.5..11.0).contains(&tip), "tip mass {tip}");
 }
 
 #[test]

@@ -128,6 +128,19 @@ fn shipped_example_configurations_parse_and_validate() {
     );
     assert!((5000..8000).contains(&charge), "{charge} grains");
     // The weighed 7 g charge: less than half of that.
+    // The reconstructed rig: the strip as a tilting beam at 0.585 Hz with the empty absorber.
+    let rig = parse_toml::<DecayJob>(&read("lab_cantilever_7g.toml")).unwrap();
+    rig.absorber.validate().unwrap();
+    let gsa::config::StructureConfig::Cantilever(b) = &rig.structure else {
+        panic!("lab_cantilever_7g.toml is a cantilever")
+    };
+    assert!(b.tilt);
+    let s = gsa::structure::Structure::carrying(&rig.structure, 0.1).unwrap();
+    assert!((s.frequencies_hz()[0] - 0.585).abs() < 5e-4, "{}", s.frequencies_hz()[0]);
+    for (name, cases) in [("study_lab_tilt.toml", 12), ("study_lab_level.toml", 4)] {
+        let st: gsa::study::sweep::StudyConfig = parse_toml(&read(name)).unwrap();
+        assert_eq!(st.cases().unwrap().len(), cases, "{name}");
+    }
     let weighed = parse_toml::<DecayJob>(&read("lab_prototype_weighed_1pct.toml")).unwrap();
     weighed.absorber.validate().unwrap();
     let grains = gsa::absorber::charge::grain_count(&weighed.absorber);

@@ -132,3 +132,198 @@ fn el_centro_sdof_peaks_match_chopra() {
         );
     }
 }
+
+fn strip(tip: f64, elements: usize) -> gsa::config::CantileverConfig {
+    gsa::config::CantileverConfig {
+        tip_mass_kg: tip,
+        tip_rotary_inertia_kg_m2: 0.0,
+        elements,
+        damping: DampingConfig::Modal { ratio: 0.0 },
+        ..Default::default()
+    }
+}
+
+#[test]
+fn cantilever_tip_load_gives_the_beam_formulas_and_the_tip_tilts_by_1_5_x_over_l() {
+    let b = strip(1.0, 6);
+    let s = Structure::new(&StructureConfig::Cantilever(b.clone())).unwrap();
+    let ei = gsa::structure::beam::bending_stiffness(&b);
+    assert!(rel(ei, 2.0e11 * 0.05 * 0.003f64.powi(3) / 12.0) < 1e-12);
+    // Static tip load: K x = e_tip F (Hermite elements are exact for it).
+    let k = s.stiffness_matrix().clone();
+    let n = k.nrows();
+    let mut f = nalgebra::DVector::zeros(n);
+    f[n - 2] = 1.0;
+    let x = k.lu().solve(&f).unwrap();
+    let l = b.length_m;
+    assert!(rel(x[n - 2], l.powi(3) / (3.0 * ei)) < 1e-9, "tip sway {}", x[n - 2]);
+    assert!(rel(x[n - 1], l * l / (2.0 * ei)) < 1e-9, "tip slope {}", x[n - 1]);
+    // The floor's tilt is -slope: -1.5 x / L, as for the lab strip (0.125 rad at 65 mm).
+    assert!(rel(-x[n - 1] / x[n - 2], -1.5 / l) < 1e-9);
+    assert!(rel(gsa::structure::beam::tip_stiffness(&b), 142.0) < 0.01);
+}
+
+/// beta L of the first mode of a clamped beam with a tip mass ratio `r` = M_tip / (rho A L):
+/// the root of 1 + cos cosh + r bL (cos sinh - sin cosh) = 0 below 1.8751.
+fn first_root(r: f64) -> f64 {
+    let f = |b: f64| 1.0 + b.cos() * b.cosh() + r * b * (b.cos() * b.sinh() - b.sin() * b.cosh());
+    let (mut lo, mut hi) = (1e-6, 1.8751041);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(lo) * f(mid) <= 0.0 {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn cantilever_frequencies_match_the_analytic_beam_with_and_without_tip_mass() {
+    for tip in [0.0, 0.5, 10.2] {
+        let b = strip(tip, 10);
+        let s = Structure::new(&StructureConfig::Cantilever(b.clone())).unwrap();
+        let rho_a = b.density_kg_m3 * b.width_m * b.thickness_m;
+        let bl = first_root(tip / (rho_a * b.length_m));
+        let ei = gsa::structure::beam::bending_stiffness(&b);
+        let f = bl * bl / b.length_m.powi(2) * (ei / rho_a).sqrt() / (2.0 * std::f64::consts::PI);
+        let got = s.frequencies_hz()[0];
+        assert!(rel(got, f) < 1e-4, "tip {tip} kg: {got} Hz vs {f} Hz");
+    }
+    // The lab strip's default tip mass puts it at 0.585 Hz with the empty 0.1 kg absorber.
+    let b = gsa::config::CantileverConfig::default();
+    let tip = gsa::structure::beam::tip_mass_for(&b, 0.585, 0.1).unwrap();
+    assert!((tip - b.tip_mass_kg).abs() < 0.05, "tip mass {tip} kg");
+    let tuned = gsa::config::CantileverConfig {
+        tip_mass_kg: tip,
+        ..b
+    };
+    let s = Structure::carrying(&StructureConfig::Cantilever(tuned), 0.1).unwrap();
+    assert!(rel(s.frequencies_hz()[0], 0.585) < 1e-9);
+}
+
+#[test]
+fn general_matrices_reproduce_the_shear_building_and_refuse_bad_input() {
+    let shear = StructureConfig::ShearBuilding {
+        masses_kg: vec![2.0, 1.5],
+        stiffnesses_n_m: vec![3000.0, 2000.0],
+        damping: DampingConfig::Modal { ratio: 0.02 },
+        absorber_floor: None,
+    };
+    let mats = StructureConfig::Matrices(gsa::config::MatricesConfig {
+        mass: vec![vec![2.0, 0.0], vec![0.0, 1.5]],
+        stiffness: vec![vec![5000.0, -2000.0], vec![-2000.0, 2000.0]],
+        damping: None,
+        damping_rule: DampingConfig::Modal { ratio: 0.02 },
+        ground_influence: None,
+        sway_dof: 2,
+        tilt_dof: None,
+    });
+    let (mut a, mut b) = (Structure::new(&shear).unwrap(), Structure::new(&mats).unwrap());
+    a.set_initial_displacement(0.01);
+    b.set_initial_displacement(0.01);
+    for k in 0..500 {
+        let ag = (k as f64 * 0.01).sin();
+        a.step(1e-2, ag, ag, 0.3);
+        b.step(1e-2, ag, ag, 0.3);
+    }
+    assert_eq!(a.state(), b.state());
+    let bad = |edit: &dyn Fn(&mut gsa::config::MatricesConfig), field: &str| {
+        let StructureConfig::Matrices(mut m) = mats.clone() else { unreachable!() };
+        edit(&mut m);
+        let e = Structure::new(&StructureConfig::Matrices(m)).unwrap_err().to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    };
+    bad(&|m| m.mass[0][1] = 1.0, "structure.mass[0][1]");
+    bad(&|m| m.stiffness[1][1] = f64::NAN, "structure.stiffness[1][1]");
+    bad(&|m| m.mass[1][1] = -1.0, "structure.mass");
+    bad(&|m| m.stiffness = vec![vec![0.0; 2]; 2], "structure.stiffness");
+    bad(&|m| m.sway_dof = 3, "structure.sway_dof");
+    bad(&|m| m.tilt_dof = Some(2), "structure.tilt_dof");
+    bad(&|m| m.mass.pop().map(|_| ()).unwrap_or(()), "structure.mass");
+    let zero = StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        length_m: 0.0,
+        ..Default::default()
+    });
+    let e = Structure::new(&zero).unwrap_err().to_string();
+    assert!(e.contains("structure.length_m"), "{e}");
+    let none = StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        elements: 0,
+        ..Default::default()
+    });
+    let e = Structure::new(&none).unwrap_err().to_string();
+    assert!(e.contains("structure.elements"), "{e}");
+}
+
+/// The empty container on the tilting strip, against the linear two-mode model: the strip's
+/// first mode (modal mass M1, stiffness K1 at the tip, tip tilt theta = psi q) and the
+/// container's arc length s, with H0 = h_t + R_o the height of its centre above the tip:
+///   x_c = (1 - H0 psi) q + s,  spin = psi q' - s'/R_o,
+///   V = K1 q^2 / 2 + m_c g (psi q s + s^2 / 2L - H0 psi^2 q^2 / 2).
+/// Started in either mode, the coupled run swings at that mode's frequency; without the tilt
+/// it would swing elsewhere.
+#[test]
+fn coupled_cantilever_swings_at_the_two_mode_frequencies_of_the_tilting_model() {
+    use gsa::absorber::Absorber;
+    let g = gsa::G;
+    let (r_t, h) = (0.6, 0.05);
+    let mut ac = gsa::config::AbsorberConfig::default();
+    ac.charge.fill_level = Some(0.0);
+    ac.track = gsa::config::TrackConfig::Circular {
+        radius_m: r_t,
+        rolling_loss_n_s_m: 0.0,
+    };
+    ac.mount.track_height_m = h;
+    let cc = ac.container.clone();
+    let (m_c, r_o, i_c) = (cc.mass_kg, cc.outer_radius_m, cc.polar_moment());
+    let (m_eff, l, h0) = (cc.effective_mass(), r_t - r_o, h + r_o);
+    let cfg = StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        tip_rotary_inertia_kg_m2: 0.02,
+        ..strip(10.2, 8)
+    });
+    let bare = Structure::new(&cfg).unwrap();
+    let (m1, k1) = bare.first_mode_at_floor();
+    let phi = bare.mode_shapes();
+    let n = phi.nrows();
+    let psi = -phi[(n - 1, 0)] / phi[(n - 2, 0)];
+    let mm = [
+        [m1 + m_c * (1.0 - h0 * psi).powi(2) + i_c * psi * psi, m_c * (1.0 - h0 * psi) - i_c * psi / r_o],
+        [m_c * (1.0 - h0 * psi) - i_c * psi / r_o, m_eff],
+    ];
+    let kk = [
+        [k1 - m_c * g * psi * psi * h0, m_c * g * psi],
+        [m_c * g * psi, m_c * g / l],
+    ];
+    let eig = |mm: [[f64; 2]; 2], kk: [[f64; 2]; 2]| {
+        let a = mm[0][0] * mm[1][1] - mm[0][1] * mm[1][0];
+        let b = -(kk[0][0] * mm[1][1] + kk[1][1] * mm[0][0] - 2.0 * kk[0][1] * mm[0][1]);
+        let c = kk[0][0] * kk[1][1] - kk[0][1] * kk[1][0];
+        let d = (b * b - 4.0 * a * c).sqrt();
+        [(-b - d) / (2.0 * a), (-b + d) / (2.0 * a)]
+    };
+    let level = eig([[m1 + m_c, m_c], [m_c, m_eff]], [[k1, 0.0], [0.0, m_c * g / l]]);
+    for (i, lambda) in eig(mm, kk).into_iter().enumerate() {
+        // s / q in this mode, from the first row of (K - lambda M) (q, s) = 0.
+        let ratio = -(kk[0][0] - lambda * mm[0][0]) / (kk[0][1] - lambda * mm[0][1]);
+        let x0 = 2e-3;
+        let mut c = ac.clone();
+        c.initial.angle_rad = ratio * x0 / l;
+        let mut a = Absorber::new(&c).unwrap();
+        let mut s = Structure::new(&cfg).unwrap();
+        s.set_initial_displacement(x0);
+        let (mut t, mut x) = (Vec::new(), Vec::new());
+        gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, 1e-3, 30.0, |smp, _| {
+            t.push(smp.t_s);
+            x.push(smp.floor_displacement_m);
+            true
+        })
+        .unwrap();
+        let f = gsa::analysis::zero_crossing_frequency(&t, &x).unwrap();
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let (expected, flat) = (lambda.sqrt() / two_pi, level[i].sqrt() / two_pi);
+        eprintln!("mode {i}: coupled run {f:.5} Hz, two-mode model {expected:.5} Hz, level floor {flat:.5} Hz");
+        assert!(rel(f, expected) < 0.005, "mode {i}: {f} Hz vs {expected} Hz (level floor {flat} Hz)");
+        assert!(rel(flat, expected) > 0.02, "mode {i}: the tilt must matter: {flat} vs {expected}");
+    }
+}

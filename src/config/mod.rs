@@ -587,6 +587,93 @@ pub enum StructureConfig {
         #[serde(default)]
         absorber_floor: Option<usize>,
     },
+    /// A vertical cantilever clamped at its foot: Euler-Bernoulli beam elements (cubic
+    /// Hermite, consistent mass) of a uniform rectangular strip, a tip mass with its rotary
+    /// inertia; the absorber sits at the tip, which sways and tilts.
+    Cantilever(CantileverConfig),
+    /// A general linear structure from its matrices M, K (and C, or a damping rule), with a
+    /// chosen pair of degrees of freedom carrying the absorber: one that sways (x, m) and,
+    /// optionally, one that tilts (theta about +z, rad).
+    Matrices(MatricesConfig),
+}
+
+/// A vertical cantilevered strip (docs/model.md section 8). SI units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CantileverConfig {
+    /// Free length L_s from the clamp to the tip (m). Default 0.780.
+    pub length_m: f64,
+    /// Width b of the strip (m). Default 0.050.
+    pub width_m: f64,
+    /// Thickness t in the sway direction (m). Default 0.003.
+    pub thickness_m: f64,
+    /// Young's modulus E (Pa). Default 2.0e11 (mild steel).
+    pub youngs_modulus_pa: f64,
+    /// Density of the strip (kg/m^3). Default 7850.
+    pub density_kg_m3: f64,
+    /// Number of beam elements. Default 8.
+    pub elements: usize,
+    /// Mass at the tip: the platform, the track, and whatever else is not the absorber (kg).
+    /// Default 10.138 (the lab strip at 0.585 Hz with the empty 0.1 kg absorber on it).
+    pub tip_mass_kg: f64,
+    /// Rotary inertia of the tip mass about the tip, z axis (kg m^2). Default 0.02 (a 10 kg
+    /// platform about 0.15 m across; the thesis does not give it). It must be well above the
+    /// absorber's own rotary inertia about the tip: the exchange is explicit, one step apart,
+    /// and a lighter tip rotation would be driven unstable by the absorber's inertia.
+    pub tip_rotary_inertia_kg_m2: f64,
+    /// Damping. Default: modal, 0.001 in every mode.
+    pub damping: DampingConfig,
+    /// Whether the tip's rotation is exchanged with the absorber (its tilt in, its moment
+    /// out). false: the absorber sees a level floor (the shear-building idealisation).
+    /// Default true.
+    pub tilt: bool,
+}
+
+impl Default for CantileverConfig {
+    fn default() -> Self {
+        CantileverConfig {
+            length_m: 0.78,
+            width_m: 0.05,
+            thickness_m: 0.003,
+            youngs_modulus_pa: 2.0e11,
+            density_kg_m3: 7850.0,
+            elements: 8,
+            tip_mass_kg: 10.138,
+            tip_rotary_inertia_kg_m2: 0.02,
+            damping: DampingConfig::Modal { ratio: 0.001 },
+            tilt: true,
+        }
+    }
+}
+
+/// A general linear structure M x'' + C x' + K x = -M r a_g + loads. SI units: rows of
+/// degrees of freedom in metres or radians, masses in kg (kg m^2 for rotations).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatricesConfig {
+    /// Mass matrix, rows (symmetric, positive definite).
+    pub mass: Vec<Vec<f64>>,
+    /// Stiffness matrix, rows (symmetric, positive definite once supported).
+    pub stiffness: Vec<Vec<f64>>,
+    /// Damping matrix, rows; absent: `damping_rule`.
+    #[serde(default)]
+    pub damping: Option<Vec<Vec<f64>>>,
+    /// Damping rule when no matrix is given. Default: modal, 0.02.
+    #[serde(default = "default_damping_rule")]
+    pub damping_rule: DampingConfig,
+    /// Ground influence vector r: 1 for a degree of freedom that moves with horizontal ground
+    /// motion, 0 for one that does not (rotations). Default: all 1.
+    #[serde(default)]
+    pub ground_influence: Option<Vec<f64>>,
+    /// Degree of freedom (1-based) that carries the absorber's horizontal force.
+    pub sway_dof: usize,
+    /// Degree of freedom (1-based) of the absorber floor's rotation about +z, if it tilts.
+    #[serde(default)]
+    pub tilt_dof: Option<usize>,
+}
+
+fn default_damping_rule() -> DampingConfig {
+    DampingConfig::Modal { ratio: 0.02 }
 }
 
 impl Default for StructureConfig {
@@ -601,6 +688,20 @@ impl Default for StructureConfig {
 }
 
 impl StructureConfig {
+    /// The configured damping ratio (the same in every mode for modal damping, in the two
+    /// chosen modes for Rayleigh); None for a given damping matrix.
+    pub fn damping_ratio(&self) -> Option<f64> {
+        let rule = |d: &DampingConfig| match d {
+            DampingConfig::Modal { ratio } | DampingConfig::Rayleigh { ratio, .. } => *ratio,
+        };
+        match self {
+            StructureConfig::Sdof { damping_ratio, .. } => Some(*damping_ratio),
+            StructureConfig::ShearBuilding { damping, .. } => Some(rule(damping)),
+            StructureConfig::Cantilever(b) => Some(rule(&b.damping)),
+            StructureConfig::Matrices(m) => m.damping.is_none().then(|| rule(&m.damping_rule)),
+        }
+    }
+
     /// Checks every field; the error names the first one out of range.
     pub fn validate(&self) -> R {
         match self {
@@ -677,7 +778,116 @@ impl StructureConfig {
                     ));
                 }
             }
+            StructureConfig::Cantilever(b) => {
+                let lim = |f: &str, x: f64, lo: f64, hi: f64, unit: &str| {
+                    finite(f, x)?;
+                    if x > lo && x <= hi {
+                        Ok(())
+                    } else {
+                        Err(ConfigError::new(f, x, format!("must be in ({lo:e}, {hi:e}] {unit}")))
+                    }
+                };
+                lim("structure.length_m", b.length_m, 0.0, 1e3, "m")?;
+                lim("structure.width_m", b.width_m, 0.0, 100.0, "m")?;
+                lim("structure.thickness_m", b.thickness_m, 0.0, 100.0, "m")?;
+                lim("structure.youngs_modulus_pa", b.youngs_modulus_pa, 0.0, 1e13, "Pa")?;
+                lim("structure.density_kg_m3", b.density_kg_m3, 0.0, 1e5, "kg/m^3")?;
+                if b.elements < 1 || b.elements > 200 {
+                    return Err(ConfigError::new(
+                        "structure.elements",
+                        b.elements,
+                        "must be a whole number in [1, 200]",
+                    ));
+                }
+                within("structure.tip_mass_kg", b.tip_mass_kg, 0.0, 1e9, "[0, 1e9] kg")?;
+                within(
+                    "structure.tip_rotary_inertia_kg_m2",
+                    b.tip_rotary_inertia_kg_m2,
+                    0.0,
+                    1e9,
+                    "[0, 1e9] kg m^2",
+                )?;
+                check_damping(&b.damping, 2 * b.elements)?;
+            }
+            StructureConfig::Matrices(m) => {
+                let n = m.mass.len();
+                if n == 0 || n > 400 {
+                    return Err(ConfigError::new("structure.mass", n, "must have 1 to 400 rows"));
+                }
+                let square = |f: &str, a: &Vec<Vec<f64>>| -> R {
+                    if a.len() != n || a.iter().any(|r| r.len() != n) {
+                        return Err(ConfigError::new(f, a.len(), format!("must be {n} x {n}")));
+                    }
+                    for (i, r) in a.iter().enumerate() {
+                        for (j, x) in r.iter().enumerate() {
+                            finite(&format!("{f}[{i}][{j}]"), *x)?;
+                            let t = a[j][i];
+                            if (x - t).abs() > 1e-9 * (x.abs() + t.abs()) {
+                                return Err(ConfigError::new(
+                                    format!("{f}[{i}][{j}]"),
+                                    x,
+                                    format!("must equal {f}[{j}][{i}] = {t} (symmetric)"),
+                                ));
+                            }
+                        }
+                    }
+                    Ok(())
+                };
+                square("structure.mass", &m.mass)?;
+                square("structure.stiffness", &m.stiffness)?;
+                if let Some(c) = &m.damping {
+                    square("structure.damping", c)?;
+                } else {
+                    check_damping(&m.damping_rule, n)?;
+                }
+                if let Some(r) = &m.ground_influence {
+                    if r.len() != n {
+                        return Err(ConfigError::new(
+                            "structure.ground_influence",
+                            r.len(),
+                            format!("must list {n} entries"),
+                        ));
+                    }
+                    for (i, x) in r.iter().enumerate() {
+                        finite(&format!("structure.ground_influence[{i}]"), *x)?;
+                    }
+                }
+                for (f, d) in [("structure.sway_dof", Some(m.sway_dof)), ("structure.tilt_dof", m.tilt_dof)] {
+                    if let Some(d) = d
+                        && (d < 1 || d > n)
+                    {
+                        return Err(ConfigError::new(f, d, format!("must be in [1, {n}]")));
+                    }
+                }
+                if m.tilt_dof == Some(m.sway_dof) {
+                    return Err(ConfigError::new(
+                        "structure.tilt_dof",
+                        m.sway_dof,
+                        "must differ from structure.sway_dof",
+                    ));
+                }
+            }
         }
         Ok(())
+    }
+}
+
+/// Checks a damping rule for a structure of `n` modes.
+fn check_damping(d: &DampingConfig, n: usize) -> R {
+    match d {
+        DampingConfig::Modal { ratio } => {
+            within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")
+        }
+        DampingConfig::Rayleigh { ratio, modes } => {
+            within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?;
+            if modes[0] < 1 || modes[1] < 1 || modes[0] > n || modes[1] > n || modes[0] == modes[1] {
+                return Err(ConfigError::new(
+                    "structure.damping.modes",
+                    format!("{modes:?}"),
+                    "must be two different modes, numbered from 1",
+                ));
+            }
+            Ok(())
+        }
     }
 }

@@ -10,10 +10,12 @@
 
 mod absorber;
 mod building;
+mod cantilever;
 
 pub use absorber::config as absorber_config;
 pub use absorber::parameters_from_config as absorber_parameters;
 pub use building::config as building_config;
+pub use cantilever::config as cantilever_config;
 
 use crate::error::{Error, Result};
 use crate::variables::{Causality, ModelInfo, models};
@@ -41,6 +43,7 @@ fn builder(info: &ModelInfo) -> (Build, Restore) {
     match info.identifier {
         "GranularAbsorber" => (absorber::build, absorber::restore),
         "ShearBuilding" => (building::build, building::restore),
+        "Cantilever" => (cantilever::build, cantilever::restore),
         other => unreachable!("no model behind table {other}"),
     }
 }

@@ -94,6 +94,7 @@ impl CoupledSeries {
             "floor_displacement_m",
             "floor_acceleration_m_s2",
             "ground_acceleration_m_s2",
+            "floor_tilt_rad",
         ];
         h.extend_from_slice(&ABSORBER_COLUMNS[1..]);
         h
@@ -106,6 +107,7 @@ impl CoupledSeries {
                 s.floor_displacement_m,
                 s.floor_acceleration_m_s2,
                 s.ground_acceleration_m_s2,
+                s.floor_tilt_rad,
             ];
             r.extend_from_slice(&absorber_row(&s.absorber)[1..]);
             r

@@ -5,12 +5,14 @@
 pub mod bench;
 mod decay;
 mod drum;
+mod lab;
 pub mod output;
 mod rolldown;
 mod run;
 
 pub use decay::*;
 pub use drum::*;
+pub use lab::*;
 pub use rolldown::*;
 pub use run::*;
 
@@ -113,7 +115,7 @@ fn positive(field: &str, x: f64) -> Result<()> {
 }
 
 /// Column names of an absorber time series.
-pub const ABSORBER_COLUMNS: [&str; 12] = [
+pub const ABSORBER_COLUMNS: [&str; 13] = [
     "t_s",
     "f_x_n",
     "f_y_n",
@@ -126,6 +128,7 @@ pub const ABSORBER_COLUMNS: [&str; 12] = [
     "charge_kinetic_j",
     "dissipated_j",
     "wall_contact_fraction",
+    "m_z_n_m",
 ];
 
 /// One absorber output as a CSV row in `ABSORBER_COLUMNS` order.
@@ -143,6 +146,7 @@ pub fn absorber_row(o: &Output) -> Vec<f64> {
         o.charge_kinetic_j,
         o.dissipated_j,
         o.wall_contact_fraction,
+        o.m_z_n_m,
     ]
 }
 

@@ -1,12 +1,18 @@
-//! Linear structures that carry the absorber: an SDOF oscillator and an n-storey shear
-//! building, driven by ground acceleration and by the absorber's force at one floor.
+//! Linear structures that carry the absorber: an SDOF oscillator, an n-storey shear building,
+//! a cantilever of beam elements whose tip sways and tilts ([`beam`]), and a general linear
+//! model from its matrices; driven by ground acceleration and by the absorber's force (and,
+//! where the absorber floor tilts, its moment).
 //!
-//! Equations (floor displacements x relative to the ground, m):
-//!   M x'' + C x' + K x = -M 1 a_g(t) + e_f F(t)
+//! Equations (displacements x of the degrees of freedom relative to the ground, m or rad):
+//!   M x'' + C x' + K x = -M r a_g(t) + e_f F(t) + s e_t M_z(t)
+//! with r the ground influence vector (1 on sways), e_f the sway that carries the absorber,
+//! e_t its floor's rotation (s = +1 for a rotation about +z, -1 for a beam slope dw/dy),
 //! stepped exactly (matrix exponential of the state-space system) for a ground acceleration
-//! linear over the step and an absorber force constant over the step, which is exactly the
-//! step-averaged force the absorber returns. No period error, no numerical damping.
-//! The absolute acceleration of floor f is (M^-1 (-C x' - K x + e_f F))_f. SI units.
+//! linear over the step and an absorber force and moment constant over the step, which is
+//! exactly the step-averaged load the absorber returns. No period error, no numerical damping.
+//! The absolute acceleration of a sway is (M^-1 (-C x' - K x + loads)) there. SI units.
+
+pub mod beam;
 
 use crate::config::{DampingConfig, StructureConfig};
 use crate::error::Result;
@@ -18,9 +24,10 @@ use serde::{Deserialize, Serialize};
 pub struct StructureState {
     /// Time (s).
     pub time_s: f64,
-    /// Floor displacements relative to the ground (m).
+    /// Displacements of the degrees of freedom relative to the ground (m, or rad for
+    /// rotations); floors for a building.
     pub x: Vec<f64>,
-    /// Floor velocities relative to the ground (m/s).
+    /// Their velocities (m/s, rad/s).
     pub v: Vec<f64>,
 }
 
@@ -35,6 +42,20 @@ pub struct AttachedTmd {
     pub stiffness_n_m: f64,
     /// Dashpot to the floor (N s/m).
     pub damping_n_s_m: f64,
+}
+
+/// The motion of the absorber floor, as the absorber takes it (docs/model.md section 2).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Mount {
+    /// Absolute horizontal acceleration (m/s^2).
+    pub a_x: f64,
+    /// Tilt about +z (rad), its rate (rad/s) and angular acceleration (rad/s^2); zero for a
+    /// floor that stays level or when the tilt is not exchanged.
+    pub theta: f64,
+    /// d theta / dt (rad/s).
+    pub theta_dot: f64,
+    /// d^2 theta / dt^2 (rad/s^2).
+    pub theta_ddot: f64,
 }
 
 /// The exact discrete-time system for one step size: z' = phi z + g0 u0 + g1 (u1 - u0).
@@ -54,15 +75,49 @@ pub struct Structure {
     k: DMatrix<f64>,
     m_inv: DMatrix<f64>,
     floor: usize,
+    /// The absorber floor's rotation: its degree of freedom and the sign s with theta = s x.
+    tilt: Option<(usize, f64)>,
+    /// Ground influence vector r.
+    influence: DVector<f64>,
+    /// Mode shapes are signed so that this degree of freedom moves positively.
+    sign_dof: usize,
     st: StructureState,
     cache: Option<Discrete>,
+}
+
+/// How the damping matrix is had: from a rule, or given.
+enum Damping {
+    Rule(DampingConfig),
+    Matrix(DMatrix<f64>),
+}
+
+/// Mass, stiffness, damping, absorber sway, tilt, influence and sign index.
+type Parts = (
+    DMatrix<f64>,
+    DMatrix<f64>,
+    Damping,
+    usize,
+    Option<(usize, f64)>,
+    DVector<f64>,
+    usize,
+);
+
+fn rows(a: &[Vec<f64>]) -> DMatrix<f64> {
+    DMatrix::from_fn(a.len(), a.len(), |i, j| a[i][j])
 }
 
 impl Structure {
     /// Builds the matrices from a validated configuration.
     pub fn new(cfg: &StructureConfig) -> Result<Self> {
+        Self::carrying(cfg, 0.0)
+    }
+
+    /// As [`Structure::new`], with `carried_kg` (kg) added at the absorber's sway: the part of
+    /// an absorber that moves with its floor (a tuned mass damper's dead mass).
+    pub fn carrying(cfg: &StructureConfig, carried_kg: f64) -> Result<Self> {
         cfg.validate()?;
-        let (m, k, floor, damping) = match cfg {
+        let ones = |n: usize| DVector::from_element(n, 1.0);
+        let (mut m, k, damping, floor, tilt, influence, sign_dof): Parts = match cfg {
             StructureConfig::Sdof {
                 mass_kg,
                 stiffness_n_m,
@@ -70,10 +125,13 @@ impl Structure {
             } => (
                 DMatrix::from_element(1, 1, *mass_kg),
                 DMatrix::from_element(1, 1, *stiffness_n_m),
-                0,
-                DampingConfig::Modal {
+                Damping::Rule(DampingConfig::Modal {
                     ratio: *damping_ratio,
-                },
+                }),
+                0,
+                None,
+                ones(1),
+                0,
             ),
             StructureConfig::ShearBuilding {
                 masses_kg,
@@ -93,19 +151,60 @@ impl Structure {
                         k[(i + 1, i)] -= kk;
                     }
                 }
-                (m, k, absorber_floor.unwrap_or(n) - 1, damping.clone())
+                let f = absorber_floor.unwrap_or(n) - 1;
+                (m, k, Damping::Rule(damping.clone()), f, None, ones(n), n - 1)
+            }
+            StructureConfig::Cantilever(b) => {
+                let a = beam::assemble(b, 0.0);
+                let tilt = b.tilt.then_some((a.slope, -1.0));
+                (a.m, a.k, Damping::Rule(b.damping.clone()), a.sway, tilt, a.influence, a.sway)
+            }
+            StructureConfig::Matrices(g) => {
+                let n = g.mass.len();
+                let damping = match &g.damping {
+                    Some(c) => Damping::Matrix(rows(c)),
+                    None => Damping::Rule(g.damping_rule.clone()),
+                };
+                let r = g
+                    .ground_influence
+                    .as_ref()
+                    .map(|r| DVector::from_vec(r.clone()))
+                    .unwrap_or_else(|| ones(n));
+                let f = g.sway_dof - 1;
+                let tilt = g.tilt_dof.map(|d| (d - 1, 1.0));
+                (rows(&g.mass), rows(&g.stiffness), damping, f, tilt, r, f)
             }
         };
+        m[(floor, floor)] += carried_kg;
         let n = m.nrows();
-        let m_inv = DMatrix::from_diagonal(&m.diagonal().map(|x| 1.0 / x));
-        let (omega, phi) = modes(&m, &k);
+        let bad = |f: &str, why: &str| -> crate::error::Error {
+            crate::error::ConfigError::new(f, "given", why.to_string()).into()
+        };
+        let m_inv = inverse(&m).ok_or_else(|| bad("structure.mass", "must be positive definite"))?;
+        if m.clone().cholesky().is_none() {
+            return Err(bad("structure.mass", "must be positive definite"));
+        }
+        let (omega, phi) = modes(&m, &k, sign_dof);
+        if omega.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+            return Err(bad(
+                "structure.stiffness",
+                "must be positive definite: every mode needs a positive frequency",
+            ));
+        }
         let c = match damping {
-            DampingConfig::Modal { ratio } => {
+            Damping::Matrix(c) => c,
+            Damping::Rule(DampingConfig::Modal { ratio }) => {
                 // C = M Phi diag(2 zeta w) Phi^T M with mass-normalised modes.
                 let d = DMatrix::from_diagonal(&omega.map(|w| 2.0 * ratio * w));
                 &m * &phi * d * phi.transpose() * &m
             }
-            DampingConfig::Rayleigh { ratio, modes } => {
+            Damping::Rule(DampingConfig::Rayleigh { ratio, modes }) => {
+                if n >= 2 && (modes[0] > n || modes[1] > n) {
+                    return Err(bad(
+                        "structure.damping.modes",
+                        &format!("must be two different modes in [1, {n}]"),
+                    ));
+                }
                 let (wi, wj) = if n == 1 {
                     (omega[0], omega[0])
                 } else {
@@ -122,6 +221,9 @@ impl Structure {
             k,
             m_inv,
             floor,
+            tilt,
+            influence,
+            sign_dof,
             st: StructureState {
                 time_s: 0.0,
                 x: vec![0.0; n],
@@ -139,9 +241,13 @@ impl Structure {
     pub fn absorber_floor(&self) -> usize {
         self.floor
     }
-    /// Total mass (kg).
+    /// Total mass that moves with the ground, r^T M r (kg): the floor masses of a building;
+    /// strip plus tip mass for a cantilever.
     pub fn total_mass(&self) -> f64 {
-        self.m.diagonal().sum()
+        if self.tilt.is_none() && self.influence.iter().all(|&r| r == 1.0) && is_diagonal(&self.m) {
+            return self.m.diagonal().sum();
+        }
+        (self.influence.transpose() * &self.m * &self.influence)[(0, 0)]
     }
     /// Mass matrix (kg).
     pub fn mass_matrix(&self) -> &DMatrix<f64> {
@@ -157,7 +263,7 @@ impl Structure {
     }
     /// Undamped natural frequencies, ascending (Hz).
     pub fn frequencies_hz(&self) -> Vec<f64> {
-        modes(&self.m, &self.k)
+        modes(&self.m, &self.k, self.sign_dof)
             .0
             .iter()
             .map(|w| w / (2.0 * std::f64::consts::PI))
@@ -165,7 +271,7 @@ impl Structure {
     }
     /// Mass-normalised mode shapes as columns.
     pub fn mode_shapes(&self) -> DMatrix<f64> {
-        modes(&self.m, &self.k).1
+        modes(&self.m, &self.k, self.sign_dof).1
     }
     /// Current state.
     pub fn state(&self) -> &StructureState {
@@ -178,6 +284,30 @@ impl Structure {
     /// Displacement of the absorber floor (m).
     pub fn floor_displacement(&self) -> f64 {
         self.st.x[self.floor]
+    }
+    /// True when the absorber floor tilts and its rotation is exchanged with the absorber.
+    pub fn tilts(&self) -> bool {
+        self.tilt.is_some()
+    }
+    /// Tilt of the absorber floor about +z (rad); 0 when it does not tilt.
+    pub fn floor_tilt(&self) -> f64 {
+        self.tilt.map_or(0.0, |(d, s)| s * self.st.x[d])
+    }
+
+    /// The absorber floor's motion under the absorber's force `f` (N) and moment `m_z` (N m):
+    /// absolute horizontal acceleration, tilt and its rates.
+    pub fn mount(&self, f: f64, m_z: f64) -> Mount {
+        let acc = self.loaded_accelerations(f, m_z);
+        let mut out = Mount {
+            a_x: acc[self.floor],
+            ..Mount::default()
+        };
+        if let Some((d, s)) = self.tilt {
+            out.theta = s * self.st.x[d];
+            out.theta_dot = s * self.st.v[d];
+            out.theta_ddot = s * acc[d];
+        }
+        out
     }
 
     /// Releases from rest in the first mode, scaled so the absorber floor is at `x0` (m).
@@ -222,7 +352,9 @@ impl Structure {
             mat[(f, n)] -= v;
             mat[(n, f)] -= v;
         }
-        let m_inv = DMatrix::from_diagonal(&m.diagonal().map(|x| 1.0 / x));
+        let m_inv = inverse(&m).expect("a positive mass matrix with a positive mass added");
+        let mut influence = self.influence.clone();
+        influence = influence.push(1.0);
         let mut st = self.st.clone();
         st.x.push(st.x[f]);
         st.v.push(st.v[f]);
@@ -232,6 +364,9 @@ impl Structure {
             k,
             m_inv,
             floor: f,
+            tilt: self.tilt,
+            influence,
+            sign_dof: self.sign_dof,
             st,
             cache: None,
         }
@@ -245,10 +380,19 @@ impl Structure {
 
     /// Absolute acceleration of every floor under absorber force `f` (N) (m/s^2).
     pub fn absolute_accelerations(&self, f: f64) -> Vec<f64> {
+        self.loaded_accelerations(f, 0.0)
+    }
+
+    /// Absolute accelerations of every degree of freedom under the absorber's force `f` (N)
+    /// and moment `m_z` (N m) (m/s^2, rad/s^2).
+    pub fn loaded_accelerations(&self, f: f64, m_z: f64) -> Vec<f64> {
         let x = DVector::from_column_slice(&self.st.x);
         let v = DVector::from_column_slice(&self.st.v);
         let mut load = -(&self.c * v) - &self.k * x;
         load[self.floor] += f;
+        if let Some((d, s)) = self.tilt {
+            load[d] += s * m_z;
+        }
         (&self.m_inv * load).iter().cloned().collect()
     }
 
@@ -260,6 +404,12 @@ impl Structure {
     /// Advances `dt` (s): ground acceleration linear from `ag0` to `ag1` (m/s^2), absorber
     /// force `f` (N) on the absorber floor, constant over the step.
     pub fn step(&mut self, dt: f64, ag0: f64, ag1: f64, f: f64) {
+        self.step_loaded(dt, ag0, ag1, f, 0.0)
+    }
+
+    /// As [`Structure::step`], with the absorber's moment `m_z` (N m) on a floor that tilts
+    /// (ignored on one that does not).
+    pub fn step_loaded(&mut self, dt: f64, ag0: f64, ag1: f64, f: f64, m_z: f64) {
         let n = self.floors();
         if self.cache.as_ref().map(|c| c.dt) != Some(dt) {
             self.cache = Some(self.discretise(dt));
@@ -272,8 +422,17 @@ impl Structure {
             z[i] = self.st.x[i];
             z[n + i] = self.st.v[i];
         }
-        let u0 = DVector::from_vec(vec![ag0, f]);
-        let du = DVector::from_vec(vec![ag1 - ag0, 0.0]);
+        let (u0, du) = if self.tilt.is_some() {
+            (
+                DVector::from_vec(vec![ag0, f, m_z]),
+                DVector::from_vec(vec![ag1 - ag0, 0.0, 0.0]),
+            )
+        } else {
+            (
+                DVector::from_vec(vec![ag0, f]),
+                DVector::from_vec(vec![ag1 - ag0, 0.0]),
+            )
+        };
         let z1 = phi * z + g0 * u0 + g1 * du;
         for i in 0..n {
             self.st.x[i] = z1[i];
@@ -282,10 +441,11 @@ impl Structure {
         self.st.time_s += dt;
     }
 
-    /// Phi, Gamma0 (hold) and Gamma1 (ramp) for inputs u = (a_g, F).
+    /// Phi, Gamma0 (hold) and Gamma1 (ramp) for inputs u = (a_g, F) or (a_g, F, M_z).
     fn discretise(&self, dt: f64) -> Discrete {
         let n = self.floors();
-        let s = 2 * n + 4;
+        let nu = if self.tilt.is_some() { 3 } else { 2 };
+        let s = 2 * n + 2 * nu;
         let mut big = DMatrix::zeros(s, s);
         let mk = -(&self.m_inv * &self.k);
         let mc = -(&self.m_inv * &self.c);
@@ -295,35 +455,66 @@ impl Structure {
                 big[(n + i, j)] = mk[(i, j)] * dt;
                 big[(n + i, n + j)] = mc[(i, j)] * dt;
             }
-            big[(n + i, 2 * n)] = -dt; // ground acceleration loads every floor: -1 a_g
+            // Ground acceleration loads every degree of freedom by its influence: -r a_g.
+            big[(n + i, 2 * n)] = -self.influence[i] * dt;
+            big[(n + i, 2 * n + 1)] = self.m_inv[(i, self.floor)] * dt;
+            if let Some((d, sign)) = self.tilt {
+                big[(n + i, 2 * n + 2)] = sign * self.m_inv[(i, d)] * dt;
+            }
         }
-        big[(n + self.floor, 2 * n + 1)] = self.m_inv[(self.floor, self.floor)] * dt;
-        big[(2 * n, 2 * n + 2)] = 1.0;
-        big[(2 * n + 1, 2 * n + 3)] = 1.0;
+        for j in 0..nu {
+            big[(2 * n + j, 2 * n + nu + j)] = 1.0;
+        }
         let e = expm(&big);
         let phi = e.view((0, 0), (2 * n, 2 * n)).into_owned();
-        let g0 = e.view((0, 2 * n), (2 * n, 2)).into_owned();
-        let g1 = e.view((0, 2 * n + 2), (2 * n, 2)).into_owned();
+        let g0 = e.view((0, 2 * n), (2 * n, nu)).into_owned();
+        let g1 = e.view((0, 2 * n + nu), (2 * n, nu)).into_owned();
         Discrete { dt, phi, g0, g1 }
     }
 }
 
-/// Undamped circular frequencies (rad/s, ascending) and mass-normalised modes of (M, K).
-pub fn modes(m: &DMatrix<f64>, k: &DMatrix<f64>) -> (DVector<f64>, DMatrix<f64>) {
-    let s = m.diagonal().map(|x| 1.0 / x.sqrt());
-    let sm = DMatrix::from_diagonal(&s);
-    let a = &sm * k * &sm;
+fn is_diagonal(m: &DMatrix<f64>) -> bool {
+    let n = m.nrows();
+    (0..n).all(|i| (0..n).all(|j| i == j || m[(i, j)] == 0.0))
+}
+
+/// M^-1: exact reciprocals for a diagonal mass matrix, else through its Cholesky factor.
+fn inverse(m: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    if is_diagonal(m) {
+        if m.diagonal().iter().any(|x| !(*x > 0.0 && x.is_finite())) {
+            return None;
+        }
+        return Some(DMatrix::from_diagonal(&m.diagonal().map(|x| 1.0 / x)));
+    }
+    m.clone().cholesky().map(|c| c.inverse())
+}
+
+/// Undamped circular frequencies (rad/s, ascending) and mass-normalised modes of (M, K), each
+/// signed so that degree of freedom `sign_dof` moves positively.
+pub fn modes(m: &DMatrix<f64>, k: &DMatrix<f64>, sign_dof: usize) -> (DVector<f64>, DMatrix<f64>) {
+    let n = m.nrows();
+    let diagonal = is_diagonal(m);
+    // A = L^-1 K L^-T with M = L L^T, modes L^-T v: for a diagonal M, L = diag(sqrt m).
+    let (a, back) = if diagonal {
+        let sm = DMatrix::from_diagonal(&m.diagonal().map(|x| 1.0 / x.sqrt()));
+        (&sm * k * &sm, sm)
+    } else {
+        let l_inv = match m.clone().cholesky() {
+            Some(c) => c.l().try_inverse().unwrap_or_else(|| DMatrix::zeros(n, n)),
+            None => DMatrix::from_element(n, n, f64::NAN),
+        };
+        let a = &l_inv * k * l_inv.transpose();
+        (a, l_inv.transpose())
+    };
     let eig = SymmetricEigen::new(a);
     let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     idx.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let n = idx.len();
     let mut w = DVector::zeros(n);
     let mut phi = DMatrix::zeros(n, n);
     for (c, &i) in idx.iter().enumerate() {
         w[c] = eig.eigenvalues[i].max(0.0).sqrt();
-        let mut col = &sm * eig.eigenvectors.column(i);
-        // Sign convention: the top floor moves positively.
-        if col[n - 1] < 0.0 {
+        let mut col = &back * eig.eigenvectors.column(i);
+        if col[sign_dof] < 0.0 {
             col = -col;
         }
         phi.set_column(c, &col);

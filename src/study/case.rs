@@ -12,7 +12,7 @@
 
 use super::decay::{self, Envelope};
 use super::tmd::{self, Tuning};
-use crate::config::{DampingConfig, StructureConfig};
+use crate::config::StructureConfig;
 use crate::coupling::Sample;
 use crate::error::Result;
 use crate::ground_motion::GroundConfig;
@@ -274,12 +274,8 @@ fn forced_metrics(
 
 /// Damping ratio of the structure's first mode (-), as configured.
 fn structure_damping(s: &StructureConfig) -> f64 {
-    match s {
-        StructureConfig::Sdof { damping_ratio, .. } => *damping_ratio,
-        StructureConfig::ShearBuilding { damping, .. } => match damping {
-            DampingConfig::Modal { ratio } | DampingConfig::Rayleigh { ratio, .. } => *ratio,
-        },
-    }
+    // A given damping matrix has no one ratio: tune as for an undamped structure.
+    s.damping_ratio().unwrap_or(0.0)
 }
 
 /// The equivalent linear TMD of an absorber of mass `m_tot` and rolling mass `b` (kg) on

@@ -7,6 +7,7 @@
 
 pub mod absorber;
 pub mod building;
+pub mod cantilever;
 
 use crate::config::settings::Setting;
 use crate::error::{Error, Result};
@@ -266,6 +267,14 @@ pub const UNITS: &[Unit] = &[
         display: &[],
     },
     Unit {
+        name: "Pa",
+        kg: 1,
+        m: -1,
+        s: -2,
+        rad: 0,
+        display: &[("GPa", 1e-9)],
+    },
+    Unit {
         name: "rad/s2",
         kg: 0,
         m: 0,
@@ -447,9 +456,9 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
     ("logProgress", "Progress of charge placement and settling"),
 ];
 
-/// Both models gsa exports.
-pub fn models() -> [&'static ModelInfo; 2] {
-    [&absorber::MODEL, &building::MODEL]
+/// Every model gsa exports.
+pub fn models() -> [&'static ModelInfo; 3] {
+    [&absorber::MODEL, &building::MODEL, &cantilever::MODEL]
 }
 
 /// A variable with no start, range or unit: what the shorthand constructors fill in.

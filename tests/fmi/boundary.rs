@@ -135,6 +135,60 @@ fn a_tilting_floor_through_the_fmu_matches_the_library_bit_for_bit() {
     i.do_step(0.1, h).unwrap();
 }
 
+/// The tilting strip and the absorber as two FMUs under a master loop that does what
+/// gsa::coupling does (tip motion in, force and moment back, one step apart), against the
+/// library's coupling: the same trajectory bit for bit.
+#[test]
+fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
+    let (h, n, x0) = (1e-3, 300usize, 0.03);
+    let strip = Fmu::open(fmu("Cantilever")).unwrap();
+    let mut st = started(&strip, "strip", &[("initial_tip_displacement", x0)]);
+    let get = |i: &mut Instance, names: &[&str]| -> Vec<f64> {
+        names.iter().map(|n| i.get_by_name(n).unwrap()).collect()
+    };
+    let motion = ["a_tip", "theta", "theta_dot", "theta_ddot"];
+    let m0 = get(&mut st, &motion);
+    // The absorber rests on the tilted tip from the start: its inputs set before initialisation
+    // ends, so its first M_z is the weight's moment there.
+    let mut set = SMALL.to_vec();
+    set.extend([("a_x", m0[0]), ("theta", m0[1])]);
+    let mut ab = started(absorber_fmu(), "on-strip", &set);
+    let (mut f, mut m) = (0.0, ab.get_by_name("M_z").unwrap());
+    let mut via = Vec::new();
+    for k in 0..n {
+        let t = k as f64 * h;
+        st.set_by_name("F_absorber", f).unwrap();
+        st.set_by_name("M_absorber", m).unwrap();
+        let mo = get(&mut st, &motion);
+        for (name, v) in ["a_x", "theta", "theta_dot", "theta_ddot"].iter().zip(&mo) {
+            ab.set_by_name(name, *v).unwrap();
+        }
+        ab.do_step(t, h).unwrap();
+        (f, m) = (ab.get_by_name("F_x").unwrap(), ab.get_by_name("M_z").unwrap());
+        st.set_by_name("F_absorber", f).unwrap();
+        st.set_by_name("M_absorber", m).unwrap();
+        st.do_step(t, h).unwrap();
+        via.push([st.get_by_name("x_tip").unwrap(), f, m]);
+    }
+    let mut a = Absorber::new(&small_config()).unwrap();
+    let values = gsa::variables::cantilever::MODEL.start_values();
+    let mut s = Structure::new(&gsa::cosim::cantilever_config(&values)).unwrap();
+    s.set_initial_displacement(x0);
+    let mut lib = Vec::new();
+    gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, n as f64 * h, |p, _| {
+        lib.push([p.floor_displacement_m, p.absorber.f_x_n, p.absorber.m_z_n_m]);
+        true
+    })
+    .unwrap();
+    lib.remove(0);
+    assert_eq!(via.len(), lib.len());
+    for (k, (v, l)) in via.iter().zip(&lib).enumerate() {
+        assert_eq!(bits(v), bits(l), "step {k}: FMUs {v:?} vs library {l:?}");
+    }
+    assert!(s.floor_tilt().abs() > 0.01, "the tip tilts");
+    assert!(lib.iter().any(|p| p[2].abs() > 1e-3), "the moment acts");
+}
+
 #[test]
 fn shear_building_fmu_matches_the_library_structure_bit_for_bit() {
     let mut i = started(

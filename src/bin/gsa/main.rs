@@ -47,7 +47,7 @@ struct Common {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// The lab prototype's free decay with and without sand: damping figures and a plot.
+    /// The lab prototype reconstructed (tilting strip, weighed 7 g charge): free decay, damping, plot.
     Demo {
         /// Simulated time of each decay (s).
         #[arg(long, default_value_t = 8.0)]

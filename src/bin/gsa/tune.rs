@@ -38,13 +38,7 @@ pub fn tune(
     // (gsa::study::case); the ratio uses the modal mass with that dead mass on it.
     let m_d = t.total_mass_kg * t.total_mass_kg / t.effective_mass_kg;
     let mu_eff = m_d / (modal_mass + t.total_mass_kg - m_d);
-    let zeta_s = match &scfg {
-        gsa::config::StructureConfig::Sdof { damping_ratio, .. } => *damping_ratio,
-        gsa::config::StructureConfig::ShearBuilding { damping, .. } => match damping {
-            gsa::config::DampingConfig::Modal { ratio }
-            | gsa::config::DampingConfig::Rayleigh { ratio, .. } => *ratio,
-        },
-    };
+    let zeta_s = scfg.damping_ratio().unwrap_or(0.0);
     let baselines = [
         ("random ground (Warburton)", tmd::random_ground(mu_eff)),
         (
