@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{23209b75-6f35-5948-d1ee-25ff17dfc497}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{9d5833ba-1974-6a55-b6db-c301aaf08aba}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -254,38 +254,42 @@
       <Real unit="1" min="0" max="10" start="0"/>
     </ScalarVariable>
     <!-- index 44 -->
+    <ScalarVariable name="rolling_damping" valueReference="125" description="Viscous damping ratio eta_r of the rolling resistance (Ai et al. 2011, model C): dashpot 2 eta_r sqrt(I_r k_r), idle at the cap (1; configuration key material.rolling_damping)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <!-- index 45 -->
     <ScalarVariable name="dem_time_step" valueReference="118" description="DEM time step; 0 picks t_c / dt_fraction from the lightest pair (s; configuration key solver.dt_s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="0.01" start="0"/>
     </ScalarVariable>
-    <!-- index 45 -->
+    <!-- index 46 -->
     <ScalarVariable name="slice_length" valueReference="119" description="Simulate a periodic axial slice of this length standing in for the whole length (at least three cut-offs); 0 leaves it out: the whole length is simulated (m; configuration key charge.slice_length_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="100" start="0"/>
     </ScalarVariable>
-    <!-- index 46 -->
+    <!-- index 47 -->
     <ScalarVariable name="initial_angle" valueReference="120" description="Initial container angle on a circular track, phi = s / L; the charge settles there, held (rad; configuration key initial.angle_rad)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-1.5" max="1.5" start="0"/>
     </ScalarVariable>
-    <!-- index 47 -->
+    <!-- index 48 -->
     <ScalarVariable name="wall_restitution" valueReference="121" description="Coefficient of restitution against the walls, 0.2079 to 1; 0 leaves it out: the grain-grain restitution (1; configuration key material.wall_restitution)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="1" start="0"/>
     </ScalarVariable>
-    <!-- index 48 -->
+    <!-- index 49 -->
     <ScalarVariable name="settle_max_time" valueReference="122" description="Longest settling of the charge at start-up (s; configuration key solver.settle_max_s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="1000" start="2"/>
     </ScalarVariable>
-    <!-- index 49 -->
+    <!-- index 50 -->
     <ScalarVariable name="settle_speed" valueReference="123" description="Settling ends when the RMS grain speed falls below this; then every grain is stopped (m/s; configuration key solver.settle_speed_m_s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.000000001" max="1" start="0.001"/>
     </ScalarVariable>
-    <!-- index 50 -->
+    <!-- index 51 -->
     <ScalarVariable name="track_height" valueReference="124" description="Height h_t of the track&apos;s lowest point above the mounting point O, about which the floor tilts (m; configuration key mount.track_height_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="-10" max="10" start="0"/>
     </ScalarVariable>
-    <!-- index 51 -->
+    <!-- index 52 -->
     <ScalarVariable name="seed" valueReference="0" description="Seed of grain diameters and placement (1; configuration key charge.seed)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2147483647" start="1"/>
     </ScalarVariable>
-    <!-- index 52 -->
+    <!-- index 53 -->
     <ScalarVariable name="threads" valueReference="1" description="Worker threads; 0 uses all cores. Results do not depend on it (1; configuration key solver.threads)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1024" start="0"/>
     </ScalarVariable>

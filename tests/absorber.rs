@@ -53,6 +53,25 @@ fn spinning_drum_energy_balance_closes() {
 }
 
 #[test]
+fn spinning_drum_with_rolling_resistance_and_its_dashpot_books_every_joule() {
+    let mut c = small_drum(200, 15.0);
+    c.material.rolling_friction = 0.3;
+    c.material.rolling_damping = 0.3;
+    let mut a = Absorber::new(&c).unwrap();
+    for _ in 0..200 {
+        a.step(1e-3, &Input::default()).unwrap();
+    }
+    let e = a.energy();
+    let d = &e.dissipated;
+    assert!(d.rolling_grain_grain_j > 0.0 && d.rolling_grain_wall_j > 0.0, "{d:?}");
+    assert!(
+        e.balance_rel_error < 0.01,
+        "balance error {} with rolling resistance and its dashpot",
+        e.balance_rel_error
+    );
+}
+
+#[test]
 fn charge_at_rest_pushes_its_weight() {
     let mut c = small_drum(120, 0.0);
     c.solver.settle_speed_m_s = 1e-6;

@@ -629,6 +629,43 @@ fn the_python_client_couples_a_building_to_the_same_trajectory() {
 }
 
 #[test]
+fn the_python_client_steps_a_tilting_floor_as_the_library_does() {
+    let (_bridge, port) = serve(&[("roof", SMALL)]);
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bridge-python-tilt.csv");
+    crate::fmi::python(
+        "bridge_tilt.py",
+        &[&endpoint(port), "roof", "100", out.to_str().unwrap()],
+    );
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    let mut a = Absorber::new(&small_config()).unwrap();
+    assert_eq!(rows.len(), 100);
+    for (k, r) in rows.iter().enumerate() {
+        let o = a
+            .step(
+                1e-3,
+                &gsa::absorber::Input {
+                    a_x: r[0],
+                    theta: r[1],
+                    theta_dot: r[2],
+                    theta_ddot: r[3],
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        assert_eq!(
+            [r[4], r[5]].map(f64::to_bits),
+            [o.f_x_n, o.m_z_n_m].map(f64::to_bits),
+            "step {k}"
+        );
+    }
+    assert!(rows.iter().any(|r| r[5].abs() > 1e-3), "the moment acts");
+}
+
+#[test]
 fn telemetry_is_published_every_n_steps() {
     let (_bridge, port) = serve(&[("roof", &[("fill_level", 0.0)])]);
     let z = local_config(&[], &[&endpoint(port)]).unwrap();

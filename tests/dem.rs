@@ -95,6 +95,7 @@ fn capped_by_the_dashpot() -> Vec<(ContactInput, ContactHistory)> {
             w_rel: V3::zeros(),
             m_eff: 1e-6,
             r_eff: 3e-4,
+            i_roll: 0.0,
             dt: 1e-6,
         };
         let h = ContactHistory {
@@ -182,6 +183,7 @@ fn a_rolling_spring_carried_by_a_turning_contact_keeps_its_length_and_its_torque
             w_rel: V3::zeros(),
             m_eff: 1e-6,
             r_eff: 5e-4,
+            i_roll: 0.0,
             dt: 1e-6,
         };
         let f = law.force(&c, &mut h);
@@ -223,4 +225,50 @@ fn a_grain_rolling_on_a_wall_stops_where_the_rolling_torque_cap_says() {
     let (_, dist) = stopped.expect("the grain never stopped");
     let expect = 7.0 * v0 * v0 / (10.0 * mu_r * gsa::G);
     assert!(rel(dist, expect) < 0.03, "stopped after {dist} m, the cap predicts {expect} m");
+}
+
+/// A grain resting on a frictionless, elastic floor, spun below the rolling cap: its rolling
+/// spring and its own inertia I = 2/5 m R^2 make an oscillator (nothing else acts on the spin),
+/// and the rolling dashpot 2 eta_r sqrt(I_r k_r), I_r = 7/5 m R^2 the inertia about the contact
+/// point (Ai et al. 2011, model C), damps it with the ratio eta_r sqrt(I_r / I) =
+/// eta_r sqrt(7/2); what it takes is booked as grain-wall rolling dissipation.
+#[test]
+fn a_rocking_grain_decays_with_the_rolling_damping_ratio_and_books_it_as_rolling() {
+    let run = |eta: f64| {
+        let (d, mu_r) = (2e-3, 0.3);
+        let r = 0.5 * d;
+        let l = law(1.0, 0.0, mu_r).with_rolling_damping(eta);
+        let mut g = gsa::dem::Grains::new(vec![V3::zeros()], vec![r], 2645.0);
+        let m = g.mass[0];
+        // At rest on the floor under its weight, then rocked about the contact point.
+        g.pos[0] = V3::new(0.0, 0.0, r - m * gsa::G / l.k_n);
+        let w0 = 0.2;
+        g.omega[0] = V3::new(0.0, w0, 0.0);
+        let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
+        let mut dem = gsa::dem::Dem::new(g, l.clone(), l, Some(walls), None, 0.2 * d);
+        let dt = dem.auto_dt(40.0).unwrap();
+        let mut env = free_env(dt);
+        env.gravity = V3::new(0.0, 0.0, -gsa::G);
+        let ke0 = 0.5 * 0.4 * m * r * r * w0 * w0;
+        let (mut w, mut booked) = (Vec::new(), 0.0);
+        for _ in 0..40_000 {
+            let t = dem.step(&env);
+            booked -= t.grain_wall.damp_rolling;
+            w.push(dem.grains.omega[0].y);
+        }
+        let peaks: Vec<f64> = (1..w.len() - 1)
+            .filter(|&i| w[i] > 0.0 && w[i] >= w[i - 1] && w[i] > w[i + 1])
+            .map(|i| w[i])
+            .collect();
+        let zeta = (peaks[0] / peaks[4]).ln() / (4.0 * 2.0 * std::f64::consts::PI);
+        (zeta, booked / ke0, peaks.len())
+    };
+    let (z0, b0, n0) = run(0.0);
+    assert!(n0 > 10, "it rocks: {n0} peaks");
+    assert!(z0.abs() < 0.005, "without the rolling dashpot the rocking keeps on: zeta {z0}");
+    assert_eq!(b0, 0.0);
+    let (z, b, _) = run(0.02);
+    let expect = 0.02 * 3.5f64.sqrt();
+    assert!(rel(z, expect) < 0.05, "the spin decays with zeta {z}, the dashpot asks {expect}");
+    assert!((0.9..1.01).contains(&b), "the rolling book holds {b} of the rocking energy");
 }

@@ -872,8 +872,10 @@ impl Absorber {
             tot.wall_damp_torque_z.normal * sc,
             tot.wall_damp_torque_z.tangential * sc,
         ];
-        // Work of the dashpot forces on the wall side of grain-wall contacts.
-        let mut wall_damp = [0.0; 2];
+        let td_r = tot.wall_damp_rolling_torque_z * sc;
+        // Work of the dashpot forces on the wall side of grain-wall contacts: normal,
+        // tangential, rolling.
+        let mut wall_damp = [0.0; 3];
         let b = &mut st.books;
         // Per unit mass on the container centre: gravity with the frame's uniform part, and
         // the frame's work terms (Coriolis is normal to the path and does no work).
@@ -896,6 +898,7 @@ impl Absorber {
                 for k in 0..2 {
                     wall_damp[k] = (fd[k].dot(&pp.t) - td[k] / p.r_o) * sdm * h;
                 }
+                wall_damp[2] = -td_r / p.r_o * sdm * h;
                 b.work_frame += (p.m_c * excess.dot(&pp.t) + p.i_c * rot.accel / p.r_o) * sdm * h;
                 b.track += p.c_roll * st.s_dot * sdm * h;
                 let normal = V3::new(-pp.t.y, pp.t.x, 0.0);
@@ -921,6 +924,7 @@ impl Absorber {
                 for k in 0..2 {
                     wall_damp[k] = td[k] * spm * h;
                 }
+                wall_damp[2] = td_r * spm * h;
                 // The drive supplies whatever work the grains do against the moving wall.
                 b.work_drive -= tp * spm * h;
                 let mut f = g_c * p.m_c + fp;
@@ -934,10 +938,10 @@ impl Absorber {
         let (gg, gw) = (&tot.grain_grain, &tot.grain_wall);
         b.grain_grain[NORMAL] -= gg.damp_normal * sc;
         b.grain_grain[TANGENTIAL] += gg.loss.sliding * sc - gg.damp_tangential * sc;
-        b.grain_grain[ROLLING] += gg.loss.rolling * sc;
+        b.grain_grain[ROLLING] += gg.loss.rolling * sc - gg.damp_rolling * sc;
         b.grain_wall[NORMAL] -= gw.damp_normal * sc + wall_damp[0];
         b.grain_wall[TANGENTIAL] += gw.loss.sliding * sc - gw.damp_tangential * sc - wall_damp[1];
-        b.grain_wall[ROLLING] += gw.loss.rolling * sc;
+        b.grain_wall[ROLLING] += gw.loss.rolling * sc - gw.damp_rolling * sc - wall_damp[2];
         b.spring = [spring_books(&gg.spring, sc), spring_books(&gw.spring, sc)];
         b.work_frame += tot.frame_work * sc;
         st.time_s += h;
@@ -994,14 +998,16 @@ fn dem_setup(
         m.restitution,
         m.friction,
         m.rolling_friction,
-    );
+    )
+    .with_rolling_damping(m.rolling_damping);
     let law_gw = LinearSpringDashpot::new(
         m.k_n_n_m,
         k_t,
         m.wall_restitution.unwrap_or(m.restitution),
         m.wall_friction,
         m.rolling_friction,
-    );
+    )
+    .with_rolling_damping(m.rolling_damping);
     let walls = CylinderWalls {
         radius: cfg.container.inner_radius_m,
         length: charge::simulated_length(cfg),

@@ -261,6 +261,8 @@ pub struct MaterialConfig {
     pub wall_friction: f64,
     /// Rolling friction coefficient mu_r (-), standing in for grain shape. Default 0 (spheres).
     pub rolling_friction: f64,
+    /// Viscous damping ratio eta_r of the rolling resistance (-), Ai et al.'s model C. Default 0.
+    pub rolling_damping: f64,
 }
 
 impl Default for MaterialConfig {
@@ -273,6 +275,7 @@ impl Default for MaterialConfig {
             friction: default_of("material.friction"),
             wall_friction: default_of("material.wall_friction"),
             rolling_friction: default_of("material.rolling_friction"),
+            rolling_damping: default_of("material.rolling_damping"),
         }
     }
 }

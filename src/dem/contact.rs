@@ -25,6 +25,8 @@ pub struct ContactInput {
     pub m_eff: f64,
     /// Effective radius R_i R_j / (R_i + R_j) (m); R_i against a wall.
     pub r_eff: f64,
+    /// Effective rolling inertia about the contact point (kg m^2), for the rolling dashpot.
+    pub i_roll: f64,
     /// Time step (s).
     pub dt: f64,
 }
@@ -45,8 +47,10 @@ pub struct ContactForce {
     pub f_n: f64,
     /// Tangential force at the contact point (N).
     pub f_t: V3,
-    /// Rolling-resistance torque (N m).
+    /// Rolling-resistance torque (N m), spring and dashpot.
     pub m_r: V3,
+    /// Dissipative part of `m_r`: the rolling dashpot (zero at the cap and without damping).
+    pub m_r_damp: V3,
     /// Elastic energy stored in the normal, tangential and rolling springs (J).
     pub spring: Springs,
     /// Dissipative part of the normal force, f_n - k_n delta (N): the dashpot, or what the
@@ -162,6 +166,10 @@ pub struct LinearSpringDashpot {
     pub mu: f64,
     /// Rolling friction coefficient mu_r (-): torque cap mu_r R_eff F_n.
     pub mu_r: f64,
+    /// Viscous damping ratio eta_r of the rolling resistance (-): the rolling dashpot
+    /// 2 eta_r sqrt(I_r k_r), I_r the pair's rolling inertia about the contact. 0: none.
+    #[serde(default)]
+    pub eta_r: f64,
     /// 2 beta sqrt(k_n) and 2 beta sqrt(k_t), kept so that a contact takes one square root.
     damp_n: f64,
     damp_t: f64,
@@ -192,9 +200,16 @@ impl LinearSpringDashpot {
             beta,
             mu,
             mu_r,
+            eta_r: 0.0,
             damp_n,
             damp_t,
         })
+    }
+
+    /// This law with the rolling dashpot's damping ratio `eta_r` (-, >= 0).
+    pub fn with_rolling_damping(mut self, eta_r: f64) -> Self {
+        self.eta_r = eta_r;
+        self
     }
 }
 
@@ -317,8 +332,11 @@ impl ContactLaw for LinearSpringDashpot {
         h.xi = xi;
         let f_t_damp = f_t + xi * self.k_t;
 
-        // Rolling resistance: spring on the relative rolling rotation, capped at mu_r R_eff F_n.
+        // Rolling resistance (Ai et al. 2011, model C): spring on the relative rolling rotation
+        // and a dashpot C_r = 2 eta_r sqrt(I_r k_r), capped at mu_r R_eff F_n; at the cap the
+        // spring is truncated and the dashpot idle, as for sliding.
         let mut m_r = V3::zeros();
+        let mut m_r_damp = V3::zeros();
         let mut e_r = 0.0;
         let mut slip_r = 0.0;
         if self.mu_r > 0.0 {
@@ -335,8 +353,26 @@ impl ContactLaw for LinearSpringDashpot {
                 let trial = th;
                 th *= cap_r / m2.sqrt();
                 slip_r = 0.5 * k_r * (trial - th).dot(&(th_old + th));
+                m_r = -th * k_r;
+            } else {
+                let spring = -th * k_r;
+                m_r = spring;
+                if self.eta_r > 0.0 {
+                    let dash = -w_roll * (2.0 * self.eta_r * (c.i_roll * k_r).sqrt());
+                    let m = spring + dash;
+                    // Over the cap only by its dashpot: just enough of the dashpot acts to
+                    // bring the torque to the cap (as for the tangential force).
+                    let lambda = if m.norm_squared() > cap_r * cap_r {
+                        let (a2, ab, b2) =
+                            (spring.norm_squared(), spring.dot(&dash), dash.norm_squared());
+                        (-ab + (ab * ab + b2 * (cap_r * cap_r - a2)).max(0.0).sqrt()) / b2
+                    } else {
+                        1.0
+                    };
+                    m_r_damp = dash * lambda;
+                    m_r = spring + m_r_damp;
+                }
             }
-            m_r = -th * k_r;
             e_r = 0.5 * k_r * th.norm_squared();
             h.theta = th;
         }
@@ -344,6 +380,7 @@ impl ContactLaw for LinearSpringDashpot {
             f_n,
             f_t,
             m_r,
+            m_r_damp,
             spring: Springs {
                 normal: 0.5 * self.k_n * c.overlap * c.overlap,
                 tangential: 0.5 * self.k_t * xi.norm_squared(),

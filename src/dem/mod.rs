@@ -97,6 +97,7 @@ struct Slot {
     f_n: f64,
     f_t: V3,
     m_r: V3,
+    m_r_damp: V3,
     f_n_damp: f64,
     f_t_damp: V3,
 }
@@ -110,6 +111,7 @@ struct OwnSum {
     d_n: V3,
     d_t: V3,
     d_tq: V3,
+    d_r: V3,
 }
 
 /// The rotation of the frame the grains are simulated in, about +z through `origin`
@@ -217,6 +219,8 @@ pub struct StepTotals {
     pub wall_damp_force: NormalTangential<V3>,
     /// Normal and tangential dashpot parts of `wall_torque_z` (N m).
     pub wall_damp_torque_z: NormalTangential<f64>,
+    /// Rolling dashpot part of `wall_torque_z` (N m).
+    pub wall_damp_rolling_torque_z: f64,
     /// Work of the frame's pseudo-forces on the grains: -m a, and in a turning frame the Euler
     /// and centrifugal terms and the Euler torque (J). Coriolis does none.
     pub frame_work: f64,
@@ -237,6 +241,9 @@ pub struct ContactBooks {
     pub damp_normal: f64,
     /// Work of the tangential dashpot forces and their torques on the grains (J, negative).
     pub damp_tangential: f64,
+    /// Work of the rolling dashpot torques on the grains (J, negative).
+    #[serde(default)]
+    pub damp_rolling: f64,
     /// Energy the sliding and rolling caps took from the springs (J, positive).
     pub loss: Losses,
     /// Elastic energy in the contact springs after the step (J).
@@ -247,6 +254,7 @@ impl ContactBooks {
     fn add(&mut self, o: &ContactBooks) {
         self.damp_normal += o.damp_normal;
         self.damp_tangential += o.damp_tangential;
+        self.damp_rolling += o.damp_rolling;
         self.loss.add(&o.loss);
         self.spring.add(&o.spring);
     }
@@ -276,6 +284,7 @@ impl StepTotals {
         self.wall_damp_torque_z.add(&o.wall_damp_torque_z);
         self.wall_force += o.wall_force;
         self.wall_torque_z += o.wall_torque_z;
+        self.wall_damp_rolling_torque_z += o.wall_damp_rolling_torque_z;
         self.frame_work += o.frame_work;
         self.mass_moment += o.mass_moment;
         self.wall_contacts += o.wall_contacts;
@@ -753,6 +762,7 @@ impl<L: ContactLaw> Dem<L> {
                         f_n: f.f_n,
                         f_t: f.f_t,
                         m_r: f.m_r,
+                        m_r_damp: f.m_r_damp,
                         f_n_damp: f.f_n_damp,
                         f_t_damp: f.f_t_damp,
                     };
@@ -764,6 +774,7 @@ impl<L: ContactLaw> Dem<L> {
                     o.d_n += nrm * f.f_n_damp;
                     o.d_t += f.f_t_damp;
                     o.d_tq -= nrm.cross(&f.f_t_damp) * c.arm_i;
+                    o.d_r += f.m_r_damp;
                 }
                 own[i - b * BLOCK] = o;
             }
@@ -832,6 +843,7 @@ impl<L: ContactLaw> Dem<L> {
                     mut d_n,
                     mut d_t,
                     mut d_tq,
+                    mut d_r,
                 } = own[i];
                 for &k in list.rev_of(i) {
                     if active[k as usize] == 0 {
@@ -843,6 +855,7 @@ impl<L: ContactLaw> Dem<L> {
                     d_n -= s.n * s.f_n_damp;
                     d_t -= s.f_t_damp;
                     d_tq -= s.n.cross(&s.f_t_damp) * ri;
+                    d_r -= s.m_r_damp;
                 }
                 let mut w = walls::WallForces::default();
                 if let Some(cyl) = &walls {
@@ -881,6 +894,9 @@ impl<L: ContactLaw> Dem<L> {
                 t.mass_moment += pos[q] * mi;
                 t.grain_grain.damp_normal += d_n.dot(&vm) * dt;
                 t.grain_grain.damp_tangential += (d_t.dot(&vm) + d_tq.dot(&wm)) * dt;
+                t.grain_grain.damp_rolling += d_r.dot(&wm) * dt;
+                t.grain_wall.damp_rolling += w.damp_r.dot(&wm) * dt;
+                t.wall_damp_rolling_torque_z += w.damp_r_on_wall_z;
                 t.grain_wall.damp_normal += w.damp_n.dot(&vm) * dt;
                 t.grain_wall.damp_tangential +=
                     (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;

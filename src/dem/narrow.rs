@@ -31,6 +31,9 @@ pub struct Contact {
     /// Effective radius of curvature R_i R_j / (R_i + R_j) (m); R_i against a flat or concave
     /// wall (its curvature is left out, as the law was calibrated).
     pub r_eff: f64,
+    /// Effective rolling inertia 1 / (1 / I_i' + 1 / I_j') with I' = 7/5 m r^2, each sphere's
+    /// moment of inertia about its contact point (kg m^2); I_i' against a wall.
+    pub i_roll: f64,
 }
 
 /// Two spheres at separation `d` = p_i - p_j (periodic image already taken), `d2` = |d|^2,
@@ -61,6 +64,10 @@ pub fn sphere_sphere(d: V3, d2: f64, ri: f64, rj: f64, mi: f64, mj: f64) -> Opti
         arm_j: rj,
         m_eff: mi * mj * rs * dist * inv,
         r_eff: ri * rj * ms * dist * inv,
+        i_roll: {
+            let (a, b) = (mi * ri * ri, mj * rj * rj);
+            1.4 * a * b / (a + b)
+        },
     })
 }
 
@@ -84,6 +91,7 @@ pub fn sphere_in_cylinder(rel: V3, r: f64, m: f64, radius: f64) -> Option<(Conta
         arm_j: 0.0,
         m_eff: m,
         r_eff: r,
+        i_roll: 1.4 * m * r * r,
     };
     Some((c, V3::new(u.x * radius, u.y * radius, 0.0)))
 }
@@ -103,6 +111,7 @@ pub fn sphere_plane(overlap: f64, n: V3, r: f64, m: f64) -> Option<Contact> {
         arm_j: 0.0,
         m_eff: m,
         r_eff: r,
+        i_roll: 1.4 * m * r * r,
     })
 }
 
@@ -118,6 +127,7 @@ impl Contact {
             w_rel: wi - wj,
             m_eff: self.m_eff,
             r_eff: self.r_eff,
+            i_roll: self.i_roll,
             dt,
         }
     }
@@ -133,6 +143,7 @@ impl Contact {
             w_rel: w - w_wall,
             m_eff: self.m_eff,
             r_eff: self.r_eff,
+            i_roll: self.i_roll,
             dt,
         }
     }

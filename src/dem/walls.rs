@@ -60,6 +60,10 @@ pub struct WallForces {
     pub damp_on_wall: NormalTangential<V3>,
     /// Normal and tangential dashpot parts of the z torque on the wall (N m).
     pub damp_torque_on_wall: NormalTangential<f64>,
+    /// Rolling dashpot torque on the grain (N m).
+    pub damp_r: V3,
+    /// Its reaction's z component on the walls (N m).
+    pub damp_r_on_wall_z: f64,
     /// Elastic energy in the wall-contact springs, by kind (J).
     pub spring: Springs,
     /// Energy removed by the sliding and rolling caps (J).
@@ -125,6 +129,8 @@ fn touch<L: ContactLaw>(
     out.damp_on_wall.tangential -= f.f_t_damp;
     out.damp_torque_on_wall.normal -= tz(dn);
     out.damp_torque_on_wall.tangential -= tz(f.f_t_damp);
+    out.damp_r += f.m_r_damp;
+    out.damp_r_on_wall_z -= f.m_r_damp.z;
     out.spring.add(&f.spring);
     out.loss.add(&f.loss);
 }

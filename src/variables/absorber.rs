@@ -59,6 +59,7 @@ pub mod vr {
     pub const SETTLE_MAX: u32 = 122;
     pub const SETTLE_SPEED: u32 = 123;
     pub const TRACK_HEIGHT: u32 = 124;
+    pub const ROLLING_DAMPING: u32 = 125;
     /// Integer.
     pub const SEED: u32 = 0;
     /// Integer.
@@ -277,6 +278,7 @@ pub const VARIABLES: &[Variable] = &[
     setting("friction", vr::FRICTION, &settings::FRICTION),
     setting("wall_friction", vr::WALL_FRICTION, &settings::WALL_FRICTION),
     setting("rolling_friction", vr::ROLLING_FRICTION, &settings::ROLLING_FRICTION),
+    setting("rolling_damping", vr::ROLLING_DAMPING, &settings::ROLLING_DAMPING),
     setting("dem_time_step", vr::DEM_DT, &settings::DT),
     setting("slice_length", vr::SLICE_LENGTH, &settings::SLICE_LENGTH),
     with_display(setting("initial_angle", vr::INITIAL_ANGLE, &settings::INITIAL_ANGLE), "deg"),

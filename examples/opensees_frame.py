@@ -1,0 +1,125 @@
+"""The lab strip as an OpenSeesPy 2-D frame (three DOFs per node: ux, uy, rz) carrying the
+granular absorber at its tip, served by `gsa bridge` over zenoh; the tip's sway and tilt go to
+the absorber (64-byte step requests), its force and moment come back. SI units.
+
+    cargo run --release -- bridge --config examples/bridge/bridge.toml --listen tcp/127.0.0.1:7447 &
+    pip install openseespy==3.7.1.2 eclipse-zenoh numpy      # (Debian: apt-get install libblas3 liblapack3)
+    python examples/opensees_frame.py --connect tcp/127.0.0.1:7447 --id strip --duration 8
+
+The frame: the 780 x 50 x 3 mm mild-steel strip as 8 elastic beam-column elements with
+consistent mass, clamped at its foot, a 10.138 kg tip mass with 0.02 kg m^2 of rotary inertia
+(0.585 Hz with the empty absorber, as gsa's `lab_rig`), modal damping 0.001, Newmark average
+acceleration at the communication step. Released from rest in its first mode with the tip at
+65 mm; per step [t, t+dt] the tip's absolute acceleration, tilt rz, its rate and angular
+acceleration at t go to the bridge, and the force and moment the absorber returns (impulse-
+averaged over the step) are applied to the tip over the step. Prints the tip's peaks and the
+log-decrement damping; writes the history as CSV.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+import time
+
+import numpy as np
+import openseespy.opensees as ops
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gsa_zenoh as gz  # noqa: E402
+
+L, B, T, E, RHO = 0.78, 0.05, 0.003, 2.0e11, 7850.0
+TIP_MASS, TIP_INERTIA, ZETA, N_EL = 10.138, 0.02, 0.001, 8
+
+
+def build(x0, carried):
+    """The strip, released from rest in its first mode with the tip at x0 (m); `carried` (kg)
+    is the absorber's mass, on the tip for the eigen analysis only (as gsa tunes the strip)."""
+    ops.wipe()
+    ops.model('basic', '-ndm', 2, '-ndf', 3)
+    for i in range(N_EL + 1):
+        ops.node(i, 0.0, L * i / N_EL)
+    ops.fix(0, 1, 1, 1)
+    ops.geomTransf('Linear', 1)
+    a, iz = B * T, B * T ** 3 / 12.0
+    for i in range(N_EL):
+        ops.element('elasticBeamColumn', i + 1, i, i + 1, a, E, iz, 1, '-mass', RHO * a, '-cMass')
+    top = N_EL
+    ops.mass(top, TIP_MASS, TIP_MASS, TIP_INERTIA)
+    w1 = math.sqrt(ops.eigen(1)[0])
+    shape = [[ops.nodeEigenvector(i, 1, d) for d in (1, 2, 3)] for i in range(N_EL + 1)]
+    scale = x0 / shape[top][0]
+    for i in range(1, N_EL + 1):
+        for d in (1, 2, 3):
+            ops.setNodeDisp(i, d, scale * shape[i][d - 1], '-commit')
+    ops.modalDamping(ZETA)
+    ops.timeSeries('Constant', 1)
+    ops.constraints('Plain')
+    ops.numberer('Plain')
+    ops.system('FullGeneral')
+    ops.algorithm('Linear')
+    ops.integrator('Newmark', 0.5, 0.25)
+    ops.analysis('Transient')
+    return w1 / (2 * math.pi), top
+
+
+def run(top, dt, steps, client):
+    rows, f, m, seq = [], 0.0, 0.0, 1
+    if client is not None:
+        info = client.info()
+        seq, t_abs = info['next_seq'], info['time_s']
+    t0 = time.perf_counter()
+    for k in range(steps):
+        t = k * dt
+        if client is not None:
+            # No ground motion: the tip's acceleration is absolute. OpenSees's rz is about +z,
+            # counter-clockwise, as gsa's theta.
+            _, t_abs, out = client.step(seq, t_abs, dt, ops.nodeAccel(top, 1), 0.0,
+                                        ops.nodeDisp(top, 3), ops.nodeVel(top, 3), ops.nodeAccel(top, 3))
+            seq += 1
+            f, m = out['F_x'], out['M_z']
+        ops.remove('loadPattern', 1)
+        ops.pattern('Plain', 1, 1)
+        ops.load(top, f, 0.0, m)
+        if ops.analyze(1, dt) != 0:
+            raise RuntimeError(f'OpenSees analysis failed at t = {t} s')
+        rows.append((t + dt, ops.nodeDisp(top, 1), ops.nodeDisp(top, 3), f, m))
+    return rows, steps / (time.perf_counter() - t0)
+
+
+def peaks(rows):
+    x = [r[1] for r in rows]
+    return [x[i] for i in range(1, len(x) - 1) if x[i - 1] < x[i] >= x[i + 1] and x[i] > 0]
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--connect', action='append', help='bridge endpoint, e.g. tcp/127.0.0.1:7447')
+    p.add_argument('--config', help='zenoh JSON5 configuration instead (TLS, user/password)')
+    p.add_argument('--id', default='strip')
+    p.add_argument('--x0', type=float, default=0.065)
+    p.add_argument('--duration', type=float, default=8.0)
+    p.add_argument('--dt', type=float, default=1e-3)
+    p.add_argument('--out', default='opensees-frame-out')
+    a = p.parse_args()
+    steps = int(round(a.duration / a.dt))
+    os.makedirs(a.out, exist_ok=True)
+    with gz.session(a.connect, a.config) as s:
+        client = gz.GsaClient(s, a.id, timeout=60.0)
+        client.reset()
+        f1, top = build(a.x0, 0.0)
+        rows, rate = run(top, a.dt, steps, client)
+    with open(os.path.join(a.out, 'opensees_frame.csv'), 'w', newline='') as fh:
+        w = csv.writer(fh)
+        w.writerow(['t (s)', 'x_tip (m)', 'rz_tip (rad)', 'F_absorber (N)', 'M_absorber (N m)'])
+        w.writerows(rows)
+    pk = peaks(rows)
+    zeta = [math.log(pk[i] / pk[i + 1]) / (2 * math.pi) for i in range(len(pk) - 1)]
+    print(f'strip: first mode {f1:.4f} Hz bare, {rate:.0f} steps/s coupled')
+    print('tip peaks (mm): ' + ', '.join(f'{1e3 * x:.1f}' for x in pk))
+    print('zeta per cycle: ' + ', '.join(f'{z:.4f}' for z in zeta))
+    print(f'largest tilt {max(abs(r[2]) for r in rows):.4f} rad, largest moment {max(abs(r[4]) for r in rows):.4f} N m')
+
+
+if __name__ == '__main__':
+    main()
