@@ -141,3 +141,53 @@ fn a_run_stopped_by_a_fault_keeps_its_series() {
     let rows = partial.lines().count();
     assert!(rows > 10 && rows < 20_000, "{rows} rows");
 }
+
+/// The drum's dynamic angle of repose: rolling resistance, standing in for grain shape, makes
+/// the bed stand steeper; the regime at a slow speed is a rolling (or cascading) bed.
+#[test]
+fn repose_angle_rises_with_rolling_resistance_and_the_slow_drum_rolls() {
+    let angle = |mu_r: f64| {
+        let mut a = small_drum(250, 0.0);
+        a.material.rolling_friction = mu_r;
+        a.material.rolling_damping = 0.3;
+        a.solver.settle_max_s = 0.3;
+        let job = gsa::jobs::ReposeJob {
+            absorber: a,
+            repose: gsa::jobs::ReposeSettings {
+                froude: 0.01,
+                ramp_s: 0.2,
+                settle_s: 1.0,
+                measure_s: 1.0,
+            },
+        };
+        let (s, _) = gsa::jobs::repose(&job, &|_| {}).unwrap();
+        eprintln!(
+            "mu_r {mu_r}: angle {:.1} deg, {} (Froude {:.3}, spin ratio {:.3}), balance {:.1e}",
+            s.angle_of_repose_deg,
+            s.drum.regime,
+            s.drum.froude,
+            s.drum.charge_spin_ratio,
+            s.stats.energy_balance_rel_error
+        );
+        assert!(
+            s.drum.regime == "rolling" || s.drum.regime == "cascading",
+            "{}",
+            s.drum.regime
+        );
+        assert!(s.stats.energy_balance_rel_error < 0.02);
+        s.angle_of_repose_deg
+    };
+    let (smooth, shaped) = (angle(0.0), angle(0.4));
+    assert!((5.0..60.0).contains(&smooth), "spheres: {smooth} deg");
+    assert!(shaped > smooth + 3.0, "mu_r 0.4: {shaped} deg against {smooth} deg for spheres");
+    // Out of its range, the slow speed is refused by name.
+    let bad = gsa::jobs::ReposeJob {
+        repose: gsa::jobs::ReposeSettings {
+            froude: 0.5,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let e = gsa::jobs::repose(&bad, &|_| {}).unwrap_err().error.to_string();
+    assert!(e.contains("repose.froude"), "{e}");
+}

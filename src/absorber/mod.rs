@@ -585,6 +585,15 @@ impl Absorber {
         if j > 0.0 { l / j } else { 0.0 }
     }
 
+    /// Centre of mass of the charge relative to the container's axis, in the track frame (m).
+    pub fn charge_centroid(&self) -> V3 {
+        let m = self.st.dem.mass();
+        if m <= 0.0 {
+            return V3::zeros();
+        }
+        self.st.dem.mass_moment() / m - self.p.track.at(self.st.s).c
+    }
+
     /// Under a prescribed spin, ramps linearly to `spin_rad_s` over `ramp_s` (s).
     pub fn set_spin(&mut self, spin_rad_s: f64, ramp_s: f64) -> Result<()> {
         check_input("spin_rad_s", spin_rad_s, 1e4, "finite, |spin| <= 1e4 rad/s")?;

@@ -60,6 +60,32 @@ pub struct DrumPoint {
     pub charge_spin_ratio: f64,
     /// The charge turns with the drum (`charge_spin_ratio` above the threshold).
     pub centrifuged: bool,
+    /// Dynamic angle of the bed's surface from the horizontal, mean over the window (deg): the
+    /// angle of the charge's centre of mass from straight below the axis, which is
+    /// perpendicular to the surface of a bed shaped as a circular segment; positive when the
+    /// bed is lifted on the side the wall rises.
+    pub bed_angle_deg: f64,
+    /// Froude number omega^2 R_i / g (-).
+    pub froude: f64,
+    /// Regime: "slipping" (bed angle under 5 degrees: the bed slides on the wall), then by the
+    /// Froude number after Mellmann (2001): "rolling" (< 0.01), "cascading" (< 0.1),
+    /// "cataracting"; "centrifuging" when the charge turns with the drum.
+    pub regime: &'static str,
+}
+
+/// The regime of a drum bed from its measured state (see [`DrumPoint::regime`]).
+pub fn drum_regime(bed_angle_deg: f64, froude: f64, centrifuged: bool) -> &'static str {
+    if centrifuged {
+        "centrifuging"
+    } else if bed_angle_deg.abs() < 5.0 {
+        "slipping"
+    } else if froude < 0.01 {
+        "rolling"
+    } else if froude < 0.1 {
+        "cascading"
+    } else {
+        "cataracting"
+    }
 }
 
 /// Result of `gsa drum`.
@@ -130,6 +156,7 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
         let e0 = a.energy().dissipated;
         let n_m = (d.measure_s / d.sample_s).round().max(1.0) as u64;
         let (mut wall, mut nb, mut spin) = (0.0, 0.0, 0.0);
+        let mut centroid = crate::V3::zeros();
         for _ in 0..n_m {
             let o = match a.step(d.sample_s, &Input::default()) {
                 Ok(o) => o,
@@ -143,6 +170,7 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
             wall += o.wall_contact_fraction;
             nb += o.mean_neighbours;
             spin += a.charge_spin();
+            centroid += a.charge_centroid();
             series.push(o);
             done += d.sample_s;
             progress(done / total);
@@ -153,6 +181,9 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
         let shear = (e1.tangential_grain_grain_j - e0.tangential_grain_grain_j)
             + (e1.tangential_grain_wall_j - e0.tangential_grain_wall_j);
         let ratio = if w != 0.0 { spin / n_m as f64 / w } else { 0.0 };
+        let bed_angle_deg = (centroid.x * w.signum()).atan2(-centroid.y).to_degrees();
+        let froude = w * w * cfg.container.inner_radius_m / crate::G;
+        let centrifuged = w != 0.0 && ratio >= d.centrifuge_ratio;
         points.push(DrumPoint {
             omega_rad_s: w,
             dissipation_w: diss / span,
@@ -160,7 +191,10 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
             wall_contact_fraction: wall / n_m as f64,
             mean_neighbours: nb / n_m as f64,
             charge_spin_ratio: ratio,
-            centrifuged: w != 0.0 && ratio >= d.centrifuge_ratio,
+            centrifuged,
+            bed_angle_deg,
+            froude,
+            regime: drum_regime(bed_angle_deg, froude, centrifuged),
         });
     }
     let summary = DrumSummary {
@@ -173,3 +207,90 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
 
 // ---------------------------------------------------------------------------------------------
 // Roll-down
+
+/// `gsa repose`: the dynamic angle of repose of a charge, measured in the rotating drum at a
+/// slow, rolling speed (docs/model.md section 10); users calibrate mu and mu_r to a measured
+/// angle with it (dry sand: about 30-35 degrees).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReposeJob {
+    /// The charge and its container; the container is held and spun.
+    pub absorber: AbsorberConfig,
+    /// Run settings.
+    pub repose: ReposeSettings,
+}
+
+/// `gsa repose` settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReposeSettings {
+    /// Froude number omega^2 R_i / g of the slow rotation (-). Default 0.003 (rolling regime).
+    pub froude: f64,
+    /// Ramp to the speed (s). Default 0.5.
+    pub ramp_s: f64,
+    /// Time at the speed before measuring, enough for the bed to reach its steady angle (s).
+    /// Default 2.
+    pub settle_s: f64,
+    /// Measuring time (s). Default 2.
+    pub measure_s: f64,
+}
+
+impl Default for ReposeSettings {
+    fn default() -> Self {
+        ReposeSettings {
+            froude: 0.003,
+            ramp_s: 0.5,
+            settle_s: 2.0,
+            measure_s: 2.0,
+        }
+    }
+}
+
+/// Result of `gsa repose`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ReposeSummary {
+    /// Dynamic angle of repose (deg).
+    pub angle_of_repose_deg: f64,
+    /// The drum's measurement at the slow speed.
+    pub drum: DrumPoint,
+    /// Charge mass in the whole drum (kg).
+    pub charge_mass_kg: f64,
+    /// Run figures.
+    #[serde(flatten)]
+    pub stats: RunStats,
+}
+
+/// Measures the dynamic angle of repose: the drum at one slow speed.
+pub fn repose(job: &ReposeJob, progress: Progress) -> JobResult<ReposeSummary, Vec<Output>> {
+    let r = &job.repose;
+    if !(r.froude.is_finite() && r.froude > 0.0 && r.froude < 0.1) {
+        return Err(ConfigError::new(
+            "repose.froude",
+            r.froude,
+            "must be in (0, 0.1): a slow rotation, the bed rolling",
+        )
+        .into());
+    }
+    let omega = (r.froude * crate::G / job.absorber.container.inner_radius_m).sqrt();
+    let slow = DrumJob {
+        absorber: job.absorber.clone(),
+        drum: DrumSettings {
+            speeds_rad_s: vec![omega],
+            ramp_s: r.ramp_s,
+            settle_s: r.settle_s,
+            measure_s: r.measure_s,
+            ..DrumSettings::default()
+        },
+    };
+    let (s, series) = drum(&slow, progress)?;
+    let point = s.speeds[0].clone();
+    Ok((
+        ReposeSummary {
+            angle_of_repose_deg: point.bed_angle_deg,
+            drum: point,
+            charge_mass_kg: s.charge_mass_kg,
+            stats: s.stats,
+        },
+        series,
+    ))
+}

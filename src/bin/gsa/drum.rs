@@ -16,18 +16,20 @@ pub fn main(c: &Common) -> Result<()> {
         |s| {
             stats_line(&s.stats);
             println!(
-                "{:>10} {:>14} {:>8} {:>8} {:>8} {:>6}",
-                "omega", "dissipation_W", "shear", "wall", "neighb", "centr"
+                "{:>10} {:>14} {:>8} {:>8} {:>8} {:>6} {:>9} {:>13}",
+                "omega", "dissipation_W", "shear", "wall", "neighb", "centr", "angle_deg", "regime"
             );
             for p in &s.speeds {
                 println!(
-                    "{:>10.2} {:>14.4e} {:>8.3} {:>8.3} {:>8.2} {:>6}",
+                    "{:>10.2} {:>14.4e} {:>8.3} {:>8.3} {:>8.2} {:>6} {:>9.1} {:>13}",
                     p.omega_rad_s,
                     p.dissipation_w,
                     p.shear_fraction,
                     p.wall_contact_fraction,
                     p.mean_neighbours,
-                    p.centrifuged
+                    p.centrifuged,
+                    p.bed_angle_deg,
+                    p.regime
                 );
             }
         },

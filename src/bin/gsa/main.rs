@@ -5,6 +5,7 @@ mod bridge;
 mod decay;
 mod demo;
 mod drum;
+mod repose;
 mod fmu;
 mod rolldown;
 mod run;
@@ -61,6 +62,8 @@ enum Cmd {
     },
     /// Steady rotation of the container at a list of speeds.
     Drum(Common),
+    /// The charge's dynamic angle of repose, in the drum at a slow rolling speed.
+    Repose(Common),
     /// Free decay of a structure carrying the absorber.
     Decay(Common),
     /// Roll-down from an incline onto a flat floor.
@@ -349,6 +352,7 @@ fn main() -> Result<()> {
             json,
         } => demo::main(duration, &out, json),
         Cmd::Drum(c) => drum::main(&c),
+        Cmd::Repose(c) => repose::main(&c),
         Cmd::Decay(c) => decay::main(&c),
         Cmd::Rolldown(c) => rolldown::main(&c),
         Cmd::Run(c) => run::main(&c),
