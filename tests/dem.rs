@@ -272,3 +272,68 @@ fn a_rocking_grain_decays_with_the_rolling_damping_ratio_and_books_it_as_rolling
     assert!(rel(z, expect) < 0.05, "the spin decays with zeta {z}, the dashpot asks {expect}");
     assert!((0.9..1.01).contains(&b), "the rolling book holds {b} of the rocking energy");
 }
+
+/// A grain on a floor tilted by alpha under friction mu < (2/7) tan alpha cannot roll without
+/// slipping: it slides, Coulomb friction mu F_n at the contact, so its centre accelerates at
+/// g (sin alpha - mu cos alpha) down the slope and its spin at (5/2) mu g cos alpha / R.
+#[test]
+fn a_grain_on_a_tilted_floor_slides_with_coulomb_friction() {
+    let (d, mu, alpha) = (2e-3, 0.1, 30f64.to_radians());
+    let r = 0.5 * d;
+    let l = law(0.75, mu, 0.0);
+    let mut g = gsa::dem::Grains::new(vec![V3::zeros()], vec![r], 2645.0);
+    let m = g.mass[0];
+    let g_n = gsa::G * alpha.cos();
+    g.pos[0] = V3::new(0.0, 0.0, r - m * g_n / l.k_n);
+    let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
+    let mut dem = gsa::dem::Dem::new(g, l.clone(), l, Some(walls), None, 0.2 * d);
+    let dt = dem.auto_dt(20.0).unwrap();
+    let mut env = free_env(dt);
+    env.gravity = V3::new(gsa::G * alpha.sin(), 0.0, -g_n);
+    // Let the first contact transient die out, then measure over 50 ms.
+    let n0 = (0.02 / dt) as usize;
+    let n1 = (0.05 / dt) as usize;
+    for _ in 0..n0 {
+        dem.step(&env);
+    }
+    let (v0, w0) = (dem.grains.vel[0].x, dem.grains.omega[0].y);
+    for _ in 0..n1 {
+        dem.step(&env);
+    }
+    let span = n1 as f64 * dt;
+    let a = (dem.grains.vel[0].x - v0) / span;
+    let spin = (dem.grains.omega[0].y - w0) / span;
+    let a_expect = gsa::G * (alpha.sin() - mu * alpha.cos());
+    let spin_expect = 2.5 * mu * g_n / r;
+    assert!(rel(a, a_expect) < 0.01, "slides at {a} m/s^2, Coulomb says {a_expect}");
+    assert!(rel(spin, spin_expect) < 0.01, "spins up at {spin} rad/s^2, Coulomb says {spin_expect}");
+    // It slides: the contact point moves down the slope.
+    assert!(dem.grains.vel[0].x - dem.grains.omega[0].y * r > 0.01);
+}
+
+/// A grain dropped on the floor rebounds with the wall restitution the law was asked for.
+#[test]
+fn a_grain_dropped_on_a_wall_rebounds_with_the_wall_restitution() {
+    for e in [0.5, 0.75, 0.9] {
+        let d = 2e-3;
+        let r = 0.5 * d;
+        let wall = law(e, 0.7, 0.0);
+        let mut g = gsa::dem::Grains::new(vec![V3::new(0.0, 0.0, r * 1.01)], vec![r], 2645.0);
+        g.vel[0] = V3::new(0.0, 0.0, -0.2);
+        let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
+        let mut dem = gsa::dem::Dem::new(g, law(0.3, 0.7, 0.0), wall, Some(walls), None, 0.2 * d);
+        let dt = dem.auto_dt(50.0).unwrap();
+        let env = free_env(dt);
+        let mut left = false;
+        for _ in 0..100_000 {
+            dem.step(&env);
+            if dem.grains.pos[0].z > r && dem.grains.vel[0].z > 0.0 {
+                left = true;
+                break;
+            }
+        }
+        assert!(left, "the grain never left the wall");
+        let got = dem.grains.vel[0].z / 0.2;
+        assert!(rel(got, e) < 0.01, "rebound {got}, wall restitution {e}");
+    }
+}
