@@ -5,7 +5,7 @@
 use super::Model;
 use crate::config::{DampingConfig, StructureConfig};
 use crate::error::{ConfigError, Error, Result};
-use crate::structure::{Structure, StructureState};
+use crate::structure::Structure;
 use crate::variables::building::{MAX_STOREYS, MODEL};
 use nalgebra::DVector;
 
@@ -102,16 +102,7 @@ impl Model for BuildingModel {
     }
 
     fn load(&mut self, bytes: &[u8]) -> Result<()> {
-        let st: StructureState = super::decode(bytes, "ShearBuilding state")?;
-        let finite = st.x.iter().chain(&st.v).all(|x| x.is_finite()) && st.time_s.is_finite();
-        if !finite {
-            return Err(Error::State("the state holds a non-finite displacement or velocity".into()));
-        }
-        if st.x.len() != self.s.floors() || st.v.len() != self.s.floors() {
-            return Err(Error::State("the state has another storey count".into()));
-        }
-        self.s.set_state(st);
-        Ok(())
+        super::load_structure(&mut self.s, bytes, "ShearBuilding state", "storey count")
     }
 }
 

@@ -5,7 +5,7 @@
 use super::Model;
 use crate::config::{CantileverConfig, DampingConfig, StructureConfig};
 use crate::error::{ConfigError, Error, Result};
-use crate::structure::{Structure, StructureState};
+use crate::structure::Structure;
 use crate::variables::cantilever::MODEL;
 use nalgebra::DVector;
 
@@ -98,16 +98,7 @@ impl Model for CantileverModel {
     }
 
     fn load(&mut self, bytes: &[u8]) -> Result<()> {
-        let st: StructureState = super::decode(bytes, "Cantilever state")?;
-        let finite = st.x.iter().chain(&st.v).all(|x| x.is_finite()) && st.time_s.is_finite();
-        if !finite {
-            return Err(Error::State("the state holds a non-finite displacement or velocity".into()));
-        }
-        if st.x.len() != self.s.floors() || st.v.len() != self.s.floors() {
-            return Err(Error::State("the state has another element count".into()));
-        }
-        self.s.set_state(st);
-        Ok(())
+        super::load_structure(&mut self.s, bytes, "Cantilever state", "element count")
     }
 }
 

@@ -48,6 +48,26 @@ fn builder(info: &ModelInfo) -> (Build, Restore) {
     }
 }
 
+/// Restores a structure model's saved state into `s`: the bytes decoded as `what`, refused when
+/// a displacement or velocity is not finite or their count is not `s`'s (`count` names it).
+pub(crate) fn load_structure(
+    s: &mut crate::structure::Structure,
+    bytes: &[u8],
+    what: &str,
+    count: &str,
+) -> Result<()> {
+    let st: crate::structure::StructureState = decode(bytes, what)?;
+    let finite = st.x.iter().chain(&st.v).all(|x| x.is_finite()) && st.time_s.is_finite();
+    if !finite {
+        return Err(Error::State("the state holds a non-finite displacement or velocity".into()));
+    }
+    if st.x.len() != s.floors() || st.v.len() != s.floors() {
+        return Err(Error::State(format!("the state has another {count}")));
+    }
+    s.set_state(st);
+    Ok(())
+}
+
 /// Decodes a model's postcard state, refusing short, malformed or over-long bytes.
 pub(crate) fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T> {
     let bad = |m: String| Error::Parse {
