@@ -652,12 +652,7 @@ impl Absorber {
     /// Momentum of container and charge relative to axes that move with O without turning, in
     /// the fixed axes, with the frame as it was at the end of the last step (kg m/s).
     pub fn momentum(&self) -> V3 {
-        let f = FrameState {
-            theta: self.st.tilt[0],
-            rate: self.st.tilt[1],
-            ..FrameState::default()
-        };
-        self.momenta(&f).0
+        self.momenta(&self.last_frame()).0
     }
 
     /// The force (fixed axes, N) and the moment about O (N m) of the absorber at rest in the
@@ -677,12 +672,16 @@ impl Absorber {
 
     /// Angular momentum about O, as [`Absorber::momentum`] (kg m^2/s).
     pub fn angular_momentum(&self) -> f64 {
-        let f = FrameState {
+        self.momenta(&self.last_frame()).1
+    }
+
+    /// The frame's tilt and rate as they were at the end of the last step.
+    fn last_frame(&self) -> FrameState {
+        FrameState {
             theta: self.st.tilt[0],
             rate: self.st.tilt[1],
             ..FrameState::default()
-        };
-        self.momenta(&f).1
+        }
     }
 
     /// The container's centre, velocity and spin in the track frame.

@@ -180,10 +180,8 @@ impl Structure {
         let bad = |f: &str, why: &str| -> crate::error::Error {
             crate::error::ConfigError::new(f, "given", why.to_string()).into()
         };
+        // `inverse` checks positive definiteness (positive diagonal, or a Cholesky factor).
         let m_inv = inverse(&m).ok_or_else(|| bad("structure.mass", "must be positive definite"))?;
-        if m.clone().cholesky().is_none() {
-            return Err(bad("structure.mass", "must be positive definite"));
-        }
         let (omega, phi) = modes(&m, &k, sign_dof);
         if omega.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
             return Err(bad(
