@@ -350,3 +350,39 @@ fn bad_inputs_at_the_step_boundary_are_refused() {
     // The instance is still usable.
     a.step(1e-3, &Input::default()).unwrap();
 }
+
+/// A periodic slice stands in for the whole length: in a drum turning at a cascading speed, a
+/// 12 mm periodic slice, scaled to the length, dissipates what the whole 48 mm drum with its two
+/// end walls does, within 5 % (the end walls' friction and the scatter of a one-second window;
+/// measured: 1.512e-3 W both ways, 738 grains against 184).
+#[test]
+fn a_periodic_slice_dissipates_per_unit_length_what_the_whole_drum_does() {
+    let power = |slice: Option<f64>| {
+        let mut c = small_drum(0, 8.0);
+        c.container.length_m = 0.048;
+        c.charge.grain_count = None;
+        c.charge.fill_level = Some(0.25);
+        c.charge.slice_length_m = slice;
+        if let gsa::config::MotionConfig::Spin { ramp_s, .. } = &mut c.motion {
+            *ramp_s = 0.1;
+        }
+        let mut a = Absorber::new(&c).unwrap();
+        let dt = 1e-3;
+        for _ in 0..400 {
+            a.step(dt, &Input::default()).unwrap();
+        }
+        let d0 = a.energy().dissipated.total_j;
+        let n = 1000;
+        for _ in 0..n {
+            a.step(dt, &Input::default()).unwrap();
+        }
+        let e = a.energy();
+        assert!(e.balance_rel_error < 0.01, "balance {}", e.balance_rel_error);
+        let p = (e.dissipated.total_j - d0) / (n as f64 * dt);
+        eprintln!("slice {slice:?}: {} grains, {p:.4e} W", a.particles());
+        p
+    };
+    let (whole, slice) = (power(None), power(Some(0.012)));
+    assert!(whole > 0.0);
+    assert!(rel(slice, whole) < 0.05, "the slice dissipates {slice} W for the length, the whole drum {whole} W");
+}

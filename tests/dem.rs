@@ -337,3 +337,129 @@ fn a_grain_dropped_on_a_wall_rebounds_with_the_wall_restitution() {
         assert!(rel(got, e) < 0.01, "rebound {got}, wall restitution {e}");
     }
 }
+
+/// A block of grains (a close-packed raft of seven, side by side) on a floor tilted by alpha,
+/// wall friction mu below (2/7) tan alpha so that no grain can roll without slipping: the only
+/// outside forces are gravity, the floor's normal force and Coulomb friction mu N at every floor
+/// contact, so the block's centre of mass accelerates at g (sin alpha - mu cos alpha), and what
+/// the block loses, potential less kinetic energy, is what the contacts book as dissipated.
+/// (A pyramid is no block on a floor this slippery: its top grain wedges the others apart.)
+#[test]
+fn a_block_of_grains_slides_down_a_tilted_wall_with_coulomb_friction() {
+    let (d, mu, alpha) = (2e-3, 0.1, 30f64.to_radians());
+    let r = 0.5 * d;
+    let g_n = gsa::G * alpha.cos();
+    let mut pos = vec![V3::new(0.0, 0.0, r)];
+    for k in 0..6 {
+        let phi = k as f64 * std::f64::consts::PI / 3.0;
+        pos.push(V3::new(2.0 * r * phi.cos(), 2.0 * r * phi.sin(), r));
+    }
+    let n = pos.len();
+    let mut g = gsa::dem::Grains::new(pos, vec![r; n], 2645.0);
+    for p in &mut g.pos {
+        p.x += 0.1; // well inside the floor's disc
+    }
+    let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
+    let mut dem = gsa::dem::Dem::new(g, law(0.5, 0.5, 0.0), law(0.5, mu, 0.0), Some(walls), None, 0.2 * d);
+    let dt = dem.auto_dt(20.0).unwrap();
+    let mut env = free_env(dt);
+    // Seat the block under normal gravity first, then tilt it.
+    env.gravity = V3::new(0.0, 0.0, -gsa::G);
+    for _ in 0..(0.05 / dt) as usize {
+        dem.step(&env);
+    }
+    dem.stop_all();
+    env.gravity = V3::new(gsa::G * alpha.sin(), 0.0, -g_n);
+    let com = |dem: &gsa::dem::Dem<_>| dem.mass_moment() / dem.mass();
+    let m = dem.mass();
+    // Transient of the tilt, then measure over 50 ms.
+    let (n0, n1) = ((0.02 / dt) as usize, (0.05 / dt) as usize);
+    let springs = |t: &gsa::dem::StepTotals| -> f64 {
+        [t.grain_grain, t.grain_wall].iter().map(|b| b.spring.normal + b.spring.tangential + b.spring.rolling).sum()
+    };
+    let mut spring0 = 0.0;
+    for _ in 0..n0 {
+        spring0 = springs(&dem.step(&env));
+    }
+    let (x0, p0, e0) = (com(&dem), dem.momentum(), dem.kinetic_energy() + dem.potential_energy(env.gravity));
+    let mut lost = 0.0;
+    let mut spring1 = 0.0;
+    for _ in 0..n1 {
+        let t = dem.step(&env);
+        let books = [t.grain_grain, t.grain_wall];
+        lost += books
+            .iter()
+            .map(|b| b.loss.sliding + b.loss.rolling - b.damp_normal - b.damp_tangential - b.damp_rolling)
+            .sum::<f64>();
+        spring1 = springs(&t);
+        // Every floor contact keeps sliding: no grain on the floor rolls without slip.
+        for i in 0..n {
+            let slip = dem.grains.vel[i].x - dem.grains.omega[i].y * r;
+            assert!(slip > 0.0, "grain {i} stopped slipping");
+        }
+    }
+    let span = n1 as f64 * dt;
+    let a = (dem.momentum().x - p0.x) / m / span;
+    let a_expect = gsa::G * (alpha.sin() - mu * alpha.cos());
+    assert!(rel(a, a_expect) < 0.01, "the block slides at {a} m/s^2, Coulomb says {a_expect}");
+    assert!(com(&dem).x > x0.x, "it moved down the slope");
+    // Its height above the floor holds: the block slides, it does not tumble.
+    assert!((com(&dem).z - x0.z).abs() < 0.02 * r, "the block's centre moved {} m off the floor", com(&dem).z - x0.z);
+    let e1 = dem.kinetic_energy() + dem.potential_energy(env.gravity);
+    let lost_mech = e0 - e1 - (spring1 - spring0);
+    assert!(
+        rel(lost, lost_mech) < 0.01,
+        "the contacts book {lost} J, the block lost {lost_mech} J"
+    );
+}
+
+/// A grain at rest at the bottom of a drum whose wall starts turning at a surface speed U is
+/// dragged as a ball on a suddenly moving belt: it slides under mu m g until its contact point
+/// moves with the wall, at t* = 2 U / (7 mu g), leaving at 2 U / 7 and rolling. Over the slip
+/// the wall does 2 m U^2 / 7 of work, the grain gains m U^2 / 7 and friction takes the other
+/// m U^2 / 7 (the drum's curvature and the pendulum swing are a few parts in a thousand here).
+#[test]
+fn a_grain_dragged_by_a_turning_wall_leaves_at_two_sevenths_of_its_speed() {
+    let (d, mu, rd, spin) = (2e-3, 0.5, 0.05, 2.0);
+    let r = 0.5 * d;
+    let l = law(0.5, mu, 0.0);
+    let mut g = gsa::dem::Grains::new(vec![V3::zeros()], vec![r], 2645.0);
+    let m = g.mass[0];
+    g.pos[0] = V3::new(0.0, -(rd - r) - m * gsa::G / l.k_n, 0.5);
+    let walls = gsa::dem::CylinderWalls { radius: rd, length: 1.0 };
+    let mut dem = gsa::dem::Dem::new(g, l.clone(), l, Some(walls), None, 0.2 * d);
+    let dt = dem.auto_dt(20.0).unwrap();
+    let mut env = free_env(dt);
+    env.gravity = V3::new(0.0, -gsa::G, 0.0);
+    for _ in 0..(0.02 / dt) as usize {
+        dem.step(&env);
+    }
+    dem.stop_all();
+    env.wall.spin = spin;
+    let u = spin * rd;
+    let t_star = 2.0 * u / (7.0 * mu * gsa::G);
+    let (mut t, mut wall_work, mut lost) = (0.0, 0.0, 0.0);
+    let e0 = dem.kinetic_energy();
+    loop {
+        let s = dem.step(&env);
+        t += dt;
+        // Power of the wall on the grain: the wall's torque from the grain is -(its torque on the grain).
+        wall_work -= s.wall_torque_z * spin * dt;
+        let b = s.grain_wall;
+        lost += b.loss.sliding - b.damp_normal - b.damp_tangential
+            - (s.wall_damp_torque_z.normal + s.wall_damp_torque_z.tangential) * spin * dt;
+        let slip = dem.grains.vel[0].x + dem.grains.omega[0].z * r - u;
+        if slip >= 0.0 || t > 3.0 * t_star {
+            break;
+        }
+    }
+    let v = dem.grains.vel[0].x;
+    let gained = dem.kinetic_energy() - e0;
+    let e_u = m * u * u;
+    eprintln!("slip ends at {t:.5} s (t* {t_star:.5}), v {v:.5} (2U/7 {:.5}), wall work {:.3e} (2mU^2/7 {:.3e}), gained {gained:.3e}, booked {lost:.3e}", 2.0 * u / 7.0, wall_work, 2.0 * e_u / 7.0);
+    assert!(rel(t, t_star) < 0.03, "the slip ends at {t} s, the belt says {t_star} s");
+    assert!(rel(v, 2.0 * u / 7.0) < 0.02, "the grain leaves at {v} m/s, the belt says {}", 2.0 * u / 7.0);
+    assert!(rel(wall_work, 2.0 * e_u / 7.0) < 0.03, "the wall did {wall_work} J");
+    assert!(rel(gained, e_u / 7.0) < 0.03, "the grain gained {gained} J");
+    assert!(rel(lost, e_u / 7.0) < 0.03, "the contact booked {lost} J, the belt loses {} J", e_u / 7.0);
+}
