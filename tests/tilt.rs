@@ -248,3 +248,54 @@ fn tilt_inputs_out_of_range_are_refused_with_their_name() {
     let o = a.step(1e-3, &Input::default()).unwrap();
     assert_eq!(o.track_position_m, 0.0);
 }
+
+/// Released from a floor held tilted, the absorber starts where it rested: the container at the
+/// tilted track's lowest point (phi = -theta_0), the charge settled under the tilted gravity.
+/// Held there it stays, pushing its weight with the moment m g (h_t + R_t) sin theta_0; built on
+/// a level floor and then tilted, it swings about that point instead.
+#[test]
+fn an_absorber_built_on_a_tilted_floor_starts_at_rest_where_it_rested() {
+    let (h, theta) = (0.06, 0.08);
+    let mut c = charged(h);
+    c.initial.tilt_rad = theta;
+    let mut a = Absorber::new(&c).unwrap();
+    let l = a.track().pendulum_length().unwrap();
+    let m = a.total_mass();
+    let r_t = l + c.container.outer_radius_m;
+    let expected = m * G * (h + r_t) * theta.sin();
+    let (f0, m0) = a.resting_load(V3::zeros(), theta);
+    assert!(rel(m0, expected) < 2e-3, "resting moment {m0} vs {expected}");
+    assert!(rel(f0.y, -m * G) < 1e-12);
+    let inp = Input {
+        theta,
+        ..Input::default()
+    };
+    let mut worst: f64 = 0.0;
+    for _ in 0..300 {
+        let o = a.step(1e-3, &inp).unwrap();
+        worst = worst.max((o.track_position_m / l + theta).abs());
+        assert!(rel(o.m_z_n_m, expected) < 0.02, "M_z {} vs {expected}", o.m_z_n_m);
+    }
+    // What it moves is the settled heap's own lopsidedness, as on a level floor.
+    let level = charged(h);
+    let mut z = Absorber::new(&level).unwrap();
+    let l0: f64 = (0..300)
+        .map(|_| z.step(1e-3, &Input::default()).unwrap().track_position_m.abs() / l)
+        .fold(0.0, f64::max);
+    eprintln!("moved {worst:.2e} rad from rest on the tilted floor, {l0:.2e} rad on a level one");
+    assert!(worst < 0.01 * theta, "the container moved {worst} rad from where it rested");
+    assert!(a.energy().balance_rel_error < 0.01);
+    // Built on a level floor, the same absorber swings once the floor tilts.
+    c.initial.tilt_rad = 0.0;
+    let mut b = Absorber::new(&c).unwrap();
+    let mut far: f64 = 0.0;
+    for _ in 0..1500 {
+        let o = b.step(1e-3, &inp).unwrap();
+        far = far.max((o.track_position_m / l + theta).abs());
+    }
+    assert!(far > 0.5 * theta, "it swings {far} rad about the tilted track's lowest point");
+    // A tilt beyond the track frame's range is refused by name.
+    c.initial.tilt_rad = 0.6;
+    let e = Absorber::new(&c).err().expect("refused").to_string();
+    assert!(e.contains("initial.tilt_rad"), "{e}");
+}

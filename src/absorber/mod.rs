@@ -365,9 +365,19 @@ impl Absorber {
         progress: &mut (dyn FnMut(&SettleReport) + Send),
     ) -> Result<Self> {
         let track = Track::new(&cfg.track, cfg.container.outer_radius_m);
-        let s0 = track.start(cfg.initial.angle_rad);
+        let tilt = cfg.initial.tilt_rad;
+        let s0 = track.rest_start(cfg.initial.angle_rad, tilt);
         let centre = track.at(s0).c;
-        let grains = charge::place(cfg, centre)?;
+        let mut grains = charge::place(cfg, centre)?;
+        if tilt != 0.0 {
+            // Poured level in the world, not in the tilted frame: the bed placed below the
+            // centre is turned about the axis to lie below it along the turned gravity.
+            let (sn, cs) = (-tilt).sin_cos();
+            for p in &mut grains.pos {
+                let r = *p - centre;
+                *p = centre + V3::new(cs * r.x - sn * r.y, sn * r.x + cs * r.y, r.z);
+            }
+        }
         let (law_gg, law_gw, walls, period, skin) = dem_setup(cfg);
         let dem = Dem::new(grains, law_gg, law_gw, Some(walls), period, skin);
         let st = State {
@@ -376,7 +386,7 @@ impl Absorber {
             s_dot: 0.0,
             spin: 0.0,
             drive: drive(cfg),
-            tilt: [0.0; 2],
+            tilt: [tilt, 0.0],
             dem,
             books: Books::default(),
         };
@@ -419,8 +429,15 @@ impl Absorber {
     ) -> Result<()> {
         let t0 = std::time::Instant::now();
         let dt = self.p.dt;
+        // At rest on a floor tilted by theta_0 the charge feels gravity turned into the track
+        // frame, R(-theta_0) g.
+        let at_rest = FrameState {
+            theta: self.st.tilt[0],
+            ..FrameState::default()
+        };
         let env = StepEnv {
             drag: SETTLE_DRAG,
+            gravity: at_rest.uniform(),
             ..StepEnv::held(centre, 0.0, dt)
         };
         let max_steps = (self.cfg.solver.settle_max_s / dt).ceil() as u64;

@@ -118,8 +118,15 @@ impl Track {
     /// Arc length where the container starts (m): `angle_rad` from the lowest point of a
     /// pendulum track, the top of an incline (s = 0).
     pub fn start(&self, angle_rad: f64) -> f64 {
+        self.rest_start(angle_rad, 0.0)
+    }
+
+    /// Arc length where the container starts on a floor tilted by `tilt_rad` (m): `angle_rad`
+    /// from the point where it rests, the lowest point of the tilted pendulum track
+    /// (phi = -tilt, where the tangent turned by the tilt is level); the top of an incline.
+    pub fn rest_start(&self, angle_rad: f64, tilt_rad: f64) -> f64 {
         match self.shape {
-            Shape::Circular { l, .. } => angle_rad * l,
+            Shape::Circular { l, .. } => (angle_rad - tilt_rad) * l,
             Shape::Incline { .. } => 0.0,
         }
     }

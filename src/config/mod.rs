@@ -319,10 +319,17 @@ impl Default for SolverConfig {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialConfig {
-    /// Initial angle on a circular track, phi = s / L (rad); on an incline, ignored. Default 0.
+    /// Initial angle on a circular track from where the container rests, phi = s / L + theta_0
+    /// (rad); on an incline, ignored. Default 0.
     pub angle_rad: f64,
     /// Initial speed of the centre along the track, s_dot (m/s). Default 0.
     pub speed_m_s: f64,
+    /// Tilt theta_0 of the floor at rest before the start (rad), in [-0.5, 0.5]: on a circular
+    /// track the container rests at the tilted track's lowest point (phi = -theta_0) plus
+    /// `angle_rad`, the charge settled under the tilted gravity. Coupled runs set it from the
+    /// structure at release. Default 0.
+    #[serde(default)]
+    pub tilt_rad: f64,
 }
 
 /// The number at the dotted `key` of a configuration as JSON; None when the key is absent,

@@ -165,6 +165,8 @@ settings! {
         "Initial container angle on a circular track, phi = s / L; the charge settles there, held");
     INITIAL_SPEED = real("initial.speed_m_s", 0.0, -100.0, 100.0, "m/s",
         "Initial speed of the container centre along the track");
+    INITIAL_TILT = real("initial.tilt_rad", 0.0, -0.5, 0.5, "rad",
+        "Tilt theta_0 of the floor the absorber rests on before the start: the container rests at the tilted track's lowest point, initial.angle_rad from it, and the charge settles under the tilted gravity; coupled runs take it from the structure at release, an FMU from its theta input");
     TRACK_HEIGHT = real("mount.track_height_m", 0.0, -10.0, 10.0, "m",
         "Height h_t of the track's lowest point above the mounting point O, about which the floor tilts");
 }

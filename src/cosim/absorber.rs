@@ -25,7 +25,11 @@ fn rename(e: Error) -> Error {
             let field = exposed()
                 .find(|(_, _, s)| c.field == s.key)
                 .map(|(_, v, s)| format!("parameter {} ({})", v.name, s.key))
-                .unwrap_or(c.field);
+                .unwrap_or_else(|| match c.field.as_str() {
+                    // Taken from the input when initialisation ends.
+                    k if k == settings::INITIAL_TILT.key => format!("input theta ({k})"),
+                    _ => c.field.clone(),
+                });
             Error::Config(ConfigError { field, ..c })
         }
         other => other,
@@ -62,7 +66,9 @@ struct AbsorberModel {
 }
 
 pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>> {
-    let cfg = config(values);
+    let mut cfg = config(values);
+    // The floor as the inputs hold it when initialisation ends is the floor the absorber rests on.
+    cfg.initial.tilt_rad = values[idx("theta")];
     cfg.validate().map_err(|e| rename(e.into()))?;
     log(&format!(
         "placing and settling the charge (at most {} s of simulated time)",

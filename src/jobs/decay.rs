@@ -140,6 +140,25 @@ pub fn check_decay(job: &DecayJob) -> Result<()> {
     Ok(())
 }
 
+/// The absorber at rest on the structure's floor as the structure is released: on a floor that
+/// tilts, at the tilted track's lowest point with its charge settled under the tilted gravity
+/// (`initial.tilt_rad` from the structure; a different value given is refused, not replaced).
+pub(crate) fn absorber_on(s: &Structure, cfg: &AbsorberConfig) -> Result<Absorber> {
+    let tilt = s.floor_tilt();
+    let given = cfg.initial.tilt_rad;
+    if given != 0.0 && given != tilt {
+        return Err(ConfigError::new(
+            "absorber.initial.tilt_rad",
+            given,
+            format!("a coupled run takes it from the structure at release ({tilt:.6} rad): leave it out"),
+        )
+        .into());
+    }
+    let mut c = cfg.clone();
+    c.initial.tilt_rad = tilt;
+    Absorber::new(&c)
+}
+
 /// Runs a free decay.
 pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, CoupledSeries> {
     check_decay(job)?;
@@ -147,7 +166,7 @@ pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, Coup
     let mut s = Structure::new(&job.structure)?;
     s.set_initial_displacement(d.initial_displacement_m);
     let mut absorber = if d.with_absorber {
-        Some(Absorber::new(&job.absorber)?)
+        Some(absorber_on(&s, &job.absorber)?)
     } else {
         None
     };

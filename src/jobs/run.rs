@@ -170,7 +170,7 @@ pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSer
     )?;
     let mut s = Structure::new(&job.structure)?;
     s.set_initial_displacement(r.initial_displacement_m);
-    let mut a = Absorber::new(&job.absorber)?;
+    let mut a = super::decay::absorber_on(&s, &job.absorber)?;
     let steps0 = a.dem_steps();
     let t0 = Instant::now();
     let series = super::decay::coupled(

@@ -187,6 +187,20 @@ fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
     }
     assert!(s.floor_tilt().abs() > 0.01, "the tip tilts");
     assert!(lib.iter().any(|p| p[2].abs() > 1e-3), "the moment acts");
+    // `gsa cosim`'s loop (the host's) exchanges the tilt and the moment the same way.
+    let mut st = started(&strip, "strip2", &[("initial_tip_displacement", x0)]);
+    let mut side = cosim::StructureSide::Fmu(&mut st);
+    let mut set: Vec<(&str, f64)> = SMALL.to_vec();
+    let start = cosim::absorber_start(&mut side).unwrap();
+    assert_eq!(start.len(), 2, "a_x and theta: {start:?}");
+    set.extend(start.iter().map(|(k, v)| (k.as_str(), *v)));
+    let mut ab = started(absorber_fmu(), "host", &set);
+    let pts = cosim::run(&mut ab, side, &|_| 0.0, h, n as f64 * h).unwrap();
+    assert_eq!(pts.len(), lib.len() + 1);
+    for (k, (p, l)) in pts[1..].iter().zip(&lib).enumerate() {
+        assert_eq!(bits(&[p.x_floor_m, p.f_x_n, p.m_z_n_m]), bits(l), "host step {k}: {p:?} vs library {l:?}");
+    }
+    assert!(pts.iter().any(|p| p.theta_floor_rad.abs() > 0.01), "the host sees the tilt");
 }
 
 #[test]

@@ -208,11 +208,18 @@ pub fn run(a: CosimArgs) -> Result<()> {
     };
     let g = |t: f64| ground.as_ref().map_or(0.0, |r| r.at(t));
     let absorber_fmu = Fmu::open(&a.absorber)?;
-    let mut absorber = start(&absorber_fmu, "absorber", &pairs(&a.set)?)?;
+    // The absorber starts at rest on the floor as the structure holds it: a tilted floor loads
+    // it with the weight's moment from the first instant.
+    let absorber_on = |side: &mut cosim::StructureSide| -> Result<host::Instance> {
+        let mut set = cosim::absorber_start(side)?;
+        set.extend(pairs(&a.set)?);
+        start(&absorber_fmu, "absorber", &set)
+    };
     let points = match (&a.structure, &a.config) {
         (Some(p), None) => {
             let fmu = Fmu::open(p)?;
             let mut s = start(&fmu, "structure", &pairs(&a.set_structure)?)?;
+            let mut absorber = absorber_on(&mut cosim::StructureSide::Fmu(&mut s))?;
             cosim::run(
                 &mut absorber,
                 cosim::StructureSide::Fmu(&mut s),
@@ -227,6 +234,7 @@ pub fn run(a: CosimArgs) -> Result<()> {
                 None => Default::default(),
             };
             let mut s = gsa::structure::Structure::new(&cfg)?;
+            let mut absorber = absorber_on(&mut cosim::StructureSide::Builtin(&mut s))?;
             cosim::run(
                 &mut absorber,
                 cosim::StructureSide::Builtin(&mut s),
