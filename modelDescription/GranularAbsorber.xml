@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{9d5833ba-1974-6a55-b6db-c301aaf08aba}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{77a41e50-f762-fbe9-8652-b947c9e1e230}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -250,12 +250,12 @@
       <Real unit="1" min="0" max="10" start="0.7"/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="rolling_friction" valueReference="117" description="Rolling friction coefficient mu_r, standing in for grain shape (1; configuration key material.rolling_friction)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="10" start="0"/>
+    <ScalarVariable name="rolling_friction" valueReference="117" description="Rolling friction coefficient mu_r, standing in for grain shape; 0.1 calibrated with gsa repose to a dynamic angle of repose of 33 degrees (dry sand: 30-35), 0 for smooth spheres (1; configuration key material.rolling_friction)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.1"/>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="rolling_damping" valueReference="125" description="Viscous damping ratio eta_r of the rolling resistance (Ai et al. 2011, model C): dashpot 2 eta_r sqrt(I_r k_r), idle at the cap (1; configuration key material.rolling_damping)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="1" start="0"/>
+      <Real unit="1" min="0" max="1" start="0.3"/>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="dem_time_step" valueReference="118" description="DEM time step; 0 picks t_c / dt_fraction from the lightest pair (s; configuration key solver.dt_s)" causality="parameter" variability="fixed" initial="exact">

@@ -9,7 +9,7 @@
 //! over the step. The one-step lag is the usual explicit coupling error, O(omega dt).
 
 use crate::absorber::{Absorber, Input, Output};
-use crate::error::Result;
+use crate::error::SimResult;
 use crate::structure::Structure;
 
 /// One communication point.
@@ -39,7 +39,7 @@ pub fn run(
     dt: f64,
     duration: f64,
     mut observe: impl FnMut(&Sample, &Structure) -> bool,
-) -> Result<()> {
+) -> SimResult<()> {
     let steps = (duration / dt).round() as u64;
     let (mut f, mut m_z) = (0.0, 0.0);
     if let Some(a) = absorber.as_deref()

@@ -29,7 +29,57 @@ impl ConfigError {
     }
 }
 
-/// Everything the library can fail with.
+/// What the physics (`dem`, `absorber`, `structure`, `coupling`) fails with. It knows nothing
+/// of FMI, zenoh or files; the layers above meet it as [`Error`] (each variant becomes the one
+/// of the same name there).
+#[derive(Debug, Clone, Error, PartialEq)]
+pub enum SimError {
+    /// Invalid configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// An input at the step boundary that cannot be used (NaN, infinite, absurd, bad step).
+    #[error("invalid input `{name}` = {value}: {allowed}")]
+    Input {
+        /// Input name, e.g. `a_x`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// The simulation left the physically meaningful range (non-finite state, escaped grain).
+    #[error("simulation diverged at t = {time_s} s: {detail}")]
+    Diverged {
+        /// Simulated time (s).
+        time_s: f64,
+        /// What went wrong.
+        detail: String,
+    },
+    /// Saved state bytes that do not decode.
+    #[error("saved state: {0}")]
+    State(String),
+}
+
+/// Result of the physics layers.
+pub type SimResult<T> = std::result::Result<T, SimError>;
+
+impl From<SimError> for Error {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Config(c) => Error::Config(c),
+            SimError::Input { name, value, allowed } => Error::Input { name, value, allowed },
+            SimError::Diverged { time_s, detail } => Error::Diverged { time_s, detail },
+            SimError::State(m) => Error::Parse {
+                path: "snapshot".into(),
+                message: m,
+            },
+        }
+    }
+}
+
+/// Everything the library's upper layers (the co-simulation glue, the FMI host, the bridge,
+/// the jobs and studies) can fail with: the physics' [`SimError`] and [`ConfigError`] merged in,
+/// and what those layers add (FMI calls and variables, the bridge, files).
 #[derive(Debug, Error)]
 pub enum Error {
     /// Invalid configuration.

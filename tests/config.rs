@@ -137,10 +137,19 @@ fn shipped_example_configurations_parse_and_validate() {
     assert!(b.tilt);
     let s = gsa::structure::Structure::carrying(&rig.structure, 0.1).unwrap();
     assert!((s.frequencies_hz()[0] - 0.585).abs() < 5e-4, "{}", s.frequencies_hz()[0]);
-    for (name, cases) in [("study_lab_tilt.toml", 12), ("study_lab_level.toml", 4)] {
+    for (name, cases) in [
+        ("study_lab_tilt.toml", 12),
+        ("study_lab_level.toml", 4),
+        ("study_lab_tilt_80mm.toml", 4),
+        ("study_lab_tilt_heavy.toml", 2),
+        ("study_lab_tilt_spheres.toml", 3),
+    ] {
         let st: gsa::study::sweep::StudyConfig = parse_toml(&read(name)).unwrap();
         assert_eq!(st.cases().unwrap().len(), cases, "{name}");
     }
+    let rep: gsa::jobs::ReposeJob = parse_toml(&read("repose_sand.toml")).unwrap();
+    rep.absorber.validate().unwrap();
+    assert_eq!(rep.absorber.material.rolling_friction, 0.1, "the calibration's own value");
     let weighed = parse_toml::<DecayJob>(&read("lab_prototype_weighed_1pct.toml")).unwrap();
     weighed.absorber.validate().unwrap();
     let grains = gsa::absorber::charge::grain_count(&weighed.absorber);

@@ -15,16 +15,17 @@ pub mod charge;
 pub mod track;
 
 use crate::config::{AbsorberConfig, MotionConfig};
-use crate::dem::contact::{ContactLaw, LinearSpringDashpot};
+use crate::dem::contact::{ContactLaw, LinearSpringDashpot, Springs};
 use crate::dem::{
-    CylinderWalls, Dem, FrameRotation, NORMAL, ROLLING, StepEnv, StepTotals, TANGENTIAL,
+    CylinderWalls, Dem, FrameRotation, StepEnv, StepTotals,
     WallMotion,
 };
-use crate::error::{ConfigError, Error, Result};
+use crate::error::{ConfigError, SimError, SimResult};
 use crate::{G, V3};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 pub use track::Track;
+use track::PathPoint;
 
 /// Inputs over one communication step: the structure's motion at the mounting point O at the
 /// step start. Accelerations are inertial, in the structure's fixed axes (x along the sway, y
@@ -157,10 +158,10 @@ pub struct Output {
 /// Cumulative energy books (J), scaled to the whole container.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Books {
-    /// Dissipated in grain-grain contacts: normal, tangential (shear), rolling (J).
-    pub grain_grain: [f64; 3],
-    /// Dissipated in grain-wall contacts: normal, tangential (shear), rolling (J).
-    pub grain_wall: [f64; 3],
+    /// Dissipated in grain-grain contacts (J).
+    pub grain_grain: ByKind,
+    /// Dissipated in grain-wall contacts, both sides (J).
+    pub grain_wall: ByKind,
     /// Dissipated by the rolling loss of container on track (J).
     pub track: f64,
     /// Work of the frame on container and grains: the pseudo-force -m a, the turned part of
@@ -168,18 +169,43 @@ pub struct Books {
     pub work_frame: f64,
     /// Work of the drive that prescribes the container's motion (J).
     pub work_drive: f64,
-    /// Contact spring energy at the last step, grain-grain and grain-wall, by kind (J).
-    pub spring: [[f64; 3]; 2],
+    /// Contact spring energy at the last step in grain-grain contacts (J).
+    pub spring_grain_grain: Springs,
+    /// Contact spring energy at the last step in grain-wall contacts (J).
+    pub spring_grain_wall: Springs,
     /// Mechanical energy when the books were opened (J).
     pub energy_start: f64,
     /// Largest kinetic energy seen (J), the scale of the balance error.
     pub kinetic_peak: f64,
 }
 
+/// Energy dissipated by one family of contacts, by the kind of motion (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ByKind {
+    /// Normal dashpot (J).
+    pub normal: f64,
+    /// Tangential: dashpot and sliding at the Coulomb cap (J).
+    pub tangential: f64,
+    /// Rolling resistance: dashpot and the rolling cap (J).
+    pub rolling: f64,
+}
+
 impl Books {
     /// Total dissipated energy (J).
     pub fn dissipated(&self) -> f64 {
-        self.grain_grain.iter().chain(&self.grain_wall).sum::<f64>() + self.track
+        let (a, b) = (&self.grain_grain, &self.grain_wall);
+        [a.normal, a.tangential, a.rolling, b.normal, b.tangential, b.rolling]
+            .iter()
+            .sum::<f64>()
+            + self.track
+    }
+
+    /// Spring energy in the contacts after the last step (J).
+    fn spring_total(&self) -> f64 {
+        let (a, b) = (&self.spring_grain_grain, &self.spring_grain_wall);
+        [a.normal, a.tangential, a.rolling, b.normal, b.tangential, b.rolling]
+            .iter()
+            .sum::<f64>()
     }
 }
 
@@ -290,11 +316,8 @@ impl Snapshot {
         self.state.to_bytes()
     }
     /// Reads bytes written by `to_bytes`; trailing bytes are refused.
-    pub fn from_bytes(b: &[u8]) -> Result<Self> {
-        let bad = |m: String| Error::Parse {
-            path: "snapshot".into(),
-            message: m,
-        };
+    pub fn from_bytes(b: &[u8]) -> SimResult<Self> {
+        let bad = SimError::State;
         let ((cfg, state), rest): ((String, State), _) =
             postcard::take_from_bytes(b).map_err(|e| bad(e.to_string()))?;
         if !rest.is_empty() {
@@ -341,7 +364,7 @@ pub struct Absorber {
 impl Absorber {
     /// Validates the configuration, places the charge and settles it at rest in the container
     /// held at its initial position.
-    pub fn new(cfg: &AbsorberConfig) -> Result<Self> {
+    pub fn new(cfg: &AbsorberConfig) -> SimResult<Self> {
         Self::with_progress(cfg, &mut |_| {})
     }
 
@@ -349,7 +372,7 @@ impl Absorber {
     pub fn with_progress(
         cfg: &AbsorberConfig,
         progress: &mut (dyn FnMut(&SettleReport) + Send),
-    ) -> Result<Self> {
+    ) -> SimResult<Self> {
         cfg.validate()?;
         let pool = make_pool(cfg.solver.threads)?;
         let mut run = || Self::build(cfg, pool.clone(), progress);
@@ -363,7 +386,7 @@ impl Absorber {
         cfg: &AbsorberConfig,
         pool: Option<Arc<rayon::ThreadPool>>,
         progress: &mut (dyn FnMut(&SettleReport) + Send),
-    ) -> Result<Self> {
+    ) -> SimResult<Self> {
         let track = Track::new(&cfg.track, cfg.container.outer_radius_m);
         let tilt = cfg.initial.tilt_rad;
         let s0 = track.rest_start(cfg.initial.angle_rad, tilt);
@@ -409,7 +432,7 @@ impl Absorber {
     /// An absorber of configuration `cfg` in the saved state `st` (of an absorber of the same
     /// configuration, thread count aside), without placing or settling: what a restore into a
     /// fresh instance needs. A state that does not fit the configuration is refused.
-    pub fn from_state(cfg: &AbsorberConfig, st: State) -> Result<Self> {
+    pub fn from_state(cfg: &AbsorberConfig, st: State) -> SimResult<Self> {
         cfg.validate()?;
         check_state(cfg, &st)?;
         let track = Track::new(&cfg.track, cfg.container.outer_radius_m);
@@ -426,7 +449,7 @@ impl Absorber {
         &mut self,
         centre: V3,
         progress: &mut (dyn FnMut(&SettleReport) + Send),
-    ) -> Result<()> {
+    ) -> SimResult<()> {
         let t0 = std::time::Instant::now();
         let dt = self.p.dt;
         // At rest on a floor tilted by theta_0 the charge feels gravity turned into the track
@@ -454,7 +477,7 @@ impl Absorber {
                     rep.max_speed_m_s = v2.iter().cloned().fold(0.0, f64::max).sqrt();
                     rep.rms_speed_m_s = (v2.iter().sum::<f64>() / v2.len() as f64).sqrt();
                     if !rep.max_speed_m_s.is_finite() {
-                        return Err(Error::Diverged {
+                        return Err(SimError::Diverged {
                             time_s: 0.0,
                             detail:
                                 "charge settling produced non-finite velocities; lower solver.dt_s"
@@ -481,18 +504,17 @@ impl Absorber {
         rep.wall_time_s = t0.elapsed().as_secs_f64();
         self.st.dem.stop_all();
         let sc = self.p.scale;
-        self.st.books.spring = [
-            spring_books(&last.grain_grain.spring, sc),
-            spring_books(&last.grain_wall.spring, sc),
-        ];
+        self.st.books.spring_grain_grain = scaled(&last.grain_grain.spring, sc);
+        self.st.books.spring_grain_wall = scaled(&last.grain_wall.spring, sc);
         self.settle = rep;
         Ok(())
     }
 
     fn open_books(&mut self) {
-        let spring = self.st.books.spring;
+        let b = &self.st.books;
         self.st.books = Books {
-            spring,
+            spring_grain_grain: b.spring_grain_grain,
+            spring_grain_wall: b.spring_grain_wall,
             ..Books::default()
         };
         let e = self.energy_parts();
@@ -511,7 +533,7 @@ impl Absorber {
             ke_c = 0.5 * self.p.m_eff * self.st.s_dot * self.st.s_dot;
             pe += self.p.m_c * G * self.p.track.at(self.st.s).c.y;
         }
-        let spring: f64 = self.st.books.spring.iter().flatten().sum();
+        let spring = self.st.books.spring_total();
         (ke_g, ke_c, pe, spring)
     }
 
@@ -520,12 +542,12 @@ impl Absorber {
         let (ke_g, ke_c, pe, spring) = self.energy_parts();
         let b = &self.st.books;
         let d = Dissipated {
-            normal_grain_grain_j: b.grain_grain[NORMAL],
-            tangential_grain_grain_j: b.grain_grain[TANGENTIAL],
-            rolling_grain_grain_j: b.grain_grain[ROLLING],
-            normal_grain_wall_j: b.grain_wall[NORMAL],
-            tangential_grain_wall_j: b.grain_wall[TANGENTIAL],
-            rolling_grain_wall_j: b.grain_wall[ROLLING],
+            normal_grain_grain_j: b.grain_grain.normal,
+            tangential_grain_grain_j: b.grain_grain.tangential,
+            rolling_grain_grain_j: b.grain_grain.rolling,
+            normal_grain_wall_j: b.grain_wall.normal,
+            tangential_grain_wall_j: b.grain_wall.tangential,
+            rolling_grain_wall_j: b.grain_wall.rolling,
             track_j: b.track,
             total_j: b.dissipated(),
         };
@@ -612,7 +634,7 @@ impl Absorber {
     }
 
     /// Under a prescribed spin, ramps linearly to `spin_rad_s` over `ramp_s` (s).
-    pub fn set_spin(&mut self, spin_rad_s: f64, ramp_s: f64) -> Result<()> {
+    pub fn set_spin(&mut self, spin_rad_s: f64, ramp_s: f64) -> SimResult<()> {
         check_input("spin_rad_s", spin_rad_s, 1e4, "finite, |spin| <= 1e4 rad/s")?;
         match &mut self.st.drive {
             Some(d) => {
@@ -642,7 +664,7 @@ impl Absorber {
     }
 
     /// Restores a state saved by `snapshot` from an absorber of the same configuration.
-    pub fn restore(&mut self, s: &Snapshot) -> Result<()> {
+    pub fn restore(&mut self, s: &Snapshot) -> SimResult<()> {
         // The thread count changes no result, so a state may move between thread counts.
         let mut theirs = s.config.clone();
         theirs.solver.threads = self.cfg.solver.threads;
@@ -660,7 +682,7 @@ impl Absorber {
     /// Restores an evolving state saved from an absorber of the same configuration; one that
     /// does not fit it (other grains, laws or walls, broken neighbour list) is refused and
     /// nothing changes.
-    pub fn restore_state(&mut self, st: State) -> Result<()> {
+    pub fn restore_state(&mut self, st: State) -> SimResult<()> {
         check_state(&self.cfg, &st)?;
         self.st = st;
         Ok(())
@@ -741,9 +763,9 @@ impl Absorber {
     }
 
     /// Advances one communication step of `dt` (s) under `input`.
-    pub fn step(&mut self, dt: f64, input: &Input) -> Result<Output> {
+    pub fn step(&mut self, dt: f64, input: &Input) -> SimResult<Output> {
         if !(dt.is_finite() && dt > 0.0 && dt <= 10.0) {
-            return Err(Error::Input {
+            return Err(SimError::Input {
                 name: "dt",
                 value: dt,
                 allowed: "finite, in (0, 10] s",
@@ -769,7 +791,7 @@ impl Absorber {
         )?;
         let end = input.at(dt);
         if end.theta.abs() > MAX_TILT_RAD || !end.theta.is_finite() {
-            return Err(Error::Input {
+            return Err(SimError::Input {
                 name: "theta",
                 value: end.theta,
                 allowed: "|theta| <= 0.5 rad over the whole step (theta + theta_dot dt + ...)",
@@ -782,7 +804,7 @@ impl Absorber {
         }
     }
 
-    fn step_inner(&mut self, dt: f64, input: &Input) -> Result<Output> {
+    fn step_inner(&mut self, dt: f64, input: &Input) -> SimResult<Output> {
         let n = ((dt / self.p.dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
         let h = dt / n as f64;
         let (p0, h0) = self.momenta(&input.at(0.0));
@@ -814,7 +836,7 @@ impl Absorber {
         f_inst /= n as f64;
         let finite = f.iter().all(|x| x.is_finite()) && m_z.is_finite();
         if !(finite && self.st.s.is_finite() && self.st.s_dot.is_finite()) {
-            return Err(Error::Diverged {
+            return Err(SimError::Diverged {
                 time_s: self.st.time_s,
                 detail: "non-finite force or container state; lower solver.dt_s or the input"
                     .into(),
@@ -850,136 +872,205 @@ impl Absorber {
     /// first mass moment about O of the whole absorber at the midpoint, in the track frame
     /// (kg m).
     fn substep(&mut self, h: f64, fm: &FrameState) -> (V3, StepTotals, V3) {
-        let g = V3::new(0.0, -G, 0.0);
         // The frame's uniform part (O's acceleration and the turned part of gravity) and its
         // rotation about O: Euler, centrifugal and Coriolis terms.
-        let fa = fm.frame_accel();
-        let rot = FrameRotation {
-            rate: fm.rate,
-            accel: fm.accel,
-            origin: self.p.origin,
+        let frame = SubFrame {
+            fa: fm.frame_accel(),
+            rot: FrameRotation {
+                rate: fm.rate,
+                accel: fm.accel,
+                origin: self.p.origin,
+            },
         };
         let half = 0.5 * h;
-        let p = &self.p;
-        let st = &mut self.st;
+        let (p, st) = (&self.p, &mut self.st);
         if st.drive.is_none() {
             st.s += st.s_dot * half;
         }
         let pp = p.track.at(st.s);
-        let wall = match st.drive {
-            None => WallMotion {
-                centre: pp.c,
-                velocity: pp.t * st.s_dot,
-                spin: -st.s_dot / p.r_o,
-            },
-            Some(_) => WallMotion {
-                centre: pp.c,
-                velocity: V3::zeros(),
-                spin: st.spin,
-            },
-        };
         let tot = st.dem.step(&StepEnv {
-            gravity: g,
-            frame_accel: fa,
-            rotation: rot,
-            wall,
+            gravity: V3::new(0.0, -G, 0.0),
+            frame_accel: frame.fa,
+            rotation: frame.rot,
+            wall: wall_motion(p, st, &pp),
             dt: h,
             drag: 0.0,
         });
-        let sc = p.scale;
-        let fp = tot.wall_force * sc;
-        let tp = tot.wall_torque_z * sc;
-        let fd = [
-            tot.wall_damp_force.normal * sc,
-            tot.wall_damp_force.tangential * sc,
-        ];
-        let td = [
-            tot.wall_damp_torque_z.normal * sc,
-            tot.wall_damp_torque_z.tangential * sc,
-        ];
-        let td_r = tot.wall_damp_rolling_torque_z * sc;
-        // Work of the dashpot forces on the wall side of grain-wall contacts: normal,
-        // tangential, rolling.
-        let mut wall_damp = [0.0; 3];
-        let b = &mut st.books;
-        // Per unit mass on the container centre: gravity with the frame's uniform part, and
-        // the frame's work terms (Coriolis is normal to the path and does no work).
-        let g_c = g - fa;
-        let (mut excess, turning) = (-fa, rot.is_turning());
-        if turning {
-            excess += rot.at(pp.c);
-        }
-        let f_inst;
-        match &mut st.drive {
-            None => {
-                let mut q = p.m_c * g_c.dot(&pp.t) + fp.dot(&pp.t) - tp / p.r_o
-                    - p.c_roll * st.s_dot;
-                if turning {
-                    q += p.m_c * rot.at(pp.c).dot(&pp.t) + p.i_c * rot.accel / p.r_o;
-                }
-                let s_ddot = q / p.m_eff;
-                let sd1 = st.s_dot + s_ddot * h;
-                let sdm = 0.5 * (st.s_dot + sd1);
-                for k in 0..2 {
-                    wall_damp[k] = (fd[k].dot(&pp.t) - td[k] / p.r_o) * sdm * h;
-                }
-                wall_damp[2] = -td_r / p.r_o * sdm * h;
-                b.work_frame += (p.m_c * excess.dot(&pp.t) + p.i_c * rot.accel / p.r_o) * sdm * h;
-                b.track += p.c_roll * st.s_dot * sdm * h;
-                let normal = V3::new(-pp.t.y, pp.t.x, 0.0);
-                let a_c = pp.t * s_ddot + normal * (pp.kappa * sdm * sdm);
-                let mut f = g_c * p.m_c + fp - a_c * p.m_c;
-                if turning {
-                    let coriolis = normal * (-2.0 * rot.rate * sdm);
-                    f += (rot.at(pp.c) + coriolis) * p.m_c;
-                }
-                f_inst = fm.to_fixed(f);
-                st.s_dot = sd1;
-                st.spin = -sd1 / p.r_o;
-                st.s += sd1 * half;
-            }
-            Some(d) => {
-                let dmax = d.rate * h;
-                let sp1 = if (d.target - st.spin).abs() <= dmax {
-                    d.target
-                } else {
-                    st.spin + dmax.copysign(d.target - st.spin)
-                };
-                let spm = 0.5 * (st.spin + sp1);
-                for k in 0..2 {
-                    wall_damp[k] = td[k] * spm * h;
-                }
-                wall_damp[2] = td_r * spm * h;
-                // The drive supplies whatever work the grains do against the moving wall.
-                b.work_drive -= tp * spm * h;
-                let mut f = g_c * p.m_c + fp;
-                if turning {
-                    f += rot.at(pp.c) * p.m_c;
-                }
-                f_inst = fm.to_fixed(f);
-                st.spin = sp1;
-            }
-        }
-        let (gg, gw) = (&tot.grain_grain, &tot.grain_wall);
-        b.grain_grain[NORMAL] -= gg.damp_normal * sc;
-        b.grain_grain[TANGENTIAL] += gg.loss.sliding * sc - gg.damp_tangential * sc;
-        b.grain_grain[ROLLING] += gg.loss.rolling * sc - gg.damp_rolling * sc;
-        b.grain_wall[NORMAL] -= gw.damp_normal * sc + wall_damp[0];
-        b.grain_wall[TANGENTIAL] += gw.loss.sliding * sc - gw.damp_tangential * sc - wall_damp[1];
-        b.grain_wall[ROLLING] += gw.loss.rolling * sc - gw.damp_rolling * sc - wall_damp[2];
-        b.spring = [spring_books(&gg.spring, sc), spring_books(&gw.spring, sc)];
-        b.work_frame += tot.frame_work * sc;
+        let load = WallLoad::of(&tot, p.scale);
+        let (f, wall_damp) = match st.drive {
+            None => roll_container(p, st, &pp, &load, &frame, h),
+            Some(d) => drive_container(p, st, d, &load, &frame, &pp, h),
+        };
+        book_contacts(&mut st.books, &tot, p.scale, wall_damp);
         st.time_s += h;
-        let ke = sc * tot.kinetic
+        let ke = p.scale * tot.kinetic
             + if st.drive.is_none() {
                 0.5 * p.m_eff * st.s_dot * st.s_dot
             } else {
                 0.0
             };
-        b.kinetic_peak = b.kinetic_peak.max(ke);
+        st.books.kinetic_peak = st.books.kinetic_peak.max(ke);
         let mm = self.mass_moment(tot.mass_moment, pp.c);
-        (f_inst, tot, mm)
+        (fm.to_fixed(f), tot, mm)
     }
+}
+
+
+/// The frame as one DEM sub-step sees it: the uniform acceleration the DEM takes (gravity
+/// less the turned gravity and O's acceleration) and the rotation about O.
+struct SubFrame {
+    fa: V3,
+    rot: FrameRotation,
+}
+
+impl SubFrame {
+    /// Per unit mass on the container centre: gravity with the frame's uniform part (m/s^2).
+    fn g_c(&self) -> V3 {
+        V3::new(0.0, -G, 0.0) - self.fa
+    }
+}
+
+/// The DEM's walls: the container at the sub-step's midpoint, rolling or driven.
+fn wall_motion(p: &Params, st: &State, pp: &PathPoint) -> WallMotion {
+    match st.drive {
+        None => WallMotion {
+            centre: pp.c,
+            velocity: pp.t * st.s_dot,
+            spin: -st.s_dot / p.r_o,
+        },
+        Some(_) => WallMotion {
+            centre: pp.c,
+            velocity: V3::zeros(),
+            spin: st.spin,
+        },
+    }
+}
+
+/// What the grains did to the container over a sub-step, scaled to the whole length: force
+/// and z torque about its centre (N, N m), and their dashpot parts, normal and tangential,
+/// and the rolling dashpots' torque.
+struct WallLoad {
+    force: V3,
+    torque: f64,
+    damp_force: [V3; 2],
+    damp_torque: [f64; 2],
+    damp_rolling_torque: f64,
+}
+
+impl WallLoad {
+    fn of(tot: &StepTotals, sc: f64) -> Self {
+        WallLoad {
+            force: tot.wall_force * sc,
+            torque: tot.wall_torque_z * sc,
+            damp_force: [
+                tot.wall_damp_force.normal * sc,
+                tot.wall_damp_force.tangential * sc,
+            ],
+            damp_torque: [
+                tot.wall_damp_torque_z.normal * sc,
+                tot.wall_damp_torque_z.tangential * sc,
+            ],
+            damp_rolling_torque: tot.wall_damp_rolling_torque_z * sc,
+        }
+    }
+}
+
+/// The rolling container's kick over a sub-step of `h` (s) under the grains' load, the frame
+/// and the track loss (docs/model.md section 4), with the frame's work and the track loss
+/// booked. Returns the container's balance m_c g_T + F_p - m_c a_c in the track frame (N) and
+/// the work of the dashpots on the wall side, normal, tangential, rolling (J).
+fn roll_container(
+    p: &Params,
+    st: &mut State,
+    pp: &PathPoint,
+    load: &WallLoad,
+    frame: &SubFrame,
+    h: f64,
+) -> (V3, [f64; 3]) {
+    let (rot, g_c) = (&frame.rot, frame.g_c());
+    let turning = rot.is_turning();
+    // The frame's work terms per unit mass (Coriolis is normal to the path and does none).
+    let mut excess = -frame.fa;
+    if turning {
+        excess += rot.at(pp.c);
+    }
+    let mut q = p.m_c * g_c.dot(&pp.t) + load.force.dot(&pp.t) - load.torque / p.r_o
+        - p.c_roll * st.s_dot;
+    if turning {
+        q += p.m_c * rot.at(pp.c).dot(&pp.t) + p.i_c * rot.accel / p.r_o;
+    }
+    let s_ddot = q / p.m_eff;
+    let sd1 = st.s_dot + s_ddot * h;
+    let sdm = 0.5 * (st.s_dot + sd1);
+    let mut wall_damp = [0.0; 3];
+    for k in 0..2 {
+        wall_damp[k] = (load.damp_force[k].dot(&pp.t) - load.damp_torque[k] / p.r_o) * sdm * h;
+    }
+    wall_damp[2] = -load.damp_rolling_torque / p.r_o * sdm * h;
+    let b = &mut st.books;
+    b.work_frame += (p.m_c * excess.dot(&pp.t) + p.i_c * rot.accel / p.r_o) * sdm * h;
+    b.track += p.c_roll * st.s_dot * sdm * h;
+    let normal = V3::new(-pp.t.y, pp.t.x, 0.0);
+    let a_c = pp.t * s_ddot + normal * (pp.kappa * sdm * sdm);
+    let mut f = g_c * p.m_c + load.force - a_c * p.m_c;
+    if turning {
+        let coriolis = normal * (-2.0 * rot.rate * sdm);
+        f += (rot.at(pp.c) + coriolis) * p.m_c;
+    }
+    st.s_dot = sd1;
+    st.spin = -sd1 / p.r_o;
+    let half = 0.5 * h;
+    st.s += sd1 * half;
+    (f, wall_damp)
+}
+
+/// The driven container's spin ramp over a sub-step of `h` (s), the drive's work booked.
+/// Returns the container's balance in the track frame (N) and the wall-side dashpot work (J).
+fn drive_container(
+    p: &Params,
+    st: &mut State,
+    d: Drive,
+    load: &WallLoad,
+    frame: &SubFrame,
+    pp: &PathPoint,
+    h: f64,
+) -> (V3, [f64; 3]) {
+    let dmax = d.rate * h;
+    let sp1 = if (d.target - st.spin).abs() <= dmax {
+        d.target
+    } else {
+        st.spin + dmax.copysign(d.target - st.spin)
+    };
+    let spm = 0.5 * (st.spin + sp1);
+    let mut wall_damp = [0.0; 3];
+    for k in 0..2 {
+        wall_damp[k] = load.damp_torque[k] * spm * h;
+    }
+    wall_damp[2] = load.damp_rolling_torque * spm * h;
+    // The drive supplies whatever work the grains do against the moving wall.
+    st.books.work_drive -= load.torque * spm * h;
+    let mut f = frame.g_c() * p.m_c + load.force;
+    if frame.rot.is_turning() {
+        f += frame.rot.at(pp.c) * p.m_c;
+    }
+    st.spin = sp1;
+    (f, wall_damp)
+}
+
+/// Books a sub-step's contact dissipation, scaled to the whole length, with `wall_damp` the
+/// wall side's dashpot work (normal, tangential, rolling), the springs and the frame's work on
+/// the grains (J).
+fn book_contacts(b: &mut Books, tot: &StepTotals, sc: f64, wall_damp: [f64; 3]) {
+    let (gg, gw) = (&tot.grain_grain, &tot.grain_wall);
+    b.grain_grain.normal -= gg.damp_normal * sc;
+    b.grain_grain.tangential += gg.loss.sliding * sc - gg.damp_tangential * sc;
+    b.grain_grain.rolling += gg.loss.rolling * sc - gg.damp_rolling * sc;
+    b.grain_wall.normal -= gw.damp_normal * sc + wall_damp[0];
+    b.grain_wall.tangential += gw.loss.sliding * sc - gw.damp_tangential * sc - wall_damp[1];
+    b.grain_wall.rolling += gw.loss.rolling * sc - gw.damp_rolling * sc - wall_damp[2];
+    b.spring_grain_grain = scaled(&gg.spring, sc);
+    b.spring_grain_wall = scaled(&gw.spring, sc);
+    b.work_frame += tot.frame_work * sc;
 }
 
 /// Viscous drag on the grains while the charge settles at start-up (1/s): damps the pile's
@@ -987,11 +1078,11 @@ impl Absorber {
 /// the contact law alone (drag vanishes at rest) and the energy books open after it.
 const SETTLE_DRAG: f64 = 40.0;
 
-fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> Result<()> {
+fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> SimResult<()> {
     if x.is_finite() && x.abs() <= max {
         Ok(())
     } else {
-        Err(Error::Input {
+        Err(SimError::Input {
             name,
             value: x,
             allowed,
@@ -1001,8 +1092,13 @@ fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> R
 
 /// Spring energies of a step, scaled to the whole container, in the books' order (normal,
 /// tangential, rolling).
-fn spring_books(s: &crate::dem::contact::Springs, scale: f64) -> [f64; 3] {
-    [s.normal * scale, s.tangential * scale, s.rolling * scale]
+/// Spring energies of the simulated slice scaled to the whole length (J).
+fn scaled(s: &Springs, scale: f64) -> Springs {
+    Springs {
+        normal: s.normal * scale,
+        tangential: s.tangential * scale,
+        rolling: s.rolling * scale,
+    }
 }
 
 /// The contact laws, walls, period and neighbour skin a configuration gives its DEM.
@@ -1082,8 +1178,8 @@ fn params(cfg: &AbsorberConfig, track: Track, dem: &Dem<LinearSpringDashpot>) ->
 /// Whether a saved state fits `cfg`: the same laws, walls, period and skin, a drive exactly
 /// when the configuration prescribes one, and a consistent grain set and neighbour list (so a
 /// foreign or corrupted state is refused here rather than failing later).
-fn check_state(cfg: &AbsorberConfig, st: &State) -> Result<()> {
-    let bad = |why: String| -> Error {
+fn check_state(cfg: &AbsorberConfig, st: &State) -> SimResult<()> {
+    let bad = |why: String| -> SimError {
         ConfigError::new("state", "does not fit", format!("must come from an absorber of this configuration: {why}")).into()
     };
     let (law_gg, law_gw, walls, period, skin) = dem_setup(cfg);
@@ -1105,7 +1201,7 @@ fn check_state(cfg: &AbsorberConfig, st: &State) -> Result<()> {
     Ok(())
 }
 
-fn make_pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>> {
+fn make_pool(threads: usize) -> SimResult<Option<Arc<rayon::ThreadPool>>> {
     if threads == 0 {
         return Ok(None);
     }

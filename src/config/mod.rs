@@ -259,9 +259,11 @@ pub struct MaterialConfig {
     pub friction: f64,
     /// Grain-wall friction coefficient (-). Default 0.7.
     pub wall_friction: f64,
-    /// Rolling friction coefficient mu_r (-), standing in for grain shape. Default 0 (spheres).
+    /// Rolling friction coefficient mu_r (-), standing in for grain shape. Default 0.1, the
+    /// sand calibration (`gsa repose`: 32.8 degrees against 24.3 for smooth spheres, mu_r = 0).
     pub rolling_friction: f64,
-    /// Viscous damping ratio eta_r of the rolling resistance (-), Ai et al.'s model C. Default 0.
+    /// Viscous damping ratio eta_r of the rolling resistance (-), Ai et al.'s model C. Default
+    /// 0.3, Ai et al.'s recommendation, with which mu_r was calibrated.
     pub rolling_damping: f64,
 }
 

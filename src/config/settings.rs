@@ -144,9 +144,9 @@ settings! {
         "Grain-grain Coulomb friction coefficient mu");
     WALL_FRICTION = real("material.wall_friction", 0.7, 0.0, 10.0, "1",
         "Grain-wall Coulomb friction coefficient");
-    ROLLING_FRICTION = real("material.rolling_friction", 0.0, 0.0, 10.0, "1",
-        "Rolling friction coefficient mu_r, standing in for grain shape");
-    ROLLING_DAMPING = real("material.rolling_damping", 0.0, 0.0, 1.0, "1",
+    ROLLING_FRICTION = real("material.rolling_friction", 0.1, 0.0, 10.0, "1",
+        "Rolling friction coefficient mu_r, standing in for grain shape; 0.1 calibrated with gsa repose to a dynamic angle of repose of 33 degrees (dry sand: 30-35), 0 for smooth spheres");
+    ROLLING_DAMPING = real("material.rolling_damping", 0.3, 0.0, 1.0, "1",
         "Viscous damping ratio eta_r of the rolling resistance (Ai et al. 2011, model C): dashpot 2 eta_r sqrt(I_r k_r), idle at the cap");
     DT = real("solver.dt_s", 0.0, 0.0, 1e-2, "s",
         "DEM time step; 0 picks t_c / dt_fraction from the lightest pair");

@@ -80,7 +80,7 @@ pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Resul
             r.time_s, r.rms_speed_m_s
         ))
     })
-    .map_err(rename)?;
+    .map_err(|e| rename(e.into()))?;
     let r = absorber.settle_report();
     log(&format!(
         "{} grains settled in {:.4} s simulated ({} steps, {:.1} s wall, rms speed {:.2e} m/s{})",
@@ -181,7 +181,7 @@ impl Model for AbsorberModel {
 
     fn load(&mut self, bytes: &[u8]) -> Result<()> {
         let (st, last, at_rest): (State, Output, bool) = super::decode(bytes, "GranularAbsorber state")?;
-        self.absorber.restore_state(st).map_err(rename)?;
+        self.absorber.restore_state(st).map_err(|e| rename(e.into()))?;
         self.last = last;
         self.at_rest = at_rest;
         Ok(())
@@ -193,7 +193,7 @@ pub(super) fn restore(values: &[f64], bytes: &[u8]) -> Result<Box<dyn Model>> {
     let cfg = config(values);
     cfg.validate().map_err(|e| rename(e.into()))?;
     let (st, last, at_rest): (State, Output, bool) = super::decode(bytes, "GranularAbsorber state")?;
-    let absorber = Absorber::from_state(&cfg, st).map_err(rename)?;
+    let absorber = Absorber::from_state(&cfg, st).map_err(|e| rename(e.into()))?;
     let pendulum_length = absorber.track().pendulum_length().unwrap_or(1.0);
     Ok(Box::new(AbsorberModel {
         absorber,

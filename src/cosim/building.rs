@@ -29,7 +29,7 @@ struct BuildingModel {
 
 pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>> {
     let cfg = config(values);
-    let s = Structure::new(&cfg).map_err(|e| match e {
+    let s = Structure::new(&cfg).map_err(|e| match Error::from(e) {
         Error::Config(c) => Error::Config(ConfigError {
             field: format!("parameters of ShearBuilding ({})", c.field),
             ..c

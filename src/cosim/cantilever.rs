@@ -37,7 +37,7 @@ fn idx(name: &str) -> usize {
 }
 
 pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>> {
-    let mut s = Structure::new(&config(values)).map_err(|e| match e {
+    let mut s = Structure::new(&config(values)).map_err(|e| match Error::from(e) {
         Error::Config(c) => Error::Config(ConfigError {
             field: format!("parameters of Cantilever ({})", c.field),
             ..c

@@ -156,7 +156,7 @@ pub(crate) fn absorber_on(s: &Structure, cfg: &AbsorberConfig) -> Result<Absorbe
     }
     let mut c = cfg.clone();
     c.initial.tilt_rad = tilt;
-    Absorber::new(&c)
+    Ok(Absorber::new(&c)?)
 }
 
 /// Runs a free decay.
@@ -252,7 +252,7 @@ pub(super) fn coupled(
     match done {
         Ok(()) => Ok(series),
         Err(error) => Err(Failed {
-            error,
+            error: error.into(),
             partial: series,
         }),
     }

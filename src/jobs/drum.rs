@@ -145,7 +145,7 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
                 Ok(o) => series.push(o),
                 Err(error) => {
                     return Err(Failed {
-                        error,
+                        error: error.into(),
                         partial: series,
                     });
                 }
@@ -162,7 +162,7 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
                 Ok(o) => o,
                 Err(error) => {
                     return Err(Failed {
-                        error,
+                        error: error.into(),
                         partial: series,
                     });
                 }

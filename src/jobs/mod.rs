@@ -44,6 +44,15 @@ impl<R: Default> From<Error> for Failed<R> {
     }
 }
 
+impl<R: Default> From<crate::error::SimError> for Failed<R> {
+    fn from(e: crate::error::SimError) -> Self {
+        Failed {
+            error: e.into(),
+            partial: R::default(),
+        }
+    }
+}
+
 impl<R: Default> From<ConfigError> for Failed<R> {
     fn from(e: ConfigError) -> Self {
         Failed {

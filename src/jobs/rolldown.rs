@@ -104,7 +104,7 @@ pub fn rolldown(job: &RolldownJob, progress: Progress) -> JobResult<RolldownSumm
             Ok(o) => o,
             Err(error) => {
                 return Err(Failed {
-                    error,
+                    error: error.into(),
                     partial: series,
                 });
             }

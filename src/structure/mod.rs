@@ -15,7 +15,7 @@
 pub mod beam;
 
 use crate::config::{DampingConfig, StructureConfig};
-use crate::error::Result;
+use crate::error::SimResult;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
@@ -108,13 +108,13 @@ fn rows(a: &[Vec<f64>]) -> DMatrix<f64> {
 
 impl Structure {
     /// Builds the matrices from a validated configuration.
-    pub fn new(cfg: &StructureConfig) -> Result<Self> {
+    pub fn new(cfg: &StructureConfig) -> SimResult<Self> {
         Self::carrying(cfg, 0.0)
     }
 
     /// As [`Structure::new`], with `carried_kg` (kg) added at the absorber's sway: the part of
     /// an absorber that moves with its floor (a tuned mass damper's dead mass).
-    pub fn carrying(cfg: &StructureConfig, carried_kg: f64) -> Result<Self> {
+    pub fn carrying(cfg: &StructureConfig, carried_kg: f64) -> SimResult<Self> {
         cfg.validate()?;
         let ones = |n: usize| DVector::from_element(n, 1.0);
         let (mut m, k, damping, floor, tilt, influence, sign_dof): Parts = match cfg {
@@ -177,7 +177,7 @@ impl Structure {
         };
         m[(floor, floor)] += carried_kg;
         let n = m.nrows();
-        let bad = |f: &str, why: &str| -> crate::error::Error {
+        let bad = |f: &str, why: &str| -> crate::error::SimError {
             crate::error::ConfigError::new(f, "given", why.to_string()).into()
         };
         // `inverse` checks positive definiteness (positive diagonal, or a Cholesky factor).

@@ -52,7 +52,9 @@ fn case_label(keys: &[String], r: &CaseResult) -> String {
     label(keys, r, 0)
 }
 
-/// The charts of a study report.
+/// The study's charts: the figure of merit against the first key and against the mass ratio,
+/// damping against amplitude (free decay), the frequency response (forced), and time
+/// histories of `history_cases` (the best and the worst case when empty).
 pub fn charts(rep: &StudyReport, history_cases: &[usize]) -> Vec<Chart> {
     let r = &rep.results;
     let Some(first) = r.first() else {
@@ -61,194 +63,161 @@ pub fn charts(rep: &StudyReport, history_cases: &[usize]) -> Vec<Chart> {
     let forced = first.absorber.forced().is_some();
     let keys = &rep.keys;
     let mut out = Vec::new();
-    // 1. The figure of merit against the first key, one line per value of the others.
-    if let Some(k0) = keys.first() {
-        let mut groups: Vec<(String, Vec<&CaseResult>)> = Vec::new();
-        for c in r {
-            let g = group_label(keys, c);
-            match groups.iter_mut().find(|x| x.0 == g) {
-                Some(x) => x.1.push(c),
-                None => groups.push((g, vec![c])),
-            }
-        }
-        let mut series = Vec::new();
-        for (i, (g, cs)) in groups.iter().enumerate().take(8) {
-            let mut pts: Vec<(f64, f64, f64)> = cs
-                .iter()
-                .map(|c| (c.values[0], merit(&c.absorber), merit(&c.tmd.metrics)))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            series.push(Series {
-                label: g.clone(),
-                points: pts.iter().map(|p| (p.0, p.1)).collect(),
-                colour: i,
-                dashed: false,
-                markers: true,
-            });
-            series.push(Series {
-                label: format!("TMD, {g}"),
-                points: pts.iter().map(|p| (p.0, p.2)).collect(),
-                colour: i,
-                dashed: true,
-                markers: false,
-            });
-        }
-        let stem = format!(
-            "{}_vs_{}",
-            if forced { "reduction" } else { "damping" },
-            k0.replace(['.', '/', ' '], "_")
-        );
-        out.push(Chart {
-            stem,
-            title: format!("{} against {k0}", merit_label(forced)),
-            x_label: k0.clone(),
-            y_label: merit_label(forced).into(),
-            series,
-            caption: format!(
-                "{} against {k0}, one line per value of the other keys; dashed: the equivalent linear TMD.",
-                merit_label(forced)
-            ),
-        });
-    }
-    // 2. Damping against amplitude (free decay): successive peak pairs.
+    out.extend(merit_chart(keys, r, forced));
     if !forced {
-        let mut series = Vec::new();
-        let mut order: Vec<&CaseResult> = r.iter().collect();
-        order.sort_by(|a, b| merit(&b.absorber).total_cmp(&merit(&a.absorber)));
-        for (i, c) in order.iter().take(6).enumerate() {
-            if let Some(d) = c.absorber.decay() {
-                series.push(Series {
-                    label: case_label(keys, c),
-                    points: d.zeta_vs_amplitude.clone(),
-                    colour: i,
-                    dashed: false,
-                    markers: true,
-                });
-            }
-            if i == 0
-                && let Some(d) = c.tmd.metrics.decay()
-            {
-                series.push(Series {
-                    label: format!("TMD, {}", case_label(keys, c)),
-                    points: d.zeta_vs_amplitude.clone(),
-                    colour: i,
-                    dashed: true,
-                    markers: false,
-                });
-            }
-        }
-        out.push(Chart {
-            stem: "damping_vs_amplitude".into(),
-            title: "Damping ratio against amplitude (peak pairs)".into(),
-            x_label: "amplitude of the absorber floor (m)".into(),
-            y_label: "damping ratio (-)".into(),
-            series,
-            caption: "Damping ratio from successive peak pairs against the mean amplitude of the pair, for the six best cases; dashed: the TMD beside the best.".into(),
-        });
+        out.push(amplitude_chart(keys, r));
     }
-    // 3. Against the mass ratio.
+    out.push(mass_ratio_chart(r, forced));
+    out.extend(frequency_chart(keys, r));
+    out.extend(history_charts(keys, r, history_cases));
+    out
+}
+
+/// A line of a chart.
+fn line(label: impl Into<String>, points: Vec<(f64, f64)>, colour: usize, dashed: bool, markers: bool) -> Series {
+    Series {
+        label: label.into(),
+        points,
+        colour,
+        dashed,
+        markers,
+    }
+}
+
+/// 1. The figure of merit against the first key, one line per value of the others, each with
+/// its equivalent TMD dashed.
+fn merit_chart(keys: &[String], r: &[CaseResult], forced: bool) -> Option<Chart> {
+    let k0 = keys.first()?;
+    let mut groups: Vec<(String, Vec<&CaseResult>)> = Vec::new();
+    for c in r {
+        let g = group_label(keys, c);
+        match groups.iter_mut().find(|x| x.0 == g) {
+            Some(x) => x.1.push(c),
+            None => groups.push((g, vec![c])),
+        }
+    }
+    let mut series = Vec::new();
+    for (i, (g, cs)) in groups.iter().enumerate().take(8) {
+        let mut pts: Vec<(f64, f64, f64)> = cs
+            .iter()
+            .map(|c| (c.values[0], merit(&c.absorber), merit(&c.tmd.metrics)))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series.push(line(g.clone(), pts.iter().map(|p| (p.0, p.1)).collect(), i, false, true));
+        series.push(line(format!("TMD, {g}"), pts.iter().map(|p| (p.0, p.2)).collect(), i, true, false));
+    }
+    let stem = format!(
+        "{}_vs_{}",
+        if forced { "reduction" } else { "damping" },
+        k0.replace(['.', '/', ' '], "_")
+    );
+    Some(Chart {
+        stem,
+        title: format!("{} against {k0}", merit_label(forced)),
+        x_label: k0.clone(),
+        y_label: merit_label(forced).into(),
+        series,
+        caption: format!(
+            "{} against {k0}, one line per value of the other keys; dashed: the equivalent linear TMD.",
+            merit_label(forced)
+        ),
+    })
+}
+
+/// 2. Damping against amplitude (free decay): successive peak pairs of the six best cases.
+fn amplitude_chart(keys: &[String], r: &[CaseResult]) -> Chart {
+    let mut series = Vec::new();
+    let mut order: Vec<&CaseResult> = r.iter().collect();
+    order.sort_by(|a, b| merit(&b.absorber).total_cmp(&merit(&a.absorber)));
+    for (i, c) in order.iter().take(6).enumerate() {
+        if let Some(d) = c.absorber.decay() {
+            series.push(line(case_label(keys, c), d.zeta_vs_amplitude.clone(), i, false, true));
+        }
+        if i == 0
+            && let Some(d) = c.tmd.metrics.decay()
+        {
+            series.push(line(format!("TMD, {}", case_label(keys, c)), d.zeta_vs_amplitude.clone(), i, true, false));
+        }
+    }
+    Chart {
+        stem: "damping_vs_amplitude".into(),
+        title: "Damping ratio against amplitude (peak pairs)".into(),
+        x_label: "amplitude of the absorber floor (m)".into(),
+        y_label: "damping ratio (-)".into(),
+        series,
+        caption: "Damping ratio from successive peak pairs against the mean amplitude of the pair, for the six best cases; dashed: the TMD beside the best.".into(),
+    }
+}
+
+/// 3. The figure of merit of every case against its mass ratio, beside the equivalent TMD.
+fn mass_ratio_chart(r: &[CaseResult], forced: bool) -> Chart {
     let mut pts: Vec<(f64, f64, f64)> = r
         .iter()
         .map(|c| (c.mass_ratio, merit(&c.absorber), merit(&c.tmd.metrics)))
         .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out.push(Chart {
+    Chart {
         stem: "merit_vs_mass_ratio".into(),
         title: format!("{} against mass ratio", merit_label(forced)),
         x_label: "absorber mass / structure mass (-)".into(),
         y_label: merit_label(forced).into(),
         series: vec![
-            Series {
-                label: "granular absorber".into(),
-                points: pts.iter().map(|p| (p.0, p.1)).collect(),
-                colour: 0,
-                dashed: false,
-                markers: true,
-            },
-            Series {
-                label: "equivalent TMD".into(),
-                points: pts.iter().map(|p| (p.0, p.2)).collect(),
-                colour: 1,
-                dashed: true,
-                markers: true,
-            },
+            line("granular absorber", pts.iter().map(|p| (p.0, p.1)).collect(), 0, false, true),
+            line("equivalent TMD", pts.iter().map(|p| (p.0, p.2)).collect(), 1, true, true),
         ],
         caption: format!(
             "{} of every case against its mass ratio m_tot / M, beside the equivalent TMD.",
             merit_label(forced)
         ),
-    });
-    // 4. Frequency response (sine or sweep).
-    if let Some(fb) = first.bare.forced().filter(|f| !f.frf.is_empty()) {
-        let multi = fb.frf.len() > 1;
-        let mut series = vec![Series {
-            label: "bare structure".into(),
-            points: fb.frf.clone(),
-            colour: 7,
-            dashed: false,
-            markers: true,
-        }];
-        if multi {
-            for (i, c) in r.iter().take(6).enumerate() {
-                if let Some(f) = c.absorber.forced() {
-                    series.push(Series {
-                        label: case_label(keys, c),
-                        points: f.frf.clone(),
-                        colour: i,
-                        dashed: false,
-                        markers: true,
-                    });
-                }
-            }
-            if let Some(f) = first.tmd.metrics.forced() {
-                series.push(Series {
-                    label: format!("TMD, {}", case_label(keys, first)),
-                    points: f.frf.clone(),
-                    colour: 0,
-                    dashed: true,
-                    markers: false,
-                });
-            }
-        } else {
-            // One frequency per case: the curve runs across the cases (frequency as a key).
-            let mut g: Vec<(f64, f64, f64, f64)> = r
-                .iter()
-                .filter_map(|c| {
-                    let (a, t, b) = (
-                        c.absorber.forced()?.frf.first()?,
-                        c.tmd.metrics.forced()?.frf.first()?,
-                        c.bare.forced()?.frf.first()?,
-                    );
-                    Some((a.0, a.1, t.1, b.1))
-                })
-                .collect();
-            g.sort_by(|a, b| a.0.total_cmp(&b.0));
-            series[0].points = g.iter().map(|p| (p.0, p.3)).collect();
-            series.push(Series {
-                label: "granular absorber".into(),
-                points: g.iter().map(|p| (p.0, p.1)).collect(),
-                colour: 0,
-                dashed: false,
-                markers: true,
-            });
-            series.push(Series {
-                label: "equivalent TMD".into(),
-                points: g.iter().map(|p| (p.0, p.2)).collect(),
-                colour: 1,
-                dashed: true,
-                markers: false,
-            });
-        }
-        out.push(Chart {
-            stem: "frequency_response".into(),
-            title: "Steady amplitude of the absorber floor".into(),
-            x_label: "excitation frequency (Hz)".into(),
-            y_label: "amplitude (m)".into(),
-            series,
-            caption: "Steady amplitude (largest |x| over the second half of each dwell) with and without the absorber, and with the equivalent TMD.".into(),
-        });
     }
-    // 5. Time histories.
+}
+
+/// 4. Frequency response (sine or sweep), with and without the absorber and with its TMD.
+fn frequency_chart(keys: &[String], r: &[CaseResult]) -> Option<Chart> {
+    let first = r.first()?;
+    let fb = first.bare.forced().filter(|f| !f.frf.is_empty())?;
+    let multi = fb.frf.len() > 1;
+    let mut series = vec![line("bare structure", fb.frf.clone(), 7, false, true)];
+    if multi {
+        for (i, c) in r.iter().take(6).enumerate() {
+            if let Some(f) = c.absorber.forced() {
+                series.push(line(case_label(keys, c), f.frf.clone(), i, false, true));
+            }
+        }
+        if let Some(f) = first.tmd.metrics.forced() {
+            series.push(line(format!("TMD, {}", case_label(keys, first)), f.frf.clone(), 0, true, false));
+        }
+    } else {
+        // One frequency per case: the curve runs across the cases (frequency as a key).
+        let mut g: Vec<(f64, f64, f64, f64)> = r
+            .iter()
+            .filter_map(|c| {
+                let (a, t, b) = (
+                    c.absorber.forced()?.frf.first()?,
+                    c.tmd.metrics.forced()?.frf.first()?,
+                    c.bare.forced()?.frf.first()?,
+                );
+                Some((a.0, a.1, t.1, b.1))
+            })
+            .collect();
+        g.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series[0].points = g.iter().map(|p| (p.0, p.3)).collect();
+        series.push(line("granular absorber", g.iter().map(|p| (p.0, p.1)).collect(), 0, false, true));
+        series.push(line("equivalent TMD", g.iter().map(|p| (p.0, p.2)).collect(), 1, true, false));
+    }
+    Some(Chart {
+        stem: "frequency_response".into(),
+        title: "Steady amplitude of the absorber floor".into(),
+        x_label: "excitation frequency (Hz)".into(),
+        y_label: "amplitude (m)".into(),
+        series,
+        caption: "Steady amplitude (largest |x| over the second half of each dwell) with and without the absorber, and with the equivalent TMD.".into(),
+    })
+}
+
+/// 5. Time histories of the chosen cases: bare, with the absorber, with the TMD.
+fn history_charts(keys: &[String], r: &[CaseResult], history_cases: &[usize]) -> Vec<Chart> {
+    let mut out = Vec::new();
     let chosen: Vec<usize> = if history_cases.is_empty() {
         let mut idx: Vec<usize> = (0..r.len()).collect();
         idx.sort_by(|a, b| merit(&r[*b].absorber).total_cmp(&merit(&r[*a].absorber)));
@@ -270,27 +239,9 @@ pub fn charts(rep: &StudyReport, history_cases: &[usize]) -> Vec<Chart> {
             x_label: "time (s)".into(),
             y_label: "absorber floor displacement (m)".into(),
             series: vec![
-                Series {
-                    label: "bare structure".into(),
-                    points: zip(&h.bare_m),
-                    colour: 7,
-                    dashed: false,
-                    markers: false,
-                },
-                Series {
-                    label: "granular absorber".into(),
-                    points: zip(&h.with_absorber_m),
-                    colour: 0,
-                    dashed: false,
-                    markers: false,
-                },
-                Series {
-                    label: "equivalent TMD".into(),
-                    points: zip(&h.with_tmd_m),
-                    colour: 1,
-                    dashed: true,
-                    markers: false,
-                },
+                line("bare structure", zip(&h.bare_m), 7, false, false),
+                line("granular absorber", zip(&h.with_absorber_m), 0, false, false),
+                line("equivalent TMD", zip(&h.with_tmd_m), 1, true, false),
             ],
             caption: format!("Time history of case {i} ({}).", case_label(keys, c)),
         });

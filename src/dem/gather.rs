@@ -1,0 +1,198 @@
+//! Stage 4 of a DEM step, per grain: gather the pair forces (its own side summed by the pair
+//! stage, the partner side from the slots), add the wall contacts, kick velocity and spin over
+//! the step (with the turning frame's terms), drift the second half, and book the work of the
+//! dashpots and of the frame. Forces in N, torques in N m, work in J.
+
+use super::contact::ContactLaw;
+use super::neighbours::{BLOCK, NeighbourList};
+use super::walls::{self, CylinderWalls, WallForces, WallHistory};
+use super::{Dem, Grains, OwnSum, Slot, StepEnv, StepTotals, parallel, sum_totals};
+use crate::V3;
+use rayon::prelude::*;
+
+/// One block of grains' moving state and wall histories.
+type Block<'a> = (
+    usize,
+    (
+        ((&'a mut [V3], &'a mut [V3]), &'a mut [V3]),
+        &'a mut [WallHistory],
+    ),
+);
+
+/// What the gather loop reads besides the block it moves.
+struct GatherCtx<'a, L> {
+    env: &'a StepEnv,
+    g_eff: V3,
+    list: &'a NeighbourList,
+    slots: &'a [Slot],
+    active: &'a [u8],
+    own: &'a [OwnSum],
+    walls: Option<CylinderWalls>,
+    law_w: &'a L,
+    period: Option<f64>,
+}
+
+/// Grain i's fixed properties.
+#[derive(Clone, Copy)]
+struct Props {
+    radius: f64,
+    mass: f64,
+    inertia: f64,
+    inv_mass: f64,
+    inv_inertia: f64,
+}
+
+impl<L: ContactLaw> GatherCtx<'_, L> {
+    /// All pair forces on grain i: its own pairs, then those that name it as partner, with
+    /// their dashpot parts (the books need them).
+    #[inline(always)]
+    fn pair_sum(&self, i: usize, ri: f64) -> OwnSum {
+        let mut o = self.own[i];
+        for &k in self.list.rev_of(i) {
+            if self.active[k as usize] == 0 {
+                continue;
+            }
+            let s = &self.slots[k as usize];
+            o.f -= s.n * s.f_n + s.f_t;
+            o.tq -= s.m_r + s.n.cross(&s.f_t) * ri;
+            o.d_n -= s.n * s.f_n_damp;
+            o.d_t -= s.f_t_damp;
+            o.d_tq -= s.n.cross(&s.f_t_damp) * ri;
+            o.d_r -= s.m_r_damp;
+        }
+        o
+    }
+
+    /// New velocity and spin after the step under `force` and `torque`; in a turning frame with
+    /// the Euler, centrifugal and Coriolis terms, whose work goes to `t.frame_work`.
+    #[inline(always)]
+    fn kick(&self, p: &Props, pos: V3, v0: V3, w0: V3, force: V3, torque: V3, t: &mut StepTotals) -> (V3, V3) {
+        let (rot, dt) = (&self.env.rotation, self.env.dt);
+        if rot.is_turning() {
+            let b = rot.at(pos);
+            let k = rot.kick(v0, w0, force * p.inv_mass + b, torque * p.inv_inertia, dt);
+            let (vm, wm) = ((v0 + k.0) * 0.5, (w0 + k.1) * 0.5);
+            t.frame_work += (b.dot(&vm) * p.mass - rot.accel * wm.z * p.inertia) * dt;
+            k
+        } else {
+            (
+                v0 + force * (dt * p.inv_mass),
+                w0 + torque * (dt * p.inv_inertia),
+            )
+        }
+    }
+
+    /// Books grain i's step: the dashpots' work at the mean velocity and spin (vm, wm), the
+    /// wall's side, the frame's uniform work, its mass moment and kinetic energy.
+    #[inline(always)]
+    fn book(&self, p: &Props, pos: V3, d: &OwnSum, w: &WallForces, vm: V3, wm: V3, t: &mut StepTotals) {
+        let dt = self.env.dt;
+        t.mass_moment += pos * p.mass;
+        t.grain_grain.damp_normal += d.d_n.dot(&vm) * dt;
+        t.grain_grain.damp_tangential += (d.d_t.dot(&vm) + d.d_tq.dot(&wm)) * dt;
+        t.grain_grain.damp_rolling += d.d_r.dot(&wm) * dt;
+        t.grain_wall.damp_rolling += w.damp_r.dot(&wm) * dt;
+        t.wall_damp_rolling_torque_z += w.damp_r_on_wall_z;
+        t.grain_wall.damp_normal += w.damp_n.dot(&vm) * dt;
+        t.grain_wall.damp_tangential += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
+        t.frame_work -= self.env.frame_accel.dot(&vm) * p.mass * dt;
+        t.grain_wall.spring.add(&w.spring);
+        t.grain_wall.loss.add(&w.loss);
+        t.wall_damp_force.add(&w.damp_on_wall);
+        t.wall_damp_torque_z.add(&w.damp_torque_on_wall);
+        t.wall_force += w.on_wall;
+        t.wall_torque_z += w.torque_on_wall;
+        t.wall_contacts += w.touches_cylinder as usize;
+    }
+}
+
+impl<L: ContactLaw> Dem<L> {
+    /// Gathers, kicks and drifts every grain over `env.dt` (s) after the pair stage.
+    pub(super) fn gather_stage(&mut self, env: &StepEnv) -> StepTotals {
+        let ctx = GatherCtx {
+            env,
+            g_eff: env.gravity - env.frame_accel,
+            list: &self.list,
+            slots: &self.slots,
+            active: &self.active,
+            own: &self.own,
+            walls: self.walls,
+            law_w: &self.law_gw,
+            period: self.period_z,
+        };
+        let Grains {
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+            inertia,
+            inv_mass,
+            inv_inertia,
+        } = &mut self.grains;
+        let (radius, mass, inertia, inv_mass, inv_inertia) =
+            (&*radius, &*mass, &*inertia, &*inv_mass, &*inv_inertia);
+        let (dt, half) = (env.dt, 0.5 * env.dt);
+        let body = |(b, (((pos, vel), omg), wh)): Block| {
+            let mut t = StepTotals::default();
+            for q in 0..pos.len() {
+                let i = b * BLOCK + q;
+                let p = Props {
+                    radius: radius[i],
+                    mass: mass[i],
+                    inertia: inertia[i],
+                    inv_mass: inv_mass[i],
+                    inv_inertia: inv_inertia[i],
+                };
+                let d = ctx.pair_sum(i, p.radius);
+                let w = match &ctx.walls {
+                    Some(cyl) => walls::wall_contacts(
+                        cyl,
+                        &env.wall,
+                        ctx.law_w,
+                        pos[q],
+                        vel[q],
+                        omg[q],
+                        p.radius,
+                        p.mass,
+                        dt,
+                        ctx.period.is_none(),
+                        &mut wh[q],
+                    ),
+                    None => WallForces::default(),
+                };
+                let force = d.f + w.f + ctx.g_eff * p.mass - vel[q] * (p.mass * env.drag);
+                let torque = d.tq + w.torque;
+                let (v0, w0) = (vel[q], omg[q]);
+                let (v1, w1) = ctx.kick(&p, pos[q], v0, w0, force, torque, &mut t);
+                let vm = (v0 + v1) * 0.5;
+                let wm = (w0 + w1) * 0.5;
+                ctx.book(&p, pos[q], &d, &w, vm, wm, &mut t);
+                t.kinetic += 0.5 * (p.mass * v1.norm_squared() + p.inertia * w1.norm_squared());
+                vel[q] = v1;
+                omg[q] = w1;
+                pos[q] += v1 * half;
+            }
+            t
+        };
+        let wh = &mut self.wall_hist;
+        let parts: Vec<StepTotals> = if parallel(pos.len()) {
+            pos.par_chunks_mut(BLOCK)
+                .zip(vel.par_chunks_mut(BLOCK))
+                .zip(omega.par_chunks_mut(BLOCK))
+                .zip(wh.par_chunks_mut(BLOCK))
+                .enumerate()
+                .map(body)
+                .collect()
+        } else {
+            pos.chunks_mut(BLOCK)
+                .zip(vel.chunks_mut(BLOCK))
+                .zip(omega.chunks_mut(BLOCK))
+                .zip(wh.chunks_mut(BLOCK))
+                .enumerate()
+                .map(body)
+                .collect()
+        };
+        sum_totals(&parts)
+    }
+}

@@ -1,0 +1,174 @@
+//! Stage 3 of a DEM step: the grain-grain pair forces. Each block of grains owns the pairs
+//! listed from its grains (j > i), so blocks run in parallel without sharing a write: a pair's
+//! forces go to its slot, grain i's side is summed here in pair order ([`OwnSum`]), and the
+//! gather stage adds the partner's side from the slots. Forces in N, torques in N m.
+
+use super::contact::{ContactForce, ContactHistory, ContactLaw};
+use super::narrow::{self, Contact};
+use super::neighbours::{BLOCK, NeighbourList};
+use super::{Dem, Grains, OwnSum, Slot, StepTotals, min_image, parallel, sum_totals};
+use crate::V3;
+use rayon::prelude::*;
+
+/// One block's share of the pair arrays: spring histories, slots and their in-contact flags.
+type BlockPairs<'a> = (&'a mut [ContactHistory], (&'a mut [Slot], &'a mut [u8]));
+
+/// Splits the pair arrays into the k-ranges owned by each block of `n` grains.
+fn split_by_block<'a>(
+    list: &NeighbourList,
+    n: usize,
+    mut hist: &'a mut [ContactHistory],
+    mut slots: &'a mut [Slot],
+    mut active: &'a mut [u8],
+) -> Vec<BlockPairs<'a>> {
+    let nb = n.div_ceil(BLOCK);
+    let mut out = Vec::with_capacity(nb);
+    for b in 0..nb {
+        let len = (list.start[((b + 1) * BLOCK).min(n)] - list.start[b * BLOCK]) as usize;
+        let (h, h2) = hist.split_at_mut(len);
+        let (s, s2) = slots.split_at_mut(len);
+        let (a, a2) = active.split_at_mut(len);
+        out.push((h, (s, a)));
+        hist = h2;
+        slots = s2;
+        active = a2;
+    }
+    out
+}
+
+/// Grain i as its pairs read it.
+#[derive(Clone, Copy)]
+struct Body {
+    pos: V3,
+    vel: V3,
+    omega: V3,
+    radius: f64,
+    mass: f64,
+}
+
+/// What the pair loop needs besides the pair itself.
+struct PairCtx<'a, L> {
+    grains: &'a Grains,
+    law: &'a L,
+    period: Option<f64>,
+    dt: f64,
+}
+
+impl<L: ContactLaw> PairCtx<'_, L> {
+    /// Geometry of the pair (i, j): the narrow phase on the nearest periodic image.
+    #[inline(always)]
+    fn contact(&self, bi: &Body, j: usize) -> Option<Contact> {
+        let g = self.grains;
+        let mut d = bi.pos - g.pos[j];
+        if let Some(l) = self.period {
+            d.z = min_image(d.z, l);
+        }
+        let d2 = d.norm_squared();
+        narrow::sphere_sphere(d, d2, bi.radius, g.radius[j], bi.mass, g.mass[j])
+    }
+
+    /// The law on a touching pair: its forces into `slot`, grain i's side into `own`, the
+    /// spring and the cap losses into the books.
+    #[inline(always)]
+    fn force(
+        &self,
+        bi: &Body,
+        j: usize,
+        c: &Contact,
+        hist: &mut ContactHistory,
+        slot: &mut Slot,
+        own: &mut OwnSum,
+        t: &mut StepTotals,
+    ) {
+        let g = self.grains;
+        let input = c.between_bodies(bi.vel, g.vel[j], bi.omega, g.omega[j], self.dt);
+        let f: ContactForce = self.law.force(&input, hist);
+        let nrm = c.normal;
+        *slot = Slot {
+            n: nrm,
+            f_n: f.f_n,
+            f_t: f.f_t,
+            m_r: f.m_r,
+            m_r_damp: f.m_r_damp,
+            f_n_damp: f.f_n_damp,
+            f_t_damp: f.f_t_damp,
+        };
+        t.grain_grain.spring.add(&f.spring);
+        t.grain_grain.loss.add(&f.loss);
+        t.gg_contacts += 1;
+        own.f += nrm * f.f_n + f.f_t;
+        own.tq += f.m_r - nrm.cross(&f.f_t) * c.arm_i;
+        own.d_n += nrm * f.f_n_damp;
+        own.d_t += f.f_t_damp;
+        own.d_tq -= nrm.cross(&f.f_t_damp) * c.arm_i;
+        own.d_r += f.m_r_damp;
+    }
+}
+
+impl<L: ContactLaw> Dem<L> {
+    /// Pair forces of every listed pair over a step of `dt` (s); grain i's own side into
+    /// `self.own`, both sides into the slots.
+    pub(super) fn pair_stage(&mut self, dt: f64) -> StepTotals {
+        let n = self.grains.len();
+        let list = &self.list;
+        let blocks = split_by_block(
+            list,
+            n,
+            &mut self.pair_hist,
+            &mut self.slots,
+            &mut self.active,
+        );
+        let ctx = PairCtx {
+            grains: &self.grains,
+            law: &self.law_gg,
+            period: self.period_z,
+            dt,
+        };
+        self.own.resize(n, OwnSum::default());
+        let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
+        let body = |(b, ((hist, (slots, act)), own)): (usize, (BlockPairs, &mut [OwnSum]))| {
+            let g = ctx.grains;
+            let mut t = StepTotals::default();
+            let k0 = list.start[b * BLOCK] as usize;
+            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                let bi = Body {
+                    pos: g.pos[i],
+                    vel: g.vel[i],
+                    omega: g.omega[i],
+                    radius: g.radius[i],
+                    mass: g.mass[i],
+                };
+                let mut o = OwnSum::default();
+                for k in list.pairs_of(i) {
+                    let j = list.nbr[k] as usize;
+                    let (h, s, a) = (&mut hist[k - k0], &mut slots[k - k0], &mut act[k - k0]);
+                    match ctx.contact(&bi, j) {
+                        Some(c) => {
+                            *a = 1;
+                            ctx.force(&bi, j, &c, h, s, &mut o, &mut t);
+                        }
+                        // Apart: the spring history ends with the contact.
+                        None if *a != 0 => {
+                            *h = ContactHistory::default();
+                            *a = 0;
+                        }
+                        None => {}
+                    }
+                }
+                own[i - b * BLOCK] = o;
+            }
+            t
+        };
+        let parts: Vec<StepTotals> = if parallel(n) {
+            blocks
+                .into_par_iter()
+                .zip(owns.into_par_iter())
+                .enumerate()
+                .map(body)
+                .collect()
+        } else {
+            blocks.into_iter().zip(owns).enumerate().map(body).collect()
+        };
+        sum_totals(&parts)
+    }
+}
