@@ -140,7 +140,7 @@ fn shipped_example_configurations_parse_and_validate() {
     for (name, cases) in [
         ("study_lab_tilt.toml", 12),
         ("study_lab_level.toml", 4),
-        ("study_lab_tilt_80mm.toml", 4),
+        ("study_lab_tilt_80mm.toml", 3),
         ("study_lab_tilt_heavy.toml", 2),
         ("study_lab_tilt_spheres.toml", 3),
     ] {

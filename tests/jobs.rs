@@ -61,8 +61,13 @@ fn decay_summary_through_the_cli_has_every_figure() {
 
 #[test]
 fn drum_centrifuges_at_high_speed_and_shears_at_low_speed() {
+    // Smooth spheres, whose dissipation is shear and impact alone (with the sand default's
+    // rolling resistance a third of it is rolling: see the calibration in docs/model.md).
+    let mut a = small_drum(250, 0.0);
+    a.material.rolling_friction = 0.0;
+    a.material.rolling_damping = 0.0;
     let mut job = jobs::DrumJob {
-        absorber: small_drum(250, 0.0),
+        absorber: a,
         ..Default::default()
     };
     job.drum.speeds_rad_s = vec![6.0, 90.0];

@@ -215,6 +215,8 @@ fn an_elastic_charge_in_a_steadily_turning_frame_keeps_its_books() {
     c.material.restitution = 1.0;
     c.material.friction = 0.0;
     c.material.wall_friction = 0.0;
+    c.material.rolling_friction = 0.0;
+    c.material.rolling_damping = 0.0;
     c.solver.dt_fraction = 50.0;
     let mut a = Absorber::new(&c).unwrap();
     let inp = |t: f64| Input {

@@ -93,7 +93,11 @@ fn packaged_absorber_matches_the_library_bit_for_bit() {
 
 #[test]
 fn a_tilting_floor_through_the_fmu_matches_the_library_bit_for_bit() {
-    let mut a = Absorber::new(&small_config()).unwrap();
+    // The FMU builds the absorber at rest on the floor its inputs describe when initialisation
+    // ends: here tilted by 0.05 rad.
+    let mut cfg = small_config();
+    cfg.initial.tilt_rad = 0.05;
+    let mut a = Absorber::new(&cfg).unwrap();
     // At rest on a tilted floor (the tilt set before initialisation ends) the moment is the
     // weight's, through the centre of mass.
     let mut set = SMALL.to_vec();
@@ -170,10 +174,13 @@ fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
         st.do_step(t, h).unwrap();
         via.push([st.get_by_name("x_tip").unwrap(), f, m]);
     }
-    let mut a = Absorber::new(&small_config()).unwrap();
     let values = gsa::variables::cantilever::MODEL.start_values();
     let mut s = Structure::new(&gsa::cosim::cantilever_config(&values)).unwrap();
     s.set_initial_displacement(x0);
+    // At rest on the tilted tip, as the coupled jobs build it.
+    let mut cfg = small_config();
+    cfg.initial.tilt_rad = s.floor_tilt();
+    let mut a = Absorber::new(&cfg).unwrap();
     let mut lib = Vec::new();
     gsa::coupling::run(&mut s, Some(&mut a), &|_| 0.0, h, n as f64 * h, |p, _| {
         lib.push([p.floor_displacement_m, p.absorber.f_x_n, p.absorber.m_z_n_m]);
