@@ -139,7 +139,7 @@ fn shipped_example_configurations_parse_and_validate() {
     assert!((s.frequencies_hz()[0] - 0.585).abs() < 5e-4, "{}", s.frequencies_hz()[0]);
     for (name, cases) in [
         ("study_lab_tilt.toml", 12),
-        ("study_lab_level.toml", 4),
+        ("study_lab_level.toml", 12),
         ("study_lab_tilt_80mm.toml", 3),
         ("study_lab_tilt_heavy.toml", 2),
         ("study_lab_tilt_spheres.toml", 3),
