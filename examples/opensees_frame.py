@@ -7,9 +7,13 @@ the absorber (64-byte step requests), its force and moment come back. SI units.
     python examples/opensees_frame.py --connect tcp/127.0.0.1:7447 --id strip --duration 8
 
 The frame: the 780 x 50 x 3 mm mild-steel strip as 8 elastic beam-column elements with
-consistent mass, clamped at its foot, a 10.138 kg tip mass with 0.02 kg m^2 of rotary inertia
-(0.585 Hz with the empty absorber, as gsa's `lab_rig`), modal damping 0.001, Newmark average
-acceleration at the communication step. Released from rest in its first mode with the tip at
+consistent mass and the P-delta transformation, clamped at its foot, a 4.570 kg tip mass with
+0.02 kg m^2 of rotary inertia (0.585 Hz with the empty absorber, as gsa's `lab_rig`), modal
+damping 0.001, Newmark average acceleration at the communication step. The weight of the
+strip, the tip mass and the absorber (`--carried`, 0.107 kg: the 100 g container and the 7 g
+charge of the bridge's `strip` instance) is applied first, in a static analysis held
+constant: upright, the strip stands near its buckling load (91 N) and that weight halves its
+stiffness, as gsa's cantilever does with its geometric stiffness. Released from rest in its first mode with the tip at
 65 mm; per step [t, t+dt] the tip's absolute acceleration, tilt rz, its rate and angular
 acceleration at t go to the bridge, and the force and moment the absorber returns (impulse-
 averaged over the step) are applied to the tip over the step. Prints the tip's peaks and the
@@ -29,28 +33,48 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gsa_zenoh as gz  # noqa: E402
 
 L, B, T, E, RHO = 0.78, 0.05, 0.003, 2.0e11, 7850.0
-TIP_MASS, TIP_INERTIA, ZETA, N_EL = 10.138, 0.02, 0.001, 8
+TIP_MASS, TIP_INERTIA, ZETA, N_EL = 4.570, 0.02, 0.001, 8
+G = 9.80665
 
 
 def build(x0, carried):
-    """The strip, released from rest in its first mode with the tip at x0 (m); `carried` (kg)
-    is the absorber's mass, on the tip for the eigen analysis only (as gsa tunes the strip)."""
+    """The strip under its weight and the absorber's (`carried`, kg), released from rest in its
+    first mode with the tip at x0 (m). The absorber's inertia is not in the frame: it comes back
+    through the force and moment the bridge returns."""
     ops.wipe()
     ops.model('basic', '-ndm', 2, '-ndf', 3)
     for i in range(N_EL + 1):
         ops.node(i, 0.0, L * i / N_EL)
     ops.fix(0, 1, 1, 1)
-    ops.geomTransf('Linear', 1)
+    ops.geomTransf('PDelta', 1)
     a, iz = B * T, B * T ** 3 / 12.0
     for i in range(N_EL):
         ops.element('elasticBeamColumn', i + 1, i, i + 1, a, E, iz, 1, '-mass', RHO * a, '-cMass')
     top = N_EL
     ops.mass(top, TIP_MASS, TIP_MASS, TIP_INERTIA)
-    w1 = math.sqrt(ops.eigen(1)[0])
+    # Gravity first, held: the strip's weight lumped at its nodes, the tip's and the absorber's.
+    ops.timeSeries('Linear', 2)
+    ops.pattern('Plain', 2, 2)
+    w_el = RHO * a * (L / N_EL) * G
+    for i in range(1, N_EL + 1):
+        ops.load(i, 0.0, -w_el * (0.5 if i == N_EL else 1.0), 0.0)
+    ops.load(top, 0.0, -(TIP_MASS + carried) * G, 0.0)
+    ops.constraints('Plain')
+    ops.numberer('Plain')
+    ops.system('FullGeneral')
+    ops.test('NormDispIncr', 1e-12, 20)
+    ops.algorithm('Newton')
+    ops.integrator('LoadControl', 1.0)
+    ops.analysis('Static')
+    if ops.analyze(1) != 0:
+        raise RuntimeError('the gravity analysis failed: the strip buckles under its load')
+    ops.loadConst('-time', 0.0)
+    ops.wipeAnalysis()
+    w1 = math.sqrt(ops.eigen('-fullGenLapack', 1)[0])
     shape = [[ops.nodeEigenvector(i, 1, d) for d in (1, 2, 3)] for i in range(N_EL + 1)]
     scale = x0 / shape[top][0]
     for i in range(1, N_EL + 1):
-        for d in (1, 2, 3):
+        for d in (1, 3):
             ops.setNodeDisp(i, d, scale * shape[i][d - 1], '-commit')
     ops.modalDamping(ZETA)
     ops.timeSeries('Constant', 1)
@@ -98,6 +122,7 @@ def main():
     p.add_argument('--config', help='zenoh JSON5 configuration instead (TLS, user/password)')
     p.add_argument('--id', default='strip')
     p.add_argument('--x0', type=float, default=0.065)
+    p.add_argument('--carried', type=float, default=0.107, help='absorber mass on the tip (kg)')
     p.add_argument('--duration', type=float, default=8.0)
     p.add_argument('--dt', type=float, default=1e-3)
     p.add_argument('--out', default='opensees-frame-out')
@@ -107,7 +132,7 @@ def main():
     with gz.session(a.connect, a.config) as s:
         client = gz.GsaClient(s, a.id, timeout=60.0)
         client.reset()
-        f1, top = build(a.x0, 0.0)
+        f1, top = build(a.x0, a.carried)
         rows, rate = run(top, a.dt, steps, client)
     with open(os.path.join(a.out, 'opensees_frame.csv'), 'w', newline='') as fh:
         w = csv.writer(fh)

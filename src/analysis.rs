@@ -29,6 +29,43 @@ pub fn log_decrement_zeta(peaks: &[f64], i: usize, n: usize) -> Option<f64> {
     }
 }
 
+/// Negative peaks of `x(t)` (local minima below zero), refined as [`positive_peaks`]:
+/// (time s, |value|).
+pub fn negative_peaks(t: &[f64], x: &[f64]) -> Vec<(f64, f64)> {
+    let flipped: Vec<f64> = x.iter().map(|v| -v).collect();
+    positive_peaks(t, &flipped)
+}
+
+/// Damping ratios over the first 1, 2 and 3 cycles of a free decay released from rest at
+/// x(0), as the lab measured them: from the positive and from the negative peaks (-); None
+/// where the run has too few peaks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FirstCycles {
+    /// On the release's side, the release itself first: 2 pi zeta = ln(x_0 / x_n) / n for
+    /// n = 1, 2, 3, with [`log_decrement_zeta`].
+    pub release_side: [Option<f64>; 3],
+    /// On the other side, from its first peak (half a cycle after the release), |x|.
+    pub other_side: [Option<f64>; 3],
+}
+
+/// [`FirstCycles`] of `x(t)`, released from rest at `x[0]` (a release at x(0) > 0 puts the
+/// release side on the positive peaks).
+pub fn first_cycles(t: &[f64], x: &[f64]) -> FirstCycles {
+    let x0 = x.first().copied().unwrap_or(0.0);
+    let (same, other) = if x0 >= 0.0 {
+        (positive_peaks(t, x), negative_peaks(t, x))
+    } else {
+        (negative_peaks(t, x), positive_peaks(t, x))
+    };
+    let release: Vec<f64> = std::iter::once(x0.abs()).chain(same.iter().map(|p| p.1)).collect();
+    let other: Vec<f64> = other.iter().map(|p| p.1).collect();
+    let windows = |p: &[f64]| [1, 2, 3].map(|n| log_decrement_zeta(p, 0, n));
+    FirstCycles {
+        release_side: windows(&release),
+        other_side: windows(&other),
+    }
+}
+
 /// Mean frequency from upward zero crossings, linearly interpolated (Hz).
 pub fn zero_crossing_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
     let mut cross = Vec::new();

@@ -135,13 +135,17 @@ fn shipped_example_configurations_parse_and_validate() {
         panic!("lab_cantilever_7g.toml is a cantilever")
     };
     assert!(b.tilt);
-    let s = gsa::structure::Structure::carrying(&rig.structure, 0.1).unwrap();
+    // The empty 0.1 kg absorber on the tip: its inertia and its weight.
+    let loaded = gsa::config::StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        carried_mass_kg: Some(0.1),
+        ..b.clone()
+    });
+    let s = gsa::structure::Structure::carrying(&loaded, 0.1).unwrap();
     assert!((s.frequencies_hz()[0] - 0.585).abs() < 5e-4, "{}", s.frequencies_hz()[0]);
     for (name, cases) in [
-        ("study_lab_tilt.toml", 12),
-        ("study_lab_level.toml", 12),
-        ("study_lab_tilt_80mm.toml", 3),
-        ("study_lab_tilt_heavy.toml", 2),
+        ("study_lab_tilt.toml", 18),
+        ("study_lab_level.toml", 18),
+        ("study_lab_tilt_80mm.toml", 18),
         ("study_lab_tilt_spheres.toml", 3),
     ] {
         let st: gsa::study::sweep::StudyConfig = parse_toml(&read(name)).unwrap();

@@ -133,14 +133,89 @@ fn el_centro_sdof_peaks_match_chopra() {
     }
 }
 
+/// The strip in bending alone (no weight), as the textbook beam formulas take it.
 fn strip(tip: f64, elements: usize) -> gsa::config::CantileverConfig {
     gsa::config::CantileverConfig {
         tip_mass_kg: tip,
         tip_rotary_inertia_kg_m2: 0.0,
         elements,
         damping: DampingConfig::Modal { ratio: 0.0 },
+        gravity_m_s2: 0.0,
         ..Default::default()
     }
+}
+
+/// The weight the strip stands up to: the largest `load(x)` that still builds, by bisection.
+fn critical(lo: f64, hi: f64, build: &dyn Fn(f64) -> gsa::config::CantileverConfig) -> f64 {
+    let (mut lo, mut hi) = (lo, hi);
+    assert!(Structure::new(&StructureConfig::Cantilever(build(lo))).is_ok());
+    assert!(Structure::new(&StructureConfig::Cantilever(build(hi))).is_err());
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if Structure::new(&StructureConfig::Cantilever(build(mid))).is_ok() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The upright strip under its weight: it buckles at Euler's tip load pi^2 E I / (4 L^2) and,
+/// under its own weight alone, at Greenhill's q L^3 = 7.837 E I; below buckling a tip mass
+/// swings at sqrt(k(P) / m) with the exact stiffness of a compressed cantilever,
+/// k(P) = P mu / (tan(mu L) - mu L), mu = sqrt(P / E I). The old bending-only tip mass of the
+/// lab strip, 10.138 kg, is past buckling and refused by name.
+#[test]
+fn an_upright_strip_softens_under_its_weight_and_buckles_at_the_classical_loads() {
+    let light = |tip: f64| gsa::config::CantileverConfig {
+        density_kg_m3: 1.0,
+        gravity_m_s2: 1.0,
+        ..strip(tip, 8)
+    };
+    let b = light(0.0);
+    let ei = gsa::structure::beam::bending_stiffness(&b);
+    let l = b.length_m;
+    let euler = std::f64::consts::PI.powi(2) * ei / (4.0 * l * l);
+    assert!(rel(euler, gsa::structure::beam::buckling_load(&b)) < 1e-12);
+    let p_cr = critical(1.0, 200.0, &light);
+    assert!(rel(p_cr, euler) < 1e-4, "tip load {p_cr} N vs Euler {euler} N");
+    for p in [0.2 * euler, 0.5 * euler, 0.9 * euler] {
+        let (g, m) = (gsa::G, p / gsa::G);
+        let s = Structure::new(&StructureConfig::Cantilever(gsa::config::CantileverConfig {
+            gravity_m_s2: g,
+            ..light(m)
+        }))
+        .unwrap();
+        let mu = (p / ei).sqrt();
+        let k = p * mu / ((mu * l).tan() - mu * l);
+        let f = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
+        let got = s.frequencies_hz()[0];
+        assert!(rel(got, f) < 1e-3, "P/P_cr {}: {got} Hz vs {f} Hz", p / euler);
+        let bending = (3.0 * ei / l.powi(3) / m).sqrt() / (2.0 * std::f64::consts::PI);
+        assert!(got < bending * (1.0 - 0.3 * p / euler), "{got} Hz not softened from {bending}");
+    }
+    // Steel's own weight is far from it (q_cr needs 315 m/s^2): a denser strip.
+    let own = |g: f64| gsa::config::CantileverConfig {
+        gravity_m_s2: g,
+        density_kg_m3: 1e5,
+        ..strip(0.0, 16)
+    };
+    let g_cr = critical(1.0, 99.0, &own);
+    let q = own(0.0).density_kg_m3 * b.width_m * b.thickness_m * g_cr;
+    assert!(rel(q * l.powi(3), 7.837 * ei) < 2e-3, "q L^3 = {} vs 7.837 E I = {}", q * l.powi(3), 7.837 * ei);
+    let old = StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        tip_mass_kg: 10.138,
+        ..Default::default()
+    });
+    let e = Structure::new(&old).unwrap_err().to_string();
+    assert!(e.contains("structure.tip_mass_kg") && e.contains("buckles"), "{e}");
+    let bad = StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        gravity_m_s2: f64::NAN,
+        ..Default::default()
+    });
+    let e = Structure::new(&bad).unwrap_err().to_string();
+    assert!(e.contains("structure.gravity_m_s2"), "{e}");
 }
 
 #[test]
@@ -191,12 +266,15 @@ fn cantilever_frequencies_match_the_analytic_beam_with_and_without_tip_mass() {
         let got = s.frequencies_hz()[0];
         assert!(rel(got, f) < 1e-4, "tip {tip} kg: {got} Hz vs {f} Hz");
     }
-    // The lab strip's default tip mass puts it at 0.585 Hz with the empty 0.1 kg absorber.
+    // The lab strip's default tip mass puts it at 0.585 Hz with the empty 0.1 kg absorber, its
+    // weight softening the strip.
     let b = gsa::config::CantileverConfig::default();
     let tip = gsa::structure::beam::tip_mass_for(&b, 0.585, 0.1).unwrap();
+    eprintln!("lab tip mass {tip} kg");
     assert!((tip - b.tip_mass_kg).abs() < 0.05, "tip mass {tip} kg");
     let tuned = gsa::config::CantileverConfig {
         tip_mass_kg: tip,
+        carried_mass_kg: Some(0.1),
         ..b
     };
     let s = Structure::carrying(&StructureConfig::Cantilever(tuned), 0.1).unwrap();

@@ -536,3 +536,29 @@ fn gsa_decay_and_gsa_study_report_one_damping_figure_for_the_same_peaks() {
     let thesis = (peaks[0] / peaks[1]).ln() / (2.0 * std::f64::consts::PI);
     assert_eq!(z, thesis);
 }
+
+#[test]
+fn first_cycle_windows_are_the_thesis_log_decrement_from_the_release_on_either_side() {
+    // A viscous decay x = x0 e^(-zeta w t) cos(w_d t) released at rest: every window, either
+    // side, gives zeta back (the peaks of e^(-a t) cos(w_d t) sit a fixed phase before the
+    // cosine's, so successive ratios are exact); a run too short for three cycles has none.
+    let (zeta, w) = (0.03, 2.0 * std::f64::consts::PI * 0.585);
+    let wd = w * (1.0f64 - zeta * zeta).sqrt();
+    let t: Vec<f64> = (0..12000).map(|i| i as f64 * 1e-3).collect();
+    let x: Vec<f64> = t
+        .iter()
+        .map(|&t| 0.065 * (-zeta * w * t).exp() * ((wd * t).cos() + zeta * w / wd * (wd * t).sin()))
+        .collect();
+    let c = gsa::analysis::first_cycles(&t, &x);
+    // ln(x_i / x_i+1) = 2 pi zeta w / w_d for a viscous decay.
+    let expect = zeta / (1.0f64 - zeta * zeta).sqrt();
+    for z in c.release_side.iter().chain(&c.other_side) {
+        let z = z.unwrap();
+        assert!((z - expect).abs() < 1e-5, "{z} vs {expect}");
+    }
+    let flipped: Vec<f64> = x.iter().map(|v| -v).collect();
+    assert_eq!(gsa::analysis::first_cycles(&t, &flipped), c);
+    let short = gsa::analysis::first_cycles(&t[..4000], &x[..4000]);
+    assert!(short.release_side[1].is_some() && short.release_side[2].is_none(), "{short:?}");
+    assert!(short.other_side[1].is_none(), "{short:?}");
+}

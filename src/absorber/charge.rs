@@ -23,23 +23,33 @@ pub fn simulated_length(cfg: &AbsorberConfig) -> f64 {
     cfg.charge.slice_length_m.unwrap_or(cfg.container.length_m)
 }
 
-/// Number of grains to simulate.
-pub fn grain_count(cfg: &AbsorberConfig) -> usize {
+/// Mass of the charge asked for in the whole container (kg): `charge_mass_kg`, or the fill
+/// level at the bulk density, or the grain count at the mean grain mass; the grains placed
+/// differ from it by a fraction of one grain.
+pub fn asked_mass(cfg: &AbsorberConfig) -> f64 {
     let q = &cfg.charge;
     let c = &cfg.container;
     let share = simulated_length(cfg) / c.length_m;
     let m1 = mean_grain_mass(q.diameter_min_m, q.diameter_max_m, q.density_kg_m3);
-    if let Some(n) = q.grain_count {
-        return n;
-    }
-    let mass = match (q.charge_mass_kg, q.fill_level) {
-        (Some(m), _) => m,
-        (None, f) => {
+    match (q.grain_count, q.charge_mass_kg, q.fill_level) {
+        (Some(n), _, _) => n as f64 * m1 / share,
+        (None, Some(m), _) => m,
+        (None, None, f) => {
             let v = std::f64::consts::PI * c.inner_radius_m * c.inner_radius_m * c.length_m;
             f.unwrap_or(0.01) * v * q.bulk_density_kg_m3
         }
-    };
-    (mass * share / m1).round() as usize
+    }
+}
+
+/// Number of grains to simulate.
+pub fn grain_count(cfg: &AbsorberConfig) -> usize {
+    let q = &cfg.charge;
+    if let Some(n) = q.grain_count {
+        return n;
+    }
+    let share = simulated_length(cfg) / cfg.container.length_m;
+    let m1 = mean_grain_mass(q.diameter_min_m, q.diameter_max_m, q.density_kg_m3);
+    (asked_mass(cfg) * share / m1).round() as usize
 }
 
 /// Grains at rest on a lattice in the lowest part of the container whose axis passes through

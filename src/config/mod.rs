@@ -626,7 +626,8 @@ pub struct CantileverConfig {
     /// Number of beam elements. Default 8.
     pub elements: usize,
     /// Mass at the tip: the platform, the track, and whatever else is not the absorber (kg).
-    /// Default 10.138 (the lab strip at 0.585 Hz with the empty 0.1 kg absorber on it).
+    /// Default 4.570 (the lab strip at 0.585 Hz with the empty 0.1 kg absorber on it, the weight
+    /// softening the strip; in bending alone it would take 10.138 kg, past buckling).
     pub tip_mass_kg: f64,
     /// Rotary inertia of the tip mass about the tip, z axis (kg m^2). Default 0.02 (a 10 kg
     /// platform about 0.15 m across; the thesis does not give it). It must be well above the
@@ -639,6 +640,17 @@ pub struct CantileverConfig {
     /// out). false: the absorber sees a level floor (the shear-building idealisation).
     /// Default true.
     pub tilt: bool,
+    /// Gravity along the upright strip (m/s^2): the weight above each section compresses it
+    /// and softens its bending (P-delta, geometric stiffness); 0 leaves bending alone. Near the
+    /// lab strip's buckling load (pi^2 E I / (4 L^2) = 91 N) this halves its stiffness.
+    /// Default 9.80665.
+    pub gravity_m_s2: f64,
+    /// Mass riding on the tip that is neither `tip_mass_kg` nor in the beam's inertia: the
+    /// absorber, whose inertia comes back through its force and moment but whose weight loads
+    /// the strip (kg). Default: none given, which the coupled jobs (`decay`, `run`, `study`,
+    /// `demo`) fill with the absorber's mass (container plus the charge asked for); elsewhere
+    /// (the Cantilever FMU, a bare run) none.
+    pub carried_mass_kg: Option<f64>,
 }
 
 impl Default for CantileverConfig {
@@ -650,10 +662,12 @@ impl Default for CantileverConfig {
             youngs_modulus_pa: 2.0e11,
             density_kg_m3: 7850.0,
             elements: 8,
-            tip_mass_kg: 10.138,
+            tip_mass_kg: 4.570,
             tip_rotary_inertia_kg_m2: 0.02,
             damping: DampingConfig::Modal { ratio: 0.001 },
             tilt: true,
+            gravity_m_s2: crate::G,
+            carried_mass_kg: None,
         }
     }
 }
@@ -819,6 +833,10 @@ impl StructureConfig {
                     1e9,
                     "[0, 1e9] kg m^2",
                 )?;
+                within("structure.gravity_m_s2", b.gravity_m_s2, 0.0, 100.0, "[0, 100] m/s^2")?;
+                if let Some(m) = b.carried_mass_kg {
+                    within("structure.carried_mass_kg", m, 0.0, 1e9, "[0, 1e9] kg")?;
+                }
                 check_damping(&b.damping, 2 * b.elements)?;
             }
             StructureConfig::Matrices(m) => {

@@ -25,6 +25,8 @@ pub fn config(values: &[f64]) -> StructureConfig {
             ratio: p("damping_ratio"),
         },
         tilt: true,
+        gravity_m_s2: p("gravity"),
+        carried_mass_kg: Some(p("carried_mass")),
     })
 }
 

@@ -61,6 +61,9 @@ pub struct DecaySummary {
     pub peak_times_s: Vec<f64>,
     /// Log-decrement damping ratios.
     pub zeta_log_decrement: ZetaWindows,
+    /// The lab's figures, as the studies report them: the first 1, 2, 3 cycles from the
+    /// release, on either side (-).
+    pub first_cycles: analysis::FirstCycles,
     /// Structural energy lost between successive positive peaks (J).
     pub energy_per_cycle_j: Vec<f64>,
     /// First natural frequency of the bare structure (Hz).
@@ -159,11 +162,31 @@ pub(crate) fn absorber_on(s: &Structure, cfg: &AbsorberConfig) -> Result<Absorbe
     Ok(Absorber::new(&c)?)
 }
 
+/// The structure as it stands with the absorber on it: a cantilever with no carried mass given
+/// carries the absorber's weight (container plus the charge asked for) on its tip.
+pub fn carrying(structure: &StructureConfig, absorber: &AbsorberConfig) -> StructureConfig {
+    match structure {
+        StructureConfig::Cantilever(b) if b.carried_mass_kg.is_none() => {
+            StructureConfig::Cantilever(crate::config::CantileverConfig {
+                carried_mass_kg: Some(
+                    absorber.container.mass_kg + crate::absorber::charge::asked_mass(absorber),
+                ),
+                ..b.clone()
+            })
+        }
+        other => other.clone(),
+    }
+}
+
 /// Runs a free decay.
 pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, CoupledSeries> {
     check_decay(job)?;
     let d = &job.decay;
-    let mut s = Structure::new(&job.structure)?;
+    let mut s = Structure::new(&if d.with_absorber {
+        carrying(&job.structure, &job.absorber)
+    } else {
+        job.structure.clone()
+    })?;
     s.set_initial_displacement(d.initial_displacement_m);
     let mut absorber = if d.with_absorber {
         Some(absorber_on(&s, &job.absorber)?)
@@ -212,6 +235,7 @@ pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, Coup
             cycles_2: win(2),
             cycles_3: win(3),
         },
+        first_cycles: analysis::first_cycles(&t, &x),
         energy_per_cycle_j: energy,
         structure_freq_hz: s.frequencies_hz()[0],
         measured_freq_hz: analysis::zero_crossing_frequency(&t, &x),

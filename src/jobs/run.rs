@@ -168,7 +168,7 @@ pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSer
         duration,
         r.initial_displacement_m,
     )?;
-    let mut s = Structure::new(&job.structure)?;
+    let mut s = Structure::new(&super::decay::carrying(&job.structure, &job.absorber))?;
     s.set_initial_displacement(r.initial_displacement_m);
     let mut a = super::decay::absorber_on(&s, &job.absorber)?;
     let steps0 = a.dem_steps();

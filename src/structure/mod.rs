@@ -156,6 +156,20 @@ impl Structure {
             }
             StructureConfig::Cantilever(b) => {
                 let a = beam::assemble(b, 0.0);
+                // Weight past the buckling load leaves no stiffness in the first mode.
+                if a.k.clone().cholesky().is_none() {
+                    return Err(crate::error::ConfigError::new(
+                        "structure.tip_mass_kg",
+                        b.tip_mass_kg,
+                        format!(
+                            "the upright strip buckles under its load: {:.1} N on the tip plus its own weight, \
+                             Euler's tip load pi^2 E I / (4 L^2) is {:.1} N; lighten the tip or set structure.gravity_m_s2 = 0",
+                            a.tip_load_n,
+                            beam::buckling_load(b)
+                        ),
+                    )
+                    .into());
+                }
                 let tilt = b.tilt.then_some((a.slope, -1.0));
                 (a.m, a.k, Damping::Rule(b.damping.clone()), a.sway, tilt, a.influence, a.sway)
             }

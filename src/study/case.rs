@@ -50,6 +50,9 @@ pub struct DecayMetrics {
     /// Damping ratio from the first peak pair (-); NaN without two peaks.
     #[serde(with = "nan_as_null")]
     pub zeta_first_cycle: f64,
+    /// The lab's figures: log decrement over the first 1, 2, 3 cycles from the release, on
+    /// the release's side (positive peaks) and on the other (negative peaks) (-).
+    pub first_cycles: crate::analysis::FirstCycles,
     /// The envelope is closer to linear (friction-like) than exponential.
     pub friction_like: bool,
     /// A peak rises more than 5 % of the initial amplitude above an earlier one: energy
@@ -209,6 +212,7 @@ pub fn decay_metrics(t: &[f64], x: &[f64], k_modal: f64) -> DecayMetrics {
     DecayMetrics {
         zeta_envelope: env.map_or(f64::NAN, |e| e.zeta),
         zeta_first_cycle: dva.first().map_or(f64::NAN, |d| d.zeta),
+        first_cycles: crate::analysis::first_cycles(t, x),
         friction_like: env.is_some_and(|e| e.kind == Envelope::Linear),
         beats,
         settling_time_s,
@@ -342,13 +346,15 @@ pub fn run_case(c: &Case) -> Result<CaseResult> {
             let (summary, series) = jobs::decay(job, &|_| {}).map_err(|f| f.error)?;
             let m_tot = summary.absorber_mass_kg;
             let b = rolling_mass(m_tot, &job.absorber);
-            let (rule, tuning, mu, device) = equivalent_tmd(&job.structure, m_tot, b, None)?;
-            let s = Structure::new(&job.structure)?;
+            // The TMD stands where the absorber stood, its weight on the same tip.
+            let loaded = jobs::carrying(&job.structure, &job.absorber);
+            let (rule, tuning, mu, device) = equivalent_tmd(&loaded, m_tot, b, None)?;
+            let s = Structure::new(&loaded)?;
             let (_, k1) = s.first_mode_at_floor();
             let d = &job.decay;
             let linear = |tmd: Option<&AttachedTmd>| {
                 jobs::structure_run(
-                    &job.structure,
+                    if tmd.is_some() { &loaded } else { &job.structure },
                     tmd,
                     &|_| 0.0,
                     d.comm_step_s,
@@ -387,11 +393,12 @@ pub fn run_case(c: &Case) -> Result<CaseResult> {
             let m_tot = summary.absorber_mass_kg;
             let b = rolling_mass(m_tot, &job.absorber);
             let g = &job.run.ground;
-            let (rule, tuning, mu, device) = equivalent_tmd(&job.structure, m_tot, b, Some(g))?;
+            let loaded = jobs::carrying(&job.structure, &job.absorber);
+            let (rule, tuning, mu, device) = equivalent_tmd(&loaded, m_tot, b, Some(g))?;
             let r = &job.run;
-            let run = |tmd| {
+            let run = |tmd: Option<&AttachedTmd>| {
                 jobs::structure_run(
-                    &job.structure,
+                    if tmd.is_some() { &loaded } else { &job.structure },
                     tmd,
                     &*ground,
                     r.comm_step_s,

@@ -384,7 +384,7 @@ pub fn csv(rep: &StudyReport) -> String {
     if forced {
         s.push_str("mass ratio (-),TMD mass ratio (-),peak displacement reduction (-),RMS displacement reduction (-),peak acceleration reduction (-),RMS acceleration reduction (-),stroke (m),track angle (rad),centrifuging (s),FRF peak (m),bare FRF peak (m),TMD peak displacement reduction (-),TMD RMS displacement reduction (-),TMD peak acceleration reduction (-),TMD RMS acceleration reduction (-),TMD stroke (m),TMD FRF peak (m),particles\n");
     } else {
-        s.push_str("amplitude (m),mass ratio (-),TMD mass ratio (-),zeta envelope (-),zeta first cycle (-),friction-like (0/1),beats (0/1),settling time (s),energy first cycle (J),TMD zeta envelope (-),TMD beats (0/1),TMD settling time (s),particles\n");
+        s.push_str("amplitude (m),mass ratio (-),TMD mass ratio (-),zeta envelope (-),zeta first cycle (-),zeta 1 cycle + (-),zeta 2 cycles + (-),zeta 3 cycles + (-),zeta 1 cycle - (-),zeta 2 cycles - (-),zeta 3 cycles - (-),friction-like (0/1),beats (0/1),settling time (s),energy first cycle (J),TMD zeta envelope (-),TMD zeta 1 cycle + (-),TMD zeta 2 cycles + (-),TMD zeta 3 cycles + (-),TMD beats (0/1),TMD settling time (s),particles\n");
     }
     let frf_peak = |f: &super::case::ForcedMetrics| {
         if f.frf.is_empty() {
@@ -424,18 +424,22 @@ pub fn csv(rep: &StudyReport) -> String {
                 r.particles
             )),
             (super::case::Metrics::Decay(a), super::case::Metrics::Decay(t), _) => {
+                let cycles = |w: &[Option<f64>; 3]| w.map(opt).join(",");
                 s.push_str(&format!(
-                    "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                     opt(r.amplitude_m),
                     r.mass_ratio,
                     r.tmd.mass_ratio,
                     a.zeta_envelope,
                     a.zeta_first_cycle,
+                    cycles(&a.first_cycles.release_side),
+                    cycles(&a.first_cycles.other_side),
                     a.friction_like as u8,
                     a.beats as u8,
                     opt(a.settling_time_s),
                     a.energy_per_cycle_j.first().map_or(String::new(), |e| e.1.to_string()),
                     t.zeta_envelope,
+                    cycles(&t.first_cycles.release_side),
                     t.beats as u8,
                     opt(t.settling_time_s),
                     r.particles

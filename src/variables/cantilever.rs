@@ -30,6 +30,8 @@ pub mod vr {
     pub const TIP_ROTARY_INERTIA: u32 = 106;
     pub const DAMPING_RATIO: u32 = 107;
     pub const INITIAL_TIP_DISPLACEMENT: u32 = 108;
+    pub const GRAVITY: u32 = 109;
+    pub const CARRIED_MASS: u32 = 110;
     /// Integer.
     pub const ELEMENTS: u32 = 0;
 }
@@ -40,7 +42,7 @@ const fn no_display(mut v: Variable) -> Variable {
 }
 
 /// The table, in modelDescription order.
-pub static VARIABLES: [Variable; 20] = [
+pub static VARIABLES: [Variable; 22] = [
     input(
         "a_g",
         vr::A_G,
@@ -105,11 +107,11 @@ pub static VARIABLES: [Variable; 20] = [
     param(
         "tip_mass",
         vr::TIP_MASS,
-        10.138,
+        4.570,
         0.0,
         1e9,
         "kg",
-        "Mass at the tip other than the absorber: 10.138 kg puts the lab strip at 0.585 Hz with the empty 0.1 kg absorber (kg)",
+        "Mass at the tip other than the absorber: 4.570 kg puts the lab strip at 0.585 Hz with the empty 0.1 kg absorber on it, its weight softening the strip (kg)",
     ),
     param(
         "tip_rotary_inertia",
@@ -121,6 +123,24 @@ pub static VARIABLES: [Variable; 20] = [
         "Rotary inertia of the tip mass about the tip; keep it well above the absorber's about the tip (kg.m2)",
     ),
     param("damping_ratio", vr::DAMPING_RATIO, 0.001, 0.0, 0.99, "1", "Modal damping ratio, the same in every mode (1)"),
+    param(
+        "gravity",
+        vr::GRAVITY,
+        crate::G,
+        0.0,
+        100.0,
+        "m/s2",
+        "Gravity along the upright strip: the weight above each section softens its bending (P-delta); 0 leaves bending alone (m/s2)",
+    ),
+    param(
+        "carried_mass",
+        vr::CARRIED_MASS,
+        0.1,
+        0.0,
+        1e9,
+        "kg",
+        "Mass of the absorber riding on the tip: its weight loads the strip, its inertia comes back through F_absorber and M_absorber (kg)",
+    ),
     param(
         "initial_tip_displacement",
         vr::INITIAL_TIP_DISPLACEMENT,

@@ -29,6 +29,14 @@ pub fn main(c: &Common) -> Result<()> {
                 "zeta 3 cycles: {}",
                 fmt_zeta(&s.zeta_log_decrement.cycles_3)
             );
+            let w = |v: &[Option<f64>; 3]| {
+                v.map(|z| z.map_or("-".to_string(), |z| format!("{z:.4}"))).join(" ")
+            };
+            println!(
+                "zeta over the first 1 2 3 cycles from the release: {} (release side), {} (other side)",
+                w(&s.first_cycles.release_side),
+                w(&s.first_cycles.other_side)
+            );
             stats_line(&s.stats);
         },
     )
