@@ -13,8 +13,10 @@ damping 0.001, Newmark average acceleration at the communication step. The weigh
 strip, the tip mass and the absorber (`--carried`, 0.107 kg: the 100 g container and the 7 g
 charge of the bridge's `strip` instance) is applied first, in a static analysis held
 constant: upright, the strip stands near its buckling load (91 N) and that weight halves its
-stiffness, as gsa's cantilever does with its geometric stiffness. Released from rest in its first mode with the tip at
-65 mm; per step [t, t+dt] the tip's absolute acceleration, tilt rz, its rate and angular
+stiffness, as gsa's cantilever does with its geometric stiffness. Released from rest in its
+first mode with the tip at 65 mm, tilted by -0.1276 rad: the bridge's `strip` instance rests
+there (`initial_tilt` in examples/bridge/bridge.toml; for another --x0 set it to the tilt this
+script prints). Per step [t, t+dt] the tip's absolute acceleration, tilt rz, its rate and angular
 acceleration at t go to the bridge, and the force and moment the absorber returns (impulse-
 averaged over the step) are applied to the tip over the step. Prints the tip's peaks and the
 log-decrement damping; writes the history as CSV.
@@ -133,6 +135,7 @@ def main():
         client = gz.GsaClient(s, a.id, timeout=60.0)
         client.reset()
         f1, top = build(a.x0, a.carried)
+        print(f'release: tip at {a.x0} m tilted by {ops.nodeDisp(top, 3):.4f} rad')
         rows, rate = run(top, a.dt, steps, client)
     with open(os.path.join(a.out, 'opensees_frame.csv'), 'w', newline='') as fh:
         w = csv.writer(fh)

@@ -210,6 +210,14 @@ fn an_upright_strip_softens_under_its_weight_and_buckles_at_the_classical_loads(
     });
     let e = Structure::new(&old).unwrap_err().to_string();
     assert!(e.contains("structure.tip_mass_kg") && e.contains("buckles"), "{e}");
+    // The lab's SDOF beside the beam is the softened strip's first mode: about 4.9 kg, not
+    // the 10.5 kg of bending alone.
+    let job = gsa::jobs::lab_sdof(0.7, 0.007, 0.065).unwrap();
+    let StructureConfig::Sdof { mass_kg, stiffness_n_m, .. } = job.structure else {
+        panic!("lab_sdof is an SDOF")
+    };
+    let f = (stiffness_n_m / (mass_kg + 0.1)).sqrt() / (2.0 * std::f64::consts::PI);
+    assert!(rel(f, 0.585) < 1e-6 && (4.0..6.0).contains(&mass_kg), "{mass_kg} kg, {f} Hz");
     let bad = StructureConfig::Cantilever(gsa::config::CantileverConfig {
         gravity_m_s2: f64::NAN,
         ..Default::default()
@@ -404,4 +412,34 @@ fn coupled_cantilever_swings_at_the_two_mode_frequencies_of_the_tilting_model() 
         assert!(rel(f, expected) < 0.005, "mode {i}: {f} Hz vs {expected} Hz (level floor {flat} Hz)");
         assert!(rel(flat, expected) > 0.02, "mode {i}: the tilt must matter: {flat} vs {expected}");
     }
+}
+
+/// An independent finite-element code on the same upright strip: OpenSees's frame of
+/// examples/opensees_frame.py (PDelta beam-columns, weight lumped at the nodes, a static
+/// gravity analysis first) against gsa's consistent geometric stiffness. They agree to rounding
+/// in bending alone; under the weight OpenSees's chord P-delta (no curvature within an element)
+/// softens a little less, 0.2 % at the lab's load and 0.6 % at three quarters of buckling,
+/// where gsa meets Euler's load to 1e-4 (the test above).
+#[test]
+fn opensees_finds_the_frequencies_of_the_strip_softened_by_its_weight() {
+    let out = crate::fmi::python("opensees_strip.py", &[]);
+    let mut n = 0;
+    for l in out.lines().filter_map(|l| l.strip_prefix("strip ")) {
+        let v: Vec<f64> = l.split(' ').map(|x| x.parse().unwrap()).collect();
+        let (tip, carried, g, f_os) = (v[0], v[1], v[2], v[3]);
+        let s = Structure::new(&StructureConfig::Cantilever(gsa::config::CantileverConfig {
+            tip_mass_kg: tip,
+            carried_mass_kg: Some(carried),
+            gravity_m_s2: g,
+            ..Default::default()
+        }))
+        .unwrap();
+        let f = s.frequencies_hz()[0];
+        let tol = if g == 0.0 { 1e-6 } else { 1e-2 };
+        eprintln!("tip {tip} kg, carried {carried} kg, g {g}: gsa {f:.5} Hz, OpenSees {f_os:.5} Hz");
+        assert!(rel(f, f_os) < tol, "tip {tip} kg, g {g}: gsa {f} Hz vs OpenSees {f_os} Hz");
+        assert!(g == 0.0 || f < f_os, "the consistent matrix softens more than the chord's");
+        n += 1;
+    }
+    assert_eq!(n, 4, "{out}");
 }

@@ -166,7 +166,7 @@ settings! {
     INITIAL_SPEED = real("initial.speed_m_s", 0.0, -100.0, 100.0, "m/s",
         "Initial speed of the container centre along the track");
     INITIAL_TILT = real("initial.tilt_rad", 0.0, -0.5, 0.5, "rad",
-        "Tilt theta_0 of the floor the absorber rests on before the start: the container rests at the tilted track's lowest point, initial.angle_rad from it, and the charge settles under the tilted gravity; coupled runs take it from the structure at release, an FMU from its theta input");
+        "Tilt theta_0 of the floor the absorber rests on before the start: the container rests at the tilted track's lowest point, initial.angle_rad from it, and the charge settles under the tilted gravity; coupled runs take it from the structure at release, an FMU from its theta input when that is not 0");
     TRACK_HEIGHT = real("mount.track_height_m", 0.0, -10.0, 10.0, "m",
         "Height h_t of the track's lowest point above the mounting point O, about which the floor tilts");
 }

@@ -25,11 +25,7 @@ fn rename(e: Error) -> Error {
             let field = exposed()
                 .find(|(_, _, s)| c.field == s.key)
                 .map(|(_, v, s)| format!("parameter {} ({})", v.name, s.key))
-                .unwrap_or_else(|| match c.field.as_str() {
-                    // Taken from the input when initialisation ends.
-                    k if k == settings::INITIAL_TILT.key => format!("input theta ({k})"),
-                    _ => c.field.clone(),
-                });
+                .unwrap_or_else(|| c.field.clone());
             Error::Config(ConfigError { field, ..c })
         }
         other => other,
@@ -67,8 +63,29 @@ struct AbsorberModel {
 
 pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>> {
     let mut cfg = config(values);
-    // The floor as the inputs hold it when initialisation ends is the floor the absorber rests on.
-    cfg.initial.tilt_rad = values[idx("theta")];
+    // The floor as the inputs hold it when initialisation ends is the floor the absorber rests
+    // on; a master that sends no tilt before then (a bridge instance) gives it as initial_tilt.
+    let theta = values[idx("theta")];
+    let s = &settings::INITIAL_TILT;
+    if theta != 0.0 {
+        if !(theta >= s.min && theta <= s.max) {
+            return Err(ConfigError::new(
+                format!("input theta at the end of initialisation ({})", s.key),
+                theta,
+                format!("must be in [{}, {}] rad", s.min, s.max),
+            )
+            .into());
+        }
+        if cfg.initial.tilt_rad != 0.0 && cfg.initial.tilt_rad != theta {
+            return Err(ConfigError::new(
+                "parameter initial_tilt",
+                cfg.initial.tilt_rad,
+                format!("differs from the input theta ({theta} rad) the absorber rests on at the end of initialisation: set one"),
+            )
+            .into());
+        }
+        cfg.initial.tilt_rad = theta;
+    }
     cfg.validate().map_err(|e| rename(e.into()))?;
     log(&format!(
         "placing and settling the charge (at most {} s of simulated time)",

@@ -60,6 +60,7 @@ pub mod vr {
     pub const SETTLE_SPEED: u32 = 123;
     pub const TRACK_HEIGHT: u32 = 124;
     pub const ROLLING_DAMPING: u32 = 125;
+    pub const INITIAL_TILT: u32 = 126;
     /// Integer.
     pub const SEED: u32 = 0;
     /// Integer.
@@ -286,6 +287,7 @@ pub const VARIABLES: &[Variable] = &[
     setting("settle_max_time", vr::SETTLE_MAX, &settings::SETTLE_MAX),
     setting("settle_speed", vr::SETTLE_SPEED, &settings::SETTLE_SPEED),
     setting("track_height", vr::TRACK_HEIGHT, &settings::TRACK_HEIGHT),
+    setting("initial_tilt", vr::INITIAL_TILT, &settings::INITIAL_TILT),
     setting("seed", vr::SEED, &settings::SEED),
     setting("threads", vr::THREADS, &settings::THREADS),
 ];

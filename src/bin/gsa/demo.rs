@@ -24,7 +24,7 @@ pub fn main(duration: f64, out: &Path, json: bool) -> Result<()> {
     sand.decay.duration_s = duration;
     let mut empty = jobs::lab_rig(0.7, 0.0, true, x0)?;
     empty.decay.duration_s = duration;
-    let mut sdof = jobs::lab_sdof(0.7, jobs::LAB_CHARGE_PER_PERCENT_KG, x0);
+    let mut sdof = jobs::lab_sdof(0.7, jobs::LAB_CHARGE_PER_PERCENT_KG, x0)?;
     sdof.decay.duration_s = duration;
     let tip_mass_kg = match &sand.structure {
         gsa::config::StructureConfig::Cantilever(b) => b.tip_mass_kg,
