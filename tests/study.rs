@@ -562,3 +562,45 @@ fn first_cycle_windows_are_the_thesis_log_decrement_from_the_release_on_either_s
     assert!(short.release_side[1].is_some() && short.release_side[2].is_none(), "{short:?}");
     assert!(short.other_side[1].is_none(), "{short:?}");
 }
+
+#[test]
+fn a_failed_case_is_reported_and_the_others_are_kept() {
+    use gsa::study::sweep;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-failed");
+    let _ = std::fs::remove_dir_all(&dir);
+    // The upright strip carries 1 kg but buckles under 12 kg: that case cannot run.
+    let cfg = study(
+        r#"
+[structure]
+kind = "cantilever"
+
+[absorber.charge]
+fill_level = 0.0
+slice_length_m = 0.006
+
+[decay]
+duration_s = 0.3
+
+[study]
+amplitudes_m = [0.01]
+grid = { "structure.tip_mass_kg" = [1.0, 12.0] }
+"#,
+    );
+    let rep = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
+    assert_eq!((rep.ran, rep.results.len(), rep.failed.len()), (1, 1, 1));
+    assert_eq!(rep.results[0].values, vec![1.0]);
+    let f = &rep.failed[0];
+    assert_eq!(f.values, vec![12.0]);
+    assert!(f.error.contains("structure.tip_mass_kg") && f.error.contains("buckles"), "{}", f.error);
+    let listed = sweep::failed_csv(&rep);
+    assert_eq!(listed.lines().count(), 2, "{listed}");
+    assert!(listed.lines().nth(1).unwrap().starts_with("12,0.01,\""), "{listed}");
+    // Not cached: a rerun tries it again and fails the same way; the good case comes back.
+    let again = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
+    assert_eq!((again.ran, again.cached), (0, 1));
+    assert_eq!(again.failed, rep.failed);
+    assert_eq!(sweep::csv(&again), sweep::csv(&rep));
+    gsa::study::charts::write(&again, "failed test", &[], &dir).unwrap();
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(index.contains("Failed cases") && index.contains("buckles"));
+}

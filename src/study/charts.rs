@@ -306,8 +306,28 @@ pub fn write(rep: &StudyReport, title: &str, history_cases: &[usize], out: &Path
         .first()
         .map(|r| r.tmd.rule.clone())
         .unwrap_or_default();
+    let failed = if rep.failed.is_empty() {
+        String::new()
+    } else {
+        let items: String = rep
+            .failed
+            .iter()
+            .map(|f| {
+                let at: Vec<String> = rep
+                    .keys
+                    .iter()
+                    .zip(&f.values)
+                    .map(|(k, v)| format!("{k} = {v}"))
+                    .collect();
+                format!("<li>{}: {}</li>", escape(&at.join(", ")), escape(&f.error))
+            })
+            .collect();
+        format!(
+            "<h2>Failed cases</h2>\n<p>Not in the table or the charts (<a href=\"failed.csv\">failed.csv</a>):</p>\n<ul>{items}</ul>\n"
+        )
+    };
     let page = format!(
-        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}table{{border-collapse:collapse;font-size:12px}}td,th{{border:1px solid #bbb;padding:2px 5px;text-align:right}}figure{{margin:2em 0}}</style></head><body>\n<h1>{t}</h1>\n<p>{n} cases ({ran} run now, {cached} from the cache). SI units. TMD: the equivalent linear tuned mass damper (mass m_tot<sup>2</sup>/B, the rest as dead mass), tuned by {rule}. Data: <a href=\"study.csv\">study.csv</a>, <a href=\"study.json\">study.json</a>.</p>\n{figs}<h2>Table</h2>\n{html_table}</body></html>\n",
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}table{{border-collapse:collapse;font-size:12px}}td,th{{border:1px solid #bbb;padding:2px 5px;text-align:right}}figure{{margin:2em 0}}</style></head><body>\n<h1>{t}</h1>\n<p>{n} cases ({ran} run now, {cached} from the cache). SI units. TMD: the equivalent linear tuned mass damper (mass m_tot<sup>2</sup>/B, the rest as dead mass), tuned by {rule}. Data: <a href=\"study.csv\">study.csv</a>, <a href=\"study.json\">study.json</a>.</p>\n{failed}{figs}<h2>Table</h2>\n{html_table}</body></html>\n",
         t = escape(title),
         n = rep.results.len(),
         ran = rep.ran,

@@ -13,7 +13,7 @@
 //! its configuration only (any thread count, any machine of the same float semantics).
 
 use super::case::{Case, CaseResult, run_case};
-use super::sweep::{Cache, StudyConfig, StudyReport, case_hash};
+use super::sweep::{Cache, FailedCase, StudyConfig, StudyReport, case_hash};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
@@ -136,6 +136,7 @@ pub fn run(
         ran: 0,
         cached,
         requeued: 0,
+        failed: Vec::new(),
     };
     if !pending.is_empty() {
         let session = zenoh::open(zenoh_config)
@@ -225,9 +226,13 @@ pub fn run(
                         done(finished, n);
                         idle.insert(id);
                     }
-                    // A case that fails fails the same anywhere: the study stops on it.
+                    // A case that fails fails the same anywhere: reported, not retried.
                     Some(Ok(Wire::Err(m))) => {
-                        return Err(Error::Bridge(format!("case {i} on worker {id}: {m}")));
+                        log(&format!("case {i} on worker {id} failed: {m}"));
+                        rep.failed.push(FailedCase::of(&cases[i], m));
+                        finished += 1;
+                        done(finished, n);
+                        idle.insert(id);
                     }
                     Some(Err(m)) => {
                         failures[i] += 1;
@@ -267,6 +272,7 @@ pub fn run(
             std::thread::sleep(Duration::from_millis(20));
         }
     }
-    rep.results = results.into_iter().map(|r| r.expect("every case done")).collect();
+    // Every case is done or failed; the failed ones have no result.
+    rep.results = results.into_iter().flatten().collect();
     Ok(rep)
 }

@@ -320,9 +320,50 @@ pub struct StudyReport {
     pub cached: usize,
     /// Cases handed to a second worker after their first one disappeared (distributed runs).
     pub requeued: usize,
+    /// Cases whose run failed (a diverged or refused coupling): left out of `results`, not
+    /// cached, so a rerun tries them again.
+    #[serde(default)]
+    pub failed: Vec<FailedCase>,
 }
 
-/// Runs every case not yet in `<out>/cache/`, in parallel; `done(i, n)` after each case.
+/// A case whose run failed: its place in the table and why.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FailedCase {
+    /// Values of the study's keys, in column order.
+    pub values: Vec<f64>,
+    /// Initial displacement of a free decay (m).
+    pub amplitude_m: Option<f64>,
+    /// The error, as the run reported it.
+    pub error: String,
+}
+
+impl FailedCase {
+    /// The failure of case `c`.
+    pub fn of(c: &Case, error: String) -> Self {
+        FailedCase {
+            values: c.values.clone(),
+            amplitude_m: c.amplitude_m,
+            error,
+        }
+    }
+}
+
+/// The failed cases as CSV: the keys, the amplitude, the error.
+pub fn failed_csv(rep: &StudyReport) -> String {
+    let mut s: String = rep.keys.iter().map(|k| format!("{k},")).collect();
+    s.push_str("amplitude (m),error\n");
+    for f in &rep.failed {
+        for v in &f.values {
+            s.push_str(&format!("{v},"));
+        }
+        s.push_str(&format!("{},\"{}\"\n", opt(f.amplitude_m), f.error.replace('"', "'")));
+    }
+    s
+}
+
+/// Runs every case not yet in `<out>/cache/`, in parallel; `done(i, n)` after each case. A case
+/// whose run fails is reported in `failed` and the others go on; a cache that cannot be
+/// written stops the study.
 pub fn run(
     cfg: &StudyConfig,
     out: &Path,
@@ -332,16 +373,18 @@ pub fn run(
     let cache = Cache::open(out)?;
     let n = cases.len();
     let counter = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<Result<(CaseResult, bool)>> = cases
+    let results: Vec<Result<std::result::Result<(CaseResult, bool), FailedCase>>> = cases
         .par_iter()
         .map(|c| {
             let r = match cache.get(c) {
-                Some(r) => (r, true),
-                None => {
-                    let r = super::case::run_case(c)?;
-                    cache.put(c, &r)?;
-                    (r, false)
-                }
+                Some(r) => Ok((r, true)),
+                None => match super::case::run_case(c) {
+                    Ok(r) => {
+                        cache.put(c, &r)?;
+                        Ok((r, false))
+                    }
+                    Err(e) => Err(FailedCase::of(c, e.to_string())),
+                },
             };
             done(
                 counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
@@ -356,9 +399,16 @@ pub fn run(
         ran: 0,
         cached: 0,
         requeued: 0,
+        failed: Vec::new(),
     };
     for r in results {
-        let (r, c) = r?;
+        let (r, c) = match r? {
+            Ok(done) => done,
+            Err(f) => {
+                rep.failed.push(f);
+                continue;
+            }
+        };
         if c {
             rep.cached += 1
         } else {

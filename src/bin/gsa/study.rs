@@ -37,6 +37,14 @@ pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) ->
     std::fs::write(out.join("study.csv"), &table)
         .with_context(|| format!("writing {}", out.join("study.csv").display()))?;
     super::write_json(out, "study.json", &rep)?;
+    let failed_path = out.join("failed.csv");
+    if rep.failed.is_empty() {
+        // A rerun that succeeds leaves no stale list behind.
+        let _ = std::fs::remove_file(&failed_path);
+    } else {
+        std::fs::write(&failed_path, sweep::failed_csv(&rep))
+            .with_context(|| format!("writing {}", failed_path.display()))?;
+    }
     print!("{table}");
     if draw {
         let files = charts::write(
@@ -63,6 +71,16 @@ pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) ->
         },
         out.join("study.csv").display()
     );
+    if !rep.failed.is_empty() {
+        for f in &rep.failed {
+            eprintln!("gsa study: case {:?} failed: {}", f.values, f.error);
+        }
+        anyhow::bail!(
+            "{} of {n} cases failed (listed in {}); the others are in the table",
+            rep.failed.len(),
+            failed_path.display()
+        );
+    }
     Ok(())
 }
 
