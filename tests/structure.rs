@@ -217,6 +217,7 @@ fn an_upright_strip_softens_under_its_weight_and_buckles_at_the_classical_loads(
         panic!("lab_sdof is an SDOF")
     };
     let f = (stiffness_n_m / (mass_kg + 0.1)).sqrt() / (2.0 * std::f64::consts::PI);
+    eprintln!("lab SDOF: {mass_kg} kg, {stiffness_n_m} N/m");
     assert!(rel(f, 0.585) < 1e-6 && (4.0..6.0).contains(&mass_kg), "{mass_kg} kg, {f} Hz");
     let bad = StructureConfig::Cantilever(gsa::config::CantileverConfig {
         gravity_m_s2: f64::NAN,

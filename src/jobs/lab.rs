@@ -30,7 +30,7 @@ pub fn lab_rig(track_m: f64, charge_kg: f64, tilt: bool, x0_m: f64) -> Result<De
 
 /// The simpler case beside it: the same strip as one degree of freedom, the first mode of
 /// [`lab_rig`]'s at its tip (modal mass and stiffness with the empty absorber on it, 0.585 Hz,
-/// zeta 0.001), a floor that stays level. Its mass, about 4.9 kg, is the strip's moving mass:
+/// zeta 0.001), a floor that stays level. Its mass, about 4.86 kg, is the strip's moving mass:
 /// the 10.5 kg of 142 N / m / (2 pi 0.585 Hz)^2 leaves out that the strip's weight halves its
 /// stiffness, and would halve the absorber's mass ratio.
 pub fn lab_sdof(track_m: f64, charge_kg: f64, x0_m: f64) -> Result<DecayJob> {
