@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Cantilever" guid="{33c38977-184b-0803-3977-f0ddf51e0461}" description="Vertical cantilevered strip of Euler-Bernoulli beam elements with a tip mass, stepped exactly; ground acceleration and the absorber&apos;s force and moment in, the tip&apos;s sway and tilt out (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Cantilever" guid="{79dd5020-5276-fb25-83cd-dd1d2fb7afd3}" description="Vertical cantilevered strip of Euler-Bernoulli beam elements with a tip mass, stepped exactly; ground acceleration and the absorber&apos;s force and moment in, the tip&apos;s sway and tilt out (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Cantilever" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -123,8 +123,8 @@
       <Integer min="1" max="200" start="8"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="tip_mass" valueReference="105" description="Mass at the tip other than the absorber: 10.138 kg puts the lab strip at 0.585 Hz with the empty 0.1 kg absorber (kg)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" max="1000000000" start="10.138"/>
+    <ScalarVariable name="tip_mass" valueReference="105" description="Mass at the tip other than the absorber: 4.570 kg puts the lab strip at 0.585 Hz with the empty 0.1 kg absorber on it, its weight softening the strip (kg)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" max="1000000000" start="4.57"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="tip_rotary_inertia" valueReference="106" description="Rotary inertia of the tip mass about the tip; keep it well above the absorber&apos;s about the tip (kg.m2)" causality="parameter" variability="fixed" initial="exact">
@@ -135,6 +135,14 @@
       <Real unit="1" min="0" max="0.99" start="0.001"/>
     </ScalarVariable>
     <!-- index 20 -->
+    <ScalarVariable name="gravity" valueReference="109" description="Gravity along the upright strip: the weight above each section softens its bending (P-delta); 0 leaves bending alone (m/s2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0" max="100" start="9.80665"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="carried_mass" valueReference="110" description="Mass of the absorber riding on the tip: its weight loads the strip, its inertia comes back through F_absorber and M_absorber (kg)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" max="1000000000" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 22 -->
     <ScalarVariable name="initial_tip_displacement" valueReference="108" description="Released from rest in the first mode with the tip here, for free-decay tests (m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="-100" max="100" start="0"/>
     </ScalarVariable>

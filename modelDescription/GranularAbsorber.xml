@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{77a41e50-f762-fbe9-8652-b947c9e1e230}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{576e0e13-d4cb-6c2d-1b7d-42bcf2907c16}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -286,10 +286,14 @@
       <Real unit="m" min="-10" max="10" start="0"/>
     </ScalarVariable>
     <!-- index 52 -->
+    <ScalarVariable name="initial_tilt" valueReference="126" description="Tilt theta_0 of the floor the absorber rests on before the start: the container rests at the tilted track&apos;s lowest point, initial.angle_rad from it, and the charge settles under the tilted gravity; coupled runs take it from the structure at release, an FMU from its theta input when that is not 0 (rad; configuration key initial.tilt_rad)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="-0.5" max="0.5" start="0"/>
+    </ScalarVariable>
+    <!-- index 53 -->
     <ScalarVariable name="seed" valueReference="0" description="Seed of grain diameters and placement (1; configuration key charge.seed)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2147483647" start="1"/>
     </ScalarVariable>
-    <!-- index 53 -->
+    <!-- index 54 -->
     <ScalarVariable name="threads" valueReference="1" description="Worker threads; 0 uses all cores. Results do not depend on it (1; configuration key solver.threads)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1024" start="0"/>
     </ScalarVariable>

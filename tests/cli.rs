@@ -85,9 +85,10 @@ fn the_main_command_demo_writes_its_plot_series_and_summary() {
     assert_eq!(v["sand"]["particles"], v["sand_sdof"]["particles"]);
     assert!((v["sand"]["absorber_mass_kg"].as_f64().unwrap() - 0.107).abs() < 1e-3);
     assert_eq!(v["empty"]["particles"].as_u64().unwrap(), 0);
-    // The tip mass puts the strip with the empty absorber at 0.585 Hz: about 10.2 kg.
+    // The tip mass puts the upright strip, softened by its weight, at 0.585 Hz with the empty
+    // absorber: about 4.6 kg (10.1 kg in bending alone, past buckling).
     let tip = v["tip_mass_kg"].as_f64().unwrap();
-    assert!((9.5..11.0).contains(&tip), "tip mass {tip}");
+    assert!((4.0..5.0).contains(&tip), "tip mass {tip}");
 }
 
 #[test]
