@@ -8,20 +8,30 @@ use crate::charts::{Chart, Series, render};
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
-/// The figure of merit a case is ranked by: the envelope damping ratio of a free decay, the
-/// RMS displacement reduction of a forced run.
+/// The figure of merit a case is ranked by: for a free decay the lab's damping ratio, the log
+/// decrement over the first three cycles from the release, 2 pi zeta = ln(x_0 / x_3) / 3 (NaN
+/// when the run is shorter); the RMS displacement reduction of a forced run.
 pub fn merit(m: &Metrics) -> f64 {
     match m {
-        Metrics::Decay(d) => d.zeta_envelope,
+        Metrics::Decay(d) => d.first_cycles.release_side[2].unwrap_or(f64::NAN),
         Metrics::Forced(f) => f.rms_displacement_reduction,
     }
+}
+
+/// Best first: by merit, a case without one last.
+fn by_merit(a: &CaseResult, b: &CaseResult) -> std::cmp::Ordering {
+    let key = |c: &CaseResult| {
+        let m = merit(&c.absorber);
+        if m.is_nan() { f64::NEG_INFINITY } else { m }
+    };
+    key(b).total_cmp(&key(a))
 }
 
 fn merit_label(forced: bool) -> &'static str {
     if forced {
         "RMS displacement reduction (-)"
     } else {
-        "damping ratio, envelope fit (-)"
+        "damping ratio over the first 3 cycles (-)"
     }
 }
 
@@ -128,7 +138,7 @@ fn merit_chart(keys: &[String], r: &[CaseResult], forced: bool) -> Option<Chart>
 fn amplitude_chart(keys: &[String], r: &[CaseResult]) -> Chart {
     let mut series = Vec::new();
     let mut order: Vec<&CaseResult> = r.iter().collect();
-    order.sort_by(|a, b| merit(&b.absorber).total_cmp(&merit(&a.absorber)));
+    order.sort_by(|a, b| by_merit(a, b));
     for (i, c) in order.iter().take(6).enumerate() {
         if let Some(d) = c.absorber.decay() {
             series.push(line(case_label(keys, c), d.zeta_vs_amplitude.clone(), i, false, true));
@@ -220,7 +230,7 @@ fn history_charts(keys: &[String], r: &[CaseResult], history_cases: &[usize]) ->
     let mut out = Vec::new();
     let chosen: Vec<usize> = if history_cases.is_empty() {
         let mut idx: Vec<usize> = (0..r.len()).collect();
-        idx.sort_by(|a, b| merit(&r[*b].absorber).total_cmp(&merit(&r[*a].absorber)));
+        idx.sort_by(|a, b| by_merit(&r[*a], &r[*b]));
         let mut v = vec![idx[0]];
         if idx.len() > 1 {
             v.push(*idx.last().expect("len > 1"));
