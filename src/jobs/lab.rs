@@ -35,7 +35,7 @@ pub fn lab_rig(track_m: f64, charge_kg: f64, tilt: bool, x0_m: f64) -> Result<De
 /// stiffness, and would halve the absorber's mass ratio.
 pub fn lab_sdof(track_m: f64, charge_kg: f64, x0_m: f64) -> Result<DecayJob> {
     let mut job = absorber_job(track_m, charge_kg, x0_m);
-    let empty = empty_mass(&job)?;
+    let empty = empty_mass(&job);
     let strip = StructureConfig::Cantilever(CantileverConfig {
         carried_mass_kg: Some(empty),
         ..lab_strip()?
@@ -52,7 +52,7 @@ pub fn lab_sdof(track_m: f64, charge_kg: f64, x0_m: f64) -> Result<DecayJob> {
 /// The lab strip with its tip mass tuned to [`LAB_FREQUENCY_HZ`] with the empty absorber on it.
 fn lab_strip() -> Result<CantileverConfig> {
     let strip = CantileverConfig::default();
-    let empty = empty_mass(&absorber_job(0.7, 0.0, 0.065))?;
+    let empty = empty_mass(&absorber_job(0.7, 0.0, 0.065));
     let tip = crate::structure::beam::tip_mass_for(&strip, LAB_FREQUENCY_HZ, empty).ok_or_else(|| {
         crate::error::ConfigError::new(
             "structure.tip_mass_kg",
@@ -66,12 +66,9 @@ fn lab_strip() -> Result<CantileverConfig> {
     })
 }
 
-/// Mass of the job's absorber with its container empty (kg).
-fn empty_mass(job: &DecayJob) -> Result<f64> {
-    let mut a = job.absorber.clone();
-    a.charge.charge_mass_kg = None;
-    a.charge.fill_level = Some(0.0);
-    Ok(Absorber::new(&a)?.total_mass())
+/// Mass of the job's absorber with its container empty: the container's (kg).
+fn empty_mass(job: &DecayJob) -> f64 {
+    job.absorber.container.mass_kg
 }
 
 /// The absorber of the lab: the 100 g container on a circular track, the weighed charge on a
