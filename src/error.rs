@@ -63,38 +63,25 @@ pub enum SimError {
 /// Result of the physics layers.
 pub type SimResult<T> = std::result::Result<T, SimError>;
 
-impl From<SimError> for Error {
-    fn from(e: SimError) -> Self {
-        match e {
-            SimError::Config(c) => Error::Config(c),
-            SimError::Input { name, value, allowed } => Error::Input { name, value, allowed },
-            SimError::Diverged { time_s, detail } => Error::Diverged { time_s, detail },
-            SimError::State(m) => Error::Parse {
-                path: "snapshot".into(),
-                message: m,
-            },
+impl SimError {
+    /// The same error with a configuration error's field renamed by `f` (to name what the
+    /// user set: an FMU parameter, a study case); other errors pass unchanged.
+    pub fn renamed(self, f: impl FnOnce(&str) -> String) -> Self {
+        match self {
+            SimError::Config(c) => SimError::Config(ConfigError { field: f(&c.field), ..c }),
+            other => other,
         }
     }
 }
 
 /// Everything the library's upper layers (the co-simulation glue, the FMI host, the bridge,
-/// the jobs and studies) can fail with: the physics' [`SimError`] and [`ConfigError`] merged in,
-/// and what those layers add (FMI calls and variables, the bridge, files).
+/// the jobs and studies) can fail with: the physics' [`SimError`], each layer's own error, and
+/// what the glue adds (variables, call order, files).
 #[derive(Debug, Error)]
 pub enum Error {
-    /// Invalid configuration.
+    /// The physics refused or failed: configuration, step input, divergence, saved state.
     #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// An input at the step boundary that cannot be used (NaN, infinite, absurd, bad step).
-    #[error("invalid input `{name}` = {value}: {allowed}")]
-    Input {
-        /// Input name, e.g. `a_x`.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-        /// What is allowed.
-        allowed: &'static str,
-    },
+    Sim(#[from] SimError),
     /// A co-simulation variable set outside its type or range.
     #[error("variable `{name}` = {value}: must be {allowed}")]
     Variable {
@@ -105,30 +92,17 @@ pub enum Error {
         /// What is allowed.
         allowed: String,
     },
-    /// An FMI call that returned fmi2Discard, fmi2Error or fmi2Fatal, with what the FMU logged.
-    #[error("{call} returned status {status}: {}", if log.is_empty() { "(nothing logged)".to_string() } else { log.join(" | ") })]
-    Fmi {
-        /// The function.
-        call: String,
-        /// Its fmi2Status (2 Discard, 3 Error, 4 Fatal).
-        status: i32,
-        /// Messages logged during the call.
-        log: Vec<String>,
-    },
-    /// The zenoh bridge or its client: transport, timeout or a refused request.
-    #[error("bridge: {0}")]
-    Bridge(String),
+    /// An FMU loaded by the host failed a call.
+    #[cfg(feature = "host")]
+    #[error(transparent)]
+    Fmi(#[from] crate::host::FmiError),
+    /// The zenoh bridge or its client.
+    #[cfg(feature = "bridge")]
+    #[error(transparent)]
+    Bridge(#[from] crate::bridge::BridgeError),
     /// A call that the object's state does not allow (step before initialisation, ...).
     #[error("{0}")]
     State(String),
-    /// The simulation left the physically meaningful range (non-finite state, escaped grain).
-    #[error("simulation diverged at t = {time_s} s: {detail}")]
-    Diverged {
-        /// Simulated time (s).
-        time_s: f64,
-        /// What went wrong.
-        detail: String,
-    },
     /// A configuration or data file could not be parsed.
     #[error("{path}: {message}")]
     Parse {
@@ -146,6 +120,50 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+}
+
+impl From<ConfigError> for Error {
+    fn from(e: ConfigError) -> Self {
+        Error::Sim(SimError::Config(e))
+    }
+}
+
+impl Error {
+    /// An input at the step boundary that cannot be used.
+    pub fn input(name: &'static str, value: f64, allowed: &'static str) -> Self {
+        Error::Sim(SimError::Input { name, value, allowed })
+    }
+
+    /// The simulation left the physically meaningful range at `time_s`.
+    pub fn diverged(time_s: f64, detail: impl Into<String>) -> Self {
+        Error::Sim(SimError::Diverged {
+            time_s,
+            detail: detail.into(),
+        })
+    }
+
+    /// The configuration error inside, if this is one.
+    pub fn as_config(&self) -> Option<&ConfigError> {
+        match self {
+            Error::Sim(SimError::Config(c)) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// The same error with a configuration error's field renamed by `f`; others unchanged.
+    pub fn renamed(self, f: impl FnOnce(&str) -> String) -> Self {
+        match self {
+            Error::Sim(e) => Error::Sim(e.renamed(f)),
+            other => other,
+        }
+    }
+
+    /// Whether the call was refused before it changed anything (a bad step input or a call
+    /// out of order), so the caller may retry with correct arguments: FMI's fmi2Discard /
+    /// fmi2Error-and-go-on, the bridge's refused reply, as against a failed model.
+    pub fn is_refusal(&self) -> bool {
+        matches!(self, Error::Sim(SimError::Input { .. }) | Error::State(_))
+    }
 }
 
 /// Result with the library's error.

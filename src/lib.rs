@@ -8,7 +8,7 @@
 //! - [`config`]: the serde configurations; every absorber setting defined once in
 //!   [`config::settings`] (key, default, range, unit), which the layers below read;
 //! - [`dem`]: grains, contact laws, the narrow phase ([`dem::narrow`]), neighbour search,
-//!   walls, time stepping;
+//!   walls, time stepping, behind the [`dem::Backend`] trait the absorber drives;
 //! - [`absorber`]: container, track, frames, reaction force, energy books, snapshots;
 //! - [`structure`]: SDOF and shear building, exact linear stepping;
 //! - [`coupling`]: the in-process co-simulation loop (the exchange an FMU offers);

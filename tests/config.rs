@@ -144,8 +144,8 @@ fn shipped_example_configurations_parse_and_validate() {
     assert!((s.frequencies_hz()[0] - 0.585).abs() < 5e-4, "{}", s.frequencies_hz()[0]);
     for (name, cases) in [
         ("study_lab_tilt.toml", 18),
-        ("study_lab_level.toml", 6),
-        ("study_lab_tilt_80mm.toml", 6),
+        ("study_lab_level.toml", 9),
+        ("study_lab_tilt_80mm.toml", 18),
         ("study_lab_tilt_spheres.toml", 3),
     ] {
         let st: gsa::study::sweep::StudyConfig = parse_toml(&read(name)).unwrap();

@@ -1,6 +1,7 @@
 //! DEM: binary collisions, conservation in a closed drum.
 use crate::common::*;
 use gsa::V3;
+use gsa::dem::Backend;
 use gsa::dem::contact::{ContactHistory, ContactInput, ContactLaw};
 
 #[test]

@@ -284,9 +284,7 @@ pub fn do_step(i: &mut Instance, t: f64, h: f64) -> Outcome {
     match i.slave.step(t, h) {
         Ok(()) => Ok(FMI2_OK),
         // Bad arguments change nothing: the master may retry with a correct step.
-        Err(e @ (gsa::error::Error::Input { .. } | gsa::error::Error::State(_))) => {
-            refuse(e.to_string())
-        }
+        Err(e) if e.is_refusal() => refuse(e.to_string()),
         Err(e) => Err(Failure::Model(e.to_string())),
     }
 }

@@ -17,7 +17,7 @@ pub mod track;
 use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::contact::{ContactLaw, LinearSpringDashpot, Springs};
 use crate::dem::{
-    CylinderWalls, Dem, FrameRotation, StepEnv, StepTotals,
+    Backend, CylinderWalls, Dem, FrameRotation, Setup, StepEnv, StepTotals,
     WallMotion,
 };
 use crate::error::{ConfigError, SimError, SimResult};
@@ -277,6 +277,10 @@ struct Drive {
     rate: f64,
 }
 
+/// The DEM solver that carries the charge: the one line a second backend (any
+/// [`Backend`](crate::dem::Backend)) changes. The absorber reaches it only through that trait.
+pub type Bed = Dem<LinearSpringDashpot>;
+
 /// Everything that evolves: the snapshot is a copy of this.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct State {
@@ -292,7 +296,7 @@ pub struct State {
     /// Tilt of the track frame (rad) and its rate (rad/s) at the end of the last step.
     pub tilt: [f64; 2],
     /// The charge.
-    pub dem: Dem<LinearSpringDashpot>,
+    pub dem: Bed,
     /// Energy books.
     pub books: Books,
 }
@@ -401,8 +405,7 @@ impl Absorber {
                 *p = centre + V3::new(cs * r.x - sn * r.y, sn * r.x + cs * r.y, r.z);
             }
         }
-        let (law_gg, law_gw, walls, period, skin) = dem_setup(cfg);
-        let dem = Dem::new(grains, law_gg, law_gw, Some(walls), period, skin);
+        let dem = Bed::build(grains, dem_setup(cfg));
         let st = State {
             time_s: 0.0,
             s: s0,
@@ -467,12 +470,12 @@ impl Absorber {
         let vtol = self.cfg.solver.settle_speed_m_s;
         let mut rep = SettleReport::default();
         let mut last = StepTotals::default();
-        if !self.st.dem.grains.is_empty() {
+        if !self.st.dem.grains().is_empty() {
             loop {
                 last = self.st.dem.step(&env);
                 rep.steps += 1;
                 if rep.steps % 50 == 0 || rep.steps >= max_steps {
-                    let g = &self.st.dem.grains;
+                    let g = self.st.dem.grains();
                     let v2: Vec<f64> = g.vel.iter().map(|v| v.norm_squared()).collect();
                     rep.max_speed_m_s = v2.iter().cloned().fold(0.0, f64::max).sqrt();
                     rep.rms_speed_m_s = (v2.iter().sum::<f64>() / v2.len() as f64).sqrt();
@@ -577,7 +580,7 @@ impl Absorber {
     }
     /// Number of simulated grains.
     pub fn particles(&self) -> usize {
-        self.st.dem.grains.len()
+        self.st.dem.grains().len()
     }
     /// Mass of the charge in the whole container (kg).
     pub fn charge_mass(&self) -> f64 {
@@ -606,7 +609,7 @@ impl Absorber {
     }
     /// DEM steps taken since construction (settling included).
     pub fn dem_steps(&self) -> u64 {
-        self.st.dem.counters.steps
+        self.st.dem.counters().steps
     }
     /// Simulated time since the end of settling (s).
     pub fn time(&self) -> f64 {
@@ -1102,15 +1105,7 @@ fn scaled(s: &Springs, scale: f64) -> Springs {
 }
 
 /// The contact laws, walls, period and neighbour skin a configuration gives its DEM.
-fn dem_setup(
-    cfg: &AbsorberConfig,
-) -> (
-    LinearSpringDashpot,
-    LinearSpringDashpot,
-    CylinderWalls,
-    Option<f64>,
-    f64,
-) {
+fn dem_setup(cfg: &AbsorberConfig) -> Setup<LinearSpringDashpot> {
     let m = &cfg.material;
     let k_t = m.k_t_ratio * m.k_n_n_m;
     let law_gg = LinearSpringDashpot::new(
@@ -1134,7 +1129,13 @@ fn dem_setup(
         length: charge::simulated_length(cfg),
     };
     let skin = cfg.solver.skin_fraction * cfg.charge.diameter_max_m;
-    (law_gg, law_gw, walls, cfg.charge.slice_length_m, skin)
+    Setup {
+        law_gg,
+        law_gw,
+        walls: Some(walls),
+        period_z: cfg.charge.slice_length_m,
+        skin,
+    }
 }
 
 /// The prescribed spin of a drum configuration (None: the container rolls).
@@ -1153,7 +1154,7 @@ fn drive(cfg: &AbsorberConfig) -> Option<Drive> {
 }
 
 /// The fixed quantities of `cfg` with the charge `dem` (its lightest pair sets the step).
-fn params(cfg: &AbsorberConfig, track: Track, dem: &Dem<LinearSpringDashpot>) -> Params {
+fn params(cfg: &AbsorberConfig, track: Track, dem: &Bed) -> Params {
     let c = &cfg.container;
     let c_roll = track.rolling_loss;
     let dt = if cfg.solver.dt_s > 0.0 {
@@ -1182,18 +1183,10 @@ fn check_state(cfg: &AbsorberConfig, st: &State) -> SimResult<()> {
     let bad = |why: String| -> SimError {
         ConfigError::new("state", "does not fit", format!("must come from an absorber of this configuration: {why}")).into()
     };
-    let (law_gg, law_gw, walls, period, skin) = dem_setup(cfg);
-    let d = &st.dem;
-    if *d.law() != law_gg || *d.wall_law() != law_gw {
-        return Err(bad("other contact laws".into()));
-    }
-    if d.walls() != Some(walls) || d.period_z() != period || d.skin().to_bits() != skin.to_bits() {
-        return Err(bad("other walls, period or neighbour skin".into()));
-    }
+    st.dem.fits(&dem_setup(cfg)).map_err(bad)?;
     if st.drive.is_some() != drive(cfg).is_some() {
         return Err(bad("other container motion".into()));
     }
-    d.check_consistent().map_err(bad)?;
     let finite = [st.time_s, st.s, st.s_dot, st.spin].iter().all(|x| x.is_finite());
     if !finite {
         return Err(bad("non-finite container state".into()));
@@ -1228,7 +1221,7 @@ pub fn container_frequency(cfg: &AbsorberConfig) -> Option<f64> {
 
 /// Helper for tests and tools: the contact time of the lightest grain pair under `cfg` (s).
 pub fn contact_time(cfg: &AbsorberConfig) -> f64 {
-    let (law, _, _, _, _) = dem_setup(cfg);
+    let law = dem_setup(cfg).law_gg;
     let m_min = charge::mean_grain_mass(
         cfg.charge.diameter_min_m,
         cfg.charge.diameter_min_m,

@@ -1,7 +1,7 @@
 //! A Rust client of the bridge (used by the tests and by anyone coupling from Rust).
 
 use super::protocol::{self, StepReply, StepRequest, key};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use std::time::Duration;
 use zenoh::Wait;
 use zenoh::bytes::ZBytes;
@@ -26,7 +26,7 @@ impl Client {
     ) -> Result<Client> {
         let session = zenoh::open(config)
             .wait()
-            .map_err(|e| Error::Bridge(format!("opening the zenoh session: {e}")))?;
+            .map_err(|e| crate::bridge::error(format!("opening the zenoh session: {e}")))?;
         Ok(Client {
             session,
             prefix: prefix.into(),
@@ -48,17 +48,17 @@ impl Client {
         if let Some(p) = payload {
             get = get.payload(p);
         }
-        let replies = get.wait().map_err(|e| Error::Bridge(format!("{k}: {e}")))?;
+        let replies = get.wait().map_err(|e| crate::bridge::error(format!("{k}: {e}")))?;
         match replies.recv() {
             Ok(r) => match r.result() {
                 Ok(sample) => Ok(sample.payload().clone()),
                 Err(e) => {
                     let msg = protocol::read_text(e.payload(), "error reply")
                         .unwrap_or_else(|m| format!("(unreadable error: {m})"));
-                    Err(Error::Bridge(format!("{k}: refused: {msg}")))
+                    Err(crate::bridge::error(format!("{k}: refused: {msg}")))
                 }
             },
-            Err(_) => Err(Error::Bridge(format!(
+            Err(_) => Err(crate::bridge::error(format!(
                 "{k}: no reply within {:.1} s: is the bridge running, reachable and allowing this client?",
                 self.timeout.as_secs_f64()
             ))),
@@ -68,32 +68,32 @@ impl Client {
     /// One lockstep step.
     pub fn step(&self, req: &StepRequest) -> Result<StepReply> {
         let b = self.query("step", Some(req.encode()))?;
-        StepReply::decode(&b).map_err(Error::Bridge)
+        StepReply::decode(&b).map_err(crate::bridge::error)
     }
 
     /// The instance's description (JSON).
     pub fn info(&self) -> Result<serde_json::Value> {
         let b = self.query("info", None)?;
-        let s = protocol::read_text(&b, "info reply").map_err(Error::Bridge)?;
-        serde_json::from_str(&s).map_err(|e| Error::Bridge(format!("info is not JSON: {e}")))
+        let s = protocol::read_text(&b, "info reply").map_err(crate::bridge::error)?;
+        serde_json::from_str(&s).map_err(|e| crate::bridge::error(format!("info is not JSON: {e}")))
     }
 
     /// Rebuilds the instance from its parameters; returns the next seq (1).
     pub fn reset(&self) -> Result<u64> {
         let b = self.query("reset", None)?;
-        protocol::read_seq(&b, "reset reply").map_err(Error::Bridge)
+        protocol::read_seq(&b, "reset reply").map_err(crate::bridge::error)
     }
 
     /// Saves the instance's state: (next seq, state bytes, the FMU's serialisation).
     pub fn save(&self) -> Result<(u64, Vec<u8>)> {
         let b = self.query("state", None)?;
-        protocol::read_state(&b, "state reply", self.max_state_bytes).map_err(Error::Bridge)
+        protocol::read_state(&b, "state reply", self.max_state_bytes).map_err(crate::bridge::error)
     }
 
     /// Restores a saved state; returns the next seq.
     pub fn restore(&self, next_seq: u64, state: &[u8]) -> Result<u64> {
         let b = self.query("state", Some(protocol::state(next_seq, state)))?;
-        protocol::read_seq(&b, "restore reply").map_err(Error::Bridge)
+        protocol::read_seq(&b, "restore reply").map_err(crate::bridge::error)
     }
 
     /// Sends raw bytes to `<prefix>/<id>/<what>` and returns the raw reply (for tests of
@@ -106,7 +106,7 @@ impl Client {
     /// Sends raw bytes as a step request (for tests of malformed payloads).
     pub fn step_raw(&self, payload: Vec<u8>) -> Result<StepReply> {
         let b = self.query("step", Some(ZBytes::from(payload)))?;
-        StepReply::decode(&b).map_err(Error::Bridge)
+        StepReply::decode(&b).map_err(crate::bridge::error)
     }
 
     /// Whether the instance's liveliness token is present.
@@ -118,7 +118,7 @@ impl Client {
             .get(&k)
             .timeout(self.timeout)
             .wait()
-            .map_err(|e| Error::Bridge(format!("{k}: {e}")))?;
+            .map_err(|e| crate::bridge::error(format!("{k}: {e}")))?;
         Ok(r.recv().is_ok())
     }
 }

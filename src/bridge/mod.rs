@@ -11,6 +11,17 @@ pub mod server;
 pub mod wire;
 
 pub use client::Client;
+
+/// What the bridge and its clients fail with: transport, timeouts, malformed or refused
+/// messages, zenoh configuration.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+#[error("bridge: {0}")]
+pub struct BridgeError(pub String);
+
+/// A bridge error in the crate's error type.
+pub(crate) fn error(message: impl Into<String>) -> crate::error::Error {
+    BridgeError(message.into()).into()
+}
 pub use config::BridgeConfig;
 pub use server::Bridge;
 
@@ -22,7 +33,7 @@ pub fn local_config(listen: &[&str], connect: &[&str]) -> crate::error::Result<z
     let mut c = zenoh::Config::default();
     let set = |c: &mut zenoh::Config, k: &str, v: String| {
         c.insert_json5(k, &v)
-            .map_err(|e| crate::error::Error::Bridge(format!("zenoh config {k}: {e}")))
+            .map_err(|e| error(format!("zenoh config {k}: {e}")))
     };
     let listen: Vec<&str> = if listen.is_empty() {
         vec![LOOPBACK]

@@ -15,7 +15,7 @@ use zenoh::bytes::ZBytes;
 use zenoh::query::Query;
 
 fn transport(what: &str, e: impl std::fmt::Display) -> Error {
-    Error::Bridge(format!("{what}: {e}"))
+    crate::bridge::error(format!("{what}: {e}"))
 }
 
 /// Log sink for progress and faults (stderr in the CLI).
@@ -171,7 +171,7 @@ impl Served {
         }
         match self.slave.step(req.t, req.dt) {
             Ok(()) => {}
-            Err(e @ (Error::Input { .. } | Error::State(_))) => {
+            Err(e) if e.is_refusal() => {
                 for &(i, v) in &before {
                     let _ = self.slave.set(i, v);
                 }
@@ -328,7 +328,7 @@ impl Bridge {
         let prefix = &cfg.bridge.prefix;
         for (id, slave, params) in built {
             if already_served(&session, prefix, &id)? {
-                return Err(Error::Bridge(format!(
+                return Err(crate::bridge::error(format!(
                     "instance {prefix}/{id} is already served by another bridge on this \
                      network: refusing to serve it twice (give this one another id or prefix)"
                 )));

@@ -396,6 +396,15 @@ impl AbsorberConfig {
     /// Checks every field; the error names the first one out of range. The ranges of single
     /// settings come from [`settings`]; the rules between fields follow.
     pub fn validate(&self) -> R {
+        self.check_settings()?;
+        self.check_container_and_track()?;
+        self.check_motion()?;
+        self.check_charge()?;
+        self.check_restitution()
+    }
+
+    /// Every setting of [`settings::ALL`] within its own range.
+    fn check_settings(&self) -> R {
         let json = serde_json::to_value(self).expect("a configuration serialises");
         for st in settings::ALL {
             match at_key(&json, st.key) {
@@ -420,6 +429,11 @@ impl AbsorberConfig {
                 settings::by_key(key).expect("a setting").check(x)?;
             }
         }
+        Ok(())
+    }
+
+    /// The container fits its track; an incline's geometry closes.
+    fn check_container_and_track(&self) -> R {
         let c = &self.container;
         if c.inner_radius_m > c.outer_radius_m {
             return Err(ConfigError::new(
@@ -471,6 +485,11 @@ impl AbsorberConfig {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// A prescribed spin within its range.
+    fn check_motion(&self) -> R {
         if let MotionConfig::Spin { spin_rad_s, ramp_s } = &self.motion {
             within(
                 "motion.spin_rad_s",
@@ -481,6 +500,12 @@ impl AbsorberConfig {
             )?;
             non_negative("motion.ramp_s", *ramp_s)?;
         }
+        Ok(())
+    }
+
+    /// One amount of charge; grains that fit the gap and the slice.
+    fn check_charge(&self) -> R {
+        let c = &self.container;
         let q = &self.charge;
         let given = q.fill_level.is_some() as u8
             + q.charge_mass_kg.is_some() as u8
@@ -533,6 +558,12 @@ impl AbsorberConfig {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Restitutions at or above the contact law's floor.
+    fn check_restitution(&self) -> R {
+        let m = &self.material;
         // The restitution's floor is the law's own (settings::RESTITUTION keeps the same
         // number for the tables): refused, never clamped.
         let e_min = crate::dem::contact::min_restitution();
@@ -735,168 +766,192 @@ impl StructureConfig {
                 mass_kg,
                 stiffness_n_m,
                 damping_ratio,
-            } => {
-                positive("structure.mass_kg", *mass_kg)?;
-                positive("structure.stiffness_n_m", *stiffness_n_m)?;
-                within(
-                    "structure.damping_ratio",
-                    *damping_ratio,
-                    0.0,
-                    0.99,
-                    "[0, 0.99]",
-                )?;
-            }
+            } => check_sdof(*mass_kg, *stiffness_n_m, *damping_ratio),
             StructureConfig::ShearBuilding {
                 masses_kg,
                 stiffnesses_n_m,
                 damping,
                 absorber_floor,
-            } => {
-                if masses_kg.is_empty() || masses_kg.len() > 200 {
-                    return Err(ConfigError::new(
-                        "structure.masses_kg",
-                        masses_kg.len(),
-                        "must list 1 to 200 floors",
-                    ));
-                }
-                if stiffnesses_n_m.len() != masses_kg.len() {
-                    return Err(ConfigError::new(
-                        "structure.stiffnesses_n_m",
-                        stiffnesses_n_m.len(),
-                        "must list one stiffness per floor in masses_kg",
-                    ));
-                }
-                for (i, m) in masses_kg.iter().enumerate() {
-                    positive(&format!("structure.masses_kg[{i}]"), *m)?;
-                }
-                for (i, k) in stiffnesses_n_m.iter().enumerate() {
-                    positive(&format!("structure.stiffnesses_n_m[{i}]"), *k)?;
-                }
-                match damping {
-                    DampingConfig::Modal { ratio } => {
-                        within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?
-                    }
-                    DampingConfig::Rayleigh { ratio, modes } => {
-                        within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?;
-                        let n = masses_kg.len();
-                        if n >= 2
-                            && (modes[0] < 1
-                                || modes[1] < 1
-                                || modes[0] > n
-                                || modes[1] > n
-                                || modes[0] == modes[1])
-                        {
-                            return Err(ConfigError::new(
-                                "structure.damping.modes",
-                                format!("{modes:?}"),
-                                format!("must be two different modes in [1, {n}]"),
-                            ));
-                        }
-                    }
-                }
-                if let Some(f) = absorber_floor
-                    && (*f < 1 || *f > masses_kg.len())
-                {
-                    return Err(ConfigError::new(
-                        "structure.absorber_floor",
-                        f,
-                        format!("must be in [1, {}]", masses_kg.len()),
-                    ));
-                }
+            } => check_shear_building(masses_kg, stiffnesses_n_m, damping, *absorber_floor),
+            StructureConfig::Cantilever(b) => b.validate(),
+            StructureConfig::Matrices(m) => m.validate(),
+        }
+    }
+}
+
+fn check_sdof(mass_kg: f64, stiffness_n_m: f64, damping_ratio: f64) -> R {
+    positive("structure.mass_kg", mass_kg)?;
+    positive("structure.stiffness_n_m", stiffness_n_m)?;
+    within(
+        "structure.damping_ratio",
+        damping_ratio,
+        0.0,
+        0.99,
+        "[0, 0.99]",
+    )?;
+    Ok(())
+}
+
+fn check_shear_building(
+    masses_kg: &[f64],
+    stiffnesses_n_m: &[f64],
+    damping: &DampingConfig,
+    absorber_floor: Option<usize>,
+) -> R {
+    if masses_kg.is_empty() || masses_kg.len() > 200 {
+        return Err(ConfigError::new(
+            "structure.masses_kg",
+            masses_kg.len(),
+            "must list 1 to 200 floors",
+        ));
+    }
+    if stiffnesses_n_m.len() != masses_kg.len() {
+        return Err(ConfigError::new(
+            "structure.stiffnesses_n_m",
+            stiffnesses_n_m.len(),
+            "must list one stiffness per floor in masses_kg",
+        ));
+    }
+    for (i, m) in masses_kg.iter().enumerate() {
+        positive(&format!("structure.masses_kg[{i}]"), *m)?;
+    }
+    for (i, k) in stiffnesses_n_m.iter().enumerate() {
+        positive(&format!("structure.stiffnesses_n_m[{i}]"), *k)?;
+    }
+    match damping {
+        DampingConfig::Modal { ratio } => {
+            within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?
+        }
+        DampingConfig::Rayleigh { ratio, modes } => {
+            within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?;
+            let n = masses_kg.len();
+            if n >= 2
+                && (modes[0] < 1
+                    || modes[1] < 1
+                    || modes[0] > n
+                    || modes[1] > n
+                    || modes[0] == modes[1])
+            {
+                return Err(ConfigError::new(
+                    "structure.damping.modes",
+                    format!("{modes:?}"),
+                    format!("must be two different modes in [1, {n}]"),
+                ));
             }
-            StructureConfig::Cantilever(b) => {
-                let lim = |f: &str, x: f64, lo: f64, hi: f64, unit: &str| {
-                    finite(f, x)?;
-                    if x > lo && x <= hi {
-                        Ok(())
-                    } else {
-                        Err(ConfigError::new(f, x, format!("must be in ({lo:e}, {hi:e}] {unit}")))
-                    }
-                };
-                lim("structure.length_m", b.length_m, 0.0, 1e3, "m")?;
-                lim("structure.width_m", b.width_m, 0.0, 100.0, "m")?;
-                lim("structure.thickness_m", b.thickness_m, 0.0, 100.0, "m")?;
-                lim("structure.youngs_modulus_pa", b.youngs_modulus_pa, 0.0, 1e13, "Pa")?;
-                lim("structure.density_kg_m3", b.density_kg_m3, 0.0, 1e5, "kg/m^3")?;
-                if b.elements < 1 || b.elements > 200 {
-                    return Err(ConfigError::new(
-                        "structure.elements",
-                        b.elements,
-                        "must be a whole number in [1, 200]",
-                    ));
-                }
-                within("structure.tip_mass_kg", b.tip_mass_kg, 0.0, 1e9, "[0, 1e9] kg")?;
-                within(
-                    "structure.tip_rotary_inertia_kg_m2",
-                    b.tip_rotary_inertia_kg_m2,
-                    0.0,
-                    1e9,
-                    "[0, 1e9] kg m^2",
-                )?;
-                within("structure.gravity_m_s2", b.gravity_m_s2, 0.0, 100.0, "[0, 100] m/s^2")?;
-                if let Some(m) = b.carried_mass_kg {
-                    within("structure.carried_mass_kg", m, 0.0, 1e9, "[0, 1e9] kg")?;
-                }
-                check_damping(&b.damping, 2 * b.elements)?;
+        }
+    }
+    if let Some(f) = &absorber_floor
+        && (*f < 1 || *f > masses_kg.len())
+    {
+        return Err(ConfigError::new(
+            "structure.absorber_floor",
+            f,
+            format!("must be in [1, {}]", masses_kg.len()),
+        ));
+    }
+    Ok(())
+}
+
+impl CantileverConfig {
+    /// Checks every field; the error names the first one out of range.
+    pub fn validate(&self) -> R {
+        let b = self;
+        let lim = |f: &str, x: f64, lo: f64, hi: f64, unit: &str| {
+            finite(f, x)?;
+            if x > lo && x <= hi {
+                Ok(())
+            } else {
+                Err(ConfigError::new(f, x, format!("must be in ({lo:e}, {hi:e}] {unit}")))
             }
-            StructureConfig::Matrices(m) => {
-                let n = m.mass.len();
-                if n == 0 || n > 400 {
-                    return Err(ConfigError::new("structure.mass", n, "must have 1 to 400 rows"));
-                }
-                let square = |f: &str, a: &Vec<Vec<f64>>| -> R {
-                    if a.len() != n || a.iter().any(|r| r.len() != n) {
-                        return Err(ConfigError::new(f, a.len(), format!("must be {n} x {n}")));
-                    }
-                    for (i, r) in a.iter().enumerate() {
-                        for (j, x) in r.iter().enumerate() {
-                            finite(&format!("{f}[{i}][{j}]"), *x)?;
-                            let t = a[j][i];
-                            if (x - t).abs() > 1e-9 * (x.abs() + t.abs()) {
-                                return Err(ConfigError::new(
-                                    format!("{f}[{i}][{j}]"),
-                                    x,
-                                    format!("must equal {f}[{j}][{i}] = {t} (symmetric)"),
-                                ));
-                            }
-                        }
-                    }
-                    Ok(())
-                };
-                square("structure.mass", &m.mass)?;
-                square("structure.stiffness", &m.stiffness)?;
-                if let Some(c) = &m.damping {
-                    square("structure.damping", c)?;
-                } else {
-                    check_damping(&m.damping_rule, n)?;
-                }
-                if let Some(r) = &m.ground_influence {
-                    if r.len() != n {
+        };
+        lim("structure.length_m", b.length_m, 0.0, 1e3, "m")?;
+        lim("structure.width_m", b.width_m, 0.0, 100.0, "m")?;
+        lim("structure.thickness_m", b.thickness_m, 0.0, 100.0, "m")?;
+        lim("structure.youngs_modulus_pa", b.youngs_modulus_pa, 0.0, 1e13, "Pa")?;
+        lim("structure.density_kg_m3", b.density_kg_m3, 0.0, 1e5, "kg/m^3")?;
+        if b.elements < 1 || b.elements > 200 {
+            return Err(ConfigError::new(
+                "structure.elements",
+                b.elements,
+                "must be a whole number in [1, 200]",
+            ));
+        }
+        within("structure.tip_mass_kg", b.tip_mass_kg, 0.0, 1e9, "[0, 1e9] kg")?;
+        within(
+            "structure.tip_rotary_inertia_kg_m2",
+            b.tip_rotary_inertia_kg_m2,
+            0.0,
+            1e9,
+            "[0, 1e9] kg m^2",
+        )?;
+        within("structure.gravity_m_s2", b.gravity_m_s2, 0.0, 100.0, "[0, 100] m/s^2")?;
+        if let Some(m) = b.carried_mass_kg {
+            within("structure.carried_mass_kg", m, 0.0, 1e9, "[0, 1e9] kg")?;
+        }
+        check_damping(&b.damping, 2 * b.elements)?;
+        Ok(())
+    }
+}
+
+impl MatricesConfig {
+    /// Checks every field; the error names the first one out of range.
+    pub fn validate(&self) -> R {
+        let m = self;
+        let n = m.mass.len();
+        if n == 0 || n > 400 {
+            return Err(ConfigError::new("structure.mass", n, "must have 1 to 400 rows"));
+        }
+        let square = |f: &str, a: &Vec<Vec<f64>>| -> R {
+            if a.len() != n || a.iter().any(|r| r.len() != n) {
+                return Err(ConfigError::new(f, a.len(), format!("must be {n} x {n}")));
+            }
+            for (i, r) in a.iter().enumerate() {
+                for (j, x) in r.iter().enumerate() {
+                    finite(&format!("{f}[{i}][{j}]"), *x)?;
+                    let t = a[j][i];
+                    if (x - t).abs() > 1e-9 * (x.abs() + t.abs()) {
                         return Err(ConfigError::new(
-                            "structure.ground_influence",
-                            r.len(),
-                            format!("must list {n} entries"),
+                            format!("{f}[{i}][{j}]"),
+                            x,
+                            format!("must equal {f}[{j}][{i}] = {t} (symmetric)"),
                         ));
                     }
-                    for (i, x) in r.iter().enumerate() {
-                        finite(&format!("structure.ground_influence[{i}]"), *x)?;
-                    }
-                }
-                for (f, d) in [("structure.sway_dof", Some(m.sway_dof)), ("structure.tilt_dof", m.tilt_dof)] {
-                    if let Some(d) = d
-                        && (d < 1 || d > n)
-                    {
-                        return Err(ConfigError::new(f, d, format!("must be in [1, {n}]")));
-                    }
-                }
-                if m.tilt_dof == Some(m.sway_dof) {
-                    return Err(ConfigError::new(
-                        "structure.tilt_dof",
-                        m.sway_dof,
-                        "must differ from structure.sway_dof",
-                    ));
                 }
             }
+            Ok(())
+        };
+        square("structure.mass", &m.mass)?;
+        square("structure.stiffness", &m.stiffness)?;
+        if let Some(c) = &m.damping {
+            square("structure.damping", c)?;
+        } else {
+            check_damping(&m.damping_rule, n)?;
+        }
+        if let Some(r) = &m.ground_influence {
+            if r.len() != n {
+                return Err(ConfigError::new(
+                    "structure.ground_influence",
+                    r.len(),
+                    format!("must list {n} entries"),
+                ));
+            }
+            for (i, x) in r.iter().enumerate() {
+                finite(&format!("structure.ground_influence[{i}]"), *x)?;
+            }
+        }
+        for (f, d) in [("structure.sway_dof", Some(m.sway_dof)), ("structure.tilt_dof", m.tilt_dof)] {
+            if let Some(d) = d
+                && (d < 1 || d > n)
+            {
+                return Err(ConfigError::new(f, d, format!("must be in [1, {n}]")));
+            }
+        }
+        if m.tilt_dof == Some(m.sway_dof) {
+            return Err(ConfigError::new(
+                "structure.tilt_dof",
+                m.sway_dof,
+                "must differ from structure.sway_dof",
+            ));
         }
         Ok(())
     }

@@ -20,16 +20,12 @@ fn exposed() -> impl Iterator<Item = (usize, &'static Variable, &'static Setting
 
 /// Errors name what the FMU user set: the parameter, then the configuration key.
 fn rename(e: Error) -> Error {
-    match e {
-        Error::Config(c) => {
-            let field = exposed()
-                .find(|(_, _, s)| c.field == s.key)
-                .map(|(_, v, s)| format!("parameter {} ({})", v.name, s.key))
-                .unwrap_or_else(|| c.field.clone());
-            Error::Config(ConfigError { field, ..c })
-        }
-        other => other,
-    }
+    e.renamed(|key| {
+        exposed()
+            .find(|(_, _, s)| key == s.key)
+            .map(|(_, v, s)| format!("parameter {} ({})", v.name, s.key))
+            .unwrap_or_else(|| key.to_string())
+    })
 }
 
 /// The absorber configuration the parameter values describe: each exposed setting set from

@@ -4,7 +4,7 @@
 
 use super::Model;
 use crate::config::{DampingConfig, StructureConfig};
-use crate::error::{ConfigError, Error, Result};
+use crate::error::{Error, Result};
 use crate::structure::Structure;
 use crate::variables::building::{MAX_STOREYS, MODEL};
 use nalgebra::DVector;
@@ -29,13 +29,8 @@ struct BuildingModel {
 
 pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>> {
     let cfg = config(values);
-    let s = Structure::new(&cfg).map_err(|e| match Error::from(e) {
-        Error::Config(c) => Error::Config(ConfigError {
-            field: format!("parameters of ShearBuilding ({})", c.field),
-            ..c
-        }),
-        other => other,
-    })?;
+    let s = Structure::new(&cfg)
+        .map_err(|e| e.renamed(|f| format!("parameters of ShearBuilding ({f})")))?;
     let mut s = s;
     let x0 = values[MODEL.index("initial_roof_displacement")];
     if x0 != 0.0 {
@@ -72,10 +67,7 @@ impl Model for BuildingModel {
             .chain(&self.s.state().v)
             .any(|x| !x.is_finite())
         {
-            return Err(Error::Diverged {
-                time_s: self.s.state().time_s,
-                detail: "non-finite floor displacement".into(),
-            });
+            return Err(Error::diverged(self.s.state().time_s, "non-finite floor displacement"));
         }
         self.outputs(values);
         Ok(())

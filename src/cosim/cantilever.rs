@@ -4,7 +4,7 @@
 
 use super::Model;
 use crate::config::{CantileverConfig, DampingConfig, StructureConfig};
-use crate::error::{ConfigError, Error, Result};
+use crate::error::{Error, Result};
 use crate::structure::Structure;
 use crate::variables::cantilever::MODEL;
 use nalgebra::DVector;
@@ -39,13 +39,8 @@ fn idx(name: &str) -> usize {
 }
 
 pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>> {
-    let mut s = Structure::new(&config(values)).map_err(|e| match Error::from(e) {
-        Error::Config(c) => Error::Config(ConfigError {
-            field: format!("parameters of Cantilever ({})", c.field),
-            ..c
-        }),
-        other => other,
-    })?;
+    let mut s = Structure::new(&config(values))
+        .map_err(|e| e.renamed(|f| format!("parameters of Cantilever ({f})")))?;
     let x0 = values[idx("initial_tip_displacement")];
     if x0 != 0.0 {
         s.set_initial_displacement(x0);
@@ -68,10 +63,7 @@ impl Model for CantileverModel {
         self.s.step_loaded(h, ag0, ag1, f, m);
         let st = self.s.state();
         if st.x.iter().chain(&st.v).any(|x| !x.is_finite()) {
-            return Err(Error::Diverged {
-                time_s: st.time_s,
-                detail: "non-finite displacement of the strip".into(),
-            });
+            return Err(Error::diverged(st.time_s, "non-finite displacement of the strip"));
         }
         self.outputs(values);
         Ok(())

@@ -185,11 +185,7 @@ impl Slave {
     /// Sets the start time (s), before initialisation.
     pub fn set_time(&mut self, t: f64) -> Result<()> {
         if !t.is_finite() {
-            return Err(Error::Input {
-                name: "start time",
-                value: t,
-                allowed: "finite (s)",
-            });
+            return Err(Error::input("start time", t, "finite (s)"));
         }
         self.time = t;
         Ok(())
@@ -259,11 +255,7 @@ impl Slave {
             return Err(Error::State("the model is not initialised".into()));
         };
         if !(h.is_finite() && h > 0.0) {
-            return Err(Error::Input {
-                name: "communicationStepSize",
-                value: h,
-                allowed: "finite and > 0 (s)",
-            });
+            return Err(Error::input("communicationStepSize", h, "finite and > 0 (s)"));
         }
         let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * h;
         if !t.is_finite() || (t - self.time).abs() > tol {

@@ -13,6 +13,7 @@
 //! for any thread count. This module knows nothing of containers on tracks, FMI or zenoh.
 //! SI units throughout.
 
+pub mod backend;
 pub mod contact;
 mod gather;
 pub mod narrow;
@@ -26,6 +27,7 @@ use neighbours::{BLOCK, NeighbourList};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+pub use backend::{Backend, Setup};
 pub use walls::{CylinderWalls, WallMotion};
 
 /// Index of the normal part in per-kind arrays.
@@ -527,72 +529,12 @@ impl<L: ContactLaw> Dem<L> {
         )
     }
 
-    /// Kinetic energy of the grains, translation and rotation (J).
-    pub fn kinetic_energy(&self) -> f64 {
-        let g = &self.grains;
-        (0..g.len())
-            .map(|i| {
-                0.5 * g.mass[i] * g.vel[i].norm_squared()
-                    + 0.5 * g.inertia[i] * g.omega[i].norm_squared()
-            })
-            .sum()
-    }
-
-    /// Potential energy -sum m g . x in the field `gravity` (J), zero at the origin.
-    pub fn potential_energy(&self, gravity: V3) -> f64 {
-        let g = &self.grains;
-        (0..g.len())
-            .map(|i| -g.mass[i] * gravity.dot(&g.pos[i]))
-            .sum()
-    }
-
-    /// Linear momentum of the grains (kg m/s).
-    pub fn momentum(&self) -> V3 {
-        let g = &self.grains;
-        (0..g.len()).fold(V3::zeros(), |p, i| p + g.vel[i] * g.mass[i])
-    }
-
-    /// First mass moment sum m_i r_i of the grains (kg m).
-    pub fn mass_moment(&self) -> V3 {
-        let g = &self.grains;
-        (0..g.len()).fold(V3::zeros(), |p, i| p + g.pos[i] * g.mass[i])
-    }
-
-    /// Total grain mass (kg).
-    pub fn mass(&self) -> f64 {
-        self.grains.mass.iter().sum()
-    }
-
-    /// Angular momentum of the grains about the z axis through `centre`, and their moment of
-    /// inertia about it (kg m^2/s, kg m^2): their ratio is the charge's mean spin.
-    pub fn axial_spin(&self, centre: V3) -> (f64, f64) {
-        let g = &self.grains;
-        let mut l = 0.0;
-        let mut j = 0.0;
-        for i in 0..g.len() {
-            let r = g.pos[i] - centre;
-            l += g.mass[i] * (r.x * g.vel[i].y - r.y * g.vel[i].x) + g.inertia[i] * g.omega[i].z;
-            j += g.mass[i] * (r.x * r.x + r.y * r.y) + g.inertia[i];
-        }
-        (l, j)
-    }
-
     /// Sets all grain velocities and spins to zero (after settling). The contact histories are
     /// kept: the settled charge rests on its springs, and clearing them would release that
     /// load as a jolt.
     pub fn stop_all(&mut self) {
         self.grains.vel.iter_mut().for_each(|v| *v = V3::zeros());
         self.grains.omega.iter_mut().for_each(|v| *v = V3::zeros());
-    }
-
-    /// True when every grain state is finite.
-    pub fn is_finite(&self) -> bool {
-        let g = &self.grains;
-        g.pos
-            .iter()
-            .chain(&g.vel)
-            .chain(&g.omega)
-            .all(|v| v.iter().all(|x| x.is_finite()))
     }
 
     fn rebuild(&mut self, origin: V3) {
@@ -696,5 +638,40 @@ impl<L: ContactLaw> Dem<L> {
                 .collect()
         };
         parts.into_iter().fold(0.0, f64::max)
+    }
+}
+
+impl<L: ContactLaw + PartialEq + Serialize + serde::de::DeserializeOwned> Backend for Dem<L> {
+    type Law = L;
+
+    fn build(grains: Grains, s: Setup<L>) -> Self {
+        Dem::new(grains, s.law_gg, s.law_gw, s.walls, s.period_z, s.skin)
+    }
+    fn fits(&self, s: &Setup<L>) -> std::result::Result<(), String> {
+        if self.law_gg != s.law_gg || self.law_gw != s.law_gw {
+            return Err("other contact laws".into());
+        }
+        if self.walls != s.walls || self.period_z != s.period_z || self.skin.to_bits() != s.skin.to_bits() {
+            return Err("other walls, period or neighbour skin".into());
+        }
+        self.check_consistent()
+    }
+    fn grains(&self) -> &Grains {
+        &self.grains
+    }
+    fn step(&mut self, env: &StepEnv) -> StepTotals {
+        Dem::step(self, env)
+    }
+    fn stop_all(&mut self) {
+        Dem::stop_all(self)
+    }
+    fn auto_dt(&self, fraction: f64) -> Option<f64> {
+        Dem::auto_dt(self, fraction)
+    }
+    fn counters(&self) -> &Counters {
+        &self.counters
+    }
+    fn heap_bytes(&self) -> usize {
+        Dem::heap_bytes(self)
     }
 }

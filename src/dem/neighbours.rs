@@ -51,7 +51,68 @@ impl NeighbourList {
     pub fn build(pos: &[V3], radius: &[f64], skin: f64, period_z: Option<f64>, origin: V3) -> Self {
         let n = pos.len();
         let r_max = radius.iter().cloned().fold(0.0, f64::max);
-        let cut = 2.0 * r_max + skin;
+        let grid = Grid::new(pos, 2.0 * r_max + skin, period_z);
+        let bins = Bins::sort(&grid, pos);
+        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let mut counts = Vec::with_capacity(BLOCK);
+                let mut out = Vec::with_capacity(BLOCK * 8);
+                let mut cand: Vec<u32> = Vec::with_capacity(64);
+                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                    cand.clear();
+                    grid.for_each_near(bins.cells[i], |cc| {
+                        for &j in bins.of(cc) {
+                            if (j as usize) > i && grid.within(pos, radius, skin, i, j as usize) {
+                                cand.push(j);
+                            }
+                        }
+                    });
+                    // With fewer than 3 periodic cells a cell is met twice.
+                    cand.sort_unstable();
+                    cand.dedup();
+                    counts.push(cand.len() as u32);
+                    out.extend_from_slice(&cand);
+                }
+                (counts, out)
+            })
+            .collect();
+        let (start, nbr) = concat(blocks, n);
+        let (rev_start, rev_pair) = transpose(&nbr, n);
+        NeighbourList {
+            start,
+            nbr,
+            rev_start,
+            rev_pair,
+            ref_pos: pos.to_vec(),
+            ref_origin: origin,
+            builds: 0,
+        }
+    }
+
+    /// Index of the pair (i, j) in this list, if present.
+    #[inline]
+    pub fn find(&self, i: usize, j: u32) -> Option<usize> {
+        let r = self.pairs_of(i);
+        self.nbr[r.clone()]
+            .binary_search(&j)
+            .ok()
+            .map(|k| r.start + k)
+    }
+}
+
+/// The cell grid over the grains' bounding box (the period along z when periodic), cells at
+/// least the cut-off wide.
+struct Grid {
+    lo: V3,
+    h: f64,
+    dim: [usize; 3],
+    period_z: Option<f64>,
+}
+
+impl Grid {
+    fn new(pos: &[V3], cut: f64, period_z: Option<f64>) -> Self {
+        let n = pos.len();
         let mut lo = V3::repeat(f64::INFINITY);
         let mut hi = V3::repeat(f64::NEG_INFINITY);
         for p in pos {
@@ -83,136 +144,126 @@ impl NeighbourList {
             h *= 1.5;
             dim = dims(h);
         }
-        let cell_of = |p: &V3| -> usize {
-            let mut c = [0usize; 3];
-            for a in 0..3 {
-                let h_a = match period_z {
-                    Some(l) if a == 2 => l / dim[2] as f64,
-                    _ => h,
-                };
-                let k = ((p[a] - lo[a]) / h_a).floor();
-                c[a] = (k.max(0.0) as usize).min(dim[a] - 1);
+        Grid { lo, h, dim, period_z }
+    }
+
+    fn cells(&self) -> usize {
+        self.dim[0] * self.dim[1] * self.dim[2]
+    }
+
+    fn cell_of(&self, p: &V3) -> usize {
+        let dim = self.dim;
+        let mut c = [0usize; 3];
+        for a in 0..3 {
+            let h_a = match self.period_z {
+                Some(l) if a == 2 => l / dim[2] as f64,
+                _ => self.h,
+            };
+            let k = ((p[a] - self.lo[a]) / h_a).floor();
+            c[a] = (k.max(0.0) as usize).min(dim[a] - 1);
+        }
+        (c[2] * dim[1] + c[1]) * dim[0] + c[0]
+    }
+
+    /// Calls `f` with cell `c` and each of its neighbours inside the grid (wrapped along a
+    /// period), in a fixed order.
+    fn for_each_near(&self, c: usize, mut f: impl FnMut(usize)) {
+        let dim = self.dim;
+        let cx = (c % dim[0]) as isize;
+        let cy = ((c / dim[0]) % dim[1]) as isize;
+        let cz = (c / (dim[0] * dim[1])) as isize;
+        for dz in -1isize..=1 {
+            let mut z = cz + dz;
+            if self.period_z.is_some() {
+                z = z.rem_euclid(dim[2] as isize);
+            } else if z < 0 || z >= dim[2] as isize {
+                continue;
             }
-            (c[2] * dim[1] + c[1]) * dim[0] + c[0]
-        };
-        // Counting sort of grains by cell: within a cell grains stay in index order.
-        let ncell = dim[0] * dim[1] * dim[2];
-        let cells: Vec<usize> = pos.iter().map(cell_of).collect();
-        let mut cell_start = vec![0u32; ncell + 1];
-        for &c in &cells {
-            cell_start[c + 1] += 1;
-        }
-        for c in 0..ncell {
-            cell_start[c + 1] += cell_start[c];
-        }
-        let mut fill = cell_start.clone();
-        let mut sorted = vec![0u32; n];
-        for (i, &c) in cells.iter().enumerate() {
-            sorted[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
-        let periodic = period_z.is_some();
-        let pz = period_z.unwrap_or(0.0);
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let mut counts = Vec::with_capacity(BLOCK);
-                let mut out = Vec::with_capacity(BLOCK * 8);
-                let mut cand: Vec<u32> = Vec::with_capacity(64);
-                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    let c = cells[i];
-                    let cx = (c % dim[0]) as isize;
-                    let cy = ((c / dim[0]) % dim[1]) as isize;
-                    let cz = (c / (dim[0] * dim[1])) as isize;
-                    cand.clear();
-                    for dz in -1isize..=1 {
-                        let mut z = cz + dz;
-                        if periodic {
-                            // With fewer than 3 cells a cell is met twice; dedup below.
-                            z = z.rem_euclid(dim[2] as isize);
-                        } else if z < 0 || z >= dim[2] as isize {
-                            continue;
-                        }
-                        for dy in -1isize..=1 {
-                            let y = cy + dy;
-                            if y < 0 || y >= dim[1] as isize {
-                                continue;
-                            }
-                            for dx in -1isize..=1 {
-                                let x = cx + dx;
-                                if x < 0 || x >= dim[0] as isize {
-                                    continue;
-                                }
-                                let cc = ((z as usize * dim[1]) + y as usize) * dim[0] + x as usize;
-                                for &j in
-                                    &sorted[cell_start[cc] as usize..cell_start[cc + 1] as usize]
-                                {
-                                    if (j as usize) <= i {
-                                        continue;
-                                    }
-                                    let mut d = pos[i] - pos[j as usize];
-                                    if periodic {
-                                        d.z = super::min_image(d.z, pz);
-                                    }
-                                    let r = radius[i] + radius[j as usize] + skin;
-                                    if d.norm_squared() < r * r {
-                                        cand.push(j);
-                                    }
-                                }
-                            }
-                        }
-                    }
-                    cand.sort_unstable();
-                    cand.dedup();
-                    counts.push(cand.len() as u32);
-                    out.extend_from_slice(&cand);
+            for dy in -1isize..=1 {
+                let y = cy + dy;
+                if y < 0 || y >= dim[1] as isize {
+                    continue;
                 }
-                (counts, out)
-            })
-            .collect();
-        let mut start = Vec::with_capacity(n + 1);
-        start.push(0u32);
-        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
-        let mut nbr = Vec::with_capacity(total);
-        for (counts, out) in blocks {
-            for c in counts {
-                let last = *start.last().unwrap();
-                start.push(last + c);
+                for dx in -1isize..=1 {
+                    let x = cx + dx;
+                    if x < 0 || x >= dim[0] as isize {
+                        continue;
+                    }
+                    f(((z as usize * dim[1]) + y as usize) * dim[0] + x as usize);
+                }
             }
-            nbr.extend_from_slice(&out);
-        }
-        // Transpose: pairs grouped by partner, in ascending pair order.
-        let mut rev_start = vec![0u32; n + 1];
-        for &j in &nbr {
-            rev_start[j as usize + 1] += 1;
-        }
-        for j in 0..n {
-            rev_start[j + 1] += rev_start[j];
-        }
-        let mut fill = rev_start.clone();
-        let mut rev_pair = vec![0u32; nbr.len()];
-        for (k, &j) in nbr.iter().enumerate() {
-            rev_pair[fill[j as usize] as usize] = k as u32;
-            fill[j as usize] += 1;
-        }
-        NeighbourList {
-            start,
-            nbr,
-            rev_start,
-            rev_pair,
-            ref_pos: pos.to_vec(),
-            ref_origin: origin,
-            builds: 0,
         }
     }
 
-    /// Index of the pair (i, j) in this list, if present.
-    #[inline]
-    pub fn find(&self, i: usize, j: u32) -> Option<usize> {
-        let r = self.pairs_of(i);
-        self.nbr[r.clone()]
-            .binary_search(&j)
-            .ok()
-            .map(|k| r.start + k)
+    /// Whether grains i and j are closer than their radii plus the skin (minimum image along
+    /// a period).
+    fn within(&self, pos: &[V3], radius: &[f64], skin: f64, i: usize, j: usize) -> bool {
+        let mut d = pos[i] - pos[j];
+        if let Some(l) = self.period_z {
+            d.z = super::min_image(d.z, l);
+        }
+        let r = radius[i] + radius[j] + skin;
+        d.norm_squared() < r * r
     }
+}
+
+/// Grains sorted by cell (a counting sort: within a cell grains stay in index order).
+struct Bins {
+    cells: Vec<usize>,
+    start: Vec<u32>,
+    sorted: Vec<u32>,
+}
+
+impl Bins {
+    fn sort(grid: &Grid, pos: &[V3]) -> Self {
+        let ncell = grid.cells();
+        let cells: Vec<usize> = pos.iter().map(|p| grid.cell_of(p)).collect();
+        let (start, sorted) = counting_sort(&cells, ncell);
+        Bins { cells, start, sorted }
+    }
+
+    fn of(&self, c: usize) -> &[u32] {
+        &self.sorted[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+}
+
+/// Indices 0..keys.len() grouped by key in [0, buckets), each group in index order, with the
+/// groups' offsets.
+fn counting_sort(keys: &[usize], buckets: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; buckets + 1];
+    for &c in keys {
+        start[c + 1] += 1;
+    }
+    for c in 0..buckets {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; keys.len()];
+    for (i, &c) in keys.iter().enumerate() {
+        sorted[fill[c] as usize] = i as u32;
+        fill[c] += 1;
+    }
+    (start, sorted)
+}
+
+/// The per-block neighbour counts and lists joined into CSR offsets and partners.
+fn concat(blocks: Vec<(Vec<u32>, Vec<u32>)>, n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = Vec::with_capacity(n + 1);
+    start.push(0u32);
+    let total: usize = blocks.iter().map(|b| b.1.len()).sum();
+    let mut nbr = Vec::with_capacity(total);
+    for (counts, out) in blocks {
+        for c in counts {
+            let last = *start.last().unwrap();
+            start.push(last + c);
+        }
+        nbr.extend_from_slice(&out);
+    }
+    (start, nbr)
+}
+
+/// Transpose: pairs grouped by partner, in ascending pair order.
+fn transpose(nbr: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let keys: Vec<usize> = nbr.iter().map(|&j| j as usize).collect();
+    counting_sort(&keys, n)
 }

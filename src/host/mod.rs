@@ -21,6 +21,19 @@ use crate::fmi2::{
     fmi2Status as Status,
 };
 
+/// An FMI call of a loaded FMU that returned fmi2Discard, fmi2Error or fmi2Fatal, with what
+/// the FMU logged during the call.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+#[error("{call} returned status {status}: {}", if log.is_empty() { "(nothing logged)".to_string() } else { log.join(" | ") })]
+pub struct FmiError {
+    /// The function.
+    pub call: String,
+    /// Its fmi2Status (2 Discard, 3 Error, 4 Fatal).
+    pub status: i32,
+    /// Messages logged during the call.
+    pub log: Vec<String>,
+}
+
 unsafe extern "C" {
     /// The logger the FMU calls, printf-like: the C shim formats the message and hands it to
     /// the Sink's `log`.
@@ -346,11 +359,12 @@ impl Fmu {
         };
         if c.is_null() {
             let log = inst.take_log().into_iter().map(|r| r.text).collect();
-            return Err(Error::Fmi {
+            return Err(FmiError {
                 call: "fmi2Instantiate".into(),
                 status: 3,
                 log,
-            });
+            }
+            .into());
         }
         Ok(inst)
     }
@@ -416,11 +430,12 @@ impl Instance {
             return Ok(());
         }
         let log = self.take_log();
-        Err(Error::Fmi {
+        Err(FmiError {
             call: call.into(),
             status: st,
             log: log.into_iter().map(|r| r.text).collect(),
-        })
+        }
+        .into())
     }
 
     /// Value reference of a variable by name.

@@ -10,7 +10,7 @@
 
 pub mod reader;
 
-use crate::variables::{Causality, Kind, LOG_CATEGORIES, ModelInfo, UNITS, Variability, unit};
+use crate::variables::{Causality, Kind, LOG_CATEGORIES, ModelInfo, UNITS, Variability, Variable, unit};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 
@@ -21,15 +21,12 @@ fn num(x: f64) -> String {
 /// The modelDescription.xml text of `info`.
 pub fn write(info: &ModelInfo) -> String {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    let ev = |w: &mut Writer<Vec<u8>>, e: Event| w.write_event(e).expect("writes to memory");
     ev(
         &mut w,
         Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)),
     );
     let guid = info.guid();
     let tool = format!("gsa {}", env!("CARGO_PKG_VERSION"));
-    let steps = format!("{}", info.default_step_s);
-    let stop = format!("{}", info.default_stop_s);
     let mut root = BytesStart::new("fmiModelDescription");
     root.push_attribute(("fmiVersion", "2.0"));
     root.push_attribute(("modelName", info.identifier));
@@ -41,7 +38,26 @@ pub fn write(info: &ModelInfo) -> String {
     root.push_attribute(("variableNamingConvention", "flat"));
     root.push_attribute(("numberOfEventIndicators", "0"));
     ev(&mut w, Event::Start(root));
+    co_simulation(&mut w, info);
+    unit_definitions(&mut w, info);
+    log_categories(&mut w);
+    default_experiment(&mut w, info);
+    model_variables(&mut w, info);
+    model_structure(&mut w, info);
+    ev(&mut w, Event::End(BytesEnd::new("fmiModelDescription")));
+    let mut s = String::from_utf8(w.into_inner()).expect("UTF-8");
+    s.push('\n');
+    s
+}
 
+type W = Writer<Vec<u8>>;
+
+fn ev(w: &mut W, e: Event) {
+    w.write_event(e).expect("writes to memory")
+}
+
+/// `<CoSimulation>`: the capability flags.
+fn co_simulation(w: &mut W, info: &ModelInfo) {
     let mut cs = BytesStart::new("CoSimulation");
     for (k, v) in [
         ("modelIdentifier", info.identifier),
@@ -58,113 +74,133 @@ pub fn write(info: &ModelInfo) -> String {
     ] {
         cs.push_attribute((k, v));
     }
-    ev(&mut w, Event::Empty(cs));
+    ev(w, Event::Empty(cs));
+}
 
-    ev(&mut w, Event::Start(BytesStart::new("UnitDefinitions")));
+/// `<UnitDefinitions>`: the SI units the variables use, with their display units.
+fn unit_definitions(w: &mut W, info: &ModelInfo) {
+    ev(w, Event::Start(BytesStart::new("UnitDefinitions")));
     let mut used: Vec<&str> = info.variables.iter().filter_map(|v| v.unit).collect();
     used.sort_unstable();
     used.dedup();
     for u in UNITS.iter().filter(|u| used.contains(&u.name)) {
         let mut e = BytesStart::new("Unit");
         e.push_attribute(("name", u.name));
-        ev(&mut w, Event::Start(e));
+        ev(w, Event::Start(e));
         let mut b = BytesStart::new("BaseUnit");
         for (k, x) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
             if x != 0 {
                 b.push_attribute((k, x.to_string().as_str()));
             }
         }
-        ev(&mut w, Event::Empty(b));
+        ev(w, Event::Empty(b));
         for (name, factor) in u.display {
             let mut d = BytesStart::new("DisplayUnit");
             d.push_attribute(("name", *name));
             d.push_attribute(("factor", num(*factor).as_str()));
-            ev(&mut w, Event::Empty(d));
+            ev(w, Event::Empty(d));
         }
-        ev(&mut w, Event::End(BytesEnd::new("Unit")));
+        ev(w, Event::End(BytesEnd::new("Unit")));
     }
-    ev(&mut w, Event::End(BytesEnd::new("UnitDefinitions")));
+    ev(w, Event::End(BytesEnd::new("UnitDefinitions")));
+}
 
-    ev(&mut w, Event::Start(BytesStart::new("LogCategories")));
+/// `<LogCategories>`.
+fn log_categories(w: &mut W) {
+    ev(w, Event::Start(BytesStart::new("LogCategories")));
     for (name, text) in LOG_CATEGORIES {
         let mut c = BytesStart::new("Category");
         c.push_attribute(("name", *name));
         c.push_attribute(("description", *text));
-        ev(&mut w, Event::Empty(c));
+        ev(w, Event::Empty(c));
     }
-    ev(&mut w, Event::End(BytesEnd::new("LogCategories")));
+    ev(w, Event::End(BytesEnd::new("LogCategories")));
+}
 
+/// `<DefaultExperiment>`: start 0, the model's stop time and step.
+fn default_experiment(w: &mut W, info: &ModelInfo) {
+    let steps = format!("{}", info.default_step_s);
+    let stop = format!("{}", info.default_stop_s);
     let mut de = BytesStart::new("DefaultExperiment");
     de.push_attribute(("startTime", "0"));
     de.push_attribute(("stopTime", stop.as_str()));
     de.push_attribute(("stepSize", steps.as_str()));
-    ev(&mut w, Event::Empty(de));
+    ev(w, Event::Empty(de));
+}
 
-    ev(&mut w, Event::Start(BytesStart::new("ModelVariables")));
+/// `<ModelVariables>`: one `<ScalarVariable>` per table entry, in table order.
+fn model_variables(w: &mut W, info: &ModelInfo) {
+    ev(w, Event::Start(BytesStart::new("ModelVariables")));
     for (i, v) in info.variables.iter().enumerate() {
         ev(
-            &mut w,
+            w,
             Event::Comment(quick_xml::events::BytesText::new(&format!(
                 " index {} ",
                 i + 1
             ))),
         );
-        let mut sv = BytesStart::new("ScalarVariable");
-        sv.push_attribute(("name", v.name));
-        sv.push_attribute(("valueReference", v.vr.to_string().as_str()));
-        let description = v.full_description();
-        sv.push_attribute(("description", description.as_ref()));
-        let (causality, variability, initial) = match (v.causality, v.variability) {
-            (Causality::Parameter, _) => ("parameter", "fixed", Some("exact")),
-            (Causality::CalculatedParameter, _) => {
-                ("calculatedParameter", "fixed", Some("calculated"))
-            }
-            (Causality::Input, Variability::Continuous) => ("input", "continuous", None),
-            (Causality::Input, Variability::Fixed) => ("input", "discrete", None),
-            (Causality::Output, Variability::Fixed) => ("output", "discrete", Some("calculated")),
-            (Causality::Output, Variability::Continuous) => {
-                ("output", "continuous", Some("calculated"))
-            }
-        };
-        sv.push_attribute(("causality", causality));
-        sv.push_attribute(("variability", variability));
-        if let Some(i) = initial {
-            sv.push_attribute(("initial", i));
-        }
-        ev(&mut w, Event::Start(sv));
-        let mut t = BytesStart::new(match v.kind {
-            Kind::Real => "Real",
-            Kind::Integer => "Integer",
-        });
-        if v.kind == Kind::Real {
-            if let Some(u) = v.unit {
-                debug_assert!(unit(u).is_some());
-                t.push_attribute(("unit", u));
-            }
-            if let Some(d) = v.display_unit {
-                t.push_attribute(("displayUnit", d));
-            }
-        }
-        let fmt = |x: f64| match v.kind {
-            Kind::Real => num(x),
-            Kind::Integer => format!("{}", x as i64),
-        };
-        if let Some(x) = v.min {
-            t.push_attribute(("min", fmt(x).as_str()));
-        }
-        if let Some(x) = v.max {
-            t.push_attribute(("max", fmt(x).as_str()));
-        }
-        if let Some(x) = v.start {
-            t.push_attribute(("start", fmt(x).as_str()));
-        }
-        ev(&mut w, Event::Empty(t));
-        ev(&mut w, Event::End(BytesEnd::new("ScalarVariable")));
+        scalar_variable(w, v);
     }
-    ev(&mut w, Event::End(BytesEnd::new("ModelVariables")));
+    ev(w, Event::End(BytesEnd::new("ModelVariables")));
+}
 
-    ev(&mut w, Event::Start(BytesStart::new("ModelStructure")));
-    ev(&mut w, Event::Start(BytesStart::new("Outputs")));
+/// FMI 2.0's causality, variability and initial attributes of a table entry.
+fn kinds(v: &Variable) -> (&'static str, &'static str, Option<&'static str>) {
+    match (v.causality, v.variability) {
+        (Causality::Parameter, _) => ("parameter", "fixed", Some("exact")),
+        (Causality::CalculatedParameter, _) => ("calculatedParameter", "fixed", Some("calculated")),
+        (Causality::Input, Variability::Continuous) => ("input", "continuous", None),
+        (Causality::Input, Variability::Fixed) => ("input", "discrete", None),
+        (Causality::Output, Variability::Fixed) => ("output", "discrete", Some("calculated")),
+        (Causality::Output, Variability::Continuous) => ("output", "continuous", Some("calculated")),
+    }
+}
+
+/// One `<ScalarVariable>` with its `<Real>` or `<Integer>` element.
+fn scalar_variable(w: &mut W, v: &Variable) {
+    let mut sv = BytesStart::new("ScalarVariable");
+    sv.push_attribute(("name", v.name));
+    sv.push_attribute(("valueReference", v.vr.to_string().as_str()));
+    let description = v.full_description();
+    sv.push_attribute(("description", description.as_ref()));
+    let (causality, variability, initial) = kinds(v);
+    sv.push_attribute(("causality", causality));
+    sv.push_attribute(("variability", variability));
+    if let Some(i) = initial {
+        sv.push_attribute(("initial", i));
+    }
+    ev(w, Event::Start(sv));
+    let mut t = BytesStart::new(match v.kind {
+        Kind::Real => "Real",
+        Kind::Integer => "Integer",
+    });
+    if v.kind == Kind::Real {
+        if let Some(u) = v.unit {
+            debug_assert!(unit(u).is_some());
+            t.push_attribute(("unit", u));
+        }
+        if let Some(d) = v.display_unit {
+            t.push_attribute(("displayUnit", d));
+        }
+    }
+    let fmt = |x: f64| match v.kind {
+        Kind::Real => num(x),
+        Kind::Integer => format!("{}", x as i64),
+    };
+    for (name, x) in [("min", v.min), ("max", v.max), ("start", v.start)] {
+        if let Some(x) = x {
+            t.push_attribute((name, fmt(x).as_str()));
+        }
+    }
+    ev(w, Event::Empty(t));
+    ev(w, Event::End(BytesEnd::new("ScalarVariable")));
+}
+
+/// `<ModelStructure>`: each output with the inputs it depends on at once (feedthrough), and
+/// the initial unknowns.
+fn model_structure(w: &mut W, info: &ModelInfo) {
+    ev(w, Event::Start(BytesStart::new("ModelStructure")));
+    ev(w, Event::Start(BytesStart::new("Outputs")));
     for (i, v) in info.variables.iter().enumerate() {
         if v.causality != Causality::Output {
             continue;
@@ -182,10 +218,10 @@ pub fn write(info: &ModelInfo) -> String {
         let mut u = BytesStart::new("Unknown");
         u.push_attribute(("index", (i + 1).to_string().as_str()));
         u.push_attribute(("dependencies", deps.join(" ").as_str()));
-        ev(&mut w, Event::Empty(u));
+        ev(w, Event::Empty(u));
     }
-    ev(&mut w, Event::End(BytesEnd::new("Outputs")));
-    ev(&mut w, Event::Start(BytesStart::new("InitialUnknowns")));
+    ev(w, Event::End(BytesEnd::new("Outputs")));
+    ev(w, Event::Start(BytesStart::new("InitialUnknowns")));
     for (i, v) in info.variables.iter().enumerate() {
         if matches!(
             v.causality,
@@ -193,15 +229,11 @@ pub fn write(info: &ModelInfo) -> String {
         ) {
             let mut u = BytesStart::new("Unknown");
             u.push_attribute(("index", (i + 1).to_string().as_str()));
-            ev(&mut w, Event::Empty(u));
+            ev(w, Event::Empty(u));
         }
     }
-    ev(&mut w, Event::End(BytesEnd::new("InitialUnknowns")));
-    ev(&mut w, Event::End(BytesEnd::new("ModelStructure")));
-    ev(&mut w, Event::End(BytesEnd::new("fmiModelDescription")));
-    let mut s = String::from_utf8(w.into_inner()).expect("UTF-8");
-    s.push('\n');
-    s
+    ev(w, Event::End(BytesEnd::new("InitialUnknowns")));
+    ev(w, Event::End(BytesEnd::new("ModelStructure")));
 }
 
 /// Short HTML documentation of a model, for the FMU's documentation/index.html.

@@ -116,79 +116,7 @@ impl Structure {
     /// an absorber that moves with its floor (a tuned mass damper's dead mass).
     pub fn carrying(cfg: &StructureConfig, carried_kg: f64) -> SimResult<Self> {
         cfg.validate()?;
-        let ones = |n: usize| DVector::from_element(n, 1.0);
-        let (mut m, k, damping, floor, tilt, influence, sign_dof): Parts = match cfg {
-            StructureConfig::Sdof {
-                mass_kg,
-                stiffness_n_m,
-                damping_ratio,
-            } => (
-                DMatrix::from_element(1, 1, *mass_kg),
-                DMatrix::from_element(1, 1, *stiffness_n_m),
-                Damping::Rule(DampingConfig::Modal {
-                    ratio: *damping_ratio,
-                }),
-                0,
-                None,
-                ones(1),
-                0,
-            ),
-            StructureConfig::ShearBuilding {
-                masses_kg,
-                stiffnesses_n_m,
-                damping,
-                absorber_floor,
-            } => {
-                let n = masses_kg.len();
-                let m = DMatrix::from_diagonal(&DVector::from_vec(masses_kg.clone()));
-                let mut k = DMatrix::zeros(n, n);
-                for i in 0..n {
-                    k[(i, i)] += stiffnesses_n_m[i];
-                    if i + 1 < n {
-                        let kk = stiffnesses_n_m[i + 1];
-                        k[(i, i)] += kk;
-                        k[(i, i + 1)] -= kk;
-                        k[(i + 1, i)] -= kk;
-                    }
-                }
-                let f = absorber_floor.unwrap_or(n) - 1;
-                (m, k, Damping::Rule(damping.clone()), f, None, ones(n), n - 1)
-            }
-            StructureConfig::Cantilever(b) => {
-                let a = beam::assemble(b, 0.0);
-                // Weight past the buckling load leaves no stiffness in the first mode.
-                if a.k.clone().cholesky().is_none() {
-                    return Err(crate::error::ConfigError::new(
-                        "structure.tip_mass_kg",
-                        b.tip_mass_kg,
-                        format!(
-                            "the upright strip buckles under its load: {:.1} N on the tip plus its own weight, \
-                             Euler's tip load pi^2 E I / (4 L^2) is {:.1} N; lighten the tip or set structure.gravity_m_s2 = 0",
-                            a.tip_load_n,
-                            beam::buckling_load(b)
-                        ),
-                    )
-                    .into());
-                }
-                let tilt = b.tilt.then_some((a.slope, -1.0));
-                (a.m, a.k, Damping::Rule(b.damping.clone()), a.sway, tilt, a.influence, a.sway)
-            }
-            StructureConfig::Matrices(g) => {
-                let n = g.mass.len();
-                let damping = match &g.damping {
-                    Some(c) => Damping::Matrix(rows(c)),
-                    None => Damping::Rule(g.damping_rule.clone()),
-                };
-                let r = g
-                    .ground_influence
-                    .as_ref()
-                    .map(|r| DVector::from_vec(r.clone()))
-                    .unwrap_or_else(|| ones(n));
-                let f = g.sway_dof - 1;
-                let tilt = g.tilt_dof.map(|d| (d - 1, 1.0));
-                (rows(&g.mass), rows(&g.stiffness), damping, f, tilt, r, f)
-            }
-        };
+        let (mut m, k, damping, floor, tilt, influence, sign_dof) = parts(cfg)?;
         m[(floor, floor)] += carried_kg;
         let n = m.nrows();
         let bad = |f: &str, why: &str| -> crate::error::SimError {
@@ -203,30 +131,7 @@ impl Structure {
                 "must be positive definite: every mode needs a positive frequency",
             ));
         }
-        let c = match damping {
-            Damping::Matrix(c) => c,
-            Damping::Rule(DampingConfig::Modal { ratio }) => {
-                // C = M Phi diag(2 zeta w) Phi^T M with mass-normalised modes.
-                let d = DMatrix::from_diagonal(&omega.map(|w| 2.0 * ratio * w));
-                &m * &phi * d * phi.transpose() * &m
-            }
-            Damping::Rule(DampingConfig::Rayleigh { ratio, modes }) => {
-                if n >= 2 && (modes[0] > n || modes[1] > n) {
-                    return Err(bad(
-                        "structure.damping.modes",
-                        &format!("must be two different modes in [1, {n}]"),
-                    ));
-                }
-                let (wi, wj) = if n == 1 {
-                    (omega[0], omega[0])
-                } else {
-                    (omega[modes[0] - 1], omega[modes[1] - 1])
-                };
-                let a = 2.0 * ratio * wi * wj / (wi + wj);
-                let b = 2.0 * ratio / (wi + wj);
-                &m * a + &k * b
-            }
-        };
+        let c = damping_matrix(damping, &m, &k, &omega, &phi)?;
         Ok(Structure {
             m,
             c,
@@ -555,4 +460,122 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
         sum = &sum * &sum;
     }
     sum
+}
+
+/// Each structure model's mass and stiffness matrices, its damping, the absorber's sway (and
+/// tilt) degree of freedom, the ground's influence vector and the mode-sign degree of freedom:
+/// a new model is one arm here.
+fn parts(cfg: &StructureConfig) -> SimResult<Parts> {
+    let ones = |n: usize| DVector::from_element(n, 1.0);
+Ok(match cfg {
+        StructureConfig::Sdof {
+            mass_kg,
+            stiffness_n_m,
+            damping_ratio,
+        } => (
+            DMatrix::from_element(1, 1, *mass_kg),
+            DMatrix::from_element(1, 1, *stiffness_n_m),
+            Damping::Rule(DampingConfig::Modal {
+                ratio: *damping_ratio,
+            }),
+            0,
+            None,
+            ones(1),
+            0,
+        ),
+        StructureConfig::ShearBuilding {
+            masses_kg,
+            stiffnesses_n_m,
+            damping,
+            absorber_floor,
+        } => {
+            let n = masses_kg.len();
+            let m = DMatrix::from_diagonal(&DVector::from_vec(masses_kg.clone()));
+            let mut k = DMatrix::zeros(n, n);
+            for i in 0..n {
+                k[(i, i)] += stiffnesses_n_m[i];
+                if i + 1 < n {
+                    let kk = stiffnesses_n_m[i + 1];
+                    k[(i, i)] += kk;
+                    k[(i, i + 1)] -= kk;
+                    k[(i + 1, i)] -= kk;
+                }
+            }
+            let f = absorber_floor.unwrap_or(n) - 1;
+            (m, k, Damping::Rule(damping.clone()), f, None, ones(n), n - 1)
+        }
+        StructureConfig::Cantilever(b) => {
+            let a = beam::assemble(b, 0.0);
+            // Weight past the buckling load leaves no stiffness in the first mode.
+            if a.k.clone().cholesky().is_none() {
+                return Err(crate::error::ConfigError::new(
+                    "structure.tip_mass_kg",
+                    b.tip_mass_kg,
+                    format!(
+                        "the upright strip buckles under its load: {:.1} N on the tip plus its own weight, \
+                         Euler's tip load pi^2 E I / (4 L^2) is {:.1} N; lighten the tip or set structure.gravity_m_s2 = 0",
+                        a.tip_load_n,
+                        beam::buckling_load(b)
+                    ),
+                )
+                .into());
+            }
+            let tilt = b.tilt.then_some((a.slope, -1.0));
+            (a.m, a.k, Damping::Rule(b.damping.clone()), a.sway, tilt, a.influence, a.sway)
+        }
+        StructureConfig::Matrices(g) => {
+            let n = g.mass.len();
+            let damping = match &g.damping {
+                Some(c) => Damping::Matrix(rows(c)),
+                None => Damping::Rule(g.damping_rule.clone()),
+            };
+            let r = g
+                .ground_influence
+                .as_ref()
+                .map(|r| DVector::from_vec(r.clone()))
+                .unwrap_or_else(|| ones(n));
+            let f = g.sway_dof - 1;
+            let tilt = g.tilt_dof.map(|d| (d - 1, 1.0));
+            (rows(&g.mass), rows(&g.stiffness), damping, f, tilt, r, f)
+        }
+    })
+}
+
+/// The damping matrix: given, or modal (C = M Phi diag(2 zeta w) Phi^T M with mass-normalised
+/// modes), or Rayleigh through two chosen modes.
+fn damping_matrix(
+    damping: Damping,
+    m: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    omega: &DVector<f64>,
+    phi: &DMatrix<f64>,
+) -> SimResult<DMatrix<f64>> {
+    let n = m.nrows();
+    let bad = |f: &str, why: &str| -> crate::error::SimError {
+        crate::error::ConfigError::new(f, "given", why.to_string()).into()
+    };
+    Ok(match damping {
+        Damping::Matrix(c) => c,
+        Damping::Rule(DampingConfig::Modal { ratio }) => {
+            // C = M Phi diag(2 zeta w) Phi^T M with mass-normalised modes.
+            let d = DMatrix::from_diagonal(&omega.map(|w| 2.0 * ratio * w));
+            m * phi * d * phi.transpose() * m
+        }
+        Damping::Rule(DampingConfig::Rayleigh { ratio, modes }) => {
+            if n >= 2 && (modes[0] > n || modes[1] > n) {
+                return Err(bad(
+                    "structure.damping.modes",
+                    &format!("must be two different modes in [1, {n}]"),
+                ));
+            }
+            let (wi, wj) = if n == 1 {
+                (omega[0], omega[0])
+            } else {
+                (omega[modes[0] - 1], omega[modes[1] - 1])
+            };
+            let a = 2.0 * ratio * wi * wj / (wi + wj);
+            let b = 2.0 * ratio / (wi + wj);
+            m * a + k * b
+        }
+    })
 }

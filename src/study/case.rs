@@ -12,7 +12,7 @@
 
 use super::decay::{self, Envelope};
 use super::tmd::{self, Tuning};
-use crate::config::StructureConfig;
+use crate::config::{AbsorberConfig, StructureConfig};
 use crate::coupling::Sample;
 use crate::error::Result;
 use crate::ground_motion::GroundConfig;
@@ -342,94 +342,116 @@ fn rolling_mass(m_tot: f64, cfg: &crate::config::AbsorberConfig) -> f64 {
 /// Runs one case: the granular absorber, the bare structure and the equivalent TMD.
 pub fn run_case(c: &Case) -> Result<CaseResult> {
     match &c.job {
-        CaseJob::Decay(job) => {
-            let (summary, series) = jobs::decay(job, &|_| {}).map_err(|f| f.error)?;
-            let m_tot = summary.absorber_mass_kg;
-            let b = rolling_mass(m_tot, &job.absorber);
-            // The TMD stands where the absorber stood, its weight on the same tip.
-            let loaded = jobs::carrying(&job.structure, &job.absorber);
-            let (rule, tuning, mu, device) = equivalent_tmd(&loaded, m_tot, b, None)?;
-            let s = Structure::new(&loaded)?;
-            let (_, k1) = s.first_mode_at_floor();
-            let d = &job.decay;
-            let linear = |tmd: Option<&AttachedTmd>| {
-                jobs::structure_run(
-                    if tmd.is_some() { &loaded } else { &job.structure },
-                    tmd,
-                    &|_| 0.0,
-                    d.comm_step_s,
-                    d.duration_s,
-                    d.initial_displacement_m,
-                )
-                .map(|r| r.0)
-            };
-            let (tmd_s, bare_s) = (linear(Some(&device))?, linear(None)?);
-            let m = |s: &[Sample]| {
-                let (t, x): (Vec<f64>, Vec<f64>) =
-                    s.iter().map(|p| (p.t_s, p.floor_displacement_m)).unzip();
-                Metrics::Decay(decay_metrics(&t, &x, k1))
-            };
-            Ok(CaseResult {
-                values: c.values.clone(),
-                amplitude_m: c.amplitude_m,
-                mass_ratio: summary.mass_ratio,
-                absorber_mass_kg: summary.absorber_mass_kg,
-                particles: summary.stats.particles,
-                absorber: m(&series.samples),
-                bare: m(&bare_s),
-                tmd: TmdCase {
-                    rule,
-                    tuning,
-                    mass_ratio: mu,
-                    device,
-                    metrics: m(&tmd_s),
-                },
-                history: history(&series.samples, &tmd_s, &bare_s),
-            })
-        }
-        CaseJob::Forced(job) => {
-            let (ground, duration) = jobs::prepare_run(job)?;
-            let (summary, series) = jobs::run(job, &|_| {}).map_err(|f| f.error)?;
-            let m_tot = summary.absorber_mass_kg;
-            let b = rolling_mass(m_tot, &job.absorber);
-            let g = &job.run.ground;
-            let loaded = jobs::carrying(&job.structure, &job.absorber);
-            let (rule, tuning, mu, device) = equivalent_tmd(&loaded, m_tot, b, Some(g))?;
-            let r = &job.run;
-            let run = |tmd: Option<&AttachedTmd>| {
-                jobs::structure_run(
-                    if tmd.is_some() { &loaded } else { &job.structure },
-                    tmd,
-                    &*ground,
-                    r.comm_step_s,
-                    duration,
-                    r.initial_displacement_m,
-                )
-            };
-            let ((bare_s, _), (tmd_s, stroke)) = (run(None)?, run(Some(&device))?);
-            let bare = jobs::response(&bare_s);
-            let mut with = forced_metrics(&series.samples, &bare, g, duration, summary.max_stroke_m);
-            with.max_track_angle_rad = Some(summary.max_track_angle_rad);
-            with.centrifuging_time_s = Some(summary.centrifuging_time_s);
-            Ok(CaseResult {
-                values: c.values.clone(),
-                amplitude_m: None,
-                mass_ratio: summary.mass_ratio,
-                absorber_mass_kg: m_tot,
-                particles: summary.stats.particles,
-                absorber: Metrics::Forced(with),
-                bare: Metrics::Forced(forced_metrics(&bare_s, &bare, g, duration, 0.0)),
-                tmd: TmdCase {
-                    rule,
-                    tuning,
-                    mass_ratio: mu,
-                    device,
-                    metrics: Metrics::Forced(forced_metrics(&tmd_s, &bare, g, duration, stroke)),
-                },
-                history: history(&series.samples, &tmd_s, &bare_s),
-            })
+        CaseJob::Decay(job) => decay_case(c, job),
+        CaseJob::Forced(job) => forced_case(c, job),
+    }
+}
+
+/// The structures of the linear comparisons: with a TMD, the structure carrying the absorber's
+/// weight (the TMD stands where the absorber stood, on the same tip); bare, the structure alone.
+struct Linear {
+    loaded: StructureConfig,
+    bare: StructureConfig,
+}
+
+impl Linear {
+    fn new(structure: &StructureConfig, absorber: &AbsorberConfig) -> Self {
+        Linear {
+            loaded: jobs::carrying(structure, absorber),
+            bare: structure.clone(),
         }
     }
+    fn with(&self, tmd: Option<&AttachedTmd>) -> &StructureConfig {
+        if tmd.is_some() { &self.loaded } else { &self.bare }
+    }
+}
+
+fn decay_case(c: &Case, job: &DecayJob) -> Result<CaseResult> {
+    let (summary, series) = jobs::decay(job, &|_| {}).map_err(|f| f.error)?;
+    let m_tot = summary.absorber_mass_kg;
+    let b = rolling_mass(m_tot, &job.absorber);
+    let lin = Linear::new(&job.structure, &job.absorber);
+    let (rule, tuning, mu, device) = equivalent_tmd(&lin.loaded, m_tot, b, None)?;
+    let s = Structure::new(&lin.loaded)?;
+    let (_, k1) = s.first_mode_at_floor();
+    let d = &job.decay;
+    let linear = |tmd: Option<&AttachedTmd>| {
+        jobs::structure_run(
+            lin.with(tmd),
+            tmd,
+            &|_| 0.0,
+            d.comm_step_s,
+            d.duration_s,
+            d.initial_displacement_m,
+        )
+        .map(|r| r.0)
+    };
+    let (tmd_s, bare_s) = (linear(Some(&device))?, linear(None)?);
+    let m = |s: &[Sample]| {
+        let (t, x): (Vec<f64>, Vec<f64>) =
+            s.iter().map(|p| (p.t_s, p.floor_displacement_m)).unzip();
+        Metrics::Decay(decay_metrics(&t, &x, k1))
+    };
+    Ok(CaseResult {
+        values: c.values.clone(),
+        amplitude_m: c.amplitude_m,
+        mass_ratio: summary.mass_ratio,
+        absorber_mass_kg: summary.absorber_mass_kg,
+        particles: summary.stats.particles,
+        absorber: m(&series.samples),
+        bare: m(&bare_s),
+        tmd: TmdCase {
+            rule,
+            tuning,
+            mass_ratio: mu,
+            device,
+            metrics: m(&tmd_s),
+        },
+        history: history(&series.samples, &tmd_s, &bare_s),
+    })
+}
+
+fn forced_case(c: &Case, job: &RunJob) -> Result<CaseResult> {
+    let (ground, duration) = jobs::prepare_run(job)?;
+    let (summary, series) = jobs::run(job, &|_| {}).map_err(|f| f.error)?;
+    let m_tot = summary.absorber_mass_kg;
+    let b = rolling_mass(m_tot, &job.absorber);
+    let g = &job.run.ground;
+    let lin = Linear::new(&job.structure, &job.absorber);
+    let (rule, tuning, mu, device) = equivalent_tmd(&lin.loaded, m_tot, b, Some(g))?;
+    let r = &job.run;
+    let run = |tmd: Option<&AttachedTmd>| {
+        jobs::structure_run(
+            lin.with(tmd),
+            tmd,
+            &*ground,
+            r.comm_step_s,
+            duration,
+            r.initial_displacement_m,
+        )
+    };
+    let ((bare_s, _), (tmd_s, stroke)) = (run(None)?, run(Some(&device))?);
+    let bare = jobs::response(&bare_s);
+    let mut with = forced_metrics(&series.samples, &bare, g, duration, summary.max_stroke_m);
+    with.max_track_angle_rad = Some(summary.max_track_angle_rad);
+    with.centrifuging_time_s = Some(summary.centrifuging_time_s);
+    Ok(CaseResult {
+        values: c.values.clone(),
+        amplitude_m: None,
+        mass_ratio: summary.mass_ratio,
+        absorber_mass_kg: m_tot,
+        particles: summary.stats.particles,
+        absorber: Metrics::Forced(with),
+        bare: Metrics::Forced(forced_metrics(&bare_s, &bare, g, duration, 0.0)),
+        tmd: TmdCase {
+            rule,
+            tuning,
+            mass_ratio: mu,
+            device,
+            metrics: Metrics::Forced(forced_metrics(&tmd_s, &bare, g, duration, stroke)),
+        },
+        history: history(&series.samples, &tmd_s, &bare_s),
+    })
 }
 
 fn history(with: &[Sample], tmd: &[Sample], bare: &[Sample]) -> History {

@@ -22,6 +22,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use zenoh::Wait;
 use zenoh::bytes::ZBytes;
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::query::Reply;
 use zenoh::sample::SampleKind;
 
 /// Default key prefix.
@@ -38,7 +40,7 @@ enum Wire {
 }
 
 fn z(what: &str, e: impl std::fmt::Display) -> Error {
-    Error::Bridge(format!("{what}: {e}"))
+    crate::bridge::error(format!("{what}: {e}"))
 }
 
 /// What a worker did.
@@ -124,21 +126,9 @@ pub fn run(
 ) -> Result<StudyReport> {
     let cases = cfg.cases()?;
     let cache = Cache::open(out)?;
-    let n = cases.len();
-    let mut results: Vec<Option<CaseResult>> = cases.iter().map(|c| cache.get(c)).collect();
-    let cached = results.iter().filter(|r| r.is_some()).count();
-    let mut finished = cached;
-    done(finished, n);
-    let mut pending: VecDeque<usize> = (0..n).filter(|i| results[*i].is_none()).collect();
-    let mut rep = StudyReport {
-        keys: cfg.keys(),
-        results: Vec::new(),
-        ran: 0,
-        cached,
-        requeued: 0,
-        failed: Vec::new(),
-    };
-    if !pending.is_empty() {
+    let mut d = Dispatch::new(cfg, &cases, &cache);
+    done(d.finished, d.n);
+    if !d.pending.is_empty() {
         let session = zenoh::open(zenoh_config)
             .wait()
             .map_err(|e| z("opening the zenoh session", e))?;
@@ -148,131 +138,215 @@ pub fn run(
             .history(true)
             .wait()
             .map_err(|e| z("watching the workers", e))?;
-        let mut idle: BTreeSet<String> = BTreeSet::new();
-        let mut alive: BTreeSet<String> = BTreeSet::new();
-        // Workers whose query ended with no reply: back to work after a grace period unless
-        // their token goes in the meantime.
-        let mut probation: Vec<(String, std::time::Instant)> = Vec::new();
-        let mut busy = BTreeMap::new();
-        let mut failures = vec![0u32; n];
-        let mut waiting_said = false;
-        while finished < n {
+        while d.finished < d.n {
             while let Ok(Some(s)) = workers.try_recv() {
-                let Some(id) = s.key_expr().as_str().rsplit('/').next().map(String::from) else {
-                    continue;
-                };
-                match s.kind() {
-                    SampleKind::Put => {
-                        log(&format!("worker {id} joined"));
-                        alive.insert(id.clone());
-                        if !busy.contains_key(&id) {
-                            idle.insert(id);
-                        }
-                    }
-                    SampleKind::Delete => {
-                        idle.remove(&id);
-                        alive.remove(&id);
-                        if let Some((i, _)) = busy.remove(&id) {
-                            log(&format!("worker {id} gone: case {i} queued again"));
-                            pending.push_front(i);
-                            rep.requeued += 1;
-                        } else {
-                            log(&format!("worker {id} left"));
-                        }
-                    }
-                }
+                d.membership(&s, log);
             }
-            while !pending.is_empty() && !idle.is_empty() {
-                let id = idle.pop_first().expect("not empty");
-                let i = pending.pop_front().expect("not empty");
-                let body = serde_json::to_vec(&cases[i]).expect("serialises");
-                let rx = session
-                    .get(format!("{prefix}/workers/{id}/run"))
-                    .payload(ZBytes::from(body))
-                    .timeout(Duration::from_secs(CASE_TIMEOUT_S))
-                    .wait()
-                    .map_err(|e| z("sending a case", e))?;
-                busy.insert(id, (i, rx));
+            d.hand_out(&session, prefix, &cases)?;
+            for (id, i, wire) in d.replies() {
+                d.book(id, i, wire, &cases, &cache, done, log)?;
             }
-            let mut freed = Vec::new();
-            for (id, (i, rx)) in &busy {
-                let reply = match rx.try_recv() {
-                    Ok(None) => continue,
-                    Ok(Some(r)) => r,
-                    // The query ended with no reply (its worker went away mid-case).
-                    Err(_) => {
-                        freed.push((id.clone(), *i, None));
-                        continue;
-                    }
-                };
-                let wire = match reply.result() {
-                    Ok(sample) => serde_json::from_slice::<Wire>(&sample.payload().to_bytes())
-                        .map_err(|e| format!("unreadable reply: {e}")),
-                    Err(e) => Err(format!(
-                        "refused: {}",
-                        String::from_utf8_lossy(&e.payload().to_bytes())
-                    )),
-                };
-                freed.push((id.clone(), *i, Some(wire)));
-            }
-            for (id, i, wire) in freed {
-                busy.remove(&id);
-                match wire {
-                    Some(Ok(Wire::Ok(r))) => {
-                        cache.put(&cases[i], &r)?;
-                        results[i] = Some(*r);
-                        finished += 1;
-                        rep.ran += 1;
-                        done(finished, n);
-                        idle.insert(id);
-                    }
-                    // A case that fails fails the same anywhere: reported, not retried.
-                    Some(Ok(Wire::Err(m))) => {
-                        log(&format!("case {i} on worker {id} failed: {m}"));
-                        rep.failed.push(FailedCase::of(&cases[i], m));
-                        finished += 1;
-                        done(finished, n);
-                        idle.insert(id);
-                    }
-                    Some(Err(m)) => {
-                        failures[i] += 1;
-                        if failures[i] >= 3 {
-                            return Err(Error::Bridge(format!(
-                                "case {i}: {m}, three times; last on worker {id}"
-                            )));
-                        }
-                        log(&format!("case {i} on worker {id}: {m}; queued again"));
-                        pending.push_front(i);
-                        rep.requeued += 1;
-                        idle.insert(id);
-                    }
-                    None => {
-                        log(&format!("case {i} on worker {id}: no reply; queued again"));
-                        pending.push_front(i);
-                        rep.requeued += 1;
-                        probation.push((id, std::time::Instant::now()));
-                    }
-                }
-            }
-            probation.retain(|(id, since)| {
-                if since.elapsed() < Duration::from_secs(2) {
-                    return true;
-                }
-                if alive.contains(id) && !busy.contains_key(id) {
-                    idle.insert(id.clone());
-                }
-                false
-            });
-            if busy.is_empty() && idle.is_empty() && !waiting_said {
-                log("waiting for workers (start `gsa worker` with the same zenoh endpoints)");
-                waiting_said = true;
-            } else if !busy.is_empty() {
-                waiting_said = false;
-            }
+            d.end_probation();
+            d.say_waiting(log);
             std::thread::sleep(Duration::from_millis(20));
         }
     }
     // Every case is done or failed; the failed ones have no result.
-    rep.results = results.into_iter().flatten().collect();
-    Ok(rep)
+    d.rep.results = d.results.into_iter().flatten().collect();
+    Ok(d.rep)
+}
+
+/// A reply as it came back: None when the query ended with none (its worker went away).
+type Returned = Option<std::result::Result<Wire, String>>;
+
+/// The coordinator's books: which cases wait, which workers are idle, busy or on probation.
+struct Dispatch {
+    n: usize,
+    results: Vec<Option<CaseResult>>,
+    finished: usize,
+    pending: VecDeque<usize>,
+    rep: StudyReport,
+    idle: BTreeSet<String>,
+    alive: BTreeSet<String>,
+    /// Workers whose query ended with no reply: back to work after a grace period unless
+    /// their token goes in the meantime.
+    probation: Vec<(String, std::time::Instant)>,
+    busy: BTreeMap<String, (usize, FifoChannelHandler<Reply>)>,
+    failures: Vec<u32>,
+    waiting_said: bool,
+}
+
+impl Dispatch {
+    fn new(cfg: &StudyConfig, cases: &[Case], cache: &Cache) -> Self {
+        let n = cases.len();
+        let results: Vec<Option<CaseResult>> = cases.iter().map(|c| cache.get(c)).collect();
+        let cached = results.iter().filter(|r| r.is_some()).count();
+        let pending = (0..n).filter(|i| results[*i].is_none()).collect();
+        Dispatch {
+            n,
+            results,
+            finished: cached,
+            pending,
+            rep: StudyReport {
+                keys: cfg.keys(),
+                results: Vec::new(),
+                ran: 0,
+                cached,
+                requeued: 0,
+                failed: Vec::new(),
+            },
+            idle: BTreeSet::new(),
+            alive: BTreeSet::new(),
+            probation: Vec::new(),
+            busy: BTreeMap::new(),
+            failures: vec![0u32; n],
+            waiting_said: false,
+        }
+    }
+
+    /// A worker's token came or went; a case on a worker that went is queued again.
+    fn membership(&mut self, s: &zenoh::sample::Sample, log: &dyn Fn(&str)) {
+        let Some(id) = s.key_expr().as_str().rsplit('/').next().map(String::from) else {
+            return;
+        };
+        match s.kind() {
+            SampleKind::Put => {
+                log(&format!("worker {id} joined"));
+                self.alive.insert(id.clone());
+                if !self.busy.contains_key(&id) {
+                    self.idle.insert(id);
+                }
+            }
+            SampleKind::Delete => {
+                self.idle.remove(&id);
+                self.alive.remove(&id);
+                if let Some((i, _)) = self.busy.remove(&id) {
+                    log(&format!("worker {id} gone: case {i} queued again"));
+                    self.pending.push_front(i);
+                    self.rep.requeued += 1;
+                } else {
+                    log(&format!("worker {id} left"));
+                }
+            }
+        }
+    }
+
+    /// One waiting case to each idle worker.
+    fn hand_out(&mut self, session: &zenoh::Session, prefix: &str, cases: &[Case]) -> Result<()> {
+        while !self.pending.is_empty() && !self.idle.is_empty() {
+            let id = self.idle.pop_first().expect("not empty");
+            let i = self.pending.pop_front().expect("not empty");
+            let body = serde_json::to_vec(&cases[i]).expect("serialises");
+            let rx = session
+                .get(format!("{prefix}/workers/{id}/run"))
+                .payload(ZBytes::from(body))
+                .timeout(Duration::from_secs(CASE_TIMEOUT_S))
+                .wait()
+                .map_err(|e| z("sending a case", e))?;
+            self.busy.insert(id, (i, rx));
+        }
+        Ok(())
+    }
+
+    /// The busy workers whose query has ended, with what came back.
+    fn replies(&self) -> Vec<(String, usize, Returned)> {
+        let mut freed = Vec::new();
+        for (id, (i, rx)) in &self.busy {
+            let reply = match rx.try_recv() {
+                Ok(None) => continue,
+                Ok(Some(r)) => r,
+                Err(_) => {
+                    freed.push((id.clone(), *i, None));
+                    continue;
+                }
+            };
+            let wire = match reply.result() {
+                Ok(sample) => serde_json::from_slice::<Wire>(&sample.payload().to_bytes())
+                    .map_err(|e| format!("unreadable reply: {e}")),
+                Err(e) => Err(format!(
+                    "refused: {}",
+                    String::from_utf8_lossy(&e.payload().to_bytes())
+                )),
+            };
+            freed.push((id.clone(), *i, Some(wire)));
+        }
+        freed
+    }
+
+    /// Books what case `i` on worker `id` returned: a result is cached, a failure reported
+    /// (it fails the same anywhere), a lost or unreadable reply queued again (three times at
+    /// most).
+    #[allow(clippy::too_many_arguments)]
+    fn book(
+        &mut self,
+        id: String,
+        i: usize,
+        wire: Returned,
+        cases: &[Case],
+        cache: &Cache,
+        done: &(dyn Fn(usize, usize) + Sync),
+        log: &dyn Fn(&str),
+    ) -> Result<()> {
+        self.busy.remove(&id);
+        match wire {
+            Some(Ok(Wire::Ok(r))) => {
+                cache.put(&cases[i], &r)?;
+                self.results[i] = Some(*r);
+                self.finished += 1;
+                self.rep.ran += 1;
+                done(self.finished, self.n);
+                self.idle.insert(id);
+            }
+            Some(Ok(Wire::Err(m))) => {
+                log(&format!("case {i} on worker {id} failed: {m}"));
+                self.rep.failed.push(FailedCase::of(&cases[i], m));
+                self.finished += 1;
+                done(self.finished, self.n);
+                self.idle.insert(id);
+            }
+            Some(Err(m)) => {
+                self.failures[i] += 1;
+                if self.failures[i] >= 3 {
+                    return Err(crate::bridge::error(format!(
+                        "case {i}: {m}, three times; last on worker {id}"
+                    )));
+                }
+                log(&format!("case {i} on worker {id}: {m}; queued again"));
+                self.pending.push_front(i);
+                self.rep.requeued += 1;
+                self.idle.insert(id);
+            }
+            None => {
+                log(&format!("case {i} on worker {id}: no reply; queued again"));
+                self.pending.push_front(i);
+                self.rep.requeued += 1;
+                self.probation.push((id, std::time::Instant::now()));
+            }
+        }
+        Ok(())
+    }
+
+    /// Workers on probation for 2 s and still alive go back to work.
+    fn end_probation(&mut self) {
+        let (alive, busy, idle) = (&self.alive, &self.busy, &mut self.idle);
+        self.probation.retain(|(id, since)| {
+            if since.elapsed() < Duration::from_secs(2) {
+                return true;
+            }
+            if alive.contains(id) && !busy.contains_key(id) {
+                idle.insert(id.clone());
+            }
+            false
+        });
+    }
+
+    /// Says once that no worker is there.
+    fn say_waiting(&mut self, log: &dyn Fn(&str)) {
+        if self.busy.is_empty() && self.idle.is_empty() && !self.waiting_said {
+            log("waiting for workers (start `gsa worker` with the same zenoh endpoints)");
+            self.waiting_said = true;
+        } else if !self.busy.is_empty() {
+            self.waiting_said = false;
+        }
+    }
 }

@@ -97,16 +97,10 @@ fn set_key(job: &mut serde_json::Value, key: &str, value: f64) -> Result<()> {
 
 /// Where a case error came from.
 fn in_case(e: Error, values: &[f64], amp: Option<f64>) -> Error {
-    match e {
-        Error::Config(c) => Error::Config(ConfigError {
-            field: match amp {
-                Some(a) => format!("{} (case {values:?}, amplitude {a} m)", c.field),
-                None => format!("{} (case {values:?})", c.field),
-            },
-            ..c
-        }),
-        other => other,
-    }
+    e.renamed(|field| match amp {
+        Some(a) => format!("{field} (case {values:?}, amplitude {a} m)"),
+        None => format!("{field} (case {values:?})"),
+    })
 }
 
 impl StudyConfig {
