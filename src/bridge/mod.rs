@@ -22,6 +22,11 @@ pub struct BridgeError(pub String);
 pub(crate) fn error(message: impl Into<String>) -> crate::error::Error {
     BridgeError(message.into()).into()
 }
+
+/// A zenoh call that failed while doing `what`.
+pub(crate) fn transport(what: &str, e: impl std::fmt::Display) -> crate::error::Error {
+    error(format!("{what}: {e}"))
+}
 pub use config::BridgeConfig;
 pub use server::Bridge;
 

@@ -6,7 +6,8 @@
 use super::config::{BridgeConfig, InstanceConfig};
 use super::protocol::{self, StepReply, StepRequest, key};
 use crate::cosim::{Slave, SlaveState};
-use crate::error::{Error, Result};
+use super::transport;
+use crate::error::Result;
 use crate::variables::{Causality, absorber::MODEL};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
@@ -14,9 +15,6 @@ use zenoh::Wait;
 use zenoh::bytes::ZBytes;
 use zenoh::query::Query;
 
-fn transport(what: &str, e: impl std::fmt::Display) -> Error {
-    crate::bridge::error(format!("{what}: {e}"))
-}
 
 /// Log sink for progress and faults (stderr in the CLI).
 pub type Log = std::sync::Arc<dyn Fn(&str) + Send + Sync>;

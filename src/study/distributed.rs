@@ -14,7 +14,8 @@
 
 use super::case::{Case, CaseResult, run_case};
 use super::sweep::{Cache, FailedCase, StudyConfig, StudyReport, case_hash};
-use crate::error::{Error, Result};
+use crate::bridge::transport;
+use crate::error::Result;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::path::Path;
@@ -39,9 +40,6 @@ enum Wire {
     Err(String),
 }
 
-fn z(what: &str, e: impl std::fmt::Display) -> Error {
-    crate::bridge::error(format!("{what}: {e}"))
-}
 
 /// What a worker did.
 #[derive(Clone, Debug, Default)]
@@ -68,23 +66,23 @@ pub fn worker(
     }
     let session = zenoh::open(zenoh_config)
         .wait()
-        .map_err(|e| z("opening the zenoh session", e))?;
+        .map_err(|e| transport("opening the zenoh session", e))?;
     let queryable = session
         .declare_queryable(format!("{prefix}/workers/{id}/run"))
         .wait()
-        .map_err(|e| z("declaring the worker's queryable", e))?;
+        .map_err(|e| transport("declaring the worker's queryable", e))?;
     let _token = session
         .liveliness()
         .declare_token(format!("{prefix}/workers/{id}"))
         .wait()
-        .map_err(|e| z("declaring the worker's liveliness token", e))?;
+        .map_err(|e| transport("declaring the worker's liveliness token", e))?;
     log(&format!("worker {id} ready under {prefix}"));
     let mut stats = WorkerStats::default();
     while !stop.load(Ordering::Relaxed) {
         let q = match queryable.recv_timeout(Duration::from_millis(200)) {
             Ok(Some(q)) => q,
             Ok(None) => continue,
-            Err(e) => return Err(z("the worker's queryable closed", e)),
+            Err(e) => return Err(transport("the worker's queryable closed", e)),
         };
         let bytes = q.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
         let reply = match serde_json::from_slice::<Case>(&bytes) {
@@ -131,13 +129,13 @@ pub fn run(
     if !d.pending.is_empty() {
         let session = zenoh::open(zenoh_config)
             .wait()
-            .map_err(|e| z("opening the zenoh session", e))?;
+            .map_err(|e| transport("opening the zenoh session", e))?;
         let workers = session
             .liveliness()
             .declare_subscriber(format!("{prefix}/workers/*"))
             .history(true)
             .wait()
-            .map_err(|e| z("watching the workers", e))?;
+            .map_err(|e| transport("watching the workers", e))?;
         while d.finished < d.n {
             while let Ok(Some(s)) = workers.try_recv() {
                 d.membership(&s, log);
@@ -242,7 +240,7 @@ impl Dispatch {
                 .payload(ZBytes::from(body))
                 .timeout(Duration::from_secs(CASE_TIMEOUT_S))
                 .wait()
-                .map_err(|e| z("sending a case", e))?;
+                .map_err(|e| transport("sending a case", e))?;
             self.busy.insert(id, (i, rx));
         }
         Ok(())
