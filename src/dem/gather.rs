@@ -83,19 +83,25 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
     }
 
     /// Books grain i's step: the dashpots' work at the mean velocity and spin (vm, wm), the
-    /// wall's side, the frame's uniform work, its mass moment and kinetic energy.
+    /// frame's uniform work, its mass moment and kinetic energy.
     #[inline(always)]
-    fn book(&self, p: &Props, pos: V3, d: &OwnSum, w: &WallForces, vm: V3, wm: V3, t: &mut StepTotals) {
+    fn book(&self, p: &Props, pos: V3, d: &OwnSum, vm: V3, wm: V3, t: &mut StepTotals) {
         let dt = self.env.dt;
         t.mass_moment += pos * p.mass;
         t.grain_grain.damp_normal += d.d_n.dot(&vm) * dt;
         t.grain_grain.damp_tangential += (d.d_t.dot(&vm) + d.d_tq.dot(&wm)) * dt;
         t.grain_grain.damp_rolling += d.d_r.dot(&wm) * dt;
+        t.frame_work -= self.env.frame_accel.dot(&vm) * p.mass * dt;
+    }
+
+    /// Books the wall side of grain i's step, for a grain that touches a wall.
+    #[inline(always)]
+    fn book_wall(&self, w: &WallForces, vm: V3, wm: V3, t: &mut StepTotals) {
+        let dt = self.env.dt;
         t.grain_wall.damp_rolling += w.damp_r.dot(&wm) * dt;
         t.wall_damp_rolling_torque_z += w.damp_r_on_wall_z;
         t.grain_wall.damp_normal += w.damp_n.dot(&vm) * dt;
         t.grain_wall.damp_tangential += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
-        t.frame_work -= self.env.frame_accel.dot(&vm) * p.mass * dt;
         t.grain_wall.spring.add(&w.spring);
         t.grain_wall.loss.add(&w.loss);
         t.wall_damp_force.add(&w.damp_on_wall);
@@ -159,15 +165,19 @@ impl<L: ContactLaw> Dem<L> {
                         ctx.period.is_none(),
                         &mut wh[q],
                     ),
-                    None => WallForces::default(),
+                    None => None,
                 };
-                let force = d.f + w.f + ctx.g_eff * p.mass - vel[q] * (p.mass * env.drag);
-                let torque = d.tq + w.torque;
+                let (wf, wt) = w.as_ref().map_or((V3::zeros(), V3::zeros()), |w| (w.f, w.torque));
+                let force = d.f + wf + ctx.g_eff * p.mass - vel[q] * (p.mass * env.drag);
+                let torque = d.tq + wt;
                 let (v0, w0) = (vel[q], omg[q]);
                 let (v1, w1) = ctx.kick(&p, pos[q], v0, w0, force, torque, &mut t);
                 let vm = (v0 + v1) * 0.5;
                 let wm = (w0 + w1) * 0.5;
-                ctx.book(&p, pos[q], &d, &w, vm, wm, &mut t);
+                ctx.book(&p, pos[q], &d, vm, wm, &mut t);
+                if let Some(w) = &w {
+                    ctx.book_wall(w, vm, wm, &mut t);
+                }
                 t.kinetic += 0.5 * (p.mass * v1.norm_squared() + p.inertia * w1.norm_squared());
                 vel[q] = v1;
                 omg[q] = w1;

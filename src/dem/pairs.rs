@@ -139,9 +139,16 @@ impl<L: ContactLaw> Dem<L> {
                     mass: g.mass[i],
                 };
                 let mut o = OwnSum::default();
-                for k in list.pairs_of(i) {
-                    let j = list.nbr[k] as usize;
-                    let (h, s, a) = (&mut hist[k - k0], &mut slots[k - k0], &mut act[k - k0]);
+                // The pairs of i as slices walked together: no index arithmetic or bounds
+                // check per pair but the partner's own.
+                let r = list.pairs_of(i);
+                let (a, z) = (r.start - k0, r.end - k0);
+                let pairs = list.nbr[r]
+                    .iter()
+                    .zip(&mut hist[a..z])
+                    .zip(slots[a..z].iter_mut().zip(&mut act[a..z]));
+                for ((&j, h), (s, a)) in pairs {
+                    let j = j as usize;
                     match ctx.contact(&bi, j) {
                         Some(c) => {
                             *a = 1;

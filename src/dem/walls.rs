@@ -137,7 +137,9 @@ fn touch<L: ContactLaw>(
 
 /// Contacts of one grain with the cylinder and (when `ends`) the end walls. `hist` holds the
 /// history of the cylinder, z = 0 and z = length contacts. The geometry is the narrow phase's
-/// ([`narrow`]); this function only routes each contact to the law and sums.
+/// ([`narrow`]); this function only routes each contact to the law and sums. None when the
+/// grain touches no wall, as most grains do: their books then skip every wall term (all
+/// zero, so the sums are the same to the bit).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn wall_contacts<L: ContactLaw>(
@@ -152,10 +154,16 @@ pub fn wall_contacts<L: ContactLaw>(
     dt: f64,
     ends: bool,
     hist: &mut WallHistory,
-) -> WallForces {
+) -> Option<WallForces> {
+    let rel = p - wall.centre;
+    let reach = cyl.radius - r;
+    let inside = reach > 0.0 && rel.x * rel.x + rel.y * rel.y <= reach * reach;
+    if inside && hist.touching == 0 && !(ends && (p.z < r || p.z + r > cyl.length)) {
+        return None;
+    }
     let mut out = WallForces::default();
     let g = GrainAt { v, w, dt };
-    match narrow::sphere_in_cylinder(p - wall.centre, r, m, cyl.radius) {
+    match narrow::sphere_in_cylinder(rel, r, m, cyl.radius) {
         Some((c, q)) => {
             let q = V3::new(wall.centre.x + q.x, wall.centre.y + q.y, p.z);
             hist.touching |= 1;
@@ -179,5 +187,5 @@ pub fn wall_contacts<L: ContactLaw>(
             }
         }
     }
-    out
+    Some(out)
 }

@@ -2,11 +2,12 @@
 //! the grains, on 1 and 2 threads. Prints figures; asserts nothing.
 
 use crate::V3;
-use crate::absorber::{Absorber, Input};
+use crate::absorber::{Absorber, Bed, Input};
 use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::{Dem, Grains, StepEnv};
-use crate::error::{ConfigError, Result};
+use crate::error::{ConfigError, Error, Result};
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Benchmark settings.
@@ -26,6 +27,9 @@ pub struct BenchSettings {
     /// Neighbour-list skin over the largest diameter (-). Default: the solver's, 0.2. The
     /// skin changes the cost only: results are identical for any skin.
     pub skin_fraction: Option<f64>,
+    /// File holding the settled, spun-up 1x slice: read when it exists (no settling, so
+    /// profiles and repeated runs skip it), written otherwise. None: settle every run.
+    pub state_file: Option<PathBuf>,
 }
 
 impl Default for BenchSettings {
@@ -37,6 +41,7 @@ impl Default for BenchSettings {
             settle_s: 0.15,
             warmup_s: 0.02,
             skin_fraction: None,
+            state_file: None,
         }
     }
 }
@@ -83,6 +88,23 @@ pub struct BenchCase {
     pub pairs_per_grain: f64,
     /// Neighbour-list builds during the timed steps.
     pub rebuilds: u64,
+    /// Grain-grain contacts per grain, mean over the timed steps (-).
+    pub contacts_per_grain: f64,
+    /// Wall time per step of each stage over the timed steps (us).
+    pub stage_us: StageMicros,
+}
+
+/// Wall time per DEM step of each stage (us).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct StageMicros {
+    /// Half drifts and the displacement check.
+    pub drift: f64,
+    /// Neighbour-list rebuilds, averaged over all steps.
+    pub rebuild: f64,
+    /// Pair forces.
+    pub pairs: f64,
+    /// Gather, walls, kick and books.
+    pub gather: f64,
 }
 
 /// Result of `gsa bench`.
@@ -92,8 +114,45 @@ pub struct BenchSummary {
     pub cases: Vec<BenchCase>,
     /// Grains of the 1x slice.
     pub base_particles: usize,
-    /// Settling of the 1x slice (wall s).
-    pub settle_wall_s: f64,
+    /// Settling of the 1x slice (wall s); None when it was read from `state_file`.
+    pub settle_wall_s: Option<f64>,
+}
+
+/// The settled, spun-up 1x slice as the state file keeps it: the bed, the walls' centre (m)
+/// and the DEM step (s).
+#[derive(Serialize, Deserialize)]
+struct Settled {
+    centre: V3,
+    dt: f64,
+    bed: Bed,
+}
+
+/// The 1x slice: read from `s.state_file` when it holds one, else settled and spun up (and
+/// written there). Returns it with the settling's wall time when it ran.
+fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<f64>)> {
+    let shown = |p: &PathBuf| p.display().to_string();
+    if let Some(path) = s.state_file.as_ref().filter(|p| p.exists()) {
+        let io = |source| Error::Io { path: shown(path), source };
+        let bad = |message: String| Error::Parse { path: shown(path), message };
+        let bytes = std::fs::read(path).map_err(io)?;
+        let st: Settled = postcard::from_bytes(&bytes).map_err(|e| bad(e.to_string()))?;
+        st.bed.check_consistent().map_err(bad)?;
+        return Ok((st, None));
+    }
+    let t0 = Instant::now();
+    let mut a = Absorber::new(cfg)?;
+    let settle_wall_s = t0.elapsed().as_secs_f64();
+    a.step(s.warmup_s.max(5e-6), &Input::default())?;
+    let st = Settled {
+        centre: a.track().at(0.0).c,
+        dt: a.dem_dt(),
+        bed: a.state().dem.clone(),
+    };
+    if let Some(path) = &s.state_file {
+        let bytes = postcard::to_stdvec(&st).expect("the bed serialises");
+        std::fs::write(path, bytes).map_err(|source| Error::Io { path: shown(path), source })?;
+    }
+    Ok((st, Some(settle_wall_s)))
 }
 
 /// Runs the benchmark. `progress` gets a line per finished case.
@@ -119,14 +178,8 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
     if let Some(k) = s.skin_fraction {
         cfg.solver.skin_fraction = k;
     }
-    let t0 = Instant::now();
-    let mut a = Absorber::new(&cfg)?;
-    let settle_wall_s = t0.elapsed().as_secs_f64();
-    a.step(s.warmup_s.max(5e-6), &Input::default())?;
-    let base = a.state().dem.clone();
+    let (Settled { centre, dt, bed: base }, settle_wall_s) = settled(s, &cfg)?;
     let slice = base.period_z().unwrap_or(0.02);
-    let centre = a.track().at(0.0).c;
-    let dt = a.dem_dt();
     let mut cases = Vec::new();
     for &k in &s.scales {
         let dem0 = replicate(&base, k, slice);
@@ -143,7 +196,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                 for _ in 0..10 {
                     dem.step(&env);
                 }
-                let r0 = dem.counters.rebuilds;
+                let c0 = dem.counters;
                 // Five timed segments: the machine is shared, so report the best one beside
                 // the mean of all.
                 let seg = steps.div_ceil(5);
@@ -159,6 +212,8 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                     wall += w;
                 }
                 let steps = seg * 5;
+                let (c1, per) = (dem.counters, 1e6 / steps as f64);
+                let (t0, t1) = (c0.timers, c1.timers);
                 BenchCase {
                     particles: n,
                     threads: th,
@@ -169,7 +224,14 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                     us_per_step: wall / steps as f64 * 1e6,
                     bytes_per_grain: dem.heap_bytes() as f64 / n as f64,
                     pairs_per_grain: dem.pairs() as f64 / n as f64,
-                    rebuilds: dem.counters.rebuilds - r0,
+                    rebuilds: c1.rebuilds - c0.rebuilds,
+                    contacts_per_grain: (c1.contacts - c0.contacts) as f64 / (steps * n as u64) as f64,
+                    stage_us: StageMicros {
+                        drift: (t1.drift_s - t0.drift_s) * per,
+                        rebuild: (t1.rebuild_s - t0.rebuild_s) * per,
+                        pairs: (t1.pair_s - t0.pair_s) * per,
+                        gather: (t1.gather_s - t0.gather_s) * per,
+                    },
                 }
             });
             progress(&case);

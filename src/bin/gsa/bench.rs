@@ -8,6 +8,7 @@ pub fn main(
     threads: Option<Vec<usize>>,
     particle_steps: Option<f64>,
     skin_fraction: Option<f64>,
+    state: Option<PathBuf>,
     json: bool,
 ) -> Result<()> {
     let mut s = jobs::bench::BenchSettings::default();
@@ -21,24 +22,32 @@ pub fn main(
         s.particle_steps = v;
     }
     s.skin_fraction = skin_fraction;
+    s.state_file = state;
     eprintln!(
         "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s"
     );
     let sum = jobs::bench::run(&s, &|c| {
         eprintln!(
-            "{:>9} grains {:>2} threads: {:>10.3e} particle-steps/s (best fifth {:.3e}) {:>9.1} us/step {:>6.0} B/grain",
+            "{:>9} grains {:>2} threads: {:>10.3e} particle-steps/s (best fifth {:.3e}) {:>9.1} us/step {:>6.0} B/grain \
+             | us/step: pairs {:.0}, gather {:.0}, drift {:.0}, rebuild {:.0} | {:.2} pairs, {:.2} contacts per grain",
             c.particles,
             c.threads,
             c.particle_steps_per_s,
             c.best_particle_steps_per_s,
             c.us_per_step,
-            c.bytes_per_grain
+            c.bytes_per_grain,
+            c.stage_us.pairs,
+            c.stage_us.gather,
+            c.stage_us.drift,
+            c.stage_us.rebuild,
+            c.pairs_per_grain,
+            c.contacts_per_grain,
         )
     })?;
     emit(json, &sum, |s| {
-        println!(
-            "base slice {} grains, settled in {:.1} s wall",
-            s.base_particles, s.settle_wall_s
-        )
+        match s.settle_wall_s {
+            Some(w) => println!("base slice {} grains, settled in {w:.1} s wall", s.base_particles),
+            None => println!("base slice {} grains, read settled from the state file", s.base_particles),
+        }
     })
 }

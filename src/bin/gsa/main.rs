@@ -198,6 +198,9 @@ enum Cmd {
         /// Neighbour-list skin over the largest grain diameter.
         #[arg(long)]
         skin_fraction: Option<f64>,
+        /// Settled, spun-up slice: read from this file when it exists, written otherwise.
+        #[arg(long)]
+        state: Option<PathBuf>,
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -413,7 +416,8 @@ fn main() -> Result<()> {
             threads,
             particle_steps,
             skin_fraction,
+            state,
             json,
-        } => bench::main(scales, threads, particle_steps, skin_fraction, json),
+        } => bench::main(scales, threads, particle_steps, skin_fraction, state, json),
     }
 }
