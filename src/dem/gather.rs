@@ -6,7 +6,7 @@
 use super::contact::ContactLaw;
 use super::neighbours::{BLOCK, NeighbourList};
 use super::walls::{self, CylinderWalls, WallForces, WallHistory};
-use super::{Dem, Grains, OwnSum, Slot, StepEnv, StepTotals, parallel, sum_totals};
+use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepEnv, StepTotals, parallel, sum_totals};
 use crate::V3;
 use rayon::prelude::*;
 
@@ -24,8 +24,8 @@ struct GatherCtx<'a, L> {
     env: &'a StepEnv,
     g_eff: V3,
     list: &'a NeighbourList,
-    slots: &'a [Slot],
-    active: &'a [u8],
+    slots: &'a [Vec<Slot>],
+    slot_of: &'a [u32],
     own: &'a [OwnSum],
     walls: Option<CylinderWalls>,
     law_w: &'a L,
@@ -49,10 +49,13 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
     fn pair_sum(&self, i: usize, ri: f64) -> OwnSum {
         let mut o = self.own[i];
         for &k in self.list.rev_of(i) {
-            if self.active[k as usize] == 0 {
+            let s = self.slot_of[k as usize];
+            if s == NO_SLOT {
                 continue;
             }
-            let s = &self.slots[k as usize];
+            // The block that owns pair k: the last whose first pair is at or before k.
+            let b = self.list.block_start.partition_point(|&x| x <= k) - 1;
+            let s = &self.slots[b][s as usize];
             o.f -= s.n * s.f_n + s.f_t;
             o.tq -= s.m_r + s.n.cross(&s.f_t) * ri;
             o.d_n -= s.n * s.f_n_damp;
@@ -120,7 +123,7 @@ impl<L: ContactLaw> Dem<L> {
             g_eff: env.gravity - env.frame_accel,
             list: &self.list,
             slots: &self.slots,
-            active: &self.active,
+            slot_of: &self.slot_of,
             own: &self.own,
             walls: self.walls,
             law_w: &self.law_gw,

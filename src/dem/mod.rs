@@ -94,7 +94,10 @@ impl Grains {
     }
 }
 
-/// The forces one pair wrote this step (zero `f_n`: not in contact).
+/// No slot: the pair is not in contact this step.
+const NO_SLOT: u32 = u32::MAX;
+
+/// The forces one pair in contact wrote this step.
 #[derive(Clone, Copy, Debug, Default)]
 struct Slot {
     n: V3,
@@ -369,8 +372,12 @@ pub struct Dem<L: ContactLaw> {
     /// 1 where the pair was in contact at the last step (its history is non-zero only there).
     active: Vec<u8>,
     wall_hist: Vec<walls::WallHistory>,
+    /// The forces of this step's contacts, in pair order, one list per block of grains.
     #[serde(skip)]
-    slots: Vec<Slot>,
+    slots: Vec<Vec<Slot>>,
+    /// Slot of each listed pair this step, or `NO_SLOT`.
+    #[serde(skip)]
+    slot_of: Vec<u32>,
     #[serde(skip)]
     own: Vec<OwnSum>,
     /// Solver counters.
@@ -401,6 +408,7 @@ impl<L: ContactLaw> Dem<L> {
             active: Vec::new(),
             wall_hist: vec![walls::WallHistory::default(); n],
             slots: Vec::new(),
+            slot_of: Vec::new(),
             own: Vec::new(),
             counters: Counters::default(),
         };
@@ -486,22 +494,29 @@ impl<L: ContactLaw> Dem<L> {
         Ok(())
     }
 
-    /// Heap memory held by grains, lists, histories and slots (bytes).
+    /// Heap memory held by grains, lists, histories, contact flags, slots and the per-grain
+    /// sums of the pair stage (bytes).
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         let g = &self.grains;
         let v3 = size_of::<V3>();
-        (g.pos.capacity() + g.vel.capacity() + g.omega.capacity()) * v3
-            + (g.radius.capacity() + g.mass.capacity() + g.inertia.capacity()) * 8
-            + (self.list.start.capacity()
-                + self.list.nbr.capacity()
-                + self.list.rev_start.capacity()
-                + self.list.rev_pair.capacity())
+        let l = &self.list;
+        (g.pos.capacity() + g.vel.capacity() + g.omega.capacity() + l.ref_pos.capacity()) * v3
+            + (g.radius.capacity()
+                + g.mass.capacity()
+                + g.inertia.capacity()
+                + g.inv_mass.capacity()
+                + g.inv_inertia.capacity())
+                * 8
+            + (l.start.capacity() + l.nbr.capacity() + l.rev_start.capacity() + l.rev_pair.capacity())
                 * 4
-            + self.list.ref_pos.capacity() * v3
             + self.pair_hist.capacity() * size_of::<ContactHistory>()
+            + self.active.capacity()
+            + self.slot_of.capacity() * 4
             + self.wall_hist.capacity() * size_of::<walls::WallHistory>()
-            + self.slots.capacity() * size_of::<Slot>()
+            + self.slots.iter().map(|s| s.capacity() * size_of::<Slot>()).sum::<usize>()
+            + l.block_start.capacity() * 4
+            + self.own.capacity() * size_of::<OwnSum>()
     }
     /// Neighbour-list pairs (each once).
     pub fn pairs(&self) -> usize {
@@ -570,8 +585,8 @@ impl<L: ContactLaw> Dem<L> {
         }
         self.pair_hist = hist;
         self.active = active;
-        // Slots are read only where `active` says this step wrote them: no need to clear.
-        self.slots.resize(list.nbr.len(), Slot::default());
+        // Written by every pair stage before the gather reads it.
+        self.slot_of = vec![NO_SLOT; list.nbr.len()];
         self.list = list;
         self.counters.rebuilds += 1;
     }
@@ -584,7 +599,7 @@ impl<L: ContactLaw> Dem<L> {
         let moved = self.drift(half, env.wall.centre);
         let t1 = Instant::now();
         // Stage 2: rebuild when a pair may have closed the skin.
-        if moved > 0.25 * self.skin * self.skin || self.slots.len() != self.list.nbr.len() {
+        if moved > 0.25 * self.skin * self.skin || self.slot_of.len() != self.list.nbr.len() {
             self.rebuild(env.wall.centre);
         }
         let t2 = Instant::now();

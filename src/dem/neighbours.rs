@@ -25,6 +25,11 @@ pub struct NeighbourList {
     pub rev_pair: Vec<u32>,
     /// Grain positions at build time (m), for the displacement check.
     pub ref_pos: Vec<V3>,
+    /// First pair of each block of `BLOCK` grains, and the pair count last: the pairs of block b
+    /// are `block_start[b]..block_start[b + 1]`. Not saved: a restored solver rebuilds its
+    /// list before its first pair stage.
+    #[serde(skip)]
+    pub block_start: Vec<u32>,
     /// Reference frame origin at build time (m): displacements are measured relative to it,
     /// because a uniform translation of all grains changes no pair distance.
     pub ref_origin: V3,
@@ -79,7 +84,9 @@ impl NeighbourList {
             .collect();
         let (start, nbr) = concat(blocks, n);
         let (rev_start, rev_pair) = transpose(&nbr, n);
+        let block_start = (0..n.div_ceil(BLOCK)).map(|b| start[b * BLOCK]).chain([start[n]]).collect();
         NeighbourList {
+            block_start,
             start,
             nbr,
             rev_start,

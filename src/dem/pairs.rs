@@ -1,24 +1,26 @@
 //! Stage 3 of a DEM step: the grain-grain pair forces. Each block of grains owns the pairs
-//! listed from its grains (j > i), so blocks run in parallel without sharing a write: a pair's
-//! forces go to its slot, grain i's side is summed here in pair order ([`OwnSum`]), and the
-//! gather stage adds the partner's side from the slots. Forces in N, torques in N m.
+//! listed from its grains (j > i), so blocks run in parallel without sharing a write: a pair in
+//! contact writes its forces to a slot, grain i's side is summed here in pair order
+//! ([`OwnSum`]), and the gather stage adds the partner's side from the slots. Only pairs in
+//! contact (a sixth of the listed ones in a settled bed) get a slot, in their block's own slot
+//! list, in pair order: nothing depends on the thread count. Forces in N, torques in N m.
 
 use super::contact::{ContactForce, ContactHistory, ContactLaw};
 use super::narrow::{self, Contact};
 use super::neighbours::{BLOCK, NeighbourList};
-use super::{Dem, Grains, OwnSum, Slot, StepTotals, min_image, parallel, sum_totals};
+use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
 use rayon::prelude::*;
 
-/// One block's share of the pair arrays: spring histories, slots and their in-contact flags.
-type BlockPairs<'a> = (&'a mut [ContactHistory], (&'a mut [Slot], &'a mut [u8]));
+/// One block's share of the pair arrays: spring histories, slot indices and in-contact flags.
+type BlockPairs<'a> = (&'a mut [ContactHistory], (&'a mut [u32], &'a mut [u8]));
 
 /// Splits the pair arrays into the k-ranges owned by each block of `n` grains.
 fn split_by_block<'a>(
     list: &NeighbourList,
     n: usize,
     mut hist: &'a mut [ContactHistory],
-    mut slots: &'a mut [Slot],
+    mut slot_of: &'a mut [u32],
     mut active: &'a mut [u8],
 ) -> Vec<BlockPairs<'a>> {
     let nb = n.div_ceil(BLOCK);
@@ -26,11 +28,11 @@ fn split_by_block<'a>(
     for b in 0..nb {
         let len = (list.start[((b + 1) * BLOCK).min(n)] - list.start[b * BLOCK]) as usize;
         let (h, h2) = hist.split_at_mut(len);
-        let (s, s2) = slots.split_at_mut(len);
+        let (s, s2) = slot_of.split_at_mut(len);
         let (a, a2) = active.split_at_mut(len);
         out.push((h, (s, a)));
         hist = h2;
-        slots = s2;
+        slot_of = s2;
         active = a2;
     }
     out
@@ -67,7 +69,7 @@ impl<L: ContactLaw> PairCtx<'_, L> {
         narrow::sphere_sphere(d, d2, bi.radius, g.radius[j], bi.mass, g.mass[j])
     }
 
-    /// The law on a touching pair: its forces into `slot`, grain i's side into `own`, the
+    /// The law on a touching pair: its forces into a new slot, grain i's side into `own`, the
     /// spring and the cap losses into the books.
     #[inline(always)]
     fn force(
@@ -76,7 +78,7 @@ impl<L: ContactLaw> PairCtx<'_, L> {
         j: usize,
         c: &Contact,
         hist: &mut ContactHistory,
-        slot: &mut Slot,
+        slots: &mut Vec<Slot>,
         own: &mut OwnSum,
         t: &mut StepTotals,
     ) {
@@ -84,7 +86,7 @@ impl<L: ContactLaw> PairCtx<'_, L> {
         let input = c.between_bodies(bi.vel, g.vel[j], bi.omega, g.omega[j], self.dt);
         let f: ContactForce = self.law.force(&input, hist);
         let nrm = c.normal;
-        *slot = Slot {
+        slots.push(Slot {
             n: nrm,
             f_n: f.f_n,
             f_t: f.f_t,
@@ -92,7 +94,7 @@ impl<L: ContactLaw> PairCtx<'_, L> {
             m_r_damp: f.m_r_damp,
             f_n_damp: f.f_n_damp,
             f_t_damp: f.f_t_damp,
-        };
+        });
         t.grain_grain.spring.add(&f.spring);
         t.grain_grain.loss.add(&f.loss);
         t.gg_contacts += 1;
@@ -107,7 +109,7 @@ impl<L: ContactLaw> PairCtx<'_, L> {
 
 impl<L: ContactLaw> Dem<L> {
     /// Pair forces of every listed pair over a step of `dt` (s); grain i's own side into
-    /// `self.own`, both sides into the slots.
+    /// `self.own`, both sides of each contact into its slot (`self.slot_of[k]` names it).
     pub(super) fn pair_stage(&mut self, dt: f64) -> StepTotals {
         let n = self.grains.len();
         let list = &self.list;
@@ -115,7 +117,7 @@ impl<L: ContactLaw> Dem<L> {
             list,
             n,
             &mut self.pair_hist,
-            &mut self.slots,
+            &mut self.slot_of,
             &mut self.active,
         );
         let ctx = PairCtx {
@@ -126,10 +128,12 @@ impl<L: ContactLaw> Dem<L> {
         };
         self.own.resize(n, OwnSum::default());
         let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
-        let body = |(b, ((hist, (slots, act)), own)): (usize, (BlockPairs, &mut [OwnSum]))| {
+        self.slots.resize_with(n.div_ceil(BLOCK), Vec::new);
+        let body = |(b, ((hist, (slot_of, act)), (own, slots))): (usize, (BlockPairs, (&mut [OwnSum], &mut Vec<Slot>)))| {
             let g = ctx.grains;
             let mut t = StepTotals::default();
             let k0 = list.start[b * BLOCK] as usize;
+            slots.clear();
             for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                 let bi = Body {
                     pos: g.pos[i],
@@ -146,13 +150,15 @@ impl<L: ContactLaw> Dem<L> {
                 let pairs = list.nbr[r]
                     .iter()
                     .zip(&mut hist[a..z])
-                    .zip(slots[a..z].iter_mut().zip(&mut act[a..z]));
+                    .zip(slot_of[a..z].iter_mut().zip(&mut act[a..z]));
                 for ((&j, h), (s, a)) in pairs {
                     let j = j as usize;
+                    *s = NO_SLOT;
                     match ctx.contact(&bi, j) {
                         Some(c) => {
                             *a = 1;
-                            ctx.force(&bi, j, &c, h, s, &mut o, &mut t);
+                            *s = slots.len() as u32;
+                            ctx.force(&bi, j, &c, h, slots, &mut o, &mut t);
                         }
                         // Apart: the spring history ends with the contact.
                         None if *a != 0 => {
@@ -166,15 +172,16 @@ impl<L: ContactLaw> Dem<L> {
             }
             t
         };
+        let slots = &mut self.slots;
         let parts: Vec<StepTotals> = if parallel(n) {
             blocks
                 .into_par_iter()
-                .zip(owns.into_par_iter())
+                .zip(owns.into_par_iter().zip(slots.par_iter_mut()))
                 .enumerate()
                 .map(body)
                 .collect()
         } else {
-            blocks.into_iter().zip(owns).enumerate().map(body).collect()
+            blocks.into_iter().zip(owns.into_iter().zip(slots.iter_mut())).enumerate().map(body).collect()
         };
         sum_totals(&parts)
     }
