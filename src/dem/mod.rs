@@ -368,16 +368,19 @@ pub struct Dem<L: ContactLaw> {
     period_z: Option<f64>,
     skin: f64,
     list: NeighbourList,
-    pair_hist: Vec<ContactHistory>,
-    /// 1 where the pair was in contact at the last step (its history is non-zero only there).
-    active: Vec<u8>,
+    /// Spring histories of the pairs in contact at the last step, one list per block of grains
+    /// in pair order: only a sixth of the listed pairs touch, and only they have a history.
+    hist: Vec<Vec<ContactHistory>>,
+    /// Index of each listed pair in its block's lists (`hist`, `slots`), or `NO_SLOT` where it
+    /// was not in contact at the last step.
+    slot_of: Vec<u32>,
     wall_hist: Vec<walls::WallHistory>,
     /// The forces of this step's contacts, in pair order, one list per block of grains.
     #[serde(skip)]
     slots: Vec<Vec<Slot>>,
-    /// Slot of each listed pair this step, or `NO_SLOT`.
+    /// The histories this step's pair stage writes (swapped with `hist` after it).
     #[serde(skip)]
-    slot_of: Vec<u32>,
+    hist_next: Vec<Vec<ContactHistory>>,
     #[serde(skip)]
     own: Vec<OwnSum>,
     /// Solver counters.
@@ -404,11 +407,11 @@ impl<L: ContactLaw> Dem<L> {
             period_z,
             skin,
             list: NeighbourList::default(),
-            pair_hist: Vec::new(),
-            active: Vec::new(),
+            hist: Vec::new(),
+            slot_of: Vec::new(),
             wall_hist: vec![walls::WallHistory::default(); n],
             slots: Vec::new(),
-            slot_of: Vec::new(),
+            hist_next: Vec::new(),
             own: Vec::new(),
             counters: Counters::default(),
         };
@@ -484,17 +487,27 @@ impl<L: ContactLaw> Dem<L> {
         if l.rev_pair.iter().any(|&p| p as usize >= m) {
             return Err("the neighbour list's transpose names a pair it lacks".into());
         }
-        if self.pair_hist.len() != m || self.active.len() != m {
+        let nb = n.div_ceil(BLOCK);
+        if self.slot_of.len() != m || self.hist.len() != nb {
             return Err(format!(
-                "{} pair histories and {} contact flags for {m} pairs",
-                self.pair_hist.len(),
-                self.active.len()
+                "{} contact indices for {m} pairs and {} history lists for {nb} blocks",
+                self.slot_of.len(),
+                self.hist.len()
             ));
+        }
+        // The pairs of block b are those of its grains; each index must name one of its
+        // histories.
+        for b in 0..nb {
+            let k = l.start[b * BLOCK] as usize..l.start[((b + 1) * BLOCK).min(n)] as usize;
+            let len = self.hist[b].len();
+            if self.slot_of[k].iter().any(|&s| s != NO_SLOT && s as usize >= len) {
+                return Err(format!("a contact of block {b} names a history it lacks"));
+            }
         }
         Ok(())
     }
 
-    /// Heap memory held by grains, lists, histories, contact flags, slots and the per-grain
+    /// Heap memory held by grains, lists, contact histories and indices, slots and the per-grain
     /// sums of the pair stage (bytes).
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
@@ -510,8 +523,8 @@ impl<L: ContactLaw> Dem<L> {
                 * 8
             + (l.start.capacity() + l.nbr.capacity() + l.rev_start.capacity() + l.rev_pair.capacity())
                 * 4
-            + self.pair_hist.capacity() * size_of::<ContactHistory>()
-            + self.active.capacity()
+            + self.hist.iter().chain(&self.hist_next).map(|h| h.capacity()).sum::<usize>()
+                * size_of::<ContactHistory>()
             + self.slot_of.capacity() * 4
             + self.wall_hist.capacity() * size_of::<walls::WallHistory>()
             + self.slots.iter().map(|s| s.capacity() * size_of::<Slot>()).sum::<usize>()
@@ -559,8 +572,7 @@ impl<L: ContactLaw> Dem<L> {
             }
         }
         let old = std::mem::take(&mut self.list);
-        let old_hist = std::mem::take(&mut self.pair_hist);
-        let old_active = std::mem::take(&mut self.active);
+        let old_slot_of = std::mem::take(&mut self.slot_of);
         let mut list = NeighbourList::build(
             &self.grains.pos,
             &self.grains.radius,
@@ -569,24 +581,21 @@ impl<L: ContactLaw> Dem<L> {
             origin,
         );
         list.builds = old.builds + 1;
-        // Carry the spring history of the pairs in contact over to their new slots: a pair in
-        // contact is within the skin, so it is in the new list too.
-        let mut hist = vec![ContactHistory::default(); list.nbr.len()];
-        let mut active = vec![0u8; list.nbr.len()];
+        // Carry each contact's index over to the pair's new place in the list: a pair in
+        // contact is within the skin, so it is in the new list too, and its owner (the grain
+        // with the lower index) and so its block and history list are the same.
+        let mut slot_of = vec![NO_SLOT; list.nbr.len()];
         for i in 0..old.start.len().saturating_sub(1) {
             for ko in old.pairs_of(i) {
-                if old_active[ko] != 0
+                if old_slot_of[ko] != NO_SLOT
                     && let Some(k) = list.find(i, old.nbr[ko])
                 {
-                    hist[k] = old_hist[ko];
-                    active[k] = 1;
+                    slot_of[k] = old_slot_of[ko];
                 }
             }
         }
-        self.pair_hist = hist;
-        self.active = active;
-        // Written by every pair stage before the gather reads it.
-        self.slot_of = vec![NO_SLOT; list.nbr.len()];
+        self.slot_of = slot_of;
+        self.hist.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
         self.list = list;
         self.counters.rebuilds += 1;
     }
@@ -599,7 +608,7 @@ impl<L: ContactLaw> Dem<L> {
         let moved = self.drift(half, env.wall.centre);
         let t1 = Instant::now();
         // Stage 2: rebuild when a pair may have closed the skin.
-        if moved > 0.25 * self.skin * self.skin || self.slot_of.len() != self.list.nbr.len() {
+        if moved > 0.25 * self.skin * self.skin || self.list.block_start.is_empty() {
             self.rebuild(env.wall.centre);
         }
         let t2 = Instant::now();

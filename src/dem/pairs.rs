@@ -12,28 +12,22 @@ use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepTotals, min_image, parallel,
 use crate::V3;
 use rayon::prelude::*;
 
-/// One block's share of the pair arrays: spring histories, slot indices and in-contact flags.
-type BlockPairs<'a> = (&'a mut [ContactHistory], (&'a mut [u32], &'a mut [u8]));
+/// One block's share of the pair arrays: the slot indices of its listed pairs, the histories
+/// of its contacts at the last step and the lists this step fills (histories, slots).
+type BlockPairs<'a> = (
+    &'a mut [u32],
+    (&'a [ContactHistory], (&'a mut Vec<ContactHistory>, &'a mut Vec<Slot>)),
+);
 
-/// Splits the pair arrays into the k-ranges owned by each block of `n` grains.
-fn split_by_block<'a>(
-    list: &NeighbourList,
-    n: usize,
-    mut hist: &'a mut [ContactHistory],
-    mut slot_of: &'a mut [u32],
-    mut active: &'a mut [u8],
-) -> Vec<BlockPairs<'a>> {
+/// Splits the slot indices into the k-ranges owned by each block of `n` grains.
+fn split_by_block<'a>(list: &NeighbourList, n: usize, mut slot_of: &'a mut [u32]) -> Vec<&'a mut [u32]> {
     let nb = n.div_ceil(BLOCK);
     let mut out = Vec::with_capacity(nb);
     for b in 0..nb {
-        let len = (list.start[((b + 1) * BLOCK).min(n)] - list.start[b * BLOCK]) as usize;
-        let (h, h2) = hist.split_at_mut(len);
+        let len = (list.block_start[b + 1] - list.block_start[b]) as usize;
         let (s, s2) = slot_of.split_at_mut(len);
-        let (a, a2) = active.split_at_mut(len);
-        out.push((h, (s, a)));
-        hist = h2;
+        out.push(s);
         slot_of = s2;
-        active = a2;
     }
     out
 }
@@ -112,14 +106,14 @@ impl<L: ContactLaw> Dem<L> {
     /// `self.own`, both sides of each contact into its slot (`self.slot_of[k]` names it).
     pub(super) fn pair_stage(&mut self, dt: f64) -> StepTotals {
         let n = self.grains.len();
+        let nb = n.div_ceil(BLOCK);
         let list = &self.list;
-        let blocks = split_by_block(
-            list,
-            n,
-            &mut self.pair_hist,
-            &mut self.slot_of,
-            &mut self.active,
-        );
+        self.slots.resize_with(nb, Vec::new);
+        self.hist_next.resize_with(nb, Vec::new);
+        let blocks: Vec<BlockPairs> = split_by_block(list, n, &mut self.slot_of)
+            .into_iter()
+            .zip(self.hist.iter().map(|h| h.as_slice()).zip(self.hist_next.iter_mut().zip(self.slots.iter_mut())))
+            .collect();
         let ctx = PairCtx {
             grains: &self.grains,
             law: &self.law_gg,
@@ -128,11 +122,11 @@ impl<L: ContactLaw> Dem<L> {
         };
         self.own.resize(n, OwnSum::default());
         let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
-        self.slots.resize_with(n.div_ceil(BLOCK), Vec::new);
-        let body = |(b, ((hist, (slot_of, act)), (own, slots))): (usize, (BlockPairs, (&mut [OwnSum], &mut Vec<Slot>)))| {
+        let body = |(b, ((slot_of, (last, (hist, slots))), own)): (usize, (BlockPairs, &mut [OwnSum]))| {
             let g = ctx.grains;
             let mut t = StepTotals::default();
-            let k0 = list.start[b * BLOCK] as usize;
+            let k0 = list.block_start[b] as usize;
+            hist.clear();
             slots.clear();
             for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                 let bi = Body {
@@ -147,42 +141,40 @@ impl<L: ContactLaw> Dem<L> {
                 // check per pair but the partner's own.
                 let r = list.pairs_of(i);
                 let (a, z) = (r.start - k0, r.end - k0);
-                let pairs = list.nbr[r]
-                    .iter()
-                    .zip(&mut hist[a..z])
-                    .zip(slot_of[a..z].iter_mut().zip(&mut act[a..z]));
-                for ((&j, h), (s, a)) in pairs {
+                for (&j, s) in list.nbr[r].iter().zip(&mut slot_of[a..z]) {
                     let j = j as usize;
-                    *s = NO_SLOT;
                     match ctx.contact(&bi, j) {
                         Some(c) => {
-                            *a = 1;
-                            *s = slots.len() as u32;
-                            ctx.force(&bi, j, &c, h, slots, &mut o, &mut t);
+                            // A contact goes on from its history of the last step, or starts
+                            // from none.
+                            let mut h = match *s {
+                                NO_SLOT => ContactHistory::default(),
+                                k => last[k as usize],
+                            };
+                            ctx.force(&bi, j, &c, &mut h, slots, &mut o, &mut t);
+                            *s = hist.len() as u32;
+                            hist.push(h);
                         }
                         // Apart: the spring history ends with the contact.
-                        None if *a != 0 => {
-                            *h = ContactHistory::default();
-                            *a = 0;
-                        }
-                        None => {}
+                        None => *s = NO_SLOT,
                     }
                 }
                 own[i - b * BLOCK] = o;
             }
             t
         };
-        let slots = &mut self.slots;
         let parts: Vec<StepTotals> = if parallel(n) {
             blocks
                 .into_par_iter()
-                .zip(owns.into_par_iter().zip(slots.par_iter_mut()))
+                .zip(owns.into_par_iter())
                 .enumerate()
                 .map(body)
                 .collect()
         } else {
-            blocks.into_iter().zip(owns.into_iter().zip(slots.iter_mut())).enumerate().map(body).collect()
+            blocks.into_iter().zip(owns).enumerate().map(body).collect()
         };
+        // This step's histories are the next step's last ones.
+        std::mem::swap(&mut self.hist, &mut self.hist_next);
         sum_totals(&parts)
     }
 }
