@@ -3,7 +3,8 @@
 //! One step is a script of named stages (position Verlet, "drift-kick-drift"):
 //! 1. [`Dem::drift`]: half drift of positions, displacement check;
 //! 2. neighbour list rebuild when a grain moved more than half the skin;
-//! 3. pair stage: every listed pair once, forces into the pair's own slot;
+//! 3. pair stage: every listed pair once; a pair in contact writes its forces to a slot and its
+//!    spring history to the lists of the block of grains that owns it;
 //! 4. gather stage: each grain sums its slots in a fixed order, adds wall contacts and gravity,
 //!    kicks its velocity and drifts the second half.
 //!
