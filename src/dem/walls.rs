@@ -155,15 +155,13 @@ pub fn wall_contacts<L: ContactLaw>(
     ends: bool,
     hist: &mut WallHistory,
 ) -> Option<WallForces> {
-    let rel = p - wall.centre;
-    let reach = cyl.radius - r;
-    let inside = reach > 0.0 && rel.x * rel.x + rel.y * rel.y <= reach * reach;
-    if inside && hist.touching == 0 && !(ends && (p.z < r || p.z + r > cyl.length)) {
+    let on_cylinder = narrow::sphere_in_cylinder(p - wall.centre, r, m, cyl.radius);
+    if on_cylinder.is_none() && hist.touching == 0 && !(ends && (p.z < r || p.z + r > cyl.length)) {
         return None;
     }
     let mut out = WallForces::default();
     let g = GrainAt { v, w, dt };
-    match narrow::sphere_in_cylinder(rel, r, m, cyl.radius) {
+    match on_cylinder {
         Some((c, q)) => {
             let q = V3::new(wall.centre.x + q.x, wall.centre.y + q.y, p.z);
             hist.touching |= 1;
