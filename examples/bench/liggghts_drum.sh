@@ -4,12 +4,18 @@
 # k_t 2/7 k_n, mu 0.7, density 2645 kg/m^3, dt 5e-6 s, spinning at 20 rad/s.
 # Differences kept small but stated: LIGGGHTS gets equal 1.2 mm grains on a cubic lattice and
 # a per-mass damping constant (hooke/stiffness), gsa 1.0-1.4 mm grains and restitution 0.75.
-# Both settle first, spin up, then time STEPS steps. Prints particle-steps per second.
-# Usage: examples/bench/liggghts_drum.sh [STEPS]   (installs liggghts with apt-get if missing)
+# Both settle first, spin up, then time STEPS steps. LIGGGHTS runs on 1 and on 2 MPI ranks
+# (the slice cut in two along x), gsa on 1 and 2 threads, all in this one run; prints
+# particle-steps per second of each and the ratios gsa / LIGGGHTS.
+# Usage: examples/bench/liggghts_drum.sh [STEPS] [GSA_STATE_FILE]
+#   (installs liggghts and mpirun with apt-get if missing; GSA_STATE_FILE is `gsa bench
+#   --state`'s file: read when it exists, so gsa skips its settling, written otherwise)
 set -euo pipefail
 STEPS=${1:-4000}
+STATE=${2:-}
 here=$(cd "$(dirname "$0")/../.." && pwd)
-command -v liggghts >/dev/null || { apt-get update -qq && apt-get install -y -qq liggghts; }
+command -v liggghts >/dev/null && command -v mpirun >/dev/null ||
+    { apt-get update -qq && apt-get install -y -qq liggghts openmpi-bin; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
@@ -34,6 +40,7 @@ PY
 # 1.0-1.4 mm mix; cubic lattice of 1.42 mm spacing in the lower part gives a similar count.
 cat > in.drum <<LIG
 atom_style granular
+processors \${px} 1 1
 atom_modify map array
 boundary f f p
 newton off
@@ -67,15 +74,23 @@ fix spin all move/mesh mesh cad rotate origin 0. 0. 0. axis 0. 0. 1. period 0.31
 run 4000
 run ${STEPS}
 LIG
-liggghts -in in.drum > log.txt
-loop=$(grep "Loop time" log.txt | tail -1)
-lt=$(echo "$loop" | awk '{print $4}')
-atoms=$(echo "$loop" | sed -E 's/.* with ([0-9]+) atoms.*/\1/')
-lig=$(python3 -c "print(f'{$atoms * $STEPS / $lt:.3e}')")
+# One process, then two ranks (the slice cut at x = 0: the bed lies across it).
+lig=()
+for np in 1 2; do
+    mpirun --allow-run-as-root --oversubscribe -np $np liggghts -var px $np -in in.drum > log$np.txt
+    loop=$(grep "Loop time" log$np.txt | tail -1)
+    lt=$(echo "$loop" | awk '{print $4}')
+    atoms=$(echo "$loop" | sed -E 's/.* with ([0-9]+) atoms.*/\1/')
+    lig+=("$(python3 -c "print(f'{$atoms * $STEPS / $lt:.4e}')")")
+done
 cd "$here"
-gsa=$(cargo run --release --quiet -- bench --scales 1 --threads 1,2 --json 2>/dev/null | python3 -c "
+state_arg=()
+[ -n "$STATE" ] && state_arg=(--state "$STATE")
+gsa=($(cargo run --release --quiet -- bench --scales 1 --threads 1,2 --json "${state_arg[@]}" 2>/dev/null |
+    python3 -c "
 import json, sys
 s = json.load(sys.stdin)
-print(' '.join(f\"{c['threads']}thr={c['particle_steps_per_s']:.3e}\" for c in s['cases']), s['base_particles'])")
-echo "LIGGGHTS 3.8 (1 process): $atoms grains, $lig particle-steps/s"
-echo "gsa (threads=particle-steps/s, grains): $gsa"
+print(s['base_particles'], *(f\"{c['particle_steps_per_s']:.4e}\" for c in s['cases']))"))
+echo "LIGGGHTS 3.8: $atoms grains; 1 rank ${lig[0]}, 2 ranks ${lig[1]} particle-steps/s (speed-up $(python3 -c "print(f'{${lig[1]}/${lig[0]}:.2f}')"))"
+echo "gsa: ${gsa[0]} grains; 1 thread ${gsa[1]}, 2 threads ${gsa[2]} particle-steps/s (speed-up $(python3 -c "print(f'{${gsa[2]}/${gsa[1]}:.2f}')"))"
+python3 -c "print(f'gsa / LIGGGHTS: 1 thread / 1 rank {${gsa[1]}/${lig[0]}:.2f}, 2 threads / 2 ranks {${gsa[2]}/${lig[1]}:.2f}')"

@@ -2,7 +2,7 @@
 //! the grains, on 1 and 2 threads. Prints figures; asserts nothing.
 
 use crate::V3;
-use crate::absorber::{Absorber, Bed, Input};
+use crate::absorber::{Absorber, Bed, Input, SettleReport};
 use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::{Dem, Grains, StepEnv};
 use crate::error::{ConfigError, Error, Result};
@@ -116,6 +116,9 @@ pub struct BenchSummary {
     pub base_particles: usize,
     /// Settling of the 1x slice (wall s); None when it was read from `state_file`.
     pub settle_wall_s: Option<f64>,
+    /// How the 1x slice settled (steps, simulated time, the speeds when it stopped, whether
+    /// the RMS speed criterion was met); None when it was read from `state_file`.
+    pub settle: Option<SettleReport>,
 }
 
 /// The settled, spun-up 1x slice as the state file keeps it: the bed, the walls' centre (m)
@@ -129,7 +132,7 @@ struct Settled {
 
 /// The 1x slice: read from `s.state_file` when it holds one, else settled and spun up (and
 /// written there). Returns it with the settling's wall time when it ran.
-fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<f64>)> {
+fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<(f64, SettleReport)>)> {
     let shown = |p: &PathBuf| p.display().to_string();
     if let Some(path) = s.state_file.as_ref().filter(|p| p.exists()) {
         let io = |source| Error::Io { path: shown(path), source };
@@ -152,7 +155,7 @@ fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<f
         let bytes = postcard::to_stdvec(&st).expect("the bed serialises");
         std::fs::write(path, bytes).map_err(|source| Error::Io { path: shown(path), source })?;
     }
-    Ok((st, Some(settle_wall_s)))
+    Ok((st, Some((settle_wall_s, a.settle_report()))))
 }
 
 /// Runs the benchmark. `progress` gets a line per finished case.
@@ -178,7 +181,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
     if let Some(k) = s.skin_fraction {
         cfg.solver.skin_fraction = k;
     }
-    let (Settled { centre, dt, bed: base }, settle_wall_s) = settled(s, &cfg)?;
+    let (Settled { centre, dt, bed: base }, settle) = settled(s, &cfg)?;
     let slice = base.period_z().unwrap_or(0.02);
     let mut cases = Vec::new();
     for &k in &s.scales {
@@ -241,7 +244,8 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
     Ok(BenchSummary {
         cases,
         base_particles: base.grains.len(),
-        settle_wall_s,
+        settle_wall_s: settle.map(|s| s.0),
+        settle: settle.map(|s| s.1),
     })
 }
 

@@ -45,9 +45,17 @@ pub fn main(
         )
     })?;
     emit(json, &sum, |s| {
-        match s.settle_wall_s {
-            Some(w) => println!("base slice {} grains, settled in {w:.1} s wall", s.base_particles),
-            None => println!("base slice {} grains, read settled from the state file", s.base_particles),
+        match (s.settle_wall_s, s.settle) {
+            (Some(w), Some(r)) => println!(
+                "base slice {} grains, settled in {w:.1} s wall: {} steps ({:.4} s simulated), RMS speed {:.2e} m/s, largest {:.2e} m/s, {}",
+                s.base_particles,
+                r.steps,
+                r.time_s,
+                r.rms_speed_m_s,
+                r.max_speed_m_s,
+                if r.settled { "criterion met" } else { "stopped at the longest settling" }
+            ),
+            _ => println!("base slice {} grains, read settled from the state file", s.base_particles),
         }
     })
 }
