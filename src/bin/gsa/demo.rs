@@ -85,9 +85,20 @@ pub fn main(duration: f64, out: &Path, json: bool) -> Result<()> {
             ("7 g sand", &s.sand),
             ("7 g sand, SDOF", &s.sand_sdof),
         ] {
+            // The lab's figure first: from the release over 1, 2, 3 cycles, as the README and
+            // the studies quote it; then the successive windows from the first peak.
+            let from_release = d
+                .first_cycles
+                .release_side
+                .map(|z| z.map_or("-".to_string(), |z| format!("{z:.3}")))
+                .join(" / ");
             println!(
-                "{name:>16}: mass ratio {:.4}, zeta (1 cycle) {}, zeta (3 cycles) {}",
+                "{name:>16}: mass ratio {:.4}, zeta from the release over 1 / 2 / 3 cycles {from_release}",
                 d.mass_ratio,
+            );
+            println!(
+                "{:>16}  successive windows from the first peak: 1 cycle {}, 3 cycles {}",
+                "",
                 fmt_zeta(&d.zeta_log_decrement.cycles_1),
                 fmt_zeta(&d.zeta_log_decrement.cycles_3)
             );
