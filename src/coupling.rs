@@ -34,11 +34,23 @@ pub struct Sample {
 /// return false from it to stop.
 pub fn run(
     structure: &mut Structure,
-    mut absorber: Option<&mut Absorber>,
+    absorber: Option<&mut Absorber>,
     ground: &dyn Fn(f64) -> f64,
     dt: f64,
     duration: f64,
     mut observe: impl FnMut(&Sample, &Structure) -> bool,
+) -> SimResult<()> {
+    run_seen(structure, absorber, ground, dt, duration, |s, st, _| observe(s, st))
+}
+
+/// As [`run`], with the absorber shown to `observe` after each step too (for pictures).
+pub fn run_seen(
+    structure: &mut Structure,
+    mut absorber: Option<&mut Absorber>,
+    ground: &dyn Fn(f64) -> f64,
+    dt: f64,
+    duration: f64,
+    mut observe: impl FnMut(&Sample, &Structure, Option<&Absorber>) -> bool,
 ) -> SimResult<()> {
     let steps = (duration / dt).round() as u64;
     let (mut f, mut m_z) = (0.0, 0.0);
@@ -59,7 +71,7 @@ pub fn run(
         ground_acceleration_m_s2: ground(t),
         absorber: Output::default(),
     };
-    if !observe(&first, structure) {
+    if !observe(&first, structure, absorber.as_deref()) {
         return Ok(());
     }
     let t0 = t;
@@ -91,7 +103,7 @@ pub fn run(
             ground_acceleration_m_s2: ag1,
             absorber: out,
         };
-        if !observe(&s, structure) {
+        if !observe(&s, structure, absorber.as_deref()) {
             break;
         }
     }

@@ -141,3 +141,58 @@ fn drum_rolldown_and_run_write_their_series_and_summaries() {
         check_json(&out.join("summary.json"), &["/particles", key]);
     }
 }
+
+/// `gsa decay --snapshots EVERY --out DIR` on the small charge: DIR/snapshots.pvd lists a
+/// grains file and a walls file at every EVERY seconds, and each grains file holds every grain.
+/// Returns the run folder and the grain count.
+fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
+    let d = out_dir(name);
+    let cfg = d.join("decay.toml");
+    std::fs::write(
+        &cfg,
+        "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\nlength_m = 0.012\nmass_kg = 0.02\n\
+         [absorber.charge]\ngrain_count = 60\ndiameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n\
+         [absorber.track]\nkind = \"circular\"\nradius_m = 0.45\n\
+         [structure]\nkind = \"sdof\"\nmass_kg = 5.0\nstiffness_n_m = 70.0\ndamping_ratio = 0.01\n\
+         [decay]\nduration_s = 0.3\ninitial_displacement_m = 0.05\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    let every_s = every.to_string();
+    gsa(&["decay", "--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap(), "--snapshots", &every_s], &d);
+    let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
+    let sets: Vec<&str> = pvd.lines().filter(|l| l.contains("<DataSet")).collect();
+    let frames = (0.3 / every).round() as usize + 1;
+    assert_eq!(sets.len(), 2 * frames, "{pvd}");
+    for (k, l) in sets.iter().enumerate() {
+        let file = l.split("file=\"").nth(1).unwrap().split('"').next().unwrap();
+        let body = std::fs::read_to_string(out.join(file)).unwrap();
+        if k % 2 == 0 {
+            assert!(body.contains("NumberOfPoints=\"60\" NumberOfCells=\"60\""), "{file}");
+            assert!(body.contains("Name=\"dissipation_w\""), "{file}");
+        }
+    }
+    (out, 60)
+}
+
+#[test]
+fn decay_writes_vtk_snapshots_and_their_collection() {
+    decay_with_snapshots("snapshots", 0.1);
+    // --snapshots needs a folder to write into.
+    let d = out_dir("snapshots-no-out");
+    let out = Command::new(env!("CARGO_BIN_EXE_gsa")).args(["decay", "--snapshots", "0.1"]).current_dir(&d).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--out"), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// The snapshots read back by meshio, a reader independent of gsa: counts, fields, times, and
+/// a charge that moves (tests/python/snapshots_check.py).
+#[test]
+fn decay_snapshots_read_back_with_meshio_python() {
+    let (out, n) = decay_with_snapshots("snapshots-meshio", 0.05);
+    let said = crate::fmi::python(
+        "snapshots_check.py",
+        &[out.to_str().unwrap(), "0.05", &n.to_string(), "1.6e-3", "2.0e-3"],
+    );
+    assert!(said.contains("the charge moved between snapshots"), "{said}");
+}

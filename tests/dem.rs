@@ -464,3 +464,98 @@ fn a_grain_dragged_by_a_turning_wall_leaves_at_two_sevenths_of_its_speed() {
     assert!(rel(gained, e_u / 7.0) < 0.03, "the grain gained {gained} J");
     assert!(rel(lost, e_u / 7.0) < 0.03, "the contact booked {lost} J, the belt loses {} J", e_u / 7.0);
 }
+
+/// The per-grain report that VTK snapshots show: during an oblique collision (normal dashpot,
+/// tangential dashpot, then sliding at the Coulomb cap) each grain counts one contact and
+/// carries half of the pair's dissipation rate; the rates, integrated over the collision, give
+/// the energy the books say the dashpots and the cap took, by kind, and with it the kinetic
+/// energy lost.
+#[test]
+fn the_grain_report_counts_contacts_and_its_rates_integrate_to_the_booked_dissipation() {
+    let d = 1.2e-3;
+    let mut dem = two_grains(d, 0.2, 0.7 * d, 0.6, 0.3);
+    let dt = dem.auto_dt(50.0).unwrap();
+    let env = free_env(dt);
+    let ke0 = dem.kinetic_energy();
+    let (mut booked, mut integrated) = ([0.0; 3], [0.0; 3]);
+    let mut last = dem.grain_report(&env.wall, dt);
+    let (mut touching_steps, mut slid) = (0, 0.0);
+    for _ in 0..2000 {
+        let t = dem.step(&env);
+        let gg = &t.grain_grain;
+        booked[0] -= gg.damp_normal;
+        booked[1] -= gg.damp_tangential;
+        booked[1] += gg.loss.sliding;
+        slid += gg.loss.sliding;
+        let now = dem.grain_report(&env.wall, dt);
+        for k in 0..3 {
+            let sum = |r: &[gsa::dem::GrainReport]| r.iter().map(|g| g.dissipation_w[k]).sum::<f64>();
+            integrated[k] += 0.5 * (sum(&last) + sum(&now)) * dt;
+        }
+        if now[0].contacts == 1 {
+            touching_steps += 1;
+            assert_eq!(now[1].contacts, 1, "both grains see the contact");
+            assert_eq!(now[0].dissipation_w, now[1].dissipation_w, "the pair's rate is shared evenly");
+        } else {
+            assert_eq!(now[0].dissipation_w, [0.0; 3], "no contact, no dissipation");
+        }
+        last = now;
+    }
+    assert!(touching_steps > 20, "the collision was resolved over {touching_steps} steps");
+    let lost = ke0 - dem.kinetic_energy();
+    assert!(booked[0] > 0.1 * lost && booked[1] > 0.1 * lost, "both kinds dissipate: {booked:?} of {lost}");
+    assert!(slid > 0.2 * booked[1], "the contact slid: {slid} J of {} J", booked[1]);
+    assert!(rel(booked[0] + booked[1], lost) < 2e-3, "books {booked:?} against the kinetic energy lost {lost}");
+    for k in 0..2 {
+        assert!(
+            rel(integrated[k], booked[k]) < 0.03,
+            "kind {k}: the report's rates integrate to {} J, the books say {} J",
+            integrated[k],
+            booked[k]
+        );
+    }
+    assert_eq!(integrated[2], 0.0, "no rolling resistance, no rolling dissipation");
+}
+
+/// The report against a wall: a spinning grain dropped obliquely on the floor (normal dashpot,
+/// then sliding and the rolling cap) counts one wall contact and no grain contact, and its rates
+/// integrate to what the books say the grain-wall contacts took, by kind.
+#[test]
+fn the_grain_report_of_a_wall_contact_integrates_to_the_booked_wall_dissipation() {
+    let (d, mu_r) = (2e-3, 0.1);
+    let r = 0.5 * d;
+    let mut g = gsa::dem::Grains::new(vec![V3::new(0.0, 0.0, r * 1.01)], vec![r], 2645.0);
+    g.vel[0] = V3::new(0.1, 0.0, -0.2);
+    g.omega[0] = V3::new(0.0, -50.0, 0.0);
+    let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
+    let mut dem = gsa::dem::Dem::new(g, law(0.6, 0.7, 0.0), law(0.6, 0.3, mu_r), Some(walls), None, 0.2 * d);
+    let dt = dem.auto_dt(50.0).unwrap();
+    let env = free_env(dt);
+    let (mut booked, mut integrated) = ([0.0; 3], [0.0; 3]);
+    let mut last = dem.grain_report(&env.wall, dt);
+    for _ in 0..3000 {
+        let t = dem.step(&env);
+        let gw = &t.grain_wall;
+        booked[0] -= gw.damp_normal;
+        booked[1] += gw.loss.sliding - gw.damp_tangential;
+        booked[2] += gw.loss.rolling - gw.damp_rolling;
+        let now = dem.grain_report(&env.wall, dt);
+        assert_eq!(now[0].contacts, 0);
+        for k in 0..3 {
+            integrated[k] += 0.5 * (last[0].dissipation_w[k] + now[0].dissipation_w[k]) * dt;
+        }
+        if now[0].wall_contacts == 0 {
+            assert_eq!(now[0].dissipation_w, [0.0; 3]);
+        }
+        last = now;
+    }
+    assert!(booked.iter().all(|&b| b > 0.0), "every kind dissipates: {booked:?}");
+    for k in 0..3 {
+        assert!(
+            rel(integrated[k], booked[k]) < 0.03,
+            "kind {k}: the report's rates integrate to {} J, the books say {} J",
+            integrated[k],
+            booked[k]
+        );
+    }
+}

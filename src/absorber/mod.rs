@@ -13,6 +13,7 @@
 
 pub mod charge;
 pub mod track;
+mod view;
 
 use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::contact::{ContactLaw, LinearSpringDashpot, Springs};
@@ -25,6 +26,7 @@ use crate::{G, V3};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 pub use track::Track;
+pub use view::ChargeView;
 use track::PathPoint;
 
 /// Inputs over one communication step: the structure's motion at the mounting point O at the

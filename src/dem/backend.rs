@@ -4,7 +4,7 @@
 //! implements [`Backend`] and becomes the absorber's [`Bed`](crate::absorber::Bed). SI units.
 
 use super::contact::ContactLaw;
-use super::{Counters, CylinderWalls, Grains, StepEnv, StepTotals};
+use super::{Counters, CylinderWalls, GrainReport, Grains, StepEnv, StepTotals, WallMotion};
 use crate::V3;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -50,6 +50,9 @@ pub trait Backend: Clone + Send + Sync + Serialize + DeserializeOwned {
     fn counters(&self) -> &Counters;
     /// Heap memory the solver holds (bytes).
     fn heap_bytes(&self) -> usize;
+    /// Each grain's contacts and dissipation rates at the current state, the walls at `wall`
+    /// and the next step `dt` (s): for pictures, not the books ([`super::report`]).
+    fn grain_report(&self, wall: &WallMotion, dt: f64) -> Vec<GrainReport>;
 
     /// Kinetic energy of the grains, translation and rotation (J).
     fn kinetic_energy(&self) -> f64 {

@@ -20,6 +20,7 @@ mod gather;
 pub mod narrow;
 pub mod neighbours;
 mod pairs;
+pub mod report;
 pub mod walls;
 
 use crate::V3;
@@ -29,6 +30,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 pub use backend::{Backend, Setup};
+pub use report::GrainReport;
 pub use walls::{CylinderWalls, WallMotion};
 
 /// Index of the normal part in per-kind arrays.
@@ -698,5 +700,8 @@ impl<L: ContactLaw + PartialEq + Serialize + serde::de::DeserializeOwned> Backen
     }
     fn heap_bytes(&self) -> usize {
         Dem::heap_bytes(self)
+    }
+    fn grain_report(&self, wall: &WallMotion, dt: f64) -> Vec<GrainReport> {
+        Dem::grain_report(self, wall, dt)
     }
 }

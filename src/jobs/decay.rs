@@ -180,6 +180,15 @@ pub fn carrying(structure: &StructureConfig, absorber: &AbsorberConfig) -> Struc
 
 /// Runs a free decay.
 pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, CoupledSeries> {
+    decay_seen(job, progress, None)
+}
+
+/// As [`decay`], with VTK snapshots of the charge into `snaps` when given.
+pub fn decay_seen(
+    job: &DecayJob,
+    progress: Progress,
+    #[cfg_attr(not(feature = "vtk"), allow(unused_variables))] snaps: Option<&mut Snapshots>,
+) -> JobResult<DecaySummary, CoupledSeries> {
     check_decay(job)?;
     let d = &job.decay;
     let mut s = Structure::new(&if d.with_absorber {
@@ -203,6 +212,7 @@ pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, Coup
         d.comm_step_s,
         d.duration_s,
         progress,
+        snaps,
     )?;
     let t: Vec<f64> = series.samples.iter().map(|x| x.t_s).collect();
     let x: Vec<f64> = series
@@ -263,20 +273,31 @@ pub(super) fn coupled(
     dt: f64,
     duration: f64,
     progress: Progress,
+    mut snaps: Option<&mut Snapshots>,
 ) -> std::result::Result<CoupledSeries, Failed<CoupledSeries>> {
     let mut series = CoupledSeries::default();
     let n = (duration / dt).round().max(1.0);
-    let done = coupling::run(s, absorber, ground, dt, duration, |smp, _| {
+    let mut failed: Option<crate::error::Error> = None;
+    let done = coupling::run_seen(s, absorber, ground, dt, duration, |smp, _, a| {
         series.samples.push(*smp);
         if series.samples.len() % 200 == 0 {
             progress(series.samples.len() as f64 / n);
         }
+        #[cfg(feature = "vtk")]
+        if let (Some(w), Some(a)) = (snaps.as_deref_mut(), a) {
+            if let Err(e) = w.offer(a) {
+                failed = Some(e);
+                return false;
+            }
+        }
+        #[cfg(not(feature = "vtk"))]
+        let _ = (&mut snaps, a);
         true
     });
-    match done {
+    match done.map_err(crate::error::Error::from).and_then(|()| failed.map_or(Ok(()), Err)) {
         Ok(()) => Ok(series),
         Err(error) => Err(Failed {
-            error: error.into(),
+            error,
             partial: series,
         }),
     }

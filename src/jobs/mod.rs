@@ -9,6 +9,15 @@ mod lab;
 pub mod output;
 mod rolldown;
 mod run;
+#[cfg(feature = "vtk")]
+pub mod snapshots;
+
+/// Where a run's VTK snapshots go ([`snapshots::SnapshotWriter`]).
+#[cfg(feature = "vtk")]
+pub type Snapshots = snapshots::SnapshotWriter;
+/// Without the `vtk` feature no run writes snapshots: this type has no values.
+#[cfg(not(feature = "vtk"))]
+pub enum Snapshots {}
 
 pub use decay::*;
 pub use drum::*;

@@ -180,6 +180,7 @@ pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSer
         r.comm_step_s,
         duration,
         progress,
+        None,
     )?;
     let with = response(&series.samples);
     let b = response(&bare_s);

@@ -22,7 +22,7 @@ pub fn venv() -> &'static Path {
         let py = dir.join("bin/python");
         let ready = py.exists()
             && Command::new(&py)
-                .args(["-c", "import fmpy, ziglang, zenoh, openseespy.opensees"])
+                .args(["-c", "import fmpy, ziglang, zenoh, openseespy.opensees, meshio"])
                 .status()
                 .is_ok_and(|s| s.success());
         if !ready {

@@ -65,7 +65,14 @@ enum Cmd {
     /// The charge's dynamic angle of repose, in the drum at a slow rolling speed.
     Repose(Common),
     /// Free decay of a structure carrying the absorber.
-    Decay(Common),
+    Decay {
+        #[command(flatten)]
+        c: Common,
+        /// Write VTK snapshots of the charge every EVERY seconds of simulated time into
+        /// OUT/snapshots/ with OUT/snapshots.pvd for ParaView (needs --out).
+        #[arg(long, value_name = "EVERY")]
+        snapshots: Option<f64>,
+    },
     /// Roll-down from an incline onto a flat floor.
     Rolldown(Common),
     /// A structure with the absorber under ground motion (config required).
@@ -356,7 +363,7 @@ fn main() -> Result<()> {
         } => demo::main(duration, &out, json),
         Cmd::Drum(c) => drum::main(&c),
         Cmd::Repose(c) => repose::main(&c),
-        Cmd::Decay(c) => decay::main(&c),
+        Cmd::Decay { c, snapshots } => decay::main(&c, snapshots),
         Cmd::Rolldown(c) => rolldown::main(&c),
         Cmd::Run(c) => run::main(&c),
         Cmd::Fmu { cmd } => match cmd {
