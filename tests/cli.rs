@@ -196,3 +196,48 @@ fn decay_snapshots_read_back_with_meshio_python() {
     );
     assert!(said.contains("the charge moved between snapshots"), "{said}");
 }
+
+/// `gsa run` and `gsa drum` take `--snapshots` too (one clock through every drum speed);
+/// a command that writes none says so instead of ignoring it.
+#[test]
+fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
+    let d = out_dir("snapshots-jobs");
+    let small = "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\n\
+                 length_m = 0.012\nmass_kg = 0.02\n[absorber.charge]\ngrain_count = 60\n\
+                 diameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n";
+    let cases = [
+        (
+            "drum",
+            format!("{small}[drum]\nspeeds_rad_s = [5.0, 10.0]\nramp_s = 0.02\nsettle_s = 0.05\nmeasure_s = 0.05\n"),
+            // 2 speeds x 0.12 s every 0.04 s, and the start.
+            7,
+        ),
+        (
+            "run",
+            format!(
+                "{small}[absorber.track]\nkind = \"circular\"\nradius_m = 0.45\n\
+                 [structure]\nkind = \"sdof\"\nmass_kg = 5.0\nstiffness_n_m = 70.0\ndamping_ratio = 0.01\n\
+                 [run]\nground = {{ kind = \"harmonic\", amplitude_m_s2 = 0.2, frequency_hz = 0.6 }}\nduration_s = 0.2\n"
+            ),
+            6,
+        ),
+    ];
+    for (cmd, toml, frames) in cases {
+        let cfg = d.join(format!("{cmd}.toml"));
+        std::fs::write(&cfg, toml).unwrap();
+        let out = d.join(format!("{cmd}-out"));
+        gsa(&[cmd, "--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap(), "--snapshots", "0.04"], &d);
+        let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
+        let n = pvd.lines().filter(|l| l.contains("part=\"0\"")).count();
+        assert_eq!(n, frames, "gsa {cmd}: {pvd}");
+        assert!(out.join("snapshots/grains_00000.vtu").exists() && out.join("snapshots/walls_00000.vtu").exists());
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_gsa"))
+        .args(["rolldown", "--snapshots", "0.1", "--out"])
+        .arg(d.join("rolldown-out"))
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("writes no snapshots"), "{}", String::from_utf8_lossy(&out.stderr));
+}

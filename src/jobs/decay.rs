@@ -187,7 +187,7 @@ pub fn decay(job: &DecayJob, progress: Progress) -> JobResult<DecaySummary, Coup
 pub fn decay_seen(
     job: &DecayJob,
     progress: Progress,
-    #[cfg_attr(not(feature = "vtk"), allow(unused_variables))] snaps: Option<&mut Snapshots>,
+    snaps: Option<&mut Snapshots>,
 ) -> JobResult<DecaySummary, CoupledSeries> {
     check_decay(job)?;
     let d = &job.decay;
@@ -277,6 +277,7 @@ pub(super) fn coupled(
 ) -> std::result::Result<CoupledSeries, Failed<CoupledSeries>> {
     let mut series = CoupledSeries::default();
     let n = (duration / dt).round().max(1.0);
+    #[cfg_attr(not(feature = "vtk"), allow(unused_mut))]
     let mut failed: Option<crate::error::Error> = None;
     let done = coupling::run_seen(s, absorber, ground, dt, duration, |smp, _, a| {
         series.samples.push(*smp);

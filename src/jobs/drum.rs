@@ -102,6 +102,16 @@ pub struct DrumSummary {
 
 /// Runs the drum speeds.
 pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Output>> {
+    drum_seen(job, progress, None)
+}
+
+/// As [`drum`], with VTK snapshots of the charge into `snaps` when given (one clock through
+/// every speed).
+pub fn drum_seen(
+    job: &DrumJob,
+    progress: Progress,
+    mut snaps: Option<&mut Snapshots>,
+) -> JobResult<DrumSummary, Vec<Output>> {
     let d = &job.drum;
     if d.speeds_rad_s.is_empty() {
         return Err(
@@ -131,18 +141,35 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
         ramp_s: 0.0,
     };
     let mut a = Absorber::new(&cfg)?;
+    // A snapshot after each sample step when asked for; a failed write stops the run.
+    let mut picture = |a: &Absorber, series: &mut Vec<Output>| -> std::result::Result<(), Failed<Vec<Output>>> {
+        #[cfg(feature = "vtk")]
+        if let Some(w) = snaps.as_deref_mut() {
+            w.offer(a).map_err(|error| Failed {
+                error,
+                partial: std::mem::take(series),
+            })?;
+        }
+        #[cfg(not(feature = "vtk"))]
+        let _ = (&mut snaps, a, series);
+        Ok(())
+    };
     let steps0 = a.dem_steps();
     let t0 = Instant::now();
     let mut series = Vec::new();
     let mut points = Vec::new();
     let total = d.speeds_rad_s.len() as f64 * (d.ramp_s + d.settle_s + d.measure_s);
     let mut done = 0.0;
+    picture(&a, &mut series)?;
     for &w in &d.speeds_rad_s {
         a.set_spin(w, d.ramp_s)?;
         let n_pre = ((d.ramp_s + d.settle_s) / d.sample_s).round() as u64;
         for _ in 0..n_pre {
             match a.step(d.sample_s, &Input::default()) {
-                Ok(o) => series.push(o),
+                Ok(o) => {
+                    series.push(o);
+                    picture(&a, &mut series)?;
+                }
                 Err(error) => {
                     return Err(Failed {
                         error: error.into(),
@@ -172,6 +199,7 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
             spin += a.charge_spin();
             centroid += a.charge_centroid();
             series.push(o);
+            picture(&a, &mut series)?;
             done += d.sample_s;
             progress(done / total);
         }

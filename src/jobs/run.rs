@@ -158,6 +158,15 @@ pub fn structure_run(
 
 /// Runs a structure with and without the absorber under ground motion.
 pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSeries> {
+    run_seen(job, progress, None)
+}
+
+/// As [`run`], with VTK snapshots of the charge into `snaps` when given.
+pub fn run_seen(
+    job: &RunJob,
+    progress: Progress,
+    snaps: Option<&mut Snapshots>,
+) -> JobResult<RunSummary, CoupledSeries> {
     let r = &job.run;
     let (ground, duration) = prepare_run(job)?;
     let (bare_s, _) = structure_run(
@@ -180,7 +189,7 @@ pub fn run(job: &RunJob, progress: Progress) -> JobResult<RunSummary, CoupledSer
         r.comm_step_s,
         duration,
         progress,
-        None,
+        snaps,
     )?;
     let with = response(&series.samples);
     let b = response(&bare_s);

@@ -3,14 +3,10 @@
 use super::*;
 
 /// Runs the job and prints its summary.
-pub fn main(c: &Common, snapshots: Option<f64>) -> Result<()> {
+pub fn main(c: &Common) -> Result<()> {
     let mut j: jobs::DecayJob = load(&c)?;
     set_threads(&c, &mut j.absorber);
-    let mut snaps = match (snapshots, &c.out) {
-        (None, _) => None,
-        (Some(every), Some(out)) => Some(jobs::snapshots::SnapshotWriter::new(out, every)?),
-        (Some(_), None) => anyhow::bail!("--snapshots writes into the --out folder: give --out too"),
-    };
+    let mut snaps = snapshot_writer(c, "decay")?;
     job(
         &c,
         "decay",

@@ -6,12 +6,13 @@ use super::*;
 pub fn main(c: &Common) -> Result<()> {
     let mut j: jobs::DrumJob = load(&c)?;
     set_threads(&c, &mut j.absorber);
+    let mut snaps = snapshot_writer(c, "drum")?;
     let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
     job(
         &c,
         "drum",
         &jobs::ABSORBER_COLUMNS,
-        |p| jobs::drum(&j, p),
+        |p| jobs::drum_seen(&j, p, snaps.as_mut()),
         rows,
         |s| {
             stats_line(&s.stats);

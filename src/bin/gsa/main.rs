@@ -44,6 +44,10 @@ struct Common {
     /// Worker threads (overrides solver.threads; 0 = all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Write VTK snapshots of the charge every EVERY seconds of simulated time into
+    /// OUT/snapshots/, with OUT/snapshots.pvd for ParaView (decay, run and drum; needs --out).
+    #[arg(long, value_name = "EVERY")]
+    snapshots: Option<f64>,
 }
 
 #[derive(Subcommand)]
@@ -65,14 +69,7 @@ enum Cmd {
     /// The charge's dynamic angle of repose, in the drum at a slow rolling speed.
     Repose(Common),
     /// Free decay of a structure carrying the absorber.
-    Decay {
-        #[command(flatten)]
-        c: Common,
-        /// Write VTK snapshots of the charge every EVERY seconds of simulated time into
-        /// OUT/snapshots/ with OUT/snapshots.pvd for ParaView (needs --out).
-        #[arg(long, value_name = "EVERY")]
-        snapshots: Option<f64>,
-    },
+    Decay(Common),
     /// Roll-down from an incline onto a flat floor.
     Rolldown(Common),
     /// A structure with the absorber under ground motion (config required).
@@ -305,6 +302,19 @@ fn fmt_zeta(z: &[f64]) -> String {
         .join(" ")
 }
 
+/// The snapshot writer `--snapshots` asks for, into `--out`; None without it. `job` names the
+/// command for the message when it writes none.
+fn snapshot_writer(c: &Common, job: &str) -> Result<Option<jobs::snapshots::SnapshotWriter>> {
+    match (c.snapshots, &c.out) {
+        (None, _) => Ok(None),
+        (Some(_), _) if !["decay", "run", "drum"].contains(&job) => {
+            anyhow::bail!("--snapshots: gsa {job} writes no snapshots (gsa decay, run and drum do)")
+        }
+        (Some(every), Some(out)) => Ok(Some(jobs::snapshots::SnapshotWriter::new(out, every)?)),
+        (Some(_), None) => anyhow::bail!("--snapshots writes into the --out folder: give --out too"),
+    }
+}
+
 fn set_threads(c: &Common, a: &mut gsa::config::AbsorberConfig) {
     if let Some(t) = c.threads {
         a.solver.threads = t;
@@ -363,7 +373,7 @@ fn main() -> Result<()> {
         } => demo::main(duration, &out, json),
         Cmd::Drum(c) => drum::main(&c),
         Cmd::Repose(c) => repose::main(&c),
-        Cmd::Decay { c, snapshots } => decay::main(&c, snapshots),
+        Cmd::Decay(c) => decay::main(&c),
         Cmd::Rolldown(c) => rolldown::main(&c),
         Cmd::Run(c) => run::main(&c),
         Cmd::Fmu { cmd } => match cmd {

@@ -5,6 +5,7 @@ use super::*;
 
 /// Runs the job and prints its summary.
 pub fn main(c: &Common) -> Result<()> {
+    snapshot_writer(c, "repose")?; // refuses --snapshots: this job writes none
     let mut j: jobs::ReposeJob = load(&c)?;
     set_threads(&c, &mut j.absorber);
     let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();

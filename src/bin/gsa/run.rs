@@ -10,11 +10,12 @@ pub fn main(c: &Common) -> Result<()> {
         .context("gsa run needs --config FILE with a [run] section (ground motion)")?;
     let mut j: jobs::RunJob = jobs::read_toml(&path.display().to_string())?;
     set_threads(&c, &mut j.absorber);
+    let mut snaps = snapshot_writer(c, "run")?;
     job(
         &c,
         "run",
         &jobs::CoupledSeries::header(),
-        |p| jobs::run(&j, p),
+        |p| jobs::run_seen(&j, p, snaps.as_mut()),
         |r| r.rows().collect(),
         |s| {
             println!(
