@@ -177,7 +177,16 @@ fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
 
 #[test]
 fn decay_writes_vtk_snapshots_and_their_collection() {
-    decay_with_snapshots("snapshots", 0.1);
+    let (out, _) = decay_with_snapshots("snapshots", 0.1);
+    // Pictures change nothing: the same run without them gives the same series, bit for bit.
+    let plain = out.with_file_name("plain");
+    let cfg = out.with_file_name("decay.toml");
+    gsa(&["decay", "--config", cfg.to_str().unwrap(), "--out", plain.to_str().unwrap()], out.parent().unwrap());
+    assert_eq!(
+        std::fs::read(out.join("decay.csv")).unwrap(),
+        std::fs::read(plain.join("decay.csv")).unwrap(),
+        "a run with snapshots differs from one without"
+    );
     // --snapshots needs a folder to write into.
     let d = out_dir("snapshots-no-out");
     let out = Command::new(env!("CARGO_BIN_EXE_gsa")).args(["decay", "--snapshots", "0.1"]).current_dir(&d).output().unwrap();
