@@ -172,6 +172,7 @@ fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
             assert!(body.contains("Name=\"dissipation_w\""), "{file}");
         }
     }
+    check_csv(&out.join("dissipation_map.csv"), "x_m,y_m,", 24 * 24);
     (out, 60)
 }
 

@@ -3,7 +3,10 @@
 //! their fields; ParaView's Point Gaussian view draws them as spheres scaled by `radius_m`) and
 //! one of the container and the track (`snapshots/walls_NNNNN.vtu`: line segments), and after each
 //! the collection `snapshots.pvd`, rewritten, that names both with their times, so ParaView
-//! opens the run as an animation (parts 0 and 1) even when it stopped early. Coordinates are the track frame T in m: x along the sway,
+//! opens the run as an animation (parts 0 and 1) even when it stopped early. Beside them,
+//! `dissipation_map.csv`: the rates binned over the cross-section (24 x 24 squares over the
+//! container's inner diameter, relative to its axis, in the track frame) and averaged over the
+//! snapshots so far. Coordinates are the track frame T in m: x along the sway,
 //! y up, z along the container's axis.
 //!
 //! Point fields of the grains, SI: `radius_m`, `velocity_m_s`, `spin_rad_s`, `speed_m_s`,
@@ -22,6 +25,17 @@ use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use std::path::{Path, PathBuf};
 
+/// Columns of `dissipation_map.csv`: the bin's centre relative to the container's axis in the
+/// track frame, then the rate of the simulated grains in it, averaged over the snapshots.
+pub const MAP_COLUMNS: [&str; 6] = [
+    "x_m",
+    "y_m",
+    "dissipation_normal_w",
+    "dissipation_tangential_w",
+    "dissipation_rolling_w",
+    "dissipation_w",
+];
+
 /// Writes snapshots of one run into a folder.
 pub struct SnapshotWriter {
     out: PathBuf,
@@ -29,6 +43,55 @@ pub struct SnapshotWriter {
     next: u64,
     /// (time s, grains file, walls file), relative to `out`.
     frames: Vec<(f64, String, String)>,
+    map: DissipationMap,
+}
+
+/// The dissipation rate over the container's cross-section, averaged over the snapshots: the
+/// rates of the grains whose centres lie in each square bin, relative to the container's axis
+/// in the track frame (it moves with the container, it does not turn with it).
+struct DissipationMap {
+    /// Bins per side over [-R, R] (R the inner radius, m).
+    n: usize,
+    radius: f64,
+    /// Summed rates by kind per bin, over the snapshots (W).
+    sums: Vec<[f64; 3]>,
+    snapshots: u64,
+}
+
+impl DissipationMap {
+    const BINS: usize = 24;
+
+    fn add(&mut self, v: &ChargeView) {
+        self.radius = v.inner_radius_m;
+        self.sums.resize(self.n * self.n, [0.0; 3]);
+        let w = 2.0 * self.radius / self.n as f64;
+        for (p, r) in v.grains.pos.iter().zip(&v.report) {
+            let d = p - v.centre;
+            let (i, j) = (((d.x + self.radius) / w).floor(), ((d.y + self.radius) / w).floor());
+            if (0.0..self.n as f64).contains(&i) && (0.0..self.n as f64).contains(&j) {
+                let b = &mut self.sums[j as usize * self.n + i as usize];
+                for (a, x) in b.iter_mut().zip(r.dissipation_w) {
+                    *a += x;
+                }
+            }
+        }
+        self.snapshots += 1;
+    }
+
+    /// Rows x_m, y_m (bin centre), then the mean rates by kind and their sum (W).
+    fn rows(&self) -> Vec<Vec<f64>> {
+        let w = 2.0 * self.radius / self.n as f64;
+        let k = 1.0 / self.snapshots.max(1) as f64;
+        let mut rows = Vec::new();
+        for j in 0..self.n {
+            for i in 0..self.n {
+                let s = self.sums.get(j * self.n + i).copied().unwrap_or_default();
+                let c = |q: usize| -self.radius + (q as f64 + 0.5) * w;
+                rows.push(vec![c(i), c(j), s[0] * k, s[1] * k, s[2] * k, (s[0] + s[1] + s[2]) * k]);
+            }
+        }
+        rows
+    }
 }
 
 fn io(path: &Path, e: std::io::Error) -> Error {
@@ -256,6 +319,12 @@ impl SnapshotWriter {
             every_s,
             next: 0,
             frames: Vec::new(),
+            map: DissipationMap {
+                n: DissipationMap::BINS,
+                radius: 0.0,
+                sums: Vec::new(),
+                snapshots: 0,
+            },
         })
     }
 
@@ -277,9 +346,11 @@ impl SnapshotWriter {
             std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
         }
         self.frames.push((t, gf, wf));
+        self.map.add(&v);
         // The next time on the grid after t: a long step skips none in between silently.
         self.next = (t / self.every_s + 1e-9).floor() as u64 + 1;
-        self.write_collection()
+        self.write_collection()?;
+        super::output::write_csv(&self.out.join("dissipation_map.csv"), &MAP_COLUMNS, self.map.rows())
     }
 
     /// Rewrites `snapshots.pvd` with every snapshot so far: a run cut short still opens.

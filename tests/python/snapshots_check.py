@@ -69,3 +69,16 @@ print(f"contacts in the last snapshot: mean {last.point_data['contacts'].mean():
       f"dissipation {last.point_data['dissipation_w'].sum():.3e} W")
 assert moved, "the charge moved between the first and a later snapshot"
 print("the charge moved between snapshots")
+
+# The cross-section map averages the snapshots' rates over bins: its total is the mean of the
+# snapshots' totals, and no rate lies outside the container.
+rows = np.loadtxt(run / "dissipation_map.csv", delimiter=",", skiprows=1)
+header = open(run / "dissipation_map.csv").readline().strip().split(",")
+assert header[:2] == ["x_m", "y_m"] and header[-1] == "dissipation_w", header
+assert len(rows) == 24 * 24, len(rows)
+totals = [read(run / gf).point_data["dissipation_w"].sum() for _, gf in parts["0"]]
+assert np.isclose(rows[:, -1].sum(), np.mean(totals), rtol=1e-6, atol=1e-30), (rows[:, -1].sum(), np.mean(totals))
+ri = np.abs(rows[:, 0]).max() + np.abs(rows[0, 0] - rows[1, 0]) / 2
+outside = np.hypot(rows[:, 0], rows[:, 1]) > ri * np.sqrt(2)
+assert not np.any(rows[outside, -1]), "rates outside the container"
+print(f"map: {len(rows)} bins, mean total {rows[:, -1].sum():.3e} W, the snapshots' mean")
