@@ -4,6 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// A small container with 60 grains, for jobs that must run in seconds.
+const SMALL: &str = "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\n\
+                     length_m = 0.012\nmass_kg = 0.02\n[absorber.charge]\ngrain_count = 60\n\
+                     diameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n";
+
 fn out_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gsa-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -94,9 +99,7 @@ fn the_main_command_demo_writes_its_plot_series_and_summary() {
 #[test]
 fn drum_rolldown_and_run_write_their_series_and_summaries() {
     let d = out_dir("jobs");
-    let small = "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\n\
-                 length_m = 0.012\nmass_kg = 0.02\n[absorber.charge]\ngrain_count = 60\n\
-                 diameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n";
+    let small = SMALL;
     let cases: [(&str, String, &str); 3] = [
         (
             "drum",
@@ -150,11 +153,11 @@ fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
     let cfg = d.join("decay.toml");
     std::fs::write(
         &cfg,
-        "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\nlength_m = 0.012\nmass_kg = 0.02\n\
-         [absorber.charge]\ngrain_count = 60\ndiameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n\
-         [absorber.track]\nkind = \"circular\"\nradius_m = 0.45\n\
-         [structure]\nkind = \"sdof\"\nmass_kg = 5.0\nstiffness_n_m = 70.0\ndamping_ratio = 0.01\n\
-         [decay]\nduration_s = 0.3\ninitial_displacement_m = 0.05\n",
+        format!(
+            "{SMALL}[absorber.track]\nkind = \"circular\"\nradius_m = 0.45\n\
+             [structure]\nkind = \"sdof\"\nmass_kg = 5.0\nstiffness_n_m = 70.0\ndamping_ratio = 0.01\n\
+             [decay]\nduration_s = 0.3\ninitial_displacement_m = 0.05\n"
+        ),
     )
     .unwrap();
     let out = d.join("out");
@@ -212,9 +215,7 @@ fn decay_snapshots_read_back_with_meshio_python() {
 #[test]
 fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
     let d = out_dir("snapshots-jobs");
-    let small = "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\n\
-                 length_m = 0.012\nmass_kg = 0.02\n[absorber.charge]\ngrain_count = 60\n\
-                 diameter_min_m = 1.6e-3\ndiameter_max_m = 2.0e-3\n";
+    let small = SMALL;
     let cases = [
         (
             "drum",

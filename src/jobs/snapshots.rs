@@ -115,6 +115,16 @@ fn open(w: &mut W, name: &str, attrs: &[(&str, String)]) {
     ev(w, Event::Start(b));
 }
 
+/// `w` with the XML declaration and the opening of a VTKFile of type `kind` and its `kind`
+/// element.
+fn vtk_file(mut w: W, kind: &str, version: &str) -> W {
+    ev(&mut w, Event::Decl(BytesDecl::new("1.0", None, None)));
+    let attrs = [("type", kind.into()), ("version", version.into()), ("byte_order", "LittleEndian".into())];
+    open(&mut w, "VTKFile", &attrs);
+    open(&mut w, kind, &[]);
+    w
+}
+
 fn close(w: &mut W, name: &str) {
     ev(w, Event::End(BytesEnd::new(name)));
 }
@@ -161,18 +171,7 @@ fn grid(
                 .collect(),
         ),
     };
-    let mut w = Writer::new(Vec::new());
-    ev(&mut w, Event::Decl(BytesDecl::new("1.0", None, None)));
-    open(
-        &mut w,
-        "VTKFile",
-        &[
-            ("type", "UnstructuredGrid".into()),
-            ("version", "1.0".into()),
-            ("byte_order", "LittleEndian".into()),
-        ],
-    );
-    open(&mut w, "UnstructuredGrid", &[]);
+    let mut w = vtk_file(Writer::new(Vec::new()), "UnstructuredGrid", "1.0");
     open(
         &mut w,
         "Piece",
@@ -355,18 +354,7 @@ impl SnapshotWriter {
 
     /// Rewrites `snapshots.pvd` with every snapshot so far: a run cut short still opens.
     fn write_collection(&self) -> Result<()> {
-        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-        ev(&mut w, Event::Decl(BytesDecl::new("1.0", None, None)));
-        open(
-            &mut w,
-            "VTKFile",
-            &[
-                ("type", "Collection".into()),
-                ("version", "0.1".into()),
-                ("byte_order", "LittleEndian".into()),
-            ],
-        );
-        open(&mut w, "Collection", &[]);
+        let mut w = vtk_file(Writer::new_with_indent(Vec::new(), b' ', 2), "Collection", "0.1");
         for (t, gf, wf) in &self.frames {
             for (part, file) in [(0, gf), (1, wf)] {
                 let mut b = BytesStart::new("DataSet");
