@@ -4,7 +4,8 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
-fn io(path: &Path, e: std::io::Error) -> Error {
+/// The error for a failed read or write of `path`.
+pub(super) fn io(path: &Path, e: std::io::Error) -> Error {
     Error::Io {
         path: path.display().to_string(),
         source: e,

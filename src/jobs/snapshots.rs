@@ -20,7 +20,8 @@
 //! that meshio, the independent reader of the tests, reads the files too.
 
 use crate::absorber::{Absorber, ChargeView};
-use crate::error::{Error, Result};
+use super::output::io;
+use crate::error::Result;
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use std::path::{Path, PathBuf};
@@ -91,13 +92,6 @@ impl DissipationMap {
             }
         }
         rows
-    }
-}
-
-fn io(path: &Path, e: std::io::Error) -> Error {
-    Error::Io {
-        path: path.display().to_string(),
-        source: e,
     }
 }
 
