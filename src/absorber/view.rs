@@ -17,8 +17,6 @@ pub struct ChargeView<'a> {
     pub report: Vec<GrainReport>,
     /// A point of the container's axis at z = 0 (m).
     pub centre: V3,
-    /// Container spin about +z (rad/s).
-    pub spin_rad_s: f64,
     /// Inner radius of the container (m).
     pub inner_radius_m: f64,
     /// Length of the simulated grain space along z (m): the slice, or the whole container.
@@ -42,7 +40,6 @@ impl Absorber {
             grains: st.dem.grains(),
             report: st.dem.grain_report(&wall, p.dt),
             centre: pp.c,
-            spin_rad_s: wall.spin,
             inner_radius_m: self.cfg.container.inner_radius_m,
             length_m: super::charge::simulated_length(&self.cfg),
             path,

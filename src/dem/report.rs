@@ -11,7 +11,8 @@
 //! The pass sees the contacts as the next step will, after its half drift (a history capped at
 //! a step's midpoint must meet the overlap of a midpoint): the cap parts are then exactly what
 //! that step books, and the dashpot parts its rate at the step's start. Integrated over an
-//! oblique, sliding collision they give the books' dissipation by kind to 3 % (a test; 1.3 % for the normal part at dt = t_c / 50).
+//! oblique, sliding collision they give the books' dissipation by kind to 3 % (a test; 1.3 %
+//! for the normal part at dt = t_c / 50).
 
 use super::contact::{ContactForce, ContactInput, ContactLaw};
 use super::narrow;
@@ -88,10 +89,10 @@ impl<L: ContactLaw> Dem<L> {
                 let input = c.between_bodies(g.vel[i], g.vel[j], g.omega[i], g.omega[j], dt);
                 let f = self.law_gg.force(&input, &mut h);
                 let r = rates(&input, &f, dt);
-                for (p, q) in [i, j].into_iter().zip([0.5, 0.5]) {
+                for p in [i, j] {
                     out[p].contacts += 1;
                     for (a, x) in out[p].dissipation_w.iter_mut().zip(r) {
-                        *a += q * x;
+                        *a += 0.5 * x;
                     }
                 }
             }
