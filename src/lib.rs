@@ -26,7 +26,7 @@
 //!   one file each;
 //! - [`study`]: TMD baselines, the tuning of the track radius, sweeps of cases (over
 //!   [`jobs`]), charts, distributed sweeps;
-//! - [`charts`] (feature `charts`): PNG and SVG line charts with a bundled font.
+//! - [`charts`] (feature `charts`): PNG and SVG line charts and heat maps with a bundled font.
 //!
 //! The step pipeline of one communication step, [`absorber::Absorber::step`]:
 //! for each DEM sub-step: half drift container and grains -> neighbour list if needed ->

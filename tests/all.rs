@@ -11,3 +11,4 @@ mod layers;
 mod structure;
 mod tilt;
 mod study;
+mod view;

@@ -16,7 +16,7 @@ fn out_dir(name: &str) -> PathBuf {
     d
 }
 
-fn gsa(args: &[&str], dir: &Path) {
+pub(crate) fn gsa(args: &[&str], dir: &Path) {
     let out = Command::new(env!("CARGO_BIN_EXE_gsa"))
         .args(args)
         .current_dir(dir)
@@ -148,7 +148,7 @@ fn drum_rolldown_and_run_write_their_series_and_summaries() {
 /// `gsa decay --snapshots EVERY --out DIR` on the small charge: DIR/snapshots.pvd lists a
 /// grains file and a walls file at every EVERY seconds, and each grains file holds every grain.
 /// Returns the run folder and the grain count.
-fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
+pub(crate) fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
     let d = out_dir(name);
     let cfg = d.join("decay.toml");
     std::fs::write(
@@ -176,7 +176,47 @@ fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
         }
     }
     check_csv(&out.join("dissipation_map.csv"), "x_m,y_m,", 24 * 24);
+    check_csv(&out.join("dissipation_map_container.csv"), "x_m,y_m,", 24 * 24);
+    check_csv(&out.join("dissipation_rate.csv"), "t_start_s,t_end_s,grain_grain_normal_w,", frames - 1);
+    for stem in ["dissipation_map_track", "dissipation_map_container", "dissipation_rate"] {
+        for ext in ["png", "svg"] {
+            let p = out.join(format!("{stem}.{ext}"));
+            assert!(std::fs::metadata(&p).is_ok_and(|m| m.len() > 1000), "{} missing", p.display());
+        }
+    }
     (out, 60)
+}
+
+/// Rows of a CSV file as numbers, and its header.
+fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let s = std::fs::read_to_string(p).unwrap();
+    let mut l = s.lines();
+    let h = l.next().unwrap().split(',').map(String::from).collect();
+    (h, l.map(|r| r.split(',').map(|x| x.parse().unwrap()).collect()).collect())
+}
+
+/// The rate between snapshots integrates to the books' dissipated energy in decay.csv, and
+/// the two maps (track and container frame) hold the same total: one set of grains, binned
+/// after a turn.
+#[test]
+fn dissipation_rate_integrates_to_the_books_and_both_maps_agree() {
+    let (out, _) = decay_with_snapshots("snapshots-rate", 0.05);
+    let (h, rate) = read_csv(&out.join("dissipation_rate.csv"));
+    assert_eq!(h.last().map(String::as_str), Some("total_w"));
+    let mut energy = 0.0;
+    for r in &rate {
+        let parts: f64 = r[2..9].iter().sum();
+        assert!((parts - r[9]).abs() <= 1e-12 * parts.abs().max(1e-30), "{r:?}");
+        assert!(r[2..9].iter().all(|x| *x >= -1e-12), "a negative dissipation rate: {r:?}");
+        energy += r[9] * (r[1] - r[0]);
+    }
+    let (h, series) = read_csv(&out.join("decay.csv"));
+    let k = h.iter().position(|c| c == "dissipated_j").unwrap();
+    let books = series.last().unwrap()[k];
+    assert!(books > 0.0 && (energy - books).abs() <= 1e-9 * books, "rates give {energy} J, the books {books} J");
+    let total = |f: &str| read_csv(&out.join(f)).1.iter().map(|r| r[5]).sum::<f64>();
+    let (a, b) = (total("dissipation_map.csv"), total("dissipation_map_container.csv"));
+    assert!(a > 0.0 && (a - b).abs() <= 1e-9 * a, "track map {a} W, container map {b} W");
 }
 
 #[test]
@@ -242,6 +282,20 @@ fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
         let n = pvd.lines().filter(|l| l.contains("part=\"0\"")).count();
         assert_eq!(n, frames, "gsa {cmd}: {pvd}");
         assert!(out.join("snapshots/grains_00000.vtu").exists() && out.join("snapshots/walls_00000.vtu").exists());
+        if cmd == "drum" {
+            // One map per drum speed, each with every bin; the first snapshot, the drum at
+            // rest before the first speed is asked for, makes one of its own at 0 rad/s.
+            let (h, rows) = read_csv(&out.join("dissipation_map_speeds.csv"));
+            assert_eq!(h[..3], ["spin_rad_s", "x_m", "y_m"]);
+            let speeds: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+            assert_eq!(speeds.len(), 3 * 24 * 24);
+            for (k, w) in [0.0, 5.0, 10.0].into_iter().enumerate() {
+                assert!(speeds[576 * k..576 * (k + 1)].iter().all(|x| *x == w), "map {k}");
+            }
+            for k in 0..3 {
+                assert!(out.join(format!("dissipation_map_speed_{k:02}.png")).exists());
+            }
+        }
     }
     let out = Command::new(env!("CARGO_BIN_EXE_gsa"))
         .args(["rolldown", "--snapshots", "0.1", "--out"])

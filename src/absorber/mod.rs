@@ -294,6 +294,9 @@ pub struct State {
     pub s_dot: f64,
     /// Container spin (rad/s).
     pub spin: f64,
+    /// Container angle about +z relative to the track frame since the end of settling, the
+    /// integral of the spin (rad): the container frame of the dissipation maps.
+    pub angle: f64,
     drive: Option<Drive>,
     /// Tilt of the track frame (rad) and its rate (rad/s) at the end of the last step.
     pub tilt: [f64; 2],
@@ -413,6 +416,7 @@ impl Absorber {
             s: s0,
             s_dot: 0.0,
             spin: 0.0,
+            angle: 0.0,
             drive: drive(cfg),
             tilt: [tilt, 0.0],
             dem,
@@ -636,6 +640,11 @@ impl Absorber {
             return V3::zeros();
         }
         self.st.dem.mass_moment() / m - self.p.track.at(self.st.s).c
+    }
+
+    /// The spin a prescribed drive is heading for (rad/s); None when the container rolls.
+    pub fn drive_target(&self) -> Option<f64> {
+        self.st.drive.map(|d| d.target)
     }
 
     /// Under a prescribed spin, ramps linearly to `spin_rad_s` over `ramp_s` (s).
@@ -902,10 +911,12 @@ impl Absorber {
             drag: 0.0,
         });
         let load = WallLoad::of(&tot, p.scale);
+        let spin0 = st.spin;
         let (f, wall_damp) = match st.drive {
             None => roll_container(p, st, &pp, &load, &frame, h),
             Some(d) => drive_container(p, st, d, &load, &frame, &pp, h),
         };
+        st.angle += 0.5 * (spin0 + st.spin) * h;
         book_contacts(&mut st.books, &tot, p.scale, wall_damp);
         st.time_s += h;
         let ke = p.scale * tot.kinetic

@@ -17,6 +17,8 @@ pub struct ChargeView<'a> {
     pub report: Vec<GrainReport>,
     /// A point of the container's axis at z = 0 (m).
     pub centre: V3,
+    /// The container's angle about +z from its start, relative to the track frame (rad).
+    pub container_angle_rad: f64,
     /// Inner radius of the container (m).
     pub inner_radius_m: f64,
     /// Length of the simulated grain space along z (m): the slice, or the whole container.
@@ -40,6 +42,7 @@ impl Absorber {
             grains: st.dem.grains(),
             report: st.dem.grain_report(&wall, p.dt),
             centre: pp.c,
+            container_angle_rad: st.angle,
             inner_radius_m: self.cfg.container.inner_radius_m,
             length_m: super::charge::simulated_length(&self.cfg),
             path,

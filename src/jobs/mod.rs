@@ -11,6 +11,8 @@ mod rolldown;
 mod run;
 #[cfg(feature = "vtk")]
 pub mod snapshots;
+#[cfg(feature = "vtk")]
+pub mod view;
 
 /// Where a run's VTK snapshots go ([`snapshots::SnapshotWriter`]).
 #[cfg(feature = "vtk")]

@@ -3,13 +3,24 @@
 //! their fields; ParaView's Point Gaussian view draws them as spheres scaled by `radius_m`) and
 //! one of the container and the track (`snapshots/walls_NNNNN.vtu`: line segments), and after each
 //! the collection `snapshots.pvd`, rewritten, that names both with their times, so ParaView
-//! opens the run as an animation (parts 0 and 1) even when it stopped early. Beside them,
-//! `dissipation_map.csv`: the rates binned over the cross-section (24 x 24 squares over the
-//! container's inner diameter, relative to its axis, in the track frame) and averaged over the
-//! snapshots so far. Coordinates are the track frame T in m: x along the sway,
-//! y up, z along the container's axis.
+//! opens the run as an animation (parts 0 and 1) even when it stopped early. Coordinates are
+//! the track frame T in m: x along the sway, y up, z along the container's axis.
 //!
-//! Point fields of the grains, SI: `radius_m`, `velocity_m_s`, `spin_rad_s`, `speed_m_s`,
+//! Beside them, rewritten after each snapshot so a run cut short keeps its figures:
+//! - `dissipation_map.csv` and `dissipation_map_container.csv`: the snapshots' rates binned
+//!   over the cross-section (24 x 24 squares over the container's inner diameter, relative to
+//!   its axis) and averaged, in the track frame and in the container's turning frame;
+//! - `dissipation_map_speeds.csv` under a prescribed spin (the drum): one track-frame map per
+//!   speed asked for (the first snapshot, at rest before the first speed, makes the 0 rad/s
+//!   one), its first column the speed;
+//! - `dissipation_rate.csv`: the mean rate between consecutive snapshots from the energy books
+//!   (whole container), grain-grain and grain-wall by kind.
+//!
+//! [`SnapshotWriter::finish`] draws them as PNG and SVG charts.
+//!
+//! Each grains file carries, as field data, `TIME` (s), `container_angle_rad` (the container's
+//! turn since the start, the container frame of the maps) and `inner_radius_m`. Point fields
+//! of the grains, SI: `radius_m`, `velocity_m_s`, `spin_rad_s`, `speed_m_s`,
 //! `contacts` (grain-grain plus wall), `dissipation_normal_w`, `dissipation_tangential_w`,
 //! `dissipation_rolling_w`, `dissipation_w` (their sum): the rates at the snapshot's instant
 //! ([`crate::dem::report`]).
@@ -19,15 +30,16 @@
 //! compiler flags as code a future Rust will reject. UnstructuredGrid rather than PolyData so
 //! that meshio, the independent reader of the tests, reads the files too.
 
-use crate::absorber::{Absorber, ChargeView};
+use crate::absorber::{Absorber, Books, ChargeView};
 use super::output::io;
 use crate::error::Result;
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use std::path::{Path, PathBuf};
 
-/// Columns of `dissipation_map.csv`: the bin's centre relative to the container's axis in the
-/// track frame, then the rate of the simulated grains in it, averaged over the snapshots.
+/// Columns of the dissipation maps (`dissipation_map.csv` in the track frame,
+/// `dissipation_map_container.csv` in the container frame): the bin's centre relative to the
+/// container's axis, then the rate of the simulated grains in it, averaged over the snapshots.
 pub const MAP_COLUMNS: [&str; 6] = [
     "x_m",
     "y_m",
@@ -37,6 +49,22 @@ pub const MAP_COLUMNS: [&str; 6] = [
     "dissipation_w",
 ];
 
+/// Columns of `dissipation_rate.csv`: each interval between two snapshots, and the mean rate
+/// over it from the energy books (whole container, the slice scaled), grain-grain and
+/// grain-wall by kind, and the container's rolling loss on the track.
+pub const RATE_COLUMNS: [&str; 10] = [
+    "t_start_s",
+    "t_end_s",
+    "grain_grain_normal_w",
+    "grain_grain_tangential_w",
+    "grain_grain_rolling_w",
+    "grain_wall_normal_w",
+    "grain_wall_tangential_w",
+    "grain_wall_rolling_w",
+    "track_w",
+    "total_w",
+];
+
 /// Writes snapshots of one run into a folder.
 pub struct SnapshotWriter {
     out: PathBuf,
@@ -44,31 +72,53 @@ pub struct SnapshotWriter {
     next: u64,
     /// (time s, grains file, walls file), relative to `out`.
     frames: Vec<(f64, String, String)>,
-    map: DissipationMap,
+    /// Over every snapshot: the track frame (moves with the container, does not turn with it)
+    /// and the container frame (turns with it).
+    track_map: DissipationMap,
+    container_map: DissipationMap,
+    /// Under a prescribed spin (the drum): one track-frame map per target speed (rad/s).
+    speed_maps: Vec<(f64, DissipationMap)>,
+    /// The books at the last snapshot and the rates between snapshots.
+    books: Option<(f64, Books)>,
+    rates: Vec<Vec<f64>>,
 }
 
 /// The dissipation rate over the container's cross-section, averaged over the snapshots: the
-/// rates of the grains whose centres lie in each square bin, relative to the container's axis
-/// in the track frame (it moves with the container, it does not turn with it).
-struct DissipationMap {
+/// rates of the grains whose centres lie in each square bin, relative to the container's axis.
+#[derive(Clone)]
+pub struct DissipationMap {
     /// Bins per side over [-R, R] (R the inner radius, m).
-    n: usize,
-    radius: f64,
-    /// Summed rates by kind per bin, over the snapshots (W).
-    sums: Vec<[f64; 3]>,
-    snapshots: u64,
+    pub n: usize,
+    /// The container's inner radius R (m).
+    pub radius: f64,
+    /// Summed rates by kind per bin (row j, column i at j n + i), over the snapshots (W).
+    pub sums: Vec<[f64; 3]>,
+    /// Snapshots added.
+    pub snapshots: u64,
 }
 
 impl DissipationMap {
     const BINS: usize = 24;
 
-    fn add(&mut self, v: &ChargeView) {
+    fn new() -> Self {
+        DissipationMap {
+            n: Self::BINS,
+            radius: 0.0,
+            sums: vec![[0.0; 3]; Self::BINS * Self::BINS],
+            snapshots: 0,
+        }
+    }
+
+    /// Adds one snapshot of `v`, its grains turned by -`turn` (rad) about the axis: 0 for the
+    /// track frame, the container's angle for the container frame.
+    fn add(&mut self, v: &ChargeView, turn: f64) {
         self.radius = v.inner_radius_m;
-        self.sums.resize(self.n * self.n, [0.0; 3]);
         let w = 2.0 * self.radius / self.n as f64;
+        let (sn, cs) = turn.sin_cos();
         for (p, r) in v.grains.pos.iter().zip(&v.report) {
             let d = p - v.centre;
-            let (i, j) = (((d.x + self.radius) / w).floor(), ((d.y + self.radius) / w).floor());
+            let (x, y) = (cs * d.x + sn * d.y, -sn * d.x + cs * d.y);
+            let (i, j) = (((x + self.radius) / w).floor(), ((y + self.radius) / w).floor());
             if (0.0..self.n as f64).contains(&i) && (0.0..self.n as f64).contains(&j) {
                 let b = &mut self.sums[j as usize * self.n + i as usize];
                 for (a, x) in b.iter_mut().zip(r.dissipation_w) {
@@ -79,20 +129,38 @@ impl DissipationMap {
         self.snapshots += 1;
     }
 
+    /// Bin width (m).
+    pub fn bin_m(&self) -> f64 {
+        2.0 * self.radius / self.n as f64
+    }
+
+    /// The mean rate of kind `k` ([`crate::dem::NORMAL`], ...; 3 for the sum) in bin (i, j) (W).
+    pub fn mean(&self, i: usize, j: usize, k: usize) -> f64 {
+        let s = self.sums[j * self.n + i];
+        let x = if k < 3 { s[k] } else { s.iter().sum() };
+        x / self.snapshots.max(1) as f64
+    }
+
     /// Rows x_m, y_m (bin centre), then the mean rates by kind and their sum (W).
     fn rows(&self) -> Vec<Vec<f64>> {
-        let w = 2.0 * self.radius / self.n as f64;
-        let k = 1.0 / self.snapshots.max(1) as f64;
+        let w = self.bin_m();
+        let c = |q: usize| -self.radius + (q as f64 + 0.5) * w;
         let mut rows = Vec::new();
         for j in 0..self.n {
             for i in 0..self.n {
-                let s = self.sums.get(j * self.n + i).copied().unwrap_or_default();
-                let c = |q: usize| -self.radius + (q as f64 + 0.5) * w;
-                rows.push(vec![c(i), c(j), s[0] * k, s[1] * k, s[2] * k, (s[0] + s[1] + s[2]) * k]);
+                let mut r = vec![c(i), c(j)];
+                r.extend((0..4).map(|k| self.mean(i, j, k)));
+                rows.push(r);
             }
         }
         rows
     }
+}
+
+/// (grain-grain by kind, grain-wall by kind, track) of the books (J).
+fn book_parts(b: &Books) -> [f64; 7] {
+    let (g, w) = (&b.grain_grain, &b.grain_wall);
+    [g.normal, g.tangential, g.rolling, w.normal, w.tangential, w.rolling, b.track]
 }
 
 type W = Writer<Vec<u8>>;
@@ -153,6 +221,7 @@ fn grid(
     points: &[crate::V3],
     lines: Option<&[std::ops::Range<usize>]>,
     fields: Vec<(&str, &str, usize, Vec<String>)>,
+    field_data: &[(&str, f64)],
 ) -> Vec<u8> {
     // VTK cell types: 1 vertex, 3 line (segments rather than one polyline cell, type 4, which
     // meshio does not read).
@@ -166,6 +235,24 @@ fn grid(
         ),
     };
     let mut w = vtk_file(Writer::new(Vec::new()), "UnstructuredGrid", "1.0");
+    if !field_data.is_empty() {
+        open(&mut w, "FieldData", &[]);
+        for (name, x) in field_data {
+            open(
+                &mut w,
+                "DataArray",
+                &[
+                    ("type", "Float64".into()),
+                    ("Name", (*name).into()),
+                    ("NumberOfTuples", "1".into()),
+                    ("format", "ascii".into()),
+                ],
+            );
+            ev(&mut w, Event::Text(BytesText::new(&x.to_string())));
+            close(&mut w, "DataArray");
+        }
+        close(&mut w, "FieldData");
+    }
     open(
         &mut w,
         "Piece",
@@ -268,7 +355,13 @@ fn grains_file(v: &ChargeView) -> Vec<u8> {
                 .collect(),
         ),
     ];
-    grid(&g.pos, None, fields)
+    // TIME is the name ParaView reads as the dataset's time.
+    let whole = [
+        ("TIME", v.time_s),
+        ("container_angle_rad", v.container_angle_rad),
+        ("inner_radius_m", v.inner_radius_m),
+    ];
+    grid(&g.pos, None, fields, &whole)
 }
 
 /// The container (its inner circle at both ends of the grain space) and the track's centre
@@ -290,7 +383,7 @@ fn walls_file(v: &ChargeView) -> Vec<u8> {
     let a = pts.len();
     pts.extend(v.path.iter().copied());
     lines.push(a..pts.len());
-    grid(&pts, Some(&lines), Vec::new())
+    grid(&pts, Some(&lines), Vec::new(), &[("TIME", v.time_s)])
 }
 
 impl SnapshotWriter {
@@ -312,12 +405,11 @@ impl SnapshotWriter {
             every_s,
             next: 0,
             frames: Vec::new(),
-            map: DissipationMap {
-                n: DissipationMap::BINS,
-                radius: 0.0,
-                sums: Vec::new(),
-                snapshots: 0,
-            },
+            track_map: DissipationMap::new(),
+            container_map: DissipationMap::new(),
+            speed_maps: Vec::new(),
+            books: None,
+            rates: Vec::new(),
         })
     }
 
@@ -339,11 +431,61 @@ impl SnapshotWriter {
             std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
         }
         self.frames.push((t, gf, wf));
-        self.map.add(&v);
+        self.track_map.add(&v, 0.0);
+        self.container_map.add(&v, v.container_angle_rad);
+        if let Some(w) = a.drive_target() {
+            if self.speed_maps.last().is_none_or(|m| m.0 != w) {
+                self.speed_maps.push((w, DissipationMap::new()));
+            }
+            if let Some(m) = self.speed_maps.last_mut() {
+                m.1.add(&v, 0.0);
+            }
+        }
+        let books = a.state().books.clone();
+        if let Some((t0, b0)) = self.books.replace((t, books.clone())) {
+            let (p0, p1) = (book_parts(&b0), book_parts(&books));
+            let dt = (t - t0).max(f64::MIN_POSITIVE);
+            let mut r = vec![t0, t];
+            r.extend(p0.iter().zip(p1).map(|(a, b)| (b - a) / dt));
+            r.push(r[2..].iter().sum());
+            self.rates.push(r);
+        }
         // The next time on the grid after t: a long step skips none in between silently.
         self.next = (t / self.every_s + 1e-9).floor() as u64 + 1;
         self.write_collection()?;
-        super::output::write_csv(&self.out.join("dissipation_map.csv"), &MAP_COLUMNS, self.map.rows())
+        self.write_tables()
+    }
+
+    /// Rewrites the maps and the rates (CSV) with every snapshot so far.
+    fn write_tables(&self) -> Result<()> {
+        use super::output::write_csv as csv;
+        csv(&self.out.join("dissipation_map.csv"), &MAP_COLUMNS, self.track_map.rows())?;
+        csv(
+            &self.out.join("dissipation_map_container.csv"),
+            &MAP_COLUMNS,
+            self.container_map.rows(),
+        )?;
+        if !self.speed_maps.is_empty() {
+            let mut cols = vec!["spin_rad_s"];
+            cols.extend(MAP_COLUMNS);
+            let rows = self.speed_maps.iter().flat_map(|(w, m)| {
+                m.rows()
+                    .into_iter()
+                    .map(move |r| std::iter::once(*w).chain(r).collect::<Vec<f64>>())
+            });
+            csv(&self.out.join("dissipation_map_speeds.csv"), &cols, rows)?;
+        }
+        csv(&self.out.join("dissipation_rate.csv"), &RATE_COLUMNS, self.rates.clone())
+    }
+
+    /// The maps so far: track frame, container frame, and per drum speed (rad/s).
+    pub fn maps(&self) -> (&DissipationMap, &DissipationMap, &[(f64, DissipationMap)]) {
+        (&self.track_map, &self.container_map, &self.speed_maps)
+    }
+
+    /// Rows of `dissipation_rate.csv` so far ([`RATE_COLUMNS`]).
+    pub fn rates(&self) -> &[Vec<f64>] {
+        &self.rates
     }
 
     /// Rewrites `snapshots.pvd` with every snapshot so far: a run cut short still opens.
@@ -363,6 +505,82 @@ impl SnapshotWriter {
         close(&mut w, "VTKFile");
         let p = self.out.join("snapshots.pvd");
         std::fs::write(&p, w.into_inner()).map_err(|e| io(&p, e))
+    }
+
+    /// Draws the maps and the rate over time as PNG and SVG charts beside the CSV files
+    /// (`dissipation_map_track`, `dissipation_map_container`, `dissipation_map_speed_NN` for
+    /// each drum speed, `dissipation_rate`); call once the run has ended, cut short or not.
+    /// Without the `charts` feature it draws nothing: the CSV files hold the same figures.
+    pub fn finish(&self) -> Result<()> {
+        #[cfg(feature = "charts")]
+        {
+            use crate::charts::{Chart, Heatmap, Panel, Series, render, render_heatmap};
+            if self.frames.is_empty() {
+                return Ok(());
+            }
+            let heat = |stem: String, title: String, m: &DissipationMap| -> Result<()> {
+                let panel = |k: usize, name: &str| Panel {
+                    title: name.into(),
+                    n: m.n,
+                    half_m: m.radius,
+                    values: (0..m.n * m.n).map(|q| m.mean(q % m.n, q / m.n, k) * 1e3).collect(),
+                };
+                render_heatmap(
+                    &self.out,
+                    &Heatmap {
+                        stem,
+                        title,
+                        unit: format!("mean rate per {:.1} mm bin (mW)", m.bin_m() * 1e3),
+                        panels: vec![
+                            panel(crate::dem::NORMAL, "normal"),
+                            panel(crate::dem::TANGENTIAL, "tangential"),
+                            panel(crate::dem::ROLLING, "rolling"),
+                        ],
+                    },
+                )
+            };
+            let n = self.track_map.snapshots;
+            heat(
+                "dissipation_map_track".into(),
+                format!("Dissipation over the cross-section, track frame ({n} snapshots)"),
+                &self.track_map,
+            )?;
+            heat(
+                "dissipation_map_container".into(),
+                format!("Dissipation over the cross-section, container frame ({n} snapshots)"),
+                &self.container_map,
+            )?;
+            for (k, (w, m)) in self.speed_maps.iter().enumerate() {
+                heat(
+                    format!("dissipation_map_speed_{k:02}"),
+                    format!("Dissipation, drum at {w} rad/s, track frame ({} snapshots)", m.snapshots),
+                    m,
+                )?;
+            }
+            let line = |label: &str, colour: usize, f: &dyn Fn(&[f64]) -> f64| Series {
+                label: label.into(),
+                points: self.rates.iter().map(|r| (0.5 * (r[0] + r[1]), f(r))).collect(),
+                colour,
+                dashed: false,
+                markers: false,
+            };
+            render(
+                &self.out,
+                &Chart {
+                    stem: "dissipation_rate".into(),
+                    title: "Dissipation rate between snapshots (energy books, whole container)".into(),
+                    x_label: "t (s)".into(),
+                    y_label: "dissipation rate (W)".into(),
+                    series: vec![
+                        line("grain-grain", 0, &|r| r[2] + r[3] + r[4]),
+                        line("grain-wall", 1, &|r| r[5] + r[6] + r[7]),
+                        line("total (with the track)", 7, &|r| r[9]),
+                    ],
+                    caption: String::new(),
+                },
+            )?;
+        }
+        Ok(())
     }
 
     /// Snapshots written so far.

@@ -82,3 +82,31 @@ ri = np.abs(rows[:, 0]).max() + np.abs(rows[0, 0] - rows[1, 0]) / 2
 outside = np.hypot(rows[:, 0], rows[:, 1]) > ri * np.sqrt(2)
 assert not np.any(rows[outside, -1]), "rates outside the container"
 print(f"map: {len(rows)} bins, mean total {rows[:, -1].sum():.3e} W, the snapshots' mean")
+
+# Both maps again from the snapshots alone: each grain's rates binned by its centre relative to
+# the container's axis (the mean of the walls file's first ring), in the track frame and turned
+# by the container's angle (field data) into the container frame.
+def bin_maps(n=24):
+    maps = {"track": np.zeros((n * n, 3)), "container": np.zeros((n * n, 3))}
+    for (t, gf), (_, wf) in zip(parts["0"], parts["1"]):
+        m = read(run / gf)
+        assert np.isclose(float(np.ravel(m.field_data["TIME"])[0]), t, atol=1e-9), (gf, m.field_data["TIME"], t)
+        big_r = float(np.ravel(m.field_data["inner_radius_m"])[0])
+        turn = float(np.ravel(m.field_data["container_angle_rad"])[0])
+        centre = meshio.read(run / wf).points[:72].mean(axis=0)
+        d = m.points - centre
+        rates = np.stack([m.point_data[f"dissipation_{k}_w"] for k in ("normal", "tangential", "rolling")], axis=1)
+        c, s = np.cos(turn), np.sin(turn)
+        for name, (x, y) in {"track": (d[:, 0], d[:, 1]), "container": (c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1])}.items():
+            w = 2 * big_r / n
+            i, j = np.floor((x + big_r) / w), np.floor((y + big_r) / w)
+            ok = (i >= 0) & (i < n) & (j >= 0) & (j < n)
+            np.add.at(maps[name], (j[ok] * n + i[ok]).astype(int), rates[ok])
+    return {k: v / len(parts["0"]) for k, v in maps.items()}, turn
+
+
+maps, turn = bin_maps()
+for name, file in {"track": "dissipation_map.csv", "container": "dissipation_map_container.csv"}.items():
+    rows = np.loadtxt(run / file, delimiter=",", skiprows=1)
+    assert np.allclose(rows[:, 2:5], maps[name], rtol=1e-6, atol=1e-15), (name, np.abs(rows[:, 2:5] - maps[name]).max())
+print(f"both maps rebuilt from the snapshots (the container turned {turn:.3f} rad)")

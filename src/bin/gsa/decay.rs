@@ -7,7 +7,7 @@ pub fn main(c: &Common) -> Result<()> {
     let mut j: jobs::DecayJob = load(&c)?;
     set_threads(&c, &mut j.absorber);
     let mut snaps = snapshot_writer(c, "decay")?;
-    job(
+    let done = job(
         &c,
         "decay",
         &jobs::CoupledSeries::header(),
@@ -40,5 +40,6 @@ pub fn main(c: &Common) -> Result<()> {
             );
             stats_line(&s.stats);
         },
-    )
+    );
+    finish_snapshots(done, snaps)
 }

@@ -8,7 +8,7 @@ pub fn main(c: &Common) -> Result<()> {
     set_threads(&c, &mut j.absorber);
     let mut snaps = snapshot_writer(c, "drum")?;
     let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
-    job(
+    let done = job(
         &c,
         "drum",
         &jobs::ABSORBER_COLUMNS,
@@ -34,5 +34,6 @@ pub fn main(c: &Common) -> Result<()> {
                 );
             }
         },
-    )
+    );
+    finish_snapshots(done, snaps)
 }

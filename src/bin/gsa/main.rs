@@ -188,6 +188,15 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// An animated cross-section of a run's snapshots: writes RUN_DIR/view.html, one
+    /// self-contained page (open it in a browser; no network, no server).
+    View {
+        /// A run folder written with --snapshots (snapshots.pvd, snapshots/, the run's CSV).
+        run_dir: PathBuf,
+        /// Print the summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// DEM throughput on the drum slice at 1x, 10x, 100x grains, 1 and 2 threads.
     Bench {
         /// Grain multiples, e.g. 1,10,100.
@@ -315,6 +324,14 @@ fn snapshot_writer(c: &Common, job: &str) -> Result<Option<jobs::snapshots::Snap
     }
 }
 
+/// Ends a job that may have written snapshots: draws their charts (a run cut short too, from
+/// what it wrote) and returns the job's own result first.
+fn finish_snapshots(done: Result<()>, snaps: Option<jobs::snapshots::SnapshotWriter>) -> Result<()> {
+    let drawn = snaps.map_or(Ok(()), |w| w.finish());
+    done?;
+    Ok(drawn?)
+}
+
 fn set_threads(c: &Common, a: &mut gsa::config::AbsorberConfig) {
     if let Some(t) = c.threads {
         a.solver.threads = t;
@@ -436,5 +453,19 @@ fn main() -> Result<()> {
             state,
             json,
         } => bench::main(scales, threads, particle_steps, skin_fraction, state, json),
+        Cmd::View { run_dir, json } => {
+            let s = jobs::view::write_view(&run_dir)
+                .with_context(|| format!("gsa view {}", run_dir.display()))?;
+            emit(json, &s, |s| {
+                println!(
+                    "{}: {} frames of {} grains, {:.1} MB{}",
+                    s.page,
+                    s.frames,
+                    s.grains,
+                    s.bytes as f64 / 1e6,
+                    s.series.as_ref().map_or(String::new(), |f| format!(", plotted from {f}"))
+                )
+            })
+        }
     }
 }

@@ -11,7 +11,7 @@ pub fn main(c: &Common) -> Result<()> {
     let mut j: jobs::RunJob = jobs::read_toml(&path.display().to_string())?;
     set_threads(&c, &mut j.absorber);
     let mut snaps = snapshot_writer(c, "run")?;
-    job(
+    let done = job(
         &c,
         "run",
         &jobs::CoupledSeries::header(),
@@ -32,5 +32,6 @@ pub fn main(c: &Common) -> Result<()> {
             );
             stats_line(&s.stats);
         },
-    )
+    );
+    finish_snapshots(done, snaps)
 }
