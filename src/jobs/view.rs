@@ -7,7 +7,7 @@
 //! The page draws every grain as a disc of its radius, seen along the container's axis
 //! (nearer grains over farther ones), coloured by a chosen field (speed in m/s, dissipation
 //! rate in W on a log scale, contact count), with the container's wall and the track's centre
-//! path, in the track frame; below it the structure's displacement (or the drum's spin) and
+//! path, in the track frame, following the container or over the whole run; below it the structure's displacement (or the drum's spin) and
 //! the absorber's force over time with a cursor at the frame's time; play, pause, scrub and a
 //! colour bar with units. Frames are packed as bytes (positions to 1/65535 of the view,
 //! fields to 1/255 of their range) and decoded when first shown, so 20 000 grains over a few
