@@ -221,6 +221,45 @@ fn an_interrupted_and_resumed_study_gives_the_same_table() {
     }
 }
 
+/// `study.snapshots_s`: each case's folder holds its snapshots, maps, series and viewer, the
+/// index links them, the table is the one without snapshots, and a rerun takes the cache.
+#[test]
+fn a_study_with_snapshots_links_each_case_to_its_viewer_and_maps() {
+    use gsa::study::sweep;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-seen");
+    let _ = std::fs::remove_dir_all(&dir);
+    let text = STUDY
+        .replace("duration_s = 1.0", "duration_s = 0.2")
+        .replace("amplitudes_m = [0.01, 0.02]", "amplitudes_m = [0.02]\nsnapshots_s = 0.05");
+    let seen = sweep::run(&study(&text), &dir, &|_, _| {}).unwrap();
+    assert_eq!((seen.ran, seen.results.len()), (2, 2));
+    let plain_dir = dir.with_file_name("study-seen-plain");
+    let _ = std::fs::remove_dir_all(&plain_dir);
+    let plain = sweep::run(&study(&text.replace("snapshots_s = 0.05", "")), &plain_dir, &|_, _| {}).unwrap();
+    assert_eq!(sweep::csv(&seen), sweep::csv(&plain), "snapshots changed the results");
+    gsa::study::charts::write(&seen, "seen", &[], &dir).unwrap();
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for r in &seen.results {
+        let case = dir.join(r.snapshots.as_ref().expect("a case folder"));
+        for f in ["view.html", "decay.csv", "snapshots.pvd", "dissipation_map.csv", "dissipation_rate.png"] {
+            assert!(case.join(f).exists(), "{} lacks {f}", case.display());
+        }
+        let pvd = std::fs::read_to_string(case.join("snapshots.pvd")).unwrap();
+        assert_eq!(pvd.matches("part=\"0\"").count(), 5, "{pvd}");
+        let link = format!("{}/view.html", r.snapshots.as_ref().unwrap());
+        assert!(index.contains(&link), "index.html lacks {link}");
+    }
+    let again = sweep::run(&study(&text), &dir, &|_, _| {}).unwrap();
+    assert_eq!((again.ran, again.cached), (0, 2));
+    // A cached case whose folder is gone runs again to draw it.
+    std::fs::remove_dir_all(dir.join(seen.results[0].snapshots.as_ref().unwrap())).unwrap();
+    let redrawn = sweep::run(&study(&text), &dir, &|_, _| {}).unwrap();
+    assert_eq!((redrawn.ran, redrawn.cached), (1, 1));
+    // A bad interval is refused by name before any case runs.
+    let bad = sweep::run(&study(&text.replace("0.05", "-1.0")), &dir, &|_, _| {}).unwrap_err();
+    assert!(bad.to_string().contains("study.snapshots_s"), "{bad}");
+}
+
 #[test]
 fn a_case_too_short_for_a_damping_figure_is_cached_and_read_back() {
     use gsa::study::sweep;

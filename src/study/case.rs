@@ -19,6 +19,7 @@ use crate::ground_motion::GroundConfig;
 use crate::jobs::{self, DecayJob, Response, RunJob};
 use crate::structure::{AttachedTmd, Structure};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// What a case runs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -188,6 +189,10 @@ pub struct CaseResult {
     pub tmd: TmdCase,
     /// Time histories.
     pub history: History,
+    /// The case's folder of snapshots, maps and viewer, relative to the study's output, when
+    /// the study asked for snapshots (not cached: set by the sweep).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub snapshots: Option<String>,
 }
 
 /// Free-decay metrics from the floor's displacement history; `k_modal` (N/m) is the first
@@ -341,10 +346,65 @@ fn rolling_mass(m_tot: f64, cfg: &crate::config::AbsorberConfig) -> f64 {
 
 /// Runs one case: the granular absorber, the bare structure and the equivalent TMD.
 pub fn run_case(c: &Case) -> Result<CaseResult> {
-    match &c.job {
-        CaseJob::Decay(job) => decay_case(c, job),
-        CaseJob::Forced(job) => forced_case(c, job),
+    run_case_seen(c, None)
+}
+
+/// The viewer's page in a case's folder.
+pub const VIEW_PAGE: &str = "view.html";
+
+/// Checks a study's snapshot interval (s): positive, and snapshots built in (feature `vtk`).
+pub fn check_snapshots(every_s: f64) -> Result<()> {
+    if !(every_s.is_finite() && every_s > 0.0) {
+        return Err(crate::error::ConfigError::new(
+            "study.snapshots_s",
+            every_s,
+            "must be a positive number of seconds",
+        )
+        .into());
     }
+    if cfg!(feature = "vtk") {
+        Ok(())
+    } else {
+        Err(crate::error::ConfigError::new(
+            "study.snapshots_s",
+            every_s,
+            "needs gsa built with the vtk feature (the CLI has it)",
+        )
+        .into())
+    }
+}
+
+/// As [`run_case`], and with `seen` = (folder, interval s) the absorber's run also writes its
+/// VTK snapshots, dissipation maps and charts, its time series (`decay.csv` or `run.csv`)
+/// and the viewer's page into the folder.
+pub fn run_case_seen(c: &Case, seen: Option<(&Path, f64)>) -> Result<CaseResult> {
+    match &c.job {
+        CaseJob::Decay(job) => decay_case(c, job, seen),
+        CaseJob::Forced(job) => forced_case(c, job, seen),
+    }
+}
+
+/// Runs the absorber's job `run` with snapshots into `seen` when given, then writes the
+/// series (`name.csv`, columns `header`), the charts and the page there.
+#[cfg_attr(not(feature = "vtk"), allow(unused_variables))]
+fn pictured<S, R>(
+    seen: Option<(&Path, f64)>,
+    name: &str,
+    run: impl FnOnce(Option<&mut jobs::Snapshots>) -> jobs::JobResult<S, R>,
+    rows: impl Fn(&R) -> (Vec<&'static str>, Vec<Vec<f64>>),
+) -> Result<(S, R)> {
+    #[cfg(feature = "vtk")]
+    if let Some((dir, every)) = seen {
+        let mut w = jobs::snapshots::SnapshotWriter::new(dir, every)?;
+        let done = run(Some(&mut w));
+        w.finish()?;
+        let (s, r) = done.map_err(|f| f.error)?;
+        let (header, data) = rows(&r);
+        jobs::output::write_csv(&dir.join(format!("{name}.csv")), &header, data)?;
+        jobs::view::write_view(dir)?;
+        return Ok((s, r));
+    }
+    run(None).map_err(|f| f.error)
 }
 
 /// The structures of the linear comparisons: with a TMD, the structure carrying the absorber's
@@ -366,8 +426,13 @@ impl Linear {
     }
 }
 
-fn decay_case(c: &Case, job: &DecayJob) -> Result<CaseResult> {
-    let (summary, series) = jobs::decay(job, &|_| {}).map_err(|f| f.error)?;
+fn decay_case(c: &Case, job: &DecayJob, seen: Option<(&Path, f64)>) -> Result<CaseResult> {
+    let (summary, series) = pictured(
+        seen,
+        "decay",
+        |w| jobs::decay_seen(job, &|_| {}, w),
+        |r: &jobs::CoupledSeries| (jobs::CoupledSeries::header(), r.rows().collect()),
+    )?;
     let m_tot = summary.absorber_mass_kg;
     let b = rolling_mass(m_tot, &job.absorber);
     let lin = Linear::new(&job.structure, &job.absorber);
@@ -408,12 +473,18 @@ fn decay_case(c: &Case, job: &DecayJob) -> Result<CaseResult> {
             metrics: m(&tmd_s),
         },
         history: history(&series.samples, &tmd_s, &bare_s),
+        snapshots: None,
     })
 }
 
-fn forced_case(c: &Case, job: &RunJob) -> Result<CaseResult> {
+fn forced_case(c: &Case, job: &RunJob, seen: Option<(&Path, f64)>) -> Result<CaseResult> {
     let (ground, duration) = jobs::prepare_run(job)?;
-    let (summary, series) = jobs::run(job, &|_| {}).map_err(|f| f.error)?;
+    let (summary, series) = pictured(
+        seen,
+        "run",
+        |w| jobs::run_seen(job, &|_| {}, w),
+        |r: &jobs::CoupledSeries| (jobs::CoupledSeries::header(), r.rows().collect()),
+    )?;
     let m_tot = summary.absorber_mass_kg;
     let b = rolling_mass(m_tot, &job.absorber);
     let g = &job.run.ground;
@@ -451,6 +522,7 @@ fn forced_case(c: &Case, job: &RunJob) -> Result<CaseResult> {
             metrics: Metrics::Forced(forced_metrics(&tmd_s, &bare, g, duration, stroke)),
         },
         history: history(&series.samples, &tmd_s, &bare_s),
+        snapshots: None,
     })
 }
 

@@ -292,8 +292,19 @@ pub fn write(rep: &StudyReport, title: &str, history_cases: &[usize], out: &Path
         }
     }
     html_table.push_str("</tr></thead>\n<tbody>\n");
+    let pictured = rep.results.iter().any(|r| r.snapshots.is_some());
     for (i, row) in rows.enumerate() {
         html_table.push_str(&format!("<tr><td>{i}</td>"));
+        if pictured {
+            // The case's viewer and its map, when the study asked for snapshots.
+            let links = rep.results.get(i).and_then(|r| r.snapshots.as_ref()).map_or(String::new(), |d| {
+                let d = escape(d);
+                format!(
+                    "<a href=\"{d}/view.html\">viewer</a> <a href=\"{d}/dissipation_map_track.png\">map</a> <a href=\"{d}/dissipation_rate.png\">rate</a>"
+                )
+            });
+            html_table.push_str(&format!("<td>{links}</td>"));
+        }
         for c in row.split(',') {
             let shown = c
                 .parse::<f64>()
@@ -310,7 +321,8 @@ pub fn write(rep: &StudyReport, title: &str, history_cases: &[usize], out: &Path
         html_table.push_str("</tr>\n");
     }
     html_table.push_str("</tbody></table>\n");
-    let html_table = html_table.replacen("<thead><tr>", "<thead><tr><th>case</th>", 1);
+    let first = if pictured { "<th>case</th><th>seen</th>" } else { "<th>case</th>" };
+    let html_table = html_table.replacen("<thead><tr>", &format!("<thead><tr>{first}"), 1);
     let tmd_rule = rep
         .results
         .first()

@@ -122,6 +122,15 @@ pub fn run(
     done: &(dyn Fn(usize, usize) + Sync),
     log: &dyn Fn(&str),
 ) -> Result<StudyReport> {
+    if let Some(e) = cfg.study.snapshots_s {
+        // A worker's files would stay on its machine.
+        return Err(crate::error::ConfigError::new(
+            "study.snapshots_s",
+            e,
+            "is not offered with --distributed: run the study here to keep each case's snapshots",
+        )
+        .into());
+    }
     let cases = cfg.cases()?;
     let cache = Cache::open(out)?;
     let mut d = Dispatch::new(cfg, &cases, &cache);

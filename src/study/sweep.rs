@@ -66,6 +66,11 @@ pub struct Sweep {
     /// and the worst.
     #[serde(default)]
     pub history_cases: Vec<usize>,
+    /// Seconds of simulated time between VTK snapshots of each case (off when absent): each
+    /// case's folder `cases/<hash>/` gets its snapshots, dissipation maps, time series and
+    /// viewer (`view.html`), linked from index.html. A cached case without them runs again.
+    #[serde(default)]
+    pub snapshots_s: Option<f64>,
 }
 
 fn bad(field: &str, value: impl std::fmt::Display, why: &str) -> Error {
@@ -365,14 +370,22 @@ pub fn run(
 ) -> Result<StudyReport> {
     let cases = cfg.cases()?;
     let cache = Cache::open(out)?;
+    let snaps = cfg.study.snapshots_s;
+    if let Some(e) = snaps {
+        super::case::check_snapshots(e)?;
+    }
     let n = cases.len();
     let counter = std::sync::atomic::AtomicUsize::new(0);
     let results: Vec<Result<std::result::Result<(CaseResult, bool), FailedCase>>> = cases
         .par_iter()
         .map(|c| {
-            let r = match cache.get(c) {
+            // With snapshots, each case's pictures live in cases/<hash>/ beside the cache.
+            let dir = format!("cases/{}", case_hash(c));
+            let seen = snaps.map(|e| (out.join(&dir), e));
+            let pictured = seen.as_ref().is_none_or(|(d, _)| d.join(super::case::VIEW_PAGE).exists());
+            let r = match cache.get(c).filter(|_| pictured) {
                 Some(r) => Ok((r, true)),
-                None => match super::case::run_case(c) {
+                None => match super::case::run_case_seen(c, seen.as_ref().map(|(d, e)| (d.as_path(), *e))) {
                     Ok(r) => {
                         cache.put(c, &r)?;
                         Ok((r, false))
@@ -380,6 +393,10 @@ pub fn run(
                     Err(e) => Err(FailedCase::of(c, e.to_string())),
                 },
             };
+            let r = r.map(|(mut r, cached)| {
+                r.snapshots = snaps.map(|_| dir.clone());
+                (r, cached)
+            });
             done(
                 counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                 n,
