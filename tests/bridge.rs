@@ -127,6 +127,31 @@ fn a_building_coupled_through_the_bridge_matches_the_library_bit_for_bit() {
     bridge.stop().unwrap();
 }
 
+/// An instance with `snapshots_s` writes its snapshots and maps under `bridge.snapshots_dir`
+/// while its forces stay those of the library.
+#[test]
+fn an_instance_with_snapshots_writes_them_under_the_bridge_folder_and_keeps_its_results() {
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bridge-snapshots");
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let seen: Vec<(&str, f64)> = SMALL.iter().copied().chain([("snapshots_s", 0.01)]).collect();
+    let mut cfg = config(&[("roof", &seen)]);
+    cfg.bridge.snapshots_dir = root.clone();
+    let port = free_port();
+    let z = local_config(&[&endpoint(port)], &[]).unwrap();
+    let bridge = Bridge::start(&cfg, z, quiet()).unwrap();
+    let c = client(port, "roof");
+    let h = 1e-3;
+    let via = couple(50, h, |seq, t, a| c.step(&step_req(seq, t, a)).unwrap().outputs[0]);
+    assert_eq!(bits(&via), bits(&in_process(50, h)), "snapshots changed the results");
+    bridge.stop().unwrap();
+    let dir = root.join("roof.snapshots");
+    let pvd = std::fs::read_to_string(dir.join("snapshots.pvd")).unwrap();
+    // t = 0 and every 0.01 s to 0.05 s.
+    assert_eq!(pvd.matches("part=\"0\"").count(), 6, "{pvd}");
+    assert!(dir.join("dissipation_map.csv").exists() && dir.join("dissipation_rate.csv").exists());
+}
+
 #[test]
 fn a_tilting_floor_through_the_bridge_matches_the_library_bit_for_bit() {
     let (bridge, port) = serve(&[("roof", SMALL)]);

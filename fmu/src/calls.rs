@@ -62,6 +62,9 @@ pub fn exit_initialization_mode(i: &mut Instance) -> Outcome {
         Ok(()) => {
             i.state = State::StepComplete;
             i.log("logEvents", "initialised");
+            if let Some(dir) = i.start_snapshots()? {
+                i.log("logEvents", &format!("VTK snapshots into {}", dir.display()));
+            }
             Ok(FMI2_OK)
         }
         Err(e) => Err(Failure::Model(format!("initialisation failed: {e}"))),
@@ -75,6 +78,7 @@ pub fn terminate(i: &mut Instance) -> Outcome {
 
 pub fn reset(i: &mut Instance) -> Outcome {
     i.slave.reset();
+    i.snapshots = None;
     i.state = State::Instantiated;
     i.log("logEvents", "reset to the start values");
     Ok(FMI2_OK)
@@ -282,7 +286,7 @@ pub fn deserialize(
 
 pub fn do_step(i: &mut Instance, t: f64, h: f64) -> Outcome {
     match i.slave.step(t, h) {
-        Ok(()) => Ok(FMI2_OK),
+        Ok(()) => i.snapshot().map(|()| FMI2_OK),
         // Bad arguments change nothing: the master may retry with a correct step.
         Err(e) if e.is_refusal() => refuse(e.to_string()),
         Err(e) => Err(Failure::Model(e.to_string())),

@@ -188,6 +188,8 @@ pub struct Instance {
     pub slave: Slave,
     /// FMU states handed out by fmi2GetFMUstate / fmi2DeSerializeFMUstate and not yet freed.
     pub states: HashSet<usize>,
+    /// VTK snapshots of the charge, when the model has one and `snapshots_s` > 0.
+    pub snapshots: Option<gsa::jobs::snapshots::SnapshotWriter>,
 }
 
 impl Instance {
@@ -200,7 +202,46 @@ impl Instance {
             state: State::Instantiated,
             slave: Slave::new(info),
             states: HashSet::new(),
+            snapshots: None,
         }
+    }
+
+    /// Starts the snapshots the parameter `snapshots_s` asks for (s; 0 for none) of an
+    /// initialised model with a charge: into `<instanceName>.snapshots/` in the working
+    /// directory (the name's characters other than letters, digits, '-', '_' and '.' become
+    /// '_'), with the first at once. Returns the folder.
+    pub fn start_snapshots(&mut self) -> Result<Option<std::path::PathBuf>, Failure> {
+        self.snapshots = None;
+        let every = match self.slave.info().by_name("snapshots_s") {
+            Some((k, _)) => self.slave.get(k),
+            None => return Ok(None),
+        };
+        let Some(a) = self.slave.absorber().filter(|_| every > 0.0) else {
+            return Ok(None);
+        };
+        let name: String = self
+            .name
+            .to_string_lossy()
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
+            .collect();
+        let fail = |e: String| Failure::Model(format!("snapshots: {e}"));
+        let dir = std::env::current_dir()
+            .map_err(|e| fail(e.to_string()))?
+            .join(format!("{name}.snapshots"));
+        let mut w = gsa::jobs::snapshots::SnapshotWriter::new(&dir, every).map_err(|e| fail(e.to_string()))?;
+        w.offer(a).map_err(|e| fail(e.to_string()))?;
+        self.snapshots = Some(w);
+        Ok(Some(dir))
+    }
+
+    /// Offers the model after a step to the snapshots, if any; a failed write fails the step
+    /// (as it stops a `gsa` run), the step itself kept.
+    pub fn snapshot(&mut self) -> Result<(), Failure> {
+        if let (Some(w), Some(a)) = (self.snapshots.as_mut(), self.slave.absorber()) {
+            w.offer(a).map_err(|e| Failure::Model(format!("snapshots: {e}")))?;
+        }
+        Ok(())
     }
 
     fn enabled(&self, category: &str) -> bool {

@@ -7,6 +7,7 @@
 //! telemetry_every = 10    # publish telemetry every N steps (0: never)
 //! queue_capacity = 64     # requests waiting per instance before new ones are refused
 //! max_state_bytes = 67108864   # largest state a `state` restore may carry (bytes)
+//! snapshots_dir = "."     # where instances with snapshots_s > 0 write <id>.snapshots/
 //!
 //! [[instance]]
 //! id = "roof"
@@ -49,6 +50,9 @@ pub struct BridgeSettings {
     /// The largest state (bytes) a `state` restore may carry; larger payloads are refused
     /// before anything is allocated. Default 64 MiB, in [1 KiB, 4 GiB].
     pub max_state_bytes: usize,
+    /// The folder under which an instance whose `snapshots_s` > 0 writes `<id>.snapshots/`
+    /// (VTK snapshots and dissipation maps). Default ".", the bridge's working directory.
+    pub snapshots_dir: std::path::PathBuf,
 }
 
 impl Default for BridgeSettings {
@@ -58,6 +62,7 @@ impl Default for BridgeSettings {
             telemetry_every: 10,
             queue_capacity: 64,
             max_state_bytes: super::protocol::DEFAULT_MAX_STATE_BYTES,
+            snapshots_dir: ".".into(),
         }
     }
 }

@@ -9,6 +9,7 @@ use crate::cosim::{Slave, SlaveState};
 use super::transport;
 use crate::error::Result;
 use crate::variables::{Causality, absorber::MODEL};
+use std::path::Path;
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 use zenoh::Wait;
@@ -56,6 +57,27 @@ struct Served {
     telemetry_every: u64,
     telemetry: Option<zenoh::pubsub::Publisher<'static>>,
     log: Log,
+    /// VTK snapshots of the charge when `snapshots_s` > 0: `<id>.snapshots/` under
+    /// `bridge.snapshots_dir`.
+    snapshots: Option<crate::jobs::snapshots::SnapshotWriter>,
+    snapshots_dir: std::path::PathBuf,
+}
+
+/// The snapshots `snapshots_s` asks of instance `id` (none at 0) under `root`, the first
+/// written at once.
+fn snapshots(
+    root: &Path,
+    id: &str,
+    slave: &Slave,
+) -> Result<Option<crate::jobs::snapshots::SnapshotWriter>> {
+    let every = MODEL.by_name("snapshots_s").map_or(0.0, |(k, _)| slave.get(k));
+    let Some(a) = slave.absorber().filter(|_| every > 0.0) else {
+        return Ok(None);
+    };
+    let dir = root.join(format!("{id}.snapshots"));
+    let mut w = crate::jobs::snapshots::SnapshotWriter::new(&dir, every)?;
+    w.offer(a)?;
+    Ok(Some(w))
 }
 
 fn build(inst: &InstanceConfig, log: &Log) -> Result<(Slave, Vec<(usize, f64)>)> {
@@ -168,7 +190,15 @@ impl Served {
             let _ = self.slave.set(i, v);
         }
         match self.slave.step(req.t, req.dt) {
-            Ok(()) => {}
+            Ok(()) => {
+                if let (Some(w), Some(a)) = (self.snapshots.as_mut(), self.slave.absorber()) {
+                    if let Err(e) = w.offer(a) {
+                        // As a failed write stops a gsa run: the step is kept, the instance stops.
+                        self.failed = Some(format!("snapshots: {e}"));
+                        return self.refuse(q, format!("step done, snapshots failed: {e}"));
+                    }
+                }
+            }
             Err(e) if e.is_refusal() => {
                 for &(i, v) in &before {
                     let _ = self.slave.set(i, v);
@@ -246,8 +276,10 @@ impl Served {
                 .map(|(i, v)| (MODEL.variables[*i].name.to_string(), *v))
                 .collect(),
         };
-        match build(&inst, &self.log) {
-            Ok((slave, _)) => {
+        let root = self.snapshots_dir.clone();
+        match build(&inst, &self.log).and_then(|(slave, p)| Ok((snapshots(&root, &self.id, &slave)?, slave, p))) {
+            Ok((snaps, slave, _)) => {
+                self.snapshots = snaps;
                 self.slave = slave;
                 self.next_seq = 1;
                 self.last = None;
@@ -366,7 +398,14 @@ impl Bridge {
                     .wait()
                     .map_err(|e| transport("declaring the liveliness token", e))?,
             );
+            let root = cfg.bridge.snapshots_dir.clone();
+            let snaps = snapshots(&root, &id, &slave)?;
+            if snaps.is_some() {
+                log(&format!("{id}: VTK snapshots into {}", root.join(format!("{id}.snapshots")).display()));
+            }
             let mut served = Served {
+                snapshots: snaps,
+                snapshots_dir: root,
                 id: id.clone(),
                 base: format!("{prefix}/{id}"),
                 max_state_bytes: cfg.bridge.max_state_bytes,

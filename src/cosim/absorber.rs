@@ -199,6 +199,10 @@ impl Model for AbsorberModel {
         self.at_rest = at_rest;
         Ok(())
     }
+
+    fn absorber(&self) -> Option<&Absorber> {
+        Some(&self.absorber)
+    }
 }
 
 /// A model rebuilt from its parameter values and a saved state, without settling.

@@ -32,6 +32,10 @@ pub(crate) trait Model: Send {
     fn save(&self) -> Vec<u8>;
     /// Restores bytes from `save` of a model with the same parameters.
     fn load(&mut self, bytes: &[u8]) -> Result<()>;
+    /// The absorber behind the model, for pictures of its charge (None: no charge).
+    fn absorber(&self) -> Option<&crate::absorber::Absorber> {
+        None
+    }
 }
 
 type Build = fn(&[f64], &mut (dyn FnMut(&str) + Send)) -> Result<Box<dyn Model>>;
@@ -116,7 +120,7 @@ pub struct SlaveState {
 /// The first bytes of a serialised state.
 pub const STATE_MAGIC: &[u8; 8] = b"GSASTATE";
 /// The format of serialised states: bumped whenever their layout changes, and checked.
-pub const STATE_FORMAT: u32 = 3;
+pub const STATE_FORMAT: u32 = 4;
 
 impl SlaveState {
     /// Serialises to bytes: [`STATE_MAGIC`], [`STATE_FORMAT`] (u32 little-endian), then the
@@ -247,6 +251,11 @@ impl Slave {
         model.outputs(&mut self.values);
         self.model = Some(model);
         Ok(())
+    }
+
+    /// The absorber of an initialised GranularAbsorber slave, for pictures of its charge.
+    pub fn absorber(&self) -> Option<&crate::absorber::Absorber> {
+        self.model.as_ref().and_then(|m| m.absorber())
     }
 
     /// Steps from `t` (s, must match the slave's time) by `h` (s).

@@ -3,7 +3,7 @@
 //! force on the structure and diagnostics. Defaults: the lab prototype of docs/model.md section 10
 //! on the 0.7 m track at 1 % fill. SI units.
 
-use super::{ModelInfo, Variable, calculated, input, output, setting};
+use super::{ModelInfo, Variable, calculated, input, output, param, setting};
 use crate::config::settings;
 
 /// Value references (Real unless noted). Stable: append, never renumber.
@@ -61,6 +61,7 @@ pub mod vr {
     pub const TRACK_HEIGHT: u32 = 124;
     pub const ROLLING_DAMPING: u32 = 125;
     pub const INITIAL_TILT: u32 = 126;
+    pub const SNAPSHOTS: u32 = 127;
     /// Integer.
     pub const SEED: u32 = 0;
     /// Integer.
@@ -290,6 +291,16 @@ pub const VARIABLES: &[Variable] = &[
     setting("initial_tilt", vr::INITIAL_TILT, &settings::INITIAL_TILT),
     setting("seed", vr::SEED, &settings::SEED),
     setting("threads", vr::THREADS, &settings::THREADS),
+    // Not an absorber setting: what the FMU glue and the bridge write beside the run.
+    param(
+        "snapshots_s",
+        vr::SNAPSHOTS,
+        0.0,
+        0.0,
+        1e4,
+        "s",
+        "Simulated time between VTK snapshots of the charge, 0 for none: the FMU writes them, with the dissipation maps, into <instanceName>.snapshots/ in the master's working directory, the bridge into <id>.snapshots/ under its snapshots_dir (s)",
+    ),
 ];
 
 /// GranularAbsorber.
@@ -301,7 +312,7 @@ pub static MODEL: ModelInfo = ModelInfo {
     // The force is the impulse of the step just taken: no output depends on an input at the
     // same instant, so masters need no algebraic loop.
     feedthrough: &[],
-    result_neutral: &["threads"],
+    result_neutral: &["threads", "snapshots_s"],
     default_step_s: 1e-3,
     default_stop_s: 10.0,
 };

@@ -580,3 +580,43 @@ fn a_thousand_instantiate_free_cycles_leave_memory_bounded() {
         grown / 1024
     );
 }
+
+/// `snapshots_s` through the FMU (driven by `gsa cosim`'s FMI host in a folder of its own): the
+/// instance writes its snapshots and maps into `<instanceName>.snapshots/` of the working
+/// directory, one every `snapshots_s`, and the forces are those of a run without them.
+#[test]
+fn the_absorber_fmu_writes_snapshots_into_the_working_directory_and_keeps_its_results() {
+    let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu-snapshots");
+    let _ = std::fs::remove_dir_all(&root);
+    let run = |name: &str, extra: &[&str]| -> String {
+        let dir = root.join(name);
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
+            .args(["cosim", "--absorber"])
+            .arg(fmu("GranularAbsorber"))
+            .args(["--step", "1e-3", "--stop", "0.05", "--set", "slice_length=0.006", "--set", "initial_angle=0.1"])
+            .args(extra)
+            .args(["--out", "."])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "gsa cosim: {}", String::from_utf8_lossy(&out.stderr));
+        std::fs::read_to_string(dir.join("cosim.csv")).unwrap()
+    };
+    let plain = run("plain", &[]);
+    let seen = run("seen", &["--set", "snapshots_s=0.01"]);
+    assert_eq!(plain, seen, "snapshots changed the co-simulation");
+    let dirs: Vec<_> = std::fs::read_dir(root.join("seen"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "snapshots"))
+        .collect();
+    assert_eq!(dirs.len(), 1, "{dirs:?}");
+    let pvd = std::fs::read_to_string(dirs[0].join("snapshots.pvd")).unwrap();
+    // t = 0 and every 0.01 s to 0.05 s.
+    assert_eq!(pvd.matches("part=\"0\"").count(), 6, "{pvd}");
+    for f in ["dissipation_map.csv", "dissipation_map_container.csv", "dissipation_rate.csv", "snapshots/grains_00005.vtu"] {
+        assert!(dirs[0].join(f).exists(), "{f} missing");
+    }
+    assert!(!root.join("plain").read_dir().unwrap().any(|e| e.unwrap().path().extension().is_some_and(|e| e == "snapshots")));
+}
