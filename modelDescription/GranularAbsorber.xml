@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{dc6ed24b-faba-bc05-579d-ba9be7b77c48}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{24510ddf-9c4b-d710-8976-a32a406ae697}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -298,7 +298,7 @@
       <Integer min="0" max="1024" start="0"/>
     </ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="snapshots_s" valueReference="127" description="Simulated time between VTK snapshots of the charge, 0 for none: the FMU writes them, with the dissipation maps, into &lt;instanceName&gt;.snapshots/ in the master&apos;s working directory, the bridge into &lt;instance id&gt;.snapshots/ in its own (s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="snapshots_s" valueReference="127" description="Simulated time between VTK snapshots of the charge, 0 for none: the FMU writes them, with the dissipation maps, into &lt;instanceName&gt;.snapshots/ in the master&apos;s working directory, the bridge into &lt;id&gt;.snapshots/ under its snapshots_dir (s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10000" start="0"/>
     </ScalarVariable>
   </ModelVariables>

@@ -1200,7 +1200,7 @@ fn check_state(cfg: &AbsorberConfig, st: &State) -> SimResult<()> {
     if st.drive.is_some() != drive(cfg).is_some() {
         return Err(bad("other container motion".into()));
     }
-    let finite = [st.time_s, st.s, st.s_dot, st.spin].iter().all(|x| x.is_finite());
+    let finite = [st.time_s, st.s, st.s_dot, st.spin, st.angle].iter().all(|x| x.is_finite());
     if !finite {
         return Err(bad("non-finite container state".into()));
     }

@@ -126,7 +126,8 @@ fn stats(a: &Absorber, steps0: u64, t0: Instant) -> RunStats {
     }
 }
 
-fn positive(field: &str, x: f64) -> Result<()> {
+/// Refuses `x` unless it is a finite number > 0, naming `field`.
+pub(crate) fn positive(field: &str, x: f64) -> Result<()> {
     if x.is_finite() && x > 0.0 {
         Ok(())
     } else {

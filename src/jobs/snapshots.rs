@@ -390,14 +390,7 @@ impl SnapshotWriter {
     /// A writer into `out` (its `snapshots/` folder and `snapshots.pvd`), one snapshot every
     /// `every_s` seconds of simulated time, the first at t = 0.
     pub fn new(out: &Path, every_s: f64) -> Result<Self> {
-        if !(every_s.is_finite() && every_s > 0.0) {
-            return Err(crate::error::ConfigError::new(
-                "snapshots",
-                every_s,
-                "must be a positive number of seconds",
-            )
-            .into());
-        }
+        super::positive("snapshots", every_s)?;
         let dir = out.join("snapshots");
         std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
         Ok(SnapshotWriter {

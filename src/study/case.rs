@@ -354,14 +354,7 @@ pub const VIEW_PAGE: &str = "view.html";
 
 /// Checks a study's snapshot interval (s): positive, and snapshots built in (feature `vtk`).
 pub fn check_snapshots(every_s: f64) -> Result<()> {
-    if !(every_s.is_finite() && every_s > 0.0) {
-        return Err(crate::error::ConfigError::new(
-            "study.snapshots_s",
-            every_s,
-            "must be a positive number of seconds",
-        )
-        .into());
-    }
+    jobs::positive("study.snapshots_s", every_s)?;
     if cfg!(feature = "vtk") {
         Ok(())
     } else {
@@ -384,23 +377,22 @@ pub fn run_case_seen(c: &Case, seen: Option<(&Path, f64)>) -> Result<CaseResult>
     }
 }
 
-/// Runs the absorber's job `run` with snapshots into `seen` when given, then writes the
-/// series (`name.csv`, columns `header`), the charts and the page there.
+/// Runs the absorber's job `run` with snapshots into `seen` when given, then writes its
+/// series (`name.csv`), the charts and the page there.
 #[cfg_attr(not(feature = "vtk"), allow(unused_variables))]
-fn pictured<S, R>(
+fn pictured<S>(
     seen: Option<(&Path, f64)>,
     name: &str,
-    run: impl FnOnce(Option<&mut jobs::Snapshots>) -> jobs::JobResult<S, R>,
-    rows: impl Fn(&R) -> (Vec<&'static str>, Vec<Vec<f64>>),
-) -> Result<(S, R)> {
+    run: impl FnOnce(Option<&mut jobs::Snapshots>) -> jobs::JobResult<S, jobs::CoupledSeries>,
+) -> Result<(S, jobs::CoupledSeries)> {
     #[cfg(feature = "vtk")]
     if let Some((dir, every)) = seen {
         let mut w = jobs::snapshots::SnapshotWriter::new(dir, every)?;
         let done = run(Some(&mut w));
         w.finish()?;
         let (s, r) = done.map_err(|f| f.error)?;
-        let (header, data) = rows(&r);
-        jobs::output::write_csv(&dir.join(format!("{name}.csv")), &header, data)?;
+        let header = jobs::CoupledSeries::header();
+        jobs::output::write_csv(&dir.join(format!("{name}.csv")), &header, r.rows())?;
         jobs::view::write_view(dir)?;
         return Ok((s, r));
     }
@@ -427,12 +419,7 @@ impl Linear {
 }
 
 fn decay_case(c: &Case, job: &DecayJob, seen: Option<(&Path, f64)>) -> Result<CaseResult> {
-    let (summary, series) = pictured(
-        seen,
-        "decay",
-        |w| jobs::decay_seen(job, &|_| {}, w),
-        |r: &jobs::CoupledSeries| (jobs::CoupledSeries::header(), r.rows().collect()),
-    )?;
+    let (summary, series) = pictured(seen, "decay", |w| jobs::decay_seen(job, &|_| {}, w))?;
     let m_tot = summary.absorber_mass_kg;
     let b = rolling_mass(m_tot, &job.absorber);
     let lin = Linear::new(&job.structure, &job.absorber);
@@ -479,12 +466,7 @@ fn decay_case(c: &Case, job: &DecayJob, seen: Option<(&Path, f64)>) -> Result<Ca
 
 fn forced_case(c: &Case, job: &RunJob, seen: Option<(&Path, f64)>) -> Result<CaseResult> {
     let (ground, duration) = jobs::prepare_run(job)?;
-    let (summary, series) = pictured(
-        seen,
-        "run",
-        |w| jobs::run_seen(job, &|_| {}, w),
-        |r: &jobs::CoupledSeries| (jobs::CoupledSeries::header(), r.rows().collect()),
-    )?;
+    let (summary, series) = pictured(seen, "run", |w| jobs::run_seen(job, &|_| {}, w))?;
     let m_tot = summary.absorber_mass_kg;
     let b = rolling_mass(m_tot, &job.absorber);
     let g = &job.run.ground;
