@@ -177,6 +177,9 @@ pub(crate) fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
     }
     check_csv(&out.join("dissipation_map.csv"), "x_m,y_m,", 24 * 24);
     check_csv(&out.join("dissipation_map_container.csv"), "x_m,y_m,", 24 * 24);
+    // The run ends with the viewer's page.
+    let page = std::fs::read_to_string(out.join("view.html")).unwrap();
+    assert!(page.contains("const FRAMES = [") && page.matches("\",\n").count() + 1 == frames, "view.html frames");
     check_csv(&out.join("dissipation_rate.csv"), "t_start_s,t_end_s,grain_grain_normal_w,", frames - 1);
     for stem in ["dissipation_map_track", "dissipation_map_container", "dissipation_rate"] {
         for ext in ["png", "svg"] {

@@ -576,6 +576,11 @@ impl SnapshotWriter {
         Ok(())
     }
 
+    /// The run folder the snapshots go into.
+    pub fn dir(&self) -> &Path {
+        &self.out
+    }
+
     /// Snapshots written so far.
     pub fn count(&self) -> usize {
         self.frames.len()

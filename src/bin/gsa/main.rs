@@ -324,10 +324,17 @@ fn snapshot_writer(c: &Common, job: &str) -> Result<Option<jobs::snapshots::Snap
     }
 }
 
-/// Ends a job that may have written snapshots: draws their charts (a run cut short too, from
-/// what it wrote) and returns the job's own result first.
+/// Ends a job that may have written snapshots: draws their charts and writes the viewer's
+/// page (a run cut short too, from what it wrote), and returns the job's own result first.
 fn finish_snapshots(done: Result<()>, snaps: Option<jobs::snapshots::SnapshotWriter>) -> Result<()> {
-    let drawn = snaps.map_or(Ok(()), |w| w.finish());
+    let drawn = snaps.map_or(Ok(()), |w| {
+        w.finish()?;
+        if w.count() > 0 {
+            let page = jobs::view::write_view(w.dir())?;
+            eprintln!("snapshots: {} frames; open {}", page.frames, page.page);
+        }
+        Ok::<(), gsa::error::Error>(())
+    });
     done?;
     Ok(drawn?)
 }
