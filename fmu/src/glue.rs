@@ -211,14 +211,6 @@ impl Instance {
     /// directory (the name's characters other than letters, digits, '-', '_' and '.' become
     /// '_'), with the first at once. Returns the folder.
     pub fn start_snapshots(&mut self) -> Result<Option<std::path::PathBuf>, Failure> {
-        self.snapshots = None;
-        let every = match self.slave.info().by_name("snapshots_s") {
-            Some((k, _)) => self.slave.get(k),
-            None => return Ok(None),
-        };
-        let Some(a) = self.slave.absorber().filter(|_| every > 0.0) else {
-            return Ok(None);
-        };
         let name: String = self
             .name
             .to_string_lossy()
@@ -229,10 +221,9 @@ impl Instance {
         let dir = std::env::current_dir()
             .map_err(|e| fail(e.to_string()))?
             .join(format!("{name}.snapshots"));
-        let mut w = gsa::jobs::snapshots::SnapshotWriter::new(&dir, every).map_err(|e| fail(e.to_string()))?;
-        w.offer(a).map_err(|e| fail(e.to_string()))?;
-        self.snapshots = Some(w);
-        Ok(Some(dir))
+        self.snapshots = gsa::jobs::snapshots::SnapshotWriter::for_slave(&self.slave, &dir)
+            .map_err(|e| fail(e.to_string()))?;
+        Ok(self.snapshots.is_some().then_some(dir))
     }
 
     /// Offers the model after a step to the snapshots, if any; a failed write fails the step

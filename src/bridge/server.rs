@@ -63,21 +63,14 @@ struct Served {
     snapshots_dir: std::path::PathBuf,
 }
 
-/// The snapshots `snapshots_s` asks of instance `id` (none at 0) under `root`, the first
-/// written at once.
+/// The snapshots `snapshots_s` asks of instance `id` (none at 0), into `<id>.snapshots/`
+/// under `root`.
 fn snapshots(
     root: &Path,
     id: &str,
     slave: &Slave,
 ) -> Result<Option<crate::jobs::snapshots::SnapshotWriter>> {
-    let every = MODEL.by_name("snapshots_s").map_or(0.0, |(k, _)| slave.get(k));
-    let Some(a) = slave.absorber().filter(|_| every > 0.0) else {
-        return Ok(None);
-    };
-    let dir = root.join(format!("{id}.snapshots"));
-    let mut w = crate::jobs::snapshots::SnapshotWriter::new(&dir, every)?;
-    w.offer(a)?;
-    Ok(Some(w))
+    crate::jobs::snapshots::SnapshotWriter::for_slave(slave, &root.join(format!("{id}.snapshots")))
 }
 
 fn build(inst: &InstanceConfig, log: &Log) -> Result<(Slave, Vec<(usize, f64)>)> {

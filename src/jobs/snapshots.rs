@@ -406,6 +406,19 @@ impl SnapshotWriter {
         })
     }
 
+    /// The writer a co-simulation slave's `snapshots_s` parameter asks for (s; none at 0, or
+    /// for a model without a charge), into `out`, with its first snapshot written at once: the
+    /// one way the FMU and the bridge start their snapshots.
+    pub fn for_slave(slave: &crate::cosim::Slave, out: &Path) -> Result<Option<Self>> {
+        let every = slave.info().by_name("snapshots_s").map_or(0.0, |(k, _)| slave.get(k));
+        let Some(a) = slave.absorber().filter(|_| every > 0.0) else {
+            return Ok(None);
+        };
+        let mut w = Self::new(out, every)?;
+        w.offer(a)?;
+        Ok(Some(w))
+    }
+
     /// Writes a snapshot of `a` when its time has reached the next snapshot time (within
     /// half a microsecond, so steps that land on it count).
     pub fn offer(&mut self, a: &Absorber) -> Result<()> {
@@ -468,7 +481,7 @@ impl SnapshotWriter {
             });
             csv(&self.out.join("dissipation_map_speeds.csv"), &cols, rows)?;
         }
-        csv(&self.out.join("dissipation_rate.csv"), &RATE_COLUMNS, self.rates.clone())
+        csv(&self.out.join("dissipation_rate.csv"), &RATE_COLUMNS, self.rates.iter().cloned())
     }
 
     /// The maps so far: track frame, container frame, and per drum speed (rad/s).

@@ -299,6 +299,7 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
         packed.push(base64(&b));
     }
     let series = series(dir)?;
+    let series_file = series.as_ref().and_then(|s| s["file"].as_str().map(String::from));
     let meta = serde_json::json!({
         "run": dir.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
         "grains": n,
@@ -327,12 +328,8 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
         frames: frames.len(),
         grains: n,
         bytes: page.len(),
-        series: series_name(&meta),
+        series: series_file,
     })
-}
-
-fn series_name(meta: &serde_json::Value) -> Option<String> {
-    meta["series"]["file"].as_str().map(String::from)
 }
 
 const TEMPLATE: &str = include_str!("view.html");
