@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Cantilever" guid="{79dd5020-5276-fb25-83cd-dd1d2fb7afd3}" description="Vertical cantilevered strip of Euler-Bernoulli beam elements with a tip mass, stepped exactly; ground acceleration and the absorber&apos;s force and moment in, the tip&apos;s sway and tilt out (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Cantilever" guid="{ffc2e68f-4ebe-1919-e318-6a4f49aa31c6}" description="Vertical cantilevered strip of Euler-Bernoulli beam elements with a tip mass, stepped exactly; ground acceleration and the absorber&apos;s force and moment in, the tip&apos;s sway and tilt out (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Cantilever" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -95,54 +95,62 @@
       <Real unit="rad/s2"/>
     </ScalarVariable>
     <!-- index 10 -->
+    <ScalarVariable name="a_y_tip" valueReference="17" description="Absolute vertical acceleration of the tip, from its drop as the strip bends at constant length, under the current F_absorber, M_absorber and a_g (m/s2) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2" displayUnit="g"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="y_tip" valueReference="18" description="Vertical displacement of the tip, up positive: its drop -1/2 integral of (dw/dy)^2 dy as the strip bends (m) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <!-- index 12 -->
     <ScalarVariable name="base_shear" valueReference="16" description="Base shear: horizontal force of the strip on its clamp, r^T (K x + C v) (N) Reads 0 until initialisation ends and the model is built." causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
-    <!-- index 11 -->
+    <!-- index 13 -->
     <ScalarVariable name="length" valueReference="100" description="Free length of the strip from the clamp to the tip (m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.001" max="1000" start="0.78"/>
     </ScalarVariable>
-    <!-- index 12 -->
+    <!-- index 14 -->
     <ScalarVariable name="width" valueReference="101" description="Width of the strip (m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="100" start="0.05"/>
     </ScalarVariable>
-    <!-- index 13 -->
+    <!-- index 15 -->
     <ScalarVariable name="thickness" valueReference="102" description="Thickness of the strip in the sway direction (m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.00001" max="100" start="0.003"/>
     </ScalarVariable>
-    <!-- index 14 -->
+    <!-- index 16 -->
     <ScalarVariable name="youngs_modulus" valueReference="103" description="Young&apos;s modulus of the strip (Pa)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="1000" max="10000000000000" start="200000000000"/>
     </ScalarVariable>
-    <!-- index 15 -->
+    <!-- index 17 -->
     <ScalarVariable name="density" valueReference="104" description="Density of the strip (kg/m3)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m3" min="1" max="100000" start="7850"/>
     </ScalarVariable>
-    <!-- index 16 -->
+    <!-- index 18 -->
     <ScalarVariable name="elements" valueReference="0" description="Number of Euler-Bernoulli beam elements" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="200" start="8"/>
     </ScalarVariable>
-    <!-- index 17 -->
+    <!-- index 19 -->
     <ScalarVariable name="tip_mass" valueReference="105" description="Mass at the tip other than the absorber: 4.570 kg puts the lab strip at 0.585 Hz with the empty 0.1 kg absorber on it, its weight softening the strip (kg)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000000" start="4.57"/>
     </ScalarVariable>
-    <!-- index 18 -->
+    <!-- index 20 -->
     <ScalarVariable name="tip_rotary_inertia" valueReference="106" description="Rotary inertia of the tip mass about the tip; keep it well above the absorber&apos;s about the tip (kg.m2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0" max="1000000000" start="0.02"/>
     </ScalarVariable>
-    <!-- index 19 -->
+    <!-- index 21 -->
     <ScalarVariable name="damping_ratio" valueReference="107" description="Modal damping ratio, the same in every mode (1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="0.99" start="0.001"/>
     </ScalarVariable>
-    <!-- index 20 -->
+    <!-- index 22 -->
     <ScalarVariable name="gravity" valueReference="109" description="Gravity along the upright strip: the weight above each section softens its bending (P-delta); 0 leaves bending alone (m/s2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0" max="100" start="9.80665"/>
     </ScalarVariable>
-    <!-- index 21 -->
+    <!-- index 23 -->
     <ScalarVariable name="carried_mass" valueReference="110" description="Mass of the absorber riding on the tip: its weight loads the strip, its inertia comes back through F_absorber and M_absorber (kg)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" max="1000000000" start="0.1"/>
     </ScalarVariable>
-    <!-- index 22 -->
+    <!-- index 24 -->
     <ScalarVariable name="initial_tip_displacement" valueReference="108" description="Released from rest in the first mode with the tip here, for free-decay tests (m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="-100" max="100" start="0"/>
     </ScalarVariable>
@@ -155,7 +163,9 @@
       <Unknown index="7" dependencies=""/>
       <Unknown index="8" dependencies=""/>
       <Unknown index="9" dependencies="2 3"/>
-      <Unknown index="10" dependencies=""/>
+      <Unknown index="10" dependencies="1 2 3"/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>
@@ -165,6 +175,8 @@
       <Unknown index="8"/>
       <Unknown index="9"/>
       <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

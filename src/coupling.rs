@@ -58,7 +58,8 @@ pub fn run_seen(
         && structure.tilts()
     {
         // The absorber's weight loads a tilting floor with its moment from the first instant.
-        let acc = crate::V3::new(structure.floor_acceleration(0.0), 0.0, 0.0);
+        let mount = structure.mount(0.0, 0.0, ground(structure.state().time_s));
+        let acc = crate::V3::new(mount.a_x, mount.a_y, 0.0);
         m_z = a.resting_load(acc, structure.floor_tilt()).1;
     }
     let mut t = structure.state().time_s;
@@ -77,12 +78,13 @@ pub fn run_seen(
     let t0 = t;
     for k in 0..steps {
         let (ag0, ag1) = (ground(t), ground(t0 + (k + 1) as f64 * dt));
-        let mount = structure.mount(f, m_z);
+        let mount = structure.mount(f, m_z, ag0);
         let out = match absorber.as_deref_mut() {
             Some(a) => a.step(
                 dt,
                 &Input {
                     a_x: mount.a_x,
+                    a_y: mount.a_y,
                     theta: mount.theta,
                     theta_dot: mount.theta_dot,
                     theta_ddot: mount.theta_ddot,
@@ -98,7 +100,7 @@ pub fn run_seen(
         let s = Sample {
             t_s: t,
             floor_displacement_m: structure.floor_displacement(),
-            floor_acceleration_m_s2: structure.mount(f, m_z).a_x,
+            floor_acceleration_m_s2: structure.mount(f, m_z, ag1).a_x,
             floor_tilt_rad: structure.floor_tilt(),
             ground_acceleration_m_s2: ag1,
             absorber: out,

@@ -247,6 +247,61 @@ fn cantilever_tip_load_gives_the_beam_formulas_and_the_tip_tilts_by_1_5_x_over_l
     assert!(rel(gsa::structure::beam::tip_stiffness(&b), 142.0) < 0.01);
 }
 
+/// The strip keeps its length, so its tip drops by 1/2 integral of w'^2 dy as it bends: under a
+/// static tip load (w = P y^2 (3 L - y) / (6 E I), which the cubic elements hold exactly) that is
+/// 0.6 x^2 / L, 3.25 mm at 65 mm on the 0.78 m strip. Swinging, the tip's vertical acceleration
+/// a_y handed to the absorber is the second time derivative of that drop, ground motion
+/// included (central differences of the drop over a free swing under a ramped a_g).
+#[test]
+fn the_cantilever_tip_drops_by_0_6_x2_over_l_and_hands_its_vertical_acceleration_on() {
+    let b = strip(1.0, 6);
+    let mut s = Structure::new(&StructureConfig::Cantilever(b.clone())).unwrap();
+    let k = s.stiffness_matrix().clone();
+    let n = k.nrows();
+    let mut f = nalgebra::DVector::zeros(n);
+    f[n - 2] = 1.0;
+    let x = k.lu().solve(&f).unwrap();
+    let scale = 0.065 / x[n - 2];
+    let x: Vec<f64> = x.iter().map(|v| v * scale).collect();
+    let l = b.length_m;
+    s.set_state(gsa::structure::StructureState { time_s: 0.0, x, v: vec![0.0; n] });
+    let drop = -s.floor_rise();
+    assert!(rel(drop, 0.6 * 0.065f64.powi(2) / l) < 1e-9, "drop {drop} m");
+    // Bending off: the tip only sways.
+    let flat = Structure::new(&StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        rise: false,
+        ..b.clone()
+    }))
+    .unwrap();
+    assert_eq!(flat.floor_rise(), 0.0);
+    assert_eq!(flat.mount(0.0, 0.0, 0.0).a_y, 0.0);
+
+    // A free swing from 65 mm in the first mode under a ground acceleration ramp.
+    let mut s = Structure::new(&StructureConfig::Cantilever(strip(1.0, 6))).unwrap();
+    s.set_initial_displacement(0.065);
+    let ground = |t: f64| 0.5 * t;
+    let h = 1e-4;
+    let mut rise = vec![s.floor_rise()];
+    let mut a_y = vec![s.mount(0.0, 0.0, ground(0.0)).a_y];
+    for i in 0..20_000 {
+        let t = i as f64 * h;
+        s.step(h, ground(t), ground(t + h), 0.0);
+        rise.push(s.floor_rise());
+        a_y.push(s.mount(0.0, 0.0, ground(t + h)).a_y);
+    }
+    let peak = a_y.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let mut worst = 0.0f64;
+    for i in 1..rise.len() - 1 {
+        let fd = (rise[i + 1] - 2.0 * rise[i] + rise[i - 1]) / (h * h);
+        worst = worst.max((fd - a_y[i]).abs());
+    }
+    assert!(peak > 0.05, "the tip's vertical acceleration peaks at {peak} m/s^2");
+    assert!(worst < 1e-4 * peak, "a_y against d2y/dt2: {worst} of {peak} m/s^2");
+    // Twice the sway's frequency: the tip is lowest at both ends of the swing.
+    let lowest = rise.iter().cloned().fold(0.0f64, f64::min);
+    assert!(lowest < -0.9 * 0.6 * 0.065f64.powi(2) / l, "lowest {lowest} m");
+}
+
 /// beta L of the first mode of a clamped beam with a tip mass ratio `r` = M_tip / (rho A L):
 /// the root of 1 + cos cosh + r bL (cos sinh - sin cosh) = 0 below 1.8751.
 fn first_root(r: f64) -> f64 {

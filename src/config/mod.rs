@@ -671,6 +671,10 @@ pub struct CantileverConfig {
     /// out). false: the absorber sees a level floor (the shear-building idealisation).
     /// Default true.
     pub tilt: bool,
+    /// Whether the tip's drop as the strip bends (it keeps its length: y = -1/2 integral of
+    /// w'^2 dy, about 0.6 x^2 / L, 3.3 mm at 65 mm) is handed to the absorber as its vertical
+    /// acceleration a_y. false: the tip moves only sideways. Default true.
+    pub rise: bool,
     /// Gravity along the upright strip (m/s^2): the weight above each section compresses it
     /// and softens its bending (P-delta, geometric stiffness); 0 leaves bending alone. Near the
     /// lab strip's buckling load (pi^2 E I / (4 L^2) = 91 N) this halves its stiffness.
@@ -697,6 +701,7 @@ impl Default for CantileverConfig {
             tip_rotary_inertia_kg_m2: 0.02,
             damping: DampingConfig::Modal { ratio: 0.001 },
             tilt: true,
+            rise: true,
             gravity_m_s2: crate::G,
             carried_mass_kg: None,
         }

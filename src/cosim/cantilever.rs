@@ -25,6 +25,7 @@ pub fn config(values: &[f64]) -> StructureConfig {
             ratio: p("damping_ratio"),
         },
         tilt: true,
+        rise: true,
         gravity_m_s2: p("gravity"),
         carried_mass_kg: Some(p("carried_mass")),
     })
@@ -71,7 +72,7 @@ impl Model for CantileverModel {
 
     fn outputs(&self, values: &mut [f64]) {
         let (f, m) = (values[idx("F_absorber")], values[idx("M_absorber")]);
-        let mount = self.s.mount(f, m);
+        let mount = self.s.mount(f, m, values[idx("a_g")]);
         let st = self.s.state();
         let tip = self.s.absorber_floor();
         values[idx("a_tip")] = mount.a_x;
@@ -80,6 +81,8 @@ impl Model for CantileverModel {
         values[idx("theta")] = mount.theta;
         values[idx("theta_dot")] = mount.theta_dot;
         values[idx("theta_ddot")] = mount.theta_ddot;
+        values[idx("a_y_tip")] = mount.a_y;
+        values[idx("y_tip")] = self.s.floor_rise();
         let x = DVector::from_column_slice(&st.x);
         let v = DVector::from_column_slice(&st.v);
         let restoring = self.s.stiffness_matrix() * x + self.s.damping_matrix() * v;

@@ -30,6 +30,8 @@ struct Ports {
     floor: [u32; 2],
     /// `M_absorber` input and the `theta`, `theta_dot`, `theta_ddot` outputs.
     tilt: Option<(u32, [u32; 3])>,
+    /// The floor's vertical acceleration output (a cantilever's `a_y_tip`), if it has one.
+    rise: Option<u32>,
 }
 
 impl Ports {
@@ -45,6 +47,7 @@ impl Ports {
             force: i.vr("F_absorber")?,
             floor,
             tilt,
+            rise: i.vr("a_y_tip").ok(),
         })
     }
 }
@@ -65,24 +68,27 @@ impl StructureSide<'_> {
         }
     }
 
-    /// The floor's motion under the absorber's force `f` (N) and moment `m` (N m), with its
-    /// displacement relative to the ground (m).
-    fn floor(&mut self, ports: Option<Ports>, f: f64, m: f64) -> Result<(Mount, f64)> {
+    /// The floor's motion under the absorber's force `f` (N) and moment `m` (N m) with the
+    /// ground accelerating at `a_g` (m/s^2), with its displacement relative to the ground (m).
+    fn floor(&mut self, ports: Option<Ports>, f: f64, m: f64, a_g: f64) -> Result<(Mount, f64)> {
         match self {
             StructureSide::Fmu(i) => {
                 let p = ports.ok_or_else(|| Error::State("structure FMU without ports".into()))?;
-                i.set_real(&[p.force], &[f])?;
+                i.set_real(&[p.force, p.a_g], &[f, a_g])?;
                 let mut mount = Mount::default();
                 if let Some((vm, vt)) = p.tilt {
                     i.set_real(&[vm], &[m])?;
                     let t = i.get_real(&vt)?;
                     (mount.theta, mount.theta_dot, mount.theta_ddot) = (t[0], t[1], t[2]);
                 }
+                if let Some(vy) = p.rise {
+                    mount.a_y = i.get_real(&[vy])?[0];
+                }
                 let v = i.get_real(&p.floor)?;
                 mount.a_x = v[0];
                 Ok((mount, v[1]))
             }
-            StructureSide::Builtin(s) => Ok((s.mount(f, m), s.floor_displacement())),
+            StructureSide::Builtin(s) => Ok((s.mount(f, m, a_g), s.floor_displacement())),
         }
     }
 
@@ -111,8 +117,8 @@ impl StructureSide<'_> {
 pub fn absorber_start(structure: &mut StructureSide) -> Result<Vec<(String, f64)>> {
     let ports = structure.ports()?;
     let tilts = structure.tilts(ports);
-    let (mount, _) = structure.floor(ports, 0.0, 0.0)?;
-    let mut set = vec![("a_x".to_string(), mount.a_x)];
+    let (mount, _) = structure.floor(ports, 0.0, 0.0, 0.0)?;
+    let mut set = vec![("a_x".to_string(), mount.a_x), ("a_y".to_string(), mount.a_y)];
     if tilts {
         set.push(("theta".to_string(), mount.theta));
     }
@@ -188,7 +194,7 @@ pub fn run(
 ) -> Result<Vec<Point>> {
     let ports = structure.ports()?;
     let tilts = structure.tilts(ports) && absorber.vr("theta").is_ok();
-    let va = [absorber.vr("a_x")?];
+    let va = [absorber.vr("a_x")?, absorber.vr("a_y")?];
     let vt = if tilts {
         [absorber.vr("theta")?, absorber.vr("theta_dot")?, absorber.vr("theta_ddot")?]
     } else {
@@ -208,7 +214,7 @@ pub fn run(
     // The absorber's weight loads a tilting floor with its moment from the first instant.
     let mut m = if tilts { absorber.get_real(&[vf[4]])?[0] } else { 0.0 };
     let mut t = 0.0;
-    let (mount, x0) = structure.floor(ports, f, m)?;
+    let (mount, x0) = structure.floor(ports, f, m, ground(t))?;
     let mut points = vec![Point {
         t_s: t,
         a_g_m_s2: ground(t),
@@ -221,8 +227,8 @@ pub fn run(
     for k in 0..steps {
         let t1 = (k + 1) as f64 * h;
         let ag = [ground(t), ground(t1)];
-        let (mount, _) = structure.floor(ports, f, m)?;
-        absorber.set_real(&va, &[mount.a_x])?;
+        let (mount, _) = structure.floor(ports, f, m, ag[0])?;
+        absorber.set_real(&va, &[mount.a_x, mount.a_y])?;
         if tilts {
             absorber.set_real(&vt, &[mount.theta, mount.theta_dot, mount.theta_ddot])?;
         }
@@ -234,7 +240,7 @@ pub fn run(
         }
         structure.step(ports, t, h, ag, f, m)?;
         t = t1;
-        let (mount, x1) = structure.floor(ports, f, m)?;
+        let (mount, x1) = structure.floor(ports, f, m, ag[1])?;
         points.push(Point {
             t_s: t,
             a_g_m_s2: ag[1],

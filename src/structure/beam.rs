@@ -24,6 +24,10 @@ pub struct Assembled {
     pub slope: usize,
     /// Compressive load on the tip from the weight of what it carries (N).
     pub tip_load_n: f64,
+    /// The quadratic form G of the slope, integral of w'^2 dy = x^T G x over the strip with the
+    /// elements' cubic shapes (m^-1 on sways; the geometric stiffness under a unit load). The
+    /// strip keeps its length, so its tip drops by x^T G x / 2 (m) as it bends.
+    pub slope_form: DMatrix<f64>,
 }
 
 /// Bending stiffness E I of the strip about its weak axis, E b t^3 / 12 (N m^2).
@@ -92,6 +96,8 @@ pub fn assemble(c: &CantileverConfig, extra_tip_kg: f64) -> Assembled {
     // Global degrees of freedom 2 i, 2 i + 1 for node i = 0..=ne; node 0 is clamped.
     let n = 2 * ne;
     let (mut m, mut k) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+    let mut slope_form = DMatrix::zeros(n, n);
+    let ge = kg(1.0);
     for e in 0..ne {
         let above = c.length_m - (e as f64 + 0.5) * le;
         let kge = kg(tip_load_n + c.gravity_m_s2 * rho_a * above);
@@ -104,6 +110,7 @@ pub fn assemble(c: &CantileverConfig, extra_tip_kg: f64) -> Assembled {
                 let (i, j) = (dofs[a] - 2, dofs[b] - 2);
                 m[(i, j)] += me[a][b];
                 k[(i, j)] += ke[a][b] - kge[a][b];
+                slope_form[(i, j)] += ge[a][b];
             }
         }
     }
@@ -118,6 +125,7 @@ pub fn assemble(c: &CantileverConfig, extra_tip_kg: f64) -> Assembled {
         sway,
         slope,
         tip_load_n,
+        slope_form,
     }
 }
 

@@ -10,7 +10,14 @@
 //! stepped exactly (matrix exponential of the state-space system) for a ground acceleration
 //! linear over the step and an absorber force and moment constant over the step, which is
 //! exactly the step-averaged load the absorber returns. No period error, no numerical damping.
-//! The absolute acceleration of a sway is (M^-1 (-C x' - K x + loads)) there. SI units.
+//! The absolute acceleration of a sway is (M^-1 (-C x' - K x + loads)) there.
+//!
+//! A cantilever's tip also drops as the strip bends (it keeps its length): y = -x^T G x / 2
+//! with G the quadratic form of the slope (integral of w'^2 dy), so its vertical acceleration
+//! is y'' = -(x'^T G x' + x^T G x''), x'' relative to the ground. The structure stays linear:
+//! the drop is kinematics handed to the absorber (its a_y); the dynamic part of the vertical
+//! load it would return is of second order and left out (the static weight is in the
+//! geometric stiffness). SI units.
 
 pub mod beam;
 
@@ -49,6 +56,9 @@ pub struct AttachedTmd {
 pub struct Mount {
     /// Absolute horizontal acceleration (m/s^2).
     pub a_x: f64,
+    /// Absolute vertical acceleration (m/s^2): a cantilever tip's, from its drop as the strip
+    /// bends; zero for floors that only sway.
+    pub a_y: f64,
     /// Tilt about +z (rad), its rate (rad/s) and angular acceleration (rad/s^2); zero for a
     /// floor that stays level or when the tilt is not exchanged.
     pub theta: f64,
@@ -79,6 +89,9 @@ pub struct Structure {
     tilt: Option<(usize, f64)>,
     /// Ground influence vector r.
     influence: DVector<f64>,
+    /// The slope's quadratic form G whose x^T G x / 2 is the absorber floor's drop (m), for a
+    /// cantilever whose tip's rise is handed on; None where the floor only sways.
+    rise: Option<DMatrix<f64>>,
     /// Mode shapes are signed so that this degree of freedom moves positively.
     sign_dof: usize,
     st: StructureState,
@@ -91,16 +104,21 @@ enum Damping {
     Matrix(DMatrix<f64>),
 }
 
-/// Mass, stiffness, damping, absorber sway, tilt, influence and sign index.
-type Parts = (
-    DMatrix<f64>,
-    DMatrix<f64>,
-    Damping,
-    usize,
-    Option<(usize, f64)>,
-    DVector<f64>,
-    usize,
-);
+/// What a model contributes: its matrices and where the absorber sits on it.
+struct Parts {
+    m: DMatrix<f64>,
+    k: DMatrix<f64>,
+    damping: Damping,
+    /// The absorber's sway.
+    floor: usize,
+    /// The absorber floor's rotation and its sign (theta = s x).
+    tilt: Option<(usize, f64)>,
+    influence: DVector<f64>,
+    /// Mode shapes are signed so this degree of freedom moves positively.
+    sign_dof: usize,
+    /// The slope's quadratic form of a cantilever whose tip's rise is handed on.
+    rise: Option<DMatrix<f64>>,
+}
 
 fn rows(a: &[Vec<f64>]) -> DMatrix<f64> {
     DMatrix::from_fn(a.len(), a.len(), |i, j| a[i][j])
@@ -116,7 +134,16 @@ impl Structure {
     /// an absorber that moves with its floor (a tuned mass damper's dead mass).
     pub fn carrying(cfg: &StructureConfig, carried_kg: f64) -> SimResult<Self> {
         cfg.validate()?;
-        let (mut m, k, damping, floor, tilt, influence, sign_dof) = parts(cfg)?;
+        let Parts {
+            mut m,
+            k,
+            damping,
+            floor,
+            tilt,
+            influence,
+            sign_dof,
+            rise,
+        } = parts(cfg)?;
         m[(floor, floor)] += carried_kg;
         let n = m.nrows();
         let bad = |f: &str, why: &str| -> crate::error::SimError {
@@ -140,6 +167,7 @@ impl Structure {
             floor,
             tilt,
             influence,
+            rise,
             sign_dof,
             st: StructureState {
                 time_s: 0.0,
@@ -211,9 +239,19 @@ impl Structure {
         self.tilt.map_or(0.0, |(d, s)| s * self.st.x[d])
     }
 
-    /// The absorber floor's motion under the absorber's force `f` (N) and moment `m_z` (N m):
-    /// absolute horizontal acceleration, tilt and its rates.
-    pub fn mount(&self, f: f64, m_z: f64) -> Mount {
+    /// Vertical displacement of the absorber floor (m, up positive): a cantilever tip's drop
+    /// -x^T G x / 2 as the strip bends; 0 for floors that only sway.
+    pub fn floor_rise(&self) -> f64 {
+        self.rise.as_ref().map_or(0.0, |g| {
+            let x = DVector::from_column_slice(&self.st.x);
+            -0.5 * x.dot(&(g * &x))
+        })
+    }
+
+    /// The absorber floor's motion under the absorber's force `f` (N) and moment `m_z` (N m)
+    /// with the ground accelerating at `a_g` (m/s^2): absolute horizontal and vertical
+    /// acceleration, tilt and its rates.
+    pub fn mount(&self, f: f64, m_z: f64, a_g: f64) -> Mount {
         let acc = self.loaded_accelerations(f, m_z);
         let mut out = Mount {
             a_x: acc[self.floor],
@@ -223,6 +261,14 @@ impl Structure {
             out.theta = s * self.st.x[d];
             out.theta_dot = s * self.st.v[d];
             out.theta_ddot = s * acc[d];
+        }
+        if let Some(g) = &self.rise {
+            // y'' = -(x'^T G x' + x^T G x''), x'' relative to the ground (the slopes do not
+            // see a rigid translation).
+            let x = DVector::from_column_slice(&self.st.x);
+            let v = DVector::from_column_slice(&self.st.v);
+            let rel = DVector::from_vec(acc) - &self.influence * a_g;
+            out.a_y = -(v.dot(&(g * &v)) + x.dot(&(g * rel)));
         }
         out
     }
@@ -272,6 +318,8 @@ impl Structure {
         let m_inv = inverse(&m).expect("a positive mass matrix with a positive mass added");
         let mut influence = self.influence.clone();
         influence = influence.push(1.0);
+        // The damper's own sway leaves the strip's slopes, so its row of G is zero.
+        let rise = self.rise.as_ref().map(grow);
         let mut st = self.st.clone();
         st.x.push(st.x[f]);
         st.v.push(st.v[f]);
@@ -283,6 +331,7 @@ impl Structure {
             floor: f,
             tilt: self.tilt,
             influence,
+            rise,
             sign_dof: self.sign_dof,
             st,
             cache: None,
@@ -472,17 +521,18 @@ Ok(match cfg {
             mass_kg,
             stiffness_n_m,
             damping_ratio,
-        } => (
-            DMatrix::from_element(1, 1, *mass_kg),
-            DMatrix::from_element(1, 1, *stiffness_n_m),
-            Damping::Rule(DampingConfig::Modal {
+        } => Parts {
+            m: DMatrix::from_element(1, 1, *mass_kg),
+            k: DMatrix::from_element(1, 1, *stiffness_n_m),
+            damping: Damping::Rule(DampingConfig::Modal {
                 ratio: *damping_ratio,
             }),
-            0,
-            None,
-            ones(1),
-            0,
-        ),
+            floor: 0,
+            tilt: None,
+            influence: ones(1),
+            sign_dof: 0,
+            rise: None,
+        },
         StructureConfig::ShearBuilding {
             masses_kg,
             stiffnesses_n_m,
@@ -501,8 +551,16 @@ Ok(match cfg {
                     k[(i + 1, i)] -= kk;
                 }
             }
-            let f = absorber_floor.unwrap_or(n) - 1;
-            (m, k, Damping::Rule(damping.clone()), f, None, ones(n), n - 1)
+            Parts {
+                m,
+                k,
+                damping: Damping::Rule(damping.clone()),
+                floor: absorber_floor.unwrap_or(n) - 1,
+                tilt: None,
+                influence: ones(n),
+                sign_dof: n - 1,
+                rise: None,
+            }
         }
         StructureConfig::Cantilever(b) => {
             let a = beam::assemble(b, 0.0);
@@ -520,8 +578,16 @@ Ok(match cfg {
                 )
                 .into());
             }
-            let tilt = b.tilt.then_some((a.slope, -1.0));
-            (a.m, a.k, Damping::Rule(b.damping.clone()), a.sway, tilt, a.influence, a.sway)
+            Parts {
+                tilt: b.tilt.then_some((a.slope, -1.0)),
+                rise: b.rise.then_some(a.slope_form),
+                damping: Damping::Rule(b.damping.clone()),
+                floor: a.sway,
+                sign_dof: a.sway,
+                m: a.m,
+                k: a.k,
+                influence: a.influence,
+            }
         }
         StructureConfig::Matrices(g) => {
             let n = g.mass.len();
@@ -534,9 +600,16 @@ Ok(match cfg {
                 .as_ref()
                 .map(|r| DVector::from_vec(r.clone()))
                 .unwrap_or_else(|| ones(n));
-            let f = g.sway_dof - 1;
-            let tilt = g.tilt_dof.map(|d| (d - 1, 1.0));
-            (rows(&g.mass), rows(&g.stiffness), damping, f, tilt, r, f)
+            Parts {
+                m: rows(&g.mass),
+                k: rows(&g.stiffness),
+                damping,
+                floor: g.sway_dof - 1,
+                tilt: g.tilt_dof.map(|d| (d - 1, 1.0)),
+                influence: r,
+                sign_dof: g.sway_dof - 1,
+                rise: None,
+            }
         }
     })
 }

@@ -4,7 +4,8 @@
 //! sway and tilt with their rates out. Defaults: the lab strip. SI units.
 //!
 //! The tip's absolute acceleration and angular acceleration depend directly on the absorber's
-//! force and moment at the same instant: a master sets them, then reads `a_tip`, `theta_ddot`.
+//! force and moment at the same instant: a master sets them, then reads `a_tip`, `theta_ddot`;
+//! the tip's vertical acceleration `a_y_tip` (its drop as the strip bends) on the ground's too.
 
 use super::{ModelInfo, Variable, input, int_param, output, param};
 
@@ -21,6 +22,8 @@ pub mod vr {
     pub const THETA_DOT: u32 = 14;
     pub const THETA_DDOT: u32 = 15;
     pub const BASE_SHEAR: u32 = 16;
+    pub const A_Y_TIP: u32 = 17;
+    pub const Y_TIP: u32 = 18;
     pub const LENGTH: u32 = 100;
     pub const WIDTH: u32 = 101;
     pub const THICKNESS: u32 = 102;
@@ -42,7 +45,7 @@ const fn no_display(mut v: Variable) -> Variable {
 }
 
 /// The table, in modelDescription order.
-pub static VARIABLES: [Variable; 22] = [
+pub static VARIABLES: [Variable; 24] = [
     input(
         "a_g",
         vr::A_G,
@@ -90,6 +93,20 @@ pub static VARIABLES: [Variable; 22] = [
         "rad/s2",
         None,
         "Angular acceleration of the tip's tilt under the current F_absorber and M_absorber (rad/s2)",
+    ),
+    output(
+        "a_y_tip",
+        vr::A_Y_TIP,
+        "m/s2",
+        Some("g"),
+        "Absolute vertical acceleration of the tip, from its drop as the strip bends at constant length, under the current F_absorber, M_absorber and a_g (m/s2)",
+    ),
+    output(
+        "y_tip",
+        vr::Y_TIP,
+        "m",
+        Some("mm"),
+        "Vertical displacement of the tip, up positive: its drop -1/2 integral of (dw/dy)^2 dy as the strip bends (m)",
     ),
     output(
         "base_shear",
@@ -162,6 +179,7 @@ pub static MODEL: ModelInfo = ModelInfo {
     feedthrough: &[
         ("a_tip", &["F_absorber", "M_absorber"]),
         ("theta_ddot", &["F_absorber", "M_absorber"]),
+        ("a_y_tip", &["a_g", "F_absorber", "M_absorber"]),
     ],
     result_neutral: &[],
     default_step_s: 1e-3,

@@ -140,7 +140,8 @@ fn a_tilting_floor_through_the_fmu_matches_the_library_bit_for_bit() {
 }
 
 /// The tilting strip and the absorber as two FMUs under a master loop that does what
-/// gsa::coupling does (tip motion in, force and moment back, one step apart), against the
+/// gsa::coupling does (tip motion, its drop's vertical acceleration included, in; force and
+/// moment back, one step apart), against the
 /// library's coupling: the same trajectory bit for bit.
 #[test]
 fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
@@ -150,12 +151,12 @@ fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
     let get = |i: &mut Instance, names: &[&str]| -> Vec<f64> {
         names.iter().map(|n| i.get_by_name(n).unwrap()).collect()
     };
-    let motion = ["a_tip", "theta", "theta_dot", "theta_ddot"];
+    let motion = ["a_tip", "a_y_tip", "theta", "theta_dot", "theta_ddot"];
     let m0 = get(&mut st, &motion);
     // The absorber rests on the tilted tip from the start: its inputs set before initialisation
     // ends, so its first M_z is the weight's moment there.
     let mut set = SMALL.to_vec();
-    set.extend([("a_x", m0[0]), ("theta", m0[1])]);
+    set.extend([("a_x", m0[0]), ("a_y", m0[1]), ("theta", m0[2])]);
     let mut ab = started(absorber_fmu(), "on-strip", &set);
     let (mut f, mut m) = (0.0, ab.get_by_name("M_z").unwrap());
     let mut via = Vec::new();
@@ -164,7 +165,7 @@ fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
         st.set_by_name("F_absorber", f).unwrap();
         st.set_by_name("M_absorber", m).unwrap();
         let mo = get(&mut st, &motion);
-        for (name, v) in ["a_x", "theta", "theta_dot", "theta_ddot"].iter().zip(&mo) {
+        for (name, v) in ["a_x", "a_y", "theta", "theta_dot", "theta_ddot"].iter().zip(&mo) {
             ab.set_by_name(name, *v).unwrap();
         }
         ab.do_step(t, h).unwrap();
@@ -193,13 +194,14 @@ fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
         assert_eq!(bits(v), bits(l), "step {k}: FMUs {v:?} vs library {l:?}");
     }
     assert!(s.floor_tilt().abs() > 0.01, "the tip tilts");
+    assert!(s.floor_rise() < -1e-5, "the tip drops as the strip bends");
     assert!(lib.iter().any(|p| p[2].abs() > 1e-3), "the moment acts");
     // `gsa cosim`'s loop (the host's) exchanges the tilt and the moment the same way.
     let mut st = started(&strip, "strip2", &[("initial_tip_displacement", x0)]);
     let mut side = cosim::StructureSide::Fmu(&mut st);
     let mut set: Vec<(&str, f64)> = SMALL.to_vec();
     let start = cosim::absorber_start(&mut side).unwrap();
-    assert_eq!(start.len(), 2, "a_x and theta: {start:?}");
+    assert_eq!(start.len(), 3, "a_x, a_y and theta: {start:?}");
     set.extend(start.iter().map(|(k, v)| (k.as_str(), *v)));
     let mut ab = started(absorber_fmu(), "host", &set);
     let pts = cosim::run(&mut ab, side, &|_| 0.0, h, n as f64 * h).unwrap();
