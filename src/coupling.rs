@@ -7,6 +7,15 @@
 //! force of the previous step) and returns the impulse-averaged force over the step; the
 //! structure then advances under that force held constant and the ground acceleration, linear
 //! over the step. The one-step lag is the usual explicit coupling error, O(omega dt).
+//!
+//! Explicit exchange of a tilt is unstable when the absorber's rotary inertia about the
+//! mounting point exceeds the floor's (added mass in any staggered scheme). The added-inertia
+//! partition ([`Options::added_inertia`]) cures it: each step the structure carries the
+//! absorber frozen rigid, A = [`Absorber::rigid_inertia`], in its mass matrix, and the absorber's
+//! force and moment go back with A times the floor accelerations it was given added, which
+//! removes the inertia the absorber returned one step late. The rigid body is the most the
+//! rolling container and its loose charge can resist with, so what stays explicit is a
+//! fraction (A - A_true) / (J_floor + A) < 1 of the inertia.
 
 use crate::absorber::{Absorber, Input, Output};
 use crate::error::SimResult;
@@ -29,6 +38,14 @@ pub struct Sample {
     pub absorber: Output,
 }
 
+/// How the exchange is made.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Options {
+    /// The added-inertia partition (module docs): the structure carries the absorber frozen
+    /// rigid, and the absorber's load comes back with that rigid inertia's reaction removed.
+    pub added_inertia: bool,
+}
+
 /// Runs `duration` (s) at communication step `dt` (s); `ground(t)` gives a_g (m/s^2).
 /// `observe` sees the initial point and every step's end, with the structure as it then is;
 /// return false from it to stop.
@@ -46,10 +63,41 @@ pub fn run(
 /// As [`run`], with the absorber shown to `observe` after each step too (for pictures).
 pub fn run_seen(
     structure: &mut Structure,
+    absorber: Option<&mut Absorber>,
+    ground: &dyn Fn(f64) -> f64,
+    dt: f64,
+    duration: f64,
+    observe: impl FnMut(&Sample, &Structure, Option<&Absorber>) -> bool,
+) -> SimResult<()> {
+    run_with(structure, absorber, ground, dt, duration, Options::default(), observe)
+}
+
+/// As [`run_seen`], exchanging as `opts` says. The structure is handed back as it came, without
+/// the inertia the partition lent it.
+pub fn run_with(
+    structure: &mut Structure,
+    absorber: Option<&mut Absorber>,
+    ground: &dyn Fn(f64) -> f64,
+    dt: f64,
+    duration: f64,
+    opts: Options,
+    observe: impl FnMut(&Sample, &Structure, Option<&Absorber>) -> bool,
+) -> SimResult<()> {
+    let partition = opts.added_inertia && absorber.is_some();
+    let done = exchange(structure, absorber, ground, dt, duration, partition, observe);
+    if partition {
+        structure.set_added_inertia([[0.0; 2]; 2])?;
+    }
+    done
+}
+
+fn exchange(
+    structure: &mut Structure,
     mut absorber: Option<&mut Absorber>,
     ground: &dyn Fn(f64) -> f64,
     dt: f64,
     duration: f64,
+    partition: bool,
     mut observe: impl FnMut(&Sample, &Structure, Option<&Absorber>) -> bool,
 ) -> SimResult<()> {
     let steps = (duration / dt).round() as u64;
@@ -78,6 +126,11 @@ pub fn run_seen(
     let t0 = t;
     for k in 0..steps {
         let (ag0, ag1) = (ground(t), ground(t0 + (k + 1) as f64 * dt));
+        let mut inertia = [[0.0; 2]; 2];
+        if let (true, Some(a)) = (partition, absorber.as_deref()) {
+            inertia = a.rigid_inertia(structure.floor_tilt());
+            structure.set_added_inertia(inertia)?;
+        }
         let mount = structure.mount(f, m_z, ag0);
         let out = match absorber.as_deref_mut() {
             Some(a) => a.step(
@@ -94,6 +147,12 @@ pub fn run_seen(
             None => Output::default(),
         };
         (f, m_z) = (out.f_x_n, out.m_z_n_m);
+        if partition {
+            // The inertia the structure now carries itself, taken out of the absorber's load.
+            let acc = [mount.a_x, mount.theta_ddot];
+            f += inertia[0][0] * acc[0] + inertia[0][1] * acc[1];
+            m_z += inertia[1][0] * acc[0] + inertia[1][1] * acc[1];
+        }
         structure.step_loaded(dt, ag0, ag1, f, m_z);
         // From the step count, not a running sum: the same instants as any FMI master's.
         t = t0 + (k + 1) as f64 * dt;

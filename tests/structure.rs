@@ -470,6 +470,60 @@ fn coupled_cantilever_swings_at_the_two_mode_frequencies_of_the_tilting_model() 
     }
 }
 
+/// A tilting floor lighter than the absorber swung up its track: the bending-only lab strip
+/// (10.138 kg tip, 0.02 kg m^2) from 80 mm swings the empty container 65 degrees up the 0.5 m
+/// track, where its rotary inertia about the tip (about 0.027 kg m^2) exceeds the tip's. The
+/// plain explicit exchange grows an alternating instability and is refused; the added-inertia
+/// partition stays stable and converges with the step (1e-3 s against 2.5e-4 s), and where the
+/// plain exchange is stable (a ten times heavier tip inertia) the two give the same swing.
+#[test]
+fn the_added_inertia_partition_keeps_a_light_tilting_floor_stable_and_converges() {
+    let job = |tip_inertia: f64, partition: bool, step: f64| -> gsa::jobs::DecayJob {
+        toml::from_str(&format!(
+            r#"
+            [absorber.track]
+            kind = "circular"
+            radius_m = 0.5
+            [absorber.charge]
+            fill_level = 0.0
+            [structure]
+            kind = "cantilever"
+            tip_mass_kg = 10.138
+            tip_rotary_inertia_kg_m2 = {tip_inertia}
+            gravity_m_s2 = 0.0
+            [decay]
+            initial_displacement_m = 0.080
+            duration_s = 6.0
+            comm_step_s = {step}
+            added_inertia = {partition}
+            "#
+        ))
+        .unwrap()
+    };
+    let sway = |j: &gsa::jobs::DecayJob| -> (Vec<f64>, Vec<f64>, f64) {
+        let (_, series) = gsa::jobs::decay(j, &|_| {}).map_err(|f| f.error).unwrap();
+        let s = &series.samples;
+        let swing = s.iter().fold(0.0f64, |m, p| m.max(p.absorber.track_angle_rad.abs()));
+        (s.iter().map(|p| p.t_s).collect(), s.iter().map(|p| p.floor_displacement_m).collect(), swing)
+    };
+    let plain = gsa::jobs::decay(&job(0.02, false, 1e-3), &|_| {});
+    let err = plain.err().expect("the plain exchange must be refused here").error.to_string();
+    assert!(err.contains("theta_ddot"), "{err}");
+    let (t, x, swing) = sway(&job(0.02, true, 1e-3));
+    assert!(swing > 1.0, "the container swings {swing} rad");
+    assert!((t[t.len() - 1] - 6.0).abs() < 1e-9);
+    let (tf, xf, _) = sway(&job(0.02, true, 2.5e-4));
+    let worst = t.iter().zip(&x).map(|(t, x)| (x - xf[(t / 2.5e-4).round() as usize]).abs()).fold(0.0, f64::max);
+    assert!((tf[4] - t[1]).abs() < 1e-12);
+    eprintln!("partitioned at 1e-3 s against 2.5e-4 s: {worst:.2e} m of 0.08 m");
+    assert!(worst < 1e-3, "{worst} m");
+    let (_, a, _) = sway(&job(0.2, false, 1e-3));
+    let (_, b, _) = sway(&job(0.2, true, 1e-3));
+    let gap = a.iter().zip(&b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    eprintln!("heavy tip, plain against partitioned: {gap:.2e} m");
+    assert!(gap < 3e-4, "{gap} m");
+}
+
 /// An independent finite-element code on the same upright strip: OpenSees's frame of
 /// examples/opensees_frame.py (PDelta beam-columns, weight lumped at the nodes, a static
 /// gravity analysis first) against gsa's consistent geometric stiffness. They agree to rounding

@@ -381,6 +381,7 @@ fn an_empty_rolling_container_moves_the_structure_as_its_equivalent_tmd() {
             duration_s: Some(30.0),
             comm_step_s: 1e-3,
             initial_displacement_m: 0.0,
+            added_inertia: false,
         },
     };
     let (summary, series) = jobs::run(&job, &|_| {}).unwrap();
@@ -464,6 +465,7 @@ fn ground_motions_carry_their_stated_content_and_a_sweep_recovers_the_analytic_f
         duration_s: None,
         comm_step_s: 2e-3,
         initial_displacement_m: 0.0,
+        added_inertia: false,
     };
     let (ground, duration) = g.build(None, r.comm_step_s).unwrap();
     assert_eq!(duration, 150.0);

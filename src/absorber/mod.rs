@@ -723,6 +723,26 @@ impl Absorber {
         (f, r.x * f.y - r.y * f.x)
     }
 
+    /// The absorber frozen into one rigid body, as the floor's sway x and tilt theta would
+    /// carry it on a floor at tilt `theta` (rad): [[m, -m y], [-m y, J_O]] with m its mass, y
+    /// the height of its centre of mass above O in fixed axes and J_O its rotary inertia about
+    /// O (kg, kg m, kg m^2). The rolling container and its loose charge resist a sudden floor
+    /// motion with less than this, never more: the coupling's added-inertia partition uses it.
+    pub fn rigid_inertia(&self, theta: f64) -> [[f64; 2]; 2] {
+        let (p, st) = (&self.p, &self.st);
+        let m = self.total_mass();
+        let frame = FrameState {
+            theta,
+            ..FrameState::default()
+        };
+        let (c, _, _) = self.container_motion();
+        let y = frame.to_fixed(self.mass_moment(st.dem.mass_moment(), c)).y / m;
+        let (_, j) = st.dem.axial_spin(p.origin);
+        let d = c - p.origin;
+        let j_o = p.scale * j + p.m_c * (d.x * d.x + d.y * d.y) + p.i_c;
+        [[m, -m * y], [-m * y, j_o]]
+    }
+
     /// Angular momentum about O, as [`Absorber::momentum`] (kg m^2/s).
     pub fn angular_momentum(&self) -> f64 {
         self.momenta(&self.last_frame()).1

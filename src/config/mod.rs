@@ -663,7 +663,8 @@ pub struct CantileverConfig {
     /// Rotary inertia of the tip mass about the tip, z axis (kg m^2). Default 0.02 (a 10 kg
     /// platform about 0.15 m across; the thesis does not give it). It must be well above the
     /// absorber's own rotary inertia about the tip: the exchange is explicit, one step apart,
-    /// and a lighter tip rotation would be driven unstable by the absorber's inertia.
+    /// and a lighter tip rotation would be driven unstable by the absorber's inertia (unless
+    /// `decay.added_inertia` / `run.added_inertia` turns on the added-inertia partition).
     pub tip_rotary_inertia_kg_m2: f64,
     /// Damping. Default: modal, 0.001 in every mode.
     pub damping: DampingConfig,

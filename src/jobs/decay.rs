@@ -27,6 +27,11 @@ pub struct DecaySettings {
     pub comm_step_s: f64,
     /// Carry the absorber (false: the bare structure). Default true.
     pub with_absorber: bool,
+    /// The added-inertia partition of the exchange (docs/model.md section 8): the structure
+    /// carries the absorber frozen rigid and the absorber's load comes back without that
+    /// inertia's reaction, which keeps a tilting floor lighter than the swung absorber stable.
+    /// Default false (the plain explicit exchange, one step apart).
+    pub added_inertia: bool,
 }
 
 impl Default for DecaySettings {
@@ -36,6 +41,7 @@ impl Default for DecaySettings {
             duration_s: 20.0,
             comm_step_s: 1e-3,
             with_absorber: true,
+            added_inertia: false,
         }
     }
 }
@@ -211,6 +217,9 @@ pub fn decay_seen(
         &|_| 0.0,
         d.comm_step_s,
         d.duration_s,
+        coupling::Options {
+            added_inertia: d.added_inertia,
+        },
         progress,
         snaps,
     )?;
@@ -272,6 +281,7 @@ pub(super) fn coupled(
     ground: &dyn Fn(f64) -> f64,
     dt: f64,
     duration: f64,
+    opts: coupling::Options,
     progress: Progress,
     mut snaps: Option<&mut Snapshots>,
 ) -> std::result::Result<CoupledSeries, Failed<CoupledSeries>> {
@@ -279,7 +289,7 @@ pub(super) fn coupled(
     let n = (duration / dt).round().max(1.0);
     #[cfg_attr(not(feature = "vtk"), allow(unused_mut))]
     let mut failed: Option<crate::error::Error> = None;
-    let done = coupling::run_seen(s, absorber, ground, dt, duration, |smp, _, a| {
+    let done = coupling::run_with(s, absorber, ground, dt, duration, opts, |smp, _, a| {
         series.samples.push(*smp);
         if series.samples.len() % 200 == 0 {
             progress(series.samples.len() as f64 / n);

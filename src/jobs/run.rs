@@ -33,6 +33,12 @@ pub struct RunSettings {
     /// Initial displacement of the absorber floor, first mode, from rest (m). Default 0.
     #[serde(default)]
     pub initial_displacement_m: f64,
+    /// The added-inertia partition of the exchange (docs/model.md section 8): the structure
+    /// carries the absorber frozen rigid and the absorber's load comes back without that
+    /// inertia's reaction, which keeps a tilting floor lighter than the swung absorber stable.
+    /// Default false (the plain explicit exchange, one step apart).
+    #[serde(default)]
+    pub added_inertia: bool,
 }
 
 fn default_comm() -> f64 {
@@ -188,6 +194,9 @@ pub fn run_seen(
         &*ground,
         r.comm_step_s,
         duration,
+        crate::coupling::Options {
+            added_inertia: r.added_inertia,
+        },
         progress,
         snaps,
     )?;

@@ -81,6 +81,8 @@ struct Discrete {
 #[derive(Clone, Debug)]
 pub struct Structure {
     m: DMatrix<f64>,
+    /// The mass matrix without an added inertia ([`Structure::set_added_inertia`]).
+    m_own: DMatrix<f64>,
     c: DMatrix<f64>,
     k: DMatrix<f64>,
     m_inv: DMatrix<f64>,
@@ -160,6 +162,7 @@ impl Structure {
         }
         let c = damping_matrix(damping, &m, &k, &omega, &phi)?;
         Ok(Structure {
+            m_own: m.clone(),
             m,
             c,
             k,
@@ -273,6 +276,35 @@ impl Structure {
         out
     }
 
+    /// Carries `a` on the absorber floor besides its own mass: a rigid body's inertia matrix
+    /// for the floor's sway and tilt, [[kg, kg m], [kg m, kg m^2]] (the tilt terms are ignored
+    /// where the floor does not tilt). Replaces the last one given; [[0, 0], [0, 0]] removes it.
+    /// An added-inertia partition: the coupling adds `a` times the floor's acceleration back to
+    /// the absorber's force and moment, so the structure carries that inertia implicitly.
+    pub fn set_added_inertia(&mut self, a: [[f64; 2]; 2]) -> SimResult<()> {
+        let bad = |why: String| -> crate::error::SimError {
+            crate::error::ConfigError::new("added inertia", format!("{a:?}"), why).into()
+        };
+        if a.iter().flatten().any(|x| !x.is_finite()) || a[0][0] < 0.0 || a[1][1] < 0.0 {
+            return Err(bad("must be finite with non-negative diagonal".into()));
+        }
+        let mut m = self.m_own.clone();
+        let f = self.floor;
+        m[(f, f)] += a[0][0];
+        if let Some((d, s)) = self.tilt {
+            m[(d, d)] += a[1][1];
+            m[(f, d)] += s * a[0][1];
+            m[(d, f)] += s * a[1][0];
+        }
+        if m == self.m {
+            return Ok(());
+        }
+        self.m_inv = inverse(&m).ok_or_else(|| bad("leaves the mass matrix not positive definite".into()))?;
+        self.m = m;
+        self.cache = None;
+        Ok(())
+    }
+
     /// Releases from rest in the first mode, scaled so the absorber floor is at `x0` (m).
     pub fn set_initial_displacement(&mut self, x0: f64) {
         let phi = self.mode_shapes();
@@ -324,6 +356,7 @@ impl Structure {
         st.x.push(st.x[f]);
         st.v.push(st.v[f]);
         Structure {
+            m_own: m.clone(),
             m,
             c,
             k,
