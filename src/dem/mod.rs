@@ -21,6 +21,8 @@ pub mod narrow;
 pub mod neighbours;
 mod pairs;
 pub mod report;
+pub mod rotation;
+pub mod superquadric;
 pub mod walls;
 
 use crate::V3;

@@ -1,0 +1,64 @@
+//! Rigid-body rotation of a grain with a full inertia tensor (issue 14, first step: the
+//! integrator alone, not yet used by the solver). The state is the orientation q (a unit
+//! quaternion, body to fixed axes) and the angular momentum in the body frame,
+//! pi = I omega_body with I = diag(I_1, I_2, I_3) the principal moments (kg m^2).
+//!
+//! The torque-free flow is split into exact rotations about the three body axes (the
+//! symmetric splitting of Dullweber, Leimkuhler and McLachlan 1997): H = sum pi_k^2 / (2 I_k),
+//! each part rotates the body about its axis k at pi_k / I_k while pi turns the other way, so
+//! the angular momentum in fixed axes, q pi, is kept to rounding by every part; the energy
+//! error stays bounded, O(h^2); q stays unit (a product of unit rotations, renormalised).
+//! A torque enters as a kick of pi in between (drift-kick-drift, as the grains' positions).
+//! SI units.
+
+use crate::V3;
+use nalgebra::{Unit, UnitQuaternion};
+
+/// Orientation and body-frame angular momentum of one rigid grain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rotation {
+    /// Body to fixed axes.
+    pub q: UnitQuaternion<f64>,
+    /// Angular momentum in the body frame (kg m^2/s).
+    pub pi: V3,
+}
+
+impl Rotation {
+    /// Angular velocity in fixed axes (rad/s) for principal moments `inertia` (kg m^2).
+    pub fn omega(&self, inertia: V3) -> V3 {
+        self.q * self.pi.component_div(&inertia)
+    }
+
+    /// Angular momentum in fixed axes (kg m^2/s).
+    pub fn angular_momentum(&self) -> V3 {
+        self.q * self.pi
+    }
+
+    /// Rotational kinetic energy sum pi_k^2 / (2 I_k) (J).
+    pub fn energy(&self, inertia: V3) -> f64 {
+        0.5 * self.pi.component_mul(&self.pi).component_div(&inertia).sum()
+    }
+
+    /// The torque-free motion over `h` (s): 1 (h/2), 2 (h/2), 3 (h), 2 (h/2), 1 (h/2).
+    pub fn free(&mut self, inertia: V3, h: f64) {
+        for (k, f) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
+            self.about_axis(k, inertia[k], f * h);
+        }
+        self.q.renormalize();
+    }
+
+    /// A torque `tau` (fixed axes, N m) acting for `h` (s): pi += h q^-1 tau.
+    pub fn kick(&mut self, tau: V3, h: f64) {
+        self.pi += self.q.inverse() * tau * h;
+    }
+
+    /// The exact flow of pi_k^2 / (2 I_k) over `h`: the body turns by pi_k h / I_k about its
+    /// axis k, and pi, seen from the body, turns back by as much.
+    fn about_axis(&mut self, k: usize, i_k: f64, h: f64) {
+        let angle = self.pi[k] / i_k * h;
+        let axis = Unit::new_unchecked(V3::ith(k, 1.0));
+        let r = UnitQuaternion::from_axis_angle(&axis, angle);
+        self.q *= r;
+        self.pi = r.inverse() * self.pi;
+    }
+}

@@ -1,0 +1,124 @@
+//! Superquadric grain shapes (issue 14, first step: the shape alone, not yet a grain of the
+//! solver). In the grain's body frame the surface is f(x) = 0 with
+//!   f(x) = (|x / a|^n2 + |y / b|^n2)^(n1 / n2) + |z / c|^n1 - 1,
+//! half-axes a, b, c (m) and blockiness exponents n1 (along z) and n2 (in the x-y plane), both
+//! >= 2: n1 = n2 = 2 is an ellipsoid, large exponents approach a box. Volume and inertia tensor
+//! in closed form with Beta functions (Jaklic, Leonardis and Solina 2000), with
+//! eps1 = 2 / n1, eps2 = 2 / n2. SI units.
+
+use crate::V3;
+
+/// A superquadric in its body frame (principal axes along x, y, z).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Superquadric {
+    /// Half-axes along x, y, z (m).
+    pub half_axes: V3,
+    /// Blockiness along z (n1) and in the x-y plane (n2), each >= 2.
+    pub blockiness: [f64; 2],
+}
+
+impl Superquadric {
+    /// A shape from half-axes (m) and exponents; None unless the half-axes are finite and > 0
+    /// and the exponents finite and in [2, 100] (beyond 100 the powers lose the surface to
+    /// rounding).
+    pub fn new(half_axes: V3, n1: f64, n2: f64) -> Option<Self> {
+        let ok_axes = half_axes.iter().all(|h| h.is_finite() && *h > 0.0);
+        let ok_n = [n1, n2].iter().all(|n| n.is_finite() && (2.0..=100.0).contains(n));
+        (ok_axes && ok_n).then_some(Superquadric {
+            half_axes,
+            blockiness: [n1, n2],
+        })
+    }
+
+    /// The sphere of radius `r` (m) as a superquadric.
+    pub fn sphere(r: f64) -> Option<Self> {
+        Self::new(V3::new(r, r, r), 2.0, 2.0)
+    }
+
+    /// Inside-outside function f (negative inside, 0 on the surface) at body-frame point `x` (m).
+    pub fn inside_outside(&self, x: V3) -> f64 {
+        let (a, [n1, n2]) = (self.half_axes, self.blockiness);
+        let xy = (x.x / a.x).abs().powf(n2) + (x.y / a.y).abs().powf(n2);
+        xy.powf(n1 / n2) + (x.z / a.z).abs().powf(n1) - 1.0
+    }
+
+    /// Gradient of f at `x` (1/m): the outward normal's direction on the surface.
+    pub fn gradient(&self, x: V3) -> V3 {
+        let (a, [n1, n2]) = (self.half_axes, self.blockiness);
+        let (u, v, w) = ((x.x / a.x).abs(), (x.y / a.y).abs(), (x.z / a.z).abs());
+        let xy = u.powf(n2) + v.powf(n2);
+        // d/du of (u^n2 + v^n2)^(n1/n2) = n1 (..)^(n1/n2 - 1) u^(n2 - 1); zero at the axis.
+        let outer = if xy > 0.0 { n1 * xy.powf(n1 / n2 - 1.0) } else { 0.0 };
+        V3::new(
+            outer * u.powf(n2 - 1.0) * x.x.signum() / a.x,
+            outer * v.powf(n2 - 1.0) * x.y.signum() / a.y,
+            n1 * w.powf(n1 - 1.0) * x.z.signum() / a.z,
+        )
+    }
+
+    /// Radius of a sphere about the centre that holds the shape (m): the box corner's distance,
+    /// reached only as the exponents grow without bound.
+    pub fn bounding_radius(&self) -> f64 {
+        self.half_axes.norm()
+    }
+
+    /// Volume (m^3): 2 a b c eps1 eps2 B(eps1 / 2 + 1, eps1) B(eps2 / 2, eps2 / 2).
+    pub fn volume(&self) -> f64 {
+        let (a, e1, e2) = (self.half_axes, self.eps1(), self.eps2());
+        2.0 * a.x * a.y * a.z * e1 * e2 * beta(e1 / 2.0 + 1.0, e1) * beta(e2 / 2.0, e2 / 2.0)
+    }
+
+    /// Principal moments of inertia about the centre for density `rho` (kg/m^3), (I_xx, I_yy,
+    /// I_zz) (kg m^2).
+    pub fn principal_inertia(&self, rho: f64) -> V3 {
+        let (a, e1, e2) = (self.half_axes, self.eps1(), self.eps2());
+        let k = 0.5 * rho * a.x * a.y * a.z * e1 * e2;
+        // Second moments over the volume: x^2 and y^2 share the latitude factor, z^2 its own.
+        let lat_xy = beta(e1 / 2.0, 2.0 * e1 + 1.0);
+        let x2 = a.x * a.x * beta(e2 / 2.0, 3.0 * e2 / 2.0) * lat_xy;
+        let y2 = a.y * a.y * beta(3.0 * e2 / 2.0, e2 / 2.0) * lat_xy;
+        let z2 = 4.0 * a.z * a.z * beta(e2 / 2.0, e2 / 2.0 + 1.0) * beta(3.0 * e1 / 2.0, e1 + 1.0);
+        V3::new(k * (y2 + z2), k * (x2 + z2), k * (x2 + y2))
+    }
+
+    fn eps1(&self) -> f64 {
+        2.0 / self.blockiness[0]
+    }
+
+    fn eps2(&self) -> f64 {
+        2.0 / self.blockiness[1]
+    }
+}
+
+/// Beta function B(x, y) = Gamma(x) Gamma(y) / Gamma(x + y) for x, y > 0.
+pub fn beta(x: f64, y: f64) -> f64 {
+    (ln_gamma(x) + ln_gamma(y) - ln_gamma(x + y)).exp()
+}
+
+/// ln Gamma(x) for x > 0 (Lanczos, g = 7, nine terms: about 15 digits), with the reflection
+/// Gamma(x) Gamma(1 - x) = pi / sin(pi x) below 1/2.
+pub fn ln_gamma(x: f64) -> f64 {
+    const G: f64 = 7.0;
+    const P: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    use std::f64::consts::PI;
+    if x < 0.5 {
+        return (PI / (PI * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let z = x - 1.0;
+    let mut s = P[0];
+    for (i, p) in P.iter().enumerate().skip(1) {
+        s += p / (z + i as f64);
+    }
+    let t = z + G + 0.5;
+    0.5 * (2.0 * PI).ln() + (z + 0.5) * t.ln() - t + s.ln()
+}

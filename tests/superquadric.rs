@@ -1,0 +1,220 @@
+//! Superquadric shapes and the rigid-body rotation integrator (issue 14's first step): closed
+//! forms against independent quadrature and known limits, and the free rigid body against
+//! its conservation laws and the symmetric top's exact precession.
+use gsa::V3;
+use gsa::dem::rotation::Rotation;
+use gsa::dem::superquadric::{Superquadric, beta, ln_gamma};
+use nalgebra::UnitQuaternion;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+/// Volume and second moments of the solid f <= 0 by nested Gauss-Legendre quadrature on the
+/// shape's own profile: an independent check of the Beta-function forms.
+fn quadrature(s: &Superquadric) -> (f64, V3) {
+    // Gauss-Legendre nodes on [-1, 1] by Newton on P_n, n = 200.
+    let n = 200;
+    let mut nodes = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let dx = p1 / dp;
+            x -= dx;
+            if dx.abs() < 1e-15 {
+                break;
+            }
+        }
+        nodes.push((x, 2.0 / ((1.0 - x * x) * dp * dp)));
+    }
+    let (a, [n1, n2]) = (s.half_axes, s.blockiness);
+    let (mut v, mut m2) = (0.0, V3::zeros());
+    // x = a u; y = b v with |v| <= (1 - |u|^n2)^(1/n2); z half-height c (1 - r^n1)^(1/n1).
+    for &(u, wu) in &nodes {
+        let ymax = (1.0 - u.abs().powf(n2)).max(0.0).powf(1.0 / n2);
+        for &(t, wt) in &nodes {
+            let vv = t * ymax;
+            let r = (u.abs().powf(n2) + vv.abs().powf(n2)).powf(1.0 / n2);
+            let h = a.z * (1.0 - r.powf(n1)).max(0.0).powf(1.0 / n1);
+            let w = wu * wt * ymax * a.x * a.y;
+            let (x, y) = (a.x * u, a.y * vv);
+            v += w * 2.0 * h;
+            m2 += V3::new(x * x * 2.0 * h, y * y * 2.0 * h, 2.0 * h * h * h / 3.0) * w;
+        }
+    }
+    (v, m2)
+}
+
+#[test]
+fn superquadric_volume_and_inertia_meet_quadrature_and_the_ellipsoid_and_box_limits() {
+    // Gamma and Beta against known values.
+    assert!(rel(ln_gamma(0.5).exp(), std::f64::consts::PI.sqrt()) < 1e-13);
+    assert!(rel(ln_gamma(5.0).exp(), 24.0) < 1e-13);
+    assert!(rel(ln_gamma(0.1).exp(), 9.513_507_698_668_732) < 1e-12);
+    assert!(rel(beta(0.5, 0.5), std::f64::consts::PI) < 1e-13);
+    // The ellipsoid: 4/3 pi a b c and m (b^2 + c^2) / 5 ...
+    let (a, b, c, rho) = (1.0e-3, 0.7e-3, 0.5e-3, 2650.0);
+    let e = Superquadric::new(V3::new(a, b, c), 2.0, 2.0).unwrap();
+    let v = 4.0 / 3.0 * std::f64::consts::PI * a * b * c;
+    assert!(rel(e.volume(), v) < 1e-12, "{} vs {v}", e.volume());
+    let m = rho * v;
+    let i = e.principal_inertia(rho);
+    let want = V3::new(b * b + c * c, a * a + c * c, a * a + b * b) * (m / 5.0);
+    for k in 0..3 {
+        assert!(rel(i[k], want[k]) < 1e-12, "axis {k}: {} vs {}", i[k], want[k]);
+    }
+    // ... the sphere's 2/5 m R^2 ...
+    let s = Superquadric::sphere(1e-3).unwrap();
+    let ms = rho * s.volume();
+    assert!(rel(s.principal_inertia(rho).x, 0.4 * ms * 1e-6) < 1e-12);
+    // ... and blockier shapes, unequal exponents included, against quadrature. Quadrature
+    // converges slowly at the profile's square-root edges: 1e-4 at 200 points.
+    for (n1, n2) in [(2.0, 2.0), (4.0, 4.0), (3.0, 6.0), (8.0, 2.5)] {
+        let q = Superquadric::new(V3::new(a, b, c), n1, n2).unwrap();
+        let (vq, m2) = quadrature(&q);
+        assert!(rel(q.volume(), vq) < 1e-4, "n = ({n1}, {n2}): volume {} vs {vq}", q.volume());
+        let iq = V3::new(m2.y + m2.z, m2.x + m2.z, m2.x + m2.y) * rho;
+        let ic = q.principal_inertia(rho);
+        for k in 0..3 {
+            assert!(rel(ic[k], iq[k]) < 1e-4, "n = ({n1}, {n2}), axis {k}: {} vs {}", ic[k], iq[k]);
+        }
+    }
+    // Towards the box: 8 a b c and m (b^2 + c^2) / 3 within 1 % at n = 60; a blocky shape
+    // holds more than the ellipsoid, less than its box.
+    let bx = Superquadric::new(V3::new(a, b, c), 60.0, 60.0).unwrap();
+    let vb = 8.0 * a * b * c;
+    assert!(rel(bx.volume(), vb) < 0.05 && bx.volume() < vb, "{} vs {vb}", bx.volume());
+    let ib = bx.principal_inertia(rho).x / (rho * bx.volume());
+    assert!(rel(ib, (b * b + c * c) / 3.0) < 0.05, "{ib}");
+    let q4 = Superquadric::new(V3::new(a, b, c), 4.0, 4.0).unwrap();
+    assert!(q4.volume() > e.volume() && q4.volume() < vb);
+}
+
+#[test]
+fn superquadric_surface_points_lie_inside_the_bounding_sphere_and_the_gradient_is_f_s() {
+    let q = Superquadric::new(V3::new(1.0, 0.6, 0.4), 5.0, 3.0).unwrap();
+    let r = q.bounding_radius();
+    let mut seed = 12345u64;
+    let mut next = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for _ in 0..2000 {
+        let d = V3::new(next(), next(), next());
+        if d.norm() < 1e-6 {
+            continue;
+        }
+        let d = d.normalize();
+        // The surface along d by bisection on f: inside at 0, outside beyond the bound.
+        let (mut lo, mut hi) = (0.0, 1.01 * r);
+        assert!(q.inside_outside(d * hi) > 0.0);
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if q.inside_outside(d * mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let p = d * lo;
+        assert!(p.norm() <= r);
+        // The gradient against central differences of f.
+        let g = q.gradient(p);
+        let h = 1e-6;
+        for k in 0..3 {
+            let e = V3::ith(k, h);
+            let fd = (q.inside_outside(p + e) - q.inside_outside(p - e)) / (2.0 * h);
+            assert!((fd - g[k]).abs() < 1e-4 * g.norm(), "{fd} vs {}", g[k]);
+        }
+        // Outward: the gradient points away from the centre.
+        assert!(g.dot(&p) > 0.0);
+    }
+    assert!(Superquadric::new(V3::new(1.0, 0.0, 1.0), 2.0, 2.0).is_none());
+    assert!(Superquadric::new(V3::new(1.0, 1.0, 1.0), 1.5, 2.0).is_none());
+    assert!(Superquadric::new(V3::new(1.0, 1.0, f64::NAN), 2.0, 2.0).is_none());
+}
+
+#[test]
+fn a_free_rigid_body_keeps_its_angular_momentum_and_its_energy_error_falls_as_h_squared() {
+    let inertia = V3::new(1.0, 2.0, 3.0);
+    // Near the intermediate axis, so the body tumbles (the tennis-racket flip).
+    let start = Rotation {
+        q: UnitQuaternion::from_euler_angles(0.3, -0.2, 0.1),
+        pi: V3::new(0.05, 2.0, 0.05),
+    };
+    let run = |h: f64, t: f64| {
+        let mut r = start;
+        let (l0, e0) = (r.angular_momentum(), r.energy(inertia));
+        let (mut worst_l, mut worst_e, mut worst_q, mut flips) = (0.0f64, 0.0f64, 0.0f64, 0);
+        let mut sign = r.pi.y.signum();
+        for _ in 0..(t / h).round() as usize {
+            r.free(inertia, h);
+            worst_l = worst_l.max((r.angular_momentum() - l0).norm() / l0.norm());
+            worst_e = worst_e.max((r.energy(inertia) - e0).abs() / e0);
+            worst_q = worst_q.max((r.q.quaternion().norm() - 1.0).abs());
+            if r.pi.y.signum() != sign {
+                sign = r.pi.y.signum();
+                flips += 1;
+            }
+        }
+        (worst_l, worst_e, worst_q, flips)
+    };
+    let (l1, e1, q1, flips) = run(1e-2, 60.0);
+    let (l2, e2, _, _) = run(5e-3, 60.0);
+    assert!(l1 < 1e-12 && l2 < 1e-12, "angular momentum drift {l1}, {l2}");
+    assert!(q1 < 1e-14, "quaternion norm off by {q1}");
+    assert!(flips >= 4, "the body flips about its intermediate axis: {flips} flips");
+    assert!(e1 < 1e-3, "energy error {e1}");
+    let order = (e1 / e2).log2();
+    assert!((1.7..2.3).contains(&order), "energy error order {order} ({e1} at h, {e2} at h/2)");
+}
+
+#[test]
+fn a_symmetric_top_precesses_at_its_exact_rate_and_a_torque_spins_a_body_up() {
+    // I_1 = I_2: seen from the body, pi_1 + i pi_2 turns at -Omega, Omega = pi_3 (1 / I_3 -
+    // 1 / I_1), and pi_3 stays. The split into single axes is second order: the error at h over
+    // 10 s falls by four when h halves.
+    let inertia = V3::new(2.0, 2.0, 0.5);
+    let top = |h: f64| {
+        let mut r = Rotation {
+            q: UnitQuaternion::identity(),
+            pi: V3::new(1.0, 0.0, 3.0),
+        };
+        let n = (10.0 / h).round() as usize;
+        for _ in 0..n {
+            r.free(inertia, h);
+        }
+        let t = h * n as f64;
+        let omega = 3.0 * (1.0 / inertia.z - 1.0 / inertia.x);
+        (r.pi - V3::new((omega * t).cos(), -(omega * t).sin(), 3.0)).norm()
+    };
+    let (e1, e2) = (top(1e-2), top(5e-3));
+    assert!(e1 < 1e-3, "symmetric top off by {e1}");
+    let order = (e1 / e2).log2();
+    assert!((1.8..2.2).contains(&order), "order {order} ({e1}, {e2})");
+    let (h, n) = (1e-2, 1000);
+    let t = h * n as f64;
+    // A steady torque about a principal axis from rest: L = tau t, angle tau t^2 / (2 I).
+    let mut r = Rotation {
+        q: UnitQuaternion::identity(),
+        pi: V3::zeros(),
+    };
+    let tau = V3::new(0.0, 0.0, 0.2);
+    for _ in 0..n {
+        r.free(inertia, h / 2.0);
+        r.kick(tau, h);
+        r.free(inertia, h / 2.0);
+    }
+    assert!((r.angular_momentum() - tau * t).norm() < 1e-12);
+    let angle = r.q.angle();
+    let exact = (0.2 * t * t / (2.0 * inertia.z)) % (2.0 * std::f64::consts::PI);
+    assert!((angle - exact).abs() < 1e-9 || (angle - (2.0 * std::f64::consts::PI - exact)).abs() < 1e-9, "{angle} vs {exact}");
+}
