@@ -218,3 +218,83 @@ fn a_symmetric_top_precesses_at_its_exact_rate_and_a_torque_spins_a_body_up() {
     let exact = (0.2 * t * t / (2.0 * inertia.z)) % (2.0 * std::f64::consts::PI);
     assert!((angle - exact).abs() < 1e-9 || (angle - (2.0 * std::f64::consts::PI - exact)).abs() < 1e-9, "{angle} vs {exact}");
 }
+
+/// Points on the surface along random directions from the centre (bisection on f).
+fn surface_samples(q: &Superquadric, count: usize, seed: u64) -> Vec<V3> {
+    let mut seed = seed;
+    let mut next = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let r = q.bounding_radius();
+    let mut out = Vec::with_capacity(count);
+    while out.len() < count {
+        let d = V3::new(next(), next(), next());
+        if !(1e-3..=1.0).contains(&d.norm()) {
+            continue;
+        }
+        let d = d.normalize();
+        let (mut lo, mut hi) = (0.0, 1.01 * r);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if q.inside_outside(d * mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        out.push(d * lo);
+    }
+    out
+}
+
+#[test]
+fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_on_a_cylinder_wall() {
+    // The ellipsoid's support point in closed form: A^2 d / sqrt(d^T A^2 d).
+    let e = Superquadric::new(V3::new(1.0, 0.5, 0.25), 2.0, 2.0).unwrap();
+    for d in [V3::new(1.0, 2.0, 3.0), V3::new(-0.3, 0.0, 1.0), V3::new(0.0, -1.0, 0.0)] {
+        let a2 = e.half_axes.component_mul(&e.half_axes);
+        let want = a2.component_mul(&d) / a2.dot(&d.component_mul(&d)).sqrt();
+        assert!((e.support(d) - want).norm() < 1e-12, "{:?} vs {want:?}", e.support(d));
+    }
+    let mut seed = 99u64;
+    let mut next = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for (n1, n2) in [(2.0, 2.0), (4.0, 4.0), (3.0, 8.0), (10.0, 2.5)] {
+        let q = Superquadric::new(V3::new(0.7e-3, 0.5e-3, 0.4e-3), n1, n2).unwrap();
+        let samples = surface_samples(&q, 20_000, 7);
+        for _ in 0..50 {
+            let d = V3::new(next(), next(), next()).normalize();
+            let s = q.support(d);
+            // On the surface, with its normal along d, and beyond every sampled point.
+            assert!(q.inside_outside(s).abs() < 1e-9, "n = ({n1}, {n2}): f = {}", q.inside_outside(s));
+            let g = q.gradient(s).normalize();
+            assert!(g.dot(&d) > 1.0 - 1e-9, "n = ({n1}, {n2}): normal {g:?} vs {d:?}");
+            let best = samples.iter().map(|x| x.dot(&d)).fold(f64::MIN, f64::max);
+            assert!(best <= s.dot(&d) * (1.0 + 1e-12), "a sample beyond the support point");
+            assert!(best >= s.dot(&d) * 0.99, "support {} far past the samples' {best}", s.dot(&d));
+        }
+        // A turned grain near the wall of a 37.5 mm drum: the farthest point from the axis
+        // against the samples, and a sphere's exact |c| + R.
+        let rot = UnitQuaternion::from_euler_angles(0.4, 1.1, -0.7);
+        let centre = V3::new(0.030, -0.020, 0.004);
+        let (x, r) = q.farthest_from_axis(centre, &rot).unwrap();
+        let best = samples
+            .iter()
+            .map(|p| {
+                let w = centre + rot * p;
+                (w.x * w.x + w.y * w.y).sqrt()
+            })
+            .fold(f64::MIN, f64::max);
+        assert!(best <= r + 1e-15, "n = ({n1}, {n2}): a sample {best} beyond {r}");
+        assert!(r - best < 0.01 * q.half_axes.min(), "n = ({n1}, {n2}): {r} vs the samples' {best}");
+        assert!((q.inside_outside(rot.inverse() * (x - centre))).abs() < 1e-9);
+    }
+    let s = Superquadric::sphere(0.6e-3).unwrap();
+    let c = V3::new(0.03, 0.01, 0.0);
+    let (_, r) = s.farthest_from_axis(c, &UnitQuaternion::identity()).unwrap();
+    assert!((r - (c.norm() + 0.6e-3)).abs() < 1e-15);
+    assert!(s.farthest_from_axis(V3::new(0.0, 0.0, 0.01), &UnitQuaternion::identity()).is_none());
+}

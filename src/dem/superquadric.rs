@@ -62,6 +62,65 @@ impl Superquadric {
         self.half_axes.norm()
     }
 
+    /// The surface point farthest along body-frame direction `d` (any length > 0): the support
+    /// point, argmax of d . x over the shape (m). Closed form, nested: in the x-y plane the
+    /// n2-superellipse of "radius" rho is met at u_k ~ p_k^(1 / (n2 - 1)) with p = (a d_x, b d_y),
+    /// and rho against z by the same rule with n1 (Lagrange on each level).
+    pub fn support(&self, d: V3) -> V3 {
+        let (a, [n1, n2]) = (self.half_axes, self.blockiness);
+        let (p, q, r) = ((a.x * d.x).abs(), (a.y * d.y).abs(), (a.z * d.z).abs());
+        // max of p u + q v on u^n + v^n = rho^n is rho (p^m + q^m)^(1/m), m = n / (n - 1).
+        let (m1, m2) = (n1 / (n1 - 1.0), n2 / (n2 - 1.0));
+        let sum2 = p.powf(m2) + q.powf(m2);
+        let big_p = sum2.powf(1.0 / m2);
+        let sum1 = big_p.powf(m1) + r.powf(m1);
+        if sum1 == 0.0 {
+            return V3::zeros();
+        }
+        let k1 = sum1.powf(-1.0 / n1);
+        let (rho, w) = (big_p.powf(1.0 / (n1 - 1.0)) * k1, r.powf(1.0 / (n1 - 1.0)) * k1);
+        let (u, v) = if sum2 > 0.0 {
+            let k2 = rho * sum2.powf(-1.0 / n2);
+            (p.powf(1.0 / (n2 - 1.0)) * k2, q.powf(1.0 / (n2 - 1.0)) * k2)
+        } else {
+            (0.0, 0.0)
+        };
+        V3::new(
+            a.x * u * d.x.signum(),
+            a.y * v * d.y.signum(),
+            a.z * w * d.z.signum(),
+        )
+    }
+
+    /// The point of the grain at `centre` (m) turned by `q` (body to fixed axes) that lies
+    /// farthest from the z axis, and that distance (m): where it presses on a coaxial cylinder
+    /// wall. The support point in the radial direction, then again in its own radial direction
+    /// until that settles (the wall curves; a few passes for grains much smaller than the
+    /// cylinder). None for a grain centred on the axis (every direction is radial).
+    pub fn farthest_from_axis(&self, centre: V3, q: &nalgebra::UnitQuaternion<f64>) -> Option<(V3, f64)> {
+        let radial = |x: V3| {
+            let r = V3::new(x.x, x.y, 0.0);
+            let n = r.norm();
+            (n > 0.0).then(|| r / n)
+        };
+        let mut e = radial(centre)?;
+        let mut best = centre;
+        for _ in 0..8 {
+            let x = centre + q * self.support(q.inverse() * e);
+            let moved = (x - best).norm();
+            best = x;
+            match radial(x) {
+                Some(next) => e = next,
+                None => break,
+            }
+            if moved <= 1e-12 * self.bounding_radius() {
+                break;
+            }
+        }
+        let r = V3::new(best.x, best.y, 0.0).norm();
+        Some((best, r))
+    }
+
     /// Volume (m^3): 2 a b c eps1 eps2 B(eps1 / 2 + 1, eps1) B(eps2 / 2, eps2 / 2).
     pub fn volume(&self) -> f64 {
         let (a, e1, e2) = (self.half_axes, self.eps1(), self.eps2());
