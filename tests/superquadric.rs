@@ -10,6 +10,15 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
 
+/// Uniform numbers in [-1, 1) from a seeded linear congruential generator (reproducible).
+fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut seed = seed;
+    move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
 /// Volume and second moments of the solid f <= 0 by nested Gauss-Legendre quadrature on the
 /// shape's own profile: an independent check of the Beta-function forms.
 fn quadrature(s: &Superquadric) -> (f64, V3) {
@@ -102,29 +111,7 @@ fn superquadric_volume_and_inertia_meet_quadrature_and_the_ellipsoid_and_box_lim
 fn superquadric_surface_points_lie_inside_the_bounding_sphere_and_the_gradient_is_f_s() {
     let q = Superquadric::new(V3::new(1.0, 0.6, 0.4), 5.0, 3.0).unwrap();
     let r = q.bounding_radius();
-    let mut seed = 12345u64;
-    let mut next = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    for _ in 0..2000 {
-        let d = V3::new(next(), next(), next());
-        if d.norm() < 1e-6 {
-            continue;
-        }
-        let d = d.normalize();
-        // The surface along d by bisection on f: inside at 0, outside beyond the bound.
-        let (mut lo, mut hi) = (0.0, 1.01 * r);
-        assert!(q.inside_outside(d * hi) > 0.0);
-        for _ in 0..80 {
-            let mid = 0.5 * (lo + hi);
-            if q.inside_outside(d * mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let p = d * lo;
+    for p in surface_samples(&q, 2000, 12345) {
         assert!(p.norm() <= r);
         // The gradient against central differences of f.
         let g = q.gradient(p);
@@ -221,11 +208,7 @@ fn a_symmetric_top_precesses_at_its_exact_rate_and_a_torque_spins_a_body_up() {
 
 /// Points on the surface along random directions from the centre (bisection on f).
 fn surface_samples(q: &Superquadric, count: usize, seed: u64) -> Vec<V3> {
-    let mut seed = seed;
-    let mut next = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut next = uniform(seed);
     let r = q.bounding_radius();
     let mut out = Vec::with_capacity(count);
     while out.len() < count {
@@ -257,11 +240,7 @@ fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_o
         let want = a2.component_mul(&d) / a2.dot(&d.component_mul(&d)).sqrt();
         assert!((e.support(d) - want).norm() < 1e-12, "{:?} vs {want:?}", e.support(d));
     }
-    let mut seed = 99u64;
-    let mut next = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut next = uniform(99);
     for (n1, n2) in [(2.0, 2.0), (4.0, 4.0), (3.0, 8.0), (10.0, 2.5)] {
         let q = Superquadric::new(V3::new(0.7e-3, 0.5e-3, 0.4e-3), n1, n2).unwrap();
         let samples = surface_samples(&q, 20_000, 7);
