@@ -460,7 +460,14 @@ impl Absorber {
         progress: &mut (dyn FnMut(&SettleReport) + Send),
     ) -> SimResult<()> {
         let t0 = std::time::Instant::now();
-        let dt = self.p.dt;
+        // The settle is not booked and its path is not a result: it steps at a fifth of the
+        // shortest contact time (the run's step when that is longer), which the explicit
+        // spring-dashpot takes stably, and reaches rest in a quarter of the run step's steps.
+        let dt = self
+            .st
+            .dem
+            .auto_dt(SETTLE_DT_FRACTION)
+            .map_or(self.p.dt, |d| d.max(self.p.dt));
         // At rest on a floor tilted by theta_0 the charge feels gravity turned into the track
         // frame, R(-theta_0) g.
         let at_rest = FrameState {
@@ -1113,6 +1120,11 @@ fn book_contacts(b: &mut Books, tot: &StepTotals, sc: f64, wall_damp: [f64; 3]) 
 /// rattling within a few tens of milliseconds. The settled state is a static equilibrium of
 /// the contact law alone (drag vanishes at rest) and the energy books open after it.
 const SETTLE_DRAG: f64 = 40.0;
+
+/// The settling step as a fraction of the shortest contact time: omega dt = pi / 5, well
+/// inside the explicit scheme's limit of 2 (tangential and rolling springs are no stiffer).
+/// Its settle reaches the criterion in the same simulated time as one at t_c / 20.
+const SETTLE_DT_FRACTION: f64 = 5.0;
 
 fn check_input(name: &'static str, x: f64, max: f64, allowed: &'static str) -> SimResult<()> {
     if x.is_finite() && x.abs() <= max {
