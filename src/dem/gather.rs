@@ -53,9 +53,7 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
             if s == NO_SLOT {
                 continue;
             }
-            // The block that owns pair k: the last whose first pair is at or before k.
-            let b = self.list.block_start.partition_point(|&x| x <= k) - 1;
-            let s = &self.slots[b][s as usize];
+            let s = &self.slots[self.list.block_of_pair(k)][s as usize];
             o.f -= s.n * s.f_n + s.f_t;
             o.tq -= s.m_r + s.n.cross(&s.f_t) * ri;
             o.d_n -= s.n * s.f_n_damp;

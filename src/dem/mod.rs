@@ -533,7 +533,7 @@ impl<L: ContactLaw> Dem<L> {
             + self.slot_of.capacity() * 4
             + self.wall_hist.capacity() * size_of::<walls::WallHistory>()
             + self.slots.iter().map(|s| s.capacity() * size_of::<Slot>()).sum::<usize>()
-            + l.block_start.capacity() * 4
+            + (l.block_start.capacity() + l.chunk_block.capacity()) * 4
             + self.own.capacity() * size_of::<OwnSum>()
     }
     /// Neighbour-list pairs (each once).

@@ -9,6 +9,10 @@
 use crate::V3;
 use rayon::prelude::*;
 
+/// Pairs per entry of [`NeighbourList::chunk_block`]: far fewer than a block's (about a
+/// thousand), so the lookup lands on the owning block or just before it.
+const CHUNK: u32 = 64;
+
 /// Grains per parallel block. Fixed, so that partial sums never depend on the thread count.
 pub const BLOCK: usize = 256;
 
@@ -30,6 +34,11 @@ pub struct NeighbourList {
     /// list before its first pair stage.
     #[serde(skip)]
     pub block_start: Vec<u32>,
+    /// The block owning pair `c * CHUNK` for each chunk of `CHUNK` pairs: the gather finds a
+    /// pair's block from it in a step or two, where a search over `block_start` took a dozen
+    /// unpredictable branches. Not saved, as `block_start`.
+    #[serde(skip)]
+    pub chunk_block: Vec<u32>,
     /// Reference frame origin at build time (m): displacements are measured relative to it,
     /// because a uniform translation of all grains changes no pair distance.
     pub ref_origin: V3,
@@ -42,6 +51,17 @@ impl NeighbourList {
     #[inline]
     pub fn pairs_of(&self, i: usize) -> std::ops::Range<usize> {
         self.start[i] as usize..self.start[i + 1] as usize
+    }
+
+    /// The block of grains that owns pair `k`: the one whose pairs, `block_start[b]..
+    /// block_start[b + 1]`, hold it.
+    #[inline]
+    pub fn block_of_pair(&self, k: u32) -> usize {
+        let mut b = self.chunk_block[(k / CHUNK) as usize] as usize;
+        while self.block_start[b + 1] <= k {
+            b += 1;
+        }
+        b
     }
 
     /// Pair indices in which grain `j` is the partner.
@@ -84,8 +104,10 @@ impl NeighbourList {
             .collect();
         let (start, nbr) = concat(blocks, n);
         let (rev_start, rev_pair) = transpose(&nbr, n);
-        let block_start = (0..n.div_ceil(BLOCK)).map(|b| start[b * BLOCK]).chain([start[n]]).collect();
+        let block_start: Vec<u32> = (0..n.div_ceil(BLOCK)).map(|b| start[b * BLOCK]).chain([start[n]]).collect();
+        let chunk_block = chunk_blocks(&block_start);
         NeighbourList {
+            chunk_block,
             block_start,
             start,
             nbr,
@@ -267,6 +289,21 @@ fn concat(blocks: Vec<(Vec<u32>, Vec<u32>)>, n: usize) -> (Vec<u32>, Vec<u32>) {
         nbr.extend_from_slice(&out);
     }
     (start, nbr)
+}
+
+/// For each chunk of [`CHUNK`] pairs, the block owning its first pair (the last block that
+/// starts at or before it; empty blocks start where the next does).
+fn chunk_blocks(block_start: &[u32]) -> Vec<u32> {
+    let pairs = *block_start.last().unwrap_or(&0);
+    let mut b = 0usize;
+    (0..pairs.div_ceil(CHUNK))
+        .map(|c| {
+            while block_start[b + 1] <= c * CHUNK {
+                b += 1;
+            }
+            b as u32
+        })
+        .collect()
 }
 
 /// Transpose: pairs grouped by partner, in ascending pair order.

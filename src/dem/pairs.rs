@@ -46,7 +46,9 @@ struct Body {
 struct PairCtx<'a, L> {
     grains: &'a Grains,
     law: &'a L,
-    period: Option<f64>,
+    /// Period along z (m); infinite when not periodic, so the minimum image is a no-op and
+    /// the hot loop has no option to test.
+    period: f64,
     dt: f64,
 }
 
@@ -56,11 +58,15 @@ impl<L: ContactLaw> PairCtx<'_, L> {
     fn contact(&self, bi: &Body, j: usize) -> Option<Contact> {
         let g = self.grains;
         let mut d = bi.pos - g.pos[j];
-        if let Some(l) = self.period {
-            d.z = min_image(d.z, l);
-        }
+        d.z = min_image(d.z, self.period);
         let d2 = d.norm_squared();
-        narrow::sphere_sphere(d, d2, bi.radius, g.radius[j], bi.mass, g.mass[j])
+        // Apart for five listed pairs in six: test before the partner's mass is loaded.
+        let rj = g.radius[j];
+        let rs = bi.radius + rj;
+        if d2 >= rs * rs {
+            return None;
+        }
+        narrow::sphere_sphere(d, d2, bi.radius, rj, bi.mass, g.mass[j])
     }
 
     /// The law on a touching pair: its forces into a new slot, grain i's side into `own`, the
@@ -117,7 +123,7 @@ impl<L: ContactLaw> Dem<L> {
         let ctx = PairCtx {
             grains: &self.grains,
             law: &self.law_gg,
-            period: self.period_z,
+            period: self.period_z.unwrap_or(f64::INFINITY),
             dt,
         };
         self.own.resize(n, OwnSum::default());
