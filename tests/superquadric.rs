@@ -277,3 +277,105 @@ fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_o
     assert!((r - (c.norm() + 0.6e-3)).abs() < 1e-15);
     assert!(s.farthest_from_axis(V3::new(0.0, 0.0, 0.01), &UnitQuaternion::identity()).is_none());
 }
+
+#[test]
+fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_blocky_pairs_as_brute_force_does() {
+    use gsa::dem::midway::{Placed, pair_contact};
+    let id = UnitQuaternion::identity();
+    // Spheres: the overlap r_A + r_B - |d| along the line of centres, the gap when apart, and
+    // the common scale |d| / (r_A + r_B).
+    let (sa, sb) = (Superquadric::sphere(0.6e-3).unwrap(), Superquadric::sphere(0.5e-3).unwrap());
+    let c0 = V3::new(1e-3, 2e-3, 3e-3);
+    for gap in [-0.05e-3, 0.02e-3] {
+        let d = V3::new(0.3, -0.4, 0.866).normalize() * (1.1e-3 + gap);
+        let a = Placed { shape: &sa, centre: c0, q: id };
+        let b = Placed { shape: &sb, centre: c0 + d, q: id };
+        let c = pair_contact(&a, &b);
+        assert!(c.converged, "{c:?}");
+        assert!((c.overlap + gap).abs() < 1e-15, "{} vs {}", c.overlap, -gap);
+        assert!((c.normal + d.normalize()).norm() < 1e-12, "normal from B towards A");
+        assert!((c.level - d.norm() / 1.1e-3).abs() < 1e-12);
+        assert_eq!(c.overlap > 0.0, c.level < 1.0);
+    }
+    // Aligned ellipsoids along x: a_A + a_B - d.
+    let ea = Superquadric::new(V3::new(0.8e-3, 0.4e-3, 0.3e-3), 2.0, 2.0).unwrap();
+    let c = pair_contact(
+        &Placed { shape: &ea, centre: V3::zeros(), q: id },
+        &Placed { shape: &ea, centre: V3::new(1.55e-3, 0.0, 0.0), q: id },
+    );
+    assert!(c.converged && (c.overlap - 0.05e-3).abs() < 1e-15 && (c.normal + V3::x()).norm() < 1e-12, "{c:?}");
+    // Turned blocky pairs, touching by 2 % of their size or 2 % apart.
+    let mut next = uniform(5);
+    let shapes = [
+        Superquadric::new(V3::new(0.7e-3, 0.5e-3, 0.4e-3), 4.0, 4.0).unwrap(),
+        Superquadric::new(V3::new(0.6e-3, 0.6e-3, 0.35e-3), 3.0, 6.0).unwrap(),
+        Superquadric::new(V3::new(0.5e-3, 0.45e-3, 0.6e-3), 8.0, 2.5).unwrap(),
+    ];
+    let mut worst = 0;
+    for k in 0..30 {
+        let (ia, ib) = (k % 3, (k + 1) % 3);
+        let qa = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
+        let qb = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
+        let dir = V3::new(next(), next(), next()).normalize();
+        let a = Placed { shape: &shapes[ia], centre: V3::zeros(), q: qa };
+        // B moved along dir until the common scale is 0.98 or 1.02 (bisection on it).
+        let want = if k % 5 == 4 { 1.02 } else { 0.98 };
+        let (mut lo, mut hi) = (0.0, 3e-3);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            let l = pair_contact(&a, &Placed { shape: &shapes[ib], centre: dir * mid, q: qb }).level;
+            if l < want { lo = mid } else { hi = mid }
+        }
+        let b = Placed { shape: &shapes[ib], centre: dir * lo, q: qb };
+        let c = pair_contact(&a, &b);
+        assert!(c.converged, "pair {k}: not converged in {} iterations", c.iterations);
+        worst = worst.max(c.iterations);
+        assert_eq!(c.overlap > 0.0, c.level < 1.0, "pair {k}: {c:?}");
+        // The surface points lie on their surfaces, on one line along the normal.
+        assert!((a.gauge(c.points[0]) - 1.0).abs() < 1e-11 && (b.gauge(c.points[1]) - 1.0).abs() < 1e-11);
+        let chord = c.points[0] - c.points[1];
+        assert!((chord - c.normal * chord.dot(&c.normal)).norm() < 1e-15, "pair {k}");
+        // The normal is each surface's own (up to sign) where the line meets it, within the
+        // turn of a 2 % overlap.
+        let na = a.gauge_gradient(c.points[0]).normalize();
+        let nb = b.gauge_gradient(c.points[1]).normalize();
+        assert!((na + c.normal).norm() < 0.1 && (nb - c.normal).norm() < 0.1, "pair {k}: {na:?} {nb:?} {:?}", c.normal);
+        // Brute force: the level is min over x of max(g_A, g_B). Random points around the
+        // centres' midpoint, around the best so far, the radius shrunk when none is better:
+        // no point does better than the midway point, and the search comes down to it.
+        let minmax = |x: V3| a.gauge(x).max(b.gauge(x));
+        let (mut x, mut radius) = ((a.centre + b.centre) * 0.5, 0.5e-3);
+        let mut best = minmax(x);
+        while radius > 1e-10 {
+            let mut better = false;
+            for _ in 0..200 {
+                let y = x + V3::new(next(), next(), next()) * radius;
+                let m = minmax(y);
+                assert!(m >= c.level - 1e-12, "pair {k}: {m} below {} at {y:?}", c.level);
+                if m < best {
+                    (x, best, better) = (y, m, true);
+                }
+            }
+            if !better {
+                radius *= 0.8;
+            }
+        }
+        assert!(best - c.level < 1e-5, "pair {k}: brute force {best} above {}", c.level);
+        // The same pair seen from B: the same overlap, the opposite normal.
+        let r = pair_contact(&b, &a);
+        assert!((r.overlap - c.overlap).abs() < 1e-12 * 1e-3 && (r.normal + c.normal).norm() < 1e-9, "pair {k}");
+    }
+    // Flat faces meeting (n = 10 boxes side by side, offset sideways): a near-singular Newton
+    // matrix, still converged, the overlap that of the faces.
+    let boxy = Superquadric::new(V3::new(0.5e-3, 0.5e-3, 0.5e-3), 10.0, 10.0).unwrap();
+    for side in [0.0, 0.1e-3, 0.3e-3] {
+        let a = Placed { shape: &boxy, centre: V3::zeros(), q: id };
+        let b = Placed { shape: &boxy, centre: V3::new(0.98e-3, side, -0.5 * side), q: id };
+        let c = pair_contact(&a, &b);
+        assert!(c.converged, "side {side}: {c:?}");
+        worst = worst.max(c.iterations);
+        assert!((c.overlap - 0.02e-3).abs() < 1e-3 * 0.02e-3, "side {side}: {}", c.overlap);
+        assert!((c.normal + V3::x()).norm() < 1e-3, "side {side}: {:?}", c.normal);
+    }
+    assert!(worst <= 12, "worst {worst} iterations");
+}

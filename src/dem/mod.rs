@@ -17,6 +17,7 @@
 pub mod backend;
 pub mod contact;
 mod gather;
+pub mod midway;
 pub mod narrow;
 pub mod neighbours;
 mod pairs;
