@@ -68,7 +68,7 @@ impl Placed<'_> {
             let x = x0 + u * t;
             let r = self.gauge(x) - 1.0;
             let slope = self.gauge_gradient(x).dot(&u);
-            if !(slope > 0.0) {
+            if slope.is_nan() || slope <= 0.0 {
                 return None;
             }
             let step = r / slope;
