@@ -10,12 +10,13 @@ use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepEnv, StepTotals, parallel, s
 use crate::V3;
 use rayon::prelude::*;
 
-/// One block of grains' moving state and wall histories.
+/// One block of grains' moving state, the indices of their wall histories, the block's wall
+/// histories of the last step and the list this step fills.
 type Block<'a> = (
     usize,
     (
         ((&'a mut [V3], &'a mut [V3]), &'a mut [V3]),
-        &'a mut [WallHistory],
+        (&'a mut [u32], (&'a [WallHistory], &'a mut Vec<WallHistory>)),
     ),
 );
 
@@ -46,7 +47,7 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
     /// All pair forces on grain i: its own pairs, then those that name it as partner, with
     /// their dashpot parts (the books need them).
     #[inline(always)]
-    fn pair_sum(&self, i: usize, ri: f64) -> OwnSum {
+    fn pair_sum(&self, i: usize) -> OwnSum {
         let mut o = self.own[i];
         for &k in self.list.rev_of(i) {
             let s = self.slot_of[k as usize];
@@ -54,12 +55,12 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
                 continue;
             }
             let s = &self.slots[self.list.block_of_pair(k)][s as usize];
-            o.f -= s.n * s.f_n + s.f_t;
-            o.tq -= s.m_r + s.n.cross(&s.f_t) * ri;
-            o.d_n -= s.n * s.f_n_damp;
-            o.d_t -= s.f_t_damp;
-            o.d_tq -= s.n.cross(&s.f_t_damp) * ri;
-            o.d_r -= s.m_r_damp;
+            o.f -= s.f;
+            o.tq -= s.tq;
+            o.d_n -= s.d_n;
+            o.d_t -= s.d_t;
+            o.d_tq -= s.d_tq;
+            o.d_r -= s.d_r;
         }
         o
     }
@@ -140,8 +141,9 @@ impl<L: ContactLaw> Dem<L> {
         let (radius, mass, inertia, inv_mass, inv_inertia) =
             (&*radius, &*mass, &*inertia, &*inv_mass, &*inv_inertia);
         let (dt, half) = (env.dt, 0.5 * env.dt);
-        let body = |(b, (((pos, vel), omg), wh)): Block| {
+        let body = |(b, (((pos, vel), omg), (wslot, (wlast, wnext)))): Block| {
             let mut t = StepTotals::default();
+            wnext.clear();
             for q in 0..pos.len() {
                 let i = b * BLOCK + q;
                 let p = Props {
@@ -151,7 +153,12 @@ impl<L: ContactLaw> Dem<L> {
                     inv_mass: inv_mass[i],
                     inv_inertia: inv_inertia[i],
                 };
-                let d = ctx.pair_sum(i, p.radius);
+                let d = ctx.pair_sum(i);
+                // A grain goes on from its wall history of the last step, or from none.
+                let mut wh = match wslot[q] {
+                    NO_SLOT => WallHistory::default(),
+                    s => wlast[s as usize],
+                };
                 let w = match &ctx.walls {
                     Some(cyl) => walls::wall_contacts(
                         cyl,
@@ -164,9 +171,16 @@ impl<L: ContactLaw> Dem<L> {
                         p.mass,
                         dt,
                         ctx.period.is_none(),
-                        &mut wh[q],
+                        &mut wh,
                     ),
                     None => None,
+                };
+                // Kept only while it touches a wall: a released history is the default.
+                wslot[q] = if wh.touching != 0 {
+                    wnext.push(wh);
+                    (wnext.len() - 1) as u32
+                } else {
+                    NO_SLOT
                 };
                 let (wf, wt) = w.as_ref().map_or((V3::zeros(), V3::zeros()), |w| (w.f, w.torque));
                 let force = d.f + wf + ctx.g_eff * p.mass - vel[q] * (p.mass * env.drag);
@@ -186,12 +200,18 @@ impl<L: ContactLaw> Dem<L> {
             }
             t
         };
-        let wh = &mut self.wall_hist;
+        let nb = pos.len().div_ceil(BLOCK);
+        self.wall_hist_next.resize_with(nb, Vec::new);
+        let walls = self
+            .wall_slot
+            .chunks_mut(BLOCK)
+            .zip(self.wall_hist.iter().map(|h| h.as_slice()).zip(self.wall_hist_next.iter_mut()));
         let parts: Vec<StepTotals> = if parallel(pos.len()) {
+            let walls: Vec<_> = walls.collect();
             pos.par_chunks_mut(BLOCK)
                 .zip(vel.par_chunks_mut(BLOCK))
                 .zip(omega.par_chunks_mut(BLOCK))
-                .zip(wh.par_chunks_mut(BLOCK))
+                .zip(walls.into_par_iter())
                 .enumerate()
                 .map(body)
                 .collect()
@@ -199,11 +219,13 @@ impl<L: ContactLaw> Dem<L> {
             pos.chunks_mut(BLOCK)
                 .zip(vel.chunks_mut(BLOCK))
                 .zip(omega.chunks_mut(BLOCK))
-                .zip(wh.chunks_mut(BLOCK))
+                .zip(walls)
                 .enumerate()
                 .map(body)
                 .collect()
         };
+        // This step's wall histories are the next step's last ones.
+        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
         sum_totals(&parts)
     }
 }

@@ -103,16 +103,24 @@ impl Grains {
 /// No slot: the pair is not in contact this step.
 const NO_SLOT: u32 = u32::MAX;
 
-/// The forces one pair in contact wrote this step.
+/// What one pair in contact does to its partner j this step, written by the pair stage and
+/// subtracted in the gather: the force, the torque about j's centre, and their dissipative
+/// parts. The pair stage has the contact's geometry, so the partner's torque arm is applied
+/// there and the gather only sums (a shape other than a sphere needs the same).
 #[derive(Clone, Copy, Debug, Default)]
 struct Slot {
-    n: V3,
-    f_n: f64,
-    f_t: V3,
-    m_r: V3,
-    m_r_damp: V3,
-    f_n_damp: f64,
-    f_t_damp: V3,
+    /// Force on i (N); j gets minus it.
+    f: V3,
+    /// Minus the torque on j about its centre (N m).
+    tq: V3,
+    /// Normal dashpot part of `f` (N).
+    d_n: V3,
+    /// Tangential dashpot part of `f` (N).
+    d_t: V3,
+    /// Minus the tangential dashpot's torque on j (N m).
+    d_tq: V3,
+    /// Minus the rolling dashpot torque on j (N m).
+    d_r: V3,
 }
 
 /// The forces on grain i from the pairs it owns (j > i), summed by the pair stage in pair
@@ -380,7 +388,16 @@ pub struct Dem<L: ContactLaw> {
     /// Index of each listed pair in its block's lists (`hist`, `slots`), or `NO_SLOT` where it
     /// was not in contact at the last step.
     slot_of: Vec<u32>,
-    wall_hist: Vec<walls::WallHistory>,
+    /// Wall-contact histories of the grains that touched a wall at the last step, one list per
+    /// block of grains in grain order: a few per cent of the grains touch a wall, and a history
+    /// for each grain would hold 152 B of every grain's memory.
+    wall_hist: Vec<Vec<walls::WallHistory>>,
+    /// Index of each grain's wall history in its block's list, or `NO_SLOT` where it touched
+    /// no wall at the last step.
+    wall_slot: Vec<u32>,
+    /// The wall histories this step's gather writes (swapped with `wall_hist` after it).
+    #[serde(skip)]
+    wall_hist_next: Vec<Vec<walls::WallHistory>>,
     /// The forces of this step's contacts, in pair order, one list per block of grains.
     #[serde(skip)]
     slots: Vec<Vec<Slot>>,
@@ -415,7 +432,9 @@ impl<L: ContactLaw> Dem<L> {
             list: NeighbourList::default(),
             hist: Vec::new(),
             slot_of: Vec::new(),
-            wall_hist: vec![walls::WallHistory::default(); n],
+            wall_hist: vec![Vec::new(); n.div_ceil(BLOCK)],
+            wall_slot: vec![NO_SLOT; n],
+            wall_hist_next: Vec::new(),
             slots: Vec::new(),
             hist_next: Vec::new(),
             own: Vec::new(),
@@ -460,7 +479,7 @@ impl<L: ContactLaw> Dem<L> {
             ("inertia", g.inertia.len()),
             ("inv_mass", g.inv_mass.len()),
             ("inv_inertia", g.inv_inertia.len()),
-            ("wall histories", self.wall_hist.len()),
+            ("wall history indices", self.wall_slot.len()),
             ("list reference positions", self.list.ref_pos.len()),
         ];
         if let Some((what, len)) = lens.iter().find(|(_, l)| *l != n) {
@@ -501,6 +520,14 @@ impl<L: ContactLaw> Dem<L> {
                 self.hist.len()
             ));
         }
+        if self.wall_hist.len() != nb {
+            return Err(format!("{} wall history lists for {nb} blocks", self.wall_hist.len()));
+        }
+        for (i, &s) in self.wall_slot.iter().enumerate() {
+            if s != NO_SLOT && s as usize >= self.wall_hist[i / BLOCK].len() {
+                return Err(format!("grain {i} names a wall history its block lacks"));
+            }
+        }
         // The pairs of block b are those of its grains; each index must name one of its
         // histories.
         for b in 0..nb {
@@ -532,10 +559,19 @@ impl<L: ContactLaw> Dem<L> {
             + self.hist.iter().chain(&self.hist_next).map(|h| h.capacity()).sum::<usize>()
                 * size_of::<ContactHistory>()
             + self.slot_of.capacity() * 4
-            + self.wall_hist.capacity() * size_of::<walls::WallHistory>()
+            + self.wall_hist.iter().chain(&self.wall_hist_next).map(|h| h.capacity()).sum::<usize>()
+                * size_of::<walls::WallHistory>()
+            + self.wall_slot.capacity() * 4
             + self.slots.iter().map(|s| s.capacity() * size_of::<Slot>()).sum::<usize>()
             + (l.block_start.capacity() + l.chunk_block.capacity()) * 4
             + self.own.capacity() * size_of::<OwnSum>()
+    }
+    /// Grain i's wall-contact history from the last step (none where it touched no wall).
+    pub(crate) fn wall_history(&self, i: usize) -> walls::WallHistory {
+        match self.wall_slot[i] {
+            NO_SLOT => walls::WallHistory::default(),
+            s => self.wall_hist[i / BLOCK][s as usize],
+        }
     }
     /// Neighbour-list pairs (each once).
     pub fn pairs(&self) -> usize {

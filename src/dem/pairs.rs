@@ -86,23 +86,25 @@ impl<L: ContactLaw> PairCtx<'_, L> {
         let input = c.between_bodies(bi.vel, g.vel[j], bi.omega, g.omega[j], self.dt);
         let f: ContactForce = self.law.force(&input, hist);
         let nrm = c.normal;
+        let force = nrm * f.f_n + f.f_t;
+        let (cross_t, cross_d) = (nrm.cross(&f.f_t), nrm.cross(&f.f_t_damp));
+        let d_n = nrm * f.f_n_damp;
         slots.push(Slot {
-            n: nrm,
-            f_n: f.f_n,
-            f_t: f.f_t,
-            m_r: f.m_r,
-            m_r_damp: f.m_r_damp,
-            f_n_damp: f.f_n_damp,
-            f_t_damp: f.f_t_damp,
+            f: force,
+            tq: f.m_r + cross_t * c.arm_j,
+            d_n,
+            d_t: f.f_t_damp,
+            d_tq: cross_d * c.arm_j,
+            d_r: f.m_r_damp,
         });
         t.grain_grain.spring.add(&f.spring);
         t.grain_grain.loss.add(&f.loss);
         t.gg_contacts += 1;
-        own.f += nrm * f.f_n + f.f_t;
-        own.tq += f.m_r - nrm.cross(&f.f_t) * c.arm_i;
-        own.d_n += nrm * f.f_n_damp;
+        own.f += force;
+        own.tq += f.m_r - cross_t * c.arm_i;
+        own.d_n += d_n;
         own.d_t += f.f_t_damp;
-        own.d_tq -= nrm.cross(&f.f_t_damp) * c.arm_i;
+        own.d_tq -= cross_d * c.arm_i;
         own.d_r += f.m_r_damp;
     }
 }

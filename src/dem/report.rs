@@ -105,7 +105,7 @@ impl<L: ContactLaw> Dem<L> {
         };
         for (i, o) in out.iter_mut().enumerate() {
             let (p, r, m) = (mid[i], g.radius[i], g.mass[i]);
-            let hist = &self.wall_hist[i];
+            let hist = self.wall_history(i);
             let mut touch = |k: usize, c: narrow::Contact, q: V3| {
                 let mut h = hist.h[k];
                 let input = c.against_wall(
