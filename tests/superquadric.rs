@@ -365,6 +365,25 @@ fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_b
         let r = pair_contact(&b, &a);
         assert!((r.overlap - c.overlap).abs() < 1e-12 * 1e-3 && (r.normal + c.normal).norm() < 1e-9, "pair {k}");
     }
+    // The gauge's closed-form Hessian against central differences of its gradient, and the
+    // gradient against differences of the gauge, at points around a turned blocky shape.
+    let q = UnitQuaternion::from_euler_angles(0.3, -1.1, 2.0);
+    for (i, shape) in shapes.iter().enumerate() {
+        let p = Placed { shape, centre: V3::new(1e-3, -2e-3, 0.5e-3), q };
+        for _ in 0..50 {
+            let x = p.centre + V3::new(next(), next(), next()) * 0.8e-3;
+            let h = 1e-9;
+            let (g, hess) = (p.gauge_gradient(x), p.gauge_hessian(x));
+            for k in 0..3 {
+                let mut e = V3::zeros();
+                e[k] = h;
+                let dg = (p.gauge(x + e) - p.gauge(x - e)) / (2.0 * h);
+                assert!((dg - g[k]).abs() < 1e-6 * g.norm(), "shape {i}: gradient {k}");
+                let dh = (p.gauge_gradient(x + e) - p.gauge_gradient(x - e)) / (2.0 * h);
+                assert!((dh - hess.column(k)).norm() < 1e-5 * hess.norm(), "shape {i}: Hessian column {k}: {dh:?} vs {:?}", hess.column(k));
+            }
+        }
+    }
     // Flat faces meeting (n = 10 boxes side by side, offset sideways): a near-singular Newton
     // matrix, still converged, the overlap that of the faces.
     let boxy = Superquadric::new(V3::new(0.5e-3, 0.5e-3, 0.5e-3), 10.0, 10.0).unwrap();

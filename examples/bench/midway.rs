@@ -1,10 +1,12 @@
 //! Cost of the superquadric narrow phase (the midway point) per pair, beside the sphere's.
 //! Pairs of turned blocky grains 0.8-1.4 mm across, each placed 2 % into its partner (the
 //! common scale 0.98), as contacts in a settled bed are. Prints microseconds per pair, Newton
-//! iterations, and the sphere pair's figure on the same machine.
+//! iterations, cold (from the line of centres) and warm (from the midway point of the step
+//! before, the partner moved by 0.5 um and turned by 5e-5 rad, a step of 5e-6 s at 0.1 m/s and
+//! 10 rad/s), and the sphere pair's figure on the same machine.
 //! Run: cargo run --release --example midway_bench
 use gsa::V3;
-use gsa::dem::midway::{Placed, pair_contact};
+use gsa::dem::midway::{Placed, pair_contact, pair_contact_from};
 use gsa::dem::narrow::sphere_sphere;
 use gsa::dem::superquadric::Superquadric;
 use nalgebra::UnitQuaternion;
@@ -51,6 +53,26 @@ fn main() {
     }
     let n = (rounds * pairs.len()) as f64;
     let us = t0.elapsed().as_secs_f64() / n * 1e6;
+    // Warm: the last step's midway point, the partner a step further on.
+    let moved: Vec<_> = pairs
+        .iter()
+        .map(|(a, b)| {
+            let c = pair_contact(a, b);
+            let turn = UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()).normalize() * 5e-5);
+            let b2 = Placed { centre: b.centre + V3::new(next(), next(), next()).normalize() * 0.5e-6, q: turn * b.q, ..*b };
+            (*a, b2, c.midway, c.mu)
+        })
+        .collect();
+    let t2 = Instant::now();
+    let (mut warm_iterations, mut warm_failed) = (0u64, 0u64);
+    for _ in 0..rounds {
+        for (a, b, x, mu) in &moved {
+            let c = pair_contact_from(black_box(a), black_box(b), *x, *mu);
+            warm_iterations += c.iterations as u64;
+            warm_failed += (!c.converged) as u64;
+        }
+    }
+    let us_warm = t2.elapsed().as_secs_f64() / n * 1e6;
     // The sphere pair: the same count of calls of its narrow phase.
     let spheres: Vec<(V3, f64)> = (0..400).map(|_| (V3::new(next(), next(), next()) * 0.7e-3, 0.5e-3 + 0.2e-3 * next())).collect();
     let t1 = Instant::now();
@@ -68,6 +90,11 @@ fn main() {
         us,
         iterations as f64 / n,
         overlap / n * 1e6
+    );
+    println!(
+        "midway point, warm start: {:.2} us per pair, {:.1} Newton iterations on average, {warm_failed} of {n} not converged",
+        us_warm,
+        warm_iterations as f64 / n
     );
     println!("sphere pair: {:.4} us per pair ({:.0} times cheaper); checksum {s:.3e}", us_s, us / us_s);
 }

@@ -32,48 +32,94 @@ pub struct Placed<'a> {
 impl Placed<'_> {
     /// Gauge g at fixed-frame point `x`: 1 on the surface, the scale of the shape through x (-).
     pub fn gauge(&self, x: V3) -> f64 {
-        let b = self.q.inverse_transform_vector(&(x - self.centre));
-        (self.shape.inside_outside(b) + 1.0).max(0.0).powf(1.0 / self.shape.blockiness[0])
+        self.frame().eval(x, false).0
     }
 
-    /// Gradient of the gauge at `x`, fixed axes (1/m): (1/n1) g^(1 - n1) grad f.
+    /// Gradient of the gauge at `x`, fixed axes (1/m).
     pub fn gauge_gradient(&self, x: V3) -> V3 {
-        let b = self.q.inverse_transform_vector(&(x - self.centre));
-        let n1 = self.shape.blockiness[0];
-        let g = (self.shape.inside_outside(b) + 1.0).max(f64::MIN_POSITIVE).powf(1.0 / n1);
-        self.q * (self.shape.gradient(b) * (g.powf(1.0 - n1) / n1))
+        self.frame().eval(x, false).1
     }
 
-    /// Hessian of the gauge at `x` (1/m^2), by central differences of the gradient over a step
-    /// of 1e-6 of the grain's size: the midway iteration needs it only to converge, the
-    /// answer is checked against the exact residual.
-    fn gauge_hessian(&self, x: V3) -> Matrix3<f64> {
-        let h = 1e-6 * self.shape.bounding_radius();
-        let mut m = Matrix3::zeros();
-        for k in 0..3 {
-            let mut e = V3::zeros();
-            e[k] = h;
-            let d = (self.gauge_gradient(x + e) - self.gauge_gradient(x - e)) / (2.0 * h);
-            m.set_column(k, &d);
+    /// Hessian of the gauge at `x`, fixed axes (1/m^2), in closed form.
+    pub fn gauge_hessian(&self, x: V3) -> Matrix3<f64> {
+        self.frame().eval(x, true).2
+    }
+
+    fn frame(&self) -> Frame {
+        Frame {
+            centre: self.centre,
+            rot: self.q.to_rotation_matrix().into_inner(),
+            half_axes: self.shape.half_axes,
+            n: self.shape.blockiness,
+            size: self.shape.bounding_radius(),
         }
-        // Symmetric in exact arithmetic; the differences are not quite.
-        (m + m.transpose()) * 0.5
+    }
+}
+
+/// A placed shape with its rotation as a matrix, as the iteration evaluates it.
+#[derive(Clone, Copy)]
+struct Frame {
+    centre: V3,
+    /// Body to fixed axes.
+    rot: Matrix3<f64>,
+    half_axes: V3,
+    n: [f64; 2],
+    size: f64,
+}
+
+impl Frame {
+    /// The gauge g = F^(1/n1), F = S^(n1/n2) + w^n1, S = u^n2 + v^n2 (u = |x|/a, v = |y|/b,
+    /// w = |z|/c in the body frame), its gradient and, with `hessian`, its Hessian, fixed axes.
+    /// Five powers in all: each lower power is the next one's factor.
+    fn eval(&self, x: V3, hessian: bool) -> (f64, V3, Matrix3<f64>) {
+        let b = self.rot.tr_mul(&(x - self.centre));
+        let (a, [n1, n2]) = (self.half_axes, self.n);
+        let p = n1 / n2;
+        let (u, v, w) = ((b.x / a.x).abs(), (b.y / a.y).abs(), (b.z / a.z).abs());
+        let (su, sv, sw) = (b.x.signum() / a.x, b.y.signum() / a.y, b.z.signum() / a.z);
+        // u^(n2-2), u^(n2-1), u^n2 and the same for v; w^(n1-2), w^(n1-1), w^n1.
+        let (u2, v2, w2) = (u.powf(n2 - 2.0), v.powf(n2 - 2.0), w.powf(n1 - 2.0));
+        let (u1, v1, w1) = (u2 * u, v2 * v, w2 * w);
+        let s = u1 * u + v1 * v;
+        // S^(p-2), S^(p-1), S^p; zero on the axis, where the terms they multiply vanish.
+        let s2 = if s > 0.0 { s.powf(p - 2.0) } else { 0.0 };
+        let (s1, s0) = (s2 * s, s2 * s * s);
+        let f = s0 + w1 * w;
+        if !(f > 0.0) {
+            // The centre: every direction leaves it at the same rate; no gradient.
+            return (0.0, V3::zeros(), Matrix3::zeros());
+        }
+        let g = f.powf(1.0 / n1);
+        let df = V3::new(n1 * s1 * u1 * su, n1 * s1 * v1 * sv, n1 * w1 * sw);
+        let k = g / (n1 * f);
+        let grad = self.rot * (df * k);
+        if !hessian {
+            return (g, grad, Matrix3::zeros());
+        }
+        let cross = n1 * (p - 1.0) * n2 * s2;
+        let hxx = cross * u1 * u1 * su * su + n1 * (n2 - 1.0) * s1 * u2 / (a.x * a.x);
+        let hyy = cross * v1 * v1 * sv * sv + n1 * (n2 - 1.0) * s1 * v2 / (a.y * a.y);
+        let hxy = cross * u1 * v1 * su * sv;
+        let hzz = n1 * (n1 - 1.0) * w2 / (a.z * a.z);
+        let hf = Matrix3::new(hxx, hxy, 0.0, hxy, hyy, 0.0, 0.0, 0.0, hzz);
+        // H_g = k (H_F + (1/n1 - 1) grad F grad F^T / F).
+        let hb = (hf + df * df.transpose() * ((1.0 / n1 - 1.0) / f)) * k;
+        (g, grad, self.rot * hb * self.rot.transpose())
     }
 
-    /// Where the line x0 + t u meets this shape's surface, starting at t = 0: Newton on
+    /// Where the line x0 + t u meets the surface, starting at t = 0: Newton on
     /// g(x0 + t u) = 1, which is convex in t and nearly linear near the surface.
     fn surface_along(&self, x0: V3, u: V3) -> Option<f64> {
         let mut t = 0.0;
         for _ in 0..60 {
-            let x = x0 + u * t;
-            let r = self.gauge(x) - 1.0;
-            let slope = self.gauge_gradient(x).dot(&u);
+            let (g, grad, _) = self.eval(x0 + u * t, false);
+            let slope = grad.dot(&u);
             if slope.is_nan() || slope <= 0.0 {
                 return None;
             }
-            let step = r / slope;
+            let step = (g - 1.0) / slope;
             t -= step;
-            if step.abs() <= 1e-13 * self.shape.bounding_radius() {
+            if step.abs() <= 1e-13 * self.size {
                 return Some(t);
             }
         }
@@ -92,6 +138,11 @@ pub struct PairContact {
     pub point: V3,
     /// The surface points of A and B on the normal line (m).
     pub points: [V3; 2],
+    /// The midway point X (m) and the multiplier mu there: where the next step's iteration
+    /// starts ([`pair_contact_from`]).
+    pub midway: V3,
+    /// The multiplier mu of grad g_A + mu^2 grad g_B = 0 (-).
+    pub mu: f64,
     /// The common scale lambda at the midway point: < 1 exactly when the pair overlaps.
     pub level: f64,
     /// Newton iterations taken.
@@ -115,27 +166,33 @@ const MAX_ITER: u32 = 60;
 /// `converged = false`: the caller counts it.
 pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
     let (ra, rb) = (a.shape.bounding_radius(), b.shape.bounding_radius());
-    let mut x = a.centre + (b.centre - a.centre) * (ra / (ra + rb));
-    let mut mu = 1.0;
-    let residual = |x: V3, mu: f64| -> (Vector4<f64>, f64) {
-        let (ga, gb) = (a.gauge_gradient(x), b.gauge_gradient(x));
-        let r1 = ga + gb * (mu * mu);
-        let r2 = a.gauge(x) - b.gauge(x);
-        // Made dimensionless by the gradients' size (1/m) so the tolerance is relative.
-        let s = ga.norm().max(f64::MIN_POSITIVE);
-        let norm = (r1 / s).norm().max(r2.abs());
-        (Vector4::new(r1.x, r1.y, r1.z, r2), norm)
+    pair_contact_from(a, b, a.centre + (b.centre - a.centre) * (ra / (ra + rb)), 1.0)
+}
+
+/// As [`pair_contact`], starting from `x` (m) and `mu`: the last step's midway point, which
+/// moves little in one step, so the iteration takes a step or two.
+pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact {
+    let (fa, fb) = (a.frame(), b.frame());
+    let (ra, rb) = (fa.size, fb.size);
+    // Residuals of the midway conditions at (x, mu), and their size made dimensionless by the
+    // gradient's (1/m), so that the tolerance is relative.
+    let residual = |x: V3, mu: f64, hessian: bool| {
+        let (ea, eb) = (fa.eval(x, hessian), fb.eval(x, hessian));
+        let r1 = ea.1 + eb.1 * (mu * mu);
+        let r2 = ea.0 - eb.0;
+        let norm = (r1 / ea.1.norm().max(f64::MIN_POSITIVE)).norm().max(r2.abs());
+        (Vector4::new(r1.x, r1.y, r1.z, r2), norm, ea, eb)
     };
-    let (mut r, mut norm) = residual(x, mu);
+    let (mut x, mut mu) = (x, mu);
+    let (mut r, mut norm, mut ea, mut eb) = residual(x, mu, true);
     let mut iterations = 0;
     while norm > TOL && iterations < MAX_ITER {
         iterations += 1;
-        let (ga, gb) = (a.gauge_gradient(x), b.gauge_gradient(x));
-        let h = a.gauge_hessian(x) + b.gauge_hessian(x) * (mu * mu);
+        let h = ea.2 + eb.2 * (mu * mu);
         let mut j = Matrix4::zeros();
         j.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
-        j.fixed_view_mut::<3, 1>(0, 3).copy_from(&(gb * (2.0 * mu)));
-        j.fixed_view_mut::<1, 3>(3, 0).copy_from(&(ga - gb).transpose());
+        j.fixed_view_mut::<3, 1>(0, 3).copy_from(&(eb.1 * (2.0 * mu)));
+        j.fixed_view_mut::<1, 3>(3, 0).copy_from(&(ea.1 - eb.1).transpose());
         let step = j.lu().solve(&(-r)).or_else(|| {
             // Near singular (flat faces meeting): the least-squares step.
             let jt = j.transpose();
@@ -148,9 +205,10 @@ pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
         for _ in 0..30 {
             let xn = x + V3::new(step[0], step[1], step[2]) * t;
             let mun = mu + step[3] * t;
-            let (rn, nn) = residual(xn, mun);
-            if nn.is_finite() && nn < norm {
-                (x, mu, r, norm) = (xn, mun, rn, nn);
+            let trial = residual(xn, mun, true);
+            if trial.1.is_finite() && trial.1 < norm {
+                (x, mu) = (xn, mun);
+                (r, norm, ea, eb) = trial;
                 moved = true;
                 break;
             }
@@ -161,13 +219,10 @@ pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
         }
     }
     let converged = norm <= TOL;
-    let g = a.gauge_gradient(x);
-    let u = g / g.norm().max(f64::MIN_POSITIVE);
-    let level = 0.5 * (a.gauge(x) + b.gauge(x));
+    let u = ea.1 / ea.1.norm().max(f64::MIN_POSITIVE);
+    let level = 0.5 * (ea.0 + eb.0);
     // A's surface along +u (towards B), B's along -u (towards A).
-    let ta = a.surface_along(x, u);
-    let tb = b.surface_along(x, -u);
-    let (ta, tb, converged) = match (ta, tb) {
+    let (ta, tb, converged) = match (fa.surface_along(x, u), fb.surface_along(x, -u)) {
         (Some(ta), Some(tb)) => (ta, tb, converged),
         // No crossing found: the scale law gives the overlap to first order.
         _ => ((1.0 - level) * ra, (1.0 - level) * rb, false),
@@ -178,6 +233,8 @@ pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
         normal: -u,
         point: (points[0] + points[1]) * 0.5,
         points,
+        midway: x,
+        mu,
         level,
         iterations,
         converged,
