@@ -85,7 +85,7 @@ impl Frame {
         let s2 = if s > 0.0 { s.powf(p - 2.0) } else { 0.0 };
         let (s1, s0) = (s2 * s, s2 * s * s);
         let f = s0 + w1 * w;
-        if !(f > 0.0) {
+        if f.is_nan() || f <= 0.0 {
             // The centre: every direction leaves it at the same rate; no gradient.
             return (0.0, V3::zeros(), Matrix3::zeros());
         }
