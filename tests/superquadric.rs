@@ -398,3 +398,111 @@ fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_b
     }
     assert!(worst <= 12, "worst {worst} iterations");
 }
+
+/// Two superquadric grains under their contact alone, drift-kick-drift with the rotation
+/// split (the solver's scheme): positions, velocities and rotations after `steps` steps of `h`.
+fn collide(
+    law: &gsa::dem::contact::LinearSpringDashpot,
+    shape: &Superquadric,
+    start: [(V3, V3, Rotation); 2],
+    h: f64,
+    steps: usize,
+) -> ([(V3, V3, Rotation); 2], usize) {
+    use gsa::dem::contact::ContactHistory;
+    use gsa::dem::midway::Placed;
+    use gsa::dem::shaped::{ShapedBody, shaped_pair_force};
+    let (m, inertia) = (2600.0 * shape.volume(), shape.principal_inertia(2600.0));
+    let radius = (shape.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt();
+    let mut s = start;
+    let (mut hist, mut warm, mut touching) = (ContactHistory::default(), None, 0);
+    for _ in 0..steps {
+        for (x, v, r) in s.iter_mut() {
+            *x += *v * (0.5 * h);
+            r.free(inertia, 0.5 * h);
+        }
+        let body = |k: usize| ShapedBody {
+            placed: Placed { shape, centre: s[k].0, q: s[k].2.q },
+            vel: s[k].1,
+            omega: s[k].2.omega(inertia),
+            mass: m,
+            radius,
+        };
+        let (f, c) = shaped_pair_force(law, &body(0), &body(1), warm, &mut hist, h);
+        warm = Some((c.midway, c.mu));
+        match f {
+            Some(f) => {
+                touching += 1;
+                s[0].1 += f.force * (h / m);
+                s[1].1 -= f.force * (h / m);
+                s[0].2.kick(f.torque_a, h);
+                s[1].2.kick(f.torque_b, h);
+            }
+            None => hist = ContactHistory::default(),
+        }
+        for (x, v, r) in s.iter_mut() {
+            *x += *v * (0.5 * h);
+            r.free(inertia, 0.5 * h);
+        }
+    }
+    (s, touching)
+}
+
+#[test]
+fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_and_angular_momentum() {
+    use gsa::dem::contact::{ContactLaw, LinearSpringDashpot, Collision};
+    let shape = Superquadric::new(V3::new(0.6e-3, 0.5e-3, 0.4e-3), 6.0, 6.0).unwrap();
+    let m = 2600.0 * shape.volume();
+    let rest = Rotation { q: UnitQuaternion::identity(), pi: V3::zeros() };
+    // Head-on, faces square: the rebound speed along the common normal is e times the
+    // approach speed, no spin.
+    for e in [0.5, 0.75, 0.95] {
+        let law = LinearSpringDashpot::new(600.0, 600.0 * 2.0 / 7.0, e, 0.5, 0.0);
+        let t_c = law.contact_time(&Collision::lightest(0.5 * m, 0.5e-3));
+        let h = t_c / 100.0;
+        let v = 0.05;
+        let start = [
+            (V3::zeros(), V3::new(v, 0.0, 0.0), rest),
+            (V3::new(1.2e-3 + 2e-6, 0.0, 0.0), V3::new(-v, 0.0, 0.0), rest),
+        ];
+        let (end, touching) = collide(&law, &shape, start, h, 400);
+        assert!((50..300).contains(&touching), "e {e}: {touching} steps in contact");
+        let rebound = (end[1].1 - end[0].1).x / (2.0 * v);
+        assert!((rebound - e).abs() < 5e-3, "e {e}: rebound {rebound}");
+        assert!(end[0].2.pi.norm() < 1e-20 && (end[0].1.y.abs() + end[0].1.z.abs()) < 1e-15, "e {e}: spun {:?}", end[0].2.pi);
+    }
+    // Oblique, off-centre, turned, with friction: momentum and angular momentum about the
+    // origin are kept to rounding (the torques are the forces' moments about each centre from
+    // the contact point), and the kinetic energy falls.
+    let law = LinearSpringDashpot::new(600.0, 600.0 * 2.0 / 7.0, 0.75, 0.5, 0.0);
+    let inertia = shape.principal_inertia(2600.0);
+    let h = law.contact_time(&Collision::lightest(0.5 * m, 0.5e-3)) / 100.0;
+    let qa = UnitQuaternion::from_euler_angles(0.4, -0.2, 1.1);
+    let qb = UnitQuaternion::from_euler_angles(-1.0, 0.7, 0.3);
+    // B starts 2 um short of touching along the offset direction (bisection on the level).
+    let dir = V3::new(1.0, 0.3, -0.08).normalize();
+    let (mut lo, mut hi) = (0.0, 3e-3);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let a = gsa::dem::midway::Placed { shape: &shape, centre: V3::zeros(), q: qa };
+        let b = gsa::dem::midway::Placed { shape: &shape, centre: dir * mid, q: qb };
+        if gsa::dem::midway::pair_contact(&a, &b).level < 1.0 { lo = mid } else { hi = mid }
+    }
+    let start = [
+        (V3::zeros(), V3::new(0.04, 0.01, 0.0), Rotation { q: qa, pi: inertia.component_mul(&V3::new(5.0, -3.0, 8.0)) }),
+        (dir * (hi + 2e-6), V3::new(-0.04, 0.0, 0.005), Rotation { q: qb, pi: V3::zeros() }),
+    ];
+    let books = |s: &[(V3, V3, Rotation); 2]| {
+        let p = (s[0].1 + s[1].1) * m;
+        let l = s.iter().map(|(x, v, r)| x.cross(&(v * m)) + r.angular_momentum()).sum::<V3>();
+        let ke = s.iter().map(|(_, v, r)| 0.5 * m * v.norm_squared() + r.energy(inertia)).sum::<f64>();
+        (p, l, ke)
+    };
+    let (p0, l0, ke0) = books(&start);
+    let (end, touching) = collide(&law, &shape, start, h, 1000);
+    assert!(touching > 20, "{touching} steps in contact");
+    let (p1, l1, ke1) = books(&end);
+    assert!((p1 - p0).norm() < 1e-12 * p0.norm(), "momentum {p0:?} -> {p1:?}");
+    assert!((l1 - l0).norm() < 1e-9 * l0.norm(), "angular momentum {l0:?} -> {l1:?}");
+    assert!(ke1 < ke0 && ke1 > 0.3 * ke0, "kinetic energy {ke0} -> {ke1}");
+    assert!(end[1].2.pi.norm() > 1e-3 * start[0].2.pi.norm(), "the off-centre blow spins B");
+}

@@ -23,6 +23,7 @@ pub mod neighbours;
 mod pairs;
 pub mod report;
 pub mod rotation;
+pub mod shaped;
 pub mod superquadric;
 pub mod walls;
 
