@@ -506,3 +506,76 @@ fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_an
     assert!(ke1 < ke0 && ke1 > 0.3 * ke0, "kinetic energy {ke0} -> {ke1}");
     assert!(end[1].2.pi.norm() > 1e-3 * start[0].2.pi.norm(), "the off-centre blow spins B");
 }
+
+#[test]
+fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_end_wall() {
+    use gsa::dem::contact::{Collision, ContactLaw, LinearSpringDashpot};
+    use gsa::dem::midway::Placed;
+    use gsa::dem::shaped::{ShapedBody, shaped_wall_forces};
+    use gsa::dem::walls::{CylinderWalls, WallHistory, WallMotion};
+    let shape = Superquadric::new(V3::new(0.6e-3, 0.5e-3, 0.4e-3), 6.0, 4.0).unwrap();
+    let (m, inertia) = (2600.0 * shape.volume(), shape.principal_inertia(2600.0));
+    let radius = (shape.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt();
+    let law = LinearSpringDashpot::new(600.0, 600.0 * 2.0 / 7.0, 0.75, 0.5, 0.0);
+    let cyl = CylinderWalls { radius: 10e-3, length: 20e-3 };
+    let wall = WallMotion { centre: V3::new(1e-3, -2e-3, 0.0), velocity: V3::zeros(), spin: 3.0 };
+    // Pressed into the spinning cylinder, turned: the overlap is the deepest surface point's
+    // (against sampled surface points), the wall gets the opposite force, and the moments
+    // about the axis balance.
+    let samples = surface_samples(&shape, 20_000, 3);
+    let mut next = uniform(8);
+    let mut touched = 0;
+    for k in 0..10 {
+        let q = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
+        let angle = 6.0 * next();
+        let centre = wall.centre + V3::new(angle.cos(), angle.sin(), 0.0) * 9.5e-3 + V3::new(0.0, 0.0, 10e-3);
+        let g = ShapedBody { placed: Placed { shape: &shape, centre, q }, vel: V3::new(0.01, 0.0, 0.0), omega: V3::new(0.0, 5.0, 0.0), mass: m, radius };
+        let far = samples
+            .iter()
+            .map(|x| { let p = centre + q * x - wall.centre; (p.x * p.x + p.y * p.y).sqrt() })
+            .fold(0.0, f64::max);
+        let mut hist = WallHistory::default();
+        let Some(w) = shaped_wall_forces(&law, &cyl, &wall, &g, true, &mut hist, 1e-6) else {
+            assert!(far < cyl.radius, "case {k}: a sampled point is {} past the wall", far - cyl.radius);
+            continue;
+        };
+        // The overlap from the normal spring's energy, k_n delta^2 / 2: at least the samples'
+        // depth (they lie inside), and within their spacing of it.
+        let delta = (2.0 * w.spring.normal / 600.0).sqrt();
+        assert_eq!(w.touches_cylinder, delta > 0.0, "case {k}");
+        assert!(delta >= far - cyl.radius - 1e-12 && delta < (far - cyl.radius).max(0.0) + 2e-6, "case {k}: {delta} vs {}", far - cyl.radius);
+        if w.touches_cylinder {
+            // Pushed inwards, towards the axis.
+            let towards = V3::new(wall.centre.x - centre.x, wall.centre.y - centre.y, 0.0).normalize();
+            assert!(w.f.dot(&towards) > 0.0, "case {k}");
+            touched += 1;
+        }
+        assert!((w.f + w.on_wall).norm() < 1e-15, "case {k}");
+        let arm = centre - wall.centre;
+        let about_axis = arm.x * w.f.y - arm.y * w.f.x + w.torque.z;
+        assert!((about_axis + w.torque_on_wall).abs() < 1e-12 * w.f.norm() * cyl.radius, "case {k}: {about_axis} vs {}", w.torque_on_wall);
+    }
+    assert!(touched >= 3, "{touched} of 10 touch");
+    // Dropped flat onto the z = 0 wall: rebound e times the impact speed, no spin.
+    let h = law.contact_time(&Collision::lightest(m, radius)) / 100.0;
+    let (mut x, mut v) = (V3::new(0.0, 0.0, 0.4e-3 + 1e-6), V3::new(0.0, 0.0, -0.05));
+    let mut rot = Rotation { q: UnitQuaternion::identity(), pi: V3::zeros() };
+    let mut hist = WallHistory::default();
+    let still = WallMotion { centre: V3::zeros(), velocity: V3::zeros(), spin: 0.0 };
+    let mut touching = 0;
+    for _ in 0..400 {
+        x += v * (0.5 * h);
+        rot.free(inertia, 0.5 * h);
+        let g = ShapedBody { placed: Placed { shape: &shape, centre: x, q: rot.q }, vel: v, omega: rot.omega(inertia), mass: m, radius };
+        if let Some(w) = shaped_wall_forces(&law, &cyl, &still, &g, true, &mut hist, h) {
+            touching += (w.f.norm() > 0.0) as usize;
+            v += w.f * (h / m);
+            rot.kick(w.torque, h);
+        }
+        x += v * (0.5 * h);
+        rot.free(inertia, 0.5 * h);
+    }
+    assert!(touching > 30, "{touching} steps in contact");
+    assert!((v.z / 0.05 - 0.75).abs() < 5e-3, "rebound {}", v.z / 0.05);
+    assert!(rot.pi.norm() < 1e-20 && v.x.abs() + v.y.abs() < 1e-15);
+}

@@ -1,11 +1,13 @@
 //! The force between two superquadric grains: the midway narrow phase ([`super::midway`])
 //! hands its contact to the same [`ContactLaw`] the spheres use, with the relative velocity
 //! of the two bodies at the contact point and the torques about each centre from the lever
-//! arm to that point. Issue 14's third step: tested on two bodies, not yet called by the
+//! arm to that point; and its contacts with the container's cylinder and end walls. Issue 14's
+//! third step: tested on two bodies and on a grain against the walls, not yet called by the
 //! solver. SI units.
 
 use super::contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
 use super::midway::{PairContact, Placed, pair_contact_from};
+use super::walls::{CylinderWalls, WallForces, WallHistory, WallMotion};
 use crate::V3;
 
 /// One superquadric grain as the pair force reads it.
@@ -86,4 +88,107 @@ pub fn shaped_pair_force<L: ContactLaw>(
         contact: c,
     };
     (Some(out), c)
+}
+
+/// One wall contact of a shaped grain, added to `out`: the law at contact point `x_c` (m)
+/// with normal `n` (from the wall into the grain) and overlap `overlap` (m), the wall's own
+/// velocity there, the torques from the lever x_c - centre, and the books' parts (as the
+/// sphere's wall contacts keep them).
+#[allow(clippy::too_many_arguments)]
+fn wall_touch<L: ContactLaw>(
+    law: &L,
+    wall: &WallMotion,
+    g: &ShapedBody,
+    x_c: V3,
+    n: V3,
+    overlap: f64,
+    h: &mut ContactHistory,
+    dt: f64,
+    out: &mut WallForces,
+) {
+    let r = x_c - g.placed.centre;
+    let input = ContactInput {
+        overlap,
+        normal: n,
+        v_rel: g.vel + g.omega.cross(&r) - wall.velocity_at(x_c),
+        w_rel: g.omega - V3::new(0.0, 0.0, wall.spin),
+        m_eff: g.mass,
+        r_eff: g.radius,
+        i_roll: 1.4 * g.mass * g.radius * g.radius,
+        dt,
+    };
+    let f = law.force(&input, h);
+    let force = n * f.f_n + f.f_t;
+    let arm = x_c - wall.centre;
+    let tz = |v: V3| arm.x * v.y - arm.y * v.x;
+    let dn = n * f.f_n_damp;
+    out.f += force;
+    out.torque += r.cross(&force) + f.m_r;
+    out.damp_n += dn;
+    out.damp_t += f.f_t_damp;
+    out.damp_torque += r.cross(&f.f_t_damp);
+    out.on_wall -= force;
+    out.torque_on_wall -= tz(force) + f.m_r.z;
+    out.damp_on_wall.normal -= dn;
+    out.damp_on_wall.tangential -= f.f_t_damp;
+    out.damp_torque_on_wall.normal -= tz(dn);
+    out.damp_torque_on_wall.tangential -= tz(f.f_t_damp);
+    out.damp_r += f.m_r_damp;
+    out.damp_r_on_wall_z -= f.m_r_damp.z;
+    out.spring.add(&f.spring);
+    out.loss.add(&f.loss);
+}
+
+/// A shaped grain's contacts with the container: the cylinder of radius `cyl.radius` about
+/// the walls' axis (its deepest point is the grain's point farthest from the axis,
+/// [`Superquadric::farthest_from_axis`](super::superquadric::Superquadric::farthest_from_axis)),
+/// and with `ends` the planes z = 0 and z = `cyl.length` (the support point against each).
+/// The contact point is midway between the grain's deepest point and the wall. None when it
+/// touches no wall; histories as the sphere's ([`WallHistory`]).
+pub fn shaped_wall_forces<L: ContactLaw>(
+    law: &L,
+    cyl: &CylinderWalls,
+    wall: &WallMotion,
+    g: &ShapedBody,
+    ends: bool,
+    hist: &mut WallHistory,
+    dt: f64,
+) -> Option<WallForces> {
+    let p = &g.placed;
+    let reach = p.shape.bounding_radius();
+    let rel = p.centre - wall.centre;
+    let rho = (rel.x * rel.x + rel.y * rel.y).sqrt();
+    let near_ends = ends && (p.centre.z < reach || p.centre.z + reach > cyl.length);
+    if rho + reach < cyl.radius && !near_ends && hist.touching == 0 {
+        return None;
+    }
+    let mut out = WallForces::default();
+    // The cylinder, in the walls' frame (axis through wall.centre).
+    let deepest = p.shape.farthest_from_axis(rel, &p.q);
+    match deepest {
+        Some((x, r)) if r > cyl.radius => {
+            let radial = V3::new(x.x, x.y, 0.0) / r;
+            let on_wall = V3::new(radial.x * cyl.radius, radial.y * cyl.radius, x.z);
+            let x_c = wall.centre + (x + on_wall) * 0.5;
+            hist.touching |= 1;
+            wall_touch(law, wall, g, x_c, -radial, r - cyl.radius, &mut hist.h[0], dt, &mut out);
+            out.touches_cylinder = true;
+        }
+        _ => hist.release(0),
+    }
+    if ends {
+        for (k, n, z) in [(1, V3::z(), 0.0), (2, -V3::z(), cyl.length)] {
+            // The grain's point farthest into the wall: the support point along -n.
+            let s = p.centre + p.q * p.shape.support(p.q.inverse() * -n);
+            let overlap = (V3::new(0.0, 0.0, z) - s).dot(&n);
+            if overlap > 0.0 {
+                hist.touching |= 1 << k;
+                let x_c = V3::new(s.x, s.y, 0.5 * (s.z + z));
+                wall_touch(law, wall, g, x_c, n, overlap, &mut hist.h[k], dt, &mut out);
+            } else {
+                hist.release(k);
+            }
+        }
+    }
+    Some(out)
 }

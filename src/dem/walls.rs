@@ -84,7 +84,7 @@ pub struct WallHistory {
 impl WallHistory {
     /// Contact `k` is off: forget its history (only written when it was on).
     #[inline(always)]
-    fn release(&mut self, k: usize) {
+    pub(crate) fn release(&mut self, k: usize) {
         if self.touching & (1 << k) != 0 {
             self.h[k] = ContactHistory::default();
             self.touching &= !(1 << k);
