@@ -54,13 +54,7 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
             if s == NO_SLOT {
                 continue;
             }
-            let s = &self.slots[self.list.block_of_pair(k)][s as usize];
-            o.f -= s.f;
-            o.tq -= s.tq;
-            o.d_n -= s.d_n;
-            o.d_t -= s.d_t;
-            o.d_tq -= s.d_tq;
-            o.d_r -= s.d_r;
+            o -= &self.slots[self.list.block_of_pair(k)][s as usize];
         }
         o
     }

@@ -104,37 +104,42 @@ impl Grains {
 /// No slot: the pair is not in contact this step.
 const NO_SLOT: u32 = u32::MAX;
 
-/// What one pair in contact does to its partner j this step, written by the pair stage and
-/// subtracted in the gather: the force, the torque about j's centre, and their dissipative
-/// parts. The pair stage has the contact's geometry, so the partner's torque arm is applied
-/// there and the gather only sums (a shape other than a sphere needs the same).
+/// Contact forces on one grain with their dissipative parts (the books need them): a grain's
+/// sum over its own pairs (j > i), summed by the pair stage in pair order, to which the gather
+/// adds the pairs that name it as partner; and, as a pair's slot, what one contact does to
+/// its partner j, with the partner's torque arm applied in the pair stage (it has the
+/// contact's geometry; a shape other than a sphere needs the same), subtracted in the gather.
 #[derive(Clone, Copy, Debug, Default)]
-struct Slot {
-    /// Force on i (N); j gets minus it.
+struct ForceParts {
+    /// Force (N); in a slot, the force on i (j gets minus it).
     f: V3,
-    /// Minus the torque on j about its centre (N m).
+    /// Torque about the grain's centre (N m); in a slot, minus the torque on j.
     tq: V3,
     /// Normal dashpot part of `f` (N).
     d_n: V3,
     /// Tangential dashpot part of `f` (N).
     d_t: V3,
-    /// Minus the tangential dashpot's torque on j (N m).
+    /// The tangential dashpot's part of `tq` (N m).
     d_tq: V3,
-    /// Minus the rolling dashpot torque on j (N m).
+    /// Rolling dashpot part of `tq` (N m).
     d_r: V3,
 }
 
-/// The forces on grain i from the pairs it owns (j > i), summed by the pair stage in pair
-/// order; the gather stage adds the pairs that name i as partner.
-#[derive(Clone, Copy, Debug, Default)]
-struct OwnSum {
-    f: V3,
-    tq: V3,
-    d_n: V3,
-    d_t: V3,
-    d_tq: V3,
-    d_r: V3,
+impl std::ops::SubAssign<&ForceParts> for ForceParts {
+    fn sub_assign(&mut self, s: &ForceParts) {
+        self.f -= s.f;
+        self.tq -= s.tq;
+        self.d_n -= s.d_n;
+        self.d_t -= s.d_t;
+        self.d_tq -= s.d_tq;
+        self.d_r -= s.d_r;
+    }
 }
+
+/// A grain's sum over its own pairs.
+type OwnSum = ForceParts;
+/// What one contact does to the partner.
+type Slot = ForceParts;
 
 /// The rotation of the frame the grains are simulated in, about +z through `origin`
 /// (docs/model.md section 2). In it a grain at r with velocity v feels, per unit mass, the

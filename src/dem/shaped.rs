@@ -119,24 +119,7 @@ fn wall_touch<L: ContactLaw>(
     };
     let f = law.force(&input, h);
     let force = n * f.f_n + f.f_t;
-    let arm = x_c - wall.centre;
-    let tz = |v: V3| arm.x * v.y - arm.y * v.x;
-    let dn = n * f.f_n_damp;
-    out.f += force;
-    out.torque += r.cross(&force) + f.m_r;
-    out.damp_n += dn;
-    out.damp_t += f.f_t_damp;
-    out.damp_torque += r.cross(&f.f_t_damp);
-    out.on_wall -= force;
-    out.torque_on_wall -= tz(force) + f.m_r.z;
-    out.damp_on_wall.normal -= dn;
-    out.damp_on_wall.tangential -= f.f_t_damp;
-    out.damp_torque_on_wall.normal -= tz(dn);
-    out.damp_torque_on_wall.tangential -= tz(f.f_t_damp);
-    out.damp_r += f.m_r_damp;
-    out.damp_r_on_wall_z -= f.m_r_damp.z;
-    out.spring.add(&f.spring);
-    out.loss.add(&f.loss);
+    out.add(&f, n, r.cross(&force) + f.m_r, r.cross(&f.f_t_damp), x_c - wall.centre);
 }
 
 /// A shaped grain's contacts with the container: the cylinder of radius `cyl.radius` about

@@ -4,7 +4,7 @@
 //! `velocity`, and they spin at `spin` about z. A grain-wall contact uses the wall's own velocity
 //! at the contact point, v_c + omega x (q - c). Lengths in m, velocities in m/s.
 
-use super::contact::{ContactHistory, ContactLaw, Losses, Springs};
+use super::contact::{ContactForce, ContactHistory, ContactLaw, Losses, Springs};
 use super::NormalTangential;
 use super::narrow::{self, Contact};
 use crate::V3;
@@ -114,25 +114,37 @@ fn touch<L: ContactLaw>(
     let input = c.against_wall(g.v, g.w, wall.velocity_at(q), V3::new(0.0, 0.0, wall.spin), g.dt);
     let f = law.force(&input, h);
     let n = c.normal;
-    let force = n * f.f_n + f.f_t;
-    let arm = q - wall.centre;
-    let tz = |v: V3| arm.x * v.y - arm.y * v.x;
-    out.f += force;
-    out.torque += f.m_r - n.cross(&f.f_t) * c.arm_i;
-    let dn = n * f.f_n_damp;
-    out.damp_n += dn;
-    out.damp_t += f.f_t_damp;
-    out.damp_torque -= n.cross(&f.f_t_damp) * c.arm_i;
-    out.on_wall -= force;
-    out.torque_on_wall -= tz(force) + f.m_r.z;
-    out.damp_on_wall.normal -= dn;
-    out.damp_on_wall.tangential -= f.f_t_damp;
-    out.damp_torque_on_wall.normal -= tz(dn);
-    out.damp_torque_on_wall.tangential -= tz(f.f_t_damp);
-    out.damp_r += f.m_r_damp;
-    out.damp_r_on_wall_z -= f.m_r_damp.z;
-    out.spring.add(&f.spring);
-    out.loss.add(&f.loss);
+    let torque = f.m_r - n.cross(&f.f_t) * c.arm_i;
+    let damp_torque = -(n.cross(&f.f_t_damp) * c.arm_i);
+    out.add(&f, n, torque, damp_torque, q - wall.centre);
+}
+
+impl WallForces {
+    /// Adds one wall contact's answer `f` of the law, with normal `n` (from the wall into the
+    /// grain), the torque on the grain about its centre and that torque's tangential dashpot
+    /// part (N m), and the contact point's arm from the wall axis (m): the grain's sums, the
+    /// wall's reactions and the books' parts.
+    #[inline(always)]
+    pub(crate) fn add(&mut self, f: &ContactForce, n: V3, torque: V3, damp_torque: V3, arm: V3) {
+        let force = n * f.f_n + f.f_t;
+        let tz = |v: V3| arm.x * v.y - arm.y * v.x;
+        self.f += force;
+        self.torque += torque;
+        let dn = n * f.f_n_damp;
+        self.damp_n += dn;
+        self.damp_t += f.f_t_damp;
+        self.damp_torque += damp_torque;
+        self.on_wall -= force;
+        self.torque_on_wall -= tz(force) + f.m_r.z;
+        self.damp_on_wall.normal -= dn;
+        self.damp_on_wall.tangential -= f.f_t_damp;
+        self.damp_torque_on_wall.normal -= tz(dn);
+        self.damp_torque_on_wall.tangential -= tz(f.f_t_damp);
+        self.damp_r += f.m_r_damp;
+        self.damp_r_on_wall_z -= f.m_r_damp.z;
+        self.spring.add(&f.spring);
+        self.loss.add(&f.loss);
+    }
 }
 
 /// Contacts of one grain with the cylinder and (when `ends`) the end walls. `hist` holds the
