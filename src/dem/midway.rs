@@ -158,15 +158,21 @@ const TOL: f64 = 1e-12;
 /// Most Newton iterations before the pair is reported as not converged.
 const MAX_ITER: u32 = 60;
 
-/// The midway point of A and B and the contact there. The start is the point on the line of
-/// centres that divides it as the bounding radii do, mu = 1; each Newton step is halved until
-/// the residual falls (the problem is convex, so the full step is taken near the answer).
-/// Should the iteration not converge (a face-to-face pair can make the Newton matrix near
+/// The midway point of A and B and the contact there, from [`cold_start`]. Each Newton step
+/// is halved until the residual falls (the problem is convex, so the full step is taken near
+/// the answer). Should the iteration not converge (a face-to-face pair can make the Newton matrix near
 /// singular; then a least-squares step is taken), the best point found is returned with
 /// `converged = false`: the caller counts it.
 pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
+    let (x, mu) = cold_start(a, b);
+    pair_contact_from(a, b, x, mu)
+}
+
+/// Where the iteration starts without a last step: the point that divides the line of
+/// centres as the bounding radii do (m), and mu = 1.
+pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
     let (ra, rb) = (a.shape.bounding_radius(), b.shape.bounding_radius());
-    pair_contact_from(a, b, a.centre + (b.centre - a.centre) * (ra / (ra + rb)), 1.0)
+    (a.centre + (b.centre - a.centre) * (ra / (ra + rb)), 1.0)
 }
 
 /// As [`pair_contact`], starting from `x` (m) and `mu`: the last step's midway point, which

@@ -6,7 +6,7 @@
 //! solver. SI units.
 
 use super::contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
-use super::midway::{PairContact, Placed, pair_contact_from};
+use super::midway::{PairContact, Placed, cold_start, pair_contact_from};
 use super::walls::{CylinderWalls, WallForces, WallHistory, WallMotion};
 use crate::V3;
 
@@ -54,10 +54,7 @@ pub fn shaped_pair_force<L: ContactLaw>(
     dt: f64,
 ) -> (Option<ShapedForce>, PairContact) {
     let (pa, pb) = (&a.placed, &b.placed);
-    let (x0, mu0) = start.unwrap_or_else(|| {
-        let (ra, rb) = (pa.shape.bounding_radius(), pb.shape.bounding_radius());
-        (pa.centre + (pb.centre - pa.centre) * (ra / (ra + rb)), 1.0)
-    });
+    let (x0, mu0) = start.unwrap_or_else(|| cold_start(pa, pb));
     let c = pair_contact_from(pa, pb, x0, mu0);
     if c.overlap.is_nan() || c.overlap <= 0.0 {
         return (None, c);
