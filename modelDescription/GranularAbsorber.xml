@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{24510ddf-9c4b-d710-8976-a32a406ae697}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{adc41049-576b-a0bb-b2e5-ebe8a04d1dd8}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -298,6 +298,42 @@
       <Integer min="0" max="1024" start="0"/>
     </ScalarVariable>
     <!-- index 55 -->
+    <ScalarVariable name="superquadric" valueReference="2" description="Grain shape: 0 spheres of the drawn diameters; 1 superquadrics of the same volumes, with the aspect and blockiness ranges below (1; configuration key charge.superquadric)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="aspect_b_min" valueReference="128" description="Smallest middle over longest half-axis, b / a, of a superquadric grain; drawn uniform between min and max (1; configuration key charge.aspect_b_min)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="1" start="1"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="aspect_b_max" valueReference="129" description="Largest middle over longest half-axis, b / a (1; configuration key charge.aspect_b_max)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="1" start="1"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="aspect_c_min" valueReference="130" description="Smallest shortest over longest half-axis, c / a, at most b / a (drawn below it) (1; configuration key charge.aspect_c_min)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="1" start="1"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="aspect_c_max" valueReference="131" description="Largest shortest over longest half-axis, c / a (1; configuration key charge.aspect_c_max)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.2" max="1" start="1"/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="blockiness_n1_min" valueReference="132" description="Smallest blockiness exponent n1 (along the shortest axis) of a superquadric grain: 2 round, 10 nearly a box; uniform between min and max (1; configuration key charge.blockiness_n1_min)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="2" max="10" start="2"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="blockiness_n1_max" valueReference="133" description="Largest blockiness exponent n1 (1; configuration key charge.blockiness_n1_max)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="2" max="10" start="2"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="blockiness_n2_min" valueReference="134" description="Smallest blockiness exponent n2 (in the plane of the two longer axes) (1; configuration key charge.blockiness_n2_min)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="2" max="10" start="2"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="blockiness_n2_max" valueReference="135" description="Largest blockiness exponent n2 (1; configuration key charge.blockiness_n2_max)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="2" max="10" start="2"/>
+    </ScalarVariable>
+    <!-- index 64 -->
     <ScalarVariable name="snapshots_s" valueReference="127" description="Simulated time between VTK snapshots of the charge, 0 for none: the FMU writes them, with the dissipation maps, into &lt;instanceName&gt;.snapshots/ in the master&apos;s working directory, the bridge into &lt;id&gt;.snapshots/ under its snapshots_dir (s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10000" start="0"/>
     </ScalarVariable>

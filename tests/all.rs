@@ -9,6 +9,7 @@ mod fmi;
 mod jobs;
 mod layers;
 mod structure;
+mod shaped_charge;
 mod superquadric;
 mod tilt;
 mod study;

@@ -229,7 +229,7 @@ fn each_setting_is_defined_once_and_the_config_the_fmu_and_the_errors_follow_it(
             v.name
         );
     }
-    assert_eq!(exposed, 29);
+    assert_eq!(exposed, 38);
     // A setting the FMU does not carry, changed, is refused by key on the way to the FMU.
     let mut c = d.clone();
     c.set(settings::K_T_RATIO.key, Some(0.5)).unwrap();

@@ -579,3 +579,41 @@ fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_
     assert!((v.z / 0.05 - 0.75).abs() < 5e-3, "rebound {}", v.z / 0.05);
     assert!(rot.pi.norm() < 1e-20 && v.x.abs() + v.y.abs() < 1e-15);
 }
+
+#[test]
+fn the_box_test_never_rejects_an_overlapping_pair_and_rejects_most_that_are_apart() {
+    use gsa::dem::midway::{Placed, boxes_apart, pair_contact};
+    let mut next = uniform(99);
+    let (mut rejected, mut apart, mut unconverged) = (0, 0, 0);
+    for k in 0..4000 {
+        let shape = |next: &mut dyn FnMut() -> f64| {
+            let h = V3::new(1.0 + 0.2 * next(), 0.7 + 0.2 * next(), 0.4 + 0.1 * next()) * 1e-3;
+            Superquadric::new(h, 3.0 + next(), 6.0 + 4.0 * next()).unwrap()
+        };
+        let (sa, sb) = (shape(&mut next), shape(&mut next));
+        let turn = |next: &mut dyn FnMut() -> f64| {
+            UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()) * 3.0)
+        };
+        let a = Placed { shape: &sa, centre: V3::zeros(), q: turn(&mut next) };
+        // Centres within the bounding spheres' reach, where the box test is asked.
+        let dir = V3::new(next(), next(), next()).normalize();
+        let reach = sa.bounding_radius() + sb.bounding_radius();
+        let b = Placed { shape: &sb, centre: dir * reach * (0.6 + 0.4 * (0.5 + 0.5 * next())), q: turn(&mut next) };
+        let c = pair_contact(&a, &b);
+        if !c.converged {
+            unconverged += 1;
+            if unconverged < 4 {
+                eprintln!("pair {k}: residual {:e} level {} iterations {} overlap {:e} mu {} shapes {:?} {:?} dist/reach {}", c.residual, c.level, c.iterations, c.overlap, c.mu, sa, sb, b.centre.norm() / reach);
+            }
+            continue;
+        }
+        if boxes_apart(&a, &b) {
+            rejected += 1;
+            assert!(c.level > 1.0, "pair {k}: the boxes are apart but the grains overlap (lambda {})", c.level);
+        }
+        apart += (c.level > 1.0) as usize;
+    }
+    eprintln!("{rejected} of {apart} pairs apart rejected by their boxes, of 4000 ({unconverged} not converged, left out)");
+    assert!(unconverged < 8, "{unconverged} of 4000 did not converge from any start");
+    assert!(rejected * 3 > apart, "{rejected} of {apart}");
+}

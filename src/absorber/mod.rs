@@ -624,6 +624,10 @@ impl Absorber {
     pub fn dem_steps(&self) -> u64 {
         self.st.dem.counters().steps
     }
+    /// A superquadric charge's narrow-phase counts since the start (zero for spheres).
+    pub fn midway_counts(&self) -> crate::dem::MidwayCounts {
+        self.st.dem.counters().midway
+    }
     /// Simulated time since the end of settling (s).
     pub fn time(&self) -> f64 {
         self.st.time_s
@@ -1173,7 +1177,7 @@ fn dem_setup(cfg: &AbsorberConfig) -> Setup<LinearSpringDashpot> {
         radius: cfg.container.inner_radius_m,
         length: charge::simulated_length(cfg),
     };
-    let skin = cfg.solver.skin_fraction * cfg.charge.diameter_max_m;
+    let skin = cfg.solver.skin_fraction * cfg.charge.bounding_diameter_max();
     Setup {
         law_gg,
         law_gw,

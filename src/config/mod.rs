@@ -225,6 +225,92 @@ pub struct ChargeConfig {
     pub slice_length_m: Option<f64>,
     /// Seed of diameters and placement.
     pub seed: u64,
+    /// Grain shape: 0 spheres, 1 superquadrics of the same volumes ([`ShapeRanges`]).
+    pub superquadric: u64,
+    /// Shape ranges of superquadric grains.
+    #[serde(flatten)]
+    pub shape: ShapeRanges,
+}
+
+impl ChargeConfig {
+    /// The largest grain's bounding diameter (m): the largest diameter for spheres; for
+    /// superquadrics the corner-to-corner size of the most elongated box that holds the
+    /// volume of that sphere.
+    pub fn bounding_diameter_max(&self) -> f64 {
+        if self.superquadric == 0 {
+            return self.diameter_max_m;
+        }
+        let r = &self.shape;
+        // The grain's volume a^3 k(b/a, c/a, n1, n2) = pi d^3 / 6, with k the volume of the
+        // shape of unit a: a is largest where k is smallest, at the smallest aspects and
+        // exponents, and so is the corner distance a |(1, b/a, c/a)| (it falls as the
+        // aspects grow): that corner bounds every grain.
+        let unit = |b: f64, c: f64, n1: f64, n2: f64| {
+            crate::dem::superquadric::Superquadric::new(crate::V3::new(1.0, b, c), n1, n2)
+                .map_or(f64::NAN, |s| s.volume())
+        };
+        let (b, c) = (r.aspect_b_min, r.aspect_c_min.min(r.aspect_b_min));
+        let v = unit(b, c, r.blockiness_n1_min, r.blockiness_n2_min);
+        let a = 0.5 * self.diameter_max_m * (std::f64::consts::PI / 6.0 * 8.0 / v).cbrt();
+        2.0 * a * (1.0 + b * b + c * c).sqrt()
+    }
+}
+
+/// Shapes of superquadric grains, each drawn uniform in its range from the charge's seed: the
+/// half-axes a >= b >= c as ratios to the longest, the exponents of
+/// (|x/a|^n2 + |y/b|^n2)^(n1/n2) + |z/c|^n1 = 1, and the size from the drawn diameter (the
+/// grain has the volume of that sphere). All 1 and 2: spheres.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ShapeRanges {
+    /// b / a, smallest (-), in [0.2, 1]. Default 1.
+    pub aspect_b_min: f64,
+    /// b / a, largest (-). Default 1.
+    pub aspect_b_max: f64,
+    /// c / a, smallest (-), in [0.2, 1]; drawn at most b / a. Default 1.
+    pub aspect_c_min: f64,
+    /// c / a, largest (-). Default 1.
+    pub aspect_c_max: f64,
+    /// n1, smallest (-), in [2, 10]. Default 2.
+    pub blockiness_n1_min: f64,
+    /// n1, largest (-). Default 2.
+    pub blockiness_n1_max: f64,
+    /// n2, smallest (-), in [2, 10]. Default 2.
+    pub blockiness_n2_min: f64,
+    /// n2, largest (-). Default 2.
+    pub blockiness_n2_max: f64,
+}
+
+impl Default for ShapeRanges {
+    fn default() -> Self {
+        ShapeRanges {
+            aspect_b_min: default_of("charge.aspect_b_min"),
+            aspect_b_max: default_of("charge.aspect_b_max"),
+            aspect_c_min: default_of("charge.aspect_c_min"),
+            aspect_c_max: default_of("charge.aspect_c_max"),
+            blockiness_n1_min: default_of("charge.blockiness_n1_min"),
+            blockiness_n1_max: default_of("charge.blockiness_n1_max"),
+            blockiness_n2_min: default_of("charge.blockiness_n2_min"),
+            blockiness_n2_max: default_of("charge.blockiness_n2_max"),
+        }
+    }
+}
+
+impl ShapeRanges {
+    /// True when every range is the sphere's (aspects 1, exponents 2).
+    pub fn is_sphere(&self) -> bool {
+        *self == ShapeRanges::default()
+    }
+
+    /// The ranges as (key of the smaller bound, min, max), for the checks.
+    fn ranges(&self) -> [(&'static str, f64, f64); 4] {
+        [
+            ("charge.aspect_b_max", self.aspect_b_min, self.aspect_b_max),
+            ("charge.aspect_c_max", self.aspect_c_min, self.aspect_c_max),
+            ("charge.blockiness_n1_max", self.blockiness_n1_min, self.blockiness_n1_max),
+            ("charge.blockiness_n2_max", self.blockiness_n2_min, self.blockiness_n2_max),
+        ]
+    }
 }
 
 impl Default for ChargeConfig {
@@ -239,6 +325,8 @@ impl Default for ChargeConfig {
             bulk_density_kg_m3: default_of("charge.bulk_density_kg_m3"),
             slice_length_m: None,
             seed: default_of("charge.seed") as u64,
+            superquadric: default_of("charge.superquadric") as u64,
+            shape: ShapeRanges::default(),
         }
     }
 }
@@ -545,9 +633,30 @@ impl AbsorberConfig {
                 "must be at most charge.density_kg_m3: a bulk is lighter than its grains",
             ));
         }
-        let skin = self.solver.skin_fraction * q.diameter_max_m;
+        for (key, lo, hi) in q.shape.ranges() {
+            if hi < lo {
+                return Err(ConfigError::new(key, hi, format!("must be >= {}", key.replace("_max", "_min"))));
+            }
+        }
+        if q.superquadric == 0 && !q.shape.is_sphere() {
+            return Err(ConfigError::new(
+                "charge.superquadric",
+                0,
+                "must be 1 for the aspect and blockiness ranges to shape the grains (0: spheres, ranges left at 1 and 2)",
+            ));
+        }
+        // The bounding diameter: a superquadric's reaches its box's corner.
+        let d_bound = q.bounding_diameter_max();
+        if q.superquadric == 1 && d_bound >= c.inner_radius_m.min(c.length_m) {
+            return Err(ConfigError::new(
+                "charge.diameter_max_m",
+                q.diameter_max_m,
+                format!("gives superquadric grains {d_bound:.3e} m across their corners: must be below container.inner_radius_m and container.length_m"),
+            ));
+        }
+        let skin = self.solver.skin_fraction * d_bound;
         if let Some(s) = q.slice_length_m {
-            let min = 3.0 * (q.diameter_max_m + skin);
+            let min = 3.0 * (d_bound + skin);
             if s < min || s > c.length_m {
                 return Err(ConfigError::new(
                     "charge.slice_length_m",

@@ -132,6 +132,24 @@ settings! {
         "Simulate a periodic axial slice of this length standing in for the whole length (at least three cut-offs)",
         "the whole length is simulated");
     SEED = whole("charge.seed", 1.0, 2147483647.0, "Seed of grain diameters and placement");
+    SUPERQUADRIC = whole("charge.superquadric", 0.0, 1.0,
+        "Grain shape: 0 spheres of the drawn diameters; 1 superquadrics of the same volumes, with the aspect and blockiness ranges below");
+    ASPECT_B_MIN = real("charge.aspect_b_min", 1.0, 0.2, 1.0, "1",
+        "Smallest middle over longest half-axis, b / a, of a superquadric grain; drawn uniform between min and max");
+    ASPECT_B_MAX = real("charge.aspect_b_max", 1.0, 0.2, 1.0, "1",
+        "Largest middle over longest half-axis, b / a");
+    ASPECT_C_MIN = real("charge.aspect_c_min", 1.0, 0.2, 1.0, "1",
+        "Smallest shortest over longest half-axis, c / a, at most b / a (drawn below it)");
+    ASPECT_C_MAX = real("charge.aspect_c_max", 1.0, 0.2, 1.0, "1",
+        "Largest shortest over longest half-axis, c / a");
+    BLOCKINESS_N1_MIN = real("charge.blockiness_n1_min", 2.0, 2.0, 10.0, "1",
+        "Smallest blockiness exponent n1 (along the shortest axis) of a superquadric grain: 2 round, 10 nearly a box; uniform between min and max");
+    BLOCKINESS_N1_MAX = real("charge.blockiness_n1_max", 2.0, 2.0, 10.0, "1",
+        "Largest blockiness exponent n1");
+    BLOCKINESS_N2_MIN = real("charge.blockiness_n2_min", 2.0, 2.0, 10.0, "1",
+        "Smallest blockiness exponent n2 (in the plane of the two longer axes)");
+    BLOCKINESS_N2_MAX = real("charge.blockiness_n2_max", 2.0, 2.0, 10.0, "1",
+        "Largest blockiness exponent n2");
     K_N = real("material.k_n_n_m", 600.0, 1e-6, 1e12, "N/m",
         "Normal contact stiffness k_n of the linear spring-dashpot law");
     K_T_RATIO = real("material.k_t_ratio", 2.0 / 7.0, 0.0, 10.0, "1",

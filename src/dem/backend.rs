@@ -93,15 +93,7 @@ pub trait Backend: Clone + Send + Sync + Serialize + DeserializeOwned {
     /// Angular momentum of the grains about the z axis through `centre`, and their moment of
     /// inertia about it (kg m^2/s, kg m^2): their ratio is the charge's mean spin.
     fn axial_spin(&self, centre: V3) -> (f64, f64) {
-        let g = self.grains();
-        let mut l = 0.0;
-        let mut j = 0.0;
-        for i in 0..g.len() {
-            let r = g.pos[i] - centre;
-            l += g.mass[i] * (r.x * g.vel[i].y - r.y * g.vel[i].x) + g.inertia[i] * g.omega[i].z;
-            j += g.mass[i] * (r.x * r.x + r.y * r.y) + g.inertia[i];
-        }
-        (l, j)
+        sphere_axial_spin(self.grains(), centre)
     }
 
     /// True when every grain state is finite.
@@ -113,4 +105,16 @@ pub trait Backend: Clone + Send + Sync + Serialize + DeserializeOwned {
             .chain(&g.omega)
             .all(|v| v.iter().all(|x| x.is_finite()))
     }
+}
+
+/// The axial spin of sphere grains `g` about z through `centre` ([`Backend::axial_spin`]).
+pub fn sphere_axial_spin(g: &Grains, centre: V3) -> (f64, f64) {
+    let mut l = 0.0;
+    let mut j = 0.0;
+    for i in 0..g.len() {
+        let r = g.pos[i] - centre;
+        l += g.mass[i] * (r.x * g.vel[i].y - r.y * g.vel[i].x) + g.inertia[i] * g.omega[i].z;
+        j += g.mass[i] * (r.x * r.x + r.y * r.y) + g.inertia[i];
+    }
+    (l, j)
 }

@@ -90,22 +90,23 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
         t.frame_work -= self.env.frame_accel.dot(&vm) * p.mass * dt;
     }
 
-    /// Books the wall side of grain i's step, for a grain that touches a wall.
-    #[inline(always)]
-    fn book_wall(&self, w: &WallForces, vm: V3, wm: V3, t: &mut StepTotals) {
-        let dt = self.env.dt;
-        t.grain_wall.damp_rolling += w.damp_r.dot(&wm) * dt;
-        t.wall_damp_rolling_torque_z += w.damp_r_on_wall_z;
-        t.grain_wall.damp_normal += w.damp_n.dot(&vm) * dt;
-        t.grain_wall.damp_tangential += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
-        t.grain_wall.spring.add(&w.spring);
-        t.grain_wall.loss.add(&w.loss);
-        t.wall_damp_force.add(&w.damp_on_wall);
-        t.wall_damp_torque_z.add(&w.damp_torque_on_wall);
-        t.wall_force += w.on_wall;
-        t.wall_torque_z += w.torque_on_wall;
-        t.wall_contacts += w.touches_cylinder as usize;
-    }
+}
+
+/// Books the wall side of a grain's step of `dt` (s) at mean velocity `vm` and spin `wm`, for
+/// a grain that touches a wall.
+#[inline(always)]
+pub(super) fn book_wall(w: &WallForces, vm: V3, wm: V3, dt: f64, t: &mut StepTotals) {
+    t.grain_wall.damp_rolling += w.damp_r.dot(&wm) * dt;
+    t.wall_damp_rolling_torque_z += w.damp_r_on_wall_z;
+    t.grain_wall.damp_normal += (w.damp_n.dot(&vm) + w.damp_n_torque.dot(&wm)) * dt;
+    t.grain_wall.damp_tangential += (w.damp_t.dot(&vm) + w.damp_torque.dot(&wm)) * dt;
+    t.grain_wall.spring.add(&w.spring);
+    t.grain_wall.loss.add(&w.loss);
+    t.wall_damp_force.add(&w.damp_on_wall);
+    t.wall_damp_torque_z.add(&w.damp_torque_on_wall);
+    t.wall_force += w.on_wall;
+    t.wall_torque_z += w.torque_on_wall;
+    t.wall_contacts += w.touches_cylinder as usize;
 }
 
 impl<L: ContactLaw> Dem<L> {
@@ -131,6 +132,7 @@ impl<L: ContactLaw> Dem<L> {
             inertia,
             inv_mass,
             inv_inertia,
+            shapes: _,
         } = &mut self.grains;
         let (radius, mass, inertia, inv_mass, inv_inertia) =
             (&*radius, &*mass, &*inertia, &*inv_mass, &*inv_inertia);
@@ -185,7 +187,7 @@ impl<L: ContactLaw> Dem<L> {
                 let wm = (w0 + w1) * 0.5;
                 ctx.book(&p, pos[q], &d, vm, wm, &mut t);
                 if let Some(w) = &w {
-                    ctx.book_wall(w, vm, wm, &mut t);
+                    book_wall(w, vm, wm, dt, &mut t);
                 }
                 t.kinetic += 0.5 * (p.mass * v1.norm_squared() + p.inertia * w1.norm_squared());
                 vel[q] = v1;

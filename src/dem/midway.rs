@@ -82,7 +82,14 @@ impl Frame {
         let (u1, v1, w1) = (u2 * u, v2 * v, w2 * w);
         let s = u1 * u + v1 * v;
         // S^(p-2), S^(p-1), S^p; zero on the axis, where the terms they multiply vanish.
-        let s2 = if s > 0.0 { s.powf(p - 2.0) } else { 0.0 };
+        // p = 1 (n1 = n2, a common choice) needs no power: S^-1.
+        let s2 = if s <= 0.0 {
+            0.0
+        } else if p == 1.0 {
+            1.0 / s
+        } else {
+            s.powf(p - 2.0)
+        };
         let (s1, s0) = (s2 * s, s2 * s * s);
         let f = s0 + w1 * w;
         if f.is_nan() || f <= 0.0 {
@@ -119,12 +126,82 @@ impl Frame {
             }
             let step = (g - 1.0) / slope;
             t -= step;
-            if step.abs() <= 1e-13 * self.size {
+            // Newton converges quadratically from t = 0 (the first step is the gauge's
+            // first-order distance): a step under 1e-7 of the distance leaves the distance
+            // right to rounding, and an overlap of a micrometre to a femtometre.
+            if step.abs() <= 1e-7 * t.abs() + 1e-13 * self.size {
                 return Some(t);
             }
         }
         None
     }
+}
+
+/// True when the boxes of half-axes that hold A and B are apart: a separating axis among
+/// the 15 of two boxes (their 3 + 3 face normals and the 9 cross products of their edges,
+/// Gottschalk's test). The box holds its superquadric, so apart boxes are apart grains; the
+/// test costs a few hundred flops against the midway iteration's microseconds, and most
+/// listed pairs whose bounding spheres meet are rejected by it.
+pub fn boxes_apart(a: &Placed, b: &Placed) -> bool {
+    let (ra, rb) = (a.q.to_rotation_matrix().into_inner(), b.q.to_rotation_matrix().into_inner());
+    let (ea, eb) = (a.shape.half_axes, b.shape.half_axes);
+    // B's axes and centre in A's frame; |R| padded so that near-parallel edges, whose cross
+    // product is near zero, do not report a false separation from rounding.
+    let r = ra.tr_mul(&rb);
+    let t = ra.tr_mul(&(b.centre - a.centre));
+    let abs_r = r.map(|x| x.abs() + 1e-12);
+    for i in 0..3 {
+        let proj_b = eb.x * abs_r[(i, 0)] + eb.y * abs_r[(i, 1)] + eb.z * abs_r[(i, 2)];
+        if t[i].abs() > ea[i] + proj_b {
+            return true;
+        }
+    }
+    for j in 0..3 {
+        let proj_a = ea.x * abs_r[(0, j)] + ea.y * abs_r[(1, j)] + ea.z * abs_r[(2, j)];
+        let tj = t.x * r[(0, j)] + t.y * r[(1, j)] + t.z * r[(2, j)];
+        if tj.abs() > proj_a + eb[j] {
+            return true;
+        }
+    }
+    for i in 0..3 {
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        for j in 0..3 {
+            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+            let ra_ij = ea[i1] * abs_r[(i2, j)] + ea[i2] * abs_r[(i1, j)];
+            let rb_ij = eb[j1] * abs_r[(i, j2)] + eb[j2] * abs_r[(i, j1)];
+            let tij = t[i2] * r[(i1, j)] - t[i1] * r[(i2, j)];
+            if tij.abs() > ra_ij + rb_ij {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// True when the plane through `x` normal to A's gauge gradient there separates A and B: a
+/// proof that they are apart at the cost of one gradient and two support points (a few
+/// powers each), against the midway iteration's dozens. With `x` the last step's midway
+/// point of a pair that was apart, it holds while they stay apart, near enough.
+pub fn plane_separates(a: &Placed, b: &Placed, x: V3) -> bool {
+    let g = a.frame().eval(x, false).1;
+    let len = g.norm();
+    if !(len > 0.0 && len.is_finite()) {
+        return false;
+    }
+    let u = g / len;
+    let gap = u.dot(&(b.centre - a.centre));
+    // First by the boxes of half-axes, which hold the shapes (no powers), then by the shapes'
+    // own support points.
+    let boxed = |p: &Placed| {
+        let d = p.q.inverse() * u;
+        let h = p.shape.half_axes;
+        d.x.abs() * h.x + d.y.abs() * h.y + d.z.abs() * h.z
+    };
+    if boxed(a) + boxed(b) < gap {
+        return true;
+    }
+    let reach = |p: &Placed, d: V3| d.dot(&(p.q * p.shape.support(p.q.inverse() * d)));
+    reach(a, u) + reach(b, -u) < gap
 }
 
 /// What the narrow phase found for one pair.
@@ -147,6 +224,10 @@ pub struct PairContact {
     pub level: f64,
     /// Newton iterations taken.
     pub iterations: u32,
+    /// The midway conditions' residual where the iteration stopped (dimensionless).
+    pub residual: f64,
+    /// Starts tried after the first ([`pair_contact_or_restart`]).
+    pub restarts: u32,
     /// False when the iteration stopped without meeting its tolerance; the solver counts
     /// these and falls back (see [`pair_contact`]).
     pub converged: bool,
@@ -164,15 +245,63 @@ const MAX_ITER: u32 = 60;
 /// singular; then a least-squares step is taken), the best point found is returned with
 /// `converged = false`: the caller counts it.
 pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
-    let (x, mu) = cold_start(a, b);
-    pair_contact_from(a, b, x, mu)
+    pair_contact_or_restart(a, b, None)
 }
 
-/// Where the iteration starts without a last step: the point that divides the line of
-/// centres as the bounding radii do (m), and mu = 1.
-pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
+/// The midway contact from `start` (or from [`cold_start`] when None); should that not
+/// converge, started again from the cold start and then from two more points of the line of
+/// centres (where the bounding radii divide it, and its middle). The first that converges
+/// is returned, else the one with the smallest residual, marked; `restarts` counts the
+/// starts after the first. Of 4000 turned blocky pairs in reach of each other one in about
+/// a thousand needs a second start (tests/superquadric.rs).
+pub fn pair_contact_or_restart(a: &Placed, b: &Placed, start: Option<(V3, f64)>) -> PairContact {
+    let first = start.unwrap_or_else(|| cold_start(a, b));
+    let mut best = pair_contact_from(a, b, first.0, first.1);
+    if best.converged {
+        return best;
+    }
     let (ra, rb) = (a.shape.bounding_radius(), b.shape.bounding_radius());
-    (a.centre + (b.centre - a.centre) * (ra / (ra + rb)), 1.0)
+    let d = b.centre - a.centre;
+    let others = [
+        start.map(|_| cold_start(a, b)),
+        Some((a.centre + d * (ra / (ra + rb)), 1.0)),
+        Some((a.centre + d * 0.5, 1.0)),
+    ];
+    let mut restarts = 0;
+    let mut iterations = best.iterations;
+    for (x, mu) in others.into_iter().flatten() {
+        restarts += 1;
+        let c = pair_contact_from(a, b, x, mu);
+        iterations += c.iterations;
+        if c.converged || c.residual < best.residual {
+            best = c;
+        }
+        if best.converged {
+            break;
+        }
+    }
+    best.restarts = restarts;
+    best.iterations = iterations;
+    best
+}
+
+/// Where the iteration starts without a last step: on the line of centres, where it leaves
+/// A's surface and enters B's divide it (each gauge is homogeneous about its centre, so A's
+/// surface along the line lies at |d| / g_A(c_B) from c_A), and the multiplier that makes the
+/// two gradients there equal in size.
+pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
+    let d = b.centre - a.centre;
+    let (fa, fb) = (a.frame(), b.frame());
+    let (ga, gb) = (fa.eval(b.centre, false).0, fb.eval(a.centre, false).0);
+    if !(ga > 0.0 && gb > 0.0) {
+        let (ra, rb) = (fa.size, fb.size);
+        return (a.centre + d * (ra / (ra + rb)), 1.0);
+    }
+    let (sa, sb) = (1.0 / ga, 1.0 / gb);
+    let x = a.centre + d * (sa / (sa + sb));
+    let (na, nb) = (fa.eval(x, false).1.norm(), fb.eval(x, false).1.norm());
+    let mu = if na > 0.0 && nb > 0.0 { (na / nb).sqrt() } else { 1.0 };
+    (x, mu)
 }
 
 /// As [`pair_contact`], starting from `x` (m) and `mu`: the last step's midway point, which
@@ -186,7 +315,7 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
         let (ea, eb) = (fa.eval(x, hessian), fb.eval(x, hessian));
         let r1 = ea.1 + eb.1 * (mu * mu);
         let r2 = ea.0 - eb.0;
-        let norm = (r1 / ea.1.norm().max(f64::MIN_POSITIVE)).norm().max(r2.abs());
+        let norm = (r1 / ea.1.norm().max(f64::MIN_POSITIVE)).norm().hypot(r2);
         (Vector4::new(r1.x, r1.y, r1.z, r2), norm, ea, eb)
     };
     let (mut x, mut mu) = (x, mu);
@@ -206,7 +335,16 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
             (jt * j + Matrix4::identity() * damp).lu().solve(&(-(jt * r)))
         });
         let Some(step) = step else { break };
-        let mut t = 1.0;
+        // A trust region: a step of at most a quarter of the two shapes' reach, and a
+        // multiplier kept within a factor of 4 and positive (a step that sends mu to zero
+        // or below runs off to where B's gradient no longer matters).
+        let dx = V3::new(step[0], step[1], step[2]).norm();
+        let mut t = (0.25 * (ra + rb) / dx.max(f64::MIN_POSITIVE)).min(1.0);
+        if step[3] * t < -0.75 * mu {
+            t = 0.75 * mu / -step[3];
+        } else if step[3] * t > 3.0 * mu {
+            t = 3.0 * mu / step[3];
+        }
         let mut moved = false;
         for _ in 0..30 {
             let xn = x + V3::new(step[0], step[1], step[2]) * t;
@@ -230,8 +368,9 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
     // A's surface along +u (towards B), B's along -u (towards A).
     let (ta, tb, converged) = match (fa.surface_along(x, u), fb.surface_along(x, -u)) {
         (Some(ta), Some(tb)) => (ta, tb, converged),
-        // No crossing found: the scale law gives the overlap to first order.
-        _ => ((1.0 - level) * ra, (1.0 - level) * rb, false),
+        // No crossing found: the scale law gives the gap or overlap to first order. Apart
+        // (lambda > 1), the normal line may well miss a shape: that is no failure.
+        _ => ((1.0 - level) * ra, (1.0 - level) * rb, converged && level > 1.0),
     };
     let points = [x + u * ta, x - u * tb];
     PairContact {
@@ -243,6 +382,8 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
         mu,
         level,
         iterations,
+        residual: norm,
+        restarts: 0,
         converged,
     }
 }

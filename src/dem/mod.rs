@@ -24,6 +24,7 @@ mod pairs;
 pub mod report;
 pub mod rotation;
 pub mod shaped;
+mod shaped_stages;
 pub mod superquadric;
 pub mod walls;
 
@@ -35,6 +36,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 pub use backend::{Backend, Setup};
 pub use report::GrainReport;
+pub use shaped_stages::{MidwayCounts, MidwayStart};
 pub use walls::{CylinderWalls, WallMotion};
 
 /// Index of the normal part in per-kind arrays.
@@ -63,6 +65,11 @@ pub struct Grains {
     pub inv_mass: Vec<f64>,
     /// 1 / inertia (1/(kg m^2)).
     pub inv_inertia: Vec<f64>,
+    /// Superquadric grains: their shapes and rotation state; None for spheres. With shapes,
+    /// `radius` is each grain's bounding radius, `inertia` the mean of its principal moments
+    /// (the rotation itself uses the full tensor) and `omega` follows the rotation state.
+    #[serde(default)]
+    pub shapes: Option<shaped::GrainShapes>,
 }
 
 impl Grains {
@@ -89,7 +96,29 @@ impl Grains {
             inertia,
             inv_mass,
             inv_inertia,
+            shapes: None,
         }
+    }
+
+    /// Superquadric grains of solid density `density` (kg/m^3) at rest at `pos` (m) in
+    /// orientations `q` (body to fixed axes).
+    pub fn shaped(
+        pos: Vec<V3>,
+        shape: Vec<superquadric::Superquadric>,
+        q: Vec<nalgebra::UnitQuaternion<f64>>,
+        density: f64,
+    ) -> Self {
+        let shapes = shaped::GrainShapes::at_rest(shape, q, density);
+        let radius = shapes.shape.iter().map(|s| s.bounding_radius()).collect();
+        let mut g = Grains::new(pos, radius, density);
+        for i in 0..g.len() {
+            g.mass[i] = density * shapes.shape[i].volume();
+            g.inertia[i] = shapes.principal[i].sum() / 3.0;
+            g.inv_mass[i] = 1.0 / g.mass[i];
+            g.inv_inertia[i] = 1.0 / g.inertia[i];
+        }
+        g.shapes = Some(shapes);
+        g
     }
     /// Number of grains.
     pub fn len(&self) -> usize {
@@ -259,6 +288,9 @@ pub struct StepTotals {
     pub gg_contacts: usize,
     /// Kinetic energy of the grains after the step (J).
     pub kinetic: f64,
+    /// Midway iterations of a shaped charge's pairs (zero for spheres).
+    #[serde(default)]
+    pub midway: MidwayCounts,
 }
 
 /// What one family of contacts (grain-grain or grain-wall) did over one step.
@@ -317,6 +349,7 @@ impl StepTotals {
         self.wall_contacts += o.wall_contacts;
         self.gg_contacts += o.gg_contacts;
         self.kinetic += o.kinetic;
+        self.midway.add(&o.midway);
     }
 }
 
@@ -358,6 +391,10 @@ pub struct Counters {
     pub contacts: u64,
     /// Listed pairs summed over steps.
     pub listed: u64,
+    /// Midway iterations of a shaped charge, summed over steps; its `unconverged` pairs are
+    /// the narrow phase's fallbacks, reported with every job's summary.
+    #[serde(default)]
+    pub midway: MidwayCounts,
     /// Wall time per stage: not state, so a snapshot does not carry it.
     #[serde(skip)]
     pub timers: StageTimers,
@@ -412,6 +449,9 @@ pub struct Dem<L: ContactLaw> {
     hist_next: Vec<Vec<ContactHistory>>,
     #[serde(skip)]
     own: Vec<OwnSum>,
+    /// A shaped charge's midway starts and sums (empty for spheres).
+    #[serde(default)]
+    shaped: shaped_stages::ShapedLists,
     /// Solver counters.
     pub counters: Counters,
 }
@@ -444,6 +484,7 @@ impl<L: ContactLaw> Dem<L> {
             slots: Vec::new(),
             hist_next: Vec::new(),
             own: Vec::new(),
+            shaped: Default::default(),
             counters: Counters::default(),
         };
         let origin = walls.map(|_| V3::zeros()).unwrap_or_default();
@@ -534,6 +575,21 @@ impl<L: ContactLaw> Dem<L> {
                 return Err(format!("grain {i} names a wall history its block lacks"));
             }
         }
+        if let Some(s) = &g.shapes {
+            let lens = [s.shape.len(), s.rot.len(), s.principal.len(), s.volume_radius.len()];
+            if lens.iter().any(|&l| l != n) {
+                return Err(format!("shape arrays of {lens:?} entries for {n} grains"));
+            }
+            if s.shape.iter().any(|q| superquadric::Superquadric::new(q.half_axes, q.blockiness[0], q.blockiness[1]).is_none()) {
+                return Err("a grain shape has half-axes or exponents out of range".into());
+            }
+            if !s.rot.iter().all(|r| r.pi.iter().all(|x| x.is_finite()) && (r.q.norm() - 1.0).abs() < 1e-9) {
+                return Err("a grain orientation or angular momentum is not finite".into());
+            }
+            if self.shaped.mid.len() != nb || self.shaped.mid.iter().zip(&self.hist).any(|(m, h)| m.len() != h.len()) {
+                return Err("the midway starts do not match the contact histories".into());
+            }
+        }
         // The pairs of block b are those of its grains; each index must name one of its
         // histories.
         for b in 0..nb {
@@ -571,6 +627,13 @@ impl<L: ContactLaw> Dem<L> {
             + self.slots.iter().map(|s| s.capacity() * size_of::<Slot>()).sum::<usize>()
             + (l.block_start.capacity() + l.chunk_block.capacity()) * 4
             + self.own.capacity() * size_of::<OwnSum>()
+            + self.grains.shapes.as_ref().map_or(0, |s| {
+                s.shape.capacity() * size_of::<superquadric::Superquadric>()
+                    + s.rot.capacity() * size_of::<rotation::Rotation>()
+                    + (s.principal.capacity()) * v3
+                    + s.volume_radius.capacity() * 8
+            })
+            + self.shaped.heap_bytes()
     }
     /// Grain i's wall-contact history from the last step (none where it touched no wall).
     pub(crate) fn wall_history(&self, i: usize) -> walls::WallHistory {
@@ -611,6 +674,9 @@ impl<L: ContactLaw> Dem<L> {
     pub fn stop_all(&mut self) {
         self.grains.vel.iter_mut().for_each(|v| *v = V3::zeros());
         self.grains.omega.iter_mut().for_each(|v| *v = V3::zeros());
+        if let Some(s) = self.grains.shapes.as_mut() {
+            s.rot.iter_mut().for_each(|r| r.pi = V3::zeros());
+        }
     }
 
     fn rebuild(&mut self, origin: V3) {
@@ -644,6 +710,9 @@ impl<L: ContactLaw> Dem<L> {
         }
         self.slot_of = slot_of;
         self.hist.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
+        if self.grains.shapes.is_some() {
+            self.shaped.mid.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
+        }
         self.list = list;
         self.counters.rebuilds += 1;
     }
@@ -654,6 +723,10 @@ impl<L: ContactLaw> Dem<L> {
         let t0 = Instant::now();
         // Stage 1: half drift; largest displacement since the last build (relative to the walls).
         let moved = self.drift(half, env.wall.centre);
+        let shaped = self.grains.shapes.is_some();
+        if shaped {
+            self.turn_free(half);
+        }
         let t1 = Instant::now();
         // Stage 2: rebuild when a pair may have closed the skin.
         if moved > 0.25 * self.skin * self.skin || self.list.block_start.is_empty() {
@@ -661,10 +734,18 @@ impl<L: ContactLaw> Dem<L> {
         }
         let t2 = Instant::now();
         // Stage 3: pair forces.
-        let mut totals = self.pair_stage(env.dt);
+        let mut totals = if shaped {
+            self.pair_stage_shaped(env.dt)
+        } else {
+            self.pair_stage(env.dt)
+        };
         let t3 = Instant::now();
         // Stage 4: gather, walls, kick, second half drift.
-        totals.add(&self.gather_stage(env));
+        totals.add(&if shaped {
+            self.gather_stage_shaped(env)
+        } else {
+            self.gather_stage(env)
+        });
         let t4 = Instant::now();
         let c = &mut self.counters;
         c.steps += 1;
@@ -674,6 +755,7 @@ impl<L: ContactLaw> Dem<L> {
         c.timers.gather_s += (t4 - t3).as_secs_f64();
         c.contacts += totals.gg_contacts as u64;
         c.listed += self.list.nbr.len() as u64;
+        c.midway.add(&totals.midway);
         totals
     }
 
@@ -745,6 +827,31 @@ impl<L: ContactLaw + PartialEq + Serialize + serde::de::DeserializeOwned> Backen
     }
     fn heap_bytes(&self) -> usize {
         Dem::heap_bytes(self)
+    }
+    fn kinetic_energy(&self) -> f64 {
+        let g = &self.grains;
+        match &g.shapes {
+            None => (0..g.len())
+                .map(|i| 0.5 * g.mass[i] * g.vel[i].norm_squared() + 0.5 * g.inertia[i] * g.omega[i].norm_squared())
+                .sum(),
+            Some(s) => (0..g.len())
+                .map(|i| 0.5 * g.mass[i] * g.vel[i].norm_squared() + s.rot[i].energy(s.principal[i]))
+                .sum(),
+        }
+    }
+    fn axial_spin(&self, centre: V3) -> (f64, f64) {
+        let g = &self.grains;
+        let Some(s) = &g.shapes else {
+            return backend::sphere_axial_spin(g, centre);
+        };
+        let (mut l, mut j) = (0.0, 0.0);
+        for i in 0..g.len() {
+            let r = g.pos[i] - centre;
+            let tensor = s.inertia_tensor(i);
+            l += g.mass[i] * (r.x * g.vel[i].y - r.y * g.vel[i].x) + s.rot[i].angular_momentum().z;
+            j += g.mass[i] * (r.x * r.x + r.y * r.y) + tensor[(2, 2)];
+        }
+        (l, j)
     }
     fn grain_report(&self, wall: &WallMotion, dt: f64) -> Vec<GrainReport> {
         Dem::grain_report(self, wall, dt)

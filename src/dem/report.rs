@@ -15,7 +15,9 @@
 //! for the normal part at dt = t_c / 50).
 
 use super::contact::{ContactForce, ContactInput, ContactLaw};
+use super::midway::Placed;
 use super::narrow;
+use super::shaped::{ShapedBody, shaped_pair_force, shaped_wall_forces_seen};
 use super::neighbours::BLOCK;
 use super::walls::WallMotion;
 use super::{Dem, NO_SLOT, min_image};
@@ -64,6 +66,10 @@ impl<L: ContactLaw> Dem<L> {
             .zip(&g.vel)
             .map(|(p, v)| p + v * (0.5 * dt))
             .collect();
+        if g.shapes.is_some() {
+            self.shaped_report(&mid, wall, dt, &mut out);
+            return out;
+        }
         for i in 0..n {
             let b = i / BLOCK;
             for k in self.list.pairs_of(i) {
@@ -134,5 +140,85 @@ impl<L: ContactLaw> Dem<L> {
             }
         }
         out
+    }
+}
+
+impl<L: ContactLaw> Dem<L> {
+    /// [`Dem::grain_report`] for a shaped charge at the half-drifted centres `mid` (m), each
+    /// grain in its current orientation (the step turns it by half a step first: for pictures,
+    /// that is close enough).
+    fn shaped_report(&self, mid: &[V3], wall: &WallMotion, dt: f64, out: &mut [GrainReport]) {
+        let g = &self.grains;
+        let s = g.shapes.as_ref().expect("a shaped charge");
+        let body = |i: usize, centre: V3| ShapedBody {
+            placed: Placed {
+                shape: &s.shape[i],
+                centre,
+                q: s.rot[i].q,
+            },
+            vel: g.vel[i],
+            omega: g.omega[i],
+            mass: g.mass[i],
+            radius: s.volume_radius[i],
+        };
+        let period = self.period_z.unwrap_or(f64::INFINITY);
+        for i in 0..g.len() {
+            let b = i / BLOCK;
+            for k in self.list.pairs_of(i) {
+                let j = self.list.nbr[k] as usize;
+                let mut d = mid[i] - mid[j];
+                d.z = min_image(d.z, period);
+                let reach = g.radius[i] + g.radius[j];
+                if d.norm_squared() >= reach * reach {
+                    continue;
+                }
+                let (a, bj) = (body(i, mid[i]), body(j, mid[i] - d));
+                let (mut h, start) = match self.slot_of.get(k).copied().unwrap_or(NO_SLOT) {
+                    NO_SLOT => (Default::default(), None),
+                    q => {
+                        let m = self.shaped.mid[b][q as usize];
+                        (self.hist[b][q as usize], Some((mid[i] + m.rel, m.mu)))
+                    }
+                };
+                let Some(f) = shaped_pair_force(&self.law_gg, &a, &bj, start, &mut h, dt).0 else {
+                    continue;
+                };
+                let c = &f.contact;
+                let (ra, rb) = (c.point - a.placed.centre, c.point - bj.placed.centre);
+                let input = ContactInput {
+                    overlap: c.overlap,
+                    normal: c.normal,
+                    v_rel: (a.vel + a.omega.cross(&ra)) - (bj.vel + bj.omega.cross(&rb)),
+                    w_rel: a.omega - bj.omega,
+                    m_eff: 0.0,
+                    r_eff: 0.0,
+                    i_roll: 0.0,
+                    dt,
+                };
+                let r = rates(&input, &f.law, dt);
+                for p in [i, j] {
+                    out[p].contacts += 1;
+                    for (acc, x) in out[p].dissipation_w.iter_mut().zip(r) {
+                        *acc += 0.5 * x;
+                    }
+                }
+            }
+        }
+        let Some(cyl) = self.walls else { return };
+        let ends = self.period_z.is_none();
+        let wall = WallMotion {
+            centre: wall.centre + wall.velocity * (0.5 * dt),
+            ..*wall
+        };
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut h = self.wall_history(i);
+            let mut seen = |input: &ContactInput, f: &ContactForce| {
+                o.wall_contacts += 1;
+                for (a, x) in o.dissipation_w.iter_mut().zip(rates(input, f, dt)) {
+                    *a += x;
+                }
+            };
+            shaped_wall_forces_seen(&self.law_gw, &cyl, &wall, &body(i, mid[i]), ends, &mut h, dt, &mut seen);
+        }
     }
 }

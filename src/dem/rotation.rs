@@ -1,5 +1,4 @@
-//! Rigid-body rotation of a grain with a full inertia tensor (issue 14, first step: the
-//! integrator alone, not yet used by the solver). The state is the orientation q (a unit
+//! Rigid-body rotation of a grain with a full inertia tensor (superquadric grains). The state is the orientation q (a unit
 //! quaternion, body to fixed axes) and the angular momentum in the body frame,
 //! pi = I omega_body with I = diag(I_1, I_2, I_3) the principal moments (kg m^2).
 //!
@@ -15,7 +14,7 @@ use crate::V3;
 use nalgebra::{Unit, UnitQuaternion};
 
 /// Orientation and body-frame angular momentum of one rigid grain.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rotation {
     /// Body to fixed axes.
     pub q: UnitQuaternion<f64>,

@@ -1,14 +1,73 @@
-//! The force between two superquadric grains: the midway narrow phase ([`super::midway`])
-//! hands its contact to the same [`ContactLaw`] the spheres use, with the relative velocity
-//! of the two bodies at the contact point and the torques about each centre from the lever
-//! arm to that point; and its contacts with the container's cylinder and end walls. Issue 14's
-//! third step: tested on two bodies and on a grain against the walls, not yet called by the
-//! solver. SI units.
+//! Superquadric grains in the solver: what a shaped grain carries besides the sphere's state
+//! ([`GrainShapes`]), the force between two of them (the midway narrow phase of
+//! [`super::midway`] handing its contact to the same [`ContactLaw`] the spheres use, with the
+//! relative velocity at the contact point and the torques from the lever arms to it), and
+//! their contacts with the container's cylinder and end walls. The stages that step them are
+//! in [`super::shaped_stages`]. SI units.
 
 use super::contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
-use super::midway::{PairContact, Placed, cold_start, pair_contact_from};
+use super::midway::{PairContact, Placed, pair_contact_or_restart};
 use super::walls::{CylinderWalls, WallForces, WallHistory, WallMotion};
+use super::rotation::Rotation;
+use super::superquadric::Superquadric;
 use crate::V3;
+use nalgebra::UnitQuaternion;
+use serde::{Deserialize, Serialize};
+
+/// The shape side of a charge of superquadric grains, one entry per grain (the positions,
+/// velocities and masses are the [`Grains`](super::Grains)' as for spheres; their `radius` is
+/// the bounding radius, which the neighbour list uses, and their `omega` the angular velocity
+/// in fixed axes, kept current from the rotation state).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GrainShapes {
+    /// Each grain's shape in its body frame.
+    pub shape: Vec<Superquadric>,
+    /// Orientation (body to fixed axes) and body-frame angular momentum (kg m^2/s).
+    pub rot: Vec<Rotation>,
+    /// Principal moments of inertia (kg m^2).
+    pub principal: Vec<V3>,
+    /// Radius of the sphere of the same volume (m): the law's effective radius.
+    pub volume_radius: Vec<f64>,
+}
+
+impl GrainShapes {
+    /// Shapes at rest in orientations `q`, of solid density `rho` (kg/m^3).
+    pub fn at_rest(shape: Vec<Superquadric>, q: Vec<UnitQuaternion<f64>>, rho: f64) -> Self {
+        let principal = shape.iter().map(|s| s.principal_inertia(rho)).collect();
+        let volume_radius = shape
+            .iter()
+            .map(|s| (s.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt())
+            .collect();
+        let rot = q.into_iter().map(|q| Rotation { q, pi: V3::zeros() }).collect();
+        GrainShapes {
+            shape,
+            rot,
+            principal,
+            volume_radius,
+        }
+    }
+
+    /// Number of grains.
+    pub fn len(&self) -> usize {
+        self.shape.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.shape.is_empty()
+    }
+
+    /// Grain i's inertia tensor in fixed axes (kg m^2).
+    pub fn inertia_tensor(&self, i: usize) -> nalgebra::Matrix3<f64> {
+        let r = self.rot[i].q.to_rotation_matrix().into_inner();
+        r * nalgebra::Matrix3::from_diagonal(&self.principal[i]) * r.transpose()
+    }
+
+    /// Grain i's angular velocity in fixed axes (rad/s).
+    pub fn omega(&self, i: usize) -> V3 {
+        self.rot[i].omega(self.principal[i])
+    }
+}
 
 /// One superquadric grain as the pair force reads it.
 #[derive(Clone, Copy, Debug)]
@@ -44,7 +103,10 @@ pub struct ShapedForce {
 
 /// The contact force between A and B over a step of `dt` (s), or None when they do not
 /// overlap. `start` is where the midway iteration begins (the last step's midway point and
-/// multiplier, or None for the line of centres). The history is the law's, at the contact.
+/// multiplier, or None for the line of centres); should it not converge, it starts again
+/// ([`pair_contact_or_restart`]), and if no start converges the contact is taken at the best
+/// point found, marked (`converged` false) for the solver to count. The history is the
+/// law's, at the contact.
 pub fn shaped_pair_force<L: ContactLaw>(
     law: &L,
     a: &ShapedBody,
@@ -54,10 +116,16 @@ pub fn shaped_pair_force<L: ContactLaw>(
     dt: f64,
 ) -> (Option<ShapedForce>, PairContact) {
     let (pa, pb) = (&a.placed, &b.placed);
-    let (x0, mu0) = start.unwrap_or_else(|| cold_start(pa, pb));
-    let c = pair_contact_from(pa, pb, x0, mu0);
-    if c.overlap.is_nan() || c.overlap <= 0.0 {
-        return (None, c);
+    let c = pair_contact_or_restart(pa, pb, start);
+    let finite = |v: V3| v.iter().all(|x| x.is_finite());
+    // An unconverged contact is used only where its geometry is sane: a point within both
+    // bounding spheres and an overlap below the smaller grain's size.
+    let (ra, rb) = (pa.shape.bounding_radius(), pb.shape.bounding_radius());
+    let sane = c.converged
+        || ((c.point - pa.centre).norm() < ra && (c.point - pb.centre).norm() < rb && c.overlap < ra.min(rb));
+    if !(c.overlap > 0.0 && c.overlap.is_finite() && finite(c.normal) && finite(c.point) && sane) {
+        // Apart, or (not converged, counted by the caller) no usable geometry.
+        return (None, PairContact { converged: c.converged && c.overlap <= 0.0, ..c });
     }
     let n = c.normal;
     let (ra, rb) = (c.point - pa.centre, c.point - pb.centre);
@@ -102,6 +170,7 @@ fn wall_touch<L: ContactLaw>(
     h: &mut ContactHistory,
     dt: f64,
     out: &mut WallForces,
+    seen: &mut impl FnMut(&ContactInput, &ContactForce),
 ) {
     let r = x_c - g.placed.centre;
     let input = ContactInput {
@@ -115,8 +184,10 @@ fn wall_touch<L: ContactLaw>(
         dt,
     };
     let f = law.force(&input, h);
+    seen(&input, &f);
     let force = n * f.f_n + f.f_t;
     out.add(&f, n, r.cross(&force) + f.m_r, r.cross(&f.f_t_damp), x_c - wall.centre);
+    out.add_normal_torque(r.cross(&(n * f.f_n_damp)));
 }
 
 /// A shaped grain's contacts with the container: the cylinder of radius `cyl.radius` about
@@ -133,6 +204,22 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     ends: bool,
     hist: &mut WallHistory,
     dt: f64,
+) -> Option<WallForces> {
+    shaped_wall_forces_seen(law, cyl, wall, g, ends, hist, dt, &mut |_, _| {})
+}
+
+/// As [`shaped_wall_forces`], showing each contact's law input and answer to `seen` (the
+/// grain report's dissipation rates).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn shaped_wall_forces_seen<L: ContactLaw>(
+    law: &L,
+    cyl: &CylinderWalls,
+    wall: &WallMotion,
+    g: &ShapedBody,
+    ends: bool,
+    hist: &mut WallHistory,
+    dt: f64,
+    seen: &mut impl FnMut(&ContactInput, &ContactForce),
 ) -> Option<WallForces> {
     let p = &g.placed;
     let reach = p.shape.bounding_radius();
@@ -151,7 +238,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
             let on_wall = V3::new(radial.x * cyl.radius, radial.y * cyl.radius, x.z);
             let x_c = wall.centre + (x + on_wall) * 0.5;
             hist.touching |= 1;
-            wall_touch(law, wall, g, x_c, -radial, r - cyl.radius, &mut hist.h[0], dt, &mut out);
+            wall_touch(law, wall, g, x_c, -radial, r - cyl.radius, &mut hist.h[0], dt, &mut out, seen);
             out.touches_cylinder = true;
         }
         _ => hist.release(0),
@@ -164,7 +251,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
             if overlap > 0.0 {
                 hist.touching |= 1 << k;
                 let x_c = V3::new(s.x, s.y, 0.5 * (s.z + z));
-                wall_touch(law, wall, g, x_c, n, overlap, &mut hist.h[k], dt, &mut out);
+                wall_touch(law, wall, g, x_c, n, overlap, &mut hist.h[k], dt, &mut out, seen);
             } else {
                 hist.release(k);
             }

@@ -1,5 +1,4 @@
-//! Superquadric grain shapes (issue 14, first step: the shape alone, not yet a grain of the
-//! solver). In the grain's body frame the surface is f(x) = 0 with
+//! Superquadric grain shapes. In the grain's body frame the surface is f(x) = 0 with
 //!   f(x) = (|x / a|^n2 + |y / b|^n2)^(n1 / n2) + |z / c|^n1 - 1,
 //! half-axes a, b, c (m) and blockiness exponents n1 (along z) and n2 (in the x-y plane), both
 //! >= 2: n1 = n2 = 2 is an ellipsoid, large exponents approach a box. Volume and inertia tensor
@@ -9,12 +8,14 @@
 use crate::V3;
 
 /// A superquadric in its body frame (principal axes along x, y, z).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Superquadric {
     /// Half-axes along x, y, z (m).
     pub half_axes: V3,
     /// Blockiness along z (n1) and in the x-y plane (n2), each >= 2.
     pub blockiness: [f64; 2],
+    /// Radius of the smallest sphere about the centre that holds the shape (m).
+    bound: f64,
 }
 
 impl Superquadric {
@@ -24,10 +25,53 @@ impl Superquadric {
     pub fn new(half_axes: V3, n1: f64, n2: f64) -> Option<Self> {
         let ok_axes = half_axes.iter().all(|h| h.is_finite() && *h > 0.0);
         let ok_n = [n1, n2].iter().all(|n| n.is_finite() && (2.0..=100.0).contains(n));
-        (ok_axes && ok_n).then_some(Superquadric {
+        if !(ok_axes && ok_n) {
+            return None;
+        }
+        let mut s = Superquadric {
             half_axes,
             blockiness: [n1, n2],
-        })
+            bound: 0.0,
+        };
+        s.bound = s.farthest_from_centre();
+        Some(s)
+    }
+
+    /// The surface point's greatest distance from the centre (m), searched on the surface's
+    /// parametric form (x = a cos^e1(eta) cos^e2(w), y = b cos^e1(eta) sin^e2(w),
+    /// z = c sin^e1(eta), e = 2 / n) on a coarse grid and then a fine one about its best,
+    /// with a margin of 1e-3 for what lies between the fine points, and never beyond the
+    /// box's corner. The grid's error is second order in its spacing, far inside the margin.
+    fn farthest_from_centre(&self) -> f64 {
+        let (a, [n1, n2]) = (self.half_axes, self.blockiness);
+        let (e1, e2) = (2.0 / n1, 2.0 / n2);
+        let dist2 = |eta: f64, w: f64| {
+            let (ce, se) = (eta.cos().max(0.0), eta.sin().max(0.0));
+            let (cw, sw) = (w.cos().max(0.0), w.sin().max(0.0));
+            let r = ce.powf(e1);
+            let (x, y, z) = (a.x * r * cw.powf(e2), a.y * r * sw.powf(e2), a.z * se.powf(e1));
+            x * x + y * y + z * z
+        };
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let k = 16;
+        let search = |e0: f64, e_span: f64, w0: f64, w_span: f64| {
+            let mut best = (0.0, e0, w0);
+            for p in 0..=k {
+                for q in 0..=k {
+                    let eta = (e0 + e_span * p as f64 / k as f64).clamp(0.0, half_pi);
+                    let w = (w0 + w_span * q as f64 / k as f64).clamp(0.0, half_pi);
+                    let d = dist2(eta, w);
+                    if d > best.0 {
+                        best = (d, eta, w);
+                    }
+                }
+            }
+            best
+        };
+        let h = half_pi / k as f64;
+        let (_, eta, w) = search(0.0, half_pi, 0.0, half_pi);
+        let (d2, _, _) = search(eta - h, 2.0 * h, w - h, 2.0 * h);
+        (d2.sqrt() * (1.0 + 1e-3)).min(a.norm())
     }
 
     /// The sphere of radius `r` (m) as a superquadric.
@@ -56,10 +100,10 @@ impl Superquadric {
         )
     }
 
-    /// Radius of a sphere about the centre that holds the shape (m): the box corner's distance,
-    /// reached only as the exponents grow without bound.
+    /// Radius of a sphere about the centre that holds the shape (m): the largest half-axis for
+    /// an ellipsoid, towards the box corner's distance as the exponents grow.
     pub fn bounding_radius(&self) -> f64 {
-        self.half_axes.norm()
+        self.bound
     }
 
     /// The surface point farthest along body-frame direction `d` (any length > 0): the support

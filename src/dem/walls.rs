@@ -52,6 +52,9 @@ pub struct WallForces {
     pub damp_t: V3,
     /// Torque of the tangential dashpot part on the grain (N m).
     pub damp_torque: V3,
+    /// Torque of the normal dashpot part on the grain (N m): zero for a sphere, whose normal
+    /// passes through its centre.
+    pub damp_n_torque: V3,
     /// Force on the wall (N).
     pub on_wall: V3,
     /// z torque on the wall about its axis (N m).
@@ -123,7 +126,8 @@ impl WallForces {
     /// Adds one wall contact's answer `f` of the law, with normal `n` (from the wall into the
     /// grain), the torque on the grain about its centre and that torque's tangential dashpot
     /// part (N m), and the contact point's arm from the wall axis (m): the grain's sums, the
-    /// wall's reactions and the books' parts.
+    /// wall's reactions and the books' parts. A sphere's normal passes through its centre; a
+    /// shaped grain adds the normal dashpot's torque with [`WallForces::add_normal_torque`].
     #[inline(always)]
     pub(crate) fn add(&mut self, f: &ContactForce, n: V3, torque: V3, damp_torque: V3, arm: V3) {
         let force = n * f.f_n + f.f_t;
@@ -144,6 +148,12 @@ impl WallForces {
         self.damp_r_on_wall_z -= f.m_r_damp.z;
         self.spring.add(&f.spring);
         self.loss.add(&f.loss);
+    }
+
+    /// Adds the torque (N m) of a normal dashpot force whose line misses the grain's centre.
+    #[inline(always)]
+    pub(crate) fn add_normal_torque(&mut self, t: V3) {
+        self.damp_n_torque += t;
     }
 }
 

@@ -30,6 +30,8 @@ pub struct BenchSettings {
     /// File holding the settled, spun-up 1x slice: read when it exists (no settling, so
     /// profiles and repeated runs skip it), written otherwise. None: settle every run.
     pub state_file: Option<PathBuf>,
+    /// Superquadric sand grains ([`sand_shapes`]) of the spheres' volumes instead of spheres.
+    pub superquadric: bool,
 }
 
 impl Default for BenchSettings {
@@ -42,6 +44,7 @@ impl Default for BenchSettings {
             warmup_s: 0.02,
             skin_fraction: None,
             state_file: None,
+            superquadric: false,
         }
     }
 }
@@ -63,6 +66,21 @@ pub fn drum_slice() -> AbsorberConfig {
         ramp_s: 0.0,
     };
     c
+}
+
+/// The shapes of the superquadric sand example (examples/drum_sand_superquadric.toml):
+/// b / a 0.7-0.9, c / a 0.5-0.7, blockiness 2.5-4 in both exponents.
+pub fn sand_shapes() -> crate::config::ShapeRanges {
+    crate::config::ShapeRanges {
+        aspect_b_min: 0.7,
+        aspect_b_max: 0.9,
+        aspect_c_min: 0.5,
+        aspect_c_max: 0.7,
+        blockiness_n1_min: 2.5,
+        blockiness_n1_max: 4.0,
+        blockiness_n2_min: 2.5,
+        blockiness_n2_max: 4.0,
+    }
 }
 
 /// One timed case.
@@ -92,6 +110,8 @@ pub struct BenchCase {
     pub contacts_per_grain: f64,
     /// Wall time per step of each stage over the timed steps (us).
     pub stage_us: StageMicros,
+    /// A superquadric charge's narrow phase over the timed steps (zero for spheres).
+    pub midway: crate::dem::MidwayCounts,
 }
 
 /// Wall time per DEM step of each stage (us).
@@ -181,6 +201,10 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
     if let Some(k) = s.skin_fraction {
         cfg.solver.skin_fraction = k;
     }
+    if s.superquadric {
+        cfg.charge.superquadric = 1;
+        cfg.charge.shape = sand_shapes();
+    }
     let (Settled { centre, dt, bed: base }, settle) = settled(s, &cfg)?;
     let slice = base.period_z().unwrap_or(0.02);
     let mut cases = Vec::new();
@@ -229,6 +253,16 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
                     pairs_per_grain: dem.pairs() as f64 / n as f64,
                     rebuilds: c1.rebuilds - c0.rebuilds,
                     contacts_per_grain: (c1.contacts - c0.contacts) as f64 / (steps * n as u64) as f64,
+                    midway: {
+                        let (a, b) = (c0.midway, c1.midway);
+                        crate::dem::MidwayCounts {
+                            pairs: b.pairs - a.pairs,
+                            iterations: b.iterations - a.iterations,
+                            restarts: b.restarts - a.restarts,
+                            unconverged: b.unconverged - a.unconverged,
+                            separated: b.separated - a.separated,
+                        }
+                    },
                     stage_us: StageMicros {
                         drift: (t1.drift_s - t0.drift_s) * per,
                         rebuild: (t1.rebuild_s - t0.rebuild_s) * per,
@@ -265,8 +299,22 @@ fn replicate<L: crate::dem::contact::ContactLaw>(d: &Dem<L>, k: usize, slice: f6
             radius.push(g.radius[i]);
         }
     }
-    let density = g.mass[0] / (4.0 / 3.0 * std::f64::consts::PI * g.radius[0].powi(3));
-    let mut grains = Grains::new(pos, radius, density);
+    let mut grains = match &g.shapes {
+        None => {
+            let density = g.mass[0] / (4.0 / 3.0 * std::f64::consts::PI * g.radius[0].powi(3));
+            Grains::new(pos, radius, density)
+        }
+        Some(sh) => {
+            let density = g.mass[0] / sh.shape[0].volume();
+            let shape = (0..k).flat_map(|_| sh.shape.iter().copied()).collect();
+            let q = (0..k).flat_map(|_| sh.rot.iter().map(|r| r.q)).collect();
+            let mut grains = Grains::shaped(pos, shape, q, density);
+            if let Some(s2) = grains.shapes.as_mut() {
+                s2.rot = (0..k).flat_map(|_| sh.rot.iter().copied()).collect();
+            }
+            grains
+        }
+    };
     grains.vel = vel;
     grains.omega = omega;
     let mut walls = d.walls();

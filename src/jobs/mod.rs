@@ -104,6 +104,11 @@ pub struct RunStats {
     pub dissipated_j: Dissipated,
     /// Start-up settling of the charge.
     pub settle: SettleReport,
+    /// A superquadric charge's narrow phase since the start, settling included: pairs sought,
+    /// Newton iterations, restarts, pairs taken at the best point found when no start
+    /// converged (`unconverged`), and near pairs kept apart by their last plane. Zero for
+    /// spheres.
+    pub midway: crate::dem::MidwayCounts,
 }
 
 fn stats(a: &Absorber, steps0: u64, t0: Instant) -> RunStats {
@@ -123,6 +128,7 @@ fn stats(a: &Absorber, steps0: u64, t0: Instant) -> RunStats {
         energy_balance_rel_error: e.balance_rel_error,
         dissipated_j: e.dissipated,
         settle: a.settle_report(),
+        midway: a.midway_counts(),
     }
 }
 

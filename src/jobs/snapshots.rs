@@ -23,7 +23,10 @@
 //! of the grains, SI: `radius_m`, `velocity_m_s`, `spin_rad_s`, `speed_m_s`,
 //! `contacts` (grain-grain plus wall), `dissipation_normal_w`, `dissipation_tangential_w`,
 //! `dissipation_rolling_w`, `dissipation_w` (their sum): the rates at the snapshot's instant
-//! ([`crate::dem::report`]).
+//! ([`crate::dem::report`]). Superquadric grains add `orientation` (unit quaternion w, x, y, z,
+//! body to track axes), `half_axes_m`, `blockiness` (n1, n2) and `shape_tensor_m`
+//! (R diag(a, b, c) R^T, for ParaView's Tensor Glyph); their `radius_m` is the bounding
+//! radius.
 //!
 //! Written with quick-xml (the maintained XML crate gsa already uses); vtkio, the Rust VTK
 //! crate, was tried and left out: its release pulls nom 3 and quick-xml 0.22, which the
@@ -355,6 +358,33 @@ fn grains_file(v: &ChargeView) -> Vec<u8> {
                 .collect(),
         ),
     ];
+    let mut fields = fields;
+    if let Some(sh) = &g.shapes {
+        // Superquadric grains: orientation (w, x, y, z; body to these axes), half-axes and
+        // exponents, and the shape tensor R diag(a, b, c) R^T, whose eigenvectors are the body
+        // axes and eigenvalues the half-axes: ParaView's Tensor Glyph draws each grain from it.
+        let q = sh.rot.iter().flat_map(|r| [r.q.w, r.q.i, r.q.j, r.q.k]).map(f).collect();
+        let tensor = sh
+            .rot
+            .iter()
+            .zip(&sh.shape)
+            .flat_map(|(r, s)| {
+                let m = r.q.to_rotation_matrix().into_inner();
+                let t = m * nalgebra::Matrix3::from_diagonal(&s.half_axes) * m.transpose();
+                (0..3).flat_map(move |i| (0..3).map(move |j| t[(i, j)])).collect::<Vec<_>>()
+            })
+            .map(f)
+            .collect();
+        fields.push(("orientation", "Float64", 4, q));
+        fields.push((
+            "half_axes_m",
+            "Float64",
+            3,
+            sh.shape.iter().flat_map(|s| [s.half_axes.x, s.half_axes.y, s.half_axes.z]).map(f).collect(),
+        ));
+        fields.push(("blockiness", "Float64", 2, sh.shape.iter().flat_map(|s| s.blockiness).map(f).collect()));
+        fields.push(("shape_tensor_m", "Float64", 9, tensor));
+    }
     // TIME is the name ParaView reads as the dataset's time.
     let whole = [
         ("TIME", v.time_s),

@@ -62,10 +62,20 @@ pub mod vr {
     pub const ROLLING_DAMPING: u32 = 125;
     pub const INITIAL_TILT: u32 = 126;
     pub const SNAPSHOTS: u32 = 127;
+    pub const ASPECT_B_MIN: u32 = 128;
+    pub const ASPECT_B_MAX: u32 = 129;
+    pub const ASPECT_C_MIN: u32 = 130;
+    pub const ASPECT_C_MAX: u32 = 131;
+    pub const BLOCKINESS_N1_MIN: u32 = 132;
+    pub const BLOCKINESS_N1_MAX: u32 = 133;
+    pub const BLOCKINESS_N2_MIN: u32 = 134;
+    pub const BLOCKINESS_N2_MAX: u32 = 135;
     /// Integer.
     pub const SEED: u32 = 0;
     /// Integer.
     pub const THREADS: u32 = 1;
+    /// Integer.
+    pub const SUPERQUADRIC: u32 = 2;
 }
 
 const fn with_display(mut v: Variable, d: &'static str) -> Variable {
@@ -291,6 +301,15 @@ pub const VARIABLES: &[Variable] = &[
     setting("initial_tilt", vr::INITIAL_TILT, &settings::INITIAL_TILT),
     setting("seed", vr::SEED, &settings::SEED),
     setting("threads", vr::THREADS, &settings::THREADS),
+    setting("superquadric", vr::SUPERQUADRIC, &settings::SUPERQUADRIC),
+    setting("aspect_b_min", vr::ASPECT_B_MIN, &settings::ASPECT_B_MIN),
+    setting("aspect_b_max", vr::ASPECT_B_MAX, &settings::ASPECT_B_MAX),
+    setting("aspect_c_min", vr::ASPECT_C_MIN, &settings::ASPECT_C_MIN),
+    setting("aspect_c_max", vr::ASPECT_C_MAX, &settings::ASPECT_C_MAX),
+    setting("blockiness_n1_min", vr::BLOCKINESS_N1_MIN, &settings::BLOCKINESS_N1_MIN),
+    setting("blockiness_n1_max", vr::BLOCKINESS_N1_MAX, &settings::BLOCKINESS_N1_MAX),
+    setting("blockiness_n2_min", vr::BLOCKINESS_N2_MIN, &settings::BLOCKINESS_N2_MIN),
+    setting("blockiness_n2_max", vr::BLOCKINESS_N2_MAX, &settings::BLOCKINESS_N2_MAX),
     // Not an absorber setting: what the FMU glue and the bridge write beside the run.
     param(
         "snapshots_s",

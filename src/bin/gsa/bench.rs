@@ -9,6 +9,7 @@ pub fn main(
     particle_steps: Option<f64>,
     skin_fraction: Option<f64>,
     state: Option<PathBuf>,
+    superquadric: bool,
     json: bool,
 ) -> Result<()> {
     let mut s = jobs::bench::BenchSettings::default();
@@ -23,8 +24,10 @@ pub fn main(
     }
     s.skin_fraction = skin_fraction;
     s.state_file = state;
+    s.superquadric = superquadric;
     eprintln!(
-        "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s"
+        "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s, {}",
+        if superquadric { "superquadric sand grains" } else { "spheres" }
     );
     let sum = jobs::bench::run(&s, &|c| {
         eprintln!(
@@ -42,7 +45,20 @@ pub fn main(
             c.stage_us.rebuild,
             c.pairs_per_grain,
             c.contacts_per_grain,
-        )
+        );
+        let m = &c.midway;
+        if m.pairs + m.separated > 0 {
+            let per = 1.0 / (c.steps as f64 * c.particles as f64);
+            eprintln!(
+                "{:>9} superquadric narrow phase per grain-step: {:.2} pairs iterated ({:.2} Newton iterations each, {:.1e} restarts, {} not converged), {:.2} kept apart by their last plane",
+                "",
+                m.pairs as f64 * per,
+                m.iterations as f64 / m.pairs.max(1) as f64,
+                m.restarts as f64 * per,
+                m.unconverged,
+                m.separated as f64 * per,
+            );
+        }
     })?;
     emit(json, &sum, |s| {
         match (s.settle_wall_s, s.settle) {

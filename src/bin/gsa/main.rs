@@ -214,6 +214,10 @@ enum Cmd {
         /// Settled, spun-up slice: read from this file when it exists, written otherwise.
         #[arg(long)]
         state: Option<PathBuf>,
+        /// Superquadric sand grains (examples/drum_sand_superquadric.toml's shapes) instead
+        /// of spheres, of the same volumes.
+        #[arg(long)]
+        superquadric: bool,
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -350,6 +354,17 @@ fn stats_line(s: &jobs::RunStats) {
         "{} grains, dt {:.3e} s, {:.3e} particle-steps/s, energy balance error {:.2e}",
         s.particles, s.dem_dt_s, s.particle_steps_per_s, s.energy_balance_rel_error
     );
+    let m = &s.midway;
+    if m.pairs > 0 {
+        println!(
+            "superquadric narrow phase: {} pairs iterated ({:.2} Newton iterations each), {} restarted, {} not converged from any start (taken at the best point found or dropped), {} kept apart by their last plane",
+            m.pairs,
+            m.iterations as f64 / m.pairs as f64,
+            m.restarts,
+            m.unconverged,
+            m.separated
+        );
+    }
 }
 
 /// Runs one job under a progress bar; writes `<name>.csv` and summary.json under --out; prints.
@@ -458,8 +473,9 @@ fn main() -> Result<()> {
             particle_steps,
             skin_fraction,
             state,
+            superquadric,
             json,
-        } => bench::main(scales, threads, particle_steps, skin_fraction, state, json),
+        } => bench::main(scales, threads, particle_steps, skin_fraction, state, superquadric, json),
         Cmd::View { run_dir, json } => {
             let s = jobs::view::write_view(&run_dir)
                 .with_context(|| format!("gsa view {}", run_dir.display()))?;

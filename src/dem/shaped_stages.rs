@@ -1,0 +1,464 @@
+//! The step's stages for a charge of superquadric grains: the same script as the spheres'
+//! (half drift, rebuild, pairs, gather with kick and half drift), with each grain's rotation
+//! carried as an orientation and a body-frame angular momentum ([`super::rotation`]). The
+//! free rotation is split around the torque kick as the drift is around the velocity kick:
+//! half a step of torque-free motion with the half drift, the kick at the midpoint, half a
+//! step after. A contact is found by the midway iteration, started from the last step's
+//! midway point while the contact lasts. The blocks, their order and the sums are those of the
+//! sphere stages, so the results are bit-identical for any thread count. Forces in N, torques
+//! in N m, work in J.
+
+use super::contact::{ContactHistory, ContactLaw};
+use super::midway::{Placed, boxes_apart, plane_separates};
+use super::neighbours::BLOCK;
+use super::shaped::{GrainShapes, ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forces};
+use super::walls::{WallForces, WallHistory};
+use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
+use crate::V3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Where a contact's midway iteration starts at the next step: the midway point relative to
+/// the owning grain's centre (m) and the multiplier (-).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MidwayStart {
+    /// Midway point minus grain i's centre (m).
+    pub rel: V3,
+    /// Multiplier mu (-).
+    pub mu: f64,
+}
+
+/// A shaped contact's sums: the sphere's parts plus the torque of the normal dashpot, which
+/// a sphere's normal line through the centre never has.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct ShapedParts {
+    pub p: ForceParts,
+    /// Normal dashpot part of the torque (N m); in a slot, minus the partner's.
+    pub d_ntq: V3,
+}
+
+/// The shaped path's lists beside the sphere path's (empty for a sphere charge).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub(super) struct ShapedLists {
+    /// Midway starts of the contacts at the last step, per block in the order of the
+    /// histories.
+    pub mid: Vec<Vec<MidwayStart>>,
+    /// The starts this step's pair stage writes.
+    #[serde(skip)]
+    pub mid_next: Vec<Vec<MidwayStart>>,
+    /// This step's contacts, per block in pair order.
+    #[serde(skip)]
+    pub slots: Vec<Vec<ShapedParts>>,
+    /// Each grain's sum over its own pairs.
+    #[serde(skip)]
+    pub own: Vec<ShapedParts>,
+}
+
+impl ShapedLists {
+    pub(super) fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let m = |v: &Vec<Vec<MidwayStart>>| v.iter().map(|x| x.capacity()).sum::<usize>();
+        (m(&self.mid) + m(&self.mid_next)) * size_of::<MidwayStart>()
+            + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
+    }
+}
+
+/// Midway iterations over a step, counted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MidwayCounts {
+    /// Pairs within their bounding spheres, whose midway point was sought.
+    pub pairs: u64,
+    /// Newton iterations taken.
+    pub iterations: u64,
+    /// Starts tried again after a first that did not converge.
+    pub restarts: u64,
+    /// Pairs that did not converge from any start: taken at the best point found.
+    pub unconverged: u64,
+    /// Near pairs apart at the last step that the plane through their midway point still
+    /// separates, without an iteration.
+    #[serde(default)]
+    pub separated: u64,
+}
+
+impl MidwayCounts {
+    pub(super) fn add(&mut self, o: &MidwayCounts) {
+        self.pairs += o.pairs;
+        self.iterations += o.iterations;
+        self.restarts += o.restarts;
+        self.unconverged += o.unconverged;
+        self.separated += o.separated;
+    }
+}
+
+/// One block's share of the pair arrays.
+struct Block<'a> {
+    slot_of: &'a mut [u32],
+    last: &'a [ContactHistory],
+    last_mid: &'a [MidwayStart],
+    hist: &'a mut Vec<ContactHistory>,
+    mid: &'a mut Vec<MidwayStart>,
+    slots: &'a mut Vec<ShapedParts>,
+    own: &'a mut [ShapedParts],
+}
+
+/// Grain i as a shaped body, its centre at `centre` (m).
+fn body<'a>(g: &'a super::Grains, s: &'a GrainShapes, i: usize, centre: V3) -> ShapedBody<'a> {
+    ShapedBody {
+        placed: Placed {
+            shape: &s.shape[i],
+            centre,
+            q: s.rot[i].q,
+        },
+        vel: g.vel[i],
+        omega: g.omega[i],
+        mass: g.mass[i],
+        radius: s.volume_radius[i],
+    }
+}
+
+/// The parts of one contact: grain i's side (`own`) and the partner's as a slot.
+fn parts(f: &ShapedForce, ra: V3, rb: V3) -> (ShapedParts, ShapedParts) {
+    let law = &f.law;
+    let n = f.contact.normal;
+    let d_n = n * law.f_n_damp;
+    let own = ShapedParts {
+        p: ForceParts {
+            f: f.force,
+            tq: f.torque_a,
+            d_n,
+            d_t: law.f_t_damp,
+            d_tq: ra.cross(&law.f_t_damp),
+            d_r: law.m_r_damp,
+        },
+        d_ntq: ra.cross(&d_n),
+    };
+    // The slot holds minus what j gets: j feels -force at its lever rb.
+    let slot = ShapedParts {
+        p: ForceParts {
+            f: f.force,
+            tq: -f.torque_b,
+            d_n,
+            d_t: law.f_t_damp,
+            d_tq: rb.cross(&law.f_t_damp),
+            d_r: law.m_r_damp,
+        },
+        d_ntq: rb.cross(&d_n),
+    };
+    (own, slot)
+}
+
+fn add_parts(a: &mut ShapedParts, b: &ShapedParts) {
+    a.p.f += b.p.f;
+    a.p.tq += b.p.tq;
+    a.p.d_n += b.p.d_n;
+    a.p.d_t += b.p.d_t;
+    a.p.d_tq += b.p.d_tq;
+    a.p.d_r += b.p.d_r;
+    a.d_ntq += b.d_ntq;
+}
+
+impl<L: ContactLaw> Dem<L> {
+    /// Half a step `h` (s) of torque-free rotation for every shaped grain, and its angular
+    /// velocity in fixed axes after it.
+    pub(super) fn turn_free(&mut self, h: f64) {
+        let g = &mut self.grains;
+        let Some(s) = g.shapes.as_mut() else { return };
+        let principal = &s.principal;
+        let step = |(b, (rot, omg)): (usize, (&mut [super::rotation::Rotation], &mut [V3]))| {
+            for q in 0..rot.len() {
+                let i = b * BLOCK + q;
+                rot[q].free(principal[i], h);
+                omg[q] = rot[q].omega(principal[i]);
+            }
+        };
+        if parallel(g.pos.len()) {
+            s.rot
+                .par_chunks_mut(BLOCK)
+                .zip(g.omega.par_chunks_mut(BLOCK))
+                .enumerate()
+                .for_each(step);
+        } else {
+            s.rot.chunks_mut(BLOCK).zip(g.omega.chunks_mut(BLOCK)).enumerate().for_each(step);
+        }
+    }
+
+    /// The pair stage of a shaped charge over a step of `dt` (s): as the spheres'
+    /// ([`Dem::pair_stage`]), each listed pair within its bounding spheres through the midway
+    /// narrow phase and the law.
+    pub(super) fn pair_stage_shaped(&mut self, dt: f64) -> StepTotals {
+        let n = self.grains.len();
+        let nb = n.div_ceil(BLOCK);
+        let list = &self.list;
+        let sl = &mut self.shaped;
+        sl.slots.resize_with(nb, Vec::new);
+        sl.mid.resize_with(nb, Vec::new);
+        sl.mid_next.resize_with(nb, Vec::new);
+        self.hist_next.resize_with(nb, Vec::new);
+        sl.own.resize(n, ShapedParts::default());
+        let mut blocks = Vec::with_capacity(nb);
+        let mut slot_of: &mut [u32] = &mut self.slot_of;
+        let mut own: &mut [ShapedParts] = &mut sl.own;
+        for (b, (((hist, mid), slots), (last, last_mid))) in self
+            .hist_next
+            .iter_mut()
+            .zip(sl.mid_next.iter_mut())
+            .zip(sl.slots.iter_mut())
+            .zip(self.hist.iter().zip(sl.mid.iter()))
+            .enumerate()
+        {
+            let len = (list.block_start[b + 1] - list.block_start[b]) as usize;
+            let (s, rest) = std::mem::take(&mut slot_of).split_at_mut(len);
+            slot_of = rest;
+            let m = BLOCK.min(n - b * BLOCK);
+            let (o, rest) = std::mem::take(&mut own).split_at_mut(m);
+            own = rest;
+            blocks.push(Block {
+                slot_of: s,
+                last: last.as_slice(),
+                last_mid: last_mid.as_slice(),
+                hist,
+                mid,
+                slots,
+                own: o,
+            });
+        }
+        let g = &self.grains;
+        let shapes = g.shapes.as_ref().expect("a shaped charge");
+        let law = &self.law_gg;
+        let period = self.period_z.unwrap_or(f64::INFINITY);
+        let run = |(b, blk): (usize, Block)| {
+            let mut t = StepTotals::default();
+            let k0 = list.block_start[b] as usize;
+            blk.hist.clear();
+            blk.mid.clear();
+            blk.slots.clear();
+            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                let bi = body(g, shapes, i, g.pos[i]);
+                let mut o = ShapedParts::default();
+                let r = list.pairs_of(i);
+                let (a, z) = (r.start - k0, r.end - k0);
+                for (&j, s) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]) {
+                    let j = j as usize;
+                    let mut d = g.pos[i] - g.pos[j];
+                    d.z = min_image(d.z, period);
+                    let reach = g.radius[i] + g.radius[j];
+                    if d.norm_squared() >= reach * reach {
+                        *s = NO_SLOT;
+                        continue;
+                    }
+                    // Partner at its image next to i; boxes apart are grains apart.
+                    let bj = body(g, shapes, j, g.pos[i] - d);
+                    if boxes_apart(&bi.placed, &bj.placed) {
+                        *s = NO_SLOT;
+                        continue;
+                    }
+                    let (mut h, start) = match *s {
+                        NO_SLOT => (ContactHistory::default(), None),
+                        k => {
+                            let m = blk.last_mid[k as usize];
+                            (blk.last[k as usize], Some((g.pos[i] + m.rel, m.mu)))
+                        }
+                    };
+                    // Apart at the last step and still apart by the plane of its midway point:
+                    // kept near, with its start, and no force.
+                    if let Some((x, mu)) = start
+                        && h == ContactHistory::default()
+                        && plane_separates(&bi.placed, &bj.placed, x)
+                    {
+                        t.midway.separated += 1;
+                        *s = blk.hist.len() as u32;
+                        blk.hist.push(h);
+                        blk.mid.push(MidwayStart { rel: x - g.pos[i], mu });
+                        blk.slots.push(ShapedParts::default());
+                        continue;
+                    }
+                    let (f, c) = shaped_pair_force(law, &bi, &bj, start, &mut h, dt);
+                    t.midway.pairs += 1;
+                    t.midway.iterations += c.iterations as u64;
+                    t.midway.restarts += c.restarts as u64;
+                    if !c.converged {
+                        t.midway.unconverged += 1;
+                    }
+                    match f {
+                        Some(f) => {
+                            let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
+                            let (mine, slot) = parts(&f, ra, rb);
+                            add_parts(&mut o, &mine);
+                            blk.slots.push(slot);
+                            t.grain_grain.spring.add(&f.law.spring);
+                            t.grain_grain.loss.add(&f.law.loss);
+                            t.gg_contacts += 1;
+                            *s = blk.hist.len() as u32;
+                            blk.hist.push(h);
+                            blk.mid.push(MidwayStart {
+                                rel: c.midway - g.pos[i],
+                                mu: c.mu,
+                            });
+                        }
+                        // Apart but near (within the bounding spheres, the boxes meeting): its
+                        // midway point is kept for the next step's start, with no force.
+                        None if c.converged => {
+                            *s = blk.hist.len() as u32;
+                            blk.hist.push(ContactHistory::default());
+                            blk.mid.push(MidwayStart {
+                                rel: c.midway - g.pos[i],
+                                mu: c.mu,
+                            });
+                            blk.slots.push(ShapedParts::default());
+                        }
+                        None => *s = NO_SLOT,
+                    }
+                }
+                blk.own[i - b * BLOCK] = o;
+            }
+            t
+        };
+        let parts: Vec<StepTotals> = if parallel(n) {
+            blocks.into_par_iter().enumerate().map(run).collect()
+        } else {
+            blocks.into_iter().enumerate().map(run).collect()
+        };
+        std::mem::swap(&mut self.hist, &mut self.hist_next);
+        std::mem::swap(&mut self.shaped.mid, &mut self.shaped.mid_next);
+        sum_totals(&parts)
+    }
+
+    /// The gather stage of a shaped charge over `env.dt` (s): pair sums, wall contacts, the
+    /// kick of velocity and body angular momentum at the midpoint orientation, the second
+    /// half drift and half step of free rotation; the books as the spheres', with the normal
+    /// dashpot's torque and the rotational energy of the full inertia tensor.
+    pub(super) fn gather_stage_shaped(&mut self, env: &StepEnv) -> StepTotals {
+        let (dt, half) = (env.dt, 0.5 * env.dt);
+        let g_eff = env.gravity - env.frame_accel;
+        let n = self.grains.len();
+        let nb = n.div_ceil(BLOCK);
+        self.wall_hist_next.resize_with(nb, Vec::new);
+        let list = &self.list;
+        let (slots, own, slot_of) = (&self.shaped.slots, &self.shaped.own, &self.slot_of);
+        let pair_sum = |i: usize| {
+            let mut o = own[i];
+            for &k in list.rev_of(i) {
+                let s = slot_of[k as usize];
+                if s == NO_SLOT {
+                    continue;
+                }
+                let sl = &slots[list.block_of_pair(k)][s as usize];
+                o.p -= &sl.p;
+                o.d_ntq -= sl.d_ntq;
+            }
+            o
+        };
+        let (walls, law_w, ends) = (self.walls, &self.law_gw, self.period_z.is_none());
+        let rot_frame = env.rotation;
+        let super::Grains {
+            pos,
+            vel,
+            omega,
+            mass,
+            inv_mass,
+            shapes,
+            ..
+        } = &mut self.grains;
+        let (mass, inv_mass) = (&*mass, &*inv_mass);
+        let shapes = shapes.as_mut().expect("a shaped charge");
+        let (shape, principal, vrad) = (&shapes.shape, &shapes.principal, &shapes.volume_radius);
+        type Row<'a> = (
+            (((&'a mut [V3], &'a mut [V3]), &'a mut [V3]), &'a mut [super::rotation::Rotation]),
+            (&'a mut [u32], (&'a [WallHistory], &'a mut Vec<WallHistory>)),
+        );
+        let run = |(b, ((((pos, vel), omg), rot), (wslot, (wlast, wnext)))): (usize, Row)| {
+            let mut t = StepTotals::default();
+            wnext.clear();
+            for q in 0..pos.len() {
+                let i = b * BLOCK + q;
+                let d = pair_sum(i);
+                let mut wh = match wslot[q] {
+                    NO_SLOT => WallHistory::default(),
+                    s => wlast[s as usize],
+                };
+                let gb = ShapedBody {
+                    placed: Placed {
+                        shape: &shape[i],
+                        centre: pos[q],
+                        q: rot[q].q,
+                    },
+                    vel: vel[q],
+                    omega: omg[q],
+                    mass: mass[i],
+                    radius: vrad[i],
+                };
+                let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt));
+                wslot[q] = if wh.touching != 0 {
+                    wnext.push(wh);
+                    (wnext.len() - 1) as u32
+                } else {
+                    NO_SLOT
+                };
+                let wf: WallForces = w.unwrap_or_default();
+                let m = mass[i];
+                let force = d.p.f + wf.f + g_eff * m - vel[q] * (m * env.drag);
+                let mut torque = d.p.tq + wf.torque;
+                let v0 = vel[q];
+                let w0 = omg[q];
+                // The turning frame: its terms on the velocity as for a sphere; on the spin
+                // the Euler torque -I alpha e_z (its gyroscopic companion, which does no
+                // work, is left out: the frame turns at the structure's tilt rate, slowly).
+                let v1 = if rot_frame.is_turning() {
+                    let bpos = rot_frame.at(pos[q]);
+                    let (v1, _) = rot_frame.kick(v0, V3::zeros(), force * inv_mass[i] + bpos, V3::zeros(), dt);
+                    t.frame_work += bpos.dot(&((v0 + v1) * 0.5)) * m * dt;
+                    v1
+                } else {
+                    v0 + force * (dt * inv_mass[i])
+                };
+                let euler = if rot_frame.accel != 0.0 {
+                    let i_fixed = {
+                        let r = rot[q].q.to_rotation_matrix().into_inner();
+                        r * nalgebra::Matrix3::from_diagonal(&principal[i]) * r.transpose()
+                    };
+                    -(i_fixed * V3::z()) * rot_frame.accel
+                } else {
+                    V3::zeros()
+                };
+                torque += euler;
+                rot[q].kick(torque, dt);
+                let w1 = rot[q].omega(principal[i]);
+                let vm = (v0 + v1) * 0.5;
+                let wm = (w0 + w1) * 0.5;
+                t.frame_work += euler.dot(&wm) * dt;
+                t.mass_moment += pos[q] * m;
+                t.grain_grain.damp_normal += (d.p.d_n.dot(&vm) + d.d_ntq.dot(&wm)) * dt;
+                t.grain_grain.damp_tangential += (d.p.d_t.dot(&vm) + d.p.d_tq.dot(&wm)) * dt;
+                t.grain_grain.damp_rolling += d.p.d_r.dot(&wm) * dt;
+                t.frame_work -= env.frame_accel.dot(&vm) * m * dt;
+                if w.is_some() {
+                    super::gather::book_wall(&wf, vm, wm, dt, &mut t);
+                }
+                vel[q] = v1;
+                pos[q] += v1 * half;
+                // Second half of the torque-free rotation; the spin the next step reads.
+                rot[q].free(principal[i], half);
+                omg[q] = rot[q].omega(principal[i]);
+                t.kinetic += 0.5 * m * v1.norm_squared() + rot[q].energy(principal[i]);
+            }
+            t
+        };
+        let wall_rows = self
+            .wall_slot
+            .chunks_mut(BLOCK)
+            .zip(self.wall_hist.iter().map(|h| h.as_slice()).zip(self.wall_hist_next.iter_mut()));
+        let rows = pos
+            .chunks_mut(BLOCK)
+            .zip(vel.chunks_mut(BLOCK))
+            .zip(omega.chunks_mut(BLOCK))
+            .zip(shapes.rot.chunks_mut(BLOCK))
+            .zip(wall_rows);
+        let parts: Vec<StepTotals> = if parallel(n) {
+            rows.collect::<Vec<Row>>().into_par_iter().enumerate().map(run).collect()
+        } else {
+            rows.enumerate().map(run).collect()
+        };
+        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
+        sum_totals(&parts)
+    }
+}
