@@ -156,16 +156,7 @@ fn repose_angle_rises_with_rolling_resistance_and_the_slow_drum_rolls() {
         a.material.rolling_friction = mu_r;
         a.material.rolling_damping = 0.3;
         a.solver.settle_max_s = 0.3;
-        let job = gsa::jobs::ReposeJob {
-            absorber: a,
-            repose: gsa::jobs::ReposeSettings {
-                froude: 0.01,
-                ramp_s: 0.2,
-                settle_s: 1.0,
-                measure_s: 1.0,
-            },
-        };
-        let (s, _) = gsa::jobs::repose(&job, &|_| {}).unwrap();
+        let s = crate::common::slow_drum_repose(a, 1.0, 1.0);
         eprintln!(
             "mu_r {mu_r}: angle {:.1} deg, {} (Froude {:.3}, spin ratio {:.3}), balance {:.1e}",
             s.angle_of_repose_deg,

@@ -204,16 +204,7 @@ fn repose_angle(superquadric: bool) -> f64 {
     a.material.rolling_friction = 0.0;
     a.material.rolling_damping = 0.0;
     a.solver.settle_max_s = 0.3;
-    let job = gsa::jobs::ReposeJob {
-        absorber: a,
-        repose: gsa::jobs::ReposeSettings {
-            froude: 0.01,
-            ramp_s: 0.2,
-            settle_s: 0.5,
-            measure_s: 0.5,
-        },
-    };
-    let (s, _) = gsa::jobs::repose(&job, &|_| {}).unwrap();
+    let s = crate::common::slow_drum_repose(a, 0.5, 0.5);
     eprintln!(
         "{}: angle {:.1} deg, {}, balance {:.1e}",
         if superquadric { "superquadric sand" } else { "spheres" },

@@ -535,7 +535,7 @@ fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_
             .map(|x| { let p = centre + q * x - wall.centre; (p.x * p.x + p.y * p.y).sqrt() })
             .fold(0.0, f64::max);
         let mut hist = WallHistory::default();
-        let Some(w) = shaped_wall_forces(&law, &cyl, &wall, &g, true, &mut hist, 1e-6) else {
+        let Some(w) = shaped_wall_forces(&law, &cyl, &wall, &g, true, &mut hist, 1e-6, None) else {
             assert!(far < cyl.radius, "case {k}: a sampled point is {} past the wall", far - cyl.radius);
             continue;
         };
@@ -567,7 +567,7 @@ fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_
         x += v * (0.5 * h);
         rot.free(inertia, 0.5 * h);
         let g = ShapedBody { placed: Placed { shape: &shape, centre: x, q: rot.q }, vel: v, omega: rot.omega(inertia), mass: m, radius };
-        if let Some(w) = shaped_wall_forces(&law, &cyl, &still, &g, true, &mut hist, h) {
+        if let Some(w) = shaped_wall_forces(&law, &cyl, &still, &g, true, &mut hist, h, None) {
             touching += (w.f.norm() > 0.0) as usize;
             v += w.f * (h / m);
             rot.kick(w.torque, h);

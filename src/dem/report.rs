@@ -15,9 +15,8 @@
 //! for the normal part at dt = t_c / 50).
 
 use super::contact::{ContactForce, ContactInput, ContactLaw};
-use super::midway::Placed;
 use super::narrow;
-use super::shaped::{ShapedBody, shaped_pair_force, shaped_wall_forces_seen};
+use super::shaped::{ShapedBody, shaped_pair_force, shaped_wall_forces};
 use super::neighbours::BLOCK;
 use super::walls::WallMotion;
 use super::{Dem, NO_SLOT, min_image};
@@ -150,17 +149,7 @@ impl<L: ContactLaw> Dem<L> {
     fn shaped_report(&self, mid: &[V3], wall: &WallMotion, dt: f64, out: &mut [GrainReport]) {
         let g = &self.grains;
         let s = g.shapes.as_ref().expect("a shaped charge");
-        let body = |i: usize, centre: V3| ShapedBody {
-            placed: Placed {
-                shape: &s.shape[i],
-                centre,
-                q: s.rot[i].q,
-            },
-            vel: g.vel[i],
-            omega: g.omega[i],
-            mass: g.mass[i],
-            radius: s.volume_radius[i],
-        };
+        let body = |i: usize, centre: V3| ShapedBody::of(g, s, i, centre);
         let period = self.period_z.unwrap_or(f64::INFINITY);
         for i in 0..g.len() {
             let b = i / BLOCK;
@@ -218,7 +207,7 @@ impl<L: ContactLaw> Dem<L> {
                     *a += x;
                 }
             };
-            shaped_wall_forces_seen(&self.law_gw, &cyl, &wall, &body(i, mid[i]), ends, &mut h, dt, &mut seen);
+            shaped_wall_forces(&self.law_gw, &cyl, &wall, &body(i, mid[i]), ends, &mut h, dt, Some(&mut seen));
         }
     }
 }

@@ -85,6 +85,24 @@ pub struct ShapedBody<'a> {
     pub radius: f64,
 }
 
+impl<'a> ShapedBody<'a> {
+    /// Grain i of `g` (with shapes `s`) as a shaped body, its centre at `centre` (m): its own
+    /// position, or the periodic image next to a partner.
+    pub fn of(g: &'a super::Grains, s: &'a GrainShapes, i: usize, centre: V3) -> Self {
+        ShapedBody {
+            placed: Placed {
+                shape: &s.shape[i],
+                centre,
+                q: s.rot[i].q,
+            },
+            vel: g.vel[i],
+            omega: g.omega[i],
+            mass: g.mass[i],
+            radius: s.volume_radius[i],
+        }
+    }
+}
+
 /// What one contact does to the pair: the force on A (B gets minus it) and the torques on
 /// each about its own centre.
 #[derive(Clone, Copy, Debug)]
@@ -170,7 +188,7 @@ fn wall_touch<L: ContactLaw>(
     h: &mut ContactHistory,
     dt: f64,
     out: &mut WallForces,
-    seen: &mut impl FnMut(&ContactInput, &ContactForce),
+    seen: &mut Option<&mut dyn FnMut(&ContactInput, &ContactForce)>,
 ) {
     let r = x_c - g.placed.centre;
     let input = ContactInput {
@@ -184,7 +202,9 @@ fn wall_touch<L: ContactLaw>(
         dt,
     };
     let f = law.force(&input, h);
-    seen(&input, &f);
+    if let Some(seen) = seen.as_mut() {
+        seen(&input, &f);
+    }
     let force = n * f.f_n + f.f_t;
     out.add(&f, n, r.cross(&force) + f.m_r, r.cross(&f.f_t_damp), x_c - wall.centre);
     out.add_normal_torque(r.cross(&(n * f.f_n_damp)));
@@ -195,7 +215,9 @@ fn wall_touch<L: ContactLaw>(
 /// [`Superquadric::farthest_from_axis`](super::superquadric::Superquadric::farthest_from_axis)),
 /// and with `ends` the planes z = 0 and z = `cyl.length` (the support point against each).
 /// The contact point is midway between the grain's deepest point and the wall. None when it
-/// touches no wall; histories as the sphere's ([`WallHistory`]).
+/// touches no wall; histories as the sphere's ([`WallHistory`]). `seen`, when given, is
+/// shown each contact's law input and answer (the grain report's dissipation rates).
+#[allow(clippy::too_many_arguments)]
 pub fn shaped_wall_forces<L: ContactLaw>(
     law: &L,
     cyl: &CylinderWalls,
@@ -204,22 +226,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     ends: bool,
     hist: &mut WallHistory,
     dt: f64,
-) -> Option<WallForces> {
-    shaped_wall_forces_seen(law, cyl, wall, g, ends, hist, dt, &mut |_, _| {})
-}
-
-/// As [`shaped_wall_forces`], showing each contact's law input and answer to `seen` (the
-/// grain report's dissipation rates).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn shaped_wall_forces_seen<L: ContactLaw>(
-    law: &L,
-    cyl: &CylinderWalls,
-    wall: &WallMotion,
-    g: &ShapedBody,
-    ends: bool,
-    hist: &mut WallHistory,
-    dt: f64,
-    seen: &mut impl FnMut(&ContactInput, &ContactForce),
+    mut seen: Option<&mut dyn FnMut(&ContactInput, &ContactForce)>,
 ) -> Option<WallForces> {
     let p = &g.placed;
     let reach = p.shape.bounding_radius();
@@ -238,7 +245,7 @@ pub(crate) fn shaped_wall_forces_seen<L: ContactLaw>(
             let on_wall = V3::new(radial.x * cyl.radius, radial.y * cyl.radius, x.z);
             let x_c = wall.centre + (x + on_wall) * 0.5;
             hist.touching |= 1;
-            wall_touch(law, wall, g, x_c, -radial, r - cyl.radius, &mut hist.h[0], dt, &mut out, seen);
+            wall_touch(law, wall, g, x_c, -radial, r - cyl.radius, &mut hist.h[0], dt, &mut out, &mut seen);
             out.touches_cylinder = true;
         }
         _ => hist.release(0),
@@ -251,7 +258,7 @@ pub(crate) fn shaped_wall_forces_seen<L: ContactLaw>(
             if overlap > 0.0 {
                 hist.touching |= 1 << k;
                 let x_c = V3::new(s.x, s.y, 0.5 * (s.z + z));
-                wall_touch(law, wall, g, x_c, n, overlap, &mut hist.h[k], dt, &mut out, seen);
+                wall_touch(law, wall, g, x_c, n, overlap, &mut hist.h[k], dt, &mut out, &mut seen);
             } else {
                 hist.release(k);
             }

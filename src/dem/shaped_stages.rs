@@ -11,7 +11,7 @@
 use super::contact::{ContactHistory, ContactLaw};
 use super::midway::{Placed, boxes_apart, plane_separates};
 use super::neighbours::BLOCK;
-use super::shaped::{GrainShapes, ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forces};
+use super::shaped::{ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forces};
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
@@ -99,21 +99,6 @@ struct Block<'a> {
     mid: &'a mut Vec<MidwayStart>,
     slots: &'a mut Vec<ShapedParts>,
     own: &'a mut [ShapedParts],
-}
-
-/// Grain i as a shaped body, its centre at `centre` (m).
-fn body<'a>(g: &'a super::Grains, s: &'a GrainShapes, i: usize, centre: V3) -> ShapedBody<'a> {
-    ShapedBody {
-        placed: Placed {
-            shape: &s.shape[i],
-            centre,
-            q: s.rot[i].q,
-        },
-        vel: g.vel[i],
-        omega: g.omega[i],
-        mass: g.mass[i],
-        radius: s.volume_radius[i],
-    }
 }
 
 /// The parts of one contact: grain i's side (`own`) and the partner's as a slot.
@@ -233,7 +218,7 @@ impl<L: ContactLaw> Dem<L> {
             blk.mid.clear();
             blk.slots.clear();
             for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                let bi = body(g, shapes, i, g.pos[i]);
+                let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
                 let mut o = ShapedParts::default();
                 let r = list.pairs_of(i);
                 let (a, z) = (r.start - k0, r.end - k0);
@@ -247,7 +232,7 @@ impl<L: ContactLaw> Dem<L> {
                         continue;
                     }
                     // Partner at its image next to i; boxes apart are grains apart.
-                    let bj = body(g, shapes, j, g.pos[i] - d);
+                    let bj = ShapedBody::of(g, shapes, j, g.pos[i] - d);
                     if boxes_apart(&bi.placed, &bj.placed) {
                         *s = NO_SLOT;
                         continue;
@@ -387,7 +372,7 @@ impl<L: ContactLaw> Dem<L> {
                     mass: mass[i],
                     radius: vrad[i],
                 };
-                let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt));
+                let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
                 wslot[q] = if wh.touching != 0 {
                     wnext.push(wh);
                     (wnext.len() - 1) as u32
