@@ -109,16 +109,20 @@ impl Grains {
         density: f64,
     ) -> Self {
         let shapes = shaped::GrainShapes::at_rest(shape, q, density);
-        let radius = shapes.shape.iter().map(|s| s.bounding_radius()).collect();
-        let mut g = Grains::new(pos, radius, density);
-        for i in 0..g.len() {
-            g.mass[i] = density * shapes.shape[i].volume();
-            g.inertia[i] = shapes.principal[i].sum() / 3.0;
-            g.inv_mass[i] = 1.0 / g.mass[i];
-            g.inv_inertia[i] = 1.0 / g.inertia[i];
+        let n = pos.len();
+        let mass: Vec<f64> = shapes.shape.iter().map(|s| density * s.volume()).collect();
+        let inertia: Vec<f64> = shapes.principal.iter().map(|p| p.sum() / 3.0).collect();
+        Grains {
+            pos,
+            vel: vec![V3::zeros(); n],
+            omega: vec![V3::zeros(); n],
+            radius: shapes.shape.iter().map(|s| s.bounding_radius()).collect(),
+            inv_mass: mass.iter().map(|m| 1.0 / m).collect(),
+            inv_inertia: inertia.iter().map(|i| 1.0 / i).collect(),
+            mass,
+            inertia,
+            shapes: Some(shapes),
         }
-        g.shapes = Some(shapes);
-        g
     }
     /// Number of grains.
     pub fn len(&self) -> usize {

@@ -28,6 +28,13 @@ impl Rotation {
         self.q * self.pi.component_div(&inertia)
     }
 
+    /// The inertia tensor in fixed axes, R diag(I) R^T, for principal moments `inertia`
+    /// (kg m^2).
+    pub fn inertia_tensor(&self, inertia: V3) -> nalgebra::Matrix3<f64> {
+        let r = self.q.to_rotation_matrix().into_inner();
+        r * nalgebra::Matrix3::from_diagonal(&inertia) * r.transpose()
+    }
+
     /// Angular momentum in fixed axes (kg m^2/s).
     pub fn angular_momentum(&self) -> V3 {
         self.q * self.pi

@@ -59,8 +59,7 @@ impl GrainShapes {
 
     /// Grain i's inertia tensor in fixed axes (kg m^2).
     pub fn inertia_tensor(&self, i: usize) -> nalgebra::Matrix3<f64> {
-        let r = self.rot[i].q.to_rotation_matrix().into_inner();
-        r * nalgebra::Matrix3::from_diagonal(&self.principal[i]) * r.transpose()
+        self.rot[i].inertia_tensor(self.principal[i])
     }
 
     /// Grain i's angular velocity in fixed axes (rad/s).

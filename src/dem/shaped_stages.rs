@@ -397,11 +397,7 @@ impl<L: ContactLaw> Dem<L> {
                     v0 + force * (dt * inv_mass[i])
                 };
                 let euler = if rot_frame.accel != 0.0 {
-                    let i_fixed = {
-                        let r = rot[q].q.to_rotation_matrix().into_inner();
-                        r * nalgebra::Matrix3::from_diagonal(&principal[i]) * r.transpose()
-                    };
-                    -(i_fixed * V3::z()) * rot_frame.accel
+                    -(rot[q].inertia_tensor(principal[i]) * V3::z()) * rot_frame.accel
                 } else {
                     V3::zeros()
                 };
