@@ -48,15 +48,7 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
     /// their dashpot parts (the books need them).
     #[inline(always)]
     fn pair_sum(&self, i: usize) -> OwnSum {
-        let mut o = self.own[i];
-        for &k in self.list.rev_of(i) {
-            let s = self.slot_of[k as usize];
-            if s == NO_SLOT {
-                continue;
-            }
-            o -= &self.slots[self.list.block_of_pair(k)][s as usize];
-        }
-        o
+        pair_sum(self.list, self.slot_of, self.slots, self.own, i)
     }
 
     /// New velocity and spin after the step under `force` and `torque`; in a turning frame with
@@ -90,6 +82,25 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
         t.frame_work -= self.env.frame_accel.dot(&vm) * p.mass * dt;
     }
 
+}
+
+/// Grain i's pair forces with their dashpot parts: its own sum `own[i]`, less the slot of
+/// every contact that names it as partner, in the list's fixed order. The sphere and the
+/// shaped stages share it, each with its own parts.
+#[inline(always)]
+pub(super) fn pair_sum<P>(list: &NeighbourList, slot_of: &[u32], slots: &[Vec<P>], own: &[P], i: usize) -> P
+where
+    P: Copy + for<'a> std::ops::SubAssign<&'a P>,
+{
+    let mut o = own[i];
+    for &k in list.rev_of(i) {
+        let s = slot_of[k as usize];
+        if s == NO_SLOT {
+            continue;
+        }
+        o -= &slots[list.block_of_pair(k)][s as usize];
+    }
+    o
 }
 
 /// Books the wall side of a grain's step of `dt` (s) at mean velocity `vm` and spin `wm`, for

@@ -132,14 +132,23 @@ fn parts(f: &ShapedForce, ra: V3, rb: V3) -> (ShapedParts, ShapedParts) {
     (own, slot)
 }
 
-fn add_parts(a: &mut ShapedParts, b: &ShapedParts) {
-    a.p.f += b.p.f;
-    a.p.tq += b.p.tq;
-    a.p.d_n += b.p.d_n;
-    a.p.d_t += b.p.d_t;
-    a.p.d_tq += b.p.d_tq;
-    a.p.d_r += b.p.d_r;
-    a.d_ntq += b.d_ntq;
+impl std::ops::AddAssign<&ShapedParts> for ShapedParts {
+    fn add_assign(&mut self, b: &ShapedParts) {
+        self.p.f += b.p.f;
+        self.p.tq += b.p.tq;
+        self.p.d_n += b.p.d_n;
+        self.p.d_t += b.p.d_t;
+        self.p.d_tq += b.p.d_tq;
+        self.p.d_r += b.p.d_r;
+        self.d_ntq += b.d_ntq;
+    }
+}
+
+impl std::ops::SubAssign<&ShapedParts> for ShapedParts {
+    fn sub_assign(&mut self, b: &ShapedParts) {
+        self.p -= &b.p;
+        self.d_ntq -= b.d_ntq;
+    }
 }
 
 impl<L: ContactLaw> Dem<L> {
@@ -180,33 +189,21 @@ impl<L: ContactLaw> Dem<L> {
         sl.mid_next.resize_with(nb, Vec::new);
         self.hist_next.resize_with(nb, Vec::new);
         sl.own.resize(n, ShapedParts::default());
-        let mut blocks = Vec::with_capacity(nb);
-        let mut slot_of: &mut [u32] = &mut self.slot_of;
-        let mut own: &mut [ShapedParts] = &mut sl.own;
-        for (b, (((hist, mid), slots), (last, last_mid))) in self
-            .hist_next
-            .iter_mut()
-            .zip(sl.mid_next.iter_mut())
-            .zip(sl.slots.iter_mut())
+        let blocks: Vec<Block> = super::pairs::split_by_block(list, n, &mut self.slot_of)
+            .into_iter()
+            .zip(sl.own.chunks_mut(BLOCK))
+            .zip(self.hist_next.iter_mut().zip(sl.mid_next.iter_mut()).zip(sl.slots.iter_mut()))
             .zip(self.hist.iter().zip(sl.mid.iter()))
-            .enumerate()
-        {
-            let len = (list.block_start[b + 1] - list.block_start[b]) as usize;
-            let (s, rest) = std::mem::take(&mut slot_of).split_at_mut(len);
-            slot_of = rest;
-            let m = BLOCK.min(n - b * BLOCK);
-            let (o, rest) = std::mem::take(&mut own).split_at_mut(m);
-            own = rest;
-            blocks.push(Block {
-                slot_of: s,
+            .map(|(((slot_of, own), ((hist, mid), slots)), (last, last_mid))| Block {
+                slot_of,
                 last: last.as_slice(),
                 last_mid: last_mid.as_slice(),
                 hist,
                 mid,
                 slots,
-                own: o,
-            });
-        }
+                own,
+            })
+            .collect();
         let g = &self.grains;
         let shapes = g.shapes.as_ref().expect("a shaped charge");
         let law = &self.law_gg;
@@ -268,7 +265,7 @@ impl<L: ContactLaw> Dem<L> {
                         Some(f) => {
                             let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
                             let (mine, slot) = parts(&f, ra, rb);
-                            add_parts(&mut o, &mine);
+                            o += &mine;
                             blk.slots.push(slot);
                             t.grain_grain.spring.add(&f.law.spring);
                             t.grain_grain.loss.add(&f.law.loss);
@@ -320,19 +317,7 @@ impl<L: ContactLaw> Dem<L> {
         self.wall_hist_next.resize_with(nb, Vec::new);
         let list = &self.list;
         let (slots, own, slot_of) = (&self.shaped.slots, &self.shaped.own, &self.slot_of);
-        let pair_sum = |i: usize| {
-            let mut o = own[i];
-            for &k in list.rev_of(i) {
-                let s = slot_of[k as usize];
-                if s == NO_SLOT {
-                    continue;
-                }
-                let sl = &slots[list.block_of_pair(k)][s as usize];
-                o.p -= &sl.p;
-                o.d_ntq -= sl.d_ntq;
-            }
-            o
-        };
+        let pair_sum = |i: usize| super::gather::pair_sum(list, slot_of, slots, own, i);
         let (walls, law_w, ends) = (self.walls, &self.law_gw, self.period_z.is_none());
         let rot_frame = env.rotation;
         let super::Grains {
