@@ -114,10 +114,32 @@ impl Frame {
         (g, grad, self.rot * hb * self.rot.transpose())
     }
 
-    /// Where the line x0 + t u meets the surface, starting at t = 0: Newton on
-    /// g(x0 + t u) = 1, which is convex in t and nearly linear near the surface.
-    fn surface_along(&self, x0: V3, u: V3) -> Option<f64> {
+    /// Where the line x0 + t u meets the surface: Newton on g(x0 + t u) = 1, which is
+    /// convex in t and nearly linear near the surface. `at_x0` is the gauge, its gradient and
+    /// its Hessian at x0, which the midway iteration has: the first step is then the root of
+    /// the quadratic they make, with no evaluation, and Newton's quadratic convergence, with
+    /// the curvature they give, says when the last step leaves the distance right.
+    fn surface_along(&self, x0: V3, u: V3, at_x0: Option<(f64, V3, Matrix3<f64>)>) -> Option<f64> {
         let mut t = 0.0;
+        // Newton's error after a step s is about c s^2 / (2 g'), c = g'' along the line: c is
+        // taken from x0 (the line is micrometres long against the grain's curvature), ten
+        // times over.
+        let mut shrink = f64::INFINITY;
+        if let Some((g, grad, h)) = at_x0 {
+            let (slope, c) = (grad.dot(&u), u.dot(&(h * u)));
+            if !(slope > 0.0) {
+                return None;
+            }
+            // The root of (g - 1) + slope t + c t^2 / 2 nearest 0, in the form that keeps
+            // its digits; the linear step where the quadratic has no root.
+            let disc = slope * slope - 2.0 * c * (g - 1.0);
+            t = if disc > 0.0 {
+                -2.0 * (g - 1.0) / (slope + disc.sqrt())
+            } else {
+                -(g - 1.0) / slope
+            };
+            shrink = 10.0 * c.abs() / (2.0 * slope);
+        }
         for _ in 0..60 {
             let (g, grad, _) = self.eval(x0 + u * t, false);
             let slope = grad.dot(&u);
@@ -126,10 +148,11 @@ impl Frame {
             }
             let step = (g - 1.0) / slope;
             t -= step;
-            // Newton converges quadratically from t = 0 (the first step is the gauge's
-            // first-order distance): a step under 1e-7 of the distance leaves the distance
-            // right to rounding, and an overlap of a micrometre to a femtometre.
-            if step.abs() <= 1e-7 * t.abs() + 1e-13 * self.size {
+            // A step under 1e-7 of the distance leaves the distance right to rounding (Newton
+            // converges quadratically), and an overlap of a micrometre to a femtometre; so
+            // does a step whose error after it, by the curvature, is under 1e-12 of it.
+            let tol = 1e-7 * t.abs() + 1e-13 * self.size;
+            if step.abs() <= tol || shrink * step * step <= 1e-12 * t.abs() + 1e-16 * self.size {
                 return Some(t);
             }
         }
@@ -137,31 +160,37 @@ impl Frame {
     }
 }
 
-/// True when the boxes of half-axes that hold A and B are apart: a separating axis among
-/// the 15 of two boxes (their 3 + 3 face normals and the 9 cross products of their edges,
-/// Gottschalk's test). The box holds its superquadric, so apart boxes are apart grains; the
-/// test costs a few hundred flops against the midway iteration's microseconds, and most
-/// listed pairs whose bounding spheres meet are rejected by it.
+/// True when the boxes of half-axes that hold A and B are apart ([`boxes_gap`] > 0).
 pub fn boxes_apart(a: &Placed, b: &Placed) -> bool {
-    let (ra, rb) = (a.q.to_rotation_matrix().into_inner(), b.q.to_rotation_matrix().into_inner());
+    boxes_gap(a, b) > 0.0
+}
+
+/// A lower bound on the distance between A and B (m) from the boxes of half-axes that hold
+/// them: the largest separation along the 15 axes of two boxes' separating-axis test (their
+/// 3 + 3 face normals and the 9 cross products of their edges, after Gottschalk). Zero or
+/// below when no axis separates the boxes. The box holds its superquadric, so a positive gap
+/// is a proof, and a distance, that the grains are apart; it costs a few hundred flops
+/// against the midway iteration's microseconds.
+pub fn boxes_gap(a: &Placed, b: &Placed) -> f64 {
+    let (ra, rb) = (
+        a.q.to_rotation_matrix().into_inner(),
+        b.q.to_rotation_matrix().into_inner(),
+    );
     let (ea, eb) = (a.shape.half_axes, b.shape.half_axes);
     // B's axes and centre in A's frame; |R| padded so that near-parallel edges, whose cross
     // product is near zero, do not report a false separation from rounding.
     let r = ra.tr_mul(&rb);
     let t = ra.tr_mul(&(b.centre - a.centre));
     let abs_r = r.map(|x| x.abs() + 1e-12);
+    let mut gap = f64::NEG_INFINITY;
     for i in 0..3 {
         let proj_b = eb.x * abs_r[(i, 0)] + eb.y * abs_r[(i, 1)] + eb.z * abs_r[(i, 2)];
-        if t[i].abs() > ea[i] + proj_b {
-            return true;
-        }
+        gap = gap.max(t[i].abs() - ea[i] - proj_b);
     }
     for j in 0..3 {
         let proj_a = ea.x * abs_r[(0, j)] + ea.y * abs_r[(1, j)] + ea.z * abs_r[(2, j)];
         let tj = t.x * r[(0, j)] + t.y * r[(1, j)] + t.z * r[(2, j)];
-        if tj.abs() > proj_a + eb[j] {
-            return true;
-        }
+        gap = gap.max(tj.abs() - proj_a - eb[j]);
     }
     for i in 0..3 {
         let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
@@ -170,38 +199,65 @@ pub fn boxes_apart(a: &Placed, b: &Placed) -> bool {
             let ra_ij = ea[i1] * abs_r[(i2, j)] + ea[i2] * abs_r[(i1, j)];
             let rb_ij = eb[j1] * abs_r[(i, j2)] + eb[j2] * abs_r[(i, j1)];
             let tij = t[i2] * r[(i1, j)] - t[i1] * r[(i2, j)];
-            if tij.abs() > ra_ij + rb_ij {
-                return true;
+            let sep = tij.abs() - ra_ij - rb_ij;
+            // The cross product of two unit edges has length sin(angle) = sqrt(1 - r_ij^2);
+            // the separation along the unit axis is sep over it. Near-parallel edges (length
+            // under 1e-3, where rounding in the length matters) only count as apart, at 0.
+            let len2 = 1.0 - r[(i, j)] * r[(i, j)];
+            if sep > 0.0 {
+                gap = gap.max(if len2 > 1e-6 {
+                    sep / len2.sqrt() * (1.0 - 1e-9)
+                } else {
+                    0.0
+                });
             }
         }
     }
-    false
+    gap
 }
 
-/// True when the plane through `x` normal to A's gauge gradient there separates A and B: a
-/// proof that they are apart at the cost of one gradient and two support points (a few
-/// powers each), against the midway iteration's dozens. With `x` the last step's midway
-/// point of a pair that was apart, it holds while they stay apart, near enough.
+/// True when the plane through `x` normal to A's gauge gradient there separates A and B
+/// ([`plane_gap`] > 0).
 pub fn plane_separates(a: &Placed, b: &Placed, x: V3) -> bool {
+    plane_gap(a, b, x) > 0.0
+}
+
+/// A lower bound on the distance between A and B (m) from the plane through `x` normal to
+/// A's gauge gradient there: the gap between the two shapes' extents along its normal, by
+/// their boxes of half-axes (no powers) when those already leave a gap, else by their
+/// support points (a few powers each, against the midway iteration's dozens). Zero or below
+/// when the plane does not separate them. With `x` the last midway point of a pair that
+/// was apart, the plane separates them while they stay apart, near enough.
+pub fn plane_gap(a: &Placed, b: &Placed, x: V3) -> f64 {
     let g = a.frame().eval(x, false).1;
     let len = g.norm();
     if !(len > 0.0 && len.is_finite()) {
-        return false;
+        return 0.0;
     }
     let u = g / len;
     let gap = u.dot(&(b.centre - a.centre));
-    // First by the boxes of half-axes, which hold the shapes (no powers), then by the shapes'
-    // own support points.
     let boxed = |p: &Placed| {
         let d = p.q.inverse() * u;
         let h = p.shape.half_axes;
         d.x.abs() * h.x + d.y.abs() * h.y + d.z.abs() * h.z
     };
-    if boxed(a) + boxed(b) < gap {
-        return true;
+    let by_boxes = gap - boxed(a) - boxed(b);
+    if by_boxes > 0.0 {
+        return by_boxes;
     }
     let reach = |p: &Placed, d: V3| d.dot(&(p.q * p.shape.support(p.q.inverse() * d)));
-    reach(a, u) + reach(b, -u) < gap
+    gap - reach(a, u) - reach(b, -u)
+}
+
+/// A lower bound on the distance between A and B (m) from their common scale `level` at
+/// the midway point, when it exceeds 1: scaled by lambda about their centres they touch, and
+/// a grain scaled by lambda holds the ball of radius (lambda - 1) rho about each of its
+/// points, rho the smallest half-axis (the largest ball about the centre inside a
+/// superquadric of exponents >= 2). So the grains are at least (lambda - 1)(rho_A + rho_B)
+/// apart. Zero or below at lambda <= 1.
+pub fn level_gap(a: &Placed, b: &Placed, level: f64) -> f64 {
+    // Less 1e-9 for the iteration's own tolerance on lambda.
+    (level - 1.0 - 1e-9) * (a.shape.half_axes.min() + b.shape.half_axes.min())
 }
 
 /// What the narrow phase found for one pair.
@@ -300,7 +356,11 @@ pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
     let (sa, sb) = (1.0 / ga, 1.0 / gb);
     let x = a.centre + d * (sa / (sa + sb));
     let (na, nb) = (fa.eval(x, false).1.norm(), fb.eval(x, false).1.norm());
-    let mu = if na > 0.0 && nb > 0.0 { (na / nb).sqrt() } else { 1.0 };
+    let mu = if na > 0.0 && nb > 0.0 {
+        (na / nb).sqrt()
+    } else {
+        1.0
+    };
     (x, mu)
 }
 
@@ -326,13 +386,17 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
         let h = ea.2 + eb.2 * (mu * mu);
         let mut j = Matrix4::zeros();
         j.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
-        j.fixed_view_mut::<3, 1>(0, 3).copy_from(&(eb.1 * (2.0 * mu)));
-        j.fixed_view_mut::<1, 3>(3, 0).copy_from(&(ea.1 - eb.1).transpose());
+        j.fixed_view_mut::<3, 1>(0, 3)
+            .copy_from(&(eb.1 * (2.0 * mu)));
+        j.fixed_view_mut::<1, 3>(3, 0)
+            .copy_from(&(ea.1 - eb.1).transpose());
         let step = j.lu().solve(&(-r)).or_else(|| {
             // Near singular (flat faces meeting): the least-squares step.
             let jt = j.transpose();
             let damp = 1e-12 * (jt * j).trace().max(f64::MIN_POSITIVE);
-            (jt * j + Matrix4::identity() * damp).lu().solve(&(-(jt * r)))
+            (jt * j + Matrix4::identity() * damp)
+                .lu()
+                .solve(&(-(jt * r)))
         });
         let Some(step) = step else { break };
         // A trust region: a step of at most a quarter of the two shapes' reach, and a
@@ -366,11 +430,18 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
     let u = ea.1 / ea.1.norm().max(f64::MIN_POSITIVE);
     let level = 0.5 * (ea.0 + eb.0);
     // A's surface along +u (towards B), B's along -u (towards A).
-    let (ta, tb, converged) = match (fa.surface_along(x, u), fb.surface_along(x, -u)) {
+    let (ta, tb, converged) = match (
+        fa.surface_along(x, u, Some(ea)),
+        fb.surface_along(x, -u, Some(eb)),
+    ) {
         (Some(ta), Some(tb)) => (ta, tb, converged),
         // No crossing found: the scale law gives the gap or overlap to first order. Apart
         // (lambda > 1), the normal line may well miss a shape: that is no failure.
-        _ => ((1.0 - level) * ra, (1.0 - level) * rb, converged && level > 1.0),
+        _ => (
+            (1.0 - level) * ra,
+            (1.0 - level) * rb,
+            converged && level > 1.0,
+        ),
     };
     let points = [x + u * ta, x - u * tb];
     PairContact {

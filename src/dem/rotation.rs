@@ -11,7 +11,7 @@
 //! SI units.
 
 use crate::V3;
-use nalgebra::{Unit, UnitQuaternion};
+use nalgebra::UnitQuaternion;
 
 /// Orientation and body-frame angular momentum of one rigid grain.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -42,7 +42,11 @@ impl Rotation {
 
     /// Rotational kinetic energy sum pi_k^2 / (2 I_k) (J).
     pub fn energy(&self, inertia: V3) -> f64 {
-        0.5 * self.pi.component_mul(&self.pi).component_div(&inertia).sum()
+        0.5 * self
+            .pi
+            .component_mul(&self.pi)
+            .component_div(&inertia)
+            .sum()
     }
 
     /// The torque-free motion over `h` (s): 1 (h/2), 2 (h/2), 3 (h), 2 (h/2), 1 (h/2).
@@ -59,12 +63,35 @@ impl Rotation {
     }
 
     /// The exact flow of pi_k^2 / (2 I_k) over `h`: the body turns by pi_k h / I_k about its
-    /// axis k, and pi, seen from the body, turns back by as much.
+    /// axis k, and pi, seen from the body, turns back by as much. Written out on the
+    /// components: a step turns a grain by 1e-4 rad or so, where the sine and cosine of the
+    /// half angle come from their series, exact to rounding, without the library's sincos.
     fn about_axis(&mut self, k: usize, i_k: f64, h: f64) {
-        let angle = self.pi[k] / i_k * h;
-        let axis = Unit::new_unchecked(V3::ith(k, 1.0));
-        let r = UnitQuaternion::from_axis_angle(&axis, angle);
-        self.q *= r;
-        self.pi = r.inverse() * self.pi;
+        let half = 0.5 * self.pi[k] / i_k * h;
+        let (s, c) = if half.abs() < 1e-3 {
+            // Truncated at x^7 / 5040 and x^8 / 40320: under 1e-21 of the terms kept.
+            let x2 = half * half;
+            (
+                half * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)),
+                1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)),
+            )
+        } else {
+            half.sin_cos()
+        };
+        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+        // q r, r = (c, s e_k).
+        let q = self.q.into_inner();
+        let (w, v) = (q.w, q.imag());
+        let mut v2 = V3::zeros();
+        v2[k] = c * v[k] + s * w;
+        v2[k1] = c * v[k1] + s * v[k2];
+        v2[k2] = c * v[k2] - s * v[k1];
+        self.q =
+            UnitQuaternion::new_unchecked(nalgebra::Quaternion::from_parts(c * w - s * v[k], v2));
+        // r^-1 pi: pi turned by minus the full angle about e_k (cos = c^2 - s^2, sin = 2 s c).
+        let (cf, sf) = (c * c - s * s, 2.0 * s * c);
+        let (p1, p2) = (self.pi[k1], self.pi[k2]);
+        self.pi[k1] = cf * p1 + sf * p2;
+        self.pi[k2] = cf * p2 - sf * p1;
     }
 }

@@ -7,25 +7,59 @@
 //! midway point while the contact lasts. The blocks, their order and the sums are those of the
 //! sphere stages, so the results are bit-identical for any thread count. Forces in N, torques
 //! in N m, work in J.
+//!
+//! # Clearance
+//!
+//! A pair found apart keeps a lower bound on its distance (from the boxes' separating axis,
+//! the plane of its midway point, or the common scale of a converged midway point; see
+//! [`super::midway`]) and grain i's pose seen from grain j then: its centre and orientation in
+//! j's body axes. Seen from j, j stands still and every point of i has moved at most the change
+//! of i's centre plus i's bounding radius times the angle i has turned (the chord of a point
+//! at radius r is at most r times the angle), both read from the poses then and now, so no
+//! path is assumed. While that stays below the bound the pair is apart, untested. Motion the
+//! two share, such as the bed carried round a drum at up to a metre per second, does not
+//! count; neighbours move against each other by a small fraction of their gap per step.
 
 use super::contact::{ContactHistory, ContactLaw};
-use super::midway::{Placed, boxes_apart, plane_separates};
+use super::midway::{Placed, boxes_gap, level_gap, pair_contact_or_restart, plane_gap};
 use super::neighbours::BLOCK;
 use super::shaped::{ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forces};
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
+use nalgebra::UnitQuaternion;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Where a contact's midway iteration starts at the next step: the midway point relative to
-/// the owning grain's centre (m) and the multiplier (-).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// What a near pair keeps from step to step beside its contact history: where its midway
+/// iteration starts (the midway point relative to the owning grain's centre, m, and the
+/// multiplier) and, while it is apart, its clearance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MidwayStart {
     /// Midway point minus grain i's centre (m).
     pub rel: V3,
-    /// Multiplier mu (-).
+    /// Multiplier mu (-); 0 when the pair has no midway point yet (start cold).
     pub mu: f64,
+    /// A lower bound on the pair's distance when it was last tested (m): while grain i has
+    /// moved less than this relative to j since, the pair is apart without a test (the
+    /// module's Clearance). -inf when unknown.
+    pub budget: f64,
+    /// Grain i's centre relative to j's, in j's body axes, at that test (m).
+    pub e_test: V3,
+    /// Grain i's orientation relative to j's (i's body axes to j's) at that test.
+    pub r_test: UnitQuaternion<f64>,
+}
+
+impl Default for MidwayStart {
+    fn default() -> Self {
+        MidwayStart {
+            rel: V3::zeros(),
+            mu: 0.0,
+            budget: f64::NEG_INFINITY,
+            e_test: V3::zeros(),
+            r_test: UnitQuaternion::identity(),
+        }
+    }
 }
 
 /// A shaped contact's sums: the sphere's parts plus the torque of the normal dashpot, which
@@ -40,6 +74,10 @@ pub(super) struct ShapedParts {
 /// The shaped path's lists beside the sphere path's (empty for a sphere charge).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub(super) struct ShapedLists {
+    /// Test the pairs that the clearance passes as well, and count those found touching
+    /// (`MidwayCounts::clearance_misses`): a check for the tests, at the full cost.
+    #[serde(skip)]
+    pub check_clearance: bool,
     /// Midway starts of the contacts at the last step, per block in the order of the
     /// histories.
     pub mid: Vec<Vec<MidwayStart>>,
@@ -59,7 +97,8 @@ impl ShapedLists {
         use std::mem::size_of;
         let m = |v: &Vec<Vec<MidwayStart>>| v.iter().map(|x| x.capacity()).sum::<usize>();
         (m(&self.mid) + m(&self.mid_next)) * size_of::<MidwayStart>()
-            + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
+            + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity())
+                * size_of::<ShapedParts>()
     }
 }
 
@@ -78,6 +117,16 @@ pub struct MidwayCounts {
     /// separates, without an iteration.
     #[serde(default)]
     pub separated: u64,
+    /// Near pairs apart by their clearance: no test at all.
+    #[serde(default)]
+    pub cleared: u64,
+    /// Near pairs apart by the separating-axis test of their boxes.
+    #[serde(default)]
+    pub boxed: u64,
+    /// Pairs passed by the clearance that a full test found touching; counted only with
+    /// the check on (for the tests), and always zero unless the bound is wrong.
+    #[serde(default)]
+    pub clearance_misses: u64,
 }
 
 impl MidwayCounts {
@@ -87,6 +136,23 @@ impl MidwayCounts {
         self.restarts += o.restarts;
         self.unconverged += o.unconverged;
         self.separated += o.separated;
+        self.cleared += o.cleared;
+        self.boxed += o.boxed;
+        self.clearance_misses += o.clearance_misses;
+    }
+
+    /// The counts since `earlier`, a reading of the same counters.
+    pub fn since(&self, earlier: &MidwayCounts) -> MidwayCounts {
+        MidwayCounts {
+            pairs: self.pairs - earlier.pairs,
+            iterations: self.iterations - earlier.iterations,
+            restarts: self.restarts - earlier.restarts,
+            unconverged: self.unconverged - earlier.unconverged,
+            separated: self.separated - earlier.separated,
+            cleared: self.cleared - earlier.cleared,
+            boxed: self.boxed - earlier.boxed,
+            clearance_misses: self.clearance_misses - earlier.clearance_misses,
+        }
     }
 }
 
@@ -172,13 +238,18 @@ impl<L: ContactLaw> Dem<L> {
                 .enumerate()
                 .for_each(step);
         } else {
-            s.rot.chunks_mut(BLOCK).zip(g.omega.chunks_mut(BLOCK)).enumerate().for_each(step);
+            s.rot
+                .chunks_mut(BLOCK)
+                .zip(g.omega.chunks_mut(BLOCK))
+                .enumerate()
+                .for_each(step);
         }
     }
 
     /// The pair stage of a shaped charge over a step of `dt` (s): as the spheres'
-    /// ([`Dem::pair_stage`]), each listed pair within its bounding spheres through the midway
-    /// narrow phase and the law.
+    /// ([`Dem::pair_stage`]), each listed pair within its bounding spheres through its
+    /// clearance, its boxes, the plane of its last midway point, and last the midway narrow
+    /// phase and the law.
     pub(super) fn pair_stage_shaped(&mut self, dt: f64) -> StepTotals {
         let n = self.grains.len();
         let nb = n.div_ceil(BLOCK);
@@ -192,22 +263,30 @@ impl<L: ContactLaw> Dem<L> {
         let blocks: Vec<Block> = super::pairs::split_by_block(list, n, &mut self.slot_of)
             .into_iter()
             .zip(sl.own.chunks_mut(BLOCK))
-            .zip(self.hist_next.iter_mut().zip(sl.mid_next.iter_mut()).zip(sl.slots.iter_mut()))
+            .zip(
+                self.hist_next
+                    .iter_mut()
+                    .zip(sl.mid_next.iter_mut())
+                    .zip(sl.slots.iter_mut()),
+            )
             .zip(self.hist.iter().zip(sl.mid.iter()))
-            .map(|(((slot_of, own), ((hist, mid), slots)), (last, last_mid))| Block {
-                slot_of,
-                last: last.as_slice(),
-                last_mid: last_mid.as_slice(),
-                hist,
-                mid,
-                slots,
-                own,
-            })
+            .map(
+                |(((slot_of, own), ((hist, mid), slots)), (last, last_mid))| Block {
+                    slot_of,
+                    last: last.as_slice(),
+                    last_mid: last_mid.as_slice(),
+                    hist,
+                    mid,
+                    slots,
+                    own,
+                },
+            )
             .collect();
         let g = &self.grains;
         let shapes = g.shapes.as_ref().expect("a shaped charge");
         let law = &self.law_gg;
         let period = self.period_z.unwrap_or(f64::INFINITY);
+        let check = sl.check_clearance;
         let run = |(b, blk): (usize, Block)| {
             let mut t = StepTotals::default();
             let k0 = list.block_start[b] as usize;
@@ -228,31 +307,72 @@ impl<L: ContactLaw> Dem<L> {
                         *s = NO_SLOT;
                         continue;
                     }
-                    // Partner at its image next to i; boxes apart are grains apart.
+                    // Partner at its image next to i.
                     let bj = ShapedBody::of(g, shapes, j, g.pos[i] - d);
-                    if boxes_apart(&bi.placed, &bj.placed) {
-                        *s = NO_SLOT;
+                    // i's pose seen from j (the module's Clearance).
+                    let (qi, qj) = (bi.placed.q, bj.placed.q);
+                    let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
+                    let (mut h, last) = match *s {
+                        NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
+                        k => (blk.last[k as usize], blk.last_mid[k as usize]),
+                    };
+                    let start = (last.mu > 0.0).then(|| (g.pos[i] + last.rel, last.mu));
+                    let apart = h == ContactHistory::default();
+                    // Kept near with no force: the start as it was, or the new one, and the
+                    // clearance the test found with the pose it was found at.
+                    let mut keep_apart = |s: &mut u32, mid: MidwayStart| {
+                        *s = blk.hist.len() as u32;
+                        blk.hist.push(ContactHistory::default());
+                        blk.mid.push(mid);
+                        blk.slots.push(ShapedParts::default());
+                    };
+                    // Apart at the last test by more than i has moved relative to j since.
+                    let moved = || {
+                        let dr = r * last.r_test.inverse();
+                        (e - last.e_test).norm()
+                            + g.radius[i] * 2.0 * dr.imag().norm().atan2(dr.scalar().abs())
+                    };
+                    if apart && last.budget > 0.0 && moved() < last.budget {
+                        t.midway.cleared += 1;
+                        if check {
+                            let c = pair_contact_or_restart(&bi.placed, &bj.placed, None);
+                            t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
+                        }
+                        keep_apart(s, last);
                         continue;
                     }
-                    let (mut h, start) = match *s {
-                        NO_SLOT => (ContactHistory::default(), None),
-                        k => {
-                            let m = blk.last_mid[k as usize];
-                            (blk.last[k as usize], Some((g.pos[i] + m.rel, m.mu)))
-                        }
-                    };
-                    // Apart at the last step and still apart by the plane of its midway point:
-                    // kept near, with its start, and no force.
-                    if let Some((x, mu)) = start
-                        && h == ContactHistory::default()
-                        && plane_separates(&bi.placed, &bj.placed, x)
-                    {
-                        t.midway.separated += 1;
-                        *s = blk.hist.len() as u32;
-                        blk.hist.push(h);
-                        blk.mid.push(MidwayStart { rel: x - g.pos[i], mu });
-                        blk.slots.push(ShapedParts::default());
+                    let gap = boxes_gap(&bi.placed, &bj.placed);
+                    if gap > 0.0 {
+                        t.midway.boxed += 1;
+                        keep_apart(
+                            s,
+                            MidwayStart {
+                                budget: gap,
+                                e_test: e,
+                                r_test: r,
+                                ..last
+                            },
+                        );
                         continue;
+                    }
+                    // Apart at the last step and still apart by the plane of its midway point.
+                    if let Some((x, _)) = start
+                        && apart
+                    {
+                        let gap = plane_gap(&bi.placed, &bj.placed, x);
+                        if gap > 0.0 {
+                            t.midway.separated += 1;
+                            keep_apart(
+                                s,
+                                MidwayStart {
+                                    budget: gap,
+                                    e_test: e,
+                                    r_test: r,
+                                    ..last
+                                },
+                            );
+                            continue;
+                        }
                     }
                     let (f, c) = shaped_pair_force(law, &bi, &bj, start, &mut h, dt);
                     t.midway.pairs += 1;
@@ -261,9 +381,19 @@ impl<L: ContactLaw> Dem<L> {
                     if !c.converged {
                         t.midway.unconverged += 1;
                     }
+                    let mid = MidwayStart {
+                        rel: c.midway - g.pos[i],
+                        mu: c.mu,
+                        budget: f64::NEG_INFINITY,
+                        e_test: e,
+                        r_test: r,
+                    };
                     match f {
                         Some(f) => {
-                            let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
+                            let (ra, rb) = (
+                                f.contact.point - bi.placed.centre,
+                                f.contact.point - bj.placed.centre,
+                            );
                             let (mine, slot) = parts(&f, ra, rb);
                             o += &mine;
                             blk.slots.push(slot);
@@ -272,21 +402,15 @@ impl<L: ContactLaw> Dem<L> {
                             t.gg_contacts += 1;
                             *s = blk.hist.len() as u32;
                             blk.hist.push(h);
-                            blk.mid.push(MidwayStart {
-                                rel: c.midway - g.pos[i],
-                                mu: c.mu,
-                            });
+                            blk.mid.push(mid);
                         }
                         // Apart but near (within the bounding spheres, the boxes meeting): its
-                        // midway point is kept for the next step's start, with no force.
+                        // midway point is kept for the next step's start, with no force, and
+                        // the clearance its common scale proves.
                         None if c.converged => {
-                            *s = blk.hist.len() as u32;
-                            blk.hist.push(ContactHistory::default());
-                            blk.mid.push(MidwayStart {
-                                rel: c.midway - g.pos[i],
-                                mu: c.mu,
-                            });
-                            blk.slots.push(ShapedParts::default());
+                            let gap = level_gap(&bi.placed, &bj.placed, c.level);
+                            let budget = if gap > 0.0 { gap } else { f64::NEG_INFINITY };
+                            keep_apart(s, MidwayStart { budget, ..mid });
                         }
                         None => *s = NO_SLOT,
                     }
@@ -333,7 +457,10 @@ impl<L: ContactLaw> Dem<L> {
         let shapes = shapes.as_mut().expect("a shaped charge");
         let (shape, principal, vrad) = (&shapes.shape, &shapes.principal, &shapes.volume_radius);
         type Row<'a> = (
-            (((&'a mut [V3], &'a mut [V3]), &'a mut [V3]), &'a mut [super::rotation::Rotation]),
+            (
+                ((&'a mut [V3], &'a mut [V3]), &'a mut [V3]),
+                &'a mut [super::rotation::Rotation],
+            ),
             (&'a mut [u32], (&'a [WallHistory], &'a mut Vec<WallHistory>)),
         );
         let run = |(b, ((((pos, vel), omg), rot), (wslot, (wlast, wnext)))): (usize, Row)| {
@@ -357,7 +484,9 @@ impl<L: ContactLaw> Dem<L> {
                     mass: mass[i],
                     radius: vrad[i],
                 };
-                let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
+                let w = walls.and_then(|cyl| {
+                    shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None)
+                });
                 wslot[q] = if wh.touching != 0 {
                     wnext.push(wh);
                     (wnext.len() - 1) as u32
@@ -375,7 +504,13 @@ impl<L: ContactLaw> Dem<L> {
                 // work, is left out: the frame turns at the structure's tilt rate, slowly).
                 let v1 = if rot_frame.is_turning() {
                     let bpos = rot_frame.at(pos[q]);
-                    let (v1, _) = rot_frame.kick(v0, V3::zeros(), force * inv_mass[i] + bpos, V3::zeros(), dt);
+                    let (v1, _) = rot_frame.kick(
+                        v0,
+                        V3::zeros(),
+                        force * inv_mass[i] + bpos,
+                        V3::zeros(),
+                        dt,
+                    );
                     t.frame_work += bpos.dot(&((v0 + v1) * 0.5)) * m * dt;
                     v1
                 } else {
@@ -409,10 +544,12 @@ impl<L: ContactLaw> Dem<L> {
             }
             t
         };
-        let wall_rows = self
-            .wall_slot
-            .chunks_mut(BLOCK)
-            .zip(self.wall_hist.iter().map(|h| h.as_slice()).zip(self.wall_hist_next.iter_mut()));
+        let wall_rows = self.wall_slot.chunks_mut(BLOCK).zip(
+            self.wall_hist
+                .iter()
+                .map(|h| h.as_slice())
+                .zip(self.wall_hist_next.iter_mut()),
+        );
         let rows = pos
             .chunks_mut(BLOCK)
             .zip(vel.chunks_mut(BLOCK))
@@ -420,7 +557,11 @@ impl<L: ContactLaw> Dem<L> {
             .zip(shapes.rot.chunks_mut(BLOCK))
             .zip(wall_rows);
         let parts: Vec<StepTotals> = if parallel(n) {
-            rows.collect::<Vec<Row>>().into_par_iter().enumerate().map(run).collect()
+            rows.collect::<Vec<Row>>()
+                .into_par_iter()
+                .enumerate()
+                .map(run)
+                .collect()
         } else {
             rows.enumerate().map(run).collect()
         };

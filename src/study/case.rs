@@ -414,7 +414,11 @@ impl Linear {
         }
     }
     fn with(&self, tmd: Option<&AttachedTmd>) -> &StructureConfig {
-        if tmd.is_some() { &self.loaded } else { &self.bare }
+        if tmd.is_some() {
+            &self.loaded
+        } else {
+            &self.bare
+        }
     }
 }
 

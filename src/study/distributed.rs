@@ -40,7 +40,6 @@ enum Wire {
     Err(String),
 }
 
-
 /// What a worker did.
 #[derive(Clone, Debug, Default)]
 pub struct WorkerStats {
@@ -56,7 +55,11 @@ pub fn worker(
     stop: &AtomicBool,
     log: &dyn Fn(&str),
 ) -> Result<WorkerStats> {
-    if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+    if id.is_empty()
+        || !id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
         return Err(crate::error::ConfigError::new(
             "worker id",
             id,
@@ -84,7 +87,10 @@ pub fn worker(
             Ok(None) => continue,
             Err(e) => return Err(transport("the worker's queryable closed", e)),
         };
-        let bytes = q.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+        let bytes = q
+            .payload()
+            .map(|p| p.to_bytes().into_owned())
+            .unwrap_or_default();
         let reply = match serde_json::from_slice::<Case>(&bytes) {
             Err(e) => Wire::Err(format!("not a case: {e}")),
             Ok(case) => {

@@ -27,7 +27,11 @@ pub fn main(
     s.superquadric = superquadric;
     eprintln!(
         "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s, {}",
-        if superquadric { "superquadric sand grains" } else { "spheres" }
+        if superquadric {
+            "superquadric sand grains"
+        } else {
+            "spheres"
+        }
     );
     let sum = jobs::bench::run(&s, &|c| {
         eprintln!(
@@ -47,31 +51,38 @@ pub fn main(
             c.contacts_per_grain,
         );
         let m = &c.midway;
-        if m.pairs + m.separated > 0 {
+        if m.pairs + m.separated + m.cleared + m.boxed > 0 {
             let per = 1.0 / (c.steps as f64 * c.particles as f64);
             eprintln!(
-                "{:>9} superquadric narrow phase per grain-step: {:.2} pairs iterated ({:.2} Newton iterations each, {:.1e} restarts, {} not converged), {:.2} kept apart by their last plane",
+                "{:>9} superquadric narrow phase per grain-step: {:.2} pairs iterated ({:.2} Newton iterations each, {:.1e} restarts, {} not converged); near pairs kept apart: {:.2} by their clearance, {:.2} by their boxes, {:.2} by their last plane",
                 "",
                 m.pairs as f64 * per,
                 m.iterations as f64 / m.pairs.max(1) as f64,
                 m.restarts as f64 * per,
                 m.unconverged,
+                m.cleared as f64 * per,
+                m.boxed as f64 * per,
                 m.separated as f64 * per,
             );
         }
     })?;
-    emit(json, &sum, |s| {
-        match (s.settle_wall_s, s.settle) {
-            (Some(w), Some(r)) => println!(
-                "base slice {} grains, settled in {w:.1} s wall: {} steps ({:.4} s simulated), RMS speed {:.2e} m/s, largest {:.2e} m/s, {}",
-                s.base_particles,
-                r.steps,
-                r.time_s,
-                r.rms_speed_m_s,
-                r.max_speed_m_s,
-                if r.settled { "criterion met" } else { "stopped at the longest settling" }
-            ),
-            _ => println!("base slice {} grains, read settled from the state file", s.base_particles),
-        }
+    emit(json, &sum, |s| match (s.settle_wall_s, s.settle) {
+        (Some(w), Some(r)) => println!(
+            "base slice {} grains, settled in {w:.1} s wall: {} steps ({:.4} s simulated), RMS speed {:.2e} m/s, largest {:.2e} m/s, {}",
+            s.base_particles,
+            r.steps,
+            r.time_s,
+            r.rms_speed_m_s,
+            r.max_speed_m_s,
+            if r.settled {
+                "criterion met"
+            } else {
+                "stopped at the longest settling"
+            }
+        ),
+        _ => println!(
+            "base slice {} grains, read settled from the state file",
+            s.base_particles
+        ),
     })
 }
