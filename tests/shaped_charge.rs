@@ -315,6 +315,31 @@ fn pairs_left_untested_by_their_clearance_are_apart_when_tested() {
     );
 }
 
+#[test]
+fn a_saved_state_of_spheres_is_refused_by_a_superquadric_absorber_and_the_reverse() {
+    // Sphere-shaped superquadrics (the default ranges) against spheres: the same sizes, laws
+    // and walls (the skin differs by the bounding radius's margin), refused by name.
+    let mut shaped = small_drum(30, 0.0);
+    shaped.charge.superquadric = 1;
+    shaped.container.length_m = 0.016;
+    let mut spheres = shaped.clone();
+    spheres.charge.superquadric = 0;
+    let (mut a, mut b) = (
+        gsa::absorber::Absorber::new(&shaped).unwrap(),
+        gsa::absorber::Absorber::new(&spheres).unwrap(),
+    );
+    // A snapshot carries its configuration and is refused on that; the bare state (what the
+    // FMU's serialized state and the bridge restore) is checked on its own.
+    let (sa, sb) = (a.state().clone(), b.state().clone());
+    for (from, into) in [(sa, &mut b), (sb, &mut a)] {
+        let e = into.restore_state(from).unwrap_err().to_string();
+        assert!(
+            e.contains("state") && e.contains("spheres against superquadrics"),
+            "{e}"
+        );
+    }
+}
+
 /// The dynamic angle of repose (deg) of a small drum's charge, spheres or superquadric sand,
 /// both without rolling resistance: shape alone.
 fn repose_angle(superquadric: bool) -> f64 {

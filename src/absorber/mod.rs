@@ -1247,8 +1247,8 @@ fn params(cfg: &AbsorberConfig, track: Track, dem: &Bed) -> Params {
     }
 }
 
-/// Whether a saved state fits `cfg`: the same laws, walls, period and skin, a drive exactly
-/// when the configuration prescribes one, and a consistent grain set and neighbour list (so a
+/// Whether a saved state fits `cfg`: the same laws, walls, period and skin, the same kind of
+/// grains (spheres or superquadrics), a drive exactly when the configuration prescribes one, and a consistent grain set and neighbour list (so a
 /// foreign or corrupted state is refused here rather than failing later).
 fn check_state(cfg: &AbsorberConfig, st: &State) -> SimResult<()> {
     let bad = |why: String| -> SimError {
@@ -1259,6 +1259,12 @@ fn check_state(cfg: &AbsorberConfig, st: &State) -> SimResult<()> {
         )
         .into()
     };
+    // Before the solver's own check, whose skin would differ too but say less.
+    if st.dem.grains().shapes.is_some() != (cfg.charge.superquadric == 1) {
+        return Err(bad(
+            "grains of another kind (spheres against superquadrics)".into(),
+        ));
+    }
     st.dem.fits(&dem_setup(cfg)).map_err(bad)?;
     if st.drive.is_some() != drive(cfg).is_some() {
         return Err(bad("other container motion".into()));
