@@ -393,18 +393,20 @@ fn vtu_array(xml: &str, name: &str) -> Vec<f64> {
         .collect()
 }
 
-#[test]
-fn a_shaped_drum_through_the_cli_writes_orientation_and_shape_and_reports_its_narrow_phase() {
-    let dir = std::env::temp_dir().join(format!("gsa-shaped-cli-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let cfg = "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\nlength_m = 0.016\n\
+/// A small drum of 40 superquadric grains for the CLI, snapshots every 0.02 s of its 0.06 s.
+pub(crate) const SHAPED_DRUM: &str = "[absorber.container]\nouter_radius_m = 0.011\ninner_radius_m = 0.010\nlength_m = 0.016\n\
                mass_kg = 0.02\n[absorber.charge]\ngrain_count = 40\ndiameter_min_m = 1.6e-3\n\
                diameter_max_m = 2.0e-3\nsuperquadric = 1\naspect_b_min = 0.7\naspect_b_max = 0.9\n\
                aspect_c_min = 0.5\naspect_c_max = 0.7\nblockiness_n1_min = 2.5\nblockiness_n1_max = 4.0\n\
                blockiness_n2_min = 2.5\nblockiness_n2_max = 4.0\n[absorber.solver]\nsettle_max_s = 0.1\n\
                [drum]\nspeeds_rad_s = [10.0]\nramp_s = 0.02\nsettle_s = 0.02\nmeasure_s = 0.02\n";
-    std::fs::write(dir.join("drum.toml"), cfg).unwrap();
+
+#[test]
+fn a_shaped_drum_through_the_cli_writes_orientation_and_shape_and_reports_its_narrow_phase() {
+    let dir = std::env::temp_dir().join(format!("gsa-shaped-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("drum.toml"), SHAPED_DRUM).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
         .args([
             "drum",

@@ -81,6 +81,7 @@ fn view_page_plays_the_run_in_a_headless_browser() {
         assert_eq!(s["grains_drawn"], n, "{s}");
         assert_eq!(s["frames"], 7, "{s}");
     }
+    assert_eq!(first["shapes_drawn"], 0, "spheres are discs");
     assert_eq!(first["frame"], 0);
     assert_eq!(last["frame"], 6);
     assert!(
@@ -155,4 +156,40 @@ fn png_rgb(p: &Path) -> (usize, usize, Vec<u8>) {
         .flat_map(|c| [c[0], c[1], c[2]])
         .collect();
     (w, h, rgb)
+}
+
+#[test]
+fn a_superquadric_run_is_drawn_as_grain_outlines_in_the_headless_browser() {
+    let dir = std::env::temp_dir().join(format!("gsa-view-shaped-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("drum.toml"), crate::shaped_charge::SHAPED_DRUM).unwrap();
+    let out = dir.join("out");
+    gsa(
+        &[
+            "drum",
+            "--config",
+            "drum.toml",
+            "--out",
+            "out",
+            "--snapshots",
+            "0.02",
+        ],
+        &dir,
+    );
+    gsa(&["view", out.to_str().unwrap()], &dir);
+    let page = out.join("view.html");
+    let s = status(&page, "frame=last");
+    assert_eq!(s["errors"], serde_json::json!([]), "{s}");
+    assert_eq!(s["grains"], 40, "{s}");
+    assert_eq!(s["grains_drawn"], 40, "{s}");
+    assert_eq!(
+        s["shapes_drawn"], 40,
+        "each grain drawn as its outline: {s}"
+    );
+    let first = status(&page, "frame=0");
+    assert_ne!(
+        first["checksum"], s["checksum"],
+        "the grains move between frames"
+    );
 }

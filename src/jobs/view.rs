@@ -36,6 +36,31 @@ struct Frame {
     wall_radius: f64,
     /// The track's centre path (m).
     path: Vec<(f64, f64)>,
+    /// Superquadric grains: each one's ellipse in the x-y plane (the outline of the ellipsoid
+    /// of its half-axes seen along z), as semi-axes (m) and the major axis's angle from x (rad).
+    ellipses: Option<Vec<(f64, f64, f64)>>,
+}
+
+/// The outline seen along z of the ellipsoid R diag(a, b, c) u, |u| <= 1, from its shape
+/// tensor M = R diag(a, b, c) R^T (row-major): the x-y block of M M = R diag(a^2, b^2, c^2) R^T
+/// is the outline's matrix, whose eigenvalues are its semi-axes squared.
+fn outline(m: &[f64]) -> (f64, f64, f64) {
+    let row = |r: usize| (m[3 * r], m[3 * r + 1], m[3 * r + 2]);
+    let ((a0, a1, a2), (b0, b1, b2)) = (row(0), row(1));
+    let (e11, e22, e12) = (
+        a0 * a0 + a1 * a1 + a2 * a2,
+        b0 * b0 + b1 * b1 + b2 * b2,
+        a0 * b0 + a1 * b1 + a2 * b2,
+    );
+    let (mean, half) = (
+        0.5 * (e11 + e22),
+        (0.25 * (e11 - e22).powi(2) + e12 * e12).sqrt(),
+    );
+    (
+        (mean + half).sqrt(),
+        (mean - half).max(0.0).sqrt(),
+        0.5 * (2.0 * e12).atan2(e11 - e22),
+    )
 }
 
 /// Fields the page can colour by: (key, label with unit, log scale).
@@ -169,9 +194,14 @@ fn frame(dir: &Path, t: f64, gf: &str, wf: &str) -> Result<Frame> {
         take("dissipation_tangential_w", &gp)?,
     ];
     let n = radius.len();
-    if pos.len() != 3 * n || fields.iter().any(|f| f.len() != n) {
+    let shape = g.remove("shape_tensor_m");
+    if pos.len() != 3 * n
+        || fields.iter().any(|f| f.len() != n)
+        || shape.as_ref().is_some_and(|s| s.len() != 9 * n)
+    {
         return Err(bad(&gp, "arrays of different lengths"));
     }
+    let ellipses = shape.map(|s| s.chunks(9).map(outline).collect());
     // The walls file: the inner circle at z = 0 (73 points, the first repeated at the end),
     // the same at the far end, then the track's centre path.
     let w = arrays(&wp)?
@@ -195,6 +225,7 @@ fn frame(dir: &Path, t: f64, gf: &str, wf: &str) -> Result<Frame> {
         centre,
         wall_radius,
         path,
+        ellipses,
     })
 }
 
@@ -359,6 +390,8 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
         .collect();
     let q16 =
         |x: f64, a: f64, b: f64| (((x - a) / (b - a)).clamp(0.0, 1.0) * 65535.0).round() as u16;
+    // Drawn as their outlines when every frame has them.
+    let shaped = frames.iter().all(|f| f.ellipses.is_some());
     let mut packed = Vec::with_capacity(frames.len());
     for f in &frames {
         // Per grain: x, y (u16 each, little-endian), z (u8), then one u8 per field.
@@ -384,6 +417,17 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
                 b.push((u.clamp(0.0, 1.0) * 255.0).round() as u8);
             }
         }
+        // Superquadric grains: each one's outline, its semi-axes as shares of its bounding
+        // radius (which holds them) and its angle over [-pi/2, pi/2] (u8 each).
+        if let Some(e) = f.ellipses.as_ref().filter(|_| shaped) {
+            for (i, &(r1, r2, phi)) in e.iter().enumerate() {
+                let share =
+                    |r: f64| ((r / f.radius[i].max(1e-12)).clamp(0.0, 1.0) * 255.0).round() as u8;
+                b.push(share(r1));
+                b.push(share(r2));
+                b.push(((phi / std::f64::consts::PI + 0.5).clamp(0.0, 1.0) * 255.0).round() as u8);
+            }
+        }
         packed.push(base64(&b));
     }
     let series = series(dir)?;
@@ -394,6 +438,7 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
         "run": dir.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
         "grains": n,
         "box_m": [x0, x1, y0, y1],
+        "shaped": shaped,
         "radius_m": frames[0].radius.iter().map(|r| (r * 1e9).round() / 1e9).collect::<Vec<_>>(),
         "fields": FIELDS.iter().zip(&ranges).map(|((k, l, log), (a, b))| serde_json::json!({"key": k, "label": l, "log": log, "min": a, "max": b})).collect::<Vec<_>>(),
         "frames": frames.iter().map(|f| serde_json::json!({
