@@ -250,6 +250,51 @@ fn a_shaped_charge_steps_the_same_on_one_and_two_threads_and_restores_from_a_sna
 }
 
 #[test]
+fn an_elastic_frictionless_collision_of_two_blocky_grains_keeps_its_energy() {
+    // Oblique and off-centre, so that the grains spin up: the normal spring's potential
+    // (docs/model.md section 6) must hand back all it took, through forces and torques.
+    let shapes = vec![
+        Superquadric::new(V3::new(0.8e-3, 0.5e-3, 0.4e-3), 3.0, 4.0).unwrap(),
+        Superquadric::new(V3::new(0.7e-3, 0.55e-3, 0.45e-3), 3.5, 3.0).unwrap(),
+    ];
+    for (dt, offset) in [(1e-6, 0.3e-3), (5e-7, 0.3e-3), (1e-6, 0.6e-3)] {
+        let mut g = Grains::shaped(
+            vec![V3::new(-1.0e-3, 0.0, 0.0), V3::new(1.0e-3, offset, 0.0)],
+            shapes.clone(),
+            vec![
+                UnitQuaternion::from_scaled_axis(V3::new(0.3, 0.5, 0.2)),
+                UnitQuaternion::from_scaled_axis(V3::new(-0.4, 0.1, 0.6)),
+            ],
+            2645.0,
+        );
+        g.vel[0] = V3::new(0.2, 0.0, 0.0);
+        g.vel[1] = V3::new(-0.2, 0.0, 0.0);
+        let l = law(1.0, 0.0, 0.0);
+        let mut d = Dem::new(g, l.clone(), l, None, None, 0.3e-3);
+        let e0 = d.kinetic_energy();
+        let mut contact_steps = 0;
+        for _ in 0..(0.012 / dt) as usize {
+            contact_steps += d.step(&free_env(dt)).gg_contacts;
+        }
+        let spin = d.grains.shapes.as_ref().unwrap().rot[0]
+            .energy(d.grains.shapes.as_ref().unwrap().principal[0]);
+        let kept = (d.kinetic_energy() - e0) / e0;
+        eprintln!(
+            "dt {dt:e}, offset {offset:e}: {contact_steps} steps in contact, kinetic energy kept {kept:+.2e}, spin energy of A {:.2e} of it",
+            spin / e0
+        );
+        assert!(
+            contact_steps > 50 && spin > 1e-3 * e0,
+            "a glancing, spinning collision: {contact_steps} steps"
+        );
+        assert!(
+            kept.abs() < 1e-4,
+            "{kept:e} of the kinetic energy gained or lost"
+        );
+    }
+}
+
+#[test]
 fn pairs_left_untested_by_their_clearance_are_apart_when_tested() {
     // A loose column of blocky, elongated grains falls into a closed cylinder and comes to
     // rest in a heap, with every pair that the clearance passes tested as well.

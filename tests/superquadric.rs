@@ -574,7 +574,7 @@ fn collide(
     let (m, inertia) = (2600.0 * shape.volume(), shape.principal_inertia(2600.0));
     let radius = (shape.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt();
     let mut s = start;
-    let (mut hist, mut warm, mut touching) = (ContactHistory::default(), None, 0);
+    let (mut hist, mut warm, mut touching, mut reach) = (ContactHistory::default(), None, 0, 0.0);
     for _ in 0..steps {
         for (x, v, r) in s.iter_mut() {
             *x += *v * (0.5 * h);
@@ -591,7 +591,7 @@ fn collide(
             mass: m,
             radius,
         };
-        let (f, c) = shaped_pair_force(law, &body(0), &body(1), warm, &mut hist, h);
+        let (f, c) = shaped_pair_force(law, &body(0), &body(1), warm, &mut hist, &mut reach, h);
         warm = Some((c.midway, c.mu));
         match f {
             Some(f) => {
@@ -601,7 +601,7 @@ fn collide(
                 s[0].2.kick(f.torque_a, h);
                 s[1].2.kick(f.torque_b, h);
             }
-            None => hist = ContactHistory::default(),
+            None => (hist, reach) = (ContactHistory::default(), 0.0),
         }
         for (x, v, r) in s.iter_mut() {
             *x += *v * (0.5 * h);

@@ -278,6 +278,10 @@ pub struct PairContact {
     pub mu: f64,
     /// The common scale lambda at the midway point: < 1 exactly when the pair overlaps.
     pub level: f64,
+    /// The overlap per unit of 1 - lambda there, to first order: (1 + mu^2) / |grad g_A|
+    /// (m), the sum of the two surfaces' distances from the midway point per unit of scale
+    /// (r_A + r_B for spheres).
+    pub reach: f64,
     /// Newton iterations taken.
     pub iterations: u32,
     /// The midway conditions' residual where the iteration stopped (dimensionless).
@@ -452,6 +456,7 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
         midway: x,
         mu,
         level,
+        reach: (1.0 + mu * mu) / ea.1.norm().max(f64::MIN_POSITIVE),
         iterations,
         residual: norm,
         restarts: 0,

@@ -162,20 +162,24 @@ impl<L: ContactLaw> Dem<L> {
                     continue;
                 }
                 let (a, bj) = (body(i, mid[i]), body(j, mid[i] - d));
-                let (mut h, start) = match self.slot_of.get(k).copied().unwrap_or(NO_SLOT) {
-                    NO_SLOT => (Default::default(), None),
-                    q => {
-                        let m = self.shaped.mid[b][q as usize];
-                        (self.hist[b][q as usize], Some((mid[i] + m.rel, m.mu)))
-                    }
-                };
-                let Some(f) = shaped_pair_force(&self.law_gg, &a, &bj, start, &mut h, dt).0 else {
+                let (mut h, start, mut reach) =
+                    match self.slot_of.get(k).copied().unwrap_or(NO_SLOT) {
+                        NO_SLOT => (Default::default(), None, 0.0),
+                        q => {
+                            let m = self.shaped.mid[b][q as usize];
+                            let start = (m.mu > 0.0).then(|| (mid[i] + m.rel, m.mu));
+                            (self.hist[b][q as usize], start, m.reach)
+                        }
+                    };
+                let Some(f) =
+                    shaped_pair_force(&self.law_gg, &a, &bj, start, &mut h, &mut reach, dt).0
+                else {
                     continue;
                 };
                 let c = &f.contact;
                 let (ra, rb) = (c.point - a.placed.centre, c.point - bj.placed.centre);
                 let input = ContactInput {
-                    overlap: c.overlap,
+                    overlap: f.overlap,
                     normal: c.normal,
                     v_rel: (a.vel + a.omega.cross(&ra)) - (bj.vel + bj.omega.cross(&rb)),
                     w_rel: a.omega - bj.omega,

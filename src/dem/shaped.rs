@@ -115,8 +115,10 @@ pub struct ShapedForce {
     pub torque_a: V3,
     /// Torque on B about its centre (N m).
     pub torque_b: V3,
-    /// The law's answer (its parts feed the books).
+    /// The law's answer (its parts feed the books), its normal force that of the potential.
     pub law: ContactForce,
+    /// The overlap the law was given (m): (1 - lambda) times the contact's reach at its start.
+    pub overlap: f64,
     /// The narrow phase's contact.
     pub contact: PairContact,
 }
@@ -126,13 +128,25 @@ pub struct ShapedForce {
 /// multiplier, or None for the line of centres); should it not converge, it starts again
 /// ([`pair_contact_or_restart`]), and if no start converges the contact is taken at the best
 /// point found, marked (`converged` false) for the solver to count. The history is the
-/// law's, at the contact.
+/// law's, at the contact, and `reach` the contact's reach (m) when it began: 0 for a new
+/// contact, which sets it.
+///
+/// The normal spring is that of a potential: U = k_n delta^2 / 2 with delta = (1 - lambda)
+/// rho, rho the reach when the contact began, held while it lasts. lambda is the min-max of
+/// the two gauges, so (envelope theorem) its gradient with respect to either grain's pose is
+/// the gauge's own at the midway point, weighted 1 / (1 + mu^2): the force on A is
+/// k_n delta (rho / reach) n at the midway point (the contact point lies on the same normal
+/// line), exactly the potential's, and its work is the spring's energy. The overlap along
+/// the normal line, which the law would otherwise take, is the same to first order but no
+/// potential's: with it an elastic, frictionless collision of two blocky grains lost 0.8 %
+/// of its energy whatever the step (`examples/superquadric_elastic_collision.rs`).
 pub fn shaped_pair_force<L: ContactLaw>(
     law: &L,
     a: &ShapedBody,
     b: &ShapedBody,
     start: Option<(V3, f64)>,
     hist: &mut ContactHistory,
+    reach: &mut f64,
     dt: f64,
 ) -> (Option<ShapedForce>, PairContact) {
     let (pa, pb) = (&a.placed, &b.placed);
@@ -145,7 +159,14 @@ pub fn shaped_pair_force<L: ContactLaw>(
         || ((c.point - pa.centre).norm() < ra
             && (c.point - pb.centre).norm() < rb
             && c.overlap < ra.min(rb));
-    if !(c.overlap > 0.0 && c.overlap.is_finite() && finite(c.normal) && finite(c.point) && sane) {
+    if !(c.overlap > 0.0
+        && c.level < 1.0
+        && c.overlap.is_finite()
+        && c.reach.is_finite()
+        && finite(c.normal)
+        && finite(c.point)
+        && sane)
+    {
         // Apart, or (not converged, counted by the caller) no usable geometry.
         return (
             None,
@@ -158,8 +179,12 @@ pub fn shaped_pair_force<L: ContactLaw>(
     let n = c.normal;
     let (ra, rb) = (c.point - pa.centre, c.point - pb.centre);
     let v_rel = (a.vel + a.omega.cross(&ra)) - (b.vel + b.omega.cross(&rb));
+    if !(*reach > 0.0) {
+        *reach = c.reach;
+    }
+    let overlap = (1.0 - c.level) * *reach;
     let input = ContactInput {
-        overlap: c.overlap,
+        overlap,
         normal: n,
         v_rel,
         w_rel: a.omega - b.omega,
@@ -171,13 +196,20 @@ pub fn shaped_pair_force<L: ContactLaw>(
         },
         dt,
     };
-    let f = law.force(&input, hist);
+    let mut f = law.force(&input, hist);
+    // The spring k_n delta scaled to the potential's gradient; the dashpot as the law has it,
+    // and what a clamp at zero removes booked with it, as the law books its own clamp.
+    let (s, spring) = (*reach / c.reach, f.f_n - f.f_n_damp);
+    let f_n = (f.f_n + (s - 1.0) * spring).max(0.0);
+    f.f_n_damp = f_n - s * spring;
+    f.f_n = f_n;
     let force = n * f.f_n + f.f_t;
     let out = ShapedForce {
         force,
         torque_a: ra.cross(&force) + f.m_r,
         torque_b: -rb.cross(&force) - f.m_r,
         law: f,
+        overlap,
         contact: c,
     };
     (Some(out), c)

@@ -48,6 +48,9 @@ pub struct MidwayStart {
     pub e_test: V3,
     /// Grain i's orientation relative to j's (i's body axes to j's) at that test.
     pub r_test: UnitQuaternion<f64>,
+    /// A contact's reach when it began (m; `PairContact::reach`), which its normal spring's
+    /// potential keeps while it lasts; 0 when apart.
+    pub reach: f64,
 }
 
 impl Default for MidwayStart {
@@ -58,6 +61,7 @@ impl Default for MidwayStart {
             budget: f64::NEG_INFINITY,
             e_test: V3::zeros(),
             r_test: UnitQuaternion::identity(),
+            reach: 0.0,
         }
     }
 }
@@ -317,7 +321,9 @@ impl<L: ContactLaw> Dem<L> {
                         k => (blk.last[k as usize], blk.last_mid[k as usize]),
                     };
                     let start = (last.mu > 0.0).then(|| (g.pos[i] + last.rel, last.mu));
-                    let apart = h == ContactHistory::default();
+                    // In contact at the last step: it kept its reach (a frictionless contact's
+                    // history stays empty, so the history cannot say).
+                    let apart = !(last.reach > 0.0);
                     // Kept near with no force: the start as it was, or the new one, and the
                     // clearance the test found with the pose it was found at.
                     let mut keep_apart = |s: &mut u32, mid: MidwayStart| {
@@ -374,7 +380,8 @@ impl<L: ContactLaw> Dem<L> {
                             continue;
                         }
                     }
-                    let (f, c) = shaped_pair_force(law, &bi, &bj, start, &mut h, dt);
+                    let mut reach = last.reach;
+                    let (f, c) = shaped_pair_force(law, &bi, &bj, start, &mut h, &mut reach, dt);
                     t.midway.pairs += 1;
                     t.midway.iterations += c.iterations as u64;
                     t.midway.restarts += c.restarts as u64;
@@ -387,6 +394,7 @@ impl<L: ContactLaw> Dem<L> {
                         budget: f64::NEG_INFINITY,
                         e_test: e,
                         r_test: r,
+                        reach: 0.0,
                     };
                     match f {
                         Some(f) => {
@@ -402,7 +410,7 @@ impl<L: ContactLaw> Dem<L> {
                             t.gg_contacts += 1;
                             *s = blk.hist.len() as u32;
                             blk.hist.push(h);
-                            blk.mid.push(mid);
+                            blk.mid.push(MidwayStart { reach, ..mid });
                         }
                         // Apart but near (within the bounding spheres, the boxes meeting): its
                         // midway point is kept for the next step's start, with no force, and
