@@ -57,9 +57,7 @@ pub fn first_cycles(t: &[f64], x: &[f64]) -> FirstCycles {
     } else {
         (negative_peaks(t, x), positive_peaks(t, x))
     };
-    let release: Vec<f64> = std::iter::once(x0.abs())
-        .chain(same.iter().map(|p| p.1))
-        .collect();
+    let release: Vec<f64> = std::iter::once(x0.abs()).chain(same.iter().map(|p| p.1)).collect();
     let other: Vec<f64> = other.iter().map(|p| p.1).collect();
     let windows = |p: &[f64]| [1, 2, 3].map(|n| log_decrement_zeta(p, 0, n));
     FirstCycles {

@@ -215,11 +215,7 @@ pub fn ramp(t: f64) -> RGBColor {
         (170, 220, 50),
         (253, 231, 37),
     ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    } * (STOPS.len() - 1) as f64;
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * (STOPS.len() - 1) as f64;
     let k = (t.floor() as usize).min(STOPS.len() - 2);
     let f = t - k as f64;
     let (a, b) = (STOPS[k], STOPS[k + 1]);
@@ -245,11 +241,7 @@ where
         .max(f64::MIN_POSITIVE);
     let (w, _) = root.dim_in_pixel();
     let (maps, bar) = root.split_horizontally(w.saturating_sub(130));
-    for (area, p) in maps
-        .split_evenly((1, h.panels.len().max(1)))
-        .into_iter()
-        .zip(&h.panels)
-    {
+    for (area, p) in maps.split_evenly((1, h.panels.len().max(1))).into_iter().zip(&h.panels) {
         let r = p.half_m;
         let mut c = ChartBuilder::on(&area)
             .caption(&p.title, ("sans-serif", 16))
@@ -296,10 +288,7 @@ where
         .draw()?;
     c.draw_series((0..100).map(|k| {
         let (a, b) = (k as f64 / 100.0 * top, (k + 1) as f64 / 100.0 * top);
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            ramp((k as f64 + 0.5) / 100.0).filled(),
-        )
+        Rectangle::new([(0.0, a), (1.0, b)], ramp((k as f64 + 0.5) / 100.0).filled())
     }))?;
     root.present()?;
     Ok(())
@@ -312,9 +301,7 @@ pub fn render_heatmap(dir: &Path, h: &Heatmap) -> Result<()> {
     let size = (130 + 420 * h.panels.len().max(1) as u32, 470);
     let png = dir.join(format!("{}.png", h.stem));
     let svg = dir.join(format!("{}.svg", h.stem));
-    draw_heatmap(BitMapBackend::new(&png, size).into_drawing_area(), h)
-        .map_err(|e| io_err(&png, e))?;
-    draw_heatmap(SVGBackend::new(&svg, size).into_drawing_area(), h)
-        .map_err(|e| io_err(&svg, e))?;
+    draw_heatmap(BitMapBackend::new(&png, size).into_drawing_area(), h).map_err(|e| io_err(&png, e))?;
+    draw_heatmap(SVGBackend::new(&svg, size).into_drawing_area(), h).map_err(|e| io_err(&svg, e))?;
     Ok(())
 }

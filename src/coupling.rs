@@ -57,9 +57,7 @@ pub fn run(
     duration: f64,
     mut observe: impl FnMut(&Sample, &Structure) -> bool,
 ) -> SimResult<()> {
-    run_seen(structure, absorber, ground, dt, duration, |s, st, _| {
-        observe(s, st)
-    })
+    run_seen(structure, absorber, ground, dt, duration, |s, st, _| observe(s, st))
 }
 
 /// As [`run`], with the absorber shown to `observe` after each step too (for pictures).
@@ -71,15 +69,7 @@ pub fn run_seen(
     duration: f64,
     observe: impl FnMut(&Sample, &Structure, Option<&Absorber>) -> bool,
 ) -> SimResult<()> {
-    run_with(
-        structure,
-        absorber,
-        ground,
-        dt,
-        duration,
-        Options::default(),
-        observe,
-    )
+    run_with(structure, absorber, ground, dt, duration, Options::default(), observe)
 }
 
 /// As [`run_seen`], exchanging as `opts` says. The structure is handed back as it came, without
@@ -94,9 +84,7 @@ pub fn run_with(
     observe: impl FnMut(&Sample, &Structure, Option<&Absorber>) -> bool,
 ) -> SimResult<()> {
     let partition = opts.added_inertia && absorber.is_some();
-    let done = exchange(
-        structure, absorber, ground, dt, duration, partition, observe,
-    );
+    let done = exchange(structure, absorber, ground, dt, duration, partition, observe);
     if partition {
         structure.set_added_inertia([[0.0; 2]; 2])?;
     }

@@ -68,10 +68,7 @@ impl SimError {
     /// user set: an FMU parameter, a study case); other errors pass unchanged.
     pub fn renamed(self, f: impl FnOnce(&str) -> String) -> Self {
         match self {
-            SimError::Config(c) => SimError::Config(ConfigError {
-                field: f(&c.field),
-                ..c
-            }),
+            SimError::Config(c) => SimError::Config(ConfigError { field: f(&c.field), ..c }),
             other => other,
         }
     }
@@ -134,11 +131,7 @@ impl From<ConfigError> for Error {
 impl Error {
     /// An input at the step boundary that cannot be used.
     pub fn input(name: &'static str, value: f64, allowed: &'static str) -> Self {
-        Error::Sim(SimError::Input {
-            name,
-            value,
-            allowed,
-        })
+        Error::Sim(SimError::Input { name, value, allowed })
     }
 
     /// The simulation left the physically meaningful range at `time_s`.

@@ -343,12 +343,7 @@ pub fn white_noise(rms: f64, lo: f64, hi: f64, seed: u64, duration: f64, dt: f64
         .map(|j| j as f64 * df)
         .take_while(|f| *f <= hi)
         .filter(|f| *f >= lo)
-        .map(|f| {
-            (
-                2.0 * std::f64::consts::PI * f,
-                rng.range(0.0, 2.0 * std::f64::consts::PI),
-            )
-        })
+        .map(|f| (2.0 * std::f64::consts::PI * f, rng.range(0.0, 2.0 * std::f64::consts::PI)))
         .collect();
     let amp = rms * (2.0 / comps.len().max(1) as f64).sqrt();
     let n = (duration / dt).ceil() as usize + 1;

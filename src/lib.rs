@@ -57,10 +57,10 @@
 
 pub mod absorber;
 pub mod analysis;
-#[cfg(feature = "bridge")]
-pub mod bridge;
 #[cfg(feature = "charts")]
 pub mod charts;
+#[cfg(feature = "bridge")]
+pub mod bridge;
 pub mod config;
 pub mod cosim;
 pub mod coupling;

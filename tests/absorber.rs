@@ -63,10 +63,7 @@ fn spinning_drum_with_rolling_resistance_and_its_dashpot_books_every_joule() {
     }
     let e = a.energy();
     let d = &e.dissipated;
-    assert!(
-        d.rolling_grain_grain_j > 0.0 && d.rolling_grain_wall_j > 0.0,
-        "{d:?}"
-    );
+    assert!(d.rolling_grain_grain_j > 0.0 && d.rolling_grain_wall_j > 0.0, "{d:?}");
     assert!(
         e.balance_rel_error < 0.01,
         "balance error {} with rolling resistance and its dashpot",
@@ -380,19 +377,12 @@ fn a_periodic_slice_dissipates_per_unit_length_what_the_whole_drum_does() {
             a.step(dt, &Input::default()).unwrap();
         }
         let e = a.energy();
-        assert!(
-            e.balance_rel_error < 0.01,
-            "balance {}",
-            e.balance_rel_error
-        );
+        assert!(e.balance_rel_error < 0.01, "balance {}", e.balance_rel_error);
         let p = (e.dissipated.total_j - d0) / (n as f64 * dt);
         eprintln!("slice {slice:?}: {} grains, {p:.4e} W", a.particles());
         p
     };
     let (whole, slice) = (power(None), power(Some(0.012)));
     assert!(whole > 0.0);
-    assert!(
-        rel(slice, whole) < 0.05,
-        "the slice dissipates {slice} W for the length, the whole drum {whole} W"
-    );
+    assert!(rel(slice, whole) < 0.05, "the slice dissipates {slice} W for the length, the whole drum {whole} W");
 }

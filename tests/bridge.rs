@@ -134,11 +134,7 @@ fn an_instance_with_snapshots_writes_them_under_the_bridge_folder_and_keeps_its_
     let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bridge-snapshots");
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(&root).unwrap();
-    let seen: Vec<(&str, f64)> = SMALL
-        .iter()
-        .copied()
-        .chain([("snapshots_s", 0.01)])
-        .collect();
+    let seen: Vec<(&str, f64)> = SMALL.iter().copied().chain([("snapshots_s", 0.01)]).collect();
     let mut cfg = config(&[("roof", &seen)]);
     cfg.bridge.snapshots_dir = root.clone();
     let port = free_port();
@@ -146,14 +142,8 @@ fn an_instance_with_snapshots_writes_them_under_the_bridge_folder_and_keeps_its_
     let bridge = Bridge::start(&cfg, z, quiet()).unwrap();
     let c = client(port, "roof");
     let h = 1e-3;
-    let via = couple(50, h, |seq, t, a| {
-        c.step(&step_req(seq, t, a)).unwrap().outputs[0]
-    });
-    assert_eq!(
-        bits(&via),
-        bits(&in_process(50, h)),
-        "snapshots changed the results"
-    );
+    let via = couple(50, h, |seq, t, a| c.step(&step_req(seq, t, a)).unwrap().outputs[0]);
+    assert_eq!(bits(&via), bits(&in_process(50, h)), "snapshots changed the results");
     bridge.stop().unwrap();
     let dir = root.join("roof.snapshots");
     let pvd = std::fs::read_to_string(dir.join("snapshots.pvd")).unwrap();
@@ -203,11 +193,7 @@ fn a_tilting_floor_through_the_bridge_matches_the_library_bit_for_bit() {
             )
             .unwrap();
         let got = [r.outputs[ix], r.outputs[iy], r.outputs[im]].map(f64::to_bits);
-        assert_eq!(
-            got,
-            [o.f_x_n, o.f_y_n, o.m_z_n_m].map(f64::to_bits),
-            "step {k}"
-        );
+        assert_eq!(got, [o.f_x_n, o.f_y_n, o.m_z_n_m].map(f64::to_bits), "step {k}");
     }
     assert!(a.state().s.abs() > 1e-5, "the tilt moved the container");
     // A level request still goes out in the 40-byte layout.
@@ -849,48 +835,23 @@ fn hostile_payloads_are_refused_and_leave_bridge_and_instance_untouched() {
     let cat = |parts: &[&[u8]]| parts.concat();
     let cases: Vec<(&str, &str, Vec<u8>, &str)> = vec![
         // 17 bytes: a seq and a count near 2^63: nothing may be allocated for it.
-        (
-            "state",
-            "17-byte huge count",
-            cat(&[&seq1, &leb128(1 << 63)]),
-            "claims",
-        ),
-        (
-            "state",
-            "count past the cap",
-            cat(&[&seq1, &leb128(1 << 40), &[0; 8]]),
-            "claims",
-        ),
+        ("state", "17-byte huge count", cat(&[&seq1, &leb128(1 << 63)]), "claims"),
+        ("state", "count past the cap", cat(&[&seq1, &leb128(1 << 40), &[0; 8]]), "claims"),
         (
             "state",
             "truncated list",
             cat(&[&seq1, &leb128(1000), &[7u8; 999]]),
             "the bytes hold 999",
         ),
-        (
-            "state",
-            "list without its count",
-            seq1.clone(),
-            "needs 1 bytes",
-        ),
-        (
-            "state",
-            "count of 11 LEB128 bytes",
-            cat(&[&seq1, &[0x80; 11]]),
-            "longer than 10",
-        ),
+        ("state", "list without its count", seq1.clone(), "needs 1 bytes"),
+        ("state", "count of 11 LEB128 bytes", cat(&[&seq1, &[0x80; 11]]), "longer than 10"),
         (
             "state",
             "trailing bytes",
             cat(&[&seq1, &leb128(good_state.len() as u64), &good_state, &[0]]),
             "1 trailing bytes",
         ),
-        (
-            "state",
-            "not a state",
-            cat(&[&seq1, &leb128(5), b"hello"]),
-            "not a gsa state",
-        ),
+        ("state", "not a state", cat(&[&seq1, &leb128(5), b"hello"]), "not a gsa state"),
         (
             "state",
             "a state cut short",
@@ -965,10 +926,7 @@ fn wildcards_are_refused_for_step_reset_state_and_replies_carry_each_instance_ke
         }
         out
     };
-    let mut keys: Vec<String> = get("gsa/*/info", None)
-        .into_iter()
-        .map(|r| r.unwrap())
-        .collect();
+    let mut keys: Vec<String> = get("gsa/*/info", None).into_iter().map(|r| r.unwrap()).collect();
     keys.sort();
     assert_eq!(keys, ["gsa/base/info", "gsa/roof/info"]);
     let step = step_req(1, 0.0, 0.1).encode().to_bytes().into_owned();
@@ -999,13 +957,10 @@ fn a_full_queue_refuses_at_once_and_the_instance_serves_on() {
     let _b = Bridge::start(&cfg, z, quiet()).unwrap();
     let s = zenoh::Wait::wait(zenoh::open(local_config(&[], &[&endpoint(port)]).unwrap())).unwrap();
     // A reset keeps the worker settling the charge while the other requests arrive.
-    let mut pending =
-        vec![zenoh::Wait::wait(s.get("gsa/roof/reset").timeout(Duration::from_secs(60))).unwrap()];
+    let mut pending = vec![zenoh::Wait::wait(s.get("gsa/roof/reset").timeout(Duration::from_secs(60))).unwrap()];
     std::thread::sleep(Duration::from_millis(50));
     for _ in 0..8 {
-        pending.push(
-            zenoh::Wait::wait(s.get("gsa/roof/info").timeout(Duration::from_secs(60))).unwrap(),
-        );
+        pending.push(zenoh::Wait::wait(s.get("gsa/roof/info").timeout(Duration::from_secs(60))).unwrap());
     }
     let (mut full, mut answered) = (0, 0);
     for rx in pending {
@@ -1020,10 +975,7 @@ fn a_full_queue_refuses_at_once_and_the_instance_serves_on() {
         }
     }
     assert!(full >= 6, "{full} refused as full, {answered} answered");
-    assert!(
-        answered >= 2,
-        "the reset and the queued request: {answered}"
-    );
+    assert!(answered >= 2, "the reset and the queued request: {answered}");
     assert_eq!(client(port, "roof").info().unwrap()["next_seq"], 1);
 }
 
@@ -1064,10 +1016,7 @@ fn the_acl_example_lets_alice_step_and_read_info_and_nothing_else() {
         )
         .unwrap();
         let alice = client_as(port, "roof", Some(("alice", "alice-secret"))).unwrap();
-        assert!(
-            alice.step(&step_req(1, 0.0, 0.1)).is_ok(),
-            "{file}: alice could not step"
-        );
+        assert!(alice.step(&step_req(1, 0.0, 0.1)).is_ok(), "{file}: alice could not step");
         assert!(alice.info().is_ok(), "{file}: alice could not read info");
         let denied = [
             ("reset", alice.reset().is_err()),
@@ -1080,9 +1029,12 @@ fn the_acl_example_lets_alice_step_and_read_info_and_nothing_else() {
         // never routes a query to it.
         let z = example_zenoh("usrpwd_client.json5", None, Some(port));
         let s = zenoh::Wait::wait(zenoh::open(z)).unwrap();
-        let _q = zenoh::Wait::wait(s.declare_queryable("gsa/roof/extra").callback(|q| {
-            let _ = zenoh::Wait::wait(q.reply("gsa/roof/extra", vec![1u8]));
-        }))
+        let _q = zenoh::Wait::wait(
+            s.declare_queryable("gsa/roof/extra")
+                .callback(|q| {
+                    let _ = zenoh::Wait::wait(q.reply("gsa/roof/extra", vec![1u8]));
+                }),
+        )
         .unwrap();
         std::thread::sleep(Duration::from_millis(300));
         let rx = zenoh::Wait::wait(
@@ -1092,10 +1044,7 @@ fn the_acl_example_lets_alice_step_and_read_info_and_nothing_else() {
         )
         .unwrap();
         let reached = rx.recv().is_ok_and(|r| r.result().is_ok());
-        assert_eq!(
-            reached, !acl,
-            "{file}: alice's queryable reached: {reached}"
-        );
+        assert_eq!(reached, !acl, "{file}: alice's queryable reached: {reached}");
     }
 }
 
@@ -1113,8 +1062,7 @@ fn make_certs_leaves_private_keys_readable_by_the_owner_only() {
 fn a_hostile_bridge_cannot_make_the_clients_allocate_what_its_replies_claim() {
     // A fake bridge: queryables under `evil/roof/` answering with crafted payloads.
     let port = free_port();
-    let evil =
-        zenoh::Wait::wait(zenoh::open(local_config(&[&endpoint(port)], &[]).unwrap())).unwrap();
+    let evil = zenoh::Wait::wait(zenoh::open(local_config(&[&endpoint(port)], &[]).unwrap())).unwrap();
     let seq1 = 1u64.to_le_bytes().to_vec();
     let huge = leb128(1 << 63);
     let replies: Vec<(&str, Vec<u8>)> = vec![
@@ -1139,10 +1087,7 @@ fn a_hostile_bridge_cannot_make_the_clients_allocate_what_its_replies_claim() {
     std::thread::sleep(Duration::from_millis(300));
     let errors = [
         ("state", c.save().err().map(|e| e.to_string())),
-        (
-            "step",
-            c.step(&step_req(1, 0.0, 0.0)).err().map(|e| e.to_string()),
-        ),
+        ("step", c.step(&step_req(1, 0.0, 0.0)).err().map(|e| e.to_string())),
         ("reset", c.reset().err().map(|e| e.to_string())),
         ("info", c.info().err().map(|e| e.to_string())),
     ];
@@ -1158,8 +1103,7 @@ fn the_python_client_refuses_a_hostile_bridges_replies_too() {
     let out = crate::fmi::python("hostile_bridge.py", &[&endpoint(port)]);
     for what in ["state", "step", "reset"] {
         assert!(
-            out.lines()
-                .any(|l| l.starts_with(&format!("{what}: refused: malformed"))),
+            out.lines().any(|l| l.starts_with(&format!("{what}: refused: malformed"))),
             "python {what}: {out}"
         );
     }

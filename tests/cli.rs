@@ -83,12 +83,7 @@ fn the_main_command_demo_writes_its_plot_series_and_summary() {
     }
     let v = check_json(
         &d.join("summary.json"),
-        &[
-            "/empty/peaks_m",
-            "/sand/particles",
-            "/sand_sdof/particles",
-            "/tip_mass_kg",
-        ],
+        &["/empty/peaks_m", "/sand/particles", "/sand_sdof/particles", "/tip_mass_kg"],
     );
     // The weighed 7 g charge (a 20 mm slice of it) on the tilting strip and on the SDOF one.
     assert!(v["sand"]["particles"].as_u64().unwrap() > 100);
@@ -167,68 +162,29 @@ pub(crate) fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
     .unwrap();
     let out = d.join("out");
     let every_s = every.to_string();
-    gsa(
-        &[
-            "decay",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--snapshots",
-            &every_s,
-        ],
-        &d,
-    );
+    gsa(&["decay", "--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap(), "--snapshots", &every_s], &d);
     let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
     let sets: Vec<&str> = pvd.lines().filter(|l| l.contains("<DataSet")).collect();
     let frames = (0.3 / every).round() as usize + 1;
     assert_eq!(sets.len(), 2 * frames, "{pvd}");
     for (k, l) in sets.iter().enumerate() {
-        let file = l
-            .split("file=\"")
-            .nth(1)
-            .unwrap()
-            .split('"')
-            .next()
-            .unwrap();
+        let file = l.split("file=\"").nth(1).unwrap().split('"').next().unwrap();
         let body = std::fs::read_to_string(out.join(file)).unwrap();
         if k % 2 == 0 {
-            assert!(
-                body.contains("NumberOfPoints=\"60\" NumberOfCells=\"60\""),
-                "{file}"
-            );
+            assert!(body.contains("NumberOfPoints=\"60\" NumberOfCells=\"60\""), "{file}");
             assert!(body.contains("Name=\"dissipation_w\""), "{file}");
         }
     }
     check_csv(&out.join("dissipation_map.csv"), "x_m,y_m,", 24 * 24);
-    check_csv(
-        &out.join("dissipation_map_container.csv"),
-        "x_m,y_m,",
-        24 * 24,
-    );
+    check_csv(&out.join("dissipation_map_container.csv"), "x_m,y_m,", 24 * 24);
     // The run ends with the viewer's page.
     let page = std::fs::read_to_string(out.join("view.html")).unwrap();
-    assert!(
-        page.contains("const FRAMES = [") && page.matches("\",\n").count() + 1 == frames,
-        "view.html frames"
-    );
-    check_csv(
-        &out.join("dissipation_rate.csv"),
-        "t_start_s,t_end_s,grain_grain_normal_w,",
-        frames - 1,
-    );
-    for stem in [
-        "dissipation_map_track",
-        "dissipation_map_container",
-        "dissipation_rate",
-    ] {
+    assert!(page.contains("const FRAMES = [") && page.matches("\",\n").count() + 1 == frames, "view.html frames");
+    check_csv(&out.join("dissipation_rate.csv"), "t_start_s,t_end_s,grain_grain_normal_w,", frames - 1);
+    for stem in ["dissipation_map_track", "dissipation_map_container", "dissipation_rate"] {
         for ext in ["png", "svg"] {
             let p = out.join(format!("{stem}.{ext}"));
-            assert!(
-                std::fs::metadata(&p).is_ok_and(|m| m.len() > 1000),
-                "{} missing",
-                p.display()
-            );
+            assert!(std::fs::metadata(&p).is_ok_and(|m| m.len() > 1000), "{} missing", p.display());
         }
     }
     (out, 60)
@@ -239,11 +195,7 @@ fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let s = std::fs::read_to_string(p).unwrap();
     let mut l = s.lines();
     let h = l.next().unwrap().split(',').map(String::from).collect();
-    (
-        h,
-        l.map(|r| r.split(',').map(|x| x.parse().unwrap()).collect())
-            .collect(),
-    )
+    (h, l.map(|r| r.split(',').map(|x| x.parse().unwrap()).collect()).collect())
 }
 
 /// The rate between snapshots integrates to the books' dissipated energy in decay.csv, and
@@ -257,32 +209,17 @@ fn dissipation_rate_integrates_to_the_books_and_both_maps_agree() {
     let mut energy = 0.0;
     for r in &rate {
         let parts: f64 = r[2..9].iter().sum();
-        assert!(
-            (parts - r[9]).abs() <= 1e-12 * parts.abs().max(1e-30),
-            "{r:?}"
-        );
-        assert!(
-            r[2..9].iter().all(|x| *x >= -1e-12),
-            "a negative dissipation rate: {r:?}"
-        );
+        assert!((parts - r[9]).abs() <= 1e-12 * parts.abs().max(1e-30), "{r:?}");
+        assert!(r[2..9].iter().all(|x| *x >= -1e-12), "a negative dissipation rate: {r:?}");
         energy += r[9] * (r[1] - r[0]);
     }
     let (h, series) = read_csv(&out.join("decay.csv"));
     let k = h.iter().position(|c| c == "dissipated_j").unwrap();
     let books = series.last().unwrap()[k];
-    assert!(
-        books > 0.0 && (energy - books).abs() <= 1e-9 * books,
-        "rates give {energy} J, the books {books} J"
-    );
+    assert!(books > 0.0 && (energy - books).abs() <= 1e-9 * books, "rates give {energy} J, the books {books} J");
     let total = |f: &str| read_csv(&out.join(f)).1.iter().map(|r| r[5]).sum::<f64>();
-    let (a, b) = (
-        total("dissipation_map.csv"),
-        total("dissipation_map_container.csv"),
-    );
-    assert!(
-        a > 0.0 && (a - b).abs() <= 1e-9 * a,
-        "track map {a} W, container map {b} W"
-    );
+    let (a, b) = (total("dissipation_map.csv"), total("dissipation_map_container.csv"));
+    assert!(a > 0.0 && (a - b).abs() <= 1e-9 * a, "track map {a} W, container map {b} W");
 }
 
 #[test]
@@ -291,16 +228,7 @@ fn decay_writes_vtk_snapshots_and_their_collection() {
     // Pictures change nothing: the same run without them gives the same series, bit for bit.
     let plain = out.with_file_name("plain");
     let cfg = out.with_file_name("decay.toml");
-    gsa(
-        &[
-            "decay",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            plain.to_str().unwrap(),
-        ],
-        out.parent().unwrap(),
-    );
+    gsa(&["decay", "--config", cfg.to_str().unwrap(), "--out", plain.to_str().unwrap()], out.parent().unwrap());
     assert_eq!(
         std::fs::read(out.join("decay.csv")).unwrap(),
         std::fs::read(plain.join("decay.csv")).unwrap(),
@@ -308,17 +236,9 @@ fn decay_writes_vtk_snapshots_and_their_collection() {
     );
     // --snapshots needs a folder to write into.
     let d = out_dir("snapshots-no-out");
-    let out = Command::new(env!("CARGO_BIN_EXE_gsa"))
-        .args(["decay", "--snapshots", "0.1"])
-        .current_dir(&d)
-        .output()
-        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_gsa")).args(["decay", "--snapshots", "0.1"]).current_dir(&d).output().unwrap();
     assert!(!out.status.success());
-    assert!(
-        String::from_utf8_lossy(&out.stderr).contains("--out"),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--out"), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 /// The snapshots read back by meshio, a reader independent of gsa: counts, fields, times, and
@@ -328,18 +248,9 @@ fn decay_snapshots_read_back_with_meshio_python() {
     let (out, n) = decay_with_snapshots("snapshots-meshio", 0.05);
     let said = crate::fmi::python(
         "snapshots_check.py",
-        &[
-            out.to_str().unwrap(),
-            "0.05",
-            &n.to_string(),
-            "1.6e-3",
-            "2.0e-3",
-        ],
+        &[out.to_str().unwrap(), "0.05", &n.to_string(), "1.6e-3", "2.0e-3"],
     );
-    assert!(
-        said.contains("the charge moved between snapshots"),
-        "{said}"
-    );
+    assert!(said.contains("the charge moved between snapshots"), "{said}");
 }
 
 /// `gsa run` and `gsa drum` take `--snapshots` too (one clock through every drum speed);
@@ -351,9 +262,7 @@ fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
     let cases = [
         (
             "drum",
-            format!(
-                "{small}[drum]\nspeeds_rad_s = [5.0, 10.0]\nramp_s = 0.02\nsettle_s = 0.05\nmeasure_s = 0.05\n"
-            ),
+            format!("{small}[drum]\nspeeds_rad_s = [5.0, 10.0]\nramp_s = 0.02\nsettle_s = 0.05\nmeasure_s = 0.05\n"),
             // 2 speeds x 0.12 s every 0.04 s, and the start.
             7,
         ),
@@ -371,25 +280,11 @@ fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
         let cfg = d.join(format!("{cmd}.toml"));
         std::fs::write(&cfg, toml).unwrap();
         let out = d.join(format!("{cmd}-out"));
-        gsa(
-            &[
-                cmd,
-                "--config",
-                cfg.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--snapshots",
-                "0.04",
-            ],
-            &d,
-        );
+        gsa(&[cmd, "--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap(), "--snapshots", "0.04"], &d);
         let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
         let n = pvd.lines().filter(|l| l.contains("part=\"0\"")).count();
         assert_eq!(n, frames, "gsa {cmd}: {pvd}");
-        assert!(
-            out.join("snapshots/grains_00000.vtu").exists()
-                && out.join("snapshots/walls_00000.vtu").exists()
-        );
+        assert!(out.join("snapshots/grains_00000.vtu").exists() && out.join("snapshots/walls_00000.vtu").exists());
         if cmd == "drum" {
             // One map per drum speed, each with every bin; the first snapshot, the drum at
             // rest before the first speed is asked for, makes one of its own at 0 rad/s.
@@ -398,16 +293,10 @@ fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
             let speeds: Vec<f64> = rows.iter().map(|r| r[0]).collect();
             assert_eq!(speeds.len(), 3 * 24 * 24);
             for (k, w) in [0.0, 5.0, 10.0].into_iter().enumerate() {
-                assert!(
-                    speeds[576 * k..576 * (k + 1)].iter().all(|x| *x == w),
-                    "map {k}"
-                );
+                assert!(speeds[576 * k..576 * (k + 1)].iter().all(|x| *x == w), "map {k}");
             }
             for k in 0..3 {
-                assert!(
-                    out.join(format!("dissipation_map_speed_{k:02}.png"))
-                        .exists()
-                );
+                assert!(out.join(format!("dissipation_map_speed_{k:02}.png")).exists());
             }
         }
     }
@@ -418,9 +307,5 @@ fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(
-        String::from_utf8_lossy(&out.stderr).contains("writes no snapshots"),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("writes no snapshots"), "{}", String::from_utf8_lossy(&out.stderr));
 }

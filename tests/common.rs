@@ -60,11 +60,7 @@ pub fn small_drum(n: usize, spin: f64) -> gsa::config::AbsorberConfig {
 
 /// `gsa repose` on `absorber` at Froude 0.01 (ramp 0.2 s), settling and measuring for
 /// `settle_s` and `measure_s` (s).
-pub fn slow_drum_repose(
-    absorber: gsa::config::AbsorberConfig,
-    settle_s: f64,
-    measure_s: f64,
-) -> gsa::jobs::ReposeSummary {
+pub fn slow_drum_repose(absorber: gsa::config::AbsorberConfig, settle_s: f64, measure_s: f64) -> gsa::jobs::ReposeSummary {
     let job = gsa::jobs::ReposeJob {
         absorber,
         repose: gsa::jobs::ReposeSettings {

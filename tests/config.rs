@@ -141,11 +141,7 @@ fn shipped_example_configurations_parse_and_validate() {
         ..b.clone()
     });
     let s = gsa::structure::Structure::carrying(&loaded, 0.1).unwrap();
-    assert!(
-        (s.frequencies_hz()[0] - 0.585).abs() < 5e-4,
-        "{}",
-        s.frequencies_hz()[0]
-    );
+    assert!((s.frequencies_hz()[0] - 0.585).abs() < 5e-4, "{}", s.frequencies_hz()[0]);
     for (name, cases) in [
         ("study_lab_tilt.toml", 18),
         ("study_lab_level.toml", 9),
@@ -157,10 +153,7 @@ fn shipped_example_configurations_parse_and_validate() {
     }
     let rep: gsa::jobs::ReposeJob = parse_toml(&read("repose_sand.toml")).unwrap();
     rep.absorber.validate().unwrap();
-    assert_eq!(
-        rep.absorber.material.rolling_friction, 0.1,
-        "the calibration's own value"
-    );
+    assert_eq!(rep.absorber.material.rolling_friction, 0.1, "the calibration's own value");
     let weighed = parse_toml::<DecayJob>(&read("lab_prototype_weighed_1pct.toml")).unwrap();
     weighed.absorber.validate().unwrap();
     let grains = gsa::absorber::charge::grain_count(&weighed.absorber);

@@ -125,30 +125,18 @@ fn a_tangential_force_capped_by_its_dashpot_dissipates_as_a_dashpot_and_stays_at
         }
         seen += 1;
         assert!(f.f_t.norm() <= cap * (1.0 + 1e-12), "over the Coulomb cap");
-        assert!(
-            (f.f_t.norm() - cap).abs() <= 1e-9 * cap,
-            "a sliding contact is at the cap"
-        );
+        assert!((f.f_t.norm() - cap).abs() <= 1e-9 * cap, "a sliding contact is at the cap");
         // The dissipative part is a dashpot force: antiparallel to the sliding velocity and
         // no larger than the whole dashpot, so it takes energy for any motion.
         let d = f.f_t_damp;
-        assert!(
-            d.dot(&v_t) <= 0.0,
-            "the dissipative part does positive work"
-        );
-        assert!(
-            d.cross(&v_t).norm() <= 1e-9 * d.norm() * v_t.norm(),
-            "not a dashpot force"
-        );
+        assert!(d.dot(&v_t) <= 0.0, "the dissipative part does positive work");
+        assert!(d.cross(&v_t).norm() <= 1e-9 * d.norm() * v_t.norm(), "not a dashpot force");
         assert!(d.norm() <= c_t(c.m_eff) * v_t.norm() * (1.0 + 1e-12));
         // The spring keeps exactly the displacement it was given.
         assert_eq!(h.xi, xi0 + v_t * c.dt);
         assert_eq!(f.loss.sliding, 0.0);
     }
-    assert!(
-        seen > 100,
-        "only {seen} contacts were capped by their dashpot"
-    );
+    assert!(seen > 100, "only {seen} contacts were capped by their dashpot");
 }
 
 #[test]
@@ -163,17 +151,12 @@ fn a_restitution_the_clamped_law_cannot_meet_is_refused_not_clamped() {
     for e in [0.2, 0.1, 0.0, -0.5, f64::NAN, 1.01] {
         let err = beta_for_restitution(e).unwrap_err();
         assert!(err.contains("outside [0.2079, 1]"), "{e}: {err}");
-        assert!(
-            gsa::dem::contact::LinearSpringDashpot::try_new(600.0, 171.0, e, 0.7, 0.0).is_err()
-        );
+        assert!(gsa::dem::contact::LinearSpringDashpot::try_new(600.0, 171.0, e, 0.7, 0.0).is_err());
     }
     let mut cfg = gsa::config::AbsorberConfig::default();
     cfg.material.restitution = 0.15;
     let e = cfg.validate().unwrap_err().to_string();
-    assert!(
-        e.contains("material.restitution") && e.contains("[0.2079, 1]"),
-        "{e}"
-    );
+    assert!(e.contains("material.restitution") && e.contains("[0.2079, 1]"), "{e}");
     cfg.material.restitution = 0.75;
     cfg.material.wall_restitution = Some(0.1);
     let e = cfg.validate().unwrap_err().to_string();
@@ -205,10 +188,7 @@ fn a_rolling_spring_carried_by_a_turning_contact_keeps_its_length_and_its_torque
             dt: 1e-6,
         };
         let f = law.force(&c, &mut h);
-        assert!(
-            f.m_r.dot(&n).abs() < 1e-12 * f.m_r.norm(),
-            "torque off the tangent plane"
-        );
+        assert!(f.m_r.dot(&n).abs() < 1e-12 * f.m_r.norm(), "torque off the tangent plane");
         let m = f.m_r.norm();
         let first = *torque.get_or_insert(m);
         assert!((m - first).abs() < 1e-9 * first, "step {k}: {m} vs {first}");
@@ -245,10 +225,7 @@ fn a_grain_rolling_on_a_wall_stops_where_the_rolling_torque_cap_says() {
     }
     let (_, dist) = stopped.expect("the grain never stopped");
     let expect = 7.0 * v0 * v0 / (10.0 * mu_r * gsa::G);
-    assert!(
-        rel(dist, expect) < 0.03,
-        "stopped after {dist} m, the cap predicts {expect} m"
-    );
+    assert!(rel(dist, expect) < 0.03, "stopped after {dist} m, the cap predicts {expect} m");
 }
 
 /// A grain resting on a frictionless, elastic floor, spun below the rolling cap: its rolling
@@ -268,10 +245,7 @@ fn a_rocking_grain_decays_with_the_rolling_damping_ratio_and_books_it_as_rolling
         g.pos[0] = V3::new(0.0, 0.0, r - m * gsa::G / l.k_n);
         let w0 = 0.2;
         g.omega[0] = V3::new(0.0, w0, 0.0);
-        let walls = gsa::dem::CylinderWalls {
-            radius: 10.0,
-            length: 1.0,
-        };
+        let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
         let mut dem = gsa::dem::Dem::new(g, l.clone(), l, Some(walls), None, 0.2 * d);
         let dt = dem.auto_dt(40.0).unwrap();
         let mut env = free_env(dt);
@@ -292,21 +266,12 @@ fn a_rocking_grain_decays_with_the_rolling_damping_ratio_and_books_it_as_rolling
     };
     let (z0, b0, n0) = run(0.0);
     assert!(n0 > 10, "it rocks: {n0} peaks");
-    assert!(
-        z0.abs() < 0.005,
-        "without the rolling dashpot the rocking keeps on: zeta {z0}"
-    );
+    assert!(z0.abs() < 0.005, "without the rolling dashpot the rocking keeps on: zeta {z0}");
     assert_eq!(b0, 0.0);
     let (z, b, _) = run(0.02);
     let expect = 0.02 * 3.5f64.sqrt();
-    assert!(
-        rel(z, expect) < 0.05,
-        "the spin decays with zeta {z}, the dashpot asks {expect}"
-    );
-    assert!(
-        (0.9..1.01).contains(&b),
-        "the rolling book holds {b} of the rocking energy"
-    );
+    assert!(rel(z, expect) < 0.05, "the spin decays with zeta {z}, the dashpot asks {expect}");
+    assert!((0.9..1.01).contains(&b), "the rolling book holds {b} of the rocking energy");
 }
 
 /// A grain on a floor tilted by alpha under friction mu < (2/7) tan alpha cannot roll without
@@ -321,10 +286,7 @@ fn a_grain_on_a_tilted_floor_slides_with_coulomb_friction() {
     let m = g.mass[0];
     let g_n = gsa::G * alpha.cos();
     g.pos[0] = V3::new(0.0, 0.0, r - m * g_n / l.k_n);
-    let walls = gsa::dem::CylinderWalls {
-        radius: 10.0,
-        length: 1.0,
-    };
+    let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
     let mut dem = gsa::dem::Dem::new(g, l.clone(), l, Some(walls), None, 0.2 * d);
     let dt = dem.auto_dt(20.0).unwrap();
     let mut env = free_env(dt);
@@ -344,14 +306,8 @@ fn a_grain_on_a_tilted_floor_slides_with_coulomb_friction() {
     let spin = (dem.grains.omega[0].y - w0) / span;
     let a_expect = gsa::G * (alpha.sin() - mu * alpha.cos());
     let spin_expect = 2.5 * mu * g_n / r;
-    assert!(
-        rel(a, a_expect) < 0.01,
-        "slides at {a} m/s^2, Coulomb says {a_expect}"
-    );
-    assert!(
-        rel(spin, spin_expect) < 0.01,
-        "spins up at {spin} rad/s^2, Coulomb says {spin_expect}"
-    );
+    assert!(rel(a, a_expect) < 0.01, "slides at {a} m/s^2, Coulomb says {a_expect}");
+    assert!(rel(spin, spin_expect) < 0.01, "spins up at {spin} rad/s^2, Coulomb says {spin_expect}");
     // It slides: the contact point moves down the slope.
     assert!(dem.grains.vel[0].x - dem.grains.omega[0].y * r > 0.01);
 }
@@ -365,10 +321,7 @@ fn a_grain_dropped_on_a_wall_rebounds_with_the_wall_restitution() {
         let wall = law(e, 0.7, 0.0);
         let mut g = gsa::dem::Grains::new(vec![V3::new(0.0, 0.0, r * 1.01)], vec![r], 2645.0);
         g.vel[0] = V3::new(0.0, 0.0, -0.2);
-        let walls = gsa::dem::CylinderWalls {
-            radius: 10.0,
-            length: 1.0,
-        };
+        let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
         let mut dem = gsa::dem::Dem::new(g, law(0.3, 0.7, 0.0), wall, Some(walls), None, 0.2 * d);
         let dt = dem.auto_dt(50.0).unwrap();
         let env = free_env(dt);
@@ -407,18 +360,8 @@ fn a_block_of_grains_slides_down_a_tilted_wall_with_coulomb_friction() {
     for p in &mut g.pos {
         p.x += 0.1; // well inside the floor's disc
     }
-    let walls = gsa::dem::CylinderWalls {
-        radius: 10.0,
-        length: 1.0,
-    };
-    let mut dem = gsa::dem::Dem::new(
-        g,
-        law(0.5, 0.5, 0.0),
-        law(0.5, mu, 0.0),
-        Some(walls),
-        None,
-        0.2 * d,
-    );
+    let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
+    let mut dem = gsa::dem::Dem::new(g, law(0.5, 0.5, 0.0), law(0.5, mu, 0.0), Some(walls), None, 0.2 * d);
     let dt = dem.auto_dt(20.0).unwrap();
     let mut env = free_env(dt);
     // Seat the block under normal gravity first, then tilt it.
@@ -433,20 +376,13 @@ fn a_block_of_grains_slides_down_a_tilted_wall_with_coulomb_friction() {
     // Transient of the tilt, then measure over 50 ms.
     let (n0, n1) = ((0.02 / dt) as usize, (0.05 / dt) as usize);
     let springs = |t: &gsa::dem::StepTotals| -> f64 {
-        [t.grain_grain, t.grain_wall]
-            .iter()
-            .map(|b| b.spring.normal + b.spring.tangential + b.spring.rolling)
-            .sum()
+        [t.grain_grain, t.grain_wall].iter().map(|b| b.spring.normal + b.spring.tangential + b.spring.rolling).sum()
     };
     let mut spring0 = 0.0;
     for _ in 0..n0 {
         spring0 = springs(&dem.step(&env));
     }
-    let (x0, p0, e0) = (
-        com(&dem),
-        dem.momentum(),
-        dem.kinetic_energy() + dem.potential_energy(env.gravity),
-    );
+    let (x0, p0, e0) = (com(&dem), dem.momentum(), dem.kinetic_energy() + dem.potential_energy(env.gravity));
     let mut lost = 0.0;
     let mut spring1 = 0.0;
     for _ in 0..n1 {
@@ -454,9 +390,7 @@ fn a_block_of_grains_slides_down_a_tilted_wall_with_coulomb_friction() {
         let books = [t.grain_grain, t.grain_wall];
         lost += books
             .iter()
-            .map(|b| {
-                b.loss.sliding + b.loss.rolling - b.damp_normal - b.damp_tangential - b.damp_rolling
-            })
+            .map(|b| b.loss.sliding + b.loss.rolling - b.damp_normal - b.damp_tangential - b.damp_rolling)
             .sum::<f64>();
         spring1 = springs(&t);
         // Every floor contact keeps sliding: no grain on the floor rolls without slip.
@@ -468,17 +402,10 @@ fn a_block_of_grains_slides_down_a_tilted_wall_with_coulomb_friction() {
     let span = n1 as f64 * dt;
     let a = (dem.momentum().x - p0.x) / m / span;
     let a_expect = gsa::G * (alpha.sin() - mu * alpha.cos());
-    assert!(
-        rel(a, a_expect) < 0.01,
-        "the block slides at {a} m/s^2, Coulomb says {a_expect}"
-    );
+    assert!(rel(a, a_expect) < 0.01, "the block slides at {a} m/s^2, Coulomb says {a_expect}");
     assert!(com(&dem).x > x0.x, "it moved down the slope");
     // Its height above the floor holds: the block slides, it does not tumble.
-    assert!(
-        (com(&dem).z - x0.z).abs() < 0.02 * r,
-        "the block's centre moved {} m off the floor",
-        com(&dem).z - x0.z
-    );
+    assert!((com(&dem).z - x0.z).abs() < 0.02 * r, "the block's centre moved {} m off the floor", com(&dem).z - x0.z);
     let e1 = dem.kinetic_energy() + dem.potential_energy(env.gravity);
     let lost_mech = e0 - e1 - (spring1 - spring0);
     assert!(
@@ -500,10 +427,7 @@ fn a_grain_dragged_by_a_turning_wall_leaves_at_two_sevenths_of_its_speed() {
     let mut g = gsa::dem::Grains::new(vec![V3::zeros()], vec![r], 2645.0);
     let m = g.mass[0];
     g.pos[0] = V3::new(0.0, -(rd - r) - m * gsa::G / l.k_n, 0.5);
-    let walls = gsa::dem::CylinderWalls {
-        radius: rd,
-        length: 1.0,
-    };
+    let walls = gsa::dem::CylinderWalls { radius: rd, length: 1.0 };
     let mut dem = gsa::dem::Dem::new(g, l.clone(), l, Some(walls), None, 0.2 * d);
     let dt = dem.auto_dt(20.0).unwrap();
     let mut env = free_env(dt);
@@ -523,9 +447,7 @@ fn a_grain_dragged_by_a_turning_wall_leaves_at_two_sevenths_of_its_speed() {
         // Power of the wall on the grain: the wall's torque from the grain is -(its torque on the grain).
         wall_work -= s.wall_torque_z * spin * dt;
         let b = s.grain_wall;
-        lost += b.loss.sliding
-            - b.damp_normal
-            - b.damp_tangential
+        lost += b.loss.sliding - b.damp_normal - b.damp_tangential
             - (s.wall_damp_torque_z.normal + s.wall_damp_torque_z.tangential) * spin * dt;
         let slip = dem.grains.vel[0].x + dem.grains.omega[0].z * r - u;
         if slip >= 0.0 || t > 3.0 * t_star {
@@ -535,31 +457,12 @@ fn a_grain_dragged_by_a_turning_wall_leaves_at_two_sevenths_of_its_speed() {
     let v = dem.grains.vel[0].x;
     let gained = dem.kinetic_energy() - e0;
     let e_u = m * u * u;
-    eprintln!(
-        "slip ends at {t:.5} s (t* {t_star:.5}), v {v:.5} (2U/7 {:.5}), wall work {:.3e} (2mU^2/7 {:.3e}), gained {gained:.3e}, booked {lost:.3e}",
-        2.0 * u / 7.0,
-        wall_work,
-        2.0 * e_u / 7.0
-    );
-    assert!(
-        rel(t, t_star) < 0.03,
-        "the slip ends at {t} s, the belt says {t_star} s"
-    );
-    assert!(
-        rel(v, 2.0 * u / 7.0) < 0.02,
-        "the grain leaves at {v} m/s, the belt says {}",
-        2.0 * u / 7.0
-    );
-    assert!(
-        rel(wall_work, 2.0 * e_u / 7.0) < 0.03,
-        "the wall did {wall_work} J"
-    );
+    eprintln!("slip ends at {t:.5} s (t* {t_star:.5}), v {v:.5} (2U/7 {:.5}), wall work {:.3e} (2mU^2/7 {:.3e}), gained {gained:.3e}, booked {lost:.3e}", 2.0 * u / 7.0, wall_work, 2.0 * e_u / 7.0);
+    assert!(rel(t, t_star) < 0.03, "the slip ends at {t} s, the belt says {t_star} s");
+    assert!(rel(v, 2.0 * u / 7.0) < 0.02, "the grain leaves at {v} m/s, the belt says {}", 2.0 * u / 7.0);
+    assert!(rel(wall_work, 2.0 * e_u / 7.0) < 0.03, "the wall did {wall_work} J");
     assert!(rel(gained, e_u / 7.0) < 0.03, "the grain gained {gained} J");
-    assert!(
-        rel(lost, e_u / 7.0) < 0.03,
-        "the contact booked {lost} J, the belt loses {} J",
-        e_u / 7.0
-    );
+    assert!(rel(lost, e_u / 7.0) < 0.03, "the contact booked {lost} J, the belt loses {} J", e_u / 7.0);
 }
 
 /// The per-grain report that VTK snapshots show: during an oblique collision (normal dashpot,
@@ -586,40 +489,23 @@ fn the_grain_report_counts_contacts_and_its_rates_integrate_to_the_booked_dissip
         slid += gg.loss.sliding;
         let now = dem.grain_report(&env.wall, dt);
         for k in 0..3 {
-            let sum =
-                |r: &[gsa::dem::GrainReport]| r.iter().map(|g| g.dissipation_w[k]).sum::<f64>();
+            let sum = |r: &[gsa::dem::GrainReport]| r.iter().map(|g| g.dissipation_w[k]).sum::<f64>();
             integrated[k] += 0.5 * (sum(&last) + sum(&now)) * dt;
         }
         if now[0].contacts == 1 {
             touching_steps += 1;
             assert_eq!(now[1].contacts, 1, "both grains see the contact");
-            assert_eq!(
-                now[0].dissipation_w, now[1].dissipation_w,
-                "the pair's rate is shared evenly"
-            );
+            assert_eq!(now[0].dissipation_w, now[1].dissipation_w, "the pair's rate is shared evenly");
         } else {
             assert_eq!(now[0].dissipation_w, [0.0; 3], "no contact, no dissipation");
         }
         last = now;
     }
-    assert!(
-        touching_steps > 20,
-        "the collision was resolved over {touching_steps} steps"
-    );
+    assert!(touching_steps > 20, "the collision was resolved over {touching_steps} steps");
     let lost = ke0 - dem.kinetic_energy();
-    assert!(
-        booked[0] > 0.1 * lost && booked[1] > 0.1 * lost,
-        "both kinds dissipate: {booked:?} of {lost}"
-    );
-    assert!(
-        slid > 0.2 * booked[1],
-        "the contact slid: {slid} J of {} J",
-        booked[1]
-    );
-    assert!(
-        rel(booked[0] + booked[1], lost) < 2e-3,
-        "books {booked:?} against the kinetic energy lost {lost}"
-    );
+    assert!(booked[0] > 0.1 * lost && booked[1] > 0.1 * lost, "both kinds dissipate: {booked:?} of {lost}");
+    assert!(slid > 0.2 * booked[1], "the contact slid: {slid} J of {} J", booked[1]);
+    assert!(rel(booked[0] + booked[1], lost) < 2e-3, "books {booked:?} against the kinetic energy lost {lost}");
     for k in 0..2 {
         assert!(
             rel(integrated[k], booked[k]) < 0.03,
@@ -628,10 +514,7 @@ fn the_grain_report_counts_contacts_and_its_rates_integrate_to_the_booked_dissip
             booked[k]
         );
     }
-    assert_eq!(
-        integrated[2], 0.0,
-        "no rolling resistance, no rolling dissipation"
-    );
+    assert_eq!(integrated[2], 0.0, "no rolling resistance, no rolling dissipation");
 }
 
 /// The report against a wall: a spinning grain dropped obliquely on the floor (normal dashpot,
@@ -644,18 +527,8 @@ fn the_grain_report_of_a_wall_contact_integrates_to_the_booked_wall_dissipation(
     let mut g = gsa::dem::Grains::new(vec![V3::new(0.0, 0.0, r * 1.01)], vec![r], 2645.0);
     g.vel[0] = V3::new(0.1, 0.0, -0.2);
     g.omega[0] = V3::new(0.0, -50.0, 0.0);
-    let walls = gsa::dem::CylinderWalls {
-        radius: 10.0,
-        length: 1.0,
-    };
-    let mut dem = gsa::dem::Dem::new(
-        g,
-        law(0.6, 0.7, 0.0),
-        law(0.6, 0.3, mu_r),
-        Some(walls),
-        None,
-        0.2 * d,
-    );
+    let walls = gsa::dem::CylinderWalls { radius: 10.0, length: 1.0 };
+    let mut dem = gsa::dem::Dem::new(g, law(0.6, 0.7, 0.0), law(0.6, 0.3, mu_r), Some(walls), None, 0.2 * d);
     let dt = dem.auto_dt(50.0).unwrap();
     let env = free_env(dt);
     let (mut booked, mut integrated) = ([0.0; 3], [0.0; 3]);
@@ -676,10 +549,7 @@ fn the_grain_report_of_a_wall_contact_integrates_to_the_booked_wall_dissipation(
         }
         last = now;
     }
-    assert!(
-        booked.iter().all(|&b| b > 0.0),
-        "every kind dissipates: {booked:?}"
-    );
+    assert!(booked.iter().all(|&b| b > 0.0), "every kind dissipates: {booked:?}");
     for k in 0..3 {
         assert!(
             rel(integrated[k], booked[k]) < 0.03,

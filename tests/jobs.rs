@@ -175,10 +175,7 @@ fn repose_angle_rises_with_rolling_resistance_and_the_slow_drum_rolls() {
     };
     let (smooth, shaped) = (angle(0.0), angle(0.4));
     assert!((5.0..60.0).contains(&smooth), "spheres: {smooth} deg");
-    assert!(
-        shaped > smooth + 3.0,
-        "mu_r 0.4: {shaped} deg against {smooth} deg for spheres"
-    );
+    assert!(shaped > smooth + 3.0, "mu_r 0.4: {shaped} deg against {smooth} deg for spheres");
     // Out of its range, the slow speed is refused by name.
     let bad = gsa::jobs::ReposeJob {
         repose: gsa::jobs::ReposeSettings {
@@ -187,9 +184,6 @@ fn repose_angle_rises_with_rolling_resistance_and_the_slow_drum_rolls() {
         },
         ..Default::default()
     };
-    let e = gsa::jobs::repose(&bad, &|_| {})
-        .unwrap_err()
-        .error
-        .to_string();
+    let e = gsa::jobs::repose(&bad, &|_| {}).unwrap_err().error.to_string();
     assert!(e.contains("repose.froude"), "{e}");
 }

@@ -74,20 +74,13 @@ fn the_fmu_crate_links_the_physics_only() {
 fn the_readme_api_snippet_is_the_crate_doc_example_that_cargo_test_doc_runs() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    let start = readme
-        .find("```rust\n")
-        .expect("the README has a Rust snippet")
-        + 8;
+    let start = readme.find("```rust\n").expect("the README has a Rust snippet") + 8;
     let snippet = &readme[start..start + readme[start..].find("```").unwrap()];
     let lib = std::fs::read_to_string(root.join("src/lib.rs")).unwrap();
     let mut in_example = false;
     let mut example = String::new();
     for line in lib.lines().skip_while(|l| !l.starts_with("//! # Example")) {
-        let l = line
-            .strip_prefix("//!")
-            .unwrap_or("")
-            .strip_prefix(' ')
-            .unwrap_or("");
+        let l = line.strip_prefix("//!").unwrap_or("").strip_prefix(' ').unwrap_or("");
         if l.starts_with("```") {
             if in_example {
                 break;
@@ -98,8 +91,5 @@ fn the_readme_api_snippet_is_the_crate_doc_example_that_cargo_test_doc_runs() {
             example.push('\n');
         }
     }
-    assert_eq!(
-        snippet, example,
-        "README.md and src/lib.rs's example differ"
-    );
+    assert_eq!(snippet, example, "README.md and src/lib.rs's example differ");
 }

@@ -11,53 +11,30 @@ use nalgebra::UnitQuaternion;
 
 /// Spheres, and the same grains as superquadrics of the sphere's shape, in a closed cylinder
 /// under gravity.
-fn twins(
-    n: usize,
-    mu: f64,
-) -> (
-    Dem<gsa::dem::contact::LinearSpringDashpot>,
-    Dem<gsa::dem::contact::LinearSpringDashpot>,
-) {
+fn twins(n: usize, mu: f64) -> (Dem<gsa::dem::contact::LinearSpringDashpot>, Dem<gsa::dem::contact::LinearSpringDashpot>) {
     let mut pos = Vec::new();
     let mut radius = Vec::new();
     let mut state = 7u64;
     let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     // A loose column of grains that falls onto the cylinder's floor.
     for k in 0..n {
         let (row, col) = (k / 4, k % 4);
-        pos.push(V3::new(
-            -3e-3 + 2e-3 * col as f64,
-            -6e-3 + 2.1e-3 * row as f64,
-            3e-3 + 1e-4 * next(),
-        ));
+        pos.push(V3::new(-3e-3 + 2e-3 * col as f64, -6e-3 + 2.1e-3 * row as f64, 3e-3 + 1e-4 * next()));
         radius.push(0.8e-3 + 0.15e-3 * next());
     }
     let mut spheres = Grains::new(pos.clone(), radius.clone(), 2645.0);
-    let shapes: Vec<Superquadric> = radius
-        .iter()
-        .map(|&r| Superquadric::sphere(r).unwrap())
-        .collect();
+    let shapes: Vec<Superquadric> = radius.iter().map(|&r| Superquadric::sphere(r).unwrap()).collect();
     let mut shaped = Grains::shaped(pos, shapes, vec![UnitQuaternion::identity(); n], 2645.0);
     // Thrown down, and a little sideways, so that they meet the floor and each other soon.
-    for (k, (a, b)) in spheres
-        .vel
-        .iter_mut()
-        .zip(shaped.vel.iter_mut())
-        .enumerate()
-    {
+    for (k, (a, b)) in spheres.vel.iter_mut().zip(shaped.vel.iter_mut()).enumerate() {
         *a = V3::new(0.05 * ((k % 3) as f64 - 1.0), -0.3, 0.0);
         *b = *a;
     }
     let l = law(0.75, mu, 0.0);
-    let walls = Some(CylinderWalls {
-        radius: 8e-3,
-        length: 6e-3,
-    });
+    let walls = Some(CylinderWalls { radius: 8e-3, length: 6e-3 });
     (
         Dem::new(spheres, l.clone(), l.clone(), walls, None, 0.4e-3),
         Dem::new(shaped, l.clone(), l, walls, None, 0.4e-3),
@@ -88,9 +65,7 @@ fn follow(mu: f64, steps: usize) -> (f64, usize, usize, f64, f64) {
         if (ta.gg_contacts, ta.wall_contacts) != (tb.gg_contacts, tb.wall_contacts) {
             differ += 1;
             assert!(
-                ta.gg_contacts.abs_diff(tb.gg_contacts)
-                    + ta.wall_contacts.abs_diff(tb.wall_contacts)
-                    <= 1,
+                ta.gg_contacts.abs_diff(tb.gg_contacts) + ta.wall_contacts.abs_diff(tb.wall_contacts) <= 1,
                 "step {step}: {} and {} pair contacts, {} and {} on the walls",
                 ta.gg_contacts,
                 tb.gg_contacts,
@@ -104,13 +79,7 @@ fn follow(mu: f64, steps: usize) -> (f64, usize, usize, f64, f64) {
         }
     }
     assert_eq!(b.counters.midway.unconverged, 0);
-    (
-        worst_pos,
-        contacts,
-        differ,
-        a.kinetic_energy(),
-        b.kinetic_energy(),
-    )
+    (worst_pos, contacts, differ, a.kinetic_energy(), b.kinetic_energy())
 }
 
 #[test]
@@ -118,9 +87,7 @@ fn a_sphere_shaped_superquadric_charge_follows_the_sphere_code() {
     // Frictionless, where the two differ only by rounding: the normal force acts along the
     // line of centres in both.
     let (pos, contacts, differ, ka, kb) = follow(0.0, 15000);
-    eprintln!(
-        "mu 0: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m; kinetic energy {ka:.6e} J against {kb:.6e} J"
-    );
+    eprintln!("mu 0: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m; kinetic energy {ka:.6e} J against {kb:.6e} J");
     assert!(contacts > 2000, "the grains met {contacts} times");
     assert!(differ <= 5, "the contact counts differ at {differ} steps");
     assert!(pos < 1e-9, "{pos} m");
@@ -132,9 +99,7 @@ fn a_sphere_shaped_superquadric_charge_follows_the_sphere_code() {
     // first impacts (2000 steps) the paths part by micrometres, and contacts begin and end a
     // step apart.
     let (pos, contacts, differ, ka, kb) = follow(0.5, 2000);
-    eprintln!(
-        "mu 0.5: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m; kinetic energy {ka:.6e} J against {kb:.6e} J"
-    );
+    eprintln!("mu 0.5: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m; kinetic energy {ka:.6e} J against {kb:.6e} J");
     assert!(contacts > 200 && differ < 200, "{contacts} {differ}");
     assert!(pos < 2e-5, "{pos} m");
     assert!((ka - kb).abs() <= 0.02 * ka, "{ka} vs {kb}");
@@ -143,12 +108,7 @@ fn a_sphere_shaped_superquadric_charge_follows_the_sphere_code() {
 #[test]
 fn a_tumbling_grain_stepped_by_the_solver_keeps_its_angular_momentum_and_energy() {
     let shape = Superquadric::new(V3::new(1.2e-3, 0.8e-3, 0.5e-3), 4.0, 3.0).unwrap();
-    let mut g = Grains::shaped(
-        vec![V3::zeros()],
-        vec![shape],
-        vec![UnitQuaternion::identity()],
-        2645.0,
-    );
+    let mut g = Grains::shaped(vec![V3::zeros()], vec![shape], vec![UnitQuaternion::identity()], 2645.0);
     // Spun about the intermediate axis, nudged: it flips over and over.
     let s = g.shapes.as_mut().unwrap();
     s.rot[0].pi = s.principal[0].component_mul(&V3::new(1e-2, 300.0, 1e-2));
@@ -206,11 +166,7 @@ fn a_shaped_charge_in_a_spinning_drum_closes_its_energy_balance_and_reports_no_f
     };
     let (s, _) = gsa::jobs::drum(&job, &|_| {}).unwrap();
     eprintln!("{:#?}", s.stats);
-    assert!(
-        s.stats.energy_balance_rel_error < 0.01,
-        "{}",
-        s.stats.energy_balance_rel_error
-    );
+    assert!(s.stats.energy_balance_rel_error < 0.01, "{}", s.stats.energy_balance_rel_error);
     assert!(s.speeds[0].dissipation_w > 0.0);
 }
 
@@ -218,10 +174,7 @@ fn a_shaped_charge_in_a_spinning_drum_closes_its_energy_balance_and_reports_no_f
 fn a_shaped_charge_steps_the_same_on_one_and_two_threads_and_restores_from_a_snapshot() {
     let cfg = shaped_drum(60);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let mut a = gsa::absorber::Absorber::new(&cfg).unwrap();
             a.step(0.02, &gsa::absorber::Input::default()).unwrap();
@@ -229,10 +182,7 @@ fn a_shaped_charge_steps_the_same_on_one_and_two_threads_and_restores_from_a_sna
         })
     };
     let (one, two) = (run(1), run(2));
-    assert_eq!(
-        postcard::to_stdvec(&one).unwrap(),
-        postcard::to_stdvec(&two).unwrap()
-    );
+    assert_eq!(postcard::to_stdvec(&one).unwrap(), postcard::to_stdvec(&two).unwrap());
     // A snapshot restores whole, and steps on bit for bit.
     let bytes = postcard::to_stdvec(&one).unwrap();
     let mut back: gsa::absorber::Bed = postcard::from_bytes(&bytes).unwrap();
@@ -243,10 +193,7 @@ fn a_shaped_charge_steps_the_same_on_one_and_two_threads_and_restores_from_a_sna
         orig.step(&env);
         back.step(&env);
     }
-    assert_eq!(
-        postcard::to_stdvec(&orig).unwrap(),
-        postcard::to_stdvec(&back).unwrap()
-    );
+    assert_eq!(postcard::to_stdvec(&orig).unwrap(), postcard::to_stdvec(&back).unwrap());
 }
 
 #[test]
@@ -388,11 +335,7 @@ fn a_saved_state_of_spheres_is_refused_by_a_superquadric_absorber_and_the_revers
 /// The dynamic angle of repose (deg) of a small drum's charge, spheres or superquadric sand,
 /// both without rolling resistance: shape alone.
 fn repose_angle(superquadric: bool) -> f64 {
-    let mut a = if superquadric {
-        shaped_drum(200)
-    } else {
-        small_drum(200, 0.0)
-    };
+    let mut a = if superquadric { shaped_drum(200) } else { small_drum(200, 0.0) };
     a.container.length_m = 0.016;
     a.material.rolling_friction = 0.0;
     a.material.rolling_damping = 0.0;
@@ -400,11 +343,7 @@ fn repose_angle(superquadric: bool) -> f64 {
     let s = crate::common::slow_drum_repose(a, 0.5, 0.5);
     eprintln!(
         "{}: angle {:.1} deg, {}, balance {:.1e}",
-        if superquadric {
-            "superquadric sand"
-        } else {
-            "spheres"
-        },
+        if superquadric { "superquadric sand" } else { "spheres" },
         s.angle_of_repose_deg,
         s.drum.regime,
         s.stats.energy_balance_rel_error
@@ -416,26 +355,15 @@ fn repose_angle(superquadric: bool) -> f64 {
 #[test]
 fn a_heap_of_superquadric_sand_stands_steeper_than_one_of_spheres() {
     let (spheres, sand) = (repose_angle(false), repose_angle(true));
-    assert!(
-        sand > spheres + 3.0,
-        "superquadric sand {sand} deg against {spheres} deg for spheres"
-    );
+    assert!(sand > spheres + 3.0, "superquadric sand {sand} deg against {spheres} deg for spheres");
 }
 
 /// The numbers of the DataArray named `name` in a VTU file.
 fn vtu_array(xml: &str, name: &str) -> Vec<f64> {
-    let at = xml
-        .find(&format!("Name=\"{name}\""))
-        .unwrap_or_else(|| panic!("no {name}"));
+    let at = xml.find(&format!("Name=\"{name}\"")).unwrap_or_else(|| panic!("no {name}"));
     let body = &xml[at..];
-    let (open, close) = (
-        body.find('>').unwrap() + 1,
-        body.find("</DataArray>").unwrap(),
-    );
-    body[open..close]
-        .split_whitespace()
-        .map(|x| x.parse().unwrap())
-        .collect()
+    let (open, close) = (body.find('>').unwrap() + 1, body.find("</DataArray>").unwrap());
+    body[open..close].split_whitespace().map(|x| x.parse().unwrap()).collect()
 }
 
 /// A small drum of 40 superquadric grains for the CLI, snapshots every 0.02 s of its 0.06 s.
@@ -453,24 +381,12 @@ fn a_shaped_drum_through_the_cli_writes_orientation_and_shape_and_reports_its_na
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("drum.toml"), SHAPED_DRUM).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
-        .args([
-            "drum",
-            "--config",
-            "drum.toml",
-            "--out",
-            "out",
-            "--snapshots",
-            "0.02",
-        ])
+        .args(["drum", "--config", "drum.toml", "--out", "out", "--snapshots", "0.02"])
         .current_dir(&dir)
         .output()
         .unwrap();
     let said = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(said.contains("superquadric narrow phase"), "{said}");
     let xml = std::fs::read_to_string(dir.join("out/snapshots/grains_00001.vtu")).unwrap();
     let (q, axes, n, t) = (
@@ -479,20 +395,14 @@ fn a_shaped_drum_through_the_cli_writes_orientation_and_shape_and_reports_its_na
         vtu_array(&xml, "blockiness"),
         vtu_array(&xml, "shape_tensor_m"),
     );
-    assert_eq!(
-        (q.len(), axes.len(), n.len(), t.len()),
-        (4 * 40, 3 * 40, 2 * 40, 9 * 40)
-    );
+    assert_eq!((q.len(), axes.len(), n.len(), t.len()), (4 * 40, 3 * 40, 2 * 40, 9 * 40));
     for k in 0..40 {
         let norm = (q[4 * k..4 * k + 4].iter().map(|x| x * x).sum::<f64>()).sqrt();
         assert!((norm - 1.0).abs() < 1e-12, "grain {k}: |q| = {norm}");
         // The shape tensor's trace is the sum of its eigenvalues, the half-axes.
         let trace = t[9 * k] + t[9 * k + 4] + t[9 * k + 8];
         let sum: f64 = axes[3 * k..3 * k + 3].iter().sum();
-        assert!(
-            (trace - sum).abs() < 1e-12 * sum,
-            "grain {k}: trace {trace} against {sum}"
-        );
+        assert!((trace - sum).abs() < 1e-12 * sum, "grain {k}: trace {trace} against {sum}");
         assert!(axes[3 * k] >= axes[3 * k + 1] && axes[3 * k + 1] >= axes[3 * k + 2]);
         assert!(n[2 * k..2 * k + 2].iter().all(|x| (2.5..=4.0).contains(x)));
     }
@@ -512,18 +422,12 @@ fn shape_settings_out_of_place_or_range_are_refused_by_name() {
         c.charge.shape.aspect_b_min = 0.8;
         c.charge.shape.aspect_b_max = 0.6;
     });
-    assert!(
-        e.contains("charge.aspect_b_max") && e.contains("charge.aspect_b_min"),
-        "{e}"
-    );
+    assert!(e.contains("charge.aspect_b_max") && e.contains("charge.aspect_b_min"), "{e}");
     let e = refused(&|c| {
         c.charge.superquadric = 1;
         c.charge.shape.blockiness_n1_max = 12.0;
     });
-    assert!(
-        e.contains("charge.blockiness_n1_max") && e.contains("10"),
-        "{e}"
-    );
+    assert!(e.contains("charge.blockiness_n1_max") && e.contains("10"), "{e}");
     let e = refused(&|c| c.charge.superquadric = 2);
     assert!(e.contains("charge.superquadric"), "{e}");
     // Elongated grains whose corners reach across the gap are refused by their size.
@@ -535,8 +439,5 @@ fn shape_settings_out_of_place_or_range_are_refused_by_name() {
         c.charge.shape.aspect_c_min = 0.2;
         c.charge.shape.aspect_c_max = 0.2;
     });
-    assert!(
-        e.contains("charge.diameter_max_m") && e.contains("corners"),
-        "{e}"
-    );
+    assert!(e.contains("charge.diameter_max_m") && e.contains("corners"), "{e}");
 }

@@ -179,33 +179,21 @@ fn an_upright_strip_softens_under_its_weight_and_buckles_at_the_classical_loads(
     let euler = std::f64::consts::PI.powi(2) * ei / (4.0 * l * l);
     assert!(rel(euler, gsa::structure::beam::buckling_load(&b)) < 1e-12);
     let p_cr = critical(1.0, 200.0, &light);
-    assert!(
-        rel(p_cr, euler) < 1e-4,
-        "tip load {p_cr} N vs Euler {euler} N"
-    );
+    assert!(rel(p_cr, euler) < 1e-4, "tip load {p_cr} N vs Euler {euler} N");
     for p in [0.2 * euler, 0.5 * euler, 0.9 * euler] {
         let (g, m) = (gsa::G, p / gsa::G);
-        let s = Structure::new(&StructureConfig::Cantilever(
-            gsa::config::CantileverConfig {
-                gravity_m_s2: g,
-                ..light(m)
-            },
-        ))
+        let s = Structure::new(&StructureConfig::Cantilever(gsa::config::CantileverConfig {
+            gravity_m_s2: g,
+            ..light(m)
+        }))
         .unwrap();
         let mu = (p / ei).sqrt();
         let k = p * mu / ((mu * l).tan() - mu * l);
         let f = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
         let got = s.frequencies_hz()[0];
-        assert!(
-            rel(got, f) < 1e-3,
-            "P/P_cr {}: {got} Hz vs {f} Hz",
-            p / euler
-        );
+        assert!(rel(got, f) < 1e-3, "P/P_cr {}: {got} Hz vs {f} Hz", p / euler);
         let bending = (3.0 * ei / l.powi(3) / m).sqrt() / (2.0 * std::f64::consts::PI);
-        assert!(
-            got < bending * (1.0 - 0.3 * p / euler),
-            "{got} Hz not softened from {bending}"
-        );
+        assert!(got < bending * (1.0 - 0.3 * p / euler), "{got} Hz not softened from {bending}");
     }
     // Steel's own weight is far from it (q_cr needs 315 m/s^2): a denser strip.
     let own = |g: f64| gsa::config::CantileverConfig {
@@ -215,38 +203,22 @@ fn an_upright_strip_softens_under_its_weight_and_buckles_at_the_classical_loads(
     };
     let g_cr = critical(1.0, 99.0, &own);
     let q = own(0.0).density_kg_m3 * b.width_m * b.thickness_m * g_cr;
-    assert!(
-        rel(q * l.powi(3), 7.837 * ei) < 2e-3,
-        "q L^3 = {} vs 7.837 E I = {}",
-        q * l.powi(3),
-        7.837 * ei
-    );
+    assert!(rel(q * l.powi(3), 7.837 * ei) < 2e-3, "q L^3 = {} vs 7.837 E I = {}", q * l.powi(3), 7.837 * ei);
     let old = StructureConfig::Cantilever(gsa::config::CantileverConfig {
         tip_mass_kg: 10.138,
         ..Default::default()
     });
     let e = Structure::new(&old).unwrap_err().to_string();
-    assert!(
-        e.contains("structure.tip_mass_kg") && e.contains("buckles"),
-        "{e}"
-    );
+    assert!(e.contains("structure.tip_mass_kg") && e.contains("buckles"), "{e}");
     // The lab's SDOF beside the beam is the softened strip's first mode: about 4.9 kg, not
     // the 10.5 kg of bending alone.
     let job = gsa::jobs::lab_sdof(0.7, 0.007, 0.065).unwrap();
-    let StructureConfig::Sdof {
-        mass_kg,
-        stiffness_n_m,
-        ..
-    } = job.structure
-    else {
+    let StructureConfig::Sdof { mass_kg, stiffness_n_m, .. } = job.structure else {
         panic!("lab_sdof is an SDOF")
     };
     let f = (stiffness_n_m / (mass_kg + 0.1)).sqrt() / (2.0 * std::f64::consts::PI);
     eprintln!("lab SDOF: {mass_kg} kg, {stiffness_n_m} N/m");
-    assert!(
-        rel(f, 0.585) < 1e-6 && (4.0..6.0).contains(&mass_kg),
-        "{mass_kg} kg, {f} Hz"
-    );
+    assert!(rel(f, 0.585) < 1e-6 && (4.0..6.0).contains(&mass_kg), "{mass_kg} kg, {f} Hz");
     let bad = StructureConfig::Cantilever(gsa::config::CantileverConfig {
         gravity_m_s2: f64::NAN,
         ..Default::default()
@@ -268,16 +240,8 @@ fn cantilever_tip_load_gives_the_beam_formulas_and_the_tip_tilts_by_1_5_x_over_l
     f[n - 2] = 1.0;
     let x = k.lu().solve(&f).unwrap();
     let l = b.length_m;
-    assert!(
-        rel(x[n - 2], l.powi(3) / (3.0 * ei)) < 1e-9,
-        "tip sway {}",
-        x[n - 2]
-    );
-    assert!(
-        rel(x[n - 1], l * l / (2.0 * ei)) < 1e-9,
-        "tip slope {}",
-        x[n - 1]
-    );
+    assert!(rel(x[n - 2], l.powi(3) / (3.0 * ei)) < 1e-9, "tip sway {}", x[n - 2]);
+    assert!(rel(x[n - 1], l * l / (2.0 * ei)) < 1e-9, "tip slope {}", x[n - 1]);
     // The floor's tilt is -slope: -1.5 x / L, as for the lab strip (0.125 rad at 65 mm).
     assert!(rel(-x[n - 1] / x[n - 2], -1.5 / l) < 1e-9);
     assert!(rel(gsa::structure::beam::tip_stiffness(&b), 142.0) < 0.01);
@@ -300,23 +264,14 @@ fn the_cantilever_tip_drops_by_0_6_x2_over_l_and_hands_its_vertical_acceleration
     let scale = 0.065 / x[n - 2];
     let x: Vec<f64> = x.iter().map(|v| v * scale).collect();
     let l = b.length_m;
-    s.set_state(gsa::structure::StructureState {
-        time_s: 0.0,
-        x,
-        v: vec![0.0; n],
-    });
+    s.set_state(gsa::structure::StructureState { time_s: 0.0, x, v: vec![0.0; n] });
     let drop = -s.floor_rise();
-    assert!(
-        rel(drop, 0.6 * 0.065f64.powi(2) / l) < 1e-9,
-        "drop {drop} m"
-    );
+    assert!(rel(drop, 0.6 * 0.065f64.powi(2) / l) < 1e-9, "drop {drop} m");
     // Bending off: the tip only sways.
-    let flat = Structure::new(&StructureConfig::Cantilever(
-        gsa::config::CantileverConfig {
-            rise: false,
-            ..b.clone()
-        },
-    ))
+    let flat = Structure::new(&StructureConfig::Cantilever(gsa::config::CantileverConfig {
+        rise: false,
+        ..b.clone()
+    }))
     .unwrap();
     assert_eq!(flat.floor_rise(), 0.0);
     assert_eq!(flat.mount(0.0, 0.0, 0.0).a_y, 0.0);
@@ -340,20 +295,11 @@ fn the_cantilever_tip_drops_by_0_6_x2_over_l_and_hands_its_vertical_acceleration
         let fd = (rise[i + 1] - 2.0 * rise[i] + rise[i - 1]) / (h * h);
         worst = worst.max((fd - a_y[i]).abs());
     }
-    assert!(
-        peak > 0.05,
-        "the tip's vertical acceleration peaks at {peak} m/s^2"
-    );
-    assert!(
-        worst < 1e-4 * peak,
-        "a_y against d2y/dt2: {worst} of {peak} m/s^2"
-    );
+    assert!(peak > 0.05, "the tip's vertical acceleration peaks at {peak} m/s^2");
+    assert!(worst < 1e-4 * peak, "a_y against d2y/dt2: {worst} of {peak} m/s^2");
     // Twice the sway's frequency: the tip is lowest at both ends of the swing.
     let lowest = rise.iter().cloned().fold(0.0f64, f64::min);
-    assert!(
-        lowest < -0.9 * 0.6 * 0.065f64.powi(2) / l,
-        "lowest {lowest} m"
-    );
+    assert!(lowest < -0.9 * 0.6 * 0.065f64.powi(2) / l, "lowest {lowest} m");
 }
 
 /// beta L of the first mode of a clamped beam with a tip mass ratio `r` = M_tip / (rho A L):
@@ -416,10 +362,7 @@ fn general_matrices_reproduce_the_shear_building_and_refuse_bad_input() {
         sway_dof: 2,
         tilt_dof: None,
     });
-    let (mut a, mut b) = (
-        Structure::new(&shear).unwrap(),
-        Structure::new(&mats).unwrap(),
-    );
+    let (mut a, mut b) = (Structure::new(&shear).unwrap(), Structure::new(&mats).unwrap());
     a.set_initial_displacement(0.01);
     b.set_initial_displacement(0.01);
     for k in 0..500 {
@@ -429,31 +372,18 @@ fn general_matrices_reproduce_the_shear_building_and_refuse_bad_input() {
     }
     assert_eq!(a.state(), b.state());
     let bad = |edit: &dyn Fn(&mut gsa::config::MatricesConfig), field: &str| {
-        let StructureConfig::Matrices(mut m) = mats.clone() else {
-            unreachable!()
-        };
+        let StructureConfig::Matrices(mut m) = mats.clone() else { unreachable!() };
         edit(&mut m);
-        let e = Structure::new(&StructureConfig::Matrices(m))
-            .unwrap_err()
-            .to_string();
+        let e = Structure::new(&StructureConfig::Matrices(m)).unwrap_err().to_string();
         assert!(e.contains(field), "{field}: {e}");
     };
     bad(&|m| m.mass[0][1] = 1.0, "structure.mass[0][1]");
-    bad(
-        &|m| m.stiffness[1][1] = f64::NAN,
-        "structure.stiffness[1][1]",
-    );
+    bad(&|m| m.stiffness[1][1] = f64::NAN, "structure.stiffness[1][1]");
     bad(&|m| m.mass[1][1] = -1.0, "structure.mass");
-    bad(
-        &|m| m.stiffness = vec![vec![0.0; 2]; 2],
-        "structure.stiffness",
-    );
+    bad(&|m| m.stiffness = vec![vec![0.0; 2]; 2], "structure.stiffness");
     bad(&|m| m.sway_dof = 3, "structure.sway_dof");
     bad(&|m| m.tilt_dof = Some(2), "structure.tilt_dof");
-    bad(
-        &|m| m.mass.pop().map(|_| ()).unwrap_or(()),
-        "structure.mass",
-    );
+    bad(&|m| m.mass.pop().map(|_| ()).unwrap_or(()), "structure.mass");
     let zero = StructureConfig::Cantilever(gsa::config::CantileverConfig {
         length_m: 0.0,
         ..Default::default()
@@ -500,10 +430,7 @@ fn coupled_cantilever_swings_at_the_two_mode_frequencies_of_the_tilting_model() 
     let n = phi.nrows();
     let psi = -phi[(n - 1, 0)] / phi[(n - 2, 0)];
     let mm = [
-        [
-            m1 + m_c * (1.0 - h0 * psi).powi(2) + i_c * psi * psi,
-            m_c * (1.0 - h0 * psi) - i_c * psi / r_o,
-        ],
+        [m1 + m_c * (1.0 - h0 * psi).powi(2) + i_c * psi * psi, m_c * (1.0 - h0 * psi) - i_c * psi / r_o],
         [m_c * (1.0 - h0 * psi) - i_c * psi / r_o, m_eff],
     ];
     let kk = [
@@ -517,10 +444,7 @@ fn coupled_cantilever_swings_at_the_two_mode_frequencies_of_the_tilting_model() 
         let d = (b * b - 4.0 * a * c).sqrt();
         [(-b - d) / (2.0 * a), (-b + d) / (2.0 * a)]
     };
-    let level = eig(
-        [[m1 + m_c, m_c], [m_c, m_eff]],
-        [[k1, 0.0], [0.0, m_c * g / l]],
-    );
+    let level = eig([[m1 + m_c, m_c], [m_c, m_eff]], [[k1, 0.0], [0.0, m_c * g / l]]);
     for (i, lambda) in eig(mm, kk).into_iter().enumerate() {
         // s / q in this mode, from the first row of (K - lambda M) (q, s) = 0.
         let ratio = -(kk[0][0] - lambda * mm[0][0]) / (kk[0][1] - lambda * mm[0][1]);
@@ -540,17 +464,9 @@ fn coupled_cantilever_swings_at_the_two_mode_frequencies_of_the_tilting_model() 
         let f = gsa::analysis::zero_crossing_frequency(&t, &x).unwrap();
         let two_pi = 2.0 * std::f64::consts::PI;
         let (expected, flat) = (lambda.sqrt() / two_pi, level[i].sqrt() / two_pi);
-        eprintln!(
-            "mode {i}: coupled run {f:.5} Hz, two-mode model {expected:.5} Hz, level floor {flat:.5} Hz"
-        );
-        assert!(
-            rel(f, expected) < 0.005,
-            "mode {i}: {f} Hz vs {expected} Hz (level floor {flat} Hz)"
-        );
-        assert!(
-            rel(flat, expected) > 0.02,
-            "mode {i}: the tilt must matter: {flat} vs {expected}"
-        );
+        eprintln!("mode {i}: coupled run {f:.5} Hz, two-mode model {expected:.5} Hz, level floor {flat:.5} Hz");
+        assert!(rel(f, expected) < 0.005, "mode {i}: {f} Hz vs {expected} Hz (level floor {flat} Hz)");
+        assert!(rel(flat, expected) > 0.02, "mode {i}: the tilt must matter: {flat} vs {expected}");
     }
 }
 
@@ -587,41 +503,23 @@ fn the_added_inertia_partition_keeps_a_light_tilting_floor_stable_and_converges(
     let sway = |j: &gsa::jobs::DecayJob| -> (Vec<f64>, Vec<f64>, f64) {
         let (_, series) = gsa::jobs::decay(j, &|_| {}).map_err(|f| f.error).unwrap();
         let s = &series.samples;
-        let swing = s
-            .iter()
-            .fold(0.0f64, |m, p| m.max(p.absorber.track_angle_rad.abs()));
-        (
-            s.iter().map(|p| p.t_s).collect(),
-            s.iter().map(|p| p.floor_displacement_m).collect(),
-            swing,
-        )
+        let swing = s.iter().fold(0.0f64, |m, p| m.max(p.absorber.track_angle_rad.abs()));
+        (s.iter().map(|p| p.t_s).collect(), s.iter().map(|p| p.floor_displacement_m).collect(), swing)
     };
     let plain = gsa::jobs::decay(&job(0.02, false, 1e-3), &|_| {});
-    let err = plain
-        .err()
-        .expect("the plain exchange must be refused here")
-        .error
-        .to_string();
+    let err = plain.err().expect("the plain exchange must be refused here").error.to_string();
     assert!(err.contains("theta_ddot"), "{err}");
     let (t, x, swing) = sway(&job(0.02, true, 1e-3));
     assert!(swing > 1.0, "the container swings {swing} rad");
     assert!((t[t.len() - 1] - 6.0).abs() < 1e-9);
     let (tf, xf, _) = sway(&job(0.02, true, 2.5e-4));
-    let worst = t
-        .iter()
-        .zip(&x)
-        .map(|(t, x)| (x - xf[(t / 2.5e-4).round() as usize]).abs())
-        .fold(0.0, f64::max);
+    let worst = t.iter().zip(&x).map(|(t, x)| (x - xf[(t / 2.5e-4).round() as usize]).abs()).fold(0.0, f64::max);
     assert!((tf[4] - t[1]).abs() < 1e-12);
     eprintln!("partitioned at 1e-3 s against 2.5e-4 s: {worst:.2e} m of 0.08 m");
     assert!(worst < 1e-3, "{worst} m");
     let (_, a, _) = sway(&job(0.2, false, 1e-3));
     let (_, b, _) = sway(&job(0.2, true, 1e-3));
-    let gap = a
-        .iter()
-        .zip(&b)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let gap = a.iter().zip(&b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     eprintln!("heavy tip, plain against partitioned: {gap:.2e} m");
     assert!(gap < 3e-4, "{gap} m");
 }
@@ -639,28 +537,18 @@ fn opensees_finds_the_frequencies_of_the_strip_softened_by_its_weight() {
     for l in out.lines().filter_map(|l| l.strip_prefix("strip ")) {
         let v: Vec<f64> = l.split(' ').map(|x| x.parse().unwrap()).collect();
         let (tip, carried, g, f_os) = (v[0], v[1], v[2], v[3]);
-        let s = Structure::new(&StructureConfig::Cantilever(
-            gsa::config::CantileverConfig {
-                tip_mass_kg: tip,
-                carried_mass_kg: Some(carried),
-                gravity_m_s2: g,
-                ..Default::default()
-            },
-        ))
+        let s = Structure::new(&StructureConfig::Cantilever(gsa::config::CantileverConfig {
+            tip_mass_kg: tip,
+            carried_mass_kg: Some(carried),
+            gravity_m_s2: g,
+            ..Default::default()
+        }))
         .unwrap();
         let f = s.frequencies_hz()[0];
         let tol = if g == 0.0 { 1e-6 } else { 1e-2 };
-        eprintln!(
-            "tip {tip} kg, carried {carried} kg, g {g}: gsa {f:.5} Hz, OpenSees {f_os:.5} Hz"
-        );
-        assert!(
-            rel(f, f_os) < tol,
-            "tip {tip} kg, g {g}: gsa {f} Hz vs OpenSees {f_os} Hz"
-        );
-        assert!(
-            g == 0.0 || f < f_os,
-            "the consistent matrix softens more than the chord's"
-        );
+        eprintln!("tip {tip} kg, carried {carried} kg, g {g}: gsa {f:.5} Hz, OpenSees {f_os:.5} Hz");
+        assert!(rel(f, f_os) < tol, "tip {tip} kg, g {g}: gsa {f} Hz vs OpenSees {f_os} Hz");
+        assert!(g == 0.0 || f < f_os, "the consistent matrix softens more than the chord's");
         n += 1;
     }
     assert_eq!(n, 4, "{out}");

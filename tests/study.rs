@@ -32,13 +32,8 @@ fn tmd_formulas_equal_a_numerical_optimisation_of_the_exact_two_dof_response() {
         let e = Excitation::HarmonicGround;
         let (fp, num) = (tmd::optimal(mu, e), tmd::optimise(mu, e));
         let (p_fp, p_num) = (tmd::peak(mu, fp, e), tmd::peak(mu, num, e));
-        eprintln!(
-            "mu {mu} harmonic ground: fixed points {fp:?} peak {p_fp}, optimum {num:?} peak {p_num}"
-        );
-        assert!(
-            p_fp >= p_num * (1.0 - 1e-9) && p_fp < 1.005 * p_num,
-            "{p_fp} vs {p_num}"
-        );
+        eprintln!("mu {mu} harmonic ground: fixed points {fp:?} peak {p_fp}, optimum {num:?} peak {p_num}");
+        assert!(p_fp >= p_num * (1.0 - 1e-9) && p_fp < 1.005 * p_num, "{p_fp} vs {p_num}");
         assert!((fp.frequency_ratio - num.frequency_ratio).abs() < 0.01 * num.frequency_ratio);
     }
 }
@@ -210,10 +205,7 @@ fn an_interrupted_and_resumed_study_gives_the_same_table() {
     // The charts and the index page: every chart as PNG and SVG, each linked from the page.
     let files = gsa::study::charts::write(&resumed, "resume test", &[], &dir).unwrap();
     let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
-    let pngs: Vec<_> = files
-        .iter()
-        .filter(|f| f.extension().is_some_and(|e| e == "png"))
-        .collect();
+    let pngs: Vec<_> = files.iter().filter(|f| f.extension().is_some_and(|e| e == "png")).collect();
     assert!(pngs.len() >= 4, "{files:?}");
     for f in &files {
         let b = std::fs::read(f).unwrap();
@@ -238,36 +230,18 @@ fn a_study_with_snapshots_links_each_case_to_its_viewer_and_maps() {
     let _ = std::fs::remove_dir_all(&dir);
     let text = STUDY
         .replace("duration_s = 1.0", "duration_s = 0.2")
-        .replace(
-            "amplitudes_m = [0.01, 0.02]",
-            "amplitudes_m = [0.02]\nsnapshots_s = 0.05",
-        );
+        .replace("amplitudes_m = [0.01, 0.02]", "amplitudes_m = [0.02]\nsnapshots_s = 0.05");
     let seen = sweep::run(&study(&text), &dir, &|_, _| {}).unwrap();
     assert_eq!((seen.ran, seen.results.len()), (2, 2));
     let plain_dir = dir.with_file_name("study-seen-plain");
     let _ = std::fs::remove_dir_all(&plain_dir);
-    let plain = sweep::run(
-        &study(&text.replace("snapshots_s = 0.05", "")),
-        &plain_dir,
-        &|_, _| {},
-    )
-    .unwrap();
-    assert_eq!(
-        sweep::csv(&seen),
-        sweep::csv(&plain),
-        "snapshots changed the results"
-    );
+    let plain = sweep::run(&study(&text.replace("snapshots_s = 0.05", "")), &plain_dir, &|_, _| {}).unwrap();
+    assert_eq!(sweep::csv(&seen), sweep::csv(&plain), "snapshots changed the results");
     gsa::study::charts::write(&seen, "seen", &[], &dir).unwrap();
     let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
     for r in &seen.results {
         let case = dir.join(r.snapshots.as_ref().expect("a case folder"));
-        for f in [
-            "view.html",
-            "decay.csv",
-            "snapshots.pvd",
-            "dissipation_map.csv",
-            "dissipation_rate.png",
-        ] {
+        for f in ["view.html", "decay.csv", "snapshots.pvd", "dissipation_map.csv", "dissipation_rate.png"] {
             assert!(case.join(f).exists(), "{} lacks {f}", case.display());
         }
         let pvd = std::fs::read_to_string(case.join("snapshots.pvd")).unwrap();
@@ -298,14 +272,7 @@ fn a_case_too_short_for_a_damping_figure_is_cached_and_read_back() {
             .replace("[0.0, 0.02]", "[0.0]"),
     );
     let first = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
-    assert!(
-        first.results[0]
-            .absorber
-            .decay()
-            .unwrap()
-            .zeta_envelope
-            .is_nan()
-    );
+    assert!(first.results[0].absorber.decay().unwrap().zeta_envelope.is_nan());
     let again = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
     assert_eq!((again.ran, again.cached), (0, 2));
     assert_eq!(sweep::csv(&again), sweep::csv(&first));
@@ -437,9 +404,13 @@ fn an_empty_rolling_container_moves_the_structure_as_its_equivalent_tmd() {
             .samples
             .iter()
             .fold(0.0, |m: f64, p| m.max(p.floor_displacement_m.abs()));
-        let diff = series.samples.iter().zip(&s).fold(0.0, |m: f64, (p, q)| {
-            m.max((p.floor_displacement_m - q.floor_displacement_m).abs())
-        });
+        let diff = series
+            .samples
+            .iter()
+            .zip(&s)
+            .fold(0.0, |m: f64, (p, q)| {
+                m.max((p.floor_displacement_m - q.floor_displacement_m).abs())
+            });
         diff / peak
     };
     let (equivalent, naive) = (gap(m_tot * m_tot / b), gap(m_tot));
@@ -507,10 +478,7 @@ fn ground_motions_carry_their_stated_content_and_a_sweep_recovers_the_analytic_f
         let exact = 0.1 / ((wn * wn - w * w).powi(2) + (2.0 * 0.1 * wn * w).powi(2)).sqrt();
         eprintln!("{f} Hz: {amp:.6e} m, analytic {exact:.6e} m");
         // The transient of each frequency step has decayed by exp(-zeta wn 15 s) = 1e-4.
-        assert!(
-            (amp - exact).abs() < 2e-3 * exact,
-            "{f} Hz: {amp} vs {exact}"
-        );
+        assert!((amp - exact).abs() < 2e-3 * exact, "{f} Hz: {amp} vs {exact}");
     }
 }
 
@@ -521,7 +489,9 @@ fn a_study_on_two_workers_one_killed_gives_the_local_table() {
     let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-distributed");
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(&root).unwrap();
-    let cfg = study(&STUDY.replace("[0.0, 0.02]", "[0.02, 0.03]"));
+    let cfg = study(
+        &STUDY.replace("[0.0, 0.02]", "[0.02, 0.03]"),
+    );
     let local = sweep::run(&cfg, &root.join("local"), &|_, _| {}).unwrap();
     assert_eq!(local.ran, 4);
     let port = std::net::TcpListener::bind("127.0.0.1:0")
@@ -564,14 +534,9 @@ fn a_study_on_two_workers_one_killed_gives_the_local_table() {
     });
     let z = gsa::bridge::local_config(&[&ep], &[]).unwrap();
     let log = std::sync::Mutex::new(Vec::new());
-    let dist = distributed::run(
-        &cfg,
-        &root.join("distributed"),
-        z,
-        &prefix,
-        &|_, _| {},
-        &|m| log.lock().unwrap().push(m.to_string()),
-    )
+    let dist = distributed::run(&cfg, &root.join("distributed"), z, &prefix, &|_, _| {}, &|m| {
+        log.lock().unwrap().push(m.to_string())
+    })
     .unwrap();
     // (Killing an already killed worker is a no-op; one never killed must not outlive the test.)
     for w in [&mut steady, &mut doomed] {
@@ -580,14 +545,8 @@ fn a_study_on_two_workers_one_killed_gives_the_local_table() {
     }
     let log = log.into_inner().unwrap();
     eprintln!("{}", log.join("\n"));
-    assert!(
-        killer.join().unwrap(),
-        "the doomed worker never started a case"
-    );
-    assert!(
-        dist.requeued >= 1,
-        "the killed worker's case must be handed out again"
-    );
+    assert!(killer.join().unwrap(), "the doomed worker never started a case");
+    assert!(dist.requeued >= 1, "the killed worker's case must be handed out again");
     assert_eq!(dist.ran, 4);
     assert_eq!(sweep::csv(&dist), sweep::csv(&local));
     assert_eq!(
@@ -606,27 +565,13 @@ fn gsa_decay_and_gsa_study_report_one_damping_figure_for_the_same_peaks() {
     let mut job = gsa::jobs::DecayJob::default();
     job.absorber.charge.slice_length_m = Some(0.006);
     job.decay.duration_s = 6.0;
-    let (summary, series) = gsa::jobs::decay(&job, &|_| {})
-        .map_err(|f| f.error)
-        .unwrap();
+    let (summary, series) = gsa::jobs::decay(&job, &|_| {}).map_err(|f| f.error).unwrap();
     let t: Vec<f64> = series.samples.iter().map(|s| s.t_s).collect();
-    let x: Vec<f64> = series
-        .samples
-        .iter()
-        .map(|s| s.floor_displacement_m)
-        .collect();
+    let x: Vec<f64> = series.samples.iter().map(|s| s.floor_displacement_m).collect();
     let m = gsa::study::case::decay_metrics(&t, &x, 142.0);
     let z = summary.zeta_log_decrement.cycles_1[0];
-    assert_eq!(
-        m.zeta_first_cycle.to_bits(),
-        z.to_bits(),
-        "{} vs {z}",
-        m.zeta_first_cycle
-    );
-    let peaks: Vec<f64> = gsa::study::decay::peaks(&t, &x)
-        .iter()
-        .map(|p| p.1)
-        .collect();
+    assert_eq!(m.zeta_first_cycle.to_bits(), z.to_bits(), "{} vs {z}", m.zeta_first_cycle);
+    let peaks: Vec<f64> = gsa::study::decay::peaks(&t, &x).iter().map(|p| p.1).collect();
     assert_eq!(peaks, summary.peaks_m);
     // And it is the thesis's 2 pi zeta = ln(x_0 / x_1).
     let thesis = (peaks[0] / peaks[1]).ln() / (2.0 * std::f64::consts::PI);
@@ -655,10 +600,7 @@ fn first_cycle_windows_are_the_thesis_log_decrement_from_the_release_on_either_s
     let flipped: Vec<f64> = x.iter().map(|v| -v).collect();
     assert_eq!(gsa::analysis::first_cycles(&t, &flipped), c);
     let short = gsa::analysis::first_cycles(&t[..4000], &x[..4000]);
-    assert!(
-        short.release_side[1].is_some() && short.release_side[2].is_none(),
-        "{short:?}"
-    );
+    assert!(short.release_side[1].is_some() && short.release_side[2].is_none(), "{short:?}");
     assert!(short.other_side[1].is_none(), "{short:?}");
 }
 
@@ -690,17 +632,10 @@ grid = { "structure.tip_mass_kg" = [1.0, 12.0] }
     assert_eq!(rep.results[0].values, vec![1.0]);
     let f = &rep.failed[0];
     assert_eq!(f.values, vec![12.0]);
-    assert!(
-        f.error.contains("structure.tip_mass_kg") && f.error.contains("buckles"),
-        "{}",
-        f.error
-    );
+    assert!(f.error.contains("structure.tip_mass_kg") && f.error.contains("buckles"), "{}", f.error);
     let listed = sweep::failed_csv(&rep);
     assert_eq!(listed.lines().count(), 2, "{listed}");
-    assert!(
-        listed.lines().nth(1).unwrap().starts_with("12,0.01,\""),
-        "{listed}"
-    );
+    assert!(listed.lines().nth(1).unwrap().starts_with("12,0.01,\""), "{listed}");
     // Not cached: a rerun tries it again and fails the same way; the good case comes back.
     let again = sweep::run(&cfg, &dir, &|_, _| {}).unwrap();
     assert_eq!((again.ran, again.cached), (0, 1));

@@ -14,9 +14,7 @@ fn rel(a: f64, b: f64) -> f64 {
 fn uniform(seed: u64) -> impl FnMut() -> f64 {
     let mut seed = seed;
     move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     }
 }
@@ -80,12 +78,7 @@ fn superquadric_volume_and_inertia_meet_quadrature_and_the_ellipsoid_and_box_lim
     let i = e.principal_inertia(rho);
     let want = V3::new(b * b + c * c, a * a + c * c, a * a + b * b) * (m / 5.0);
     for k in 0..3 {
-        assert!(
-            rel(i[k], want[k]) < 1e-12,
-            "axis {k}: {} vs {}",
-            i[k],
-            want[k]
-        );
+        assert!(rel(i[k], want[k]) < 1e-12, "axis {k}: {} vs {}", i[k], want[k]);
     }
     // ... the sphere's 2/5 m R^2 ...
     let s = Superquadric::sphere(1e-3).unwrap();
@@ -96,31 +89,18 @@ fn superquadric_volume_and_inertia_meet_quadrature_and_the_ellipsoid_and_box_lim
     for (n1, n2) in [(2.0, 2.0), (4.0, 4.0), (3.0, 6.0), (8.0, 2.5)] {
         let q = Superquadric::new(V3::new(a, b, c), n1, n2).unwrap();
         let (vq, m2) = quadrature(&q);
-        assert!(
-            rel(q.volume(), vq) < 1e-4,
-            "n = ({n1}, {n2}): volume {} vs {vq}",
-            q.volume()
-        );
+        assert!(rel(q.volume(), vq) < 1e-4, "n = ({n1}, {n2}): volume {} vs {vq}", q.volume());
         let iq = V3::new(m2.y + m2.z, m2.x + m2.z, m2.x + m2.y) * rho;
         let ic = q.principal_inertia(rho);
         for k in 0..3 {
-            assert!(
-                rel(ic[k], iq[k]) < 1e-4,
-                "n = ({n1}, {n2}), axis {k}: {} vs {}",
-                ic[k],
-                iq[k]
-            );
+            assert!(rel(ic[k], iq[k]) < 1e-4, "n = ({n1}, {n2}), axis {k}: {} vs {}", ic[k], iq[k]);
         }
     }
     // Towards the box: 8 a b c and m (b^2 + c^2) / 3 within 1 % at n = 60; a blocky shape
     // holds more than the ellipsoid, less than its box.
     let bx = Superquadric::new(V3::new(a, b, c), 60.0, 60.0).unwrap();
     let vb = 8.0 * a * b * c;
-    assert!(
-        rel(bx.volume(), vb) < 0.05 && bx.volume() < vb,
-        "{} vs {vb}",
-        bx.volume()
-    );
+    assert!(rel(bx.volume(), vb) < 0.05 && bx.volume() < vb, "{} vs {vb}", bx.volume());
     let ib = bx.principal_inertia(rho).x / (rho * bx.volume());
     assert!(rel(ib, (b * b + c * c) / 3.0) < 0.05, "{ib}");
     let q4 = Superquadric::new(V3::new(a, b, c), 4.0, 4.0).unwrap();
@@ -176,21 +156,12 @@ fn a_free_rigid_body_keeps_its_angular_momentum_and_its_energy_error_falls_as_h_
     };
     let (l1, e1, q1, flips) = run(1e-2, 60.0);
     let (l2, e2, _, _) = run(5e-3, 60.0);
-    assert!(
-        l1 < 1e-12 && l2 < 1e-12,
-        "angular momentum drift {l1}, {l2}"
-    );
+    assert!(l1 < 1e-12 && l2 < 1e-12, "angular momentum drift {l1}, {l2}");
     assert!(q1 < 1e-14, "quaternion norm off by {q1}");
-    assert!(
-        flips >= 4,
-        "the body flips about its intermediate axis: {flips} flips"
-    );
+    assert!(flips >= 4, "the body flips about its intermediate axis: {flips} flips");
     assert!(e1 < 1e-3, "energy error {e1}");
     let order = (e1 / e2).log2();
-    assert!(
-        (1.7..2.3).contains(&order),
-        "energy error order {order} ({e1} at h, {e2} at h/2)"
-    );
+    assert!((1.7..2.3).contains(&order), "energy error order {order} ({e1} at h, {e2} at h/2)");
 }
 
 #[test]
@@ -232,10 +203,7 @@ fn a_symmetric_top_precesses_at_its_exact_rate_and_a_torque_spins_a_body_up() {
     assert!((r.angular_momentum() - tau * t).norm() < 1e-12);
     let angle = r.q.angle();
     let exact = (0.2 * t * t / (2.0 * inertia.z)) % (2.0 * std::f64::consts::PI);
-    assert!(
-        (angle - exact).abs() < 1e-9 || (angle - (2.0 * std::f64::consts::PI - exact)).abs() < 1e-9,
-        "{angle} vs {exact}"
-    );
+    assert!((angle - exact).abs() < 1e-9 || (angle - (2.0 * std::f64::consts::PI - exact)).abs() < 1e-9, "{angle} vs {exact}");
 }
 
 /// Points on the surface along random directions from the centre (bisection on f).
@@ -264,22 +232,13 @@ fn surface_samples(q: &Superquadric, count: usize, seed: u64) -> Vec<V3> {
 }
 
 #[test]
-fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_on_a_cylinder_wall()
-{
+fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_on_a_cylinder_wall() {
     // The ellipsoid's support point in closed form: A^2 d / sqrt(d^T A^2 d).
     let e = Superquadric::new(V3::new(1.0, 0.5, 0.25), 2.0, 2.0).unwrap();
-    for d in [
-        V3::new(1.0, 2.0, 3.0),
-        V3::new(-0.3, 0.0, 1.0),
-        V3::new(0.0, -1.0, 0.0),
-    ] {
+    for d in [V3::new(1.0, 2.0, 3.0), V3::new(-0.3, 0.0, 1.0), V3::new(0.0, -1.0, 0.0)] {
         let a2 = e.half_axes.component_mul(&e.half_axes);
         let want = a2.component_mul(&d) / a2.dot(&d.component_mul(&d)).sqrt();
-        assert!(
-            (e.support(d) - want).norm() < 1e-12,
-            "{:?} vs {want:?}",
-            e.support(d)
-        );
+        assert!((e.support(d) - want).norm() < 1e-12, "{:?} vs {want:?}", e.support(d));
     }
     let mut next = uniform(99);
     for (n1, n2) in [(2.0, 2.0), (4.0, 4.0), (3.0, 8.0), (10.0, 2.5)] {
@@ -289,26 +248,12 @@ fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_o
             let d = V3::new(next(), next(), next()).normalize();
             let s = q.support(d);
             // On the surface, with its normal along d, and beyond every sampled point.
-            assert!(
-                q.inside_outside(s).abs() < 1e-9,
-                "n = ({n1}, {n2}): f = {}",
-                q.inside_outside(s)
-            );
+            assert!(q.inside_outside(s).abs() < 1e-9, "n = ({n1}, {n2}): f = {}", q.inside_outside(s));
             let g = q.gradient(s).normalize();
-            assert!(
-                g.dot(&d) > 1.0 - 1e-9,
-                "n = ({n1}, {n2}): normal {g:?} vs {d:?}"
-            );
+            assert!(g.dot(&d) > 1.0 - 1e-9, "n = ({n1}, {n2}): normal {g:?} vs {d:?}");
             let best = samples.iter().map(|x| x.dot(&d)).fold(f64::MIN, f64::max);
-            assert!(
-                best <= s.dot(&d) * (1.0 + 1e-12),
-                "a sample beyond the support point"
-            );
-            assert!(
-                best >= s.dot(&d) * 0.99,
-                "support {} far past the samples' {best}",
-                s.dot(&d)
-            );
+            assert!(best <= s.dot(&d) * (1.0 + 1e-12), "a sample beyond the support point");
+            assert!(best >= s.dot(&d) * 0.99, "support {} far past the samples' {best}", s.dot(&d));
         }
         // A turned grain near the wall of a 37.5 mm drum: the farthest point from the axis
         // against the samples, and a sphere's exact |c| + R.
@@ -322,80 +267,43 @@ fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_o
                 (w.x * w.x + w.y * w.y).sqrt()
             })
             .fold(f64::MIN, f64::max);
-        assert!(
-            best <= r + 1e-15,
-            "n = ({n1}, {n2}): a sample {best} beyond {r}"
-        );
-        assert!(
-            r - best < 0.01 * q.half_axes.min(),
-            "n = ({n1}, {n2}): {r} vs the samples' {best}"
-        );
+        assert!(best <= r + 1e-15, "n = ({n1}, {n2}): a sample {best} beyond {r}");
+        assert!(r - best < 0.01 * q.half_axes.min(), "n = ({n1}, {n2}): {r} vs the samples' {best}");
         assert!((q.inside_outside(rot.inverse() * (x - centre))).abs() < 1e-9);
     }
     let s = Superquadric::sphere(0.6e-3).unwrap();
     let c = V3::new(0.03, 0.01, 0.0);
-    let (_, r) = s
-        .farthest_from_axis(c, &UnitQuaternion::identity())
-        .unwrap();
+    let (_, r) = s.farthest_from_axis(c, &UnitQuaternion::identity()).unwrap();
     assert!((r - (c.norm() + 0.6e-3)).abs() < 1e-15);
-    assert!(
-        s.farthest_from_axis(V3::new(0.0, 0.0, 0.01), &UnitQuaternion::identity())
-            .is_none()
-    );
+    assert!(s.farthest_from_axis(V3::new(0.0, 0.0, 0.01), &UnitQuaternion::identity()).is_none());
 }
 
 #[test]
-fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_blocky_pairs_as_brute_force_does()
- {
+fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_blocky_pairs_as_brute_force_does() {
     use gsa::dem::midway::{Placed, pair_contact};
     let id = UnitQuaternion::identity();
     // Spheres: the overlap r_A + r_B - |d| along the line of centres, the gap when apart, and
     // the common scale |d| / (r_A + r_B).
-    let (sa, sb) = (
-        Superquadric::sphere(0.6e-3).unwrap(),
-        Superquadric::sphere(0.5e-3).unwrap(),
-    );
+    let (sa, sb) = (Superquadric::sphere(0.6e-3).unwrap(), Superquadric::sphere(0.5e-3).unwrap());
     let c0 = V3::new(1e-3, 2e-3, 3e-3);
     for gap in [-0.05e-3, 0.02e-3] {
         let d = V3::new(0.3, -0.4, 0.866).normalize() * (1.1e-3 + gap);
-        let a = Placed {
-            shape: &sa,
-            centre: c0,
-            q: id,
-        };
-        let b = Placed {
-            shape: &sb,
-            centre: c0 + d,
-            q: id,
-        };
+        let a = Placed { shape: &sa, centre: c0, q: id };
+        let b = Placed { shape: &sb, centre: c0 + d, q: id };
         let c = pair_contact(&a, &b);
         assert!(c.converged, "{c:?}");
         assert!((c.overlap + gap).abs() < 1e-15, "{} vs {}", c.overlap, -gap);
-        assert!(
-            (c.normal + d.normalize()).norm() < 1e-12,
-            "normal from B towards A"
-        );
+        assert!((c.normal + d.normalize()).norm() < 1e-12, "normal from B towards A");
         assert!((c.level - d.norm() / 1.1e-3).abs() < 1e-12);
         assert_eq!(c.overlap > 0.0, c.level < 1.0);
     }
     // Aligned ellipsoids along x: a_A + a_B - d.
     let ea = Superquadric::new(V3::new(0.8e-3, 0.4e-3, 0.3e-3), 2.0, 2.0).unwrap();
     let c = pair_contact(
-        &Placed {
-            shape: &ea,
-            centre: V3::zeros(),
-            q: id,
-        },
-        &Placed {
-            shape: &ea,
-            centre: V3::new(1.55e-3, 0.0, 0.0),
-            q: id,
-        },
+        &Placed { shape: &ea, centre: V3::zeros(), q: id },
+        &Placed { shape: &ea, centre: V3::new(1.55e-3, 0.0, 0.0), q: id },
     );
-    assert!(
-        c.converged && (c.overlap - 0.05e-3).abs() < 1e-15 && (c.normal + V3::x()).norm() < 1e-12,
-        "{c:?}"
-    );
+    assert!(c.converged && (c.overlap - 0.05e-3).abs() < 1e-15 && (c.normal + V3::x()).norm() < 1e-12, "{c:?}");
     // Turned blocky pairs, touching by 2 % of their size or 2 % apart.
     let mut next = uniform(5);
     let shapes = [
@@ -409,59 +317,29 @@ fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_b
         let qa = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
         let qb = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
         let dir = V3::new(next(), next(), next()).normalize();
-        let a = Placed {
-            shape: &shapes[ia],
-            centre: V3::zeros(),
-            q: qa,
-        };
+        let a = Placed { shape: &shapes[ia], centre: V3::zeros(), q: qa };
         // B moved along dir until the common scale is 0.98 or 1.02 (bisection on it).
         let want = if k % 5 == 4 { 1.02 } else { 0.98 };
         let (mut lo, mut hi) = (0.0, 3e-3);
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
-            let l = pair_contact(
-                &a,
-                &Placed {
-                    shape: &shapes[ib],
-                    centre: dir * mid,
-                    q: qb,
-                },
-            )
-            .level;
+            let l = pair_contact(&a, &Placed { shape: &shapes[ib], centre: dir * mid, q: qb }).level;
             if l < want { lo = mid } else { hi = mid }
         }
-        let b = Placed {
-            shape: &shapes[ib],
-            centre: dir * lo,
-            q: qb,
-        };
+        let b = Placed { shape: &shapes[ib], centre: dir * lo, q: qb };
         let c = pair_contact(&a, &b);
-        assert!(
-            c.converged,
-            "pair {k}: not converged in {} iterations",
-            c.iterations
-        );
+        assert!(c.converged, "pair {k}: not converged in {} iterations", c.iterations);
         worst = worst.max(c.iterations);
         assert_eq!(c.overlap > 0.0, c.level < 1.0, "pair {k}: {c:?}");
         // The surface points lie on their surfaces, on one line along the normal.
-        assert!(
-            (a.gauge(c.points[0]) - 1.0).abs() < 1e-11
-                && (b.gauge(c.points[1]) - 1.0).abs() < 1e-11
-        );
+        assert!((a.gauge(c.points[0]) - 1.0).abs() < 1e-11 && (b.gauge(c.points[1]) - 1.0).abs() < 1e-11);
         let chord = c.points[0] - c.points[1];
-        assert!(
-            (chord - c.normal * chord.dot(&c.normal)).norm() < 1e-15,
-            "pair {k}"
-        );
+        assert!((chord - c.normal * chord.dot(&c.normal)).norm() < 1e-15, "pair {k}");
         // The normal is each surface's own (up to sign) where the line meets it, within the
         // turn of a 2 % overlap.
         let na = a.gauge_gradient(c.points[0]).normalize();
         let nb = b.gauge_gradient(c.points[1]).normalize();
-        assert!(
-            (na + c.normal).norm() < 0.1 && (nb - c.normal).norm() < 0.1,
-            "pair {k}: {na:?} {nb:?} {:?}",
-            c.normal
-        );
+        assert!((na + c.normal).norm() < 0.1 && (nb - c.normal).norm() < 0.1, "pair {k}: {na:?} {nb:?} {:?}", c.normal);
         // Brute force: the level is min over x of max(g_A, g_B). Random points around the
         // centres' midpoint, around the best so far, the radius shrunk when none is better:
         // no point does better than the midway point, and the search comes down to it.
@@ -473,11 +351,7 @@ fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_b
             for _ in 0..200 {
                 let y = x + V3::new(next(), next(), next()) * radius;
                 let m = minmax(y);
-                assert!(
-                    m >= c.level - 1e-12,
-                    "pair {k}: {m} below {} at {y:?}",
-                    c.level
-                );
+                assert!(m >= c.level - 1e-12, "pair {k}: {m} below {} at {y:?}", c.level);
                 if m < best {
                     (x, best, better) = (y, m, true);
                 }
@@ -486,27 +360,16 @@ fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_b
                 radius *= 0.8;
             }
         }
-        assert!(
-            best - c.level < 1e-5,
-            "pair {k}: brute force {best} above {}",
-            c.level
-        );
+        assert!(best - c.level < 1e-5, "pair {k}: brute force {best} above {}", c.level);
         // The same pair seen from B: the same overlap, the opposite normal.
         let r = pair_contact(&b, &a);
-        assert!(
-            (r.overlap - c.overlap).abs() < 1e-12 * 1e-3 && (r.normal + c.normal).norm() < 1e-9,
-            "pair {k}"
-        );
+        assert!((r.overlap - c.overlap).abs() < 1e-12 * 1e-3 && (r.normal + c.normal).norm() < 1e-9, "pair {k}");
     }
     // The gauge's closed-form Hessian against central differences of its gradient, and the
     // gradient against differences of the gauge, at points around a turned blocky shape.
     let q = UnitQuaternion::from_euler_angles(0.3, -1.1, 2.0);
     for (i, shape) in shapes.iter().enumerate() {
-        let p = Placed {
-            shape,
-            centre: V3::new(1e-3, -2e-3, 0.5e-3),
-            q,
-        };
+        let p = Placed { shape, centre: V3::new(1e-3, -2e-3, 0.5e-3), q };
         for _ in 0..50 {
             let x = p.centre + V3::new(next(), next(), next()) * 0.8e-3;
             let h = 1e-9;
@@ -515,16 +378,9 @@ fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_b
                 let mut e = V3::zeros();
                 e[k] = h;
                 let dg = (p.gauge(x + e) - p.gauge(x - e)) / (2.0 * h);
-                assert!(
-                    (dg - g[k]).abs() < 1e-6 * g.norm(),
-                    "shape {i}: gradient {k}"
-                );
+                assert!((dg - g[k]).abs() < 1e-6 * g.norm(), "shape {i}: gradient {k}");
                 let dh = (p.gauge_gradient(x + e) - p.gauge_gradient(x - e)) / (2.0 * h);
-                assert!(
-                    (dh - hess.column(k)).norm() < 1e-5 * hess.norm(),
-                    "shape {i}: Hessian column {k}: {dh:?} vs {:?}",
-                    hess.column(k)
-                );
+                assert!((dh - hess.column(k)).norm() < 1e-5 * hess.norm(), "shape {i}: Hessian column {k}: {dh:?} vs {:?}", hess.column(k));
             }
         }
     }
@@ -532,29 +388,13 @@ fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_b
     // matrix, still converged, the overlap that of the faces.
     let boxy = Superquadric::new(V3::new(0.5e-3, 0.5e-3, 0.5e-3), 10.0, 10.0).unwrap();
     for side in [0.0, 0.1e-3, 0.3e-3] {
-        let a = Placed {
-            shape: &boxy,
-            centre: V3::zeros(),
-            q: id,
-        };
-        let b = Placed {
-            shape: &boxy,
-            centre: V3::new(0.98e-3, side, -0.5 * side),
-            q: id,
-        };
+        let a = Placed { shape: &boxy, centre: V3::zeros(), q: id };
+        let b = Placed { shape: &boxy, centre: V3::new(0.98e-3, side, -0.5 * side), q: id };
         let c = pair_contact(&a, &b);
         assert!(c.converged, "side {side}: {c:?}");
         worst = worst.max(c.iterations);
-        assert!(
-            (c.overlap - 0.02e-3).abs() < 1e-3 * 0.02e-3,
-            "side {side}: {}",
-            c.overlap
-        );
-        assert!(
-            (c.normal + V3::x()).norm() < 1e-3,
-            "side {side}: {:?}",
-            c.normal
-        );
+        assert!((c.overlap - 0.02e-3).abs() < 1e-3 * 0.02e-3, "side {side}: {}", c.overlap);
+        assert!((c.normal + V3::x()).norm() < 1e-3, "side {side}: {:?}", c.normal);
     }
     assert!(worst <= 12, "worst {worst} iterations");
 }
@@ -581,11 +421,7 @@ fn collide(
             r.free(inertia, 0.5 * h);
         }
         let body = |k: usize| ShapedBody {
-            placed: Placed {
-                shape,
-                centre: s[k].0,
-                q: s[k].2.q,
-            },
+            placed: Placed { shape, centre: s[k].0, q: s[k].2.q },
             vel: s[k].1,
             omega: s[k].2.omega(inertia),
             mass: m,
@@ -612,15 +448,11 @@ fn collide(
 }
 
 #[test]
-fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_and_angular_momentum()
-{
-    use gsa::dem::contact::{Collision, ContactLaw, LinearSpringDashpot};
+fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_and_angular_momentum() {
+    use gsa::dem::contact::{ContactLaw, LinearSpringDashpot, Collision};
     let shape = Superquadric::new(V3::new(0.6e-3, 0.5e-3, 0.4e-3), 6.0, 6.0).unwrap();
     let m = 2600.0 * shape.volume();
-    let rest = Rotation {
-        q: UnitQuaternion::identity(),
-        pi: V3::zeros(),
-    };
+    let rest = Rotation { q: UnitQuaternion::identity(), pi: V3::zeros() };
     // Head-on, faces square: the rebound speed along the common normal is e times the
     // approach speed, no spin.
     for e in [0.5, 0.75, 0.95] {
@@ -630,24 +462,13 @@ fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_an
         let v = 0.05;
         let start = [
             (V3::zeros(), V3::new(v, 0.0, 0.0), rest),
-            (
-                V3::new(1.2e-3 + 2e-6, 0.0, 0.0),
-                V3::new(-v, 0.0, 0.0),
-                rest,
-            ),
+            (V3::new(1.2e-3 + 2e-6, 0.0, 0.0), V3::new(-v, 0.0, 0.0), rest),
         ];
         let (end, touching) = collide(&law, &shape, start, h, 400);
-        assert!(
-            (50..300).contains(&touching),
-            "e {e}: {touching} steps in contact"
-        );
+        assert!((50..300).contains(&touching), "e {e}: {touching} steps in contact");
         let rebound = (end[1].1 - end[0].1).x / (2.0 * v);
         assert!((rebound - e).abs() < 5e-3, "e {e}: rebound {rebound}");
-        assert!(
-            end[0].2.pi.norm() < 1e-20 && (end[0].1.y.abs() + end[0].1.z.abs()) < 1e-15,
-            "e {e}: spun {:?}",
-            end[0].2.pi
-        );
+        assert!(end[0].2.pi.norm() < 1e-20 && (end[0].1.y.abs() + end[0].1.z.abs()) < 1e-15, "e {e}: spun {:?}", end[0].2.pi);
     }
     // Oblique, off-centre, turned, with friction: momentum and angular momentum about the
     // origin are kept to rounding (the torques are the forces' moments about each centre from
@@ -662,72 +483,28 @@ fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_an
     let (mut lo, mut hi) = (0.0, 3e-3);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        let a = gsa::dem::midway::Placed {
-            shape: &shape,
-            centre: V3::zeros(),
-            q: qa,
-        };
-        let b = gsa::dem::midway::Placed {
-            shape: &shape,
-            centre: dir * mid,
-            q: qb,
-        };
-        if gsa::dem::midway::pair_contact(&a, &b).level < 1.0 {
-            lo = mid
-        } else {
-            hi = mid
-        }
+        let a = gsa::dem::midway::Placed { shape: &shape, centre: V3::zeros(), q: qa };
+        let b = gsa::dem::midway::Placed { shape: &shape, centre: dir * mid, q: qb };
+        if gsa::dem::midway::pair_contact(&a, &b).level < 1.0 { lo = mid } else { hi = mid }
     }
     let start = [
-        (
-            V3::zeros(),
-            V3::new(0.04, 0.01, 0.0),
-            Rotation {
-                q: qa,
-                pi: inertia.component_mul(&V3::new(5.0, -3.0, 8.0)),
-            },
-        ),
-        (
-            dir * (hi + 2e-6),
-            V3::new(-0.04, 0.0, 0.005),
-            Rotation {
-                q: qb,
-                pi: V3::zeros(),
-            },
-        ),
+        (V3::zeros(), V3::new(0.04, 0.01, 0.0), Rotation { q: qa, pi: inertia.component_mul(&V3::new(5.0, -3.0, 8.0)) }),
+        (dir * (hi + 2e-6), V3::new(-0.04, 0.0, 0.005), Rotation { q: qb, pi: V3::zeros() }),
     ];
     let books = |s: &[(V3, V3, Rotation); 2]| {
         let p = (s[0].1 + s[1].1) * m;
-        let l = s
-            .iter()
-            .map(|(x, v, r)| x.cross(&(v * m)) + r.angular_momentum())
-            .sum::<V3>();
-        let ke = s
-            .iter()
-            .map(|(_, v, r)| 0.5 * m * v.norm_squared() + r.energy(inertia))
-            .sum::<f64>();
+        let l = s.iter().map(|(x, v, r)| x.cross(&(v * m)) + r.angular_momentum()).sum::<V3>();
+        let ke = s.iter().map(|(_, v, r)| 0.5 * m * v.norm_squared() + r.energy(inertia)).sum::<f64>();
         (p, l, ke)
     };
     let (p0, l0, ke0) = books(&start);
     let (end, touching) = collide(&law, &shape, start, h, 1000);
     assert!(touching > 20, "{touching} steps in contact");
     let (p1, l1, ke1) = books(&end);
-    assert!(
-        (p1 - p0).norm() < 1e-12 * p0.norm(),
-        "momentum {p0:?} -> {p1:?}"
-    );
-    assert!(
-        (l1 - l0).norm() < 1e-9 * l0.norm(),
-        "angular momentum {l0:?} -> {l1:?}"
-    );
-    assert!(
-        ke1 < ke0 && ke1 > 0.3 * ke0,
-        "kinetic energy {ke0} -> {ke1}"
-    );
-    assert!(
-        end[1].2.pi.norm() > 1e-3 * start[0].2.pi.norm(),
-        "the off-centre blow spins B"
-    );
+    assert!((p1 - p0).norm() < 1e-12 * p0.norm(), "momentum {p0:?} -> {p1:?}");
+    assert!((l1 - l0).norm() < 1e-9 * l0.norm(), "angular momentum {l0:?} -> {l1:?}");
+    assert!(ke1 < ke0 && ke1 > 0.3 * ke0, "kinetic energy {ke0} -> {ke1}");
+    assert!(end[1].2.pi.norm() > 1e-3 * start[0].2.pi.norm(), "the off-centre blow spins B");
 }
 
 #[test]
@@ -740,15 +517,8 @@ fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_
     let (m, inertia) = (2600.0 * shape.volume(), shape.principal_inertia(2600.0));
     let radius = (shape.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt();
     let law = LinearSpringDashpot::new(600.0, 600.0 * 2.0 / 7.0, 0.75, 0.5, 0.0);
-    let cyl = CylinderWalls {
-        radius: 10e-3,
-        length: 20e-3,
-    };
-    let wall = WallMotion {
-        centre: V3::new(1e-3, -2e-3, 0.0),
-        velocity: V3::zeros(),
-        spin: 3.0,
-    };
+    let cyl = CylinderWalls { radius: 10e-3, length: 20e-3 };
+    let wall = WallMotion { centre: V3::new(1e-3, -2e-3, 0.0), velocity: V3::zeros(), spin: 3.0 };
     // Pressed into the spinning cylinder, turned: the overlap is the deepest surface point's
     // (against sampled surface points), the wall gets the opposite force, and the moments
     // about the axis balance.
@@ -758,90 +528,45 @@ fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_
     for k in 0..10 {
         let q = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
         let angle = 6.0 * next();
-        let centre = wall.centre
-            + V3::new(angle.cos(), angle.sin(), 0.0) * 9.5e-3
-            + V3::new(0.0, 0.0, 10e-3);
-        let g = ShapedBody {
-            placed: Placed {
-                shape: &shape,
-                centre,
-                q,
-            },
-            vel: V3::new(0.01, 0.0, 0.0),
-            omega: V3::new(0.0, 5.0, 0.0),
-            mass: m,
-            radius,
-        };
+        let centre = wall.centre + V3::new(angle.cos(), angle.sin(), 0.0) * 9.5e-3 + V3::new(0.0, 0.0, 10e-3);
+        let g = ShapedBody { placed: Placed { shape: &shape, centre, q }, vel: V3::new(0.01, 0.0, 0.0), omega: V3::new(0.0, 5.0, 0.0), mass: m, radius };
         let far = samples
             .iter()
-            .map(|x| {
-                let p = centre + q * x - wall.centre;
-                (p.x * p.x + p.y * p.y).sqrt()
-            })
+            .map(|x| { let p = centre + q * x - wall.centre; (p.x * p.x + p.y * p.y).sqrt() })
             .fold(0.0, f64::max);
         let mut hist = WallHistory::default();
         let Some(w) = shaped_wall_forces(&law, &cyl, &wall, &g, true, &mut hist, 1e-6, None) else {
-            assert!(
-                far < cyl.radius,
-                "case {k}: a sampled point is {} past the wall",
-                far - cyl.radius
-            );
+            assert!(far < cyl.radius, "case {k}: a sampled point is {} past the wall", far - cyl.radius);
             continue;
         };
         // The overlap from the normal spring's energy, k_n delta^2 / 2: at least the samples'
         // depth (they lie inside), and within their spacing of it.
         let delta = (2.0 * w.spring.normal / 600.0).sqrt();
         assert_eq!(w.touches_cylinder, delta > 0.0, "case {k}");
-        assert!(
-            delta >= far - cyl.radius - 1e-12 && delta < (far - cyl.radius).max(0.0) + 2e-6,
-            "case {k}: {delta} vs {}",
-            far - cyl.radius
-        );
+        assert!(delta >= far - cyl.radius - 1e-12 && delta < (far - cyl.radius).max(0.0) + 2e-6, "case {k}: {delta} vs {}", far - cyl.radius);
         if w.touches_cylinder {
             // Pushed inwards, towards the axis.
-            let towards =
-                V3::new(wall.centre.x - centre.x, wall.centre.y - centre.y, 0.0).normalize();
+            let towards = V3::new(wall.centre.x - centre.x, wall.centre.y - centre.y, 0.0).normalize();
             assert!(w.f.dot(&towards) > 0.0, "case {k}");
             touched += 1;
         }
         assert!((w.f + w.on_wall).norm() < 1e-15, "case {k}");
         let arm = centre - wall.centre;
         let about_axis = arm.x * w.f.y - arm.y * w.f.x + w.torque.z;
-        assert!(
-            (about_axis + w.torque_on_wall).abs() < 1e-12 * w.f.norm() * cyl.radius,
-            "case {k}: {about_axis} vs {}",
-            w.torque_on_wall
-        );
+        assert!((about_axis + w.torque_on_wall).abs() < 1e-12 * w.f.norm() * cyl.radius, "case {k}: {about_axis} vs {}", w.torque_on_wall);
     }
     assert!(touched >= 3, "{touched} of 10 touch");
     // Dropped flat onto the z = 0 wall: rebound e times the impact speed, no spin.
     let h = law.contact_time(&Collision::lightest(m, radius)) / 100.0;
     let (mut x, mut v) = (V3::new(0.0, 0.0, 0.4e-3 + 1e-6), V3::new(0.0, 0.0, -0.05));
-    let mut rot = Rotation {
-        q: UnitQuaternion::identity(),
-        pi: V3::zeros(),
-    };
+    let mut rot = Rotation { q: UnitQuaternion::identity(), pi: V3::zeros() };
     let mut hist = WallHistory::default();
-    let still = WallMotion {
-        centre: V3::zeros(),
-        velocity: V3::zeros(),
-        spin: 0.0,
-    };
+    let still = WallMotion { centre: V3::zeros(), velocity: V3::zeros(), spin: 0.0 };
     let mut touching = 0;
     for _ in 0..400 {
         x += v * (0.5 * h);
         rot.free(inertia, 0.5 * h);
-        let g = ShapedBody {
-            placed: Placed {
-                shape: &shape,
-                centre: x,
-                q: rot.q,
-            },
-            vel: v,
-            omega: rot.omega(inertia),
-            mass: m,
-            radius,
-        };
+        let g = ShapedBody { placed: Placed { shape: &shape, centre: x, q: rot.q }, vel: v, omega: rot.omega(inertia), mass: m, radius };
         if let Some(w) = shaped_wall_forces(&law, &cyl, &still, &g, true, &mut hist, h, None) {
             touching += (w.f.norm() > 0.0) as usize;
             v += w.f * (h / m);
@@ -869,54 +594,27 @@ fn the_box_test_never_rejects_an_overlapping_pair_and_rejects_most_that_are_apar
         let turn = |next: &mut dyn FnMut() -> f64| {
             UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()) * 3.0)
         };
-        let a = Placed {
-            shape: &sa,
-            centre: V3::zeros(),
-            q: turn(&mut next),
-        };
+        let a = Placed { shape: &sa, centre: V3::zeros(), q: turn(&mut next) };
         // Centres within the bounding spheres' reach, where the box test is asked.
         let dir = V3::new(next(), next(), next()).normalize();
         let reach = sa.bounding_radius() + sb.bounding_radius();
-        let b = Placed {
-            shape: &sb,
-            centre: dir * reach * (0.6 + 0.4 * (0.5 + 0.5 * next())),
-            q: turn(&mut next),
-        };
+        let b = Placed { shape: &sb, centre: dir * reach * (0.6 + 0.4 * (0.5 + 0.5 * next())), q: turn(&mut next) };
         let c = pair_contact(&a, &b);
         if !c.converged {
             unconverged += 1;
             if unconverged < 4 {
-                eprintln!(
-                    "pair {k}: residual {:e} level {} iterations {} overlap {:e} mu {} shapes {:?} {:?} dist/reach {}",
-                    c.residual,
-                    c.level,
-                    c.iterations,
-                    c.overlap,
-                    c.mu,
-                    sa,
-                    sb,
-                    b.centre.norm() / reach
-                );
+                eprintln!("pair {k}: residual {:e} level {} iterations {} overlap {:e} mu {} shapes {:?} {:?} dist/reach {}", c.residual, c.level, c.iterations, c.overlap, c.mu, sa, sb, b.centre.norm() / reach);
             }
             continue;
         }
         if boxes_apart(&a, &b) {
             rejected += 1;
-            assert!(
-                c.level > 1.0,
-                "pair {k}: the boxes are apart but the grains overlap (lambda {})",
-                c.level
-            );
+            assert!(c.level > 1.0, "pair {k}: the boxes are apart but the grains overlap (lambda {})", c.level);
         }
         apart += (c.level > 1.0) as usize;
     }
-    eprintln!(
-        "{rejected} of {apart} pairs apart rejected by their boxes, of 4000 ({unconverged} not converged, left out)"
-    );
-    assert!(
-        unconverged < 8,
-        "{unconverged} of 4000 did not converge from any start"
-    );
+    eprintln!("{rejected} of {apart} pairs apart rejected by their boxes, of 4000 ({unconverged} not converged, left out)");
+    assert!(unconverged < 8, "{unconverged} of 4000 did not converge from any start");
     assert!(rejected * 3 > apart, "{rejected} of {apart}");
 }
 

@@ -69,11 +69,7 @@ fn container_on_a_tilted_track_settles_where_g_t_says_and_loads_its_weight_momen
     assert!(o.f_x_n.abs() < 1e-6 * m * G, "F_x {}", o.f_x_n);
     assert!(rel(o.f_y_n, -m * G) < 1e-6, "F_y {}", o.f_y_n);
     let expected = m * G * (h + r_t) * theta.sin();
-    assert!(
-        rel(o.m_z_n_m, expected) < 1e-5,
-        "M_z {} vs {expected}",
-        o.m_z_n_m
-    );
+    assert!(rel(o.m_z_n_m, expected) < 1e-5, "M_z {} vs {expected}", o.m_z_n_m);
     // The level floor gives none.
     let mut b = Absorber::new(&c).unwrap();
     let o0 = b.step(1e-3, &Input::default()).unwrap();
@@ -183,10 +179,7 @@ fn moment_is_the_track_contact_lever_times_the_force() {
             peak = peak.max(o.m_z_n_m.abs());
         }
         let scale = a.total_mass() * G * 0.4;
-        assert!(
-            peak > 0.01 * scale,
-            "{name}: moment too small to test: {peak}"
-        );
+        assert!(peak > 0.01 * scale, "{name}: moment too small to test: {peak}");
         assert!(
             worst < 2e-3 * peak,
             "{name}: M_z differs from r_P x F by {worst} (peak {peak})"
@@ -243,43 +236,12 @@ fn an_elastic_charge_in_a_steadily_turning_frame_keeps_its_books() {
 fn tilt_inputs_out_of_range_are_refused_with_their_name() {
     let mut a = Absorber::new(&empty(0.7, 0.0, 0.0)).unwrap();
     for (inp, name) in [
-        (
-            Input {
-                theta: 0.6,
-                ..Input::default()
-            },
-            "theta",
-        ),
-        (
-            Input {
-                theta: f64::NAN,
-                ..Input::default()
-            },
-            "theta",
-        ),
-        (
-            Input {
-                theta_dot: f64::INFINITY,
-                ..Input::default()
-            },
-            "theta_dot",
-        ),
-        (
-            Input {
-                theta_ddot: f64::NAN,
-                ..Input::default()
-            },
-            "theta_ddot",
-        ),
+        (Input { theta: 0.6, ..Input::default() }, "theta"),
+        (Input { theta: f64::NAN, ..Input::default() }, "theta"),
+        (Input { theta_dot: f64::INFINITY, ..Input::default() }, "theta_dot"),
+        (Input { theta_ddot: f64::NAN, ..Input::default() }, "theta_ddot"),
         // Within range at the start, beyond it by the end of the step.
-        (
-            Input {
-                theta: 0.49,
-                theta_dot: 50.0,
-                ..Input::default()
-            },
-            "theta",
-        ),
+        (Input { theta: 0.49, theta_dot: 50.0, ..Input::default() }, "theta"),
     ] {
         let e = a.step(1e-3, &inp).unwrap_err().to_string();
         assert!(e.contains("invalid input") && e.contains(name), "{e}");
@@ -304,10 +266,7 @@ fn an_absorber_built_on_a_tilted_floor_starts_at_rest_where_it_rested() {
     let r_t = l + c.container.outer_radius_m;
     let expected = m * G * (h + r_t) * theta.sin();
     let (f0, m0) = a.resting_load(V3::zeros(), theta);
-    assert!(
-        rel(m0, expected) < 2e-3,
-        "resting moment {m0} vs {expected}"
-    );
+    assert!(rel(m0, expected) < 2e-3, "resting moment {m0} vs {expected}");
     assert!(rel(f0.y, -m * G) < 1e-12);
     let inp = Input {
         theta,
@@ -317,29 +276,16 @@ fn an_absorber_built_on_a_tilted_floor_starts_at_rest_where_it_rested() {
     for _ in 0..300 {
         let o = a.step(1e-3, &inp).unwrap();
         worst = worst.max((o.track_position_m / l + theta).abs());
-        assert!(
-            rel(o.m_z_n_m, expected) < 0.02,
-            "M_z {} vs {expected}",
-            o.m_z_n_m
-        );
+        assert!(rel(o.m_z_n_m, expected) < 0.02, "M_z {} vs {expected}", o.m_z_n_m);
     }
     // What it moves is the settled heap's own lopsidedness, as on a level floor.
     let level = charged(h);
     let mut z = Absorber::new(&level).unwrap();
     let l0: f64 = (0..300)
-        .map(|_| {
-            z.step(1e-3, &Input::default())
-                .unwrap()
-                .track_position_m
-                .abs()
-                / l
-        })
+        .map(|_| z.step(1e-3, &Input::default()).unwrap().track_position_m.abs() / l)
         .fold(0.0, f64::max);
     eprintln!("moved {worst:.2e} rad from rest on the tilted floor, {l0:.2e} rad on a level one");
-    assert!(
-        worst < 0.01 * theta,
-        "the container moved {worst} rad from where it rested"
-    );
+    assert!(worst < 0.01 * theta, "the container moved {worst} rad from where it rested");
     assert!(a.energy().balance_rel_error < 0.01);
     // Built on a level floor, the same absorber swings once the floor tilts.
     c.initial.tilt_rad = 0.0;
@@ -349,10 +295,7 @@ fn an_absorber_built_on_a_tilted_floor_starts_at_rest_where_it_rested() {
         let o = b.step(1e-3, &inp).unwrap();
         far = far.max((o.track_position_m / l + theta).abs());
     }
-    assert!(
-        far > 0.5 * theta,
-        "it swings {far} rad about the tilted track's lowest point"
-    );
+    assert!(far > 0.5 * theta, "it swings {far} rad about the tilted track's lowest point");
     // A tilt beyond the track frame's range is refused by name.
     c.initial.tilt_rad = 0.6;
     let e = Absorber::new(&c).err().expect("refused").to_string();

@@ -20,26 +20,13 @@ fn chromium() -> PathBuf {
 /// Headless chromium on `url` with `args`: (stdout, stderr).
 fn browse(url: &str, args: &[&str]) -> (String, String) {
     let out = Command::new(chromium())
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--hide-scrollbars",
-        ])
-        .args([
-            "--enable-logging=stderr",
-            "--v=0",
-            "--virtual-time-budget=4000",
-        ])
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"])
+        .args(["--enable-logging=stderr", "--v=0", "--virtual-time-budget=4000"])
         .args(args)
         .arg(url)
         .output()
         .expect("chromium runs");
-    assert!(
-        out.status.success(),
-        "chromium failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "chromium failed: {}", String::from_utf8_lossy(&out.stderr));
     (
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -51,10 +38,7 @@ fn status(page: &Path, hash: &str) -> serde_json::Value {
     let url = format!("file://{}#{hash}", page.display());
     let (dom, log) = browse(&url, &["--dump-dom"]);
     let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
-    assert!(
-        console.is_empty(),
-        "console messages on {hash}: {console:?}"
-    );
+    assert!(console.is_empty(), "console messages on {hash}: {console:?}");
     let s = dom
         .split("<pre id=\"status\">")
         .nth(1)
@@ -84,58 +68,27 @@ fn view_page_plays_the_run_in_a_headless_browser() {
     assert_eq!(first["shapes_drawn"], 0, "spheres are discs");
     assert_eq!(first["frame"], 0);
     assert_eq!(last["frame"], 6);
-    assert!(
-        (last["time_s"].as_f64().unwrap() - 0.3).abs() < 1e-6,
-        "{last}"
-    );
+    assert!((last["time_s"].as_f64().unwrap() - 0.3).abs() < 1e-6, "{last}");
     assert_eq!(last["field"], "dissipation");
-    assert_ne!(
-        first["checksum"], last["checksum"],
-        "the last frame draws as the first"
-    );
+    assert_ne!(first["checksum"], last["checksum"], "the last frame draws as the first");
 
     // The screenshot: the section canvas sits at the page's top left, its colour bar at
     // x 886..908, y 60..540 (view.html's BAR), yellow at the top and purple at the bottom.
     let shot = out.join("view.png");
     let url = format!("file://{}#frame=3", page.display());
-    browse(
-        &url,
-        &[
-            "--window-size=960,900",
-            &format!("--screenshot={}", shot.display()),
-        ],
-    );
+    browse(&url, &["--window-size=960,900", &format!("--screenshot={}", shot.display())]);
     let img = png_rgb(&shot);
     let px = |x: usize, y: usize| img.2[(y * img.0 + x) * 3..][..3].to_vec();
-    let near = |a: &[u8], b: [u8; 3]| {
-        a.iter()
-            .zip(b)
-            .all(|(x, y)| (*x as i32 - y as i32).abs() <= 12)
-    };
-    assert!(
-        near(&px(896, 62), [253, 231, 37]),
-        "bar top {:?}",
-        px(896, 62)
-    );
-    assert!(
-        near(&px(896, 537), [68, 1, 84]),
-        "bar bottom {:?}",
-        px(896, 537)
-    );
-    assert!(
-        near(&px(896, 300), [33, 144, 141]),
-        "bar middle {:?}",
-        px(896, 300)
-    );
+    let near = |a: &[u8], b: [u8; 3]| a.iter().zip(b).all(|(x, y)| (*x as i32 - y as i32).abs() <= 12);
+    assert!(near(&px(896, 62), [253, 231, 37]), "bar top {:?}", px(896, 62));
+    assert!(near(&px(896, 537), [68, 1, 84]), "bar bottom {:?}", px(896, 537));
+    assert!(near(&px(896, 300), [33, 144, 141]), "bar middle {:?}", px(896, 300));
     // Grains: coloured pixels inside the section, left of the bar (not white, not grey).
     let coloured = (0..600)
         .flat_map(|y| (0..860).map(move |x| (x, y)))
         .filter(|&(x, y)| {
             let p = px(x, y);
-            let (lo, hi) = (
-                *p.iter().min().unwrap() as i32,
-                *p.iter().max().unwrap() as i32,
-            );
+            let (lo, hi) = (*p.iter().min().unwrap() as i32, *p.iter().max().unwrap() as i32);
             hi - lo > 40
         })
         .count();
@@ -151,10 +104,7 @@ fn png_rgb(p: &Path) -> (usize, usize, Vec<u8>) {
     let info = r.next_frame(&mut buf).unwrap();
     let (w, h) = (info.width as usize, info.height as usize);
     let ch = info.color_type.samples();
-    let rgb = buf[..info.buffer_size()]
-        .chunks(ch)
-        .flat_map(|c| [c[0], c[1], c[2]])
-        .collect();
+    let rgb = buf[..info.buffer_size()].chunks(ch).flat_map(|c| [c[0], c[1], c[2]]).collect();
     (w, h, rgb)
 }
 

@@ -16,18 +16,12 @@ use std::time::Instant;
 fn main() {
     let mut seed = 2026u64;
     let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
     let shapes: Vec<Superquadric> = (0..8)
         .map(|_| {
-            let h = V3::new(
-                0.55e-3 + 0.15e-3 * next(),
-                0.5e-3 + 0.1e-3 * next(),
-                0.4e-3 + 0.1e-3 * next(),
-            );
+            let h = V3::new(0.55e-3 + 0.15e-3 * next(), 0.5e-3 + 0.1e-3 * next(), 0.4e-3 + 0.1e-3 * next());
             Superquadric::new(h, 5.0 + 3.0 * next(), 5.0 + 3.0 * next()).unwrap()
         })
         .collect();
@@ -37,33 +31,14 @@ fn main() {
         let qa = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
         let qb = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
         let dir = V3::new(next(), next(), next()).normalize();
-        let pa = Placed {
-            shape: a,
-            centre: V3::zeros(),
-            q: qa,
-        };
+        let pa = Placed { shape: a, centre: V3::zeros(), q: qa };
         let (mut lo, mut hi) = (0.0, 3e-3);
         for _ in 0..50 {
             let mid = 0.5 * (lo + hi);
-            let l = pair_contact(
-                &pa,
-                &Placed {
-                    shape: b,
-                    centre: dir * mid,
-                    q: qb,
-                },
-            )
-            .level;
+            let l = pair_contact(&pa, &Placed { shape: b, centre: dir * mid, q: qb }).level;
             if l < 0.98 { lo = mid } else { hi = mid }
         }
-        pairs.push((
-            pa,
-            Placed {
-                shape: b,
-                centre: dir * lo,
-                q: qb,
-            },
-        ));
+        pairs.push((pa, Placed { shape: b, centre: dir * lo, q: qb }));
     }
     let rounds = 50;
     let t0 = Instant::now();
@@ -83,14 +58,8 @@ fn main() {
         .iter()
         .map(|(a, b)| {
             let c = pair_contact(a, b);
-            let turn = UnitQuaternion::from_scaled_axis(
-                V3::new(next(), next(), next()).normalize() * 5e-5,
-            );
-            let b2 = Placed {
-                centre: b.centre + V3::new(next(), next(), next()).normalize() * 0.5e-6,
-                q: turn * b.q,
-                ..*b
-            };
+            let turn = UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()).normalize() * 5e-5);
+            let b2 = Placed { centre: b.centre + V3::new(next(), next(), next()).normalize() * 0.5e-6, q: turn * b.q, ..*b };
             (*a, b2, c.midway, c.mu)
         })
         .collect();
@@ -105,21 +74,12 @@ fn main() {
     }
     let us_warm = t2.elapsed().as_secs_f64() / n * 1e6;
     // The sphere pair: the same count of calls of its narrow phase.
-    let spheres: Vec<(V3, f64)> = (0..400)
-        .map(|_| {
-            (
-                V3::new(next(), next(), next()) * 0.7e-3,
-                0.5e-3 + 0.2e-3 * next(),
-            )
-        })
-        .collect();
+    let spheres: Vec<(V3, f64)> = (0..400).map(|_| (V3::new(next(), next(), next()) * 0.7e-3, 0.5e-3 + 0.2e-3 * next())).collect();
     let t1 = Instant::now();
     let mut s = 0.0;
     for _ in 0..rounds * 100 {
         for (d, r) in &spheres {
-            if let Some(c) =
-                sphere_sphere(black_box(*d), d.norm_squared(), *r, 0.6e-3, 1e-6, 1.2e-6)
-            {
+            if let Some(c) = sphere_sphere(black_box(*d), d.norm_squared(), *r, 0.6e-3, 1e-6, 1.2e-6) {
                 s += c.overlap;
             }
         }
@@ -136,9 +96,5 @@ fn main() {
         us_warm,
         warm_iterations as f64 / n
     );
-    println!(
-        "sphere pair: {:.4} us per pair ({:.0} times cheaper); checksum {s:.3e}",
-        us_s,
-        us / us_s
-    );
+    println!("sphere pair: {:.4} us per pair ({:.0} times cheaper); checksum {s:.3e}", us_s, us / us_s);
 }

@@ -54,9 +54,7 @@ pub fn exit_initialization_mode(i: &mut Instance) -> Outcome {
     // called from a thread the host does not know: progress is queued there and delivered
     // here, on the caller's thread, before the call returns.
     let mut queued: Vec<String> = Vec::new();
-    let result = i
-        .slave
-        .initialise(&mut |m: &str| queued.push(m.to_string()));
+    let result = i.slave.initialise(&mut |m: &str| queued.push(m.to_string()));
     for m in &queued {
         i.log("logProgress", m);
     }
@@ -65,10 +63,7 @@ pub fn exit_initialization_mode(i: &mut Instance) -> Outcome {
             i.state = State::StepComplete;
             i.log("logEvents", "initialised");
             if let Some(dir) = i.start_snapshots()? {
-                i.log(
-                    "logEvents",
-                    &format!("VTK snapshots into {}", dir.display()),
-                );
+                i.log("logEvents", &format!("VTK snapshots into {}", dir.display()));
             }
             Ok(FMI2_OK)
         }

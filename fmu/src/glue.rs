@@ -215,13 +215,7 @@ impl Instance {
             .name
             .to_string_lossy()
             .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                    c
-                } else {
-                    '_'
-                }
-            })
+            .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
             .collect();
         let fail = |e: String| Failure::Model(format!("snapshots: {e}"));
         let dir = std::env::current_dir()
@@ -236,8 +230,7 @@ impl Instance {
     /// (as it stops a `gsa` run), the step itself kept.
     pub fn snapshot(&mut self) -> Result<(), Failure> {
         if let (Some(w), Some(a)) = (self.snapshots.as_mut(), self.slave.absorber()) {
-            w.offer(a)
-                .map_err(|e| Failure::Model(format!("snapshots: {e}")))?;
+            w.offer(a).map_err(|e| Failure::Model(format!("snapshots: {e}")))?;
         }
         Ok(())
     }
@@ -429,9 +422,7 @@ mod tests {
         // SAFETY: the instance made above, not yet freed.
         assert_eq!(unsafe { &*(c as *const Instance) }.state, State::Fatal);
         // Every later call but FreeInstance is refused with fmi2Fatal, without running.
-        let st = guard(c, Func::GetValues, |_| {
-            unreachable!("ran in the Fatal state")
-        });
+        let st = guard(c, Func::GetValues, |_| unreachable!("ran in the Fatal state"));
         assert_eq!(st, FMI2_FATAL);
         assert_eq!(guard(c, Func::Reset, |_| unreachable!()), FMI2_FATAL);
         let freed = guard(c, Func::FreeInstance, |_| Ok(FMI2_OK));
@@ -446,17 +437,11 @@ mod tests {
         let st = guard(c, Func::SetValues, |_| refuse("no"));
         assert_eq!(st, FMI2_ERROR);
         // SAFETY: as above.
-        assert_eq!(
-            unsafe { &*(c as *const Instance) }.state,
-            State::Instantiated
-        );
+        assert_eq!(unsafe { &*(c as *const Instance) }.state, State::Instantiated);
         let st = guard(c, Func::SetValues, |_| Err(Failure::Model("broke".into())));
         assert_eq!(st, FMI2_ERROR);
         assert_eq!(unsafe { &*(c as *const Instance) }.state, State::Error);
-        assert_eq!(
-            guard(std::ptr::null_mut(), Func::GetValues, |_| Ok(FMI2_OK)),
-            FMI2_ERROR
-        );
+        assert_eq!(guard(std::ptr::null_mut(), Func::GetValues, |_| Ok(FMI2_OK)), FMI2_ERROR);
         drop(unsafe { Box::from_raw(c as *mut Instance) });
     }
 }

@@ -3,11 +3,11 @@
 
 use crate::V3;
 use crate::config::{AbsorberConfig, ChargeConfig};
-use crate::dem::Grains;
 use crate::dem::superquadric::Superquadric;
+use nalgebra::UnitQuaternion;
+use crate::dem::Grains;
 use crate::error::ConfigError;
 use crate::rng::Rng;
-use nalgebra::UnitQuaternion;
 
 /// Mean mass of one grain (kg) for diameters uniform in [a, b] (m) and density `rho` (kg/m^3).
 pub fn mean_grain_mass(a: f64, b: f64, rho: f64) -> f64 {
@@ -169,47 +169,23 @@ struct Room {
 /// two shapes are apart; a margin on it keeps them a little apart. Sites where no
 /// orientation fits are left empty, so the charge starts looser than the spheres' and settles
 /// a little further.
-fn place_shaped(
-    cfg: &AbsorberConfig,
-    sites: &[V3],
-    radius: &[f64],
-    room: &Room,
-) -> Result<Grains, ConfigError> {
+fn place_shaped(cfg: &AbsorberConfig, sites: &[V3], radius: &[f64], room: &Room) -> Result<Grains, ConfigError> {
     use crate::dem::midway::{Placed, pair_contact};
     let q = &cfg.charge;
     let n = radius.len();
     let (shape, mut orient) = shapes(q, radius);
     let mut rng = Rng::new(q.seed ^ 0x2545_f491_4f6c_dd1d);
-    let reach = shape
-        .iter()
-        .map(|s| s.bounding_radius())
-        .fold(0.0, f64::max);
+    let reach = shape.iter().map(|s| s.bounding_radius()).fold(0.0, f64::max);
     // Grains placed so far, by cell of at least the largest bounding diameter; along a
     // periodic axis the cells divide the period, and neighbours wrap.
     let cell = 2.0 * reach + room.gap;
-    let nz = if room.periodic {
-        ((room.length / cell).floor() as i64).max(1)
-    } else {
-        i64::MAX
-    };
-    let cell_z = if room.periodic {
-        room.length / nz as f64
-    } else {
-        cell
-    };
+    let nz = if room.periodic { ((room.length / cell).floor() as i64).max(1) } else { i64::MAX };
+    let cell_z = if room.periodic { room.length / nz as f64 } else { cell };
     let key = |p: V3| {
         let z = (p.z / cell_z).floor() as i64;
-        (
-            (p.x / cell).floor() as i64,
-            (p.y / cell).floor() as i64,
-            if room.periodic { z.rem_euclid(nz) } else { z },
-        )
+        ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64, if room.periodic { z.rem_euclid(nz) } else { z })
     };
-    let period = if room.periodic {
-        room.length
-    } else {
-        f64::INFINITY
-    };
+    let period = if room.periodic { room.length } else { f64::INFINITY };
     let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<usize>> = Default::default();
     let mut pos: Vec<V3> = Vec::with_capacity(n);
     let mut next_site = 0;
@@ -237,27 +213,15 @@ fn place_shaped(
                 }
             }
             for t in 0..TRIES {
-                let qi = if t == 0 {
-                    orient[i]
-                } else {
-                    random_orientation(&mut rng)
-                };
-                let me = Placed {
-                    shape: s,
-                    centre: p,
-                    q: qi,
-                };
+                let qi = if t == 0 { orient[i] } else { random_orientation(&mut rng) };
+                let me = Placed { shape: s, centre: p, q: qi };
                 if !clears_walls(&me, room) {
                     continue;
                 }
                 let clear = near.iter().all(|&j| {
                     let mut d = pos[j] - p;
                     d.z = crate::dem::min_image(d.z, period);
-                    let other = Placed {
-                        shape: &shape[j],
-                        centre: p + d,
-                        q: orient[j],
-                    };
+                    let other = Placed { shape: &shape[j], centre: p + d, q: orient[j] };
                     d.norm() > s.bounding_radius() + shape[j].bounding_radius() + room.gap
                         || pair_contact(&me, &other).level > 1.0 + room.gap / reach
                 });
@@ -289,10 +253,10 @@ fn place_shaped(
 /// closed, its end walls.
 fn clears_walls(g: &crate::dem::midway::Placed, room: &Room) -> bool {
     let rel = g.centre - room.centre;
-    let rho = g.shape.farthest_from_axis(rel, &g.q).map_or(
-        (rel.x * rel.x + rel.y * rel.y).sqrt() + g.shape.bounding_radius(),
-        |(_, r)| r,
-    );
+    let rho = g
+        .shape
+        .farthest_from_axis(rel, &g.q)
+        .map_or((rel.x * rel.x + rel.y * rel.y).sqrt() + g.shape.bounding_radius(), |(_, r)| r);
     if rho > room.radius - room.gap {
         return false;
     }

@@ -18,15 +18,16 @@ mod view;
 use crate::config::{AbsorberConfig, MotionConfig};
 use crate::dem::contact::{ContactLaw, LinearSpringDashpot, Springs};
 use crate::dem::{
-    Backend, CylinderWalls, Dem, FrameRotation, Setup, StepEnv, StepTotals, WallMotion,
+    Backend, CylinderWalls, Dem, FrameRotation, Setup, StepEnv, StepTotals,
+    WallMotion,
 };
 use crate::error::{ConfigError, SimError, SimResult};
 use crate::{G, V3};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
-use track::PathPoint;
 pub use track::Track;
 pub use view::ChargeView;
+use track::PathPoint;
 
 /// Inputs over one communication step: the structure's motion at the mounting point O at the
 /// step start. Accelerations are inertial, in the structure's fixed axes (x along the sway, y
@@ -195,32 +196,18 @@ impl Books {
     /// Total dissipated energy (J).
     pub fn dissipated(&self) -> f64 {
         let (a, b) = (&self.grain_grain, &self.grain_wall);
-        [
-            a.normal,
-            a.tangential,
-            a.rolling,
-            b.normal,
-            b.tangential,
-            b.rolling,
-        ]
-        .iter()
-        .sum::<f64>()
+        [a.normal, a.tangential, a.rolling, b.normal, b.tangential, b.rolling]
+            .iter()
+            .sum::<f64>()
             + self.track
     }
 
     /// Spring energy in the contacts after the last step (J).
     fn spring_total(&self) -> f64 {
         let (a, b) = (&self.spring_grain_grain, &self.spring_grain_wall);
-        [
-            a.normal,
-            a.tangential,
-            a.rolling,
-            b.normal,
-            b.tangential,
-            b.rolling,
-        ]
-        .iter()
-        .sum::<f64>()
+        [a.normal, a.tangential, a.rolling, b.normal, b.tangential, b.rolling]
+            .iter()
+            .sum::<f64>()
     }
 }
 
@@ -833,18 +820,8 @@ impl Absorber {
         check_input("a_y", input.a_y, 1e3, "finite, |a| <= 1000 m/s^2")?;
         check_input("da_x", input.da_x, 1e6, "finite, |da/dt| <= 1e6 m/s^3")?;
         check_input("da_y", input.da_y, 1e6, "finite, |da/dt| <= 1e6 m/s^3")?;
-        check_input(
-            "theta",
-            input.theta,
-            MAX_TILT_RAD,
-            "finite, |theta| <= 0.5 rad",
-        )?;
-        check_input(
-            "theta_dot",
-            input.theta_dot,
-            100.0,
-            "finite, |theta_dot| <= 100 rad/s",
-        )?;
+        check_input("theta", input.theta, MAX_TILT_RAD, "finite, |theta| <= 0.5 rad")?;
+        check_input("theta_dot", input.theta_dot, 100.0, "finite, |theta_dot| <= 100 rad/s")?;
         check_input(
             "theta_ddot",
             input.theta_ddot,
@@ -985,6 +962,7 @@ impl Absorber {
     }
 }
 
+
 /// The frame as one DEM sub-step sees it: the uniform acceleration the DEM takes (gravity
 /// less the turned gravity and O's acceleration) and the rotation about O.
 struct SubFrame {
@@ -1063,8 +1041,8 @@ fn roll_container(
     if turning {
         excess += rot.at(pp.c);
     }
-    let mut q =
-        p.m_c * g_c.dot(&pp.t) + load.force.dot(&pp.t) - load.torque / p.r_o - p.c_roll * st.s_dot;
+    let mut q = p.m_c * g_c.dot(&pp.t) + load.force.dot(&pp.t) - load.torque / p.r_o
+        - p.c_roll * st.s_dot;
     if turning {
         q += p.m_c * rot.at(pp.c).dot(&pp.t) + p.i_c * rot.accel / p.r_o;
     }
@@ -1248,16 +1226,12 @@ fn params(cfg: &AbsorberConfig, track: Track, dem: &Bed) -> Params {
 }
 
 /// Whether a saved state fits `cfg`: the same laws, walls, period and skin, the same kind of
-/// grains (spheres or superquadrics), a drive exactly when the configuration prescribes one, and a consistent grain set and neighbour list (so a
-/// foreign or corrupted state is refused here rather than failing later).
+/// grains (spheres or superquadrics), a drive exactly when the configuration prescribes one,
+/// and a consistent grain set and neighbour list (so a foreign or corrupted state is refused
+/// here rather than failing later).
 fn check_state(cfg: &AbsorberConfig, st: &State) -> SimResult<()> {
     let bad = |why: String| -> SimError {
-        ConfigError::new(
-            "state",
-            "does not fit",
-            format!("must come from an absorber of this configuration: {why}"),
-        )
-        .into()
+        ConfigError::new("state", "does not fit", format!("must come from an absorber of this configuration: {why}")).into()
     };
     // Before the solver's own check, whose skin would differ too but say less.
     if st.dem.grains().shapes.is_some() != (cfg.charge.superquadric == 1) {
@@ -1269,9 +1243,7 @@ fn check_state(cfg: &AbsorberConfig, st: &State) -> SimResult<()> {
     if st.drive.is_some() != drive(cfg).is_some() {
         return Err(bad("other container motion".into()));
     }
-    let finite = [st.time_s, st.s, st.s_dot, st.spin, st.angle]
-        .iter()
-        .all(|x| x.is_finite());
+    let finite = [st.time_s, st.s, st.s_dot, st.spin, st.angle].iter().all(|x| x.is_finite());
     if !finite {
         return Err(bad("non-finite container state".into()));
     }
@@ -1312,8 +1284,5 @@ pub fn contact_time(cfg: &AbsorberConfig) -> f64 {
         cfg.charge.density_kg_m3,
     );
     let r_min = 0.5 * cfg.charge.diameter_min_m;
-    law.contact_time(&crate::dem::contact::Collision::lightest(
-        0.5 * m_min,
-        0.5 * r_min,
-    ))
+    law.contact_time(&crate::dem::contact::Collision::lightest(0.5 * m_min, 0.5 * r_min))
 }

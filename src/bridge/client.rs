@@ -48,9 +48,7 @@ impl Client {
         if let Some(p) = payload {
             get = get.payload(p);
         }
-        let replies = get
-            .wait()
-            .map_err(|e| crate::bridge::error(format!("{k}: {e}")))?;
+        let replies = get.wait().map_err(|e| crate::bridge::error(format!("{k}: {e}")))?;
         match replies.recv() {
             Ok(r) => match r.result() {
                 Ok(sample) => Ok(sample.payload().clone()),

@@ -92,18 +92,11 @@ impl StepRequest {
     }
     /// True when the floor is level and still: the 40-byte layout carries it.
     pub fn is_level(&self) -> bool {
-        [self.theta, self.theta_dot, self.theta_ddot]
-            .iter()
-            .all(|x| x.to_bits() == 0)
+        [self.theta, self.theta_dot, self.theta_ddot].iter().all(|x| x.to_bits() == 0)
     }
     /// Payload bytes: 40 for a level floor (understood by every bridge), else 64.
     pub fn encode(&self) -> ZBytes {
-        let mut w = Writer::default()
-            .u64(self.seq)
-            .f64(self.t)
-            .f64(self.dt)
-            .f64(self.a_x)
-            .f64(self.a_y);
+        let mut w = Writer::default().u64(self.seq).f64(self.t).f64(self.dt).f64(self.a_x).f64(self.a_y);
         if !self.is_level() {
             w = w.f64(self.theta).f64(self.theta_dot).f64(self.theta_ddot);
         }
@@ -139,13 +132,7 @@ impl StepRequest {
 impl StepReply {
     /// Payload bytes.
     pub fn encode(&self) -> ZBytes {
-        ZBytes::from(
-            Writer::default()
-                .u64(self.seq)
-                .f64(self.t_end)
-                .f64s(&self.outputs)
-                .0,
-        )
+        ZBytes::from(Writer::default().u64(self.seq).f64(self.t_end).f64s(&self.outputs).0)
     }
     /// Parses a reply payload (at most [`MAX_OUTPUTS`] outputs).
     pub fn decode(b: &ZBytes) -> Result<Self, String> {
@@ -195,11 +182,7 @@ pub fn state(next_seq: u64, bytes: &[u8]) -> ZBytes {
 }
 
 /// Parses a `(u64 next_seq, list<u8> state)` payload whose state has at most `max_bytes`.
-pub fn read_state(
-    b: &ZBytes,
-    what: &'static str,
-    max_bytes: usize,
-) -> Result<(u64, Vec<u8>), String> {
+pub fn read_state(b: &ZBytes, what: &'static str, max_bytes: usize) -> Result<(u64, Vec<u8>), String> {
     let b = bytes_of(b);
     let mut r = Reader::new(&b, what);
     let n = r.u64("next_seq")?;

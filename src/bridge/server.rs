@@ -5,8 +5,8 @@
 
 use super::config::{BridgeConfig, InstanceConfig};
 use super::protocol::{self, StepReply, StepRequest, key};
-use super::transport;
 use crate::cosim::{Slave, SlaveState};
+use super::transport;
 use crate::error::Result;
 use crate::variables::{Causality, absorber::MODEL};
 use std::path::Path;
@@ -15,6 +15,7 @@ use std::thread::JoinHandle;
 use zenoh::Wait;
 use zenoh::bytes::ZBytes;
 use zenoh::query::Query;
+
 
 /// Log sink for progress and faults (stderr in the CLI).
 pub type Log = std::sync::Arc<dyn Fn(&str) + Send + Sync>;
@@ -143,12 +144,7 @@ impl Served {
                 && [last.t, last.dt]
                     .iter()
                     .zip([req.t, req.dt])
-                    .chain(
-                        last.inputs()
-                            .iter()
-                            .map(|x| &x.1)
-                            .zip(req.inputs().map(|x| x.1)),
-                    )
+                    .chain(last.inputs().iter().map(|x| &x.1).zip(req.inputs().map(|x| x.1)))
                     .all(|(a, b)| a.to_bits() == b.to_bits());
             if same {
                 // A retry after a lost reply: answer again, do not step again.
@@ -274,9 +270,7 @@ impl Served {
                 .collect(),
         };
         let root = self.snapshots_dir.clone();
-        match build(&inst, &self.log)
-            .and_then(|(slave, p)| Ok((snapshots(&root, &self.id, &slave)?, slave, p)))
-        {
+        match build(&inst, &self.log).and_then(|(slave, p)| Ok((snapshots(&root, &self.id, &slave)?, slave, p))) {
             Ok((snaps, slave, _)) => {
                 self.snapshots = snaps;
                 self.slave = slave;
@@ -376,8 +370,9 @@ impl Bridge {
                     .callback(move |q| {
                         if let Err(mpsc::TrySendError::Full(job)) = tx.try_send(make(q)) {
                             let q = job.query();
-                            let msg =
-                                format!("queue full ({capacity} requests waiting): retry later");
+                            let msg = format!(
+                                "queue full ({capacity} requests waiting): retry later"
+                            );
                             let _ = q.reply_err(protocol::text(&msg)).wait();
                         }
                     })
@@ -399,10 +394,7 @@ impl Bridge {
             let root = cfg.bridge.snapshots_dir.clone();
             let snaps = snapshots(&root, &id, &slave)?;
             if snaps.is_some() {
-                log(&format!(
-                    "{id}: VTK snapshots into {}",
-                    root.join(format!("{id}.snapshots")).display()
-                ));
+                log(&format!("{id}: VTK snapshots into {}", root.join(format!("{id}.snapshots")).display()));
             }
             let mut served = Served {
                 snapshots: snaps,
@@ -433,10 +425,7 @@ impl Bridge {
                     }));
                     if r.is_err() {
                         served.failed = Some("internal error".into());
-                        served.refuse(
-                            job.query(),
-                            "internal error (panic); reset the instance".into(),
-                        );
+                        served.refuse(job.query(), "internal error (panic); reset the instance".into());
                     }
                 }
                 served.telemetry.take();

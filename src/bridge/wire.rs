@@ -169,12 +169,7 @@ mod tests {
         let s = Writer::default().string("hé");
         assert_eq!(Reader::new(&s.0, "t").string("s", 10).unwrap(), "hé");
         let bad = [2u8, 0xff, 0xfe];
-        assert!(
-            Reader::new(&bad, "t")
-                .string("s", 10)
-                .unwrap_err()
-                .contains("UTF-8")
-        );
+        assert!(Reader::new(&bad, "t").string("s", 10).unwrap_err().contains("UTF-8"));
         let mut r = Reader::new(&[1, 2], "t");
         r.take(1, "x").unwrap();
         assert!(r.end().unwrap_err().contains("1 trailing"));

@@ -307,16 +307,8 @@ impl ShapeRanges {
         [
             ("charge.aspect_b_max", self.aspect_b_min, self.aspect_b_max),
             ("charge.aspect_c_max", self.aspect_c_min, self.aspect_c_max),
-            (
-                "charge.blockiness_n1_max",
-                self.blockiness_n1_min,
-                self.blockiness_n1_max,
-            ),
-            (
-                "charge.blockiness_n2_max",
-                self.blockiness_n2_min,
-                self.blockiness_n2_max,
-            ),
+            ("charge.blockiness_n1_max", self.blockiness_n1_min, self.blockiness_n1_max),
+            ("charge.blockiness_n2_max", self.blockiness_n2_min, self.blockiness_n2_max),
         ]
     }
 }
@@ -444,12 +436,7 @@ fn at_key<'a>(v: &'a serde_json::Value, key: &str) -> Option<&'a serde_json::Val
 /// setting left out); whole numbers are written as such. Refused when the key is not there (a
 /// typo, or a key of another variant: `track.radius_m` on an incline) or holds no number.
 pub fn assign(v: &mut serde_json::Value, key: &str, value: Option<f64>) -> R {
-    assign_as(
-        v,
-        key,
-        value,
-        settings::by_key(key).is_some_and(|s| s.integer),
-    )
+    assign_as(v, key, value, settings::by_key(key).is_some_and(|s| s.integer))
 }
 
 /// As [`assign`], with `integer` saying whether the key holds a whole number (for a key that
@@ -461,10 +448,7 @@ pub fn assign_as(v: &mut serde_json::Value, key: &str, value: Option<f64>, integ
     for seg in parent.split('.').filter(|s| !s.is_empty()) {
         at = at.get_mut(seg).ok_or_else(missing)?;
     }
-    let slot = at
-        .as_object_mut()
-        .and_then(|o| o.get_mut(leaf))
-        .ok_or_else(missing)?;
+    let slot = at.as_object_mut().and_then(|o| o.get_mut(leaf)).ok_or_else(missing)?;
     let whole = slot.is_u64() || integer;
     *slot = match value {
         None => serde_json::Value::Null,
@@ -651,11 +635,7 @@ impl AbsorberConfig {
         }
         for (key, lo, hi) in q.shape.ranges() {
             if hi < lo {
-                return Err(ConfigError::new(
-                    key,
-                    hi,
-                    format!("must be >= {}", key.replace("_max", "_min")),
-                ));
+                return Err(ConfigError::new(key, hi, format!("must be >= {}", key.replace("_max", "_min"))));
             }
         }
         if q.superquadric == 0 && !q.shape.is_sphere() {
@@ -671,9 +651,7 @@ impl AbsorberConfig {
             return Err(ConfigError::new(
                 "charge.diameter_max_m",
                 q.diameter_max_m,
-                format!(
-                    "gives superquadric grains {d_bound:.3e} m across their corners: must be below container.inner_radius_m and container.length_m"
-                ),
+                format!("gives superquadric grains {d_bound:.3e} m across their corners: must be below container.inner_radius_m and container.length_m"),
             ));
         }
         let skin = self.solver.skin_fraction * d_bound;
@@ -698,9 +676,7 @@ impl AbsorberConfig {
         // The restitution's floor is the law's own (settings::RESTITUTION keeps the same
         // number for the tables): refused, never clamped.
         let e_min = crate::dem::contact::min_restitution();
-        let e_range = format!(
-            "must be in [{e_min:.4}, 1] (lower needs a stiffer dashpot than t_c / 20 steps)"
-        );
+        let e_range = format!("must be in [{e_min:.4}, 1] (lower needs a stiffer dashpot than t_c / 20 steps)");
         for (key, e) in [
             ("material.restitution", Some(m.restitution)),
             ("material.wall_restitution", m.wall_restitution),
@@ -1000,30 +976,14 @@ impl CantileverConfig {
             if x > lo && x <= hi {
                 Ok(())
             } else {
-                Err(ConfigError::new(
-                    f,
-                    x,
-                    format!("must be in ({lo:e}, {hi:e}] {unit}"),
-                ))
+                Err(ConfigError::new(f, x, format!("must be in ({lo:e}, {hi:e}] {unit}")))
             }
         };
         lim("structure.length_m", b.length_m, 0.0, 1e3, "m")?;
         lim("structure.width_m", b.width_m, 0.0, 100.0, "m")?;
         lim("structure.thickness_m", b.thickness_m, 0.0, 100.0, "m")?;
-        lim(
-            "structure.youngs_modulus_pa",
-            b.youngs_modulus_pa,
-            0.0,
-            1e13,
-            "Pa",
-        )?;
-        lim(
-            "structure.density_kg_m3",
-            b.density_kg_m3,
-            0.0,
-            1e5,
-            "kg/m^3",
-        )?;
+        lim("structure.youngs_modulus_pa", b.youngs_modulus_pa, 0.0, 1e13, "Pa")?;
+        lim("structure.density_kg_m3", b.density_kg_m3, 0.0, 1e5, "kg/m^3")?;
         if b.elements < 1 || b.elements > 200 {
             return Err(ConfigError::new(
                 "structure.elements",
@@ -1031,13 +991,7 @@ impl CantileverConfig {
                 "must be a whole number in [1, 200]",
             ));
         }
-        within(
-            "structure.tip_mass_kg",
-            b.tip_mass_kg,
-            0.0,
-            1e9,
-            "[0, 1e9] kg",
-        )?;
+        within("structure.tip_mass_kg", b.tip_mass_kg, 0.0, 1e9, "[0, 1e9] kg")?;
         within(
             "structure.tip_rotary_inertia_kg_m2",
             b.tip_rotary_inertia_kg_m2,
@@ -1045,13 +999,7 @@ impl CantileverConfig {
             1e9,
             "[0, 1e9] kg m^2",
         )?;
-        within(
-            "structure.gravity_m_s2",
-            b.gravity_m_s2,
-            0.0,
-            100.0,
-            "[0, 100] m/s^2",
-        )?;
+        within("structure.gravity_m_s2", b.gravity_m_s2, 0.0, 100.0, "[0, 100] m/s^2")?;
         if let Some(m) = b.carried_mass_kg {
             within("structure.carried_mass_kg", m, 0.0, 1e9, "[0, 1e9] kg")?;
         }
@@ -1066,11 +1014,7 @@ impl MatricesConfig {
         let m = self;
         let n = m.mass.len();
         if n == 0 || n > 400 {
-            return Err(ConfigError::new(
-                "structure.mass",
-                n,
-                "must have 1 to 400 rows",
-            ));
+            return Err(ConfigError::new("structure.mass", n, "must have 1 to 400 rows"));
         }
         let square = |f: &str, a: &Vec<Vec<f64>>| -> R {
             if a.len() != n || a.iter().any(|r| r.len() != n) {
@@ -1110,10 +1054,7 @@ impl MatricesConfig {
                 finite(&format!("structure.ground_influence[{i}]"), *x)?;
             }
         }
-        for (f, d) in [
-            ("structure.sway_dof", Some(m.sway_dof)),
-            ("structure.tilt_dof", m.tilt_dof),
-        ] {
+        for (f, d) in [("structure.sway_dof", Some(m.sway_dof)), ("structure.tilt_dof", m.tilt_dof)] {
             if let Some(d) = d
                 && (d < 1 || d > n)
             {
@@ -1139,8 +1080,7 @@ fn check_damping(d: &DampingConfig, n: usize) -> R {
         }
         DampingConfig::Rayleigh { ratio, modes } => {
             within("structure.damping.ratio", *ratio, 0.0, 0.99, "[0, 0.99]")?;
-            if modes[0] < 1 || modes[1] < 1 || modes[0] > n || modes[1] > n || modes[0] == modes[1]
-            {
+            if modes[0] < 1 || modes[1] < 1 || modes[0] > n || modes[1] > n || modes[0] == modes[1] {
                 return Err(ConfigError::new(
                     "structure.damping.modes",
                     format!("{modes:?}"),

@@ -33,8 +33,7 @@ fn rename(e: Error) -> Error {
 /// container), and a charge mass above 0 takes its place.
 pub fn config(values: &[f64]) -> AbsorberConfig {
     // One JSON form for all the settings, not a round trip per setting.
-    let mut json =
-        serde_json::to_value(AbsorberConfig::default()).expect("a configuration serialises");
+    let mut json = serde_json::to_value(AbsorberConfig::default()).expect("a configuration serialises");
     for (i, _, s) in exposed() {
         let x = values[i];
         let absent = s.default.is_none() && x == 0.0 && s.key != settings::FILL_LEVEL.key;
@@ -194,11 +193,8 @@ impl Model for AbsorberModel {
     }
 
     fn load(&mut self, bytes: &[u8]) -> Result<()> {
-        let (st, last, at_rest): (State, Output, bool) =
-            super::decode(bytes, "GranularAbsorber state")?;
-        self.absorber
-            .restore_state(st)
-            .map_err(|e| rename(e.into()))?;
+        let (st, last, at_rest): (State, Output, bool) = super::decode(bytes, "GranularAbsorber state")?;
+        self.absorber.restore_state(st).map_err(|e| rename(e.into()))?;
         self.last = last;
         self.at_rest = at_rest;
         Ok(())
@@ -213,8 +209,7 @@ impl Model for AbsorberModel {
 pub(super) fn restore(values: &[f64], bytes: &[u8]) -> Result<Box<dyn Model>> {
     let cfg = config(values);
     cfg.validate().map_err(|e| rename(e.into()))?;
-    let (st, last, at_rest): (State, Output, bool) =
-        super::decode(bytes, "GranularAbsorber state")?;
+    let (st, last, at_rest): (State, Output, bool) = super::decode(bytes, "GranularAbsorber state")?;
     let absorber = Absorber::from_state(&cfg, st).map_err(|e| rename(e.into()))?;
     let pendulum_length = absorber.track().pendulum_length().unwrap_or(1.0);
     Ok(Box::new(AbsorberModel {
@@ -233,16 +228,10 @@ pub fn parameters_from_config(cfg: &AbsorberConfig) -> Result<Vec<(&'static str,
         ConfigError::new(field, "set", why.to_string()).into()
     };
     if !matches!(cfg.track, TrackConfig::Circular { .. }) {
-        return Err(no(
-            "track.kind",
-            "the co-simulation model has the circular track only",
-        ));
+        return Err(no("track.kind", "the co-simulation model has the circular track only"));
     }
     if cfg.motion != MotionConfig::Rolling {
-        return Err(no(
-            "motion.kind",
-            "the co-simulation model is the rolling container",
-        ));
+        return Err(no("motion.kind", "the co-simulation model is the rolling container"));
     }
     // End caps of a given thickness are carried as the polar moment they give.
     let mut cfg = cfg.clone();
@@ -267,11 +256,7 @@ pub fn parameters_from_config(cfg: &AbsorberConfig) -> Result<Vec<(&'static str,
     Ok(exposed()
         .map(|(_, v, s)| {
             // Left out, the fill level is 1 % (and a charge mass overrides it anyway).
-            let absent = if s.key == settings::FILL_LEVEL.key {
-                0.01
-            } else {
-                0.0
-            };
+            let absent = if s.key == settings::FILL_LEVEL.key { 0.01 } else { 0.0 };
             let x = get(&ours, s.key).unwrap_or(absent);
             (v.name, x)
         })

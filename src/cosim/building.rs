@@ -67,10 +67,7 @@ impl Model for BuildingModel {
             .chain(&self.s.state().v)
             .any(|x| !x.is_finite())
         {
-            return Err(Error::diverged(
-                self.s.state().time_s,
-                "non-finite floor displacement",
-            ));
+            return Err(Error::diverged(self.s.state().time_s, "non-finite floor displacement"));
         }
         self.outputs(values);
         Ok(())

@@ -50,11 +50,7 @@ pub(super) fn build(values: &[f64], log: &mut (dyn FnMut(&str) + Send)) -> Resul
     log(&format!(
         "{} elements, first natural frequencies {} Hz",
         s.floors() / 2,
-        f.iter()
-            .take(3)
-            .map(|f| format!("{f:.4}"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        f.iter().take(3).map(|f| format!("{f:.4}")).collect::<Vec<_>>().join(", ")
     ));
     Ok(Box::new(CantileverModel { s }))
 }
@@ -68,10 +64,7 @@ impl Model for CantileverModel {
         self.s.step_loaded(h, ag0, ag1, f, m);
         let st = self.s.state();
         if st.x.iter().chain(&st.v).any(|x| !x.is_finite()) {
-            return Err(Error::diverged(
-                st.time_s,
-                "non-finite displacement of the strip",
-            ));
+            return Err(Error::diverged(st.time_s, "non-finite displacement of the strip"));
         }
         self.outputs(values);
         Ok(())

@@ -63,9 +63,7 @@ pub(crate) fn load_structure(
     let st: crate::structure::StructureState = decode(bytes, what)?;
     let finite = st.x.iter().chain(&st.v).all(|x| x.is_finite()) && st.time_s.is_finite();
     if !finite {
-        return Err(Error::State(
-            "the state holds a non-finite displacement or velocity".into(),
-        ));
+        return Err(Error::State("the state holds a non-finite displacement or velocity".into()));
     }
     if st.x.len() != s.floors() || st.v.len() != s.floors() {
         return Err(Error::State(format!("the state has another {count}")));
@@ -266,11 +264,7 @@ impl Slave {
             return Err(Error::State("the model is not initialised".into()));
         };
         if !(h.is_finite() && h > 0.0) {
-            return Err(Error::input(
-                "communicationStepSize",
-                h,
-                "finite and > 0 (s)",
-            ));
+            return Err(Error::input("communicationStepSize", h, "finite and > 0 (s)"));
         }
         let tol = 1e-9 * t.abs().max(1.0) + 1e-6 * h;
         if !t.is_finite() || (t - self.time).abs() > tol {
@@ -299,9 +293,7 @@ impl Slave {
     }
 
     fn is_neutral(&self, i: usize) -> bool {
-        self.info
-            .result_neutral
-            .contains(&self.info.variables[i].name)
+        self.info.result_neutral.contains(&self.info.variables[i].name)
     }
 
     /// Checks a state against this slave's table: the model's GUID, one value and one
@@ -324,27 +316,20 @@ impl Slave {
             )));
         }
         if !s.time.is_finite() || s.ders.iter().any(|d| !d.is_finite()) {
-            return Err(Error::State(
-                "the state's time or an input derivative is not finite".into(),
-            ));
+            return Err(Error::State("the state's time or an input derivative is not finite".into()));
         }
         for (v, x) in self.info.variables.iter().zip(&s.values) {
             let checked = matches!(v.causality, Causality::Parameter | Causality::Input);
             if checked || !x.is_finite() {
-                v.check(*x)
-                    .map_err(|e| Error::State(format!("in the state: {e}")))?;
+                v.check(*x).map_err(|e| Error::State(format!("in the state: {e}")))?;
             }
         }
         if s.initialised == s.blob.is_empty() {
             // An initialised model always saves something, an uninitialised one nothing.
             if s.initialised {
-                return Err(Error::State(
-                    "the state is initialised but holds no model state".into(),
-                ));
+                return Err(Error::State("the state is initialised but holds no model state".into()));
             }
-            return Err(Error::State(
-                "the state is uninitialised but holds a model state".into(),
-            ));
+            return Err(Error::State("the state is uninitialised but holds a model state".into()));
         }
         Ok(())
     }

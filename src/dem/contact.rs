@@ -322,11 +322,7 @@ impl ContactLaw for LinearSpringDashpot {
                 // negative work for any motion) and the spring stores exactly the work done on
                 // it; scaling spring and dashpot together would book part of the spring's
                 // energy as dissipated. lambda in (0, 1) solves |spring + lambda dash| = cap.
-                let (a2, ab, b2) = (
-                    spring.norm_squared(),
-                    spring.dot(&dash),
-                    dash.norm_squared(),
-                );
+                let (a2, ab, b2) = (spring.norm_squared(), spring.dot(&dash), dash.norm_squared());
                 let lambda = (-ab + (ab * ab + b2 * (cap * cap - a2)).max(0.0).sqrt()) / b2;
                 spring + dash * lambda
             } else {
@@ -367,11 +363,8 @@ impl ContactLaw for LinearSpringDashpot {
                     // Over the cap only by its dashpot: just enough of the dashpot acts to
                     // bring the torque to the cap (as for the tangential force).
                     let lambda = if m.norm_squared() > cap_r * cap_r {
-                        let (a2, ab, b2) = (
-                            spring.norm_squared(),
-                            spring.dot(&dash),
-                            dash.norm_squared(),
-                        );
+                        let (a2, ab, b2) =
+                            (spring.norm_squared(), spring.dot(&dash), dash.norm_squared());
                         (-ab + (ab * ab + b2 * (cap_r * cap_r - a2)).max(0.0).sqrt()) / b2
                     } else {
                         1.0

@@ -54,16 +54,7 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
     /// New velocity and spin after the step under `force` and `torque`; in a turning frame with
     /// the Euler, centrifugal and Coriolis terms, whose work goes to `t.frame_work`.
     #[inline(always)]
-    fn kick(
-        &self,
-        p: &Props,
-        pos: V3,
-        v0: V3,
-        w0: V3,
-        force: V3,
-        torque: V3,
-        t: &mut StepTotals,
-    ) -> (V3, V3) {
+    fn kick(&self, p: &Props, pos: V3, v0: V3, w0: V3, force: V3, torque: V3, t: &mut StepTotals) -> (V3, V3) {
         let (rot, dt) = (&self.env.rotation, self.env.dt);
         if rot.is_turning() {
             let b = rot.at(pos);
@@ -90,19 +81,14 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
         t.grain_grain.damp_rolling += d.d_r.dot(&wm) * dt;
         t.frame_work -= self.env.frame_accel.dot(&vm) * p.mass * dt;
     }
+
 }
 
 /// Grain i's pair forces with their dashpot parts: its own sum `own[i]`, less the slot of
 /// every contact that names it as partner, in the list's fixed order. The sphere and the
 /// shaped stages share it, each with its own parts.
 #[inline(always)]
-pub(super) fn pair_sum<P>(
-    list: &NeighbourList,
-    slot_of: &[u32],
-    slots: &[Vec<P>],
-    own: &[P],
-    i: usize,
-) -> P
+pub(super) fn pair_sum<P>(list: &NeighbourList, slot_of: &[u32], slots: &[Vec<P>], own: &[P], i: usize) -> P
 where
     P: Copy + for<'a> std::ops::SubAssign<&'a P>,
 {
@@ -203,9 +189,7 @@ impl<L: ContactLaw> Dem<L> {
                 } else {
                     NO_SLOT
                 };
-                let (wf, wt) = w
-                    .as_ref()
-                    .map_or((V3::zeros(), V3::zeros()), |w| (w.f, w.torque));
+                let (wf, wt) = w.as_ref().map_or((V3::zeros(), V3::zeros()), |w| (w.f, w.torque));
                 let force = d.f + wf + ctx.g_eff * p.mass - vel[q] * (p.mass * env.drag);
                 let torque = d.tq + wt;
                 let (v0, w0) = (vel[q], omg[q]);
@@ -225,12 +209,10 @@ impl<L: ContactLaw> Dem<L> {
         };
         let nb = pos.len().div_ceil(BLOCK);
         self.wall_hist_next.resize_with(nb, Vec::new);
-        let walls = self.wall_slot.chunks_mut(BLOCK).zip(
-            self.wall_hist
-                .iter()
-                .map(|h| h.as_slice())
-                .zip(self.wall_hist_next.iter_mut()),
-        );
+        let walls = self
+            .wall_slot
+            .chunks_mut(BLOCK)
+            .zip(self.wall_hist.iter().map(|h| h.as_slice()).zip(self.wall_hist_next.iter_mut()));
         let parts: Vec<StepTotals> = if parallel(pos.len()) {
             let walls: Vec<_> = walls.collect();
             pos.par_chunks_mut(BLOCK)

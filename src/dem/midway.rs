@@ -360,11 +360,7 @@ pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
     let (sa, sb) = (1.0 / ga, 1.0 / gb);
     let x = a.centre + d * (sa / (sa + sb));
     let (na, nb) = (fa.eval(x, false).1.norm(), fb.eval(x, false).1.norm());
-    let mu = if na > 0.0 && nb > 0.0 {
-        (na / nb).sqrt()
-    } else {
-        1.0
-    };
+    let mu = if na > 0.0 && nb > 0.0 { (na / nb).sqrt() } else { 1.0 };
     (x, mu)
 }
 
@@ -390,17 +386,13 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
         let h = ea.2 + eb.2 * (mu * mu);
         let mut j = Matrix4::zeros();
         j.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
-        j.fixed_view_mut::<3, 1>(0, 3)
-            .copy_from(&(eb.1 * (2.0 * mu)));
-        j.fixed_view_mut::<1, 3>(3, 0)
-            .copy_from(&(ea.1 - eb.1).transpose());
+        j.fixed_view_mut::<3, 1>(0, 3).copy_from(&(eb.1 * (2.0 * mu)));
+        j.fixed_view_mut::<1, 3>(3, 0).copy_from(&(ea.1 - eb.1).transpose());
         let step = j.lu().solve(&(-r)).or_else(|| {
             // Near singular (flat faces meeting): the least-squares step.
             let jt = j.transpose();
             let damp = 1e-12 * (jt * j).trace().max(f64::MIN_POSITIVE);
-            (jt * j + Matrix4::identity() * damp)
-                .lu()
-                .solve(&(-(jt * r)))
+            (jt * j + Matrix4::identity() * damp).lu().solve(&(-(jt * r)))
         });
         let Some(step) = step else { break };
         // A trust region: a step of at most a quarter of the two shapes' reach, and a
@@ -441,11 +433,7 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
         (Some(ta), Some(tb)) => (ta, tb, converged),
         // No crossing found: the scale law gives the gap or overlap to first order. Apart
         // (lambda > 1), the normal line may well miss a shape: that is no failure.
-        _ => (
-            (1.0 - level) * ra,
-            (1.0 - level) * rb,
-            converged && level > 1.0,
-        ),
+        _ => ((1.0 - level) * ra, (1.0 - level) * rb, converged && level > 1.0),
     };
     let points = [x + u * ta, x - u * tb];
     PairContact {

@@ -29,14 +29,14 @@ pub mod superquadric;
 pub mod walls;
 
 use crate::V3;
-pub use backend::{Backend, Setup};
 use contact::{Collision, ContactHistory, ContactLaw, Losses, Springs};
 use neighbours::{BLOCK, NeighbourList};
 use rayon::prelude::*;
-pub use report::GrainReport;
 use serde::{Deserialize, Serialize};
-pub use shaped_stages::{MidwayCounts, MidwayStart};
 use std::time::Instant;
+pub use backend::{Backend, Setup};
+pub use report::GrainReport;
+pub use shaped_stages::{MidwayCounts, MidwayStart};
 pub use walls::{CylinderWalls, WallMotion};
 
 /// Index of the normal part in per-kind arrays.
@@ -537,10 +537,7 @@ impl<L: ContactLaw> Dem<L> {
             return Err(format!("{what}: {len} entries for {n} grains"));
         }
         let positive = |x: &f64| x.is_finite() && *x > 0.0;
-        if !(g.radius.iter().all(positive)
-            && g.mass.iter().all(positive)
-            && g.inertia.iter().all(positive))
-        {
+        if !(g.radius.iter().all(positive) && g.mass.iter().all(positive) && g.inertia.iter().all(positive)) {
             return Err("a grain radius, mass or inertia is not positive and finite".into());
         }
         let finite = |v: &V3| v.iter().all(|x| x.is_finite());
@@ -559,10 +556,7 @@ impl<L: ContactLaw> Dem<L> {
             return Err("the neighbour list's offsets do not match its pairs".into());
         }
         for i in 0..n {
-            if l.nbr[l.pairs_of(i)]
-                .iter()
-                .any(|&j| j as usize <= i || j as usize >= n)
-            {
+            if l.nbr[l.pairs_of(i)].iter().any(|&j| j as usize <= i || j as usize >= n) {
                 return Err(format!("grain {i} has a neighbour outside (i, {n})"));
             }
         }
@@ -578,10 +572,7 @@ impl<L: ContactLaw> Dem<L> {
             ));
         }
         if self.wall_hist.len() != nb {
-            return Err(format!(
-                "{} wall history lists for {nb} blocks",
-                self.wall_hist.len()
-            ));
+            return Err(format!("{} wall history lists for {nb} blocks", self.wall_hist.len()));
         }
         for (i, &s) in self.wall_slot.iter().enumerate() {
             if s != NO_SLOT && s as usize >= self.wall_hist[i / BLOCK].len() {
@@ -589,36 +580,17 @@ impl<L: ContactLaw> Dem<L> {
             }
         }
         if let Some(s) = &g.shapes {
-            let lens = [
-                s.shape.len(),
-                s.rot.len(),
-                s.principal.len(),
-                s.volume_radius.len(),
-            ];
+            let lens = [s.shape.len(), s.rot.len(), s.principal.len(), s.volume_radius.len()];
             if lens.iter().any(|&l| l != n) {
                 return Err(format!("shape arrays of {lens:?} entries for {n} grains"));
             }
-            if s.shape.iter().any(|q| {
-                superquadric::Superquadric::new(q.half_axes, q.blockiness[0], q.blockiness[1])
-                    .is_none()
-            }) {
+            if s.shape.iter().any(|q| superquadric::Superquadric::new(q.half_axes, q.blockiness[0], q.blockiness[1]).is_none()) {
                 return Err("a grain shape has half-axes or exponents out of range".into());
             }
-            if !s
-                .rot
-                .iter()
-                .all(|r| r.pi.iter().all(|x| x.is_finite()) && (r.q.norm() - 1.0).abs() < 1e-9)
-            {
+            if !s.rot.iter().all(|r| r.pi.iter().all(|x| x.is_finite()) && (r.q.norm() - 1.0).abs() < 1e-9) {
                 return Err("a grain orientation or angular momentum is not finite".into());
             }
-            if self.shaped.mid.len() != nb
-                || self
-                    .shaped
-                    .mid
-                    .iter()
-                    .zip(&self.hist)
-                    .any(|(m, h)| m.len() != h.len())
-            {
+            if self.shaped.mid.len() != nb || self.shaped.mid.iter().zip(&self.hist).any(|(m, h)| m.len() != h.len()) {
                 return Err("the midway starts do not match the contact histories".into());
             }
         }
@@ -627,10 +599,7 @@ impl<L: ContactLaw> Dem<L> {
         for b in 0..nb {
             let k = l.start[b * BLOCK] as usize..l.start[((b + 1) * BLOCK).min(n)] as usize;
             let len = self.hist[b].len();
-            if self.slot_of[k]
-                .iter()
-                .any(|&s| s != NO_SLOT && s as usize >= len)
-            {
+            if self.slot_of[k].iter().any(|&s| s != NO_SLOT && s as usize >= len) {
                 return Err(format!("a contact of block {b} names a history it lacks"));
             }
         }
@@ -651,32 +620,15 @@ impl<L: ContactLaw> Dem<L> {
                 + g.inv_mass.capacity()
                 + g.inv_inertia.capacity())
                 * 8
-            + (l.start.capacity()
-                + l.nbr.capacity()
-                + l.rev_start.capacity()
-                + l.rev_pair.capacity())
+            + (l.start.capacity() + l.nbr.capacity() + l.rev_start.capacity() + l.rev_pair.capacity())
                 * 4
-            + self
-                .hist
-                .iter()
-                .chain(&self.hist_next)
-                .map(|h| h.capacity())
-                .sum::<usize>()
+            + self.hist.iter().chain(&self.hist_next).map(|h| h.capacity()).sum::<usize>()
                 * size_of::<ContactHistory>()
             + self.slot_of.capacity() * 4
-            + self
-                .wall_hist
-                .iter()
-                .chain(&self.wall_hist_next)
-                .map(|h| h.capacity())
-                .sum::<usize>()
+            + self.wall_hist.iter().chain(&self.wall_hist_next).map(|h| h.capacity()).sum::<usize>()
                 * size_of::<walls::WallHistory>()
             + self.wall_slot.capacity() * 4
-            + self
-                .slots
-                .iter()
-                .map(|s| s.capacity() * size_of::<Slot>())
-                .sum::<usize>()
+            + self.slots.iter().map(|s| s.capacity() * size_of::<Slot>()).sum::<usize>()
             + (l.block_start.capacity() + l.chunk_block.capacity()) * 4
             + self.own.capacity() * size_of::<OwnSum>()
             + self.grains.shapes.as_ref().map_or(0, |s| {
@@ -711,12 +663,7 @@ impl<L: ContactLaw> Dem<L> {
         if !m_min.is_finite() {
             return None;
         }
-        let r_min = self
-            .grains
-            .radius
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
+        let r_min = self.grains.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         Some(
             self.law_gg
                 .contact_time(&Collision::lightest(0.5 * m_min, 0.5 * r_min))
@@ -773,12 +720,9 @@ impl<L: ContactLaw> Dem<L> {
             }
         }
         self.slot_of = slot_of;
-        self.hist
-            .resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
+        self.hist.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
         if self.grains.shapes.is_some() {
-            self.shaped
-                .mid
-                .resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
+            self.shaped.mid.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
         }
         self.list = list;
         self.counters.rebuilds += 1;
@@ -872,10 +816,7 @@ impl<L: ContactLaw + PartialEq + Serialize + serde::de::DeserializeOwned> Backen
         if self.law_gg != s.law_gg || self.law_gw != s.law_gw {
             return Err("other contact laws".into());
         }
-        if self.walls != s.walls
-            || self.period_z != s.period_z
-            || self.skin.to_bits() != s.skin.to_bits()
-        {
+        if self.walls != s.walls || self.period_z != s.period_z || self.skin.to_bits() != s.skin.to_bits() {
             return Err("other walls, period or neighbour skin".into());
         }
         self.check_consistent()
@@ -902,15 +843,10 @@ impl<L: ContactLaw + PartialEq + Serialize + serde::de::DeserializeOwned> Backen
         let g = &self.grains;
         match &g.shapes {
             None => (0..g.len())
-                .map(|i| {
-                    0.5 * g.mass[i] * g.vel[i].norm_squared()
-                        + 0.5 * g.inertia[i] * g.omega[i].norm_squared()
-                })
+                .map(|i| 0.5 * g.mass[i] * g.vel[i].norm_squared() + 0.5 * g.inertia[i] * g.omega[i].norm_squared())
                 .sum(),
             Some(s) => (0..g.len())
-                .map(|i| {
-                    0.5 * g.mass[i] * g.vel[i].norm_squared() + s.rot[i].energy(s.principal[i])
-                })
+                .map(|i| 0.5 * g.mass[i] * g.vel[i].norm_squared() + s.rot[i].energy(s.principal[i]))
                 .sum(),
         }
     }

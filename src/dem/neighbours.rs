@@ -104,10 +104,7 @@ impl NeighbourList {
             .collect();
         let (start, nbr) = concat(blocks, n);
         let (rev_start, rev_pair) = transpose(&nbr, n);
-        let block_start: Vec<u32> = (0..n.div_ceil(BLOCK))
-            .map(|b| start[b * BLOCK])
-            .chain([start[n]])
-            .collect();
+        let block_start: Vec<u32> = (0..n.div_ceil(BLOCK)).map(|b| start[b * BLOCK]).chain([start[n]]).collect();
         let chunk_block = chunk_blocks(&block_start);
         NeighbourList {
             chunk_block,
@@ -176,12 +173,7 @@ impl Grid {
             h *= 1.5;
             dim = dims(h);
         }
-        Grid {
-            lo,
-            h,
-            dim,
-            period_z,
-        }
+        Grid { lo, h, dim, period_z }
     }
 
     fn cells(&self) -> usize {
@@ -256,11 +248,7 @@ impl Bins {
         let ncell = grid.cells();
         let cells: Vec<usize> = pos.iter().map(|p| grid.cell_of(p)).collect();
         let (start, sorted) = counting_sort(&cells, ncell);
-        Bins {
-            cells,
-            start,
-            sorted,
-        }
+        Bins { cells, start, sorted }
     }
 
     fn of(&self, c: usize) -> &[u32] {

@@ -16,18 +16,11 @@ use rayon::prelude::*;
 /// of its contacts at the last step and the lists this step fills (histories, slots).
 type BlockPairs<'a> = (
     &'a mut [u32],
-    (
-        &'a [ContactHistory],
-        (&'a mut Vec<ContactHistory>, &'a mut Vec<Slot>),
-    ),
+    (&'a [ContactHistory], (&'a mut Vec<ContactHistory>, &'a mut Vec<Slot>)),
 );
 
 /// Splits the slot indices into the k-ranges owned by each block of `n` grains.
-pub(super) fn split_by_block<'a>(
-    list: &NeighbourList,
-    n: usize,
-    mut slot_of: &'a mut [u32],
-) -> Vec<&'a mut [u32]> {
+pub(super) fn split_by_block<'a>(list: &NeighbourList, n: usize, mut slot_of: &'a mut [u32]) -> Vec<&'a mut [u32]> {
     let nb = n.div_ceil(BLOCK);
     let mut out = Vec::with_capacity(nb);
     for b in 0..nb {
@@ -127,12 +120,7 @@ impl<L: ContactLaw> Dem<L> {
         self.hist_next.resize_with(nb, Vec::new);
         let blocks: Vec<BlockPairs> = split_by_block(list, n, &mut self.slot_of)
             .into_iter()
-            .zip(
-                self.hist
-                    .iter()
-                    .map(|h| h.as_slice())
-                    .zip(self.hist_next.iter_mut().zip(self.slots.iter_mut())),
-            )
+            .zip(self.hist.iter().map(|h| h.as_slice()).zip(self.hist_next.iter_mut().zip(self.slots.iter_mut())))
             .collect();
         let ctx = PairCtx {
             grains: &self.grains,
@@ -142,48 +130,47 @@ impl<L: ContactLaw> Dem<L> {
         };
         self.own.resize(n, OwnSum::default());
         let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
-        let body =
-            |(b, ((slot_of, (last, (hist, slots))), own)): (usize, (BlockPairs, &mut [OwnSum]))| {
-                let g = ctx.grains;
-                let mut t = StepTotals::default();
-                let k0 = list.block_start[b] as usize;
-                hist.clear();
-                slots.clear();
-                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    let bi = Body {
-                        pos: g.pos[i],
-                        vel: g.vel[i],
-                        omega: g.omega[i],
-                        radius: g.radius[i],
-                        mass: g.mass[i],
-                    };
-                    let mut o = OwnSum::default();
-                    // The pairs of i as slices walked together: no index arithmetic or bounds
-                    // check per pair but the partner's own.
-                    let r = list.pairs_of(i);
-                    let (a, z) = (r.start - k0, r.end - k0);
-                    for (&j, s) in list.nbr[r].iter().zip(&mut slot_of[a..z]) {
-                        let j = j as usize;
-                        match ctx.contact(&bi, j) {
-                            Some(c) => {
-                                // A contact goes on from its history of the last step, or starts
-                                // from none.
-                                let mut h = match *s {
-                                    NO_SLOT => ContactHistory::default(),
-                                    k => last[k as usize],
-                                };
-                                ctx.force(&bi, j, &c, &mut h, slots, &mut o, &mut t);
-                                *s = hist.len() as u32;
-                                hist.push(h);
-                            }
-                            // Apart: the spring history ends with the contact.
-                            None => *s = NO_SLOT,
+        let body = |(b, ((slot_of, (last, (hist, slots))), own)): (usize, (BlockPairs, &mut [OwnSum]))| {
+            let g = ctx.grains;
+            let mut t = StepTotals::default();
+            let k0 = list.block_start[b] as usize;
+            hist.clear();
+            slots.clear();
+            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                let bi = Body {
+                    pos: g.pos[i],
+                    vel: g.vel[i],
+                    omega: g.omega[i],
+                    radius: g.radius[i],
+                    mass: g.mass[i],
+                };
+                let mut o = OwnSum::default();
+                // The pairs of i as slices walked together: no index arithmetic or bounds
+                // check per pair but the partner's own.
+                let r = list.pairs_of(i);
+                let (a, z) = (r.start - k0, r.end - k0);
+                for (&j, s) in list.nbr[r].iter().zip(&mut slot_of[a..z]) {
+                    let j = j as usize;
+                    match ctx.contact(&bi, j) {
+                        Some(c) => {
+                            // A contact goes on from its history of the last step, or starts
+                            // from none.
+                            let mut h = match *s {
+                                NO_SLOT => ContactHistory::default(),
+                                k => last[k as usize],
+                            };
+                            ctx.force(&bi, j, &c, &mut h, slots, &mut o, &mut t);
+                            *s = hist.len() as u32;
+                            hist.push(h);
                         }
+                        // Apart: the spring history ends with the contact.
+                        None => *s = NO_SLOT,
                     }
-                    own[i - b * BLOCK] = o;
                 }
-                t
-            };
+                own[i - b * BLOCK] = o;
+            }
+            t
+        };
         let parts: Vec<StepTotals> = if parallel(n) {
             blocks
                 .into_par_iter()

@@ -16,8 +16,8 @@
 
 use super::contact::{ContactForce, ContactInput, ContactLaw};
 use super::narrow;
-use super::neighbours::BLOCK;
 use super::shaped::{ShapedBody, shaped_pair_force, shaped_wall_forces};
+use super::neighbours::BLOCK;
 use super::walls::WallMotion;
 use super::{Dem, NO_SLOT, min_image};
 use crate::V3;
@@ -211,16 +211,7 @@ impl<L: ContactLaw> Dem<L> {
                     *a += x;
                 }
             };
-            shaped_wall_forces(
-                &self.law_gw,
-                &cyl,
-                &wall,
-                &body(i, mid[i]),
-                ends,
-                &mut h,
-                dt,
-                Some(&mut seen),
-            );
+            shaped_wall_forces(&self.law_gw, &cyl, &wall, &body(i, mid[i]), ends, &mut h, dt, Some(&mut seen));
         }
     }
 }

@@ -42,11 +42,7 @@ impl Rotation {
 
     /// Rotational kinetic energy sum pi_k^2 / (2 I_k) (J).
     pub fn energy(&self, inertia: V3) -> f64 {
-        0.5 * self
-            .pi
-            .component_mul(&self.pi)
-            .component_div(&inertia)
-            .sum()
+        0.5 * self.pi.component_mul(&self.pi).component_div(&inertia).sum()
     }
 
     /// The torque-free motion over `h` (s): 1 (h/2), 2 (h/2), 3 (h), 2 (h/2), 1 (h/2).

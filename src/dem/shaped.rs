@@ -7,9 +7,9 @@
 
 use super::contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
 use super::midway::{PairContact, Placed, pair_contact_or_restart};
+use super::walls::{CylinderWalls, WallForces, WallHistory, WallMotion};
 use super::rotation::Rotation;
 use super::superquadric::Superquadric;
-use super::walls::{CylinderWalls, WallForces, WallHistory, WallMotion};
 use crate::V3;
 use nalgebra::UnitQuaternion;
 use serde::{Deserialize, Serialize};
@@ -38,10 +38,7 @@ impl GrainShapes {
             .iter()
             .map(|s| (s.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt())
             .collect();
-        let rot = q
-            .into_iter()
-            .map(|q| Rotation { q, pi: V3::zeros() })
-            .collect();
+        let rot = q.into_iter().map(|q| Rotation { q, pi: V3::zeros() }).collect();
         GrainShapes {
             shape,
             rot,
@@ -168,13 +165,7 @@ pub fn shaped_pair_force<L: ContactLaw>(
         && sane)
     {
         // Apart, or (not converged, counted by the caller) no usable geometry.
-        return (
-            None,
-            PairContact {
-                converged: c.converged && c.overlap <= 0.0,
-                ..c
-            },
-        );
+        return (None, PairContact { converged: c.converged && c.overlap <= 0.0, ..c });
     }
     let n = c.normal;
     let (ra, rb) = (c.point - pa.centre, c.point - pb.centre);
@@ -248,13 +239,7 @@ fn wall_touch<L: ContactLaw>(
         seen(&input, &f);
     }
     let force = n * f.f_n + f.f_t;
-    out.add(
-        &f,
-        n,
-        r.cross(&force) + f.m_r,
-        r.cross(&f.f_t_damp),
-        x_c - wall.centre,
-    );
+    out.add(&f, n, r.cross(&force) + f.m_r, r.cross(&f.f_t_damp), x_c - wall.centre);
     out.add_normal_torque(r.cross(&(n * f.f_n_damp)));
 }
 
@@ -293,18 +278,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
             let on_wall = V3::new(radial.x * cyl.radius, radial.y * cyl.radius, x.z);
             let x_c = wall.centre + (x + on_wall) * 0.5;
             hist.touching |= 1;
-            wall_touch(
-                law,
-                wall,
-                g,
-                x_c,
-                -radial,
-                r - cyl.radius,
-                &mut hist.h[0],
-                dt,
-                &mut out,
-                &mut seen,
-            );
+            wall_touch(law, wall, g, x_c, -radial, r - cyl.radius, &mut hist.h[0], dt, &mut out, &mut seen);
             out.touches_cylinder = true;
         }
         _ => hist.release(0),
@@ -317,18 +291,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
             if overlap > 0.0 {
                 hist.touching |= 1 << k;
                 let x_c = V3::new(s.x, s.y, 0.5 * (s.z + z));
-                wall_touch(
-                    law,
-                    wall,
-                    g,
-                    x_c,
-                    n,
-                    overlap,
-                    &mut hist.h[k],
-                    dt,
-                    &mut out,
-                    &mut seen,
-                );
+                wall_touch(law, wall, g, x_c, n, overlap, &mut hist.h[k], dt, &mut out, &mut seen);
             } else {
                 hist.release(k);
             }

@@ -101,8 +101,7 @@ impl ShapedLists {
         use std::mem::size_of;
         let m = |v: &Vec<Vec<MidwayStart>>| v.iter().map(|x| x.capacity()).sum::<usize>();
         (m(&self.mid) + m(&self.mid_next)) * size_of::<MidwayStart>()
-            + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity())
-                * size_of::<ShapedParts>()
+            + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
     }
 }
 
@@ -242,11 +241,7 @@ impl<L: ContactLaw> Dem<L> {
                 .enumerate()
                 .for_each(step);
         } else {
-            s.rot
-                .chunks_mut(BLOCK)
-                .zip(g.omega.chunks_mut(BLOCK))
-                .enumerate()
-                .for_each(step);
+            s.rot.chunks_mut(BLOCK).zip(g.omega.chunks_mut(BLOCK)).enumerate().for_each(step);
         }
     }
 
@@ -267,24 +262,17 @@ impl<L: ContactLaw> Dem<L> {
         let blocks: Vec<Block> = super::pairs::split_by_block(list, n, &mut self.slot_of)
             .into_iter()
             .zip(sl.own.chunks_mut(BLOCK))
-            .zip(
-                self.hist_next
-                    .iter_mut()
-                    .zip(sl.mid_next.iter_mut())
-                    .zip(sl.slots.iter_mut()),
-            )
+            .zip(self.hist_next.iter_mut().zip(sl.mid_next.iter_mut()).zip(sl.slots.iter_mut()))
             .zip(self.hist.iter().zip(sl.mid.iter()))
-            .map(
-                |(((slot_of, own), ((hist, mid), slots)), (last, last_mid))| Block {
-                    slot_of,
-                    last: last.as_slice(),
-                    last_mid: last_mid.as_slice(),
-                    hist,
-                    mid,
-                    slots,
-                    own,
-                },
-            )
+            .map(|(((slot_of, own), ((hist, mid), slots)), (last, last_mid))| Block {
+                slot_of,
+                last: last.as_slice(),
+                last_mid: last_mid.as_slice(),
+                hist,
+                mid,
+                slots,
+                own,
+            })
             .collect();
         let g = &self.grains;
         let shapes = g.shapes.as_ref().expect("a shaped charge");
@@ -398,10 +386,7 @@ impl<L: ContactLaw> Dem<L> {
                     };
                     match f {
                         Some(f) => {
-                            let (ra, rb) = (
-                                f.contact.point - bi.placed.centre,
-                                f.contact.point - bj.placed.centre,
-                            );
+                            let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
                             let (mine, slot) = parts(&f, ra, rb);
                             o += &mine;
                             blk.slots.push(slot);
@@ -465,10 +450,7 @@ impl<L: ContactLaw> Dem<L> {
         let shapes = shapes.as_mut().expect("a shaped charge");
         let (shape, principal, vrad) = (&shapes.shape, &shapes.principal, &shapes.volume_radius);
         type Row<'a> = (
-            (
-                ((&'a mut [V3], &'a mut [V3]), &'a mut [V3]),
-                &'a mut [super::rotation::Rotation],
-            ),
+            (((&'a mut [V3], &'a mut [V3]), &'a mut [V3]), &'a mut [super::rotation::Rotation]),
             (&'a mut [u32], (&'a [WallHistory], &'a mut Vec<WallHistory>)),
         );
         let run = |(b, ((((pos, vel), omg), rot), (wslot, (wlast, wnext)))): (usize, Row)| {
@@ -492,9 +474,7 @@ impl<L: ContactLaw> Dem<L> {
                     mass: mass[i],
                     radius: vrad[i],
                 };
-                let w = walls.and_then(|cyl| {
-                    shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None)
-                });
+                let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
                 wslot[q] = if wh.touching != 0 {
                     wnext.push(wh);
                     (wnext.len() - 1) as u32
@@ -512,13 +492,7 @@ impl<L: ContactLaw> Dem<L> {
                 // work, is left out: the frame turns at the structure's tilt rate, slowly).
                 let v1 = if rot_frame.is_turning() {
                     let bpos = rot_frame.at(pos[q]);
-                    let (v1, _) = rot_frame.kick(
-                        v0,
-                        V3::zeros(),
-                        force * inv_mass[i] + bpos,
-                        V3::zeros(),
-                        dt,
-                    );
+                    let (v1, _) = rot_frame.kick(v0, V3::zeros(), force * inv_mass[i] + bpos, V3::zeros(), dt);
                     t.frame_work += bpos.dot(&((v0 + v1) * 0.5)) * m * dt;
                     v1
                 } else {
@@ -552,12 +526,10 @@ impl<L: ContactLaw> Dem<L> {
             }
             t
         };
-        let wall_rows = self.wall_slot.chunks_mut(BLOCK).zip(
-            self.wall_hist
-                .iter()
-                .map(|h| h.as_slice())
-                .zip(self.wall_hist_next.iter_mut()),
-        );
+        let wall_rows = self
+            .wall_slot
+            .chunks_mut(BLOCK)
+            .zip(self.wall_hist.iter().map(|h| h.as_slice()).zip(self.wall_hist_next.iter_mut()));
         let rows = pos
             .chunks_mut(BLOCK)
             .zip(vel.chunks_mut(BLOCK))
@@ -565,11 +537,7 @@ impl<L: ContactLaw> Dem<L> {
             .zip(shapes.rot.chunks_mut(BLOCK))
             .zip(wall_rows);
         let parts: Vec<StepTotals> = if parallel(n) {
-            rows.collect::<Vec<Row>>()
-                .into_par_iter()
-                .enumerate()
-                .map(run)
-                .collect()
+            rows.collect::<Vec<Row>>().into_par_iter().enumerate().map(run).collect()
         } else {
             rows.enumerate().map(run).collect()
         };

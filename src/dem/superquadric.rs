@@ -24,9 +24,7 @@ impl Superquadric {
     /// rounding).
     pub fn new(half_axes: V3, n1: f64, n2: f64) -> Option<Self> {
         let ok_axes = half_axes.iter().all(|h| h.is_finite() && *h > 0.0);
-        let ok_n = [n1, n2]
-            .iter()
-            .all(|n| n.is_finite() && (2.0..=100.0).contains(n));
+        let ok_n = [n1, n2].iter().all(|n| n.is_finite() && (2.0..=100.0).contains(n));
         if !(ok_axes && ok_n) {
             return None;
         }
@@ -51,11 +49,7 @@ impl Superquadric {
             let (ce, se) = (eta.cos().max(0.0), eta.sin().max(0.0));
             let (cw, sw) = (w.cos().max(0.0), w.sin().max(0.0));
             let r = ce.powf(e1);
-            let (x, y, z) = (
-                a.x * r * cw.powf(e2),
-                a.y * r * sw.powf(e2),
-                a.z * se.powf(e1),
-            );
+            let (x, y, z) = (a.x * r * cw.powf(e2), a.y * r * sw.powf(e2), a.z * se.powf(e1));
             x * x + y * y + z * z
         };
         let half_pi = std::f64::consts::FRAC_PI_2;
@@ -98,11 +92,7 @@ impl Superquadric {
         let (u, v, w) = ((x.x / a.x).abs(), (x.y / a.y).abs(), (x.z / a.z).abs());
         let xy = u.powf(n2) + v.powf(n2);
         // d/du of (u^n2 + v^n2)^(n1/n2) = n1 (..)^(n1/n2 - 1) u^(n2 - 1); zero at the axis.
-        let outer = if xy > 0.0 {
-            n1 * xy.powf(n1 / n2 - 1.0)
-        } else {
-            0.0
-        };
+        let outer = if xy > 0.0 { n1 * xy.powf(n1 / n2 - 1.0) } else { 0.0 };
         V3::new(
             outer * u.powf(n2 - 1.0) * x.x.signum() / a.x,
             outer * v.powf(n2 - 1.0) * x.y.signum() / a.y,
@@ -132,10 +122,7 @@ impl Superquadric {
             return V3::zeros();
         }
         let k1 = sum1.powf(-1.0 / n1);
-        let (rho, w) = (
-            big_p.powf(1.0 / (n1 - 1.0)) * k1,
-            r.powf(1.0 / (n1 - 1.0)) * k1,
-        );
+        let (rho, w) = (big_p.powf(1.0 / (n1 - 1.0)) * k1, r.powf(1.0 / (n1 - 1.0)) * k1);
         let (u, v) = if sum2 > 0.0 {
             let k2 = rho * sum2.powf(-1.0 / n2);
             (p.powf(1.0 / (n2 - 1.0)) * k2, q.powf(1.0 / (n2 - 1.0)) * k2)
@@ -154,11 +141,7 @@ impl Superquadric {
     /// wall. The support point in the radial direction, then again in its own radial direction
     /// until that settles (the wall curves; a few passes for grains much smaller than the
     /// cylinder). None for a grain centred on the axis (every direction is radial).
-    pub fn farthest_from_axis(
-        &self,
-        centre: V3,
-        q: &nalgebra::UnitQuaternion<f64>,
-    ) -> Option<(V3, f64)> {
+    pub fn farthest_from_axis(&self, centre: V3, q: &nalgebra::UnitQuaternion<f64>) -> Option<(V3, f64)> {
         let radial = |x: V3| {
             let r = V3::new(x.x, x.y, 0.0);
             let n = r.norm();

@@ -4,8 +4,8 @@
 //! `velocity`, and they spin at `spin` about z. A grain-wall contact uses the wall's own velocity
 //! at the contact point, v_c + omega x (q - c). Lengths in m, velocities in m/s.
 
-use super::NormalTangential;
 use super::contact::{ContactForce, ContactHistory, ContactLaw, Losses, Springs};
+use super::NormalTangential;
 use super::narrow::{self, Contact};
 use crate::V3;
 use serde::{Deserialize, Serialize};
@@ -114,13 +114,7 @@ fn touch<L: ContactLaw>(
     q: V3,
     out: &mut WallForces,
 ) {
-    let input = c.against_wall(
-        g.v,
-        g.w,
-        wall.velocity_at(q),
-        V3::new(0.0, 0.0, wall.spin),
-        g.dt,
-    );
+    let input = c.against_wall(g.v, g.w, wall.velocity_at(q), V3::new(0.0, 0.0, wall.spin), g.dt);
     let f = law.force(&input, h);
     let n = c.normal;
     let torque = f.m_r - n.cross(&f.f_t) * c.arm_i;
@@ -207,15 +201,7 @@ pub fn wall_contacts<L: ContactLaw>(
             match narrow::sphere_plane(overlap, n, r, m) {
                 Some(c) => {
                     hist.touching |= 1 << k;
-                    touch(
-                        law,
-                        wall,
-                        &g,
-                        &mut hist.h[k],
-                        &c,
-                        V3::new(p.x, p.y, z),
-                        &mut out,
-                    );
+                    touch(law, wall, &g, &mut hist.h[k], &c, V3::new(p.x, p.y, z), &mut out);
                 }
                 None => hist.release(k),
             }

@@ -38,12 +38,7 @@ impl Ports {
     fn of(i: &Instance) -> Result<Ports> {
         let either = |a: &str, b: &str| i.vr(a).or_else(|_| i.vr(b));
         let floor = [either("a_roof", "a_tip")?, either("x_roof", "x_tip")?];
-        let tilt = match (
-            i.vr("M_absorber"),
-            i.vr("theta"),
-            i.vr("theta_dot"),
-            i.vr("theta_ddot"),
-        ) {
+        let tilt = match (i.vr("M_absorber"), i.vr("theta"), i.vr("theta_dot"), i.vr("theta_ddot")) {
             (Ok(m), Ok(a), Ok(b), Ok(c)) => Some((m, [a, b, c])),
             _ => None,
         };
@@ -97,15 +92,7 @@ impl StructureSide<'_> {
         }
     }
 
-    fn step(
-        &mut self,
-        ports: Option<Ports>,
-        t: f64,
-        h: f64,
-        ag: [f64; 2],
-        f: f64,
-        m: f64,
-    ) -> Result<()> {
+    fn step(&mut self, ports: Option<Ports>, t: f64, h: f64, ag: [f64; 2], f: f64, m: f64) -> Result<()> {
         match self {
             StructureSide::Fmu(i) => {
                 let p = ports.ok_or_else(|| Error::State("structure FMU without ports".into()))?;
@@ -131,10 +118,7 @@ pub fn absorber_start(structure: &mut StructureSide) -> Result<Vec<(String, f64)
     let ports = structure.ports()?;
     let tilts = structure.tilts(ports);
     let (mount, _) = structure.floor(ports, 0.0, 0.0, 0.0)?;
-    let mut set = vec![
-        ("a_x".to_string(), mount.a_x),
-        ("a_y".to_string(), mount.a_y),
-    ];
+    let mut set = vec![("a_x".to_string(), mount.a_x), ("a_y".to_string(), mount.a_y)];
     if tilts {
         set.push(("theta".to_string(), mount.theta));
     }
@@ -212,11 +196,7 @@ pub fn run(
     let tilts = structure.tilts(ports) && absorber.vr("theta").is_ok();
     let va = [absorber.vr("a_x")?, absorber.vr("a_y")?];
     let vt = if tilts {
-        [
-            absorber.vr("theta")?,
-            absorber.vr("theta_dot")?,
-            absorber.vr("theta_ddot")?,
-        ]
+        [absorber.vr("theta")?, absorber.vr("theta_dot")?, absorber.vr("theta_ddot")?]
     } else {
         [0; 3]
     };
@@ -232,11 +212,7 @@ pub fn run(
     let steps = (stop / h).round() as u64;
     let mut f = 0.0;
     // The absorber's weight loads a tilting floor with its moment from the first instant.
-    let mut m = if tilts {
-        absorber.get_real(&[vf[4]])?[0]
-    } else {
-        0.0
-    };
+    let mut m = if tilts { absorber.get_real(&[vf[4]])?[0] } else { 0.0 };
     let mut t = 0.0;
     let (mount, x0) = structure.floor(ports, f, m, ground(t))?;
     let mut points = vec![Point {

@@ -17,7 +17,8 @@ use std::sync::{Arc, Mutex};
 
 pub use crate::fmi2::FMI2_CS_FUNCTIONS;
 use crate::fmi2::{
-    fmi2CallbackFunctions as CallbackFunctions, fmi2Component as Component, fmi2Status as Status,
+    fmi2CallbackFunctions as CallbackFunctions, fmi2Component as Component,
+    fmi2Status as Status,
 };
 
 /// An FMI call of a loaded FMU that returned fmi2Discard, fmi2Error or fmi2Fatal, with what

@@ -152,20 +152,11 @@ struct Settled {
 
 /// The 1x slice: read from `s.state_file` when it holds one, else settled and spun up (and
 /// written there). Returns it with the settling's wall time when it ran.
-fn settled(
-    s: &BenchSettings,
-    cfg: &AbsorberConfig,
-) -> Result<(Settled, Option<(f64, SettleReport)>)> {
+fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<(f64, SettleReport)>)> {
     let shown = |p: &PathBuf| p.display().to_string();
     if let Some(path) = s.state_file.as_ref().filter(|p| p.exists()) {
-        let io = |source| Error::Io {
-            path: shown(path),
-            source,
-        };
-        let bad = |message: String| Error::Parse {
-            path: shown(path),
-            message,
-        };
+        let io = |source| Error::Io { path: shown(path), source };
+        let bad = |message: String| Error::Parse { path: shown(path), message };
         let bytes = std::fs::read(path).map_err(io)?;
         let st: Settled = postcard::from_bytes(&bytes).map_err(|e| bad(e.to_string()))?;
         st.bed.check_consistent().map_err(bad)?;
@@ -182,10 +173,7 @@ fn settled(
     };
     if let Some(path) = &s.state_file {
         let bytes = postcard::to_stdvec(&st).expect("the bed serialises");
-        std::fs::write(path, bytes).map_err(|source| Error::Io {
-            path: shown(path),
-            source,
-        })?;
+        std::fs::write(path, bytes).map_err(|source| Error::Io { path: shown(path), source })?;
     }
     Ok((st, Some((settle_wall_s, a.settle_report()))))
 }
@@ -217,14 +205,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
         cfg.charge.superquadric = 1;
         cfg.charge.shape = sand_shapes();
     }
-    let (
-        Settled {
-            centre,
-            dt,
-            bed: base,
-        },
-        settle,
-    ) = settled(s, &cfg)?;
+    let (Settled { centre, dt, bed: base }, settle) = settled(s, &cfg)?;
     let slice = base.period_z().unwrap_or(0.02);
     let mut cases = Vec::new();
     for &k in &s.scales {

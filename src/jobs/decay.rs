@@ -159,9 +159,7 @@ pub(crate) fn absorber_on(s: &Structure, cfg: &AbsorberConfig) -> Result<Absorbe
         return Err(ConfigError::new(
             "absorber.initial.tilt_rad",
             given,
-            format!(
-                "a coupled run takes it from the structure at release ({tilt:.6} rad): leave it out"
-            ),
+            format!("a coupled run takes it from the structure at release ({tilt:.6} rad): leave it out"),
         )
         .into());
     }
@@ -307,10 +305,7 @@ pub(super) fn coupled(
         let _ = (&mut snaps, a);
         true
     });
-    match done
-        .map_err(crate::error::Error::from)
-        .and_then(|()| failed.map_or(Ok(()), Err))
-    {
+    match done.map_err(crate::error::Error::from).and_then(|()| failed.map_or(Ok(()), Err)) {
         Ok(()) => Ok(series),
         Err(error) => Err(Failed {
             error,

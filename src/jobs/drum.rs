@@ -142,19 +142,18 @@ pub fn drum_seen(
     };
     let mut a = Absorber::new(&cfg)?;
     // A snapshot after each sample step when asked for; a failed write stops the run.
-    let mut picture =
-        |a: &Absorber, series: &mut Vec<Output>| -> std::result::Result<(), Failed<Vec<Output>>> {
-            #[cfg(feature = "vtk")]
-            if let Some(w) = snaps.as_deref_mut() {
-                w.offer(a).map_err(|error| Failed {
-                    error,
-                    partial: std::mem::take(series),
-                })?;
-            }
-            #[cfg(not(feature = "vtk"))]
-            let _ = (&mut snaps, a, series);
-            Ok(())
-        };
+    let mut picture = |a: &Absorber, series: &mut Vec<Output>| -> std::result::Result<(), Failed<Vec<Output>>> {
+        #[cfg(feature = "vtk")]
+        if let Some(w) = snaps.as_deref_mut() {
+            w.offer(a).map_err(|error| Failed {
+                error,
+                partial: std::mem::take(series),
+            })?;
+        }
+        #[cfg(not(feature = "vtk"))]
+        let _ = (&mut snaps, a, series);
+        Ok(())
+    };
     let steps0 = a.dem_steps();
     let t0 = Instant::now();
     let mut series = Vec::new();

@@ -53,14 +53,13 @@ pub fn lab_sdof(track_m: f64, charge_kg: f64, x0_m: f64) -> Result<DecayJob> {
 fn lab_strip() -> Result<CantileverConfig> {
     let strip = CantileverConfig::default();
     let empty = empty_mass(&absorber_job(0.7, 0.0, 0.065));
-    let tip =
-        crate::structure::beam::tip_mass_for(&strip, LAB_FREQUENCY_HZ, empty).ok_or_else(|| {
-            crate::error::ConfigError::new(
-                "structure.tip_mass_kg",
-                "none",
-                "no tip mass gives the lab's 0.585 Hz: the bare strip is already slower",
-            )
-        })?;
+    let tip = crate::structure::beam::tip_mass_for(&strip, LAB_FREQUENCY_HZ, empty).ok_or_else(|| {
+        crate::error::ConfigError::new(
+            "structure.tip_mass_kg",
+            "none",
+            "no tip mass gives the lab's 0.585 Hz: the bare strip is already slower",
+        )
+    })?;
     Ok(CantileverConfig {
         tip_mass_kg: tip,
         ..strip

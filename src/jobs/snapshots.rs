@@ -33,8 +33,8 @@
 //! compiler flags as code a future Rust will reject. UnstructuredGrid rather than PolyData so
 //! that meshio, the independent reader of the tests, reads the files too.
 
-use super::output::io;
 use crate::absorber::{Absorber, Books, ChargeView};
+use super::output::io;
 use crate::error::Result;
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
@@ -121,10 +121,7 @@ impl DissipationMap {
         for (p, r) in v.grains.pos.iter().zip(&v.report) {
             let d = p - v.centre;
             let (x, y) = (cs * d.x + sn * d.y, -sn * d.x + cs * d.y);
-            let (i, j) = (
-                ((x + self.radius) / w).floor(),
-                ((y + self.radius) / w).floor(),
-            );
+            let (i, j) = (((x + self.radius) / w).floor(), ((y + self.radius) / w).floor());
             if (0.0..self.n as f64).contains(&i) && (0.0..self.n as f64).contains(&j) {
                 let b = &mut self.sums[j as usize * self.n + i as usize];
                 for (a, x) in b.iter_mut().zip(r.dissipation_w) {
@@ -166,15 +163,7 @@ impl DissipationMap {
 /// (grain-grain by kind, grain-wall by kind, track) of the books (J).
 fn book_parts(b: &Books) -> [f64; 7] {
     let (g, w) = (&b.grain_grain, &b.grain_wall);
-    [
-        g.normal,
-        g.tangential,
-        g.rolling,
-        w.normal,
-        w.tangential,
-        w.rolling,
-        b.track,
-    ]
+    [g.normal, g.tangential, g.rolling, w.normal, w.tangential, w.rolling, b.track]
 }
 
 type W = Writer<Vec<u8>>;
@@ -195,11 +184,7 @@ fn open(w: &mut W, name: &str, attrs: &[(&str, String)]) {
 /// element.
 fn vtk_file(mut w: W, kind: &str, version: &str) -> W {
     ev(&mut w, Event::Decl(BytesDecl::new("1.0", None, None)));
-    let attrs = [
-        ("type", kind.into()),
-        ("version", version.into()),
-        ("byte_order", "LittleEndian".into()),
-    ];
+    let attrs = [("type", kind.into()), ("version", version.into()), ("byte_order", "LittleEndian".into())];
     open(&mut w, "VTKFile", &attrs);
     open(&mut w, kind, &[]);
     w
@@ -378,12 +363,7 @@ fn grains_file(v: &ChargeView) -> Vec<u8> {
         // Superquadric grains: orientation (w, x, y, z; body to these axes), half-axes and
         // exponents, and the shape tensor R diag(a, b, c) R^T, whose eigenvectors are the body
         // axes and eigenvalues the half-axes: ParaView's Tensor Glyph draws each grain from it.
-        let q = sh
-            .rot
-            .iter()
-            .flat_map(|r| [r.q.w, r.q.i, r.q.j, r.q.k])
-            .map(f)
-            .collect();
+        let q = sh.rot.iter().flat_map(|r| [r.q.w, r.q.i, r.q.j, r.q.k]).map(f).collect();
         let tensor = sh
             .rot
             .iter()
@@ -391,9 +371,7 @@ fn grains_file(v: &ChargeView) -> Vec<u8> {
             .flat_map(|(r, s)| {
                 let m = r.q.to_rotation_matrix().into_inner();
                 let t = m * nalgebra::Matrix3::from_diagonal(&s.half_axes) * m.transpose();
-                (0..3)
-                    .flat_map(move |i| (0..3).map(move |j| t[(i, j)]))
-                    .collect::<Vec<_>>()
+                (0..3).flat_map(move |i| (0..3).map(move |j| t[(i, j)])).collect::<Vec<_>>()
             })
             .map(f)
             .collect();
@@ -402,18 +380,9 @@ fn grains_file(v: &ChargeView) -> Vec<u8> {
             "half_axes_m",
             "Float64",
             3,
-            sh.shape
-                .iter()
-                .flat_map(|s| [s.half_axes.x, s.half_axes.y, s.half_axes.z])
-                .map(f)
-                .collect(),
+            sh.shape.iter().flat_map(|s| [s.half_axes.x, s.half_axes.y, s.half_axes.z]).map(f).collect(),
         ));
-        fields.push((
-            "blockiness",
-            "Float64",
-            2,
-            sh.shape.iter().flat_map(|s| s.blockiness).map(f).collect(),
-        ));
+        fields.push(("blockiness", "Float64", 2, sh.shape.iter().flat_map(|s| s.blockiness).map(f).collect()));
         fields.push(("shape_tensor_m", "Float64", 9, tensor));
     }
     // TIME is the name ParaView reads as the dataset's time.
@@ -471,10 +440,7 @@ impl SnapshotWriter {
     /// for a model without a charge), into `out`, with its first snapshot written at once: the
     /// one way the FMU and the bridge start their snapshots.
     pub fn for_slave(slave: &crate::cosim::Slave, out: &Path) -> Result<Option<Self>> {
-        let every = slave
-            .info()
-            .by_name("snapshots_s")
-            .map_or(0.0, |(k, _)| slave.get(k));
+        let every = slave.info().by_name("snapshots_s").map_or(0.0, |(k, _)| slave.get(k));
         let Some(a) = slave.absorber().filter(|_| every > 0.0) else {
             return Ok(None);
         };
@@ -529,11 +495,7 @@ impl SnapshotWriter {
     /// Rewrites the maps and the rates (CSV) with every snapshot so far.
     fn write_tables(&self) -> Result<()> {
         use super::output::write_csv as csv;
-        csv(
-            &self.out.join("dissipation_map.csv"),
-            &MAP_COLUMNS,
-            self.track_map.rows(),
-        )?;
+        csv(&self.out.join("dissipation_map.csv"), &MAP_COLUMNS, self.track_map.rows())?;
         csv(
             &self.out.join("dissipation_map_container.csv"),
             &MAP_COLUMNS,
@@ -549,11 +511,7 @@ impl SnapshotWriter {
             });
             csv(&self.out.join("dissipation_map_speeds.csv"), &cols, rows)?;
         }
-        csv(
-            &self.out.join("dissipation_rate.csv"),
-            &RATE_COLUMNS,
-            self.rates.iter().cloned(),
-        )
+        csv(&self.out.join("dissipation_rate.csv"), &RATE_COLUMNS, self.rates.iter().cloned())
     }
 
     /// The maps so far: track frame, container frame, and per drum speed (rad/s).
@@ -568,11 +526,7 @@ impl SnapshotWriter {
 
     /// Rewrites `snapshots.pvd` with every snapshot so far: a run cut short still opens.
     fn write_collection(&self) -> Result<()> {
-        let mut w = vtk_file(
-            Writer::new_with_indent(Vec::new(), b' ', 2),
-            "Collection",
-            "0.1",
-        );
+        let mut w = vtk_file(Writer::new_with_indent(Vec::new(), b' ', 2), "Collection", "0.1");
         for (t, gf, wf) in &self.frames {
             for (part, file) in [(0, gf), (1, wf)] {
                 let mut b = BytesStart::new("DataSet");
@@ -605,9 +559,7 @@ impl SnapshotWriter {
                     title: name.into(),
                     n: m.n,
                     half_m: m.radius,
-                    values: (0..m.n * m.n)
-                        .map(|q| m.mean(q % m.n, q / m.n, k) * 1e3)
-                        .collect(),
+                    values: (0..m.n * m.n).map(|q| m.mean(q % m.n, q / m.n, k) * 1e3).collect(),
                 };
                 render_heatmap(
                     &self.out,
@@ -637,20 +589,13 @@ impl SnapshotWriter {
             for (k, (w, m)) in self.speed_maps.iter().enumerate() {
                 heat(
                     format!("dissipation_map_speed_{k:02}"),
-                    format!(
-                        "Dissipation, drum at {w} rad/s, track frame ({} snapshots)",
-                        m.snapshots
-                    ),
+                    format!("Dissipation, drum at {w} rad/s, track frame ({} snapshots)", m.snapshots),
                     m,
                 )?;
             }
             let line = |label: &str, colour: usize, f: &dyn Fn(&[f64]) -> f64| Series {
                 label: label.into(),
-                points: self
-                    .rates
-                    .iter()
-                    .map(|r| (0.5 * (r[0] + r[1]), f(r)))
-                    .collect(),
+                points: self.rates.iter().map(|r| (0.5 * (r[0] + r[1]), f(r))).collect(),
                 colour,
                 dashed: false,
                 markers: false,
@@ -659,8 +604,7 @@ impl SnapshotWriter {
                 &self.out,
                 &Chart {
                     stem: "dissipation_rate".into(),
-                    title: "Dissipation rate between snapshots (energy books, whole container)"
-                        .into(),
+                    title: "Dissipation rate between snapshots (energy books, whole container)".into(),
                     x_label: "t (s)".into(),
                     y_label: "dissipation rate (W)".into(),
                     series: vec![

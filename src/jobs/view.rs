@@ -69,11 +69,7 @@ const FIELDS: [(&str, &str, bool); 5] = [
     ("dissipation", "dissipation rate (W)", true),
     ("contacts", "contacts", false),
     ("dissipation_normal", "normal dissipation rate (W)", true),
-    (
-        "dissipation_tangential",
-        "tangential dissipation rate (W)",
-        true,
-    ),
+    ("dissipation_tangential", "tangential dissipation rate (W)", true),
 ];
 
 fn bad(path: &Path, why: impl std::fmt::Display) -> Error {
@@ -105,23 +101,12 @@ fn collection(dir: &Path) -> Result<Vec<(f64, String, String)>> {
                         .into_owned();
                     a.insert(at.key.as_ref().to_string(), v);
                 }
-                let t: f64 = a
-                    .get("timestep")
-                    .and_then(|t| t.parse().ok())
-                    .ok_or_else(|| bad(&path, "a DataSet without a timestep"))?;
-                let file = a
-                    .get("file")
-                    .cloned()
-                    .ok_or_else(|| bad(&path, "a DataSet without a file"))?;
+                let t: f64 = a.get("timestep").and_then(|t| t.parse().ok()).ok_or_else(|| bad(&path, "a DataSet without a timestep"))?;
+                let file = a.get("file").cloned().ok_or_else(|| bad(&path, "a DataSet without a file"))?;
                 match a.get("part").map(String::as_str) {
                     Some("0") => parts[0].push((t, file)),
                     Some("1") => parts[1].push((t, file)),
-                    _ => {
-                        return Err(bad(
-                            &path,
-                            "a DataSet whose part is not 0 (grains) or 1 (walls)",
-                        ));
-                    }
+                    _ => return Err(bad(&path, "a DataSet whose part is not 0 (grains) or 1 (walls)")),
                 }
             }
             _ => {}
@@ -129,19 +114,9 @@ fn collection(dir: &Path) -> Result<Vec<(f64, String, String)>> {
     }
     let [g, w] = parts;
     if g.is_empty() || g.len() != w.len() {
-        return Err(bad(
-            &path,
-            format!(
-                "{} grain and {} wall files: a run writes one of each per snapshot",
-                g.len(),
-                w.len()
-            ),
-        ));
+        return Err(bad(&path, format!("{} grain and {} wall files: a run writes one of each per snapshot", g.len(), w.len())));
     }
-    Ok(g.into_iter()
-        .zip(w)
-        .map(|((t, gf), (_, wf))| (t, gf, wf))
-        .collect())
+    Ok(g.into_iter().zip(w).map(|((t, gf), (_, wf))| (t, gf, wf)).collect())
 }
 
 /// The named DataArrays of a VTU file written by gsa (ASCII), as numbers.
@@ -158,18 +133,14 @@ fn arrays(path: &Path) -> Result<HashMap<String, Vec<f64>>> {
                     .try_get_attribute("Name")
                     .map_err(|e| bad(path, e))?
                     .map(|a| a.value.into_owned());
-                out.entry(name.clone().unwrap_or_default())
-                    .or_insert_with(Vec::new);
+                out.entry(name.clone().unwrap_or_default()).or_insert_with(Vec::new);
             }
             Event::Text(t) => {
                 if let Some(n) = &name {
                     let s = t.xml_content(quick_xml::XmlVersion::Implicit1_0);
                     let v = out.entry(n.clone()).or_insert_with(Vec::new);
                     for w in s.split_ascii_whitespace() {
-                        v.push(
-                            w.parse::<f64>()
-                                .map_err(|_| bad(path, format!("{n}: '{w}' is not a number")))?,
-                        );
+                        v.push(w.parse::<f64>().map_err(|_| bad(path, format!("{n}: '{w}' is not a number")))?);
                     }
                 }
             }
@@ -204,9 +175,7 @@ fn frame(dir: &Path, t: f64, gf: &str, wf: &str) -> Result<Frame> {
     let ellipses = shape.map(|s| s.chunks(9).map(outline).collect());
     // The walls file: the inner circle at z = 0 (73 points, the first repeated at the end),
     // the same at the far end, then the track's centre path.
-    let w = arrays(&wp)?
-        .remove("Points")
-        .ok_or_else(|| bad(&wp, "no Points array"))?;
+    let w = arrays(&wp)?.remove("Points").ok_or_else(|| bad(&wp, "no Points array"))?;
     if w.len() < 3 * 146 + 6 {
         return Err(bad(&wp, "too few wall points"));
     }
@@ -254,20 +223,11 @@ fn series(dir: &Path) -> Result<Option<serde_json::Value>> {
         },
     };
     let rows: Vec<Vec<f64>> = lines
-        .map(|l| {
-            l.split(',')
-                .map(|x| x.parse().unwrap_or(f64::NAN))
-                .collect()
-        })
+        .map(|l| l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect())
         .filter(|r: &Vec<f64>| r.len() == head.len())
         .collect();
     let stride = rows.len().div_ceil(2000).max(1);
-    let pick = |i: usize, k: f64| -> Vec<f64> {
-        rows.iter()
-            .step_by(stride)
-            .map(|r| round(r[i] * k))
-            .collect()
-    };
+    let pick = |i: usize, k: f64| -> Vec<f64> { rows.iter().step_by(stride).map(|r| round(r[i] * k)).collect() };
     Ok(Some(serde_json::json!({
         "file": path.file_name().map(|f| f.to_string_lossy().into_owned()),
         "t": pick(t, 1.0),
@@ -277,11 +237,7 @@ fn series(dir: &Path) -> Result<Option<serde_json::Value>> {
 }
 
 fn round(x: f64) -> f64 {
-    if x.is_finite() {
-        (x * 1e6).round() / 1e6
-    } else {
-        0.0
-    }
+    if x.is_finite() { (x * 1e6).round() / 1e6 } else { 0.0 }
 }
 
 /// Percentile `q` (0..1) of the finite, positive-or-zero values.
@@ -301,11 +257,7 @@ fn base64(bytes: &[u8]) -> String {
         let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
         let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
         for k in 0..4 {
-            s.push(if k <= c.len() {
-                A[(n >> (18 - 6 * k) & 63) as usize] as char
-            } else {
-                '='
-            });
+            s.push(if k <= c.len() { A[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
         }
     }
     s
@@ -329,29 +281,13 @@ pub struct ViewSummary {
 /// Writes `dir/view.html` from the run in `dir`.
 pub fn write_view(dir: &Path) -> Result<ViewSummary> {
     let list = collection(dir)?;
-    let frames: Vec<Frame> = list
-        .iter()
-        .map(|(t, g, w)| frame(dir, *t, g, w))
-        .collect::<Result<_>>()?;
+    let frames: Vec<Frame> = list.iter().map(|(t, g, w)| frame(dir, *t, g, w)).collect::<Result<_>>()?;
     let n = frames[0].radius.len();
     if let Some((f, _)) = frames.iter().zip(&list).find(|(f, _)| f.radius.len() != n) {
-        return Err(bad(
-            &dir.join(&list[0].1),
-            format!(
-                "{} grains here, {} at t = {} s: a run keeps its grains",
-                n,
-                f.radius.len(),
-                f.t
-            ),
-        ));
+        return Err(bad(&dir.join(&list[0].1), format!("{} grains here, {} at t = {} s: a run keeps its grains", n, f.radius.len(), f.t)));
     }
     // The view box: every grain and wall of every frame, and the track near them.
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     let mut grow = |x: f64, y: f64| {
         x0 = x0.min(x);
         x1 = x1.max(x);
@@ -359,31 +295,20 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
         y1 = y1.max(y);
     };
     for f in &frames {
-        grow(
-            f.centre.0 - f.wall_radius * 1.15,
-            f.centre.1 - f.wall_radius * 1.15,
-        );
-        grow(
-            f.centre.0 + f.wall_radius * 1.15,
-            f.centre.1 + f.wall_radius * 1.15,
-        );
+        grow(f.centre.0 - f.wall_radius * 1.15, f.centre.1 - f.wall_radius * 1.15);
+        grow(f.centre.0 + f.wall_radius * 1.15, f.centre.1 + f.wall_radius * 1.15);
     }
     let (zmin, zmax) = frames
         .iter()
         .flat_map(|f| f.pos.chunks(3).map(|p| p[2]))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
-            (a.min(z), b.max(z))
-        });
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| (a.min(z), b.max(z)));
     // Field ranges over the whole run: linear from 0 to the 99.5th percentile, log over four
     // decades below it.
     let ranges: Vec<(f64, f64)> = FIELDS
         .iter()
         .enumerate()
         .map(|(k, (_, _, log))| {
-            let all: Vec<f64> = frames
-                .iter()
-                .flat_map(|f| f.fields[k].iter().copied())
-                .collect();
+            let all: Vec<f64> = frames.iter().flat_map(|f| f.fields[k].iter().copied()).collect();
             let top = percentile(all, 0.995).max(if *log { 1e-12 } else { 1e-9 });
             if *log { (top * 1e-4, top) } else { (0.0, top) }
         })
@@ -406,11 +331,7 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
             let (a, top) = ranges[k];
             for &v in &f.fields[k] {
                 let u = if *log {
-                    if v > a {
-                        (v / a).log10() / (top / a).log10()
-                    } else {
-                        0.0
-                    }
+                    if v > a { (v / a).log10() / (top / a).log10() } else { 0.0 }
                 } else {
                     v / top
                 };
@@ -431,9 +352,7 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
         packed.push(base64(&b));
     }
     let series = series(dir)?;
-    let series_file = series
-        .as_ref()
-        .and_then(|s| s["file"].as_str().map(String::from));
+    let series_file = series.as_ref().and_then(|s| s["file"].as_str().map(String::from));
     let meta = serde_json::json!({
         "run": dir.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
         "grains": n,
@@ -452,11 +371,7 @@ pub fn write_view(dir: &Path) -> Result<ViewSummary> {
     let data = format!(
         "const META = {};\nconst FRAMES = [\n{}\n];\n",
         meta,
-        packed
-            .iter()
-            .map(|p| format!("\"{p}\""))
-            .collect::<Vec<_>>()
-            .join(",\n")
+        packed.iter().map(|p| format!("\"{p}\"")).collect::<Vec<_>>().join(",\n")
     );
     // Inside a script element no text may close it.
     let page = TEMPLATE.replace("/*GSA_DATA*/", &data.replace("</", "<\\/"));

@@ -10,9 +10,7 @@
 
 pub mod reader;
 
-use crate::variables::{
-    Causality, Kind, LOG_CATEGORIES, ModelInfo, UNITS, Variability, Variable, unit,
-};
+use crate::variables::{Causality, Kind, LOG_CATEGORIES, ModelInfo, UNITS, Variability, Variable, unit};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 
@@ -154,9 +152,7 @@ fn kinds(v: &Variable) -> (&'static str, &'static str, Option<&'static str>) {
         (Causality::Input, Variability::Continuous) => ("input", "continuous", None),
         (Causality::Input, Variability::Fixed) => ("input", "discrete", None),
         (Causality::Output, Variability::Fixed) => ("output", "discrete", Some("calculated")),
-        (Causality::Output, Variability::Continuous) => {
-            ("output", "continuous", Some("calculated"))
-        }
+        (Causality::Output, Variability::Continuous) => ("output", "continuous", Some("calculated")),
     }
 }
 

@@ -152,8 +152,7 @@ impl Structure {
             crate::error::ConfigError::new(f, "given", why.to_string()).into()
         };
         // `inverse` checks positive definiteness (positive diagonal, or a Cholesky factor).
-        let m_inv =
-            inverse(&m).ok_or_else(|| bad("structure.mass", "must be positive definite"))?;
+        let m_inv = inverse(&m).ok_or_else(|| bad("structure.mass", "must be positive definite"))?;
         let (omega, phi) = modes(&m, &k, sign_dof);
         if omega.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
             return Err(bad(
@@ -300,8 +299,7 @@ impl Structure {
         if m == self.m {
             return Ok(());
         }
-        self.m_inv = inverse(&m)
-            .ok_or_else(|| bad("leaves the mass matrix not positive definite".into()))?;
+        self.m_inv = inverse(&m).ok_or_else(|| bad("leaves the mass matrix not positive definite".into()))?;
         self.m = m;
         self.cache = None;
         Ok(())
@@ -551,7 +549,7 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
 /// a new model is one arm here.
 fn parts(cfg: &StructureConfig) -> SimResult<Parts> {
     let ones = |n: usize| DVector::from_element(n, 1.0);
-    Ok(match cfg {
+Ok(match cfg {
         StructureConfig::Sdof {
             mass_kg,
             stiffness_n_m,

@@ -414,11 +414,7 @@ impl Linear {
         }
     }
     fn with(&self, tmd: Option<&AttachedTmd>) -> &StructureConfig {
-        if tmd.is_some() {
-            &self.loaded
-        } else {
-            &self.bare
-        }
+        if tmd.is_some() { &self.loaded } else { &self.bare }
     }
 }
 

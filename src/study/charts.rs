@@ -84,13 +84,7 @@ pub fn charts(rep: &StudyReport, history_cases: &[usize]) -> Vec<Chart> {
 }
 
 /// A line of a chart.
-fn line(
-    label: impl Into<String>,
-    points: Vec<(f64, f64)>,
-    colour: usize,
-    dashed: bool,
-    markers: bool,
-) -> Series {
+fn line(label: impl Into<String>, points: Vec<(f64, f64)>, colour: usize, dashed: bool, markers: bool) -> Series {
     Series {
         label: label.into(),
         points,
@@ -119,20 +113,8 @@ fn merit_chart(keys: &[String], r: &[CaseResult], forced: bool) -> Option<Chart>
             .map(|c| (c.values[0], merit(&c.absorber), merit(&c.tmd.metrics)))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        series.push(line(
-            g.clone(),
-            pts.iter().map(|p| (p.0, p.1)).collect(),
-            i,
-            false,
-            true,
-        ));
-        series.push(line(
-            format!("TMD, {g}"),
-            pts.iter().map(|p| (p.0, p.2)).collect(),
-            i,
-            true,
-            false,
-        ));
+        series.push(line(g.clone(), pts.iter().map(|p| (p.0, p.1)).collect(), i, false, true));
+        series.push(line(format!("TMD, {g}"), pts.iter().map(|p| (p.0, p.2)).collect(), i, true, false));
     }
     let stem = format!(
         "{}_vs_{}",
@@ -159,24 +141,12 @@ fn amplitude_chart(keys: &[String], r: &[CaseResult]) -> Chart {
     order.sort_by(|a, b| by_merit(a, b));
     for (i, c) in order.iter().take(6).enumerate() {
         if let Some(d) = c.absorber.decay() {
-            series.push(line(
-                case_label(keys, c),
-                d.zeta_vs_amplitude.clone(),
-                i,
-                false,
-                true,
-            ));
+            series.push(line(case_label(keys, c), d.zeta_vs_amplitude.clone(), i, false, true));
         }
         if i == 0
             && let Some(d) = c.tmd.metrics.decay()
         {
-            series.push(line(
-                format!("TMD, {}", case_label(keys, c)),
-                d.zeta_vs_amplitude.clone(),
-                i,
-                true,
-                false,
-            ));
+            series.push(line(format!("TMD, {}", case_label(keys, c)), d.zeta_vs_amplitude.clone(), i, true, false));
         }
     }
     Chart {
@@ -202,20 +172,8 @@ fn mass_ratio_chart(r: &[CaseResult], forced: bool) -> Chart {
         x_label: "absorber mass / structure mass (-)".into(),
         y_label: merit_label(forced).into(),
         series: vec![
-            line(
-                "granular absorber",
-                pts.iter().map(|p| (p.0, p.1)).collect(),
-                0,
-                false,
-                true,
-            ),
-            line(
-                "equivalent TMD",
-                pts.iter().map(|p| (p.0, p.2)).collect(),
-                1,
-                true,
-                true,
-            ),
+            line("granular absorber", pts.iter().map(|p| (p.0, p.1)).collect(), 0, false, true),
+            line("equivalent TMD", pts.iter().map(|p| (p.0, p.2)).collect(), 1, true, true),
         ],
         caption: format!(
             "{} of every case against its mass ratio m_tot / M, beside the equivalent TMD.",
@@ -237,13 +195,7 @@ fn frequency_chart(keys: &[String], r: &[CaseResult]) -> Option<Chart> {
             }
         }
         if let Some(f) = first.tmd.metrics.forced() {
-            series.push(line(
-                format!("TMD, {}", case_label(keys, first)),
-                f.frf.clone(),
-                0,
-                true,
-                false,
-            ));
+            series.push(line(format!("TMD, {}", case_label(keys, first)), f.frf.clone(), 0, true, false));
         }
     } else {
         // One frequency per case: the curve runs across the cases (frequency as a key).
@@ -260,20 +212,8 @@ fn frequency_chart(keys: &[String], r: &[CaseResult]) -> Option<Chart> {
             .collect();
         g.sort_by(|a, b| a.0.total_cmp(&b.0));
         series[0].points = g.iter().map(|p| (p.0, p.3)).collect();
-        series.push(line(
-            "granular absorber",
-            g.iter().map(|p| (p.0, p.1)).collect(),
-            0,
-            false,
-            true,
-        ));
-        series.push(line(
-            "equivalent TMD",
-            g.iter().map(|p| (p.0, p.2)).collect(),
-            1,
-            true,
-            false,
-        ));
+        series.push(line("granular absorber", g.iter().map(|p| (p.0, p.1)).collect(), 0, false, true));
+        series.push(line("equivalent TMD", g.iter().map(|p| (p.0, p.2)).collect(), 1, true, false));
     }
     Some(Chart {
         stem: "frequency_response".into(),
@@ -297,11 +237,7 @@ fn history_charts(keys: &[String], r: &[CaseResult], history_cases: &[usize]) ->
         }
         v
     } else {
-        history_cases
-            .iter()
-            .copied()
-            .filter(|i| *i < r.len())
-            .collect()
+        history_cases.iter().copied().filter(|i| *i < r.len()).collect()
     };
     for i in chosen {
         let c = &r[i];
@@ -314,13 +250,7 @@ fn history_charts(keys: &[String], r: &[CaseResult], history_cases: &[usize]) ->
             y_label: "absorber floor displacement (m)".into(),
             series: vec![
                 line("bare structure", zip(&h.bare_m), 7, false, false),
-                line(
-                    "granular absorber",
-                    zip(&h.with_absorber_m),
-                    0,
-                    false,
-                    false,
-                ),
+                line("granular absorber", zip(&h.with_absorber_m), 0, false, false),
                 line("equivalent TMD", zip(&h.with_tmd_m), 1, true, false),
             ],
             caption: format!("Time history of case {i} ({}).", case_label(keys, c)),
@@ -336,12 +266,7 @@ fn escape(s: &str) -> String {
 }
 
 /// Draws every chart under `out` and writes `out/index.html`; returns the files written.
-pub fn write(
-    rep: &StudyReport,
-    title: &str,
-    history_cases: &[usize],
-    out: &Path,
-) -> Result<Vec<PathBuf>> {
+pub fn write(rep: &StudyReport, title: &str, history_cases: &[usize], out: &Path) -> Result<Vec<PathBuf>> {
     let charts = charts(rep, history_cases);
     let mut files = Vec::new();
     let mut figs = String::new();
@@ -396,11 +321,7 @@ pub fn write(
         html_table.push_str("</tr>\n");
     }
     html_table.push_str("</tbody></table>\n");
-    let first = if pictured {
-        "<th>case</th><th>seen</th>"
-    } else {
-        "<th>case</th>"
-    };
+    let first = if pictured { "<th>case</th><th>seen</th>" } else { "<th>case</th>" };
     let html_table = html_table.replacen("<thead><tr>", &format!("<thead><tr>{first}"), 1);
     let tmd_rule = rep
         .results

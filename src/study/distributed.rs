@@ -40,6 +40,7 @@ enum Wire {
     Err(String),
 }
 
+
 /// What a worker did.
 #[derive(Clone, Debug, Default)]
 pub struct WorkerStats {
@@ -55,11 +56,7 @@ pub fn worker(
     stop: &AtomicBool,
     log: &dyn Fn(&str),
 ) -> Result<WorkerStats> {
-    if id.is_empty()
-        || !id
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-    {
+    if id.is_empty() || !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
         return Err(crate::error::ConfigError::new(
             "worker id",
             id,
@@ -87,10 +84,7 @@ pub fn worker(
             Ok(None) => continue,
             Err(e) => return Err(transport("the worker's queryable closed", e)),
         };
-        let bytes = q
-            .payload()
-            .map(|p| p.to_bytes().into_owned())
-            .unwrap_or_default();
+        let bytes = q.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
         let reply = match serde_json::from_slice::<Case>(&bytes) {
             Err(e) => Wire::Err(format!("not a case: {e}")),
             Ok(case) => {

@@ -146,18 +146,11 @@ impl StudyConfig {
                     return Err(bad(
                         &format!("study.list[{i}]"),
                         format!("{:?}", e.keys().collect::<Vec<_>>()),
-                        &format!(
-                            "must set the same keys as study.list[0]: {:?}",
-                            first.keys().collect::<Vec<_>>()
-                        ),
+                        &format!("must set the same keys as study.list[0]: {:?}", first.keys().collect::<Vec<_>>()),
                     ));
                 }
                 if let Some(k) = e.keys().find(|k| st.grid.contains_key(*k)) {
-                    return Err(bad(
-                        &format!("study.list[{i}].\"{k}\""),
-                        k,
-                        "is also a grid key",
-                    ));
+                    return Err(bad(&format!("study.list[{i}].\"{k}\""), k, "is also a grid key"));
                 }
             }
         }
@@ -219,8 +212,7 @@ impl StudyConfig {
                 })
                 .collect();
         }
-        let base_json =
-            serde_json::to_value(&base).map_err(|e| bad("study", "job", &e.to_string()))?;
+        let base_json = serde_json::to_value(&base).map_err(|e| bad("study", "job", &e.to_string()))?;
         let mut out = Vec::new();
         for combo in combos {
             let values: Vec<f64> = combo.iter().map(|c| c.1).collect();
@@ -234,11 +226,7 @@ impl StudyConfig {
                     set_key(&mut v, "decay.initial_displacement_m", a)?;
                 }
                 let job: CaseJob = serde_json::from_value(v).map_err(|e| {
-                    in_case(
-                        bad("study", format!("{values:?}"), &e.to_string()),
-                        &values,
-                        amp,
-                    )
+                    in_case(bad("study", format!("{values:?}"), &e.to_string()), &values, amp)
                 })?;
                 match &job {
                     CaseJob::Decay(j) => crate::jobs::check_decay(j),
@@ -367,11 +355,7 @@ pub fn failed_csv(rep: &StudyReport) -> String {
         for v in &f.values {
             s.push_str(&format!("{v},"));
         }
-        s.push_str(&format!(
-            "{},\"{}\"\n",
-            opt(f.amplitude_m),
-            f.error.replace('"', "'")
-        ));
+        s.push_str(&format!("{},\"{}\"\n", opt(f.amplitude_m), f.error.replace('"', "'")));
     }
     s
 }
@@ -398,15 +382,10 @@ pub fn run(
             // With snapshots, each case's pictures live in cases/<hash>/ beside the cache.
             let dir = format!("cases/{}", case_hash(c));
             let seen = snaps.map(|e| (out.join(&dir), e));
-            let pictured = seen
-                .as_ref()
-                .is_none_or(|(d, _)| d.join(super::case::VIEW_PAGE).exists());
+            let pictured = seen.as_ref().is_none_or(|(d, _)| d.join(super::case::VIEW_PAGE).exists());
             let r = match cache.get(c).filter(|_| pictured) {
                 Some(r) => Ok((r, true)),
-                None => match super::case::run_case_seen(
-                    c,
-                    seen.as_ref().map(|(d, e)| (d.as_path(), *e)),
-                ) {
+                None => match super::case::run_case_seen(c, seen.as_ref().map(|(d, e)| (d.as_path(), *e))) {
                     Ok(r) => {
                         cache.put(c, &r)?;
                         Ok((r, false))
@@ -519,9 +498,7 @@ pub fn csv(rep: &StudyReport) -> String {
                     a.friction_like as u8,
                     a.beats as u8,
                     opt(a.settling_time_s),
-                    a.energy_per_cycle_j
-                        .first()
-                        .map_or(String::new(), |e| e.1.to_string()),
+                    a.energy_per_cycle_j.first().map_or(String::new(), |e| e.1.to_string()),
                     t.zeta_envelope,
                     cycles(&t.first_cycles.release_side),
                     t.beats as u8,

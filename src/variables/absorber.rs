@@ -88,6 +88,7 @@ const fn no_display(mut v: Variable) -> Variable {
     v
 }
 
+
 /// The table, in modelDescription order.
 pub const VARIABLES: &[Variable] = &[
     input(
@@ -266,19 +267,11 @@ pub const VARIABLES: &[Variable] = &[
         "DEM time step in use (s)",
     ),
     setting("track_radius", vr::TRACK_RADIUS, &settings::TRACK_RADIUS),
-    setting(
-        "track_rolling_loss",
-        vr::TRACK_ROLLING_LOSS,
-        &settings::TRACK_ROLLING_LOSS,
-    ),
+    setting("track_rolling_loss", vr::TRACK_ROLLING_LOSS, &settings::TRACK_ROLLING_LOSS),
     setting("outer_radius", vr::OUTER_RADIUS, &settings::OUTER_RADIUS),
     setting("inner_radius", vr::INNER_RADIUS, &settings::INNER_RADIUS),
     setting("length", vr::LENGTH, &settings::LENGTH),
-    setting(
-        "container_mass",
-        vr::CONTAINER_MASS,
-        &settings::CONTAINER_MASS,
-    ),
+    setting("container_mass", vr::CONTAINER_MASS, &settings::CONTAINER_MASS),
     setting("polar_moment", vr::POLAR_MOMENT, &settings::POLAR_MOMENT),
     // The FMU always gives a fill level (0: empty); charge_mass_set > 0 overrides it.
     Variable {
@@ -287,11 +280,7 @@ pub const VARIABLES: &[Variable] = &[
                       empty container; charge_mass_set > 0 takes its place",
         ..setting("fill_level", vr::FILL_LEVEL, &settings::FILL_LEVEL)
     },
-    setting(
-        "charge_mass_set",
-        vr::CHARGE_MASS_SET,
-        &settings::CHARGE_MASS,
-    ),
+    setting("charge_mass_set", vr::CHARGE_MASS_SET, &settings::CHARGE_MASS),
     setting("diameter_min", vr::DIAMETER_MIN, &settings::DIAMETER_MIN),
     setting("diameter_max", vr::DIAMETER_MAX, &settings::DIAMETER_MAX),
     setting("grain_density", vr::GRAIN_DENSITY, &settings::GRAIN_DENSITY),
@@ -300,27 +289,12 @@ pub const VARIABLES: &[Variable] = &[
     setting("restitution", vr::RESTITUTION, &settings::RESTITUTION),
     setting("friction", vr::FRICTION, &settings::FRICTION),
     setting("wall_friction", vr::WALL_FRICTION, &settings::WALL_FRICTION),
-    setting(
-        "rolling_friction",
-        vr::ROLLING_FRICTION,
-        &settings::ROLLING_FRICTION,
-    ),
-    setting(
-        "rolling_damping",
-        vr::ROLLING_DAMPING,
-        &settings::ROLLING_DAMPING,
-    ),
+    setting("rolling_friction", vr::ROLLING_FRICTION, &settings::ROLLING_FRICTION),
+    setting("rolling_damping", vr::ROLLING_DAMPING, &settings::ROLLING_DAMPING),
     setting("dem_time_step", vr::DEM_DT, &settings::DT),
     setting("slice_length", vr::SLICE_LENGTH, &settings::SLICE_LENGTH),
-    with_display(
-        setting("initial_angle", vr::INITIAL_ANGLE, &settings::INITIAL_ANGLE),
-        "deg",
-    ),
-    setting(
-        "wall_restitution",
-        vr::WALL_RESTITUTION,
-        &settings::WALL_RESTITUTION,
-    ),
+    with_display(setting("initial_angle", vr::INITIAL_ANGLE, &settings::INITIAL_ANGLE), "deg"),
+    setting("wall_restitution", vr::WALL_RESTITUTION, &settings::WALL_RESTITUTION),
     setting("settle_max_time", vr::SETTLE_MAX, &settings::SETTLE_MAX),
     setting("settle_speed", vr::SETTLE_SPEED, &settings::SETTLE_SPEED),
     setting("track_height", vr::TRACK_HEIGHT, &settings::TRACK_HEIGHT),
@@ -332,26 +306,10 @@ pub const VARIABLES: &[Variable] = &[
     setting("aspect_b_max", vr::ASPECT_B_MAX, &settings::ASPECT_B_MAX),
     setting("aspect_c_min", vr::ASPECT_C_MIN, &settings::ASPECT_C_MIN),
     setting("aspect_c_max", vr::ASPECT_C_MAX, &settings::ASPECT_C_MAX),
-    setting(
-        "blockiness_n1_min",
-        vr::BLOCKINESS_N1_MIN,
-        &settings::BLOCKINESS_N1_MIN,
-    ),
-    setting(
-        "blockiness_n1_max",
-        vr::BLOCKINESS_N1_MAX,
-        &settings::BLOCKINESS_N1_MAX,
-    ),
-    setting(
-        "blockiness_n2_min",
-        vr::BLOCKINESS_N2_MIN,
-        &settings::BLOCKINESS_N2_MIN,
-    ),
-    setting(
-        "blockiness_n2_max",
-        vr::BLOCKINESS_N2_MAX,
-        &settings::BLOCKINESS_N2_MAX,
-    ),
+    setting("blockiness_n1_min", vr::BLOCKINESS_N1_MIN, &settings::BLOCKINESS_N1_MIN),
+    setting("blockiness_n1_max", vr::BLOCKINESS_N1_MAX, &settings::BLOCKINESS_N1_MAX),
+    setting("blockiness_n2_min", vr::BLOCKINESS_N2_MIN, &settings::BLOCKINESS_N2_MIN),
+    setting("blockiness_n2_max", vr::BLOCKINESS_N2_MAX, &settings::BLOCKINESS_N2_MAX),
     // Not an absorber setting: what the FMU glue and the bridge write beside the run.
     param(
         "snapshots_s",

@@ -104,11 +104,7 @@ impl Variable {
             } else {
                 String::new()
             };
-            return format!(
-                "{}{absent} ({}; configuration key {})",
-                self.description, s.unit, s.key
-            )
-            .into();
+            return format!("{}{absent} ({}; configuration key {})", self.description, s.unit, s.key).into();
         }
         match self.causality {
             Causality::Output | Causality::CalculatedParameter => format!(

@@ -109,10 +109,7 @@ fn a_tilting_floor_through_the_fmu_matches_the_library_bit_for_bit() {
     assert_eq!(i.get_by_name("F_y").unwrap().to_bits(), f0.y.to_bits());
     let names = ["a_x", "theta", "theta_dot", "theta_ddot"];
     let ins: Vec<u32> = names.iter().map(|n| i.vr(n).unwrap()).collect();
-    let outs: Vec<u32> = ["F_x", "F_y", "M_z"]
-        .iter()
-        .map(|n| i.vr(n).unwrap())
-        .collect();
+    let outs: Vec<u32> = ["F_x", "F_y", "M_z"].iter().map(|n| i.vr(n).unwrap()).collect();
     let (h, w) = (1e-3, 2.0 * std::f64::consts::PI * 0.6);
     for k in 0..100 {
         let t = k as f64 * h;
@@ -129,7 +126,11 @@ fn a_tilting_floor_through_the_fmu_matches_the_library_bit_for_bit() {
         i.do_step(t, h).unwrap();
         let got = i.get_real(&outs).unwrap();
         let o = a.step(h, &inp).unwrap();
-        assert_eq!(bits(&got), bits(&[o.f_x_n, o.f_y_n, o.m_z_n_m]), "step {k}");
+        assert_eq!(
+            bits(&got),
+            bits(&[o.f_x_n, o.f_y_n, o.m_z_n_m]),
+            "step {k}"
+        );
     }
     assert!(a.state().s.abs() > 1e-5, "the tilt moved the container");
     // A tilt beyond the frame's range is refused by name, and the instance steps on.
@@ -164,17 +165,11 @@ fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
         st.set_by_name("F_absorber", f).unwrap();
         st.set_by_name("M_absorber", m).unwrap();
         let mo = get(&mut st, &motion);
-        for (name, v) in ["a_x", "a_y", "theta", "theta_dot", "theta_ddot"]
-            .iter()
-            .zip(&mo)
-        {
+        for (name, v) in ["a_x", "a_y", "theta", "theta_dot", "theta_ddot"].iter().zip(&mo) {
             ab.set_by_name(name, *v).unwrap();
         }
         ab.do_step(t, h).unwrap();
-        (f, m) = (
-            ab.get_by_name("F_x").unwrap(),
-            ab.get_by_name("M_z").unwrap(),
-        );
+        (f, m) = (ab.get_by_name("F_x").unwrap(), ab.get_by_name("M_z").unwrap());
         st.set_by_name("F_absorber", f).unwrap();
         st.set_by_name("M_absorber", m).unwrap();
         st.do_step(t, h).unwrap();
@@ -212,16 +207,9 @@ fn cantilever_and_absorber_fmus_couple_tilt_and_moment_as_the_library_does() {
     let pts = cosim::run(&mut ab, side, &|_| 0.0, h, n as f64 * h).unwrap();
     assert_eq!(pts.len(), lib.len() + 1);
     for (k, (p, l)) in pts[1..].iter().zip(&lib).enumerate() {
-        assert_eq!(
-            bits(&[p.x_floor_m, p.f_x_n, p.m_z_n_m]),
-            bits(l),
-            "host step {k}: {p:?} vs library {l:?}"
-        );
+        assert_eq!(bits(&[p.x_floor_m, p.f_x_n, p.m_z_n_m]), bits(l), "host step {k}: {p:?} vs library {l:?}");
     }
-    assert!(
-        pts.iter().any(|p| p.theta_floor_rad.abs() > 0.01),
-        "the host sees the tilt"
-    );
+    assert!(pts.iter().any(|p| p.theta_floor_rad.abs() > 0.01), "the host sees the tilt");
 }
 
 #[test]
@@ -608,26 +596,13 @@ fn the_absorber_fmu_writes_snapshots_into_the_working_directory_and_keeps_its_re
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_gsa"))
             .args(["cosim", "--absorber"])
             .arg(fmu("GranularAbsorber"))
-            .args([
-                "--step",
-                "1e-3",
-                "--stop",
-                "0.05",
-                "--set",
-                "slice_length=0.006",
-                "--set",
-                "initial_angle=0.1",
-            ])
+            .args(["--step", "1e-3", "--stop", "0.05", "--set", "slice_length=0.006", "--set", "initial_angle=0.1"])
             .args(extra)
             .args(["--out", "."])
             .current_dir(&dir)
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "gsa cosim: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert!(out.status.success(), "gsa cosim: {}", String::from_utf8_lossy(&out.stderr));
         std::fs::read_to_string(dir.join("cosim.csv")).unwrap()
     };
     let plain = run("plain", &[]);
@@ -642,18 +617,8 @@ fn the_absorber_fmu_writes_snapshots_into_the_working_directory_and_keeps_its_re
     let pvd = std::fs::read_to_string(dirs[0].join("snapshots.pvd")).unwrap();
     // t = 0 and every 0.01 s to 0.05 s.
     assert_eq!(pvd.matches("part=\"0\"").count(), 6, "{pvd}");
-    for f in [
-        "dissipation_map.csv",
-        "dissipation_map_container.csv",
-        "dissipation_rate.csv",
-        "snapshots/grains_00005.vtu",
-    ] {
+    for f in ["dissipation_map.csv", "dissipation_map_container.csv", "dissipation_rate.csv", "snapshots/grains_00005.vtu"] {
         assert!(dirs[0].join(f).exists(), "{f} missing");
     }
-    assert!(!root.join("plain").read_dir().unwrap().any(|e| {
-        e.unwrap()
-            .path()
-            .extension()
-            .is_some_and(|e| e == "snapshots")
-    }));
+    assert!(!root.join("plain").read_dir().unwrap().any(|e| e.unwrap().path().extension().is_some_and(|e| e == "snapshots")));
 }

@@ -4,8 +4,8 @@
 
 mod boundary;
 mod fmpy;
-mod host;
 mod package;
+mod host;
 mod states;
 
 use std::path::{Path, PathBuf};
@@ -22,10 +22,7 @@ pub fn venv() -> &'static Path {
         let py = dir.join("bin/python");
         let ready = py.exists()
             && Command::new(&py)
-                .args([
-                    "-c",
-                    "import fmpy, ziglang, zenoh, openseespy.opensees, meshio",
-                ])
+                .args(["-c", "import fmpy, ziglang, zenoh, openseespy.opensees, meshio"])
                 .status()
                 .is_ok_and(|s| s.success());
         if !ready {

@@ -27,11 +27,7 @@ pub fn main(
     s.superquadric = superquadric;
     eprintln!(
         "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s, {}",
-        if superquadric {
-            "superquadric sand grains"
-        } else {
-            "spheres"
-        }
+        if superquadric { "superquadric sand grains" } else { "spheres" }
     );
     let sum = jobs::bench::run(&s, &|c| {
         eprintln!(
@@ -66,23 +62,18 @@ pub fn main(
             );
         }
     })?;
-    emit(json, &sum, |s| match (s.settle_wall_s, s.settle) {
-        (Some(w), Some(r)) => println!(
-            "base slice {} grains, settled in {w:.1} s wall: {} steps ({:.4} s simulated), RMS speed {:.2e} m/s, largest {:.2e} m/s, {}",
-            s.base_particles,
-            r.steps,
-            r.time_s,
-            r.rms_speed_m_s,
-            r.max_speed_m_s,
-            if r.settled {
-                "criterion met"
-            } else {
-                "stopped at the longest settling"
-            }
-        ),
-        _ => println!(
-            "base slice {} grains, read settled from the state file",
-            s.base_particles
-        ),
+    emit(json, &sum, |s| {
+        match (s.settle_wall_s, s.settle) {
+            (Some(w), Some(r)) => println!(
+                "base slice {} grains, settled in {w:.1} s wall: {} steps ({:.4} s simulated), RMS speed {:.2e} m/s, largest {:.2e} m/s, {}",
+                s.base_particles,
+                r.steps,
+                r.time_s,
+                r.rms_speed_m_s,
+                r.max_speed_m_s,
+                if r.settled { "criterion met" } else { "stopped at the longest settling" }
+            ),
+            _ => println!("base slice {} grains, read settled from the state file", s.base_particles),
+        }
     })
 }

@@ -31,8 +31,8 @@ impl ZenohArgs {
             let c: Vec<&str> = self.connect.iter().map(String::as_str).collect();
             return Ok(local_config(&l, &c)?);
         };
-        let mut z =
-            ::zenoh::Config::from_file(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+        let mut z = ::zenoh::Config::from_file(p)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
         for (key, list) in [
             ("listen/endpoints", &self.listen),
             ("connect/endpoints", &self.connect),

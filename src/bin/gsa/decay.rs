@@ -31,8 +31,7 @@ pub fn main(c: &Common) -> Result<()> {
                 fmt_zeta(&s.zeta_log_decrement.cycles_3)
             );
             let w = |v: &[Option<f64>; 3]| {
-                v.map(|z| z.map_or("-".to_string(), |z| format!("{z:.4}")))
-                    .join(" ")
+                v.map(|z| z.map_or("-".to_string(), |z| format!("{z:.4}"))).join(" ")
             };
             println!(
                 "zeta over the first 1 2 3 cycles from the release: {} (release side), {} (other side)",

@@ -31,11 +31,7 @@ pub fn main(duration: f64, out: &Path, json: bool) -> Result<()> {
         _ => 0.0,
     };
     let mut runs = Vec::new();
-    for (label, job) in [
-        ("empty", &empty),
-        ("7 g sand", &sand),
-        ("7 g sand, SDOF", &sdof),
-    ] {
+    for (label, job) in [("empty", &empty), ("7 g sand", &sand), ("7 g sand, SDOF", &sdof)] {
         let pb = bar(label);
         let r = jobs::decay(job, &|f| pb.set_position((f * 1000.0) as u64)).map_err(|f| f.error)?;
         pb.finish_and_clear();
@@ -47,11 +43,7 @@ pub fn main(duration: f64, out: &Path, json: bool) -> Result<()> {
         ("decay_sand.csv", &ts),
         ("decay_sand_sdof.csv", &td),
     ] {
-        output::write_csv(
-            &out.join(file),
-            &jobs::CoupledSeries::header(),
-            series.rows(),
-        )?;
+        output::write_csv(&out.join(file), &jobs::CoupledSeries::header(), series.rows())?;
     }
     let line = |label: &str, points: Vec<(f64, f64)>, colour, dashed| gsa::charts::Series {
         label: label.into(),
@@ -66,19 +58,9 @@ pub fn main(duration: f64, out: &Path, json: bool) -> Result<()> {
         x_label: "time (s)".into(),
         y_label: "strip tip displacement (m)".into(),
         series: vec![
-            line(
-                "empty container, tilting strip",
-                te.displacement(),
-                0,
-                false,
-            ),
+            line("empty container, tilting strip", te.displacement(), 0, false),
             line("7 g sand, tilting strip", ts.displacement(), 1, false),
-            line(
-                "7 g sand, SDOF strip (level floor)",
-                td.displacement(),
-                2,
-                true,
-            ),
+            line("7 g sand, SDOF strip (level floor)", td.displacement(), 2, true),
         ],
         caption: String::new(),
     };

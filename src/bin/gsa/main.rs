@@ -5,8 +5,8 @@ mod bridge;
 mod decay;
 mod demo;
 mod drum;
-mod fmu;
 mod repose;
+mod fmu;
 mod rolldown;
 mod run;
 mod study;
@@ -324,18 +324,13 @@ fn snapshot_writer(c: &Common, job: &str) -> Result<Option<jobs::snapshots::Snap
             anyhow::bail!("--snapshots: gsa {job} writes no snapshots (gsa decay, run and drum do)")
         }
         (Some(every), Some(out)) => Ok(Some(jobs::snapshots::SnapshotWriter::new(out, every)?)),
-        (Some(_), None) => {
-            anyhow::bail!("--snapshots writes into the --out folder: give --out too")
-        }
+        (Some(_), None) => anyhow::bail!("--snapshots writes into the --out folder: give --out too"),
     }
 }
 
 /// Ends a job that may have written snapshots: draws their charts and writes the viewer's
 /// page (a run cut short too, from what it wrote), and returns the job's own result first.
-fn finish_snapshots(
-    done: Result<()>,
-    snaps: Option<jobs::snapshots::SnapshotWriter>,
-) -> Result<()> {
+fn finish_snapshots(done: Result<()>, snaps: Option<jobs::snapshots::SnapshotWriter>) -> Result<()> {
     let drawn = snaps.map_or(Ok(()), |w| {
         w.finish()?;
         if w.count() > 0 {
@@ -465,12 +460,7 @@ fn main() -> Result<()> {
             prefix,
             net,
             no_charts,
-        } => study::study(
-            &config,
-            &out,
-            distributed.then_some((prefix, net)),
-            !no_charts,
-        ),
+        } => study::study(&config, &out, distributed.then_some((prefix, net)), !no_charts),
         Cmd::Worker { id, prefix, net } => study::worker(id, &prefix, &net),
         Cmd::Tune {
             frequency,
@@ -487,15 +477,7 @@ fn main() -> Result<()> {
             state,
             superquadric,
             json,
-        } => bench::main(
-            scales,
-            threads,
-            particle_steps,
-            skin_fraction,
-            state,
-            superquadric,
-            json,
-        ),
+        } => bench::main(scales, threads, particle_steps, skin_fraction, state, superquadric, json),
         Cmd::View { run_dir, json } => {
             let s = jobs::view::write_view(&run_dir)
                 .with_context(|| format!("gsa view {}", run_dir.display()))?;
@@ -506,9 +488,7 @@ fn main() -> Result<()> {
                     s.frames,
                     s.grains,
                     s.bytes as f64 / 1e6,
-                    s.series
-                        .as_ref()
-                        .map_or(String::new(), |f| format!(", plotted from {f}"))
+                    s.series.as_ref().map_or(String::new(), |f| format!(", plotted from {f}"))
                 )
             })
         }

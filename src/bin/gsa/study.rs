@@ -53,11 +53,7 @@ pub fn study(config: &Path, out: &Path, workers: Option<Workers>, draw: bool) ->
             &cfg.study.history_cases,
             out,
         )?;
-        println!(
-            "charts: {} files; open {}",
-            files.len(),
-            out.join("index.html").display()
-        );
+        println!("charts: {} files; open {}", files.len(), out.join("index.html").display());
     }
     println!(
         "{n} cases ({} run, {} from the cache{}) in {wall:.1} s wall: {:.2} cases per minute; {}",
