@@ -580,25 +580,30 @@ fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_
     assert!(rot.pi.norm() < 1e-20 && v.x.abs() + v.y.abs() < 1e-15);
 }
 
+/// A turned, elongated, blocky grain of the pair tests (half-axes about 1, 0.7, 0.4 mm;
+/// n1 2-4, n2 2-10), from `next` (uniform in [-1, 1]).
+fn blocky_grain(next: &mut dyn FnMut() -> f64) -> Superquadric {
+    let h = V3::new(1.0 + 0.2 * next(), 0.7 + 0.2 * next(), 0.4 + 0.1 * next()) * 1e-3;
+    Superquadric::new(h, 3.0 + next(), 6.0 + 4.0 * next()).unwrap()
+}
+
+/// An orientation turned by up to 3 rad about each axis, from `next`.
+fn random_turn(next: &mut dyn FnMut() -> f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()) * 3.0)
+}
+
 #[test]
 fn the_box_test_never_rejects_an_overlapping_pair_and_rejects_most_that_are_apart() {
     use gsa::dem::midway::{Placed, boxes_apart, pair_contact};
     let mut next = uniform(99);
     let (mut rejected, mut apart, mut unconverged) = (0, 0, 0);
     for k in 0..4000 {
-        let shape = |next: &mut dyn FnMut() -> f64| {
-            let h = V3::new(1.0 + 0.2 * next(), 0.7 + 0.2 * next(), 0.4 + 0.1 * next()) * 1e-3;
-            Superquadric::new(h, 3.0 + next(), 6.0 + 4.0 * next()).unwrap()
-        };
-        let (sa, sb) = (shape(&mut next), shape(&mut next));
-        let turn = |next: &mut dyn FnMut() -> f64| {
-            UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()) * 3.0)
-        };
-        let a = Placed { shape: &sa, centre: V3::zeros(), q: turn(&mut next) };
+        let (sa, sb) = (blocky_grain(&mut next), blocky_grain(&mut next));
+        let a = Placed { shape: &sa, centre: V3::zeros(), q: random_turn(&mut next) };
         // Centres within the bounding spheres' reach, where the box test is asked.
         let dir = V3::new(next(), next(), next()).normalize();
         let reach = sa.bounding_radius() + sb.bounding_radius();
-        let b = Placed { shape: &sb, centre: dir * reach * (0.6 + 0.4 * (0.5 + 0.5 * next())), q: turn(&mut next) };
+        let b = Placed { shape: &sb, centre: dir * reach * (0.6 + 0.4 * (0.5 + 0.5 * next())), q: random_turn(&mut next) };
         let c = pair_contact(&a, &b);
         if !c.converged {
             unconverged += 1;
@@ -625,25 +630,18 @@ fn the_box_plane_and_scale_gaps_never_exceed_the_distance_between_two_grains() {
     let mut tested = [0usize; 3];
     let mut share = [0.0f64; 3];
     for k in 0..3000 {
-        let shape = |next: &mut dyn FnMut() -> f64| {
-            let h = V3::new(1.0 + 0.2 * next(), 0.7 + 0.2 * next(), 0.4 + 0.1 * next()) * 1e-3;
-            Superquadric::new(h, 3.0 + next(), 6.0 + 4.0 * next()).unwrap()
-        };
-        let (sa, sb) = (shape(&mut next), shape(&mut next));
-        let turn = |next: &mut dyn FnMut() -> f64| {
-            UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()) * 3.0)
-        };
+        let (sa, sb) = (blocky_grain(&mut next), blocky_grain(&mut next));
         let a = Placed {
             shape: &sa,
             centre: V3::zeros(),
-            q: turn(&mut next),
+            q: random_turn(&mut next),
         };
         let dir = V3::new(next(), next(), next()).normalize();
         let reach = sa.bounding_radius() + sb.bounding_radius();
         let b = Placed {
             shape: &sb,
             centre: dir * reach * (0.5 + 0.3 * (1.0 + next())),
-            q: turn(&mut next),
+            q: random_turn(&mut next),
         };
         let c = pair_contact(&a, &b);
         if !c.converged || c.level <= 1.0 {

@@ -335,18 +335,17 @@ impl<L: ContactLaw> Dem<L> {
                         keep_apart(s, last);
                         continue;
                     }
+                    // Found apart by `gap` (m) now: the clearance with this pose.
+                    let cleared = |gap: f64| MidwayStart {
+                        budget: gap,
+                        e_test: e,
+                        r_test: r,
+                        ..last
+                    };
                     let gap = boxes_gap(&bi.placed, &bj.placed);
                     if gap > 0.0 {
                         t.midway.boxed += 1;
-                        keep_apart(
-                            s,
-                            MidwayStart {
-                                budget: gap,
-                                e_test: e,
-                                r_test: r,
-                                ..last
-                            },
-                        );
+                        keep_apart(s, cleared(gap));
                         continue;
                     }
                     // Apart at the last step and still apart by the plane of its midway point.
@@ -356,15 +355,7 @@ impl<L: ContactLaw> Dem<L> {
                         let gap = plane_gap(&bi.placed, &bj.placed, x);
                         if gap > 0.0 {
                             t.midway.separated += 1;
-                            keep_apart(
-                                s,
-                                MidwayStart {
-                                    budget: gap,
-                                    e_test: e,
-                                    r_test: r,
-                                    ..last
-                                },
-                            );
+                            keep_apart(s, cleared(gap));
                             continue;
                         }
                     }
