@@ -320,43 +320,43 @@ impl<L: ContactLaw> Dem<L> {
                         blk.mid.push(mid);
                         blk.slots.push(ShapedParts::default());
                     };
-                    // Apart at the last test by more than i has moved relative to j since.
-                    let moved = || {
+                    // A pair apart at the last step may be proved apart still, cheapest test
+                    // first; a contact goes straight to the midway iteration.
+                    if apart {
+                        // Apart at the last test by more than i has moved relative to j since.
                         let dr = r * last.r_test.inverse();
-                        (e - last.e_test).norm()
-                            + g.radius[i] * 2.0 * dr.imag().norm().atan2(dr.scalar().abs())
-                    };
-                    if apart && last.budget > 0.0 && moved() < last.budget {
-                        t.midway.cleared += 1;
-                        if check {
-                            let c = pair_contact_or_restart(&bi.placed, &bj.placed, None);
-                            t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
+                        let moved = (e - last.e_test).norm()
+                            + g.radius[i] * 2.0 * dr.imag().norm().atan2(dr.scalar().abs());
+                        if last.budget > 0.0 && moved < last.budget {
+                            t.midway.cleared += 1;
+                            if check {
+                                let c = pair_contact_or_restart(&bi.placed, &bj.placed, None);
+                                t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
+                            }
+                            keep_apart(s, last);
+                            continue;
                         }
-                        keep_apart(s, last);
-                        continue;
-                    }
-                    // Found apart by `gap` (m) now: the clearance with this pose.
-                    let cleared = |gap: f64| MidwayStart {
-                        budget: gap,
-                        e_test: e,
-                        r_test: r,
-                        ..last
-                    };
-                    let gap = boxes_gap(&bi.placed, &bj.placed);
-                    if gap > 0.0 {
-                        t.midway.boxed += 1;
-                        keep_apart(s, cleared(gap));
-                        continue;
-                    }
-                    // Apart at the last step and still apart by the plane of its midway point.
-                    if let Some((x, _)) = start
-                        && apart
-                    {
-                        let gap = plane_gap(&bi.placed, &bj.placed, x);
+                        // Found apart by `gap` (m) now: the clearance with this pose.
+                        let cleared = |gap: f64| MidwayStart {
+                            budget: gap,
+                            e_test: e,
+                            r_test: r,
+                            ..last
+                        };
+                        let gap = boxes_gap(&bi.placed, &bj.placed);
                         if gap > 0.0 {
-                            t.midway.separated += 1;
+                            t.midway.boxed += 1;
                             keep_apart(s, cleared(gap));
                             continue;
+                        }
+                        // Still apart by the plane of its last midway point.
+                        if let Some((x, _)) = start {
+                            let gap = plane_gap(&bi.placed, &bj.placed, x);
+                            if gap > 0.0 {
+                                t.midway.separated += 1;
+                                keep_apart(s, cleared(gap));
+                                continue;
+                            }
                         }
                     }
                     let mut reach = last.reach;
