@@ -50,8 +50,9 @@ fn gravity_env(dt: f64) -> StepEnv {
 
 /// Steps the twins for `steps`; returns the largest position difference (m), the contact-steps
 /// of the spheres and the steps at which the contact counts differ.
-fn follow(mu: f64, steps: usize) -> (f64, usize, usize, f64, f64) {
+fn follow(mu: f64, steps: usize, exact: bool) -> (f64, usize, usize, f64, f64) {
     let (mut a, mut b) = twins(24, mu);
+    b.exact_midway(exact);
     for (ma, mb) in a.grains.mass.iter().zip(&b.grains.mass) {
         assert!((ma - mb).abs() < 1e-12 * ma, "{ma} vs {mb}");
     }
@@ -85,8 +86,8 @@ fn follow(mu: f64, steps: usize) -> (f64, usize, usize, f64, f64) {
 #[test]
 fn a_sphere_shaped_superquadric_charge_follows_the_sphere_code() {
     // Frictionless, where the two differ only by rounding: the normal force acts along the
-    // line of centres in both.
-    let (pos, contacts, differ, ka, kb) = follow(0.0, 15000);
+    // line of centres in both. The narrow phase solved to rounding (`Dem::exact_midway`).
+    let (pos, contacts, differ, ka, kb) = follow(0.0, 15000, true);
     eprintln!("mu 0: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m; kinetic energy {ka:.6e} J against {kb:.6e} J");
     assert!(contacts > 2000, "the grains met {contacts} times");
     assert!(differ <= 5, "the contact counts differ at {differ} steps");
@@ -98,11 +99,20 @@ fn a_sphere_shaped_superquadric_charge_follows_the_sphere_code() {
     // a tangential torque differs by overlap / (2 R), about 1 % at these impacts; over the
     // first impacts (2000 steps) the paths part by micrometres, and contacts begin and end a
     // step apart.
-    let (pos, contacts, differ, ka, kb) = follow(0.5, 2000);
+    let (pos, contacts, differ, ka, kb) = follow(0.5, 2000, true);
     eprintln!("mu 0.5: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m; kinetic energy {ka:.6e} J against {kb:.6e} J");
     assert!(contacts > 200 && differ < 200, "{contacts} {differ}");
     assert!(pos < 2e-5, "{pos} m");
     assert!((ka - kb).abs() <= 0.02 * ka, "{ka} vs {kb}");
+    // At the solver's own precision (normals to 1e-7): the same paths to 1e-9 m over the
+    // first impacts; later each collision amplifies the difference, and only the charge's
+    // energy is still the same.
+    let (pos, contacts, differ, ..) = follow(0.0, 2000, false);
+    eprintln!("solver's precision, mu 0, 2000 steps: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m");
+    assert!(contacts > 1000 && differ == 0 && pos < 1e-9, "{contacts} {differ} {pos}");
+    let (pos, contacts, differ, ka, kb) = follow(0.0, 15000, false);
+    eprintln!("solver's precision, mu 0, 15000 steps: {contacts} contact-steps, counts differ at {differ}; positions within {pos:.2e} m; kinetic energy {ka:.6e} J against {kb:.6e} J");
+    assert!((ka - kb).abs() <= 1e-2 * ka, "{ka} vs {kb}");
 }
 
 #[test]

@@ -254,6 +254,13 @@ fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_o
             let best = samples.iter().map(|x| x.dot(&d)).fold(f64::MIN, f64::max);
             assert!(best <= s.dot(&d) * (1.0 + 1e-12), "a sample beyond the support point");
             assert!(best >= s.dot(&d) * 0.99, "support {} far past the samples' {best}", s.dot(&d));
+            // The support function in closed form is the support point's reach, in any
+            // octant and at any length of d.
+            for flip in [V3::new(1.0, 1.0, 1.0), V3::new(-1.0, 1.0, -1.0), V3::new(1.0, -1.0, -1.0)] {
+                let dd = d.component_mul(&flip) * 3.7;
+                let (h, want) = (q.support_value(dd), dd.dot(&q.support(dd)));
+                assert!((h - want).abs() <= 1e-12 * want, "n = ({n1}, {n2}): h {h} vs {want}");
+            }
         }
         // A turned grain near the wall of a 37.5 mm drum: the farthest point from the axis
         // against the samples, and a sphere's exact |c| + R.
@@ -410,6 +417,7 @@ fn collide(
 ) -> ([(V3, V3, Rotation); 2], usize) {
     use gsa::dem::contact::ContactHistory;
     use gsa::dem::midway::Placed;
+    use gsa::dem::midway::Precision;
     use gsa::dem::shaped::{ShapedBody, shaped_pair_force};
     let (m, inertia) = (2600.0 * shape.volume(), shape.principal_inertia(2600.0));
     let radius = (shape.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt();
@@ -427,7 +435,7 @@ fn collide(
             mass: m,
             radius,
         };
-        let (f, c) = shaped_pair_force(law, &body(0), &body(1), warm, &mut hist, &mut reach, h);
+        let (f, c) = shaped_pair_force(law, &body(0), &body(1), warm, &mut hist, &mut reach, h, Precision::Solver);
         warm = Some((c.midway, c.mu));
         match f {
             Some(f) => {

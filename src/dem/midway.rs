@@ -125,20 +125,10 @@ impl Frame {
         // taken from x0 (the line is micrometres long against the grain's curvature), ten
         // times over.
         let mut shrink = f64::INFINITY;
-        if let Some((g, grad, h)) = at_x0 {
-            let (slope, c) = (grad.dot(&u), u.dot(&(h * u)));
-            if !(slope > 0.0) {
-                return None;
-            }
-            // The root of (g - 1) + slope t + c t^2 / 2 nearest 0, in the form that keeps
-            // its digits; the linear step where the quadratic has no root.
-            let disc = slope * slope - 2.0 * c * (g - 1.0);
-            t = if disc > 0.0 {
-                -2.0 * (g - 1.0) / (slope + disc.sqrt())
-            } else {
-                -(g - 1.0) / slope
-            };
-            shrink = 10.0 * c.abs() / (2.0 * slope);
+        if let Some(at) = at_x0 {
+            let (root, c_over_slope) = quadratic_root(at, u)?;
+            t = root;
+            shrink = 5.0 * c_over_slope.abs();
         }
         for _ in 0..60 {
             let (g, grad, _) = self.eval(x0 + u * t, false);
@@ -158,6 +148,24 @@ impl Frame {
         }
         None
     }
+}
+
+/// Where the line x0 + t u meets the surface g = 1 by the quadratic that the gauge `g`, its
+/// gradient and Hessian at x0 make along the line: the root nearest 0 (in the form that keeps
+/// its digits), or the linear step where the quadratic has none; with the curvature over the
+/// slope along the line (1/m). None where the gauge does not rise along u.
+fn quadratic_root((g, grad, h): (f64, V3, Matrix3<f64>), u: V3) -> Option<(f64, f64)> {
+    let (slope, c) = (grad.dot(&u), u.dot(&(h * u)));
+    if !(slope > 0.0) {
+        return None;
+    }
+    let disc = slope * slope - 2.0 * c * (g - 1.0);
+    let t = if disc > 0.0 {
+        -2.0 * (g - 1.0) / (slope + disc.sqrt())
+    } else {
+        -(g - 1.0) / slope
+    };
+    Some((t, c / slope))
 }
 
 /// True when the boxes of half-axes that hold A and B are apart ([`boxes_gap`] > 0).
@@ -245,7 +253,7 @@ pub fn plane_gap(a: &Placed, b: &Placed, x: V3) -> f64 {
     if by_boxes > 0.0 {
         return by_boxes;
     }
-    let reach = |p: &Placed, d: V3| d.dot(&(p.q * p.shape.support(p.q.inverse() * d)));
+    let reach = |p: &Placed, d: V3| p.shape.support_value(p.q.inverse() * d);
     gap - reach(a, u) - reach(b, -u)
 }
 
@@ -293,9 +301,13 @@ pub struct PairContact {
     pub converged: bool,
 }
 
-/// Tolerance of the midway iteration on its residuals: the gauges' difference and the
-/// gradients' sum relative to their size.
-const TOL: f64 = 1e-12;
+/// Tolerance of the solver's midway iteration ([`Precision::Solver`]) on its residuals: the
+/// gauges' difference and the gradients' sum relative to their size. The normal is then right to 1e-7 rad, and the
+/// common scale, taken as the KKT weights' mean (g_A + mu^2 g_B) / (1 + mu^2), which is
+/// stationary at the midway point, to the residual squared, 1e-14 (a 1e-17 m overlap on a
+/// millimetre grain). From the last step's point one Newton step mostly meets it (1.3
+/// iterations a contact in the drum, against 2.1 at 1e-12).
+const TOL: f64 = 1e-7;
 /// Most Newton iterations before the pair is reported as not converged.
 const MAX_ITER: u32 = 60;
 
@@ -305,7 +317,33 @@ const MAX_ITER: u32 = 60;
 /// singular; then a least-squares step is taken), the best point found is returned with
 /// `converged = false`: the caller counts it.
 pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
-    pair_contact_or_restart(a, b, None)
+    pair_contact_or_restart(a, b, None, Precision::Exact)
+}
+
+/// How closely the midway contact is solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// To rounding: the residuals to 1e-12 and the two surface points on the normal line by
+    /// Newton along it, so the overlap along the normal line is exact (the narrow phase's own
+    /// answer, which the tests hold to sampling and to the sphere code).
+    Exact,
+    /// The solver's: the residuals to 1e-7, one Newton step from the last step's
+    /// point mostly, and the surface points from the quadratic the midway point's gauge,
+    /// gradient and Hessian make along the normal line, with no further evaluation. The
+    /// normal spring reads lambda (to 1e-14), not this overlap, and the points only place
+    /// the contact point on the normal line, where the normal force's torque does not depend
+    /// on it; their error is third order in the overlap over the surface's radius of
+    /// curvature, about 1e-9 m for a 10 um overlap on a 0.1 mm edge radius.
+    Solver,
+}
+
+impl Precision {
+    fn tol(self) -> f64 {
+        match self {
+            Precision::Exact => 1e-12,
+            Precision::Solver => TOL,
+        }
+    }
 }
 
 /// The midway contact from `start` (or from [`cold_start`] when None); should that not
@@ -314,9 +352,14 @@ pub fn pair_contact(a: &Placed, b: &Placed) -> PairContact {
 /// is returned, else the one with the smallest residual, marked; `restarts` counts the
 /// starts after the first. Of 4000 turned blocky pairs in reach of each other one in about
 /// a thousand needs a second start (tests/superquadric.rs).
-pub fn pair_contact_or_restart(a: &Placed, b: &Placed, start: Option<(V3, f64)>) -> PairContact {
+pub fn pair_contact_or_restart(
+    a: &Placed,
+    b: &Placed,
+    start: Option<(V3, f64)>,
+    precision: Precision,
+) -> PairContact {
     let first = start.unwrap_or_else(|| cold_start(a, b));
-    let mut best = pair_contact_from(a, b, first.0, first.1);
+    let mut best = pair_contact_with(a, b, first.0, first.1, precision);
     if best.converged {
         return best;
     }
@@ -331,7 +374,7 @@ pub fn pair_contact_or_restart(a: &Placed, b: &Placed, start: Option<(V3, f64)>)
     let mut iterations = best.iterations;
     for (x, mu) in others.into_iter().flatten() {
         restarts += 1;
-        let c = pair_contact_from(a, b, x, mu);
+        let c = pair_contact_with(a, b, x, mu, precision);
         iterations += c.iterations;
         if c.converged || c.residual < best.residual {
             best = c;
@@ -367,6 +410,11 @@ pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
 /// As [`pair_contact`], starting from `x` (m) and `mu`: the last step's midway point, which
 /// moves little in one step, so the iteration takes a step or two.
 pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact {
+    pair_contact_with(a, b, x, mu, Precision::Exact)
+}
+
+/// As [`pair_contact_from`], solved to `precision`.
+pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Precision) -> PairContact {
     let (fa, fb) = (a.frame(), b.frame());
     let (ra, rb) = (fa.size, fb.size);
     // Residuals of the midway conditions at (x, mu), and their size made dimensionless by the
@@ -375,13 +423,14 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
         let (ea, eb) = (fa.eval(x, hessian), fb.eval(x, hessian));
         let r1 = ea.1 + eb.1 * (mu * mu);
         let r2 = ea.0 - eb.0;
-        let norm = (r1 / ea.1.norm().max(f64::MIN_POSITIVE)).norm().hypot(r2);
+        let norm = ((r1 / ea.1.norm().max(f64::MIN_POSITIVE)).norm_squared() + r2 * r2).sqrt();
         (Vector4::new(r1.x, r1.y, r1.z, r2), norm, ea, eb)
     };
     let (mut x, mut mu) = (x, mu);
     let (mut r, mut norm, mut ea, mut eb) = residual(x, mu, true);
     let mut iterations = 0;
-    while norm > TOL && iterations < MAX_ITER {
+    let tol = precision.tol();
+    while norm > tol && iterations < MAX_ITER {
         iterations += 1;
         let h = ea.2 + eb.2 * (mu * mu);
         let mut j = Matrix4::zeros();
@@ -422,14 +471,20 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
             break;
         }
     }
-    let converged = norm <= TOL;
+    let converged = norm <= tol;
     let u = ea.1 / ea.1.norm().max(f64::MIN_POSITIVE);
-    let level = 0.5 * (ea.0 + eb.0);
+    // The Lagrangian's value: first-order errors in x cancel in it (grad g_A + mu^2 grad g_B
+    // = 0), where the plain mean of the two gauges would keep them.
+    let level = (ea.0 + mu * mu * eb.0) / (1.0 + mu * mu);
     // A's surface along +u (towards B), B's along -u (towards A).
-    let (ta, tb, converged) = match (
-        fa.surface_along(x, u, Some(ea)),
-        fb.surface_along(x, -u, Some(eb)),
-    ) {
+    let (along_a, along_b) = match precision {
+        Precision::Exact => (fa.surface_along(x, u, Some(ea)), fb.surface_along(x, -u, Some(eb))),
+        Precision::Solver => (
+            quadratic_root(ea, u).map(|r| r.0),
+            quadratic_root(eb, -u).map(|r| r.0),
+        ),
+    };
+    let (ta, tb, converged) = match (along_a, along_b) {
         (Some(ta), Some(tb)) => (ta, tb, converged),
         // No crossing found: the scale law gives the gap or overlap to first order. Apart
         // (lambda > 1), the normal line may well miss a shape: that is no failure.

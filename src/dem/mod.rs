@@ -690,6 +690,14 @@ impl<L: ContactLaw> Dem<L> {
         self.shaped.check_clearance = on;
     }
 
+    /// With `on`, a shaped charge's contacts are solved to rounding
+    /// ([`midway::Precision::Exact`]) instead of to the solver's 1e-7: at about 1.2 times the
+    /// cost, for comparing paths with the sphere code, where a 1e-7 difference in a normal
+    /// grows from collision to collision.
+    pub fn exact_midway(&mut self, on: bool) {
+        self.shaped.exact = on;
+    }
+
     fn rebuild(&mut self, origin: V3) {
         if let Some(l) = self.period_z {
             for p in &mut self.grains.pos {

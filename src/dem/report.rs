@@ -172,7 +172,7 @@ impl<L: ContactLaw> Dem<L> {
                         }
                     };
                 let Some(f) =
-                    shaped_pair_force(&self.law_gg, &a, &bj, start, &mut h, &mut reach, dt).0
+                    shaped_pair_force(&self.law_gg, &a, &bj, start, &mut h, &mut reach, dt, self.shaped.precision()).0
                 else {
                     continue;
                 };

@@ -47,9 +47,12 @@ impl Rotation {
 
     /// The torque-free motion over `h` (s): 1 (h/2), 2 (h/2), 3 (h), 2 (h/2), 1 (h/2).
     pub fn free(&mut self, inertia: V3, h: f64) {
-        for (k, f) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
-            self.about_axis(k, inertia[k], f * h);
-        }
+        // The axis as a constant, so that each turn compiles to register arithmetic.
+        self.about_axis::<0>(inertia[0], 0.5 * h);
+        self.about_axis::<1>(inertia[1], 0.5 * h);
+        self.about_axis::<2>(inertia[2], h);
+        self.about_axis::<1>(inertia[1], 0.5 * h);
+        self.about_axis::<0>(inertia[0], 0.5 * h);
         self.q.renormalize();
     }
 
@@ -62,7 +65,9 @@ impl Rotation {
     /// axis k, and pi, seen from the body, turns back by as much. Written out on the
     /// components: a step turns a grain by 1e-4 rad or so, where the sine and cosine of the
     /// half angle come from their series, exact to rounding, without the library's sincos.
-    fn about_axis(&mut self, k: usize, i_k: f64, h: f64) {
+    #[inline(always)]
+    fn about_axis<const K: usize>(&mut self, i_k: f64, h: f64) {
+        let k = K;
         let half = 0.5 * self.pi[k] / i_k * h;
         let (s, c) = if half.abs() < 1e-3 {
             // Truncated at x^7 / 5040 and x^8 / 40320: under 1e-21 of the terms kept.

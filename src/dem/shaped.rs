@@ -6,7 +6,7 @@
 //! in [`super::shaped_stages`]. SI units.
 
 use super::contact::{ContactForce, ContactHistory, ContactInput, ContactLaw};
-use super::midway::{PairContact, Placed, pair_contact_or_restart};
+use super::midway::{PairContact, Placed, Precision, pair_contact_or_restart};
 use super::walls::{CylinderWalls, WallForces, WallHistory, WallMotion};
 use super::rotation::Rotation;
 use super::superquadric::Superquadric;
@@ -126,7 +126,8 @@ pub struct ShapedForce {
 /// ([`pair_contact_or_restart`]), and if no start converges the contact is taken at the best
 /// point found, marked (`converged` false) for the solver to count. The history is the
 /// law's, at the contact, and `reach` the contact's reach (m) when it began: 0 for a new
-/// contact, which sets it.
+/// contact, which sets it. `precision` is the narrow phase's ([`Precision::Solver`] in the
+/// solver).
 ///
 /// The normal spring is that of a potential: U = k_n delta^2 / 2 with delta = (1 - lambda)
 /// rho, rho the reach when the contact began, held while it lasts. lambda is the min-max of
@@ -145,9 +146,10 @@ pub fn shaped_pair_force<L: ContactLaw>(
     hist: &mut ContactHistory,
     reach: &mut f64,
     dt: f64,
+    precision: Precision,
 ) -> (Option<ShapedForce>, PairContact) {
     let (pa, pb) = (&a.placed, &b.placed);
-    let c = pair_contact_or_restart(pa, pb, start);
+    let c = pair_contact_or_restart(pa, pb, start, precision);
     let finite = |v: V3| v.iter().all(|x| x.is_finite());
     // An unconverged contact is used only where its geometry is sane: a point within both
     // bounding spheres and an overlap below the smaller grain's size.

@@ -21,7 +21,7 @@
 //! count; neighbours move against each other by a small fraction of their gap per step.
 
 use super::contact::{ContactHistory, ContactLaw};
-use super::midway::{Placed, boxes_gap, level_gap, pair_contact_or_restart, plane_gap};
+use super::midway::{Placed, Precision, boxes_gap, level_gap, pair_contact_or_restart, plane_gap};
 use super::neighbours::BLOCK;
 use super::shaped::{ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forces};
 use super::walls::{WallForces, WallHistory};
@@ -82,6 +82,10 @@ pub(super) struct ShapedLists {
     /// (`MidwayCounts::clearance_misses`): a check for the tests, at the full cost.
     #[serde(skip)]
     pub check_clearance: bool,
+    /// Solve each contact's midway point to rounding ([`Precision::Exact`]) instead of the
+    /// solver's 1e-7: for the tests that hold the shaped code to the sphere code's paths.
+    #[serde(skip)]
+    pub exact: bool,
     /// Midway starts of the contacts at the last step, per block in the order of the
     /// histories.
     pub mid: Vec<Vec<MidwayStart>>,
@@ -91,17 +95,28 @@ pub(super) struct ShapedLists {
     /// This step's contacts, per block in pair order.
     #[serde(skip)]
     pub slots: Vec<Vec<ShapedParts>>,
+    /// Each listed pair's entry in `slots`, NO_SLOT where it made no force: the gather reads
+    /// only the contacts, not the near pairs kept apart (which keep a history slot for
+    /// their clearance, `Dem::slot_of`).
+    #[serde(skip)]
+    pub force_of: Vec<u32>,
     /// Each grain's sum over its own pairs.
     #[serde(skip)]
     pub own: Vec<ShapedParts>,
 }
 
 impl ShapedLists {
+    /// The narrow phase's precision in this charge's steps.
+    pub(super) fn precision(&self) -> Precision {
+        if self.exact { Precision::Exact } else { Precision::Solver }
+    }
+
     pub(super) fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         let m = |v: &Vec<Vec<MidwayStart>>| v.iter().map(|x| x.capacity()).sum::<usize>();
         (m(&self.mid) + m(&self.mid_next)) * size_of::<MidwayStart>()
             + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
+            + self.force_of.capacity() * size_of::<u32>()
     }
 }
 
@@ -162,6 +177,7 @@ impl MidwayCounts {
 /// One block's share of the pair arrays.
 struct Block<'a> {
     slot_of: &'a mut [u32],
+    force_of: &'a mut [u32],
     last: &'a [ContactHistory],
     last_mid: &'a [MidwayStart],
     hist: &'a mut Vec<ContactHistory>,
@@ -259,13 +275,17 @@ impl<L: ContactLaw> Dem<L> {
         sl.mid_next.resize_with(nb, Vec::new);
         self.hist_next.resize_with(nb, Vec::new);
         sl.own.resize(n, ShapedParts::default());
+        sl.force_of.resize(list.nbr.len(), NO_SLOT);
+        let (check, precision) = (sl.check_clearance, sl.precision());
         let blocks: Vec<Block> = super::pairs::split_by_block(list, n, &mut self.slot_of)
             .into_iter()
+            .zip(super::pairs::split_by_block(list, n, &mut sl.force_of))
             .zip(sl.own.chunks_mut(BLOCK))
             .zip(self.hist_next.iter_mut().zip(sl.mid_next.iter_mut()).zip(sl.slots.iter_mut()))
             .zip(self.hist.iter().zip(sl.mid.iter()))
-            .map(|(((slot_of, own), ((hist, mid), slots)), (last, last_mid))| Block {
+            .map(|((((slot_of, force_of), own), ((hist, mid), slots)), (last, last_mid))| Block {
                 slot_of,
+                force_of,
                 last: last.as_slice(),
                 last_mid: last_mid.as_slice(),
                 hist,
@@ -278,7 +298,6 @@ impl<L: ContactLaw> Dem<L> {
         let shapes = g.shapes.as_ref().expect("a shaped charge");
         let law = &self.law_gg;
         let period = self.period_z.unwrap_or(f64::INFINITY);
-        let check = sl.check_clearance;
         let run = |(b, blk): (usize, Block)| {
             let mut t = StepTotals::default();
             let k0 = list.block_start[b] as usize;
@@ -290,8 +309,9 @@ impl<L: ContactLaw> Dem<L> {
                 let mut o = ShapedParts::default();
                 let r = list.pairs_of(i);
                 let (a, z) = (r.start - k0, r.end - k0);
-                for (&j, s) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]) {
+                for ((&j, s), fs) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]) {
                     let j = j as usize;
+                    *fs = NO_SLOT;
                     let mut d = g.pos[i] - g.pos[j];
                     d.z = min_image(d.z, period);
                     let reach = g.radius[i] + g.radius[j];
@@ -299,11 +319,12 @@ impl<L: ContactLaw> Dem<L> {
                         *s = NO_SLOT;
                         continue;
                     }
-                    // Partner at its image next to i.
-                    let bj = ShapedBody::of(g, shapes, j, g.pos[i] - d);
-                    // i's pose seen from j (the module's Clearance).
-                    let (qi, qj) = (bi.placed.q, bj.placed.q);
+                    // i's pose seen from j (the module's Clearance): of the partner only its
+                    // orientation is read until the clearance has had its say.
+                    let (qi, qj) = (bi.placed.q, shapes.rot[j].q);
                     let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
+                    // Partner at its image next to i.
+                    let partner = || ShapedBody::of(g, shapes, j, g.pos[i] - d);
                     let (mut h, last) = match *s {
                         NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
                         k => (blk.last[k as usize], blk.last_mid[k as usize]),
@@ -318,19 +339,21 @@ impl<L: ContactLaw> Dem<L> {
                         *s = blk.hist.len() as u32;
                         blk.hist.push(ContactHistory::default());
                         blk.mid.push(mid);
-                        blk.slots.push(ShapedParts::default());
                     };
                     // A pair apart at the last step may be proved apart still, cheapest test
                     // first; a contact goes straight to the midway iteration.
                     if apart {
-                        // Apart at the last test by more than i has moved relative to j since.
+                        // Apart at the last test by more than i has moved relative to j since:
+                        // the angle turned, 2 atan(|v| / |w|) of the quaternion (w, v), is
+                        // bounded by 2 |v| / |w|, its first order.
                         let dr = r * last.r_test.inverse();
                         let moved = (e - last.e_test).norm()
-                            + g.radius[i] * 2.0 * dr.imag().norm().atan2(dr.scalar().abs());
+                            + g.radius[i] * 2.0 * dr.imag().norm() / dr.scalar().abs();
                         if last.budget > 0.0 && moved < last.budget {
                             t.midway.cleared += 1;
                             if check {
-                                let c = pair_contact_or_restart(&bi.placed, &bj.placed, None);
+                                let bj = partner();
+                                let c = pair_contact_or_restart(&bi.placed, &bj.placed, None, Precision::Exact);
                                 t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
                             }
                             keep_apart(s, last);
@@ -343,6 +366,7 @@ impl<L: ContactLaw> Dem<L> {
                             r_test: r,
                             ..last
                         };
+                        let bj = partner();
                         let gap = boxes_gap(&bi.placed, &bj.placed);
                         if gap > 0.0 {
                             t.midway.boxed += 1;
@@ -359,8 +383,9 @@ impl<L: ContactLaw> Dem<L> {
                             }
                         }
                     }
+                    let bj = partner();
                     let mut reach = last.reach;
-                    let (f, c) = shaped_pair_force(law, &bi, &bj, start, &mut h, &mut reach, dt);
+                    let (f, c) = shaped_pair_force(law, &bi, &bj, start, &mut h, &mut reach, dt, precision);
                     t.midway.pairs += 1;
                     t.midway.iterations += c.iterations as u64;
                     t.midway.restarts += c.restarts as u64;
@@ -380,6 +405,7 @@ impl<L: ContactLaw> Dem<L> {
                             let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
                             let (mine, slot) = parts(&f, ra, rb);
                             o += &mine;
+                            *fs = blk.slots.len() as u32;
                             blk.slots.push(slot);
                             t.grain_grain.spring.add(&f.law.spring);
                             t.grain_grain.loss.add(&f.law.loss);
@@ -424,8 +450,8 @@ impl<L: ContactLaw> Dem<L> {
         let nb = n.div_ceil(BLOCK);
         self.wall_hist_next.resize_with(nb, Vec::new);
         let list = &self.list;
-        let (slots, own, slot_of) = (&self.shaped.slots, &self.shaped.own, &self.slot_of);
-        let pair_sum = |i: usize| super::gather::pair_sum(list, slot_of, slots, own, i);
+        let (slots, own, force_of) = (&self.shaped.slots, &self.shaped.own, &self.shaped.force_of);
+        let pair_sum = |i: usize| super::gather::pair_sum(list, force_of, slots, own, i);
         let (walls, law_w, ends) = (self.walls, &self.law_gw, self.period_z.is_none());
         let rot_frame = env.rotation;
         let super::Grains {

@@ -136,6 +136,18 @@ impl Superquadric {
         )
     }
 
+    /// The support function h(d) = max of d . x over the shape (m per unit of d), without
+    /// the point: the dual norms nest as the shape's do, h = ||(||(p, q)||_m2, r)||_m1 with
+    /// (p, q, r) = (a |d_x|, b |d_y|, c |d_z|) and m = n / (n - 1). Five powers where
+    /// [`Superquadric::support`] takes eleven.
+    pub fn support_value(&self, d: V3) -> f64 {
+        let (a, [n1, n2]) = (self.half_axes, self.blockiness);
+        let (p, q, r) = ((a.x * d.x).abs(), (a.y * d.y).abs(), (a.z * d.z).abs());
+        let (m1, m2) = (n1 / (n1 - 1.0), n2 / (n2 - 1.0));
+        let sum2 = p.powf(m2) + q.powf(m2);
+        (sum2.powf(m1 / m2) + r.powf(m1)).powf(1.0 / m1)
+    }
+
     /// The point of the grain at `centre` (m) turned by `q` (body to fixed axes) that lies
     /// farthest from the z axis, and that distance (m): where it presses on a coaxial cylinder
     /// wall. The support point in the radial direction, then again in its own radial direction
