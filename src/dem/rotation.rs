@@ -64,17 +64,26 @@ impl Rotation {
     /// The exact flow of pi_k^2 / (2 I_k) over `h`: the body turns by pi_k h / I_k about its
     /// axis k, and pi, seen from the body, turns back by as much. Written out on the
     /// components: a step turns a grain by 1e-4 rad or so, where the sine and cosine of the
-    /// half angle come from their series, exact to rounding, without the library's sincos.
+    /// half angle come from their series, exact to rounding, without the library's sincos
+    /// (below 1e-2 rad: a grain spinning at 8000 rad/s at the benchmark's step).
     #[inline(always)]
     fn about_axis<const K: usize>(&mut self, i_k: f64, h: f64) {
         let k = K;
         let half = 0.5 * self.pi[k] / i_k * h;
-        let (s, c) = if half.abs() < 1e-3 {
-            // Truncated at x^7 / 5040 and x^8 / 40320: under 1e-21 of the terms kept.
+        let (s, c) = if half.abs() < 1e-2 {
+            // Truncated after x^7 / 7! and x^8 / 8!: the next terms are under 3e-22 of the
+            // first. Multiplied by the reciprocals, not divided: a division costs ten
+            // multiplications, and there are twenty of them a step.
+            const R6: f64 = 1.0 / 6.0;
+            const R20: f64 = 1.0 / 20.0;
+            const R42: f64 = 1.0 / 42.0;
+            const R12: f64 = 1.0 / 12.0;
+            const R30: f64 = 1.0 / 30.0;
+            const R56: f64 = 1.0 / 56.0;
             let x2 = half * half;
             (
-                half * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)),
-                1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)),
+                half * (1.0 - x2 * R6 * (1.0 - x2 * R20 * (1.0 - x2 * R42))),
+                1.0 - x2 * 0.5 * (1.0 - x2 * R12 * (1.0 - x2 * R30 * (1.0 - x2 * R56))),
             )
         } else {
             half.sin_cos()

@@ -169,7 +169,10 @@ impl Superquadric {
                 Some(next) => e = next,
                 None => break,
             }
-            if moved <= 1e-12 * self.bounding_radius() {
+            // The distance from the axis is stationary at the deepest point: a point off it by
+            // 1e-6 of the grain's size (the last pass's move bounds the next's) is short of
+            // the depth by that squared over the surface's curvature radius, some 1e-12 of it.
+            if moved <= 1e-6 * self.bounding_radius() {
                 break;
             }
         }
