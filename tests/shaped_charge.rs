@@ -252,6 +252,54 @@ fn an_elastic_frictionless_collision_of_two_blocky_grains_keeps_its_energy() {
 }
 
 #[test]
+fn two_blocky_grains_meeting_head_on_in_the_solver_rebound_with_the_restitution_asked_for() {
+    use gsa::dem::contact::{Collision, ContactLaw};
+    // Each grain turned about the line of approach (x), by a different angle: each is
+    // symmetric under a half turn about its own x axis, so the pair is too, and its common
+    // normal lies along x, through both centres: head-on. Unequal shapes, blocky and flat.
+    let shapes = vec![
+        Superquadric::new(V3::new(0.7e-3, 0.5e-3, 0.4e-3), 5.0, 3.0).unwrap(),
+        Superquadric::new(V3::new(0.6e-3, 0.55e-3, 0.35e-3), 3.0, 6.0).unwrap(),
+    ];
+    let turns = [
+        UnitQuaternion::from_scaled_axis(V3::new(0.3, 0.0, 0.0)),
+        UnitQuaternion::from_scaled_axis(V3::new(1.1, 0.0, 0.0)),
+    ];
+    for e in [0.5, 0.75, 0.95] {
+        let mut g = Grains::shaped(
+            vec![V3::new(-0.7e-3 - 1e-6, 0.0, 0.0), V3::new(0.6e-3 + 1e-6, 0.0, 0.0)],
+            shapes.clone(),
+            turns.to_vec(),
+            2645.0,
+        );
+        let (ma, mb) = (g.mass[0], g.mass[1]);
+        g.vel[0] = V3::new(0.05, 0.0, 0.0);
+        g.vel[1] = V3::new(-0.05 * ma / mb, 0.0, 0.0);
+        let l = law(e, 0.5, 0.0);
+        let m_eff = ma * mb / (ma + mb);
+        let dt = l.contact_time(&Collision::lightest(m_eff, 0.5e-3)) / 100.0;
+        let mut d = Dem::new(g, l.clone(), l, None, None, 0.3e-3);
+        let approach = d.grains.vel[0].x - d.grains.vel[1].x;
+        let mut contact_steps = 0;
+        for _ in 0..400 {
+            contact_steps += d.step(&free_env(dt)).gg_contacts;
+        }
+        let rebound = (d.grains.vel[1].x - d.grains.vel[0].x) / approach;
+        let s = d.grains.shapes.as_ref().unwrap();
+        let spin = s.rot.iter().map(|r| r.pi.norm()).fold(0.0, f64::max);
+        let sideways = d.grains.vel.iter().map(|v| v.y.abs() + v.z.abs()).fold(0.0, f64::max);
+        eprintln!("e {e}: rebound {rebound:.5} after {contact_steps} steps in contact; spin {spin:.1e} kg m^2/s, sideways {sideways:.1e} m/s");
+        assert!((50..300).contains(&contact_steps), "e {e}: {contact_steps} steps in contact");
+        assert!((rebound - e).abs() < 5e-3, "e {e}: rebound {rebound}");
+        // Momentum kept, and no spin or sideways motion from a head-on blow.
+        let p = d.grains.vel[0] * ma + d.grains.vel[1] * mb;
+        assert!(p.norm() < 1e-12 * 0.05 * ma, "momentum {p:?}");
+        assert!(spin < 1e-18 && sideways < 1e-12, "e {e}: spin {spin:e}, sideways {sideways:e}");
+        assert_eq!(d.counters.midway.unconverged, 0);
+    }
+}
+
+#[test]
 fn pairs_left_untested_by_their_clearance_are_apart_when_tested() {
     // A loose column of blocky, elongated grains falls into a closed cylinder and comes to
     // rest in a heap, with every pair that the clearance passes tested as well.
