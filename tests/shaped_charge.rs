@@ -406,7 +406,10 @@ fn repose_angle(superquadric: bool) -> f64 {
         s.drum.regime,
         s.stats.energy_balance_rel_error
     );
-    assert!(s.stats.energy_balance_rel_error < 0.02);
+    // As tight for the blocky grains as for spheres (both about 5e-4): a grain lying on a
+    // face against the cylinder once met it at a saddle of its depth, and the jumps from one
+    // deepest point to another left 7.4e-3 at every step size.
+    assert!(s.stats.energy_balance_rel_error < 2e-3);
     s.angle_of_repose_deg
 }
 

@@ -286,6 +286,38 @@ fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_o
 }
 
 #[test]
+fn a_blocky_grain_lying_on_a_face_against_the_cylinder_meets_it_at_its_deepest_edge_not_the_face_middle() {
+    // The +x face of a blocky grain faces the axis's outward direction: the face's middle is
+    // flatter than the 10 mm wall, so the points off it, towards the face's edges, reach
+    // further out, by about 0.26 um here. The face's curve in the x-y plane, sampled finely,
+    // gives the true depth; a climb that stops at the middle (a stationary point) falls short.
+    let (a, b, n) = (0.6e-3, 0.5e-3, 4.0);
+    let shape = Superquadric::new(V3::new(a, b, 0.4e-3), n, n).unwrap();
+    for turn in [0.0, 0.02, -0.05] {
+        let q = UnitQuaternion::from_euler_angles(0.0, 0.0, turn);
+        let centre = V3::new(10e-3 - a, 0.0, 0.0);
+        let deepest_sampled = (0..=200_000)
+            .map(|k| {
+                let y = b * (-1.0 + k as f64 / 100_000.0);
+                let x = a * (1.0 - (y / b).abs().powf(n)).max(0.0).powf(1.0 / n);
+                let p = centre + q * V3::new(x, y, 0.0);
+                (p.x * p.x + p.y * p.y).sqrt()
+            })
+            .fold(f64::MIN, f64::max);
+        let middle = (centre + q * V3::new(a, 0.0, 0.0)).xy().norm();
+        let (x, r) = shape.farthest_from_axis(centre, &q).unwrap();
+        eprintln!("turned {turn} rad: deepest {r:.9e} m, sampled {deepest_sampled:.9e} m, the face's middle {middle:.9e} m");
+        // To 1e-12 m (1e-6 of a micrometre overlap): the depth is flat about the deepest
+        // point of a near-flat face, so the climb's last moves leave it a little short.
+        assert!(r >= deepest_sampled - 1e-12 && r <= deepest_sampled + 1e-9, "turned {turn}: {r} against {deepest_sampled}");
+        assert!((shape.inside_outside(q.inverse() * (x - centre))).abs() < 1e-9);
+        if turn == 0.0 {
+            assert!(deepest_sampled - middle > 1e-7, "the edges lie {} deeper", deepest_sampled - middle);
+        }
+    }
+}
+
+#[test]
 fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_blocky_pairs_as_brute_force_does() {
     use gsa::dem::midway::{Placed, pair_contact};
     let id = UnitQuaternion::identity();

@@ -152,32 +152,54 @@ impl Superquadric {
     /// farthest from the z axis, and that distance (m): where it presses on a coaxial cylinder
     /// wall. The support point in the radial direction, then again in its own radial direction
     /// until that settles (the wall curves; a few passes for grains much smaller than the
-    /// cylinder). None for a grain centred on the axis (every direction is radial).
+    /// cylinder), and again from a tenth of a radian to either side, for a grain that lies on
+    /// a face against the wall and has a deepest point each side of it. None for a grain
+    /// centred on the axis (every direction is radial).
     pub fn farthest_from_axis(&self, centre: V3, q: &nalgebra::UnitQuaternion<f64>) -> Option<(V3, f64)> {
         let radial = |x: V3| {
             let r = V3::new(x.x, x.y, 0.0);
             let n = r.norm();
             (n > 0.0).then(|| r / n)
         };
-        let mut e = radial(centre)?;
-        let mut best = centre;
-        for _ in 0..8 {
-            let x = centre + q * self.support(q.inverse() * e);
-            let moved = (x - best).norm();
-            best = x;
-            match radial(x) {
-                Some(next) => e = next,
-                None => break,
+        let climb = |mut e: V3| {
+            let mut best = centre;
+            for _ in 0..8 {
+                let x = centre + q * self.support(q.inverse() * e);
+                let moved = (x - best).norm();
+                best = x;
+                match radial(x) {
+                    Some(next) => e = next,
+                    None => break,
+                }
+                // The distance from the axis is stationary at the deepest point: a point off it by
+                // 1e-6 of the grain's size (the last pass's move bounds the next's) is short of
+                // the depth by that squared over the surface's curvature radius, some 1e-12 of it.
+                if moved <= 1e-6 * self.bounding_radius() {
+                    break;
+                }
             }
-            // The distance from the axis is stationary at the deepest point: a point off it by
-            // 1e-6 of the grain's size (the last pass's move bounds the next's) is short of
-            // the depth by that squared over the surface's curvature radius, some 1e-12 of it.
-            if moved <= 1e-6 * self.bounding_radius() {
-                break;
+            (best, V3::new(best.x, best.y, 0.0).norm())
+        };
+        // The climb stops at any stationary point of the distance, and a grain lying on a
+        // face against the wall has two deepest points, one each side, with the face's
+        // middle, flatter than the wall, a saddle between them (0.26 um shallower for n = 4 in
+        // a 10 mm drum).
+        // So it starts again a tenth of a radian to either side, and the deepest of the three
+        // is taken: with one start, the drum's energy balance missed by the jumps of a grain
+        // going from one deepest point to the other (a heap of blocky grains: 7.4e-3 at any
+        // step, 6.2e-4 with three, falling as the step squared).
+        let e = radial(centre)?;
+        let tangent = V3::new(-e.y, e.x, 0.0);
+        let mut best = climb(e);
+        for side in [-0.1, 0.1] {
+            let c = climb((e + tangent * side).normalize());
+            // Deeper by more than the climbs' own shortfall (about 1e-13 m): where the deepest
+            // point is single (a sphere's), the first climb's stands, to rounding.
+            if c.1 > best.1 + 1e-9 * self.bounding_radius() {
+                best = c;
             }
         }
-        let r = V3::new(best.x, best.y, 0.0).norm();
-        Some((best, r))
+        Some(best)
     }
 
     /// Volume (m^3): 2 a b c eps1 eps2 B(eps1 / 2 + 1, eps1) B(eps2 / 2, eps2 / 2).
