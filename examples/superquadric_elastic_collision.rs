@@ -8,7 +8,7 @@ use gsa::V3;
 use gsa::dem::backend::Backend;
 use gsa::dem::contact::LinearSpringDashpot;
 use gsa::dem::superquadric::Superquadric;
-use gsa::dem::{CylinderWalls, Dem, FrameRotation, Grains, StepEnv, WallMotion};
+use gsa::dem::{CylinderWalls, Dem, Grains, StepEnv};
 use nalgebra::UnitQuaternion;
 
 fn main() {
@@ -37,14 +37,7 @@ fn main() {
                 g.vel[1] = V3::new(-0.2, 0.0, 0.0);
                 let law = LinearSpringDashpot::new(600.0, 600.0 * 2.0 / 7.0, 1.0, 0.0, 0.0);
                 let mut d = Dem::new(g, law.clone(), law, None::<CylinderWalls>, None, 0.3e-3);
-                let env = StepEnv {
-                    gravity: V3::zeros(),
-                    frame_accel: V3::zeros(),
-                    rotation: FrameRotation::default(),
-                    wall: WallMotion::default(),
-                    dt,
-                    drag: 0.0,
-                };
+                let env = StepEnv::free(dt);
                 let e0 = d.kinetic_energy();
                 let mut contact_steps = 0;
                 for _ in 0..(0.012 / dt) as usize {

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 use gsa::V3;
 use gsa::dem::contact::LinearSpringDashpot;
-use gsa::dem::{CylinderWalls, Dem, FrameRotation, Grains, StepEnv, WallMotion};
+use gsa::dem::{CylinderWalls, Dem, Grains, StepEnv};
 
 /// Relative difference |a - b| / |b|.
 pub fn rel(a: f64, b: f64) -> f64 {
@@ -11,14 +11,7 @@ pub fn rel(a: f64, b: f64) -> f64 {
 
 /// A free-space environment (no gravity, no walls moving).
 pub fn free_env(dt: f64) -> StepEnv {
-    StepEnv {
-        gravity: V3::zeros(),
-        frame_accel: V3::zeros(),
-        rotation: FrameRotation::default(),
-        wall: WallMotion::default(),
-        dt,
-        drag: 0.0,
-    }
+    StepEnv::free(dt)
 }
 
 /// Nominal sand law with the given restitution and friction.

@@ -257,6 +257,19 @@ impl StepEnv {
             drag: 0.0,
         }
     }
+
+    /// No gravity, no frame motion, no drag, walls at rest at the origin: grains alone in
+    /// free space over steps of `dt` (s).
+    pub fn free(dt: f64) -> Self {
+        StepEnv {
+            gravity: V3::zeros(),
+            frame_accel: V3::zeros(),
+            rotation: FrameRotation::default(),
+            wall: WallMotion::default(),
+            dt,
+            drag: 0.0,
+        }
+    }
 }
 
 /// Sums over one step, combined in a fixed order.
