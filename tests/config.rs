@@ -110,6 +110,13 @@ fn shipped_example_configurations_parse_and_validate() {
     let read = |name: &str| std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
     let d: gsa::jobs::DrumJob = parse_toml(&read("drum_slice_20pct.toml")).unwrap();
     d.absorber.validate().unwrap();
+    // The thesis's centrifuging protocol, with spheres and with superquadric sand.
+    for name in ["drum_centrifuge_climb.toml", "drum_sand_superquadric.toml"] {
+        let d: gsa::jobs::DrumJob = parse_toml(&read(name)).unwrap();
+        d.absorber.validate().unwrap();
+        let c = d.drum.climb.expect("a climb");
+        assert_eq!((c.start_rad_s, c.ramp_s, c.rate_rad_s2), (20.0, 2.0, 1.0), "{name}");
+    }
     for name in ["lab_prototype_1pct.toml", "lab_prototype_empty.toml"] {
         let j: DecayJob = parse_toml(&read(name)).unwrap();
         j.absorber.validate().unwrap();

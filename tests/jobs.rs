@@ -89,6 +89,72 @@ fn drum_centrifuges_at_high_speed_and_shears_at_low_speed() {
     assert!(s.stats.energy_balance_rel_error < 0.01);
 }
 
+/// The thesis's climbing protocol (`[drum.climb]`) on the small drum, spheres without rolling
+/// resistance: the drive follows the protocol (each window's speed is the protocol's mean over
+/// its sample ends), a rough charge (mu 0.9) is carried into a ring on the wall at a speed
+/// where a smooth one (mu 0.2) still cascades, and the run stops there with its books closed.
+#[test]
+fn a_climbing_drum_centrifuges_a_rough_charge_where_a_smooth_one_still_cascades() {
+    let climb = |mu: f64| {
+        let mut a = small_drum(250, 0.0);
+        a.material.friction = mu;
+        a.material.wall_friction = mu;
+        a.material.rolling_friction = 0.0;
+        a.material.rolling_damping = 0.0;
+        let mut job = jobs::DrumJob {
+            absorber: a,
+            ..Default::default()
+        };
+        job.drum.climb = Some(jobs::DrumClimb {
+            start_rad_s: 10.0,
+            ramp_s: 0.1,
+            rate_rad_s2: 100.0,
+            max_rad_s: 150.0,
+            window_s: 0.05,
+            hold_windows: 2,
+        });
+        jobs::drum(&job, &|_| {}).unwrap()
+    };
+    let (rough, series) = climb(0.9);
+    // The protocol's speed at the end of sample k (1 ms each) and a window's mean of them.
+    let speed = |t: f64| if t < 0.1 { 100.0 * t } else { (10.0 + 100.0 * (t - 0.1)).min(150.0) };
+    for (w, p) in rough.speeds.iter().enumerate() {
+        let mean = (1..=50).map(|k| speed((w * 50 + k) as f64 * 1e-3)).sum::<f64>() / 50.0;
+        assert!((p.omega_rad_s - mean).abs() < 1e-6 * mean, "window {w}: {} against {mean}", p.omega_rad_s);
+    }
+    assert_eq!(series.len(), 50 * rough.speeds.len());
+    let w_c = rough.centrifuge_speed_rad_s.expect("the rough charge centrifuges by 150 rad/s");
+    eprintln!("mu 0.9 centrifuged at {w_c} rad/s: {:#?}", rough.speeds.last());
+    // It stopped after the two windows in a row that centrifuged, the charge on the wall.
+    let n = rough.speeds.len();
+    assert!(rough.speeds[n - 2..].iter().all(|p| p.centrifuged && p.wall_contact_fraction > 0.4));
+    assert!(rough.speeds[..n - 2].iter().all(|p| !p.centrifuged || p.froude >= 1.0));
+    assert!(rough.stats.energy_balance_rel_error < 1e-2);
+    let (smooth, _) = climb(0.2);
+    let at = smooth.speeds.iter().find(|p| p.omega_rad_s >= w_c).expect("the smooth charge climbs past it");
+    assert!(!at.centrifuged && at.charge_spin_ratio < 0.8, "mu 0.2 at {w_c} rad/s: {at:?}");
+    assert!(smooth.centrifuge_speed_rad_s.is_none_or(|w| w > w_c + 10.0), "{:?}", smooth.centrifuge_speed_rad_s);
+}
+
+/// A climb's settings are checked against their ranges, each error naming its field.
+#[test]
+fn a_drum_climb_with_settings_out_of_range_is_refused_naming_the_field() {
+    for (field, climb) in [
+        ("drum.climb.max_rad_s", jobs::DrumClimb { max_rad_s: 10.0, ..Default::default() }),
+        ("drum.climb.rate_rad_s2", jobs::DrumClimb { rate_rad_s2: f64::NAN, ..Default::default() }),
+        ("drum.climb.window_s", jobs::DrumClimb { window_s: 1e-4, ..Default::default() }),
+        ("drum.climb.hold_windows", jobs::DrumClimb { hold_windows: 0, ..Default::default() }),
+    ] {
+        let mut job = jobs::DrumJob {
+            absorber: small_drum(20, 0.0),
+            ..Default::default()
+        };
+        job.drum.climb = Some(climb);
+        let e = jobs::drum(&job, &|_| {}).unwrap_err().error.to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
+
 #[test]
 fn rolldown_stops_on_the_floor() {
     let mut job = jobs::RolldownJob::default();

@@ -28,6 +28,44 @@ pub struct DrumSettings {
     pub sample_s: f64,
     /// Charge spin over drum spin above which the charge counts as centrifuged (-). Default 0.95.
     pub centrifuge_ratio: f64,
+    /// The climbing protocol of the thesis instead of the list of speeds: when given,
+    /// `speeds_rad_s`, `ramp_s`, `settle_s` and `measure_s` are not used.
+    pub climb: Option<DrumClimb>,
+}
+
+/// A drum speed raised without pause until the charge centrifuges, as the thesis measured
+/// its centrifuging speed: from rest to `start_rad_s` over `ramp_s`, then at `rate_rad_s2`,
+/// measured over consecutive windows of `window_s`. The run stops once `hold_windows`
+/// windows in a row have centrifuged, or at `max_rad_s`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrumClimb {
+    /// Speed the first ramp reaches (rad/s). Default 20.
+    pub start_rad_s: f64,
+    /// Duration of the first ramp, from rest (s). Default 2.
+    pub ramp_s: f64,
+    /// Rate of the climb after the first ramp (rad/s^2). Default 1.
+    pub rate_rad_s2: f64,
+    /// Highest speed (rad/s): the climb stops there if the charge has not centrifuged.
+    /// Default 100.
+    pub max_rad_s: f64,
+    /// Measuring window (s): one [`DrumPoint`] each. Default 0.5.
+    pub window_s: f64,
+    /// Centrifuged windows in a row that end the run (-). Default 2.
+    pub hold_windows: u32,
+}
+
+impl Default for DrumClimb {
+    fn default() -> Self {
+        DrumClimb {
+            start_rad_s: 20.0,
+            ramp_s: 2.0,
+            rate_rad_s2: 1.0,
+            max_rad_s: 100.0,
+            window_s: 0.5,
+            hold_windows: 2,
+        }
+    }
 }
 
 impl Default for DrumSettings {
@@ -39,6 +77,7 @@ impl Default for DrumSettings {
             measure_s: 0.5,
             sample_s: 1e-3,
             centrifuge_ratio: 0.95,
+            climb: None,
         }
     }
 }
@@ -58,7 +97,9 @@ pub struct DrumPoint {
     pub mean_neighbours: f64,
     /// Mean charge spin over drum spin (-).
     pub charge_spin_ratio: f64,
-    /// The charge turns with the drum (`charge_spin_ratio` above the threshold).
+    /// The charge turns with the drum: `charge_spin_ratio` at the threshold or above, at a
+    /// Froude number of 1 or more (below it a bed carried round as a block turns with the
+    /// drum too, as from a start at rest).
     pub centrifuged: bool,
     /// Dynamic angle of the bed's surface from the horizontal, mean over the window (deg): the
     /// angle of the charge's centre of mass from straight below the axis, which is
@@ -91,8 +132,12 @@ pub fn drum_regime(bed_angle_deg: f64, froude: f64, centrifuged: bool) -> &'stat
 /// Result of `gsa drum`.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct DrumSummary {
-    /// One entry per speed.
+    /// One entry per speed (per window of a climb).
     pub speeds: Vec<DrumPoint>,
+    /// With a climb: the mean drum speed over the first of the centrifuged windows in a row
+    /// that ended it (rad/s); None when the charge had not centrifuged at `max_rad_s`, or
+    /// without a climb.
+    pub centrifuge_speed_rad_s: Option<f64>,
     /// Charge mass in the whole drum (kg).
     pub charge_mass_kg: f64,
     /// Run figures.
@@ -113,6 +158,94 @@ pub fn drum_seen(
     mut snaps: Option<&mut Snapshots>,
 ) -> JobResult<DrumSummary, Vec<Output>> {
     let d = &job.drum;
+    positive("drum.sample_s", d.sample_s)?;
+    match &d.climb {
+        Some(c) => check_climb(c, d.sample_s)?,
+        None => check_speeds(d)?,
+    }
+    let mut cfg = job.absorber.clone();
+    cfg.motion = MotionConfig::Spin {
+        spin_rad_s: 0.0,
+        ramp_s: 0.0,
+    };
+    let mut a = Absorber::new(&cfg)?;
+    let steps0 = a.dem_steps();
+    let t0 = Instant::now();
+    let mut run = Window {
+        a: &mut a,
+        snaps: snaps.as_deref_mut(),
+        series: Vec::new(),
+        sample_s: d.sample_s,
+        centrifuge_ratio: d.centrifuge_ratio,
+        inner_radius_m: cfg.container.inner_radius_m,
+    };
+    run.picture()?;
+    let mut points = Vec::new();
+    let mut centrifuge_speed_rad_s = None;
+    match &d.climb {
+        None => {
+            let total = d.speeds_rad_s.len() as f64 * (d.ramp_s + d.settle_s + d.measure_s);
+            let per = d.sample_s / total;
+            let mut k = 0u64;
+            for &w in &d.speeds_rad_s {
+                run.a.set_spin(w, d.ramp_s)?;
+                let n_pre = ((d.ramp_s + d.settle_s) / d.sample_s).round() as u64;
+                for _ in 0..n_pre {
+                    run.sample()?;
+                    k += 1;
+                    progress(k as f64 * per);
+                }
+                let n_m = (d.measure_s / d.sample_s).round().max(1.0) as u64;
+                points.push(run.measure(n_m, Some(w), &mut |_, _| {
+                    k += 1;
+                    progress(k as f64 * per);
+                    Ok(())
+                })?);
+            }
+        }
+        Some(c) => {
+            // The protocol's speed at time t (rad/s), and when it reaches the top (s).
+            let speed = |t: f64| {
+                if t < c.ramp_s {
+                    c.start_rad_s * t / c.ramp_s
+                } else {
+                    (c.start_rad_s + c.rate_rad_s2 * (t - c.ramp_s)).min(c.max_rad_s)
+                }
+            };
+            let top = c.ramp_s + (c.max_rad_s - c.start_rad_s) / c.rate_rad_s2;
+            let n_w = (c.window_s / d.sample_s).round().max(1.0) as u64;
+            let total = (top / d.sample_s).ceil() as u64;
+            let (mut k, mut in_a_row) = (0u64, 0u32);
+            while k < total {
+                // Each sample step ramps linearly to the protocol's speed at its end: the
+                // drive follows the protocol exactly, corner and all.
+                let dt = d.sample_s;
+                let p = run.measure(n_w, None, &mut |a, _| {
+                    k += 1;
+                    progress(k as f64 / total as f64);
+                    a.set_spin(speed(k as f64 * dt), dt)
+                })?;
+                in_a_row = if p.centrifuged { in_a_row + 1 } else { 0 };
+                points.push(p);
+                if in_a_row >= c.hold_windows {
+                    centrifuge_speed_rad_s = Some(points[points.len() - in_a_row as usize].omega_rad_s);
+                    break;
+                }
+            }
+        }
+    }
+    let series = std::mem::take(&mut run.series);
+    let summary = DrumSummary {
+        speeds: points,
+        centrifuge_speed_rad_s,
+        charge_mass_kg: a.charge_mass(),
+        stats: stats(&a, steps0, t0),
+    };
+    Ok((summary, series))
+}
+
+/// Checks a speed list's settings.
+fn check_speeds(d: &DrumSettings) -> Result<()> {
     if d.speeds_rad_s.is_empty() {
         return Err(
             ConfigError::new("drum.speeds_rad_s", "[]", "must list at least one speed").into(),
@@ -128,109 +261,136 @@ pub fn drum_seen(
             .into());
         }
     }
-    positive("drum.sample_s", d.sample_s)?;
     positive("drum.measure_s", d.measure_s)?;
     for (f, v) in [("drum.ramp_s", d.ramp_s), ("drum.settle_s", d.settle_s)] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(ConfigError::new(f, v, "must be a finite number >= 0").into());
         }
     }
-    let mut cfg = job.absorber.clone();
-    cfg.motion = MotionConfig::Spin {
-        spin_rad_s: 0.0,
-        ramp_s: 0.0,
-    };
-    let mut a = Absorber::new(&cfg)?;
-    // A snapshot after each sample step when asked for; a failed write stops the run.
-    let mut picture = |a: &Absorber, series: &mut Vec<Output>| -> std::result::Result<(), Failed<Vec<Output>>> {
+    Ok(())
+}
+
+/// Checks a climb's settings, each against its range.
+fn check_climb(c: &DrumClimb, sample_s: f64) -> Result<()> {
+    positive("drum.climb.start_rad_s", c.start_rad_s)?;
+    positive("drum.climb.ramp_s", c.ramp_s)?;
+    positive("drum.climb.rate_rad_s2", c.rate_rad_s2)?;
+    if !(c.max_rad_s.is_finite() && c.max_rad_s > c.start_rad_s && c.max_rad_s <= 1e4) {
+        return Err(ConfigError::new(
+            "drum.climb.max_rad_s",
+            c.max_rad_s,
+            format!("must be above start_rad_s ({}) and at most 1e4 rad/s", c.start_rad_s),
+        )
+        .into());
+    }
+    if !(c.window_s.is_finite() && c.window_s >= sample_s) {
+        return Err(ConfigError::new(
+            "drum.climb.window_s",
+            c.window_s,
+            format!("must be at least drum.sample_s ({sample_s} s)"),
+        )
+        .into());
+    }
+    if c.hold_windows == 0 {
+        return Err(ConfigError::new("drum.climb.hold_windows", 0, "must be at least 1").into());
+    }
+    Ok(())
+}
+
+/// A drum run as it goes: the absorber, the snapshots, the series so far and how a window
+/// is measured.
+struct Window<'a, 's> {
+    a: &'a mut Absorber,
+    snaps: Option<&'s mut Snapshots>,
+    series: Vec<Output>,
+    sample_s: f64,
+    centrifuge_ratio: f64,
+    inner_radius_m: f64,
+}
+
+impl Window<'_, '_> {
+    /// A snapshot after each sample step when asked for; a failed write stops the run.
+    fn picture(&mut self) -> std::result::Result<(), Failed<Vec<Output>>> {
         #[cfg(feature = "vtk")]
-        if let Some(w) = snaps.as_deref_mut() {
-            w.offer(a).map_err(|error| Failed {
+        if let Some(w) = self.snaps.as_deref_mut() {
+            w.offer(self.a).map_err(|error| Failed {
                 error,
-                partial: std::mem::take(series),
+                partial: std::mem::take(&mut self.series),
             })?;
         }
         #[cfg(not(feature = "vtk"))]
-        let _ = (&mut snaps, a, series);
+        let _ = &mut self.snaps;
         Ok(())
-    };
-    let steps0 = a.dem_steps();
-    let t0 = Instant::now();
-    let mut series = Vec::new();
-    let mut points = Vec::new();
-    let total = d.speeds_rad_s.len() as f64 * (d.ramp_s + d.settle_s + d.measure_s);
-    let mut done = 0.0;
-    picture(&a, &mut series)?;
-    for &w in &d.speeds_rad_s {
-        a.set_spin(w, d.ramp_s)?;
-        let n_pre = ((d.ramp_s + d.settle_s) / d.sample_s).round() as u64;
-        for _ in 0..n_pre {
-            match a.step(d.sample_s, &Input::default()) {
-                Ok(o) => {
-                    series.push(o);
-                    picture(&a, &mut series)?;
-                }
-                Err(error) => {
-                    return Err(Failed {
-                        error: error.into(),
-                        partial: series,
-                    });
-                }
+    }
+
+    /// One sample step, kept in the series; a failure returns the series so far.
+    fn sample(&mut self) -> std::result::Result<Output, Failed<Vec<Output>>> {
+        match self.a.step(self.sample_s, &Input::default()) {
+            Ok(o) => {
+                self.series.push(o.clone());
+                self.picture()?;
+                Ok(o)
             }
-            done += d.sample_s;
-            progress(done / total);
+            Err(error) => Err(Failed {
+                error: error.into(),
+                partial: std::mem::take(&mut self.series),
+            }),
         }
-        let e0 = a.energy().dissipated;
-        let n_m = (d.measure_s / d.sample_s).round().max(1.0) as u64;
-        let (mut wall, mut nb, mut spin) = (0.0, 0.0, 0.0);
+    }
+
+    /// A measuring window of `n` sample steps, `before` called ahead of each (it may set the
+    /// drive). The charge's spin ratio is taken against `nominal` when given (a held speed),
+    /// else against the drum's mean spin over the window (a climb), which is also the point's
+    /// speed then.
+    fn measure(
+        &mut self,
+        n: u64,
+        nominal: Option<f64>,
+        before: &mut dyn FnMut(&mut Absorber, u64) -> crate::error::SimResult<()>,
+    ) -> std::result::Result<DrumPoint, Failed<Vec<Output>>> {
+        let e0 = self.a.energy().dissipated;
+        let (mut wall, mut nb, mut spin, mut drum) = (0.0, 0.0, 0.0, 0.0);
         let mut centroid = crate::V3::zeros();
-        for _ in 0..n_m {
-            let o = match a.step(d.sample_s, &Input::default()) {
-                Ok(o) => o,
-                Err(error) => {
-                    return Err(Failed {
-                        error: error.into(),
-                        partial: series,
-                    });
-                }
-            };
+        for q in 0..n {
+            if let Err(error) = before(self.a, q) {
+                return Err(Failed {
+                    error: error.into(),
+                    partial: std::mem::take(&mut self.series),
+                });
+            }
+            let o = self.sample()?;
             wall += o.wall_contact_fraction;
             nb += o.mean_neighbours;
-            spin += a.charge_spin();
-            centroid += a.charge_centroid();
-            series.push(o);
-            picture(&a, &mut series)?;
-            done += d.sample_s;
-            progress(done / total);
+            drum += o.spin_rad_s;
+            spin += self.a.charge_spin();
+            centroid += self.a.charge_centroid();
         }
-        let e1 = a.energy().dissipated;
-        let span = n_m as f64 * d.sample_s;
+        let e1 = self.a.energy().dissipated;
+        let nf = n as f64;
+        let span = nf * self.sample_s;
         let diss = e1.total_j - e0.total_j;
         let shear = (e1.tangential_grain_grain_j - e0.tangential_grain_grain_j)
             + (e1.tangential_grain_wall_j - e0.tangential_grain_wall_j);
-        let ratio = if w != 0.0 { spin / n_m as f64 / w } else { 0.0 };
+        let w = nominal.unwrap_or(drum / nf);
+        let ratio = if w != 0.0 { spin / nf / w } else { 0.0 };
         let bed_angle_deg = (centroid.x * w.signum()).atan2(-centroid.y).to_degrees();
-        let froude = w * w * cfg.container.inner_radius_m / crate::G;
-        let centrifuged = w != 0.0 && ratio >= d.centrifuge_ratio;
-        points.push(DrumPoint {
+        let froude = w * w * self.inner_radius_m / crate::G;
+        // Below Froude 1 the wall cannot hold a grain over the top: a charge turning with the
+        // drum there is a bed carried round as a block (a start from rest does so), not a ring.
+        let centrifuged = w != 0.0 && ratio >= self.centrifuge_ratio && froude >= 1.0;
+        Ok(DrumPoint {
             omega_rad_s: w,
             dissipation_w: diss / span,
             shear_fraction: if diss > 0.0 { shear / diss } else { 0.0 },
-            wall_contact_fraction: wall / n_m as f64,
-            mean_neighbours: nb / n_m as f64,
+            wall_contact_fraction: wall / nf,
+            mean_neighbours: nb / nf,
             charge_spin_ratio: ratio,
             centrifuged,
             bed_angle_deg,
             froude,
             regime: drum_regime(bed_angle_deg, froude, centrifuged),
-        });
+        })
     }
-    let summary = DrumSummary {
-        speeds: points,
-        charge_mass_kg: a.charge_mass(),
-        stats: stats(&a, steps0, t0),
-    };
-    Ok((summary, series))
 }
 
 // ---------------------------------------------------------------------------------------------

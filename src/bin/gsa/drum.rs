@@ -1,4 +1,5 @@
-//! `gsa drum`: steady rotation of the container at a list of speeds; writes `drum.csv` and summary.json under --out.
+//! `gsa drum`: the container spun at a list of speeds, or climbing until the charge
+//! centrifuges (`[drum.climb]`); writes `drum.csv` and summary.json under --out.
 
 use super::*;
 
@@ -32,6 +33,15 @@ pub fn main(c: &Common) -> Result<()> {
                     p.bed_angle_deg,
                     p.regime
                 );
+            }
+            if let Some(c) = &j.drum.climb {
+                match s.centrifuge_speed_rad_s {
+                    Some(w) => println!(
+                        "centrifuged at {w:.2} rad/s (the first of {} windows of {} s in a row)",
+                        c.hold_windows, c.window_s
+                    ),
+                    None => println!("not centrifuged by {} rad/s", c.max_rad_s),
+                }
             }
         },
     );
