@@ -32,12 +32,19 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// What a near pair keeps from step to step beside its contact history: where its midway
-/// iteration starts (the midway point relative to the owning grain's centre, m, and the
-/// multiplier) and, while it is apart, its clearance.
+/// iteration starts (the midway point as where it divides the line of centres and its offset
+/// from that line, and the multiplier) and, while it is apart, its clearance.
+///
+/// The point is kept relative to the line of centres, not to grain i alone: carried so, it
+/// follows the two centres as the midway point of two spheres does exactly (it divides their
+/// line in a fixed ratio), and a blocky pair's nearly: 1.19 Newton iterations a contact in a
+/// small spun drum of blocky grains, against 1.35 from the point kept relative to i alone.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MidwayStart {
-    /// Midway point minus grain i's centre (m).
+    /// Midway point minus the point `frac` of the way from grain i's centre to j's (m).
     pub rel: V3,
+    /// Where the midway point's foot divides the line of centres, from i (0) to j (1) (-).
+    pub frac: f64,
     /// Multiplier mu (-); 0 when the pair has no midway point yet (start cold).
     pub mu: f64,
     /// A lower bound on the pair's distance when it was last tested (m): while grain i has
@@ -57,6 +64,7 @@ impl Default for MidwayStart {
     fn default() -> Self {
         MidwayStart {
             rel: V3::zeros(),
+            frac: 0.0,
             mu: 0.0,
             budget: f64::NEG_INFINITY,
             e_test: V3::zeros(),
@@ -329,7 +337,8 @@ impl<L: ContactLaw> Dem<L> {
                         NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
                         k => (blk.last[k as usize], blk.last_mid[k as usize]),
                     };
-                    let start = (last.mu > 0.0).then(|| (g.pos[i] + last.rel, last.mu));
+                    // d runs from j to i: the point frac of the way from i to j is i - frac d.
+                    let start = (last.mu > 0.0).then(|| (g.pos[i] - d * last.frac + last.rel, last.mu));
                     // In contact at the last step: it kept its reach (a frictionless contact's
                     // history stays empty, so the history cannot say).
                     let apart = !(last.reach > 0.0);
@@ -392,8 +401,11 @@ impl<L: ContactLaw> Dem<L> {
                     if !c.converged {
                         t.midway.unconverged += 1;
                     }
+                    let from_i = c.midway - g.pos[i];
+                    let frac = -from_i.dot(&d) / d.norm_squared();
                     let mid = MidwayStart {
-                        rel: c.midway - g.pos[i],
+                        rel: from_i + d * frac,
+                        frac,
                         mu: c.mu,
                         budget: f64::NEG_INFINITY,
                         e_test: e,
