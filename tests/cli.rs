@@ -191,6 +191,48 @@ pub(crate) fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
 }
 
 /// Rows of a CSV file as numbers, and its header.
+/// `gsa drum` on a climb, killed (SIGKILL) once its first checkpoint is on disk, then run
+/// again: the rerun says it goes on from the checkpoint, writes the series an uninterrupted
+/// run writes byte for byte, and removes the checkpoint when done.
+#[test]
+fn a_killed_drum_climb_rerun_goes_on_from_its_checkpoint_to_the_same_series() {
+    let d = out_dir("climb");
+    let toml = format!(
+        "{}[absorber.material]\nfriction = 0.2\nwall_friction = 0.2\nrolling_friction = 0.0\n\
+         [drum.climb]\nstart_rad_s = 10.0\nramp_s = 0.1\nrate_rad_s2 = 100.0\nmax_rad_s = 60.0\nwindow_s = 0.05\n",
+        SMALL.replace("grain_count = 60", "grain_count = 150")
+    );
+    std::fs::write(d.join("climb.toml"), toml).unwrap();
+    gsa(&["drum", "--config", "climb.toml", "--out", "whole"], &d);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gsa"))
+        .args(["drum", "--config", "climb.toml", "--out", "cut"])
+        .current_dir(&d)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let point = d.join("cut/drum.checkpoint");
+    let t0 = std::time::Instant::now();
+    while !point.exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no checkpoint after 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!d.join("cut/drum.csv").exists(), "the first run finished before it was killed");
+    let again = Command::new(env!("CARGO_BIN_EXE_gsa"))
+        .args(["drum", "--config", "climb.toml", "--out", "cut"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{said}");
+    assert!(said.contains("going on from"), "{said}");
+    let (a, b) = (std::fs::read(d.join("whole/drum.csv")).unwrap(), std::fs::read(d.join("cut/drum.csv")).unwrap());
+    assert!(a == b, "the resumed series differs from the whole run's");
+    assert!(!point.exists());
+}
+
 fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let s = std::fs::read_to_string(p).unwrap();
     let mut l = s.lines();

@@ -89,33 +89,37 @@ fn drum_centrifuges_at_high_speed_and_shears_at_low_speed() {
     assert!(s.stats.energy_balance_rel_error < 0.01);
 }
 
-/// The thesis's climbing protocol (`[drum.climb]`) on the small drum, spheres without rolling
-/// resistance: the drive follows the protocol (each window's speed is the protocol's mean over
-/// its sample ends), a rough charge (mu 0.9) is carried into a ring on the wall at a speed
-/// where a smooth one (mu 0.2) still cascades, and the run stops there with its books closed.
+/// The small drum's spheres without rolling resistance at friction `mu` (grains and wall),
+/// climbing fast: from rest to 10 rad/s over 0.1 s, then 100 rad/s^2 to 150 rad/s, in windows
+/// of 50 ms (1 ms samples), stopping after two centrifuged in a row.
+fn climb_job(mu: f64) -> jobs::DrumJob {
+    let mut a = small_drum(250, 0.0);
+    a.material.friction = mu;
+    a.material.wall_friction = mu;
+    a.material.rolling_friction = 0.0;
+    a.material.rolling_damping = 0.0;
+    let mut job = jobs::DrumJob {
+        absorber: a,
+        ..Default::default()
+    };
+    job.drum.climb = Some(jobs::DrumClimb {
+        start_rad_s: 10.0,
+        ramp_s: 0.1,
+        rate_rad_s2: 100.0,
+        max_rad_s: 150.0,
+        window_s: 0.05,
+        hold_windows: 2,
+    });
+    job
+}
+
+/// The thesis's climbing protocol (`[drum.climb]`) on the small drum: the drive follows the
+/// protocol (each window's speed is the protocol's mean over its sample ends), a rough charge
+/// (mu 0.9) is carried into a ring on the wall at a speed where a smooth one (mu 0.2) still
+/// cascades, and the run stops there with its books closed.
 #[test]
 fn a_climbing_drum_centrifuges_a_rough_charge_where_a_smooth_one_still_cascades() {
-    let climb = |mu: f64| {
-        let mut a = small_drum(250, 0.0);
-        a.material.friction = mu;
-        a.material.wall_friction = mu;
-        a.material.rolling_friction = 0.0;
-        a.material.rolling_damping = 0.0;
-        let mut job = jobs::DrumJob {
-            absorber: a,
-            ..Default::default()
-        };
-        job.drum.climb = Some(jobs::DrumClimb {
-            start_rad_s: 10.0,
-            ramp_s: 0.1,
-            rate_rad_s2: 100.0,
-            max_rad_s: 150.0,
-            window_s: 0.05,
-            hold_windows: 2,
-        });
-        jobs::drum(&job, &|_| {}).unwrap()
-    };
-    let (rough, series) = climb(0.9);
+    let (rough, series) = jobs::drum(&climb_job(0.9), &|_| {}).unwrap();
     // The protocol's speed at the end of sample k (1 ms each) and a window's mean of them.
     let speed = |t: f64| if t < 0.1 { 100.0 * t } else { (10.0 + 100.0 * (t - 0.1)).min(150.0) };
     for (w, p) in rough.speeds.iter().enumerate() {
@@ -130,10 +134,51 @@ fn a_climbing_drum_centrifuges_a_rough_charge_where_a_smooth_one_still_cascades(
     assert!(rough.speeds[n - 2..].iter().all(|p| p.centrifuged && p.wall_contact_fraction > 0.4));
     assert!(rough.speeds[..n - 2].iter().all(|p| !p.centrifuged || p.froude >= 1.0));
     assert!(rough.stats.energy_balance_rel_error < 1e-2);
-    let (smooth, _) = climb(0.2);
+    let (smooth, _) = jobs::drum(&climb_job(0.2), &|_| {}).unwrap();
     let at = smooth.speeds.iter().find(|p| p.omega_rad_s >= w_c).expect("the smooth charge climbs past it");
     assert!(!at.centrifuged && at.charge_spin_ratio < 0.8, "mu 0.2 at {w_c} rad/s: {at:?}");
     assert!(smooth.centrifuge_speed_rad_s.is_none_or(|w| w > w_c + 10.0), "{:?}", smooth.centrifuge_speed_rad_s);
+}
+
+/// A climb stopped after its third window (the checkpoint's taker fails, as a killed process
+/// would stop) goes on from that window's checkpoint, read back from its bytes on two
+/// threads, to the uninterrupted run's windows, series and centrifuging speed bit for bit;
+/// another job's checkpoint is refused.
+#[test]
+fn a_climb_stopped_after_a_window_goes_on_from_its_checkpoint_to_the_same_result() {
+    let job = climb_job(0.9);
+    let (whole, series) = jobs::drum(&job, &|_| {}).unwrap();
+    let mut kept = Vec::new();
+    let mut save = |c: &jobs::ClimbCheckpoint| -> gsa::error::Result<()> {
+        kept = c.to_bytes();
+        if c.time_s(&job) >= 0.15 - 1e-9 {
+            return Err(gsa::error::Error::Io {
+                path: "stopped".into(),
+                source: std::io::Error::other("stopped after the third window"),
+            });
+        }
+        Ok(())
+    };
+    let stopped = jobs::drum_climb_resumable(&job, &|_| {}, None, None, Some(&mut save)).unwrap_err();
+    assert_eq!(stopped.partial.len(), 150);
+    assert_eq!(stopped.partial[..], series[..150]);
+    let mut on_two = job.clone();
+    on_two.absorber.solver.threads = 2;
+    let cp = jobs::ClimbCheckpoint::from_bytes(&kept).unwrap();
+    let (after, rest) = jobs::drum_climb_resumable(&on_two, &|_| {}, None, Some(cp.clone()), None).unwrap();
+    assert_eq!(rest, series);
+    assert_eq!(after.centrifuge_speed_rad_s, whole.centrifuge_speed_rad_s);
+    assert_eq!(after.speeds.len(), whole.speeds.len());
+    for (p, q) in after.speeds.iter().zip(&whole.speeds) {
+        assert_eq!(format!("{p:?}"), format!("{q:?}"));
+    }
+    assert_eq!(after.stats.steps, whole.stats.steps);
+    // The settle's figures are the first process's (its wall time is another run's here).
+    let (a, w) = (after.stats.settle, whole.stats.settle);
+    assert_eq!((a.steps, a.time_s, a.rms_speed_m_s), (w.steps, w.time_s, w.rms_speed_m_s));
+    let other = climb_job(0.5);
+    let e = jobs::drum_climb_resumable(&other, &|_| {}, None, Some(cp), None).unwrap_err().error.to_string();
+    assert!(e.contains("drum checkpoint"), "{e}");
 }
 
 /// A climb's settings are checked against their ranges, each error naming its field.

@@ -454,6 +454,13 @@ impl Absorber {
         })
     }
 
+    /// An absorber of configuration `cfg` in the state of the snapshot `s`, as
+    /// [`Self::from_state`]: to go on from a checkpoint in a new process, on its own thread
+    /// count.
+    pub fn from_snapshot(cfg: &AbsorberConfig, s: &Snapshot) -> SimResult<Self> {
+        Self::from_state(cfg, s.state.clone())
+    }
+
     fn settle_charge(
         &mut self,
         centre: V3,

@@ -82,6 +82,94 @@ impl Default for DrumSettings {
     }
 }
 
+/// Where a climb stood after a window: enough for a new process to go on from it to the same
+/// result, bit for bit ([`drum_climb_resumable`]). Serialised with [`ClimbCheckpoint::to_bytes`].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ClimbCheckpoint {
+    /// The job, as JSON (its thread count as 0): a checkpoint goes on only with the job that
+    /// wrote it.
+    job: String,
+    /// The absorber ([`crate::absorber::Snapshot::to_bytes`]).
+    absorber: Vec<u8>,
+    /// Sample steps of the protocol taken (-).
+    samples: u64,
+    /// Centrifuged windows in a row at the end (-).
+    in_a_row: u32,
+    /// The windows so far.
+    points: Vec<SavedPoint>,
+    /// The series so far.
+    series: Vec<Output>,
+    /// DEM steps of the absorber when the run began, and the settle then.
+    steps0: u64,
+    settle: SettleReport,
+    /// Wall time of the run before this process (s).
+    wall_s: f64,
+}
+
+/// A [`DrumPoint`] as a checkpoint keeps it (its regime is found again from the rest).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct SavedPoint {
+    omega_rad_s: f64,
+    dissipation_w: f64,
+    shear_fraction: f64,
+    wall_contact_fraction: f64,
+    mean_neighbours: f64,
+    charge_spin_ratio: f64,
+    centrifuged: bool,
+    bed_angle_deg: f64,
+    froude: f64,
+}
+
+impl From<&DrumPoint> for SavedPoint {
+    fn from(p: &DrumPoint) -> Self {
+        SavedPoint {
+            omega_rad_s: p.omega_rad_s,
+            dissipation_w: p.dissipation_w,
+            shear_fraction: p.shear_fraction,
+            wall_contact_fraction: p.wall_contact_fraction,
+            mean_neighbours: p.mean_neighbours,
+            charge_spin_ratio: p.charge_spin_ratio,
+            centrifuged: p.centrifuged,
+            bed_angle_deg: p.bed_angle_deg,
+            froude: p.froude,
+        }
+    }
+}
+
+impl From<&SavedPoint> for DrumPoint {
+    fn from(p: &SavedPoint) -> Self {
+        DrumPoint {
+            omega_rad_s: p.omega_rad_s,
+            dissipation_w: p.dissipation_w,
+            shear_fraction: p.shear_fraction,
+            wall_contact_fraction: p.wall_contact_fraction,
+            mean_neighbours: p.mean_neighbours,
+            charge_spin_ratio: p.charge_spin_ratio,
+            centrifuged: p.centrifuged,
+            bed_angle_deg: p.bed_angle_deg,
+            froude: p.froude,
+            regime: drum_regime(p.bed_angle_deg, p.froude, p.centrifuged),
+        }
+    }
+}
+
+impl ClimbCheckpoint {
+    /// Compact bytes (postcard; floats bit for bit).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        postcard::to_stdvec(self).expect("a checkpoint serialises")
+    }
+
+    /// Reads bytes written by [`Self::to_bytes`].
+    pub fn from_bytes(b: &[u8]) -> Result<Self> {
+        postcard::from_bytes(b).map_err(|e| Error::from(crate::error::SimError::State(format!("drum checkpoint: {e}"))))
+    }
+
+    /// Simulated time of the protocol reached (s).
+    pub fn time_s(&self, job: &DrumJob) -> f64 {
+        self.samples as f64 * job.drum.sample_s
+    }
+}
+
 /// One speed of a drum run.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct DrumPoint {
@@ -155,7 +243,21 @@ pub fn drum(job: &DrumJob, progress: Progress) -> JobResult<DrumSummary, Vec<Out
 pub fn drum_seen(
     job: &DrumJob,
     progress: Progress,
+    snaps: Option<&mut Snapshots>,
+) -> JobResult<DrumSummary, Vec<Output>> {
+    drum_climb_resumable(job, progress, snaps, None, None)
+}
+
+/// As [`drum_seen`]; a climb goes on from `resume` when given (a checkpoint of this job),
+/// and hands `checkpoint`, when given, one after every window: a run of hours stopped by a fault or a
+/// signal goes on from its last window, to the same result bit for bit. An error from
+/// `checkpoint` stops the run (with the series so far).
+pub fn drum_climb_resumable(
+    job: &DrumJob,
+    progress: Progress,
     mut snaps: Option<&mut Snapshots>,
+    resume: Option<ClimbCheckpoint>,
+    mut checkpoint: Option<&mut dyn FnMut(&ClimbCheckpoint) -> Result<()>>,
 ) -> JobResult<DrumSummary, Vec<Output>> {
     let d = &job.drum;
     positive("drum.sample_s", d.sample_s)?;
@@ -168,9 +270,34 @@ pub fn drum_seen(
         spin_rad_s: 0.0,
         ramp_s: 0.0,
     };
-    let mut a = Absorber::new(&cfg)?;
-    let steps0 = a.dem_steps();
+    // The job a checkpoint belongs to, its thread count aside (the result does not depend on it).
+    let job_json = {
+        let mut j = job.clone();
+        j.absorber.solver.threads = 0;
+        serde_json::to_string(&j).expect("a job serialises")
+    };
     let t0 = Instant::now();
+    let (mut a, steps0, settle, wall_before) = match &resume {
+        None => {
+            let a = Absorber::new(&cfg)?;
+            let (s0, st) = (a.dem_steps(), a.settle_report());
+            (a, s0, st, 0.0)
+        }
+        Some(c) => {
+            if d.climb.is_none() || c.job != job_json {
+                return Err(ConfigError::new(
+                    "drum checkpoint",
+                    "another job",
+                    "goes on only with the climb that wrote it",
+                )
+                .into());
+            }
+            let snap = crate::absorber::Snapshot::from_bytes(&c.absorber)?;
+            // On this run's thread count: the result does not depend on it.
+            let a = Absorber::from_snapshot(&cfg, &snap)?;
+            (a, c.steps0, c.settle, c.wall_s)
+        }
+    };
     let mut run = Window {
         a: &mut a,
         snaps: snaps.as_deref_mut(),
@@ -179,8 +306,12 @@ pub fn drum_seen(
         centrifuge_ratio: d.centrifuge_ratio,
         inner_radius_m: cfg.container.inner_radius_m,
     };
-    run.picture()?;
-    let mut points = Vec::new();
+    if let Some(c) = &resume {
+        run.series = c.series.clone();
+    } else {
+        run.picture()?;
+    }
+    let mut points: Vec<DrumPoint> = resume.as_ref().map_or_else(Vec::new, |c| c.points.iter().map(DrumPoint::from).collect());
     let mut centrifuge_speed_rad_s = None;
     match &d.climb {
         None => {
@@ -215,8 +346,8 @@ pub fn drum_seen(
             let top = c.ramp_s + (c.max_rad_s - c.start_rad_s) / c.rate_rad_s2;
             let n_w = (c.window_s / d.sample_s).round().max(1.0) as u64;
             let total = (top / d.sample_s).ceil() as u64;
-            let (mut k, mut in_a_row) = (0u64, 0u32);
-            while k < total {
+            let (mut k, mut in_a_row) = resume.as_ref().map_or((0, 0), |c| (c.samples, c.in_a_row));
+            while k < total && in_a_row < c.hold_windows {
                 // Each sample step ramps linearly to the protocol's speed at its end: the
                 // drive follows the protocol exactly, corner and all.
                 let dt = d.sample_s;
@@ -227,19 +358,43 @@ pub fn drum_seen(
                 })?;
                 in_a_row = if p.centrifuged { in_a_row + 1 } else { 0 };
                 points.push(p);
-                if in_a_row >= c.hold_windows {
-                    centrifuge_speed_rad_s = Some(points[points.len() - in_a_row as usize].omega_rad_s);
-                    break;
+                let Some(save) = checkpoint.as_deref_mut() else { continue };
+                let saved = ClimbCheckpoint {
+                    job: job_json.clone(),
+                    absorber: run.a.snapshot().to_bytes(),
+                    samples: k,
+                    in_a_row,
+                    points: points.iter().map(SavedPoint::from).collect(),
+                    series: run.series.clone(),
+                    steps0,
+                    settle,
+                    wall_s: wall_before + t0.elapsed().as_secs_f64(),
+                };
+                if let Err(error) = save(&saved) {
+                    return Err(Failed {
+                        error,
+                        partial: std::mem::take(&mut run.series),
+                    });
                 }
+            }
+            if in_a_row >= c.hold_windows {
+                centrifuge_speed_rad_s = Some(points[points.len() - in_a_row as usize].omega_rad_s);
             }
         }
     }
     let series = std::mem::take(&mut run.series);
+    let mut stats = stats(&a, steps0, t0);
+    if resume.is_some() {
+        // The run's figures over both processes.
+        stats.settle = settle;
+        stats.wall_time_s += wall_before;
+        stats.particle_steps_per_s = (a.particles() as u64 * stats.steps) as f64 / stats.wall_time_s;
+    }
     let summary = DrumSummary {
         speeds: points,
         centrifuge_speed_rad_s,
         charge_mass_kg: a.charge_mass(),
-        stats: stats(&a, steps0, t0),
+        stats,
     };
     Ok((summary, series))
 }

@@ -8,12 +8,45 @@ pub fn main(c: &Common) -> Result<()> {
     let mut j: jobs::DrumJob = load(&c)?;
     set_threads(&c, &mut j.absorber);
     let mut snaps = snapshot_writer(c, "drum")?;
+    // A climb with --out keeps a checkpoint there after every window, and a rerun of the same
+    // job goes on from it: a run of hours stopped by a fault or a signal loses one window.
+    let point = c.out.as_ref().filter(|_| j.drum.climb.is_some()).map(|d| d.join("drum.checkpoint"));
+    let resume = match point.as_ref().filter(|p| p.exists()) {
+        None => None,
+        Some(p) => {
+            if snaps.is_some() {
+                anyhow::bail!(
+                    "{} holds a climb to go on from, which --snapshots cannot join: remove it to start afresh, or go on without --snapshots",
+                    p.display()
+                );
+            }
+            let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
+            let cp = jobs::ClimbCheckpoint::from_bytes(&bytes).with_context(|| format!("reading {}", p.display()))?;
+            eprintln!("going on from {} at {:.2} s of the climb", p.display(), cp.time_s(&j));
+            Some(cp)
+        }
+    };
+    let mut save = |cp: &jobs::ClimbCheckpoint| -> gsa::error::Result<()> {
+        let Some(p) = &point else { return Ok(()) };
+        let io = |source| gsa::error::Error::Io { path: p.display().to_string(), source };
+        if let Some(dir) = p.parent() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        // Written aside and moved over the last one: a kill mid-write leaves the last whole.
+        let tmp = p.with_extension("checkpoint.tmp");
+        std::fs::write(&tmp, cp.to_bytes()).map_err(io)?;
+        std::fs::rename(&tmp, p).map_err(io)
+    };
     let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
     let done = job(
         &c,
         "drum",
         &jobs::ABSORBER_COLUMNS,
-        |p| jobs::drum_seen(&j, p, snaps.as_mut()),
+        |p| {
+            let save: Option<&mut dyn FnMut(&jobs::ClimbCheckpoint) -> gsa::error::Result<()>> =
+                if point.is_some() { Some(&mut save) } else { None };
+            jobs::drum_climb_resumable(&j, p, snaps.as_mut(), resume, save)
+        },
         rows,
         |s| {
             stats_line(&s.stats);
@@ -45,5 +78,9 @@ pub fn main(c: &Common) -> Result<()> {
             }
         },
     );
+    // Done: the results are written, and the checkpoint has nothing more to give.
+    if let (Ok(()), Some(p)) = (&done, &point) {
+        let _ = std::fs::remove_file(p);
+    }
     finish_snapshots(done, snaps)
 }
