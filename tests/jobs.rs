@@ -169,9 +169,7 @@ fn a_climb_stopped_after_a_window_goes_on_from_its_checkpoint_to_the_same_result
     assert_eq!(rest, series);
     assert_eq!(after.centrifuge_speed_rad_s, whole.centrifuge_speed_rad_s);
     assert_eq!(after.speeds.len(), whole.speeds.len());
-    for (p, q) in after.speeds.iter().zip(&whole.speeds) {
-        assert_eq!(format!("{p:?}"), format!("{q:?}"));
-    }
+    assert_eq!(after.speeds, whole.speeds);
     assert_eq!(after.stats.steps, whole.stats.steps);
     // The settle's figures are the first process's (its wall time is another run's here).
     let (a, w) = (after.stats.settle, whole.stats.settle);
@@ -277,7 +275,7 @@ fn repose_angle_rises_with_rolling_resistance_and_the_slow_drum_rolls() {
             s.stats.energy_balance_rel_error
         );
         assert!(
-            s.drum.regime == "rolling" || s.drum.regime == "cascading",
+            matches!(s.drum.regime, jobs::Regime::Rolling | jobs::Regime::Cascading),
             "{}",
             s.drum.regime
         );

@@ -96,7 +96,7 @@ pub struct ClimbCheckpoint {
     /// Centrifuged windows in a row at the end (-).
     in_a_row: u32,
     /// The windows so far.
-    points: Vec<SavedPoint>,
+    points: Vec<DrumPoint>,
     /// The series so far.
     series: Vec<Output>,
     /// DEM steps of the absorber when the run began, and the settle then.
@@ -104,53 +104,6 @@ pub struct ClimbCheckpoint {
     settle: SettleReport,
     /// Wall time of the run before this process (s).
     wall_s: f64,
-}
-
-/// A [`DrumPoint`] as a checkpoint keeps it (its regime is found again from the rest).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-struct SavedPoint {
-    omega_rad_s: f64,
-    dissipation_w: f64,
-    shear_fraction: f64,
-    wall_contact_fraction: f64,
-    mean_neighbours: f64,
-    charge_spin_ratio: f64,
-    centrifuged: bool,
-    bed_angle_deg: f64,
-    froude: f64,
-}
-
-impl From<&DrumPoint> for SavedPoint {
-    fn from(p: &DrumPoint) -> Self {
-        SavedPoint {
-            omega_rad_s: p.omega_rad_s,
-            dissipation_w: p.dissipation_w,
-            shear_fraction: p.shear_fraction,
-            wall_contact_fraction: p.wall_contact_fraction,
-            mean_neighbours: p.mean_neighbours,
-            charge_spin_ratio: p.charge_spin_ratio,
-            centrifuged: p.centrifuged,
-            bed_angle_deg: p.bed_angle_deg,
-            froude: p.froude,
-        }
-    }
-}
-
-impl From<&SavedPoint> for DrumPoint {
-    fn from(p: &SavedPoint) -> Self {
-        DrumPoint {
-            omega_rad_s: p.omega_rad_s,
-            dissipation_w: p.dissipation_w,
-            shear_fraction: p.shear_fraction,
-            wall_contact_fraction: p.wall_contact_fraction,
-            mean_neighbours: p.mean_neighbours,
-            charge_spin_ratio: p.charge_spin_ratio,
-            centrifuged: p.centrifuged,
-            bed_angle_deg: p.bed_angle_deg,
-            froude: p.froude,
-            regime: drum_regime(p.bed_angle_deg, p.froude, p.centrifuged),
-        }
-    }
 }
 
 impl ClimbCheckpoint {
@@ -171,7 +124,7 @@ impl ClimbCheckpoint {
 }
 
 /// One speed of a drum run.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DrumPoint {
     /// Drum spin (rad/s).
     pub omega_rad_s: f64,
@@ -196,24 +149,61 @@ pub struct DrumPoint {
     pub bed_angle_deg: f64,
     /// Froude number omega^2 R_i / g (-).
     pub froude: f64,
-    /// Regime: "slipping" (bed angle under 5 degrees: the bed slides on the wall), then by the
-    /// Froude number after Mellmann (2001): "rolling" (< 0.01), "cascading" (< 0.1),
-    /// "cataracting"; "centrifuging" when the charge turns with the drum.
-    pub regime: &'static str,
+    /// The bed's regime, from the bed angle, the Froude number and whether it centrifuged.
+    pub regime: Regime,
 }
 
-/// The regime of a drum bed from its measured state (see [`DrumPoint::regime`]).
-pub fn drum_regime(bed_angle_deg: f64, froude: f64, centrifuged: bool) -> &'static str {
+/// The regime of a drum's bed: "slipping" (bed angle under 5 degrees: the bed slides on the
+/// wall), then by the Froude number after Mellmann (2001): "rolling" (< 0.01), "cascading"
+/// (< 0.1), "cataracting"; "centrifuging" when the charge turns with the drum. Written as
+/// those lowercase words.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Regime {
+    /// The bed slides on the wall.
+    #[default]
+    Slipping,
+    /// Froude under 0.01.
+    Rolling,
+    /// Froude 0.01 to 0.1.
+    Cascading,
+    /// Froude above 0.1.
+    Cataracting,
+    /// The charge turns with the drum.
+    Centrifuging,
+}
+
+impl Regime {
+    /// The regime's name, as written.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Regime::Slipping => "slipping",
+            Regime::Rolling => "rolling",
+            Regime::Cascading => "cascading",
+            Regime::Cataracting => "cataracting",
+            Regime::Centrifuging => "centrifuging",
+        }
+    }
+}
+
+impl std::fmt::Display for Regime {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
+/// The regime of a drum bed from its measured state (see [`Regime`]).
+pub fn drum_regime(bed_angle_deg: f64, froude: f64, centrifuged: bool) -> Regime {
     if centrifuged {
-        "centrifuging"
+        Regime::Centrifuging
     } else if bed_angle_deg.abs() < 5.0 {
-        "slipping"
+        Regime::Slipping
     } else if froude < 0.01 {
-        "rolling"
+        Regime::Rolling
     } else if froude < 0.1 {
-        "cascading"
+        Regime::Cascading
     } else {
-        "cataracting"
+        Regime::Cataracting
     }
 }
 
@@ -311,7 +301,7 @@ pub fn drum_climb_resumable(
     } else {
         run.picture()?;
     }
-    let mut points: Vec<DrumPoint> = resume.as_ref().map_or_else(Vec::new, |c| c.points.iter().map(DrumPoint::from).collect());
+    let mut points: Vec<DrumPoint> = resume.as_ref().map_or_else(Vec::new, |c| c.points.clone());
     let mut centrifuge_speed_rad_s = None;
     match &d.climb {
         None => {
@@ -364,7 +354,7 @@ pub fn drum_climb_resumable(
                     absorber: run.a.snapshot().to_bytes(),
                     samples: k,
                     in_a_row,
-                    points: points.iter().map(SavedPoint::from).collect(),
+                    points: points.clone(),
                     series: run.series.clone(),
                     steps0,
                     settle,
