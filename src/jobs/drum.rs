@@ -260,11 +260,14 @@ pub fn drum_climb_resumable(
         spin_rad_s: 0.0,
         ramp_s: 0.0,
     };
-    // The job a checkpoint belongs to, its thread count aside (the result does not depend on it).
-    let job_json = {
+    // The job a checkpoint belongs to, its thread count aside (the result does not depend on
+    // it); only a run that reads or writes one needs it.
+    let job_json = if resume.is_some() || checkpoint.is_some() {
         let mut j = job.clone();
         j.absorber.solver.threads = 0;
         serde_json::to_string(&j).expect("a job serialises")
+    } else {
+        String::new()
     };
     let t0 = Instant::now();
     let (mut a, steps0, settle, wall_before) = match &resume {

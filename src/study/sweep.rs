@@ -295,14 +295,7 @@ impl Cache {
     /// Stores the result of `c`: written aside and renamed, so an interrupted write leaves no
     /// half result.
     pub fn put(&self, c: &Case, r: &CaseResult) -> Result<()> {
-        let p = self.path(c);
-        let tmp = p.with_extension(format!("part{}", std::process::id()));
-        let io = |e| Error::Io {
-            path: p.display().to_string(),
-            source: e,
-        };
-        std::fs::write(&tmp, serde_json::to_vec(r).expect("serialises")).map_err(io)?;
-        std::fs::rename(&tmp, &p).map_err(io)
+        crate::jobs::output::write_aside(&self.path(c), &serde_json::to_vec(r).expect("serialises"))
     }
 }
 

@@ -26,16 +26,10 @@ pub fn main(c: &Common) -> Result<()> {
             Some(cp)
         }
     };
-    let mut save = |cp: &jobs::ClimbCheckpoint| -> gsa::error::Result<()> {
-        let Some(p) = &point else { return Ok(()) };
-        let io = |source| gsa::error::Error::Io { path: p.display().to_string(), source };
-        if let Some(dir) = p.parent() {
-            std::fs::create_dir_all(dir).map_err(io)?;
-        }
-        // Written aside and moved over the last one: a kill mid-write leaves the last whole.
-        let tmp = p.with_extension("checkpoint.tmp");
-        std::fs::write(&tmp, cp.to_bytes()).map_err(io)?;
-        std::fs::rename(&tmp, p).map_err(io)
+    // Written aside and moved over the last one: a kill mid-write leaves the last whole.
+    let mut save = |cp: &jobs::ClimbCheckpoint| match &point {
+        Some(p) => output::write_aside(p, &cp.to_bytes()),
+        None => Ok(()),
     };
     let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
     let done = job(
