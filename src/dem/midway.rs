@@ -305,8 +305,9 @@ pub struct PairContact {
 /// gauges' difference and the gradients' sum relative to their size. The normal is then
 /// right to 1e-7 rad, and the common scale, taken as the KKT weights' mean
 /// (g_A + mu^2 g_B) / (1 + mu^2), which is stationary at the midway point, to the residual
-/// squared, 1e-14 (a 1e-17 m overlap on a millimetre grain). From the last step's point one Newton step mostly meets it (1.3
-/// iterations a contact in the drum, against 2.1 at 1e-12).
+/// squared, 1e-14 (a 1e-17 m overlap on a millimetre grain). From the last step's point one
+/// Newton step mostly meets it (1.2-1.3 iterations a contact in the drum, against 2.1 at
+/// 1e-12).
 const TOL: f64 = 1e-7;
 /// Most Newton iterations before the pair is reported as not converged.
 const MAX_ITER: u32 = 60;

@@ -167,7 +167,7 @@ impl<L: ContactLaw> Dem<L> {
                         NO_SLOT => (Default::default(), None, 0.0),
                         q => {
                             let m = self.shaped.mid[b][q as usize];
-                            let start = (m.mu > 0.0).then(|| (mid[i] - d * m.frac + m.rel, m.mu));
+                            let start = m.start(mid[i], d);
                             (self.hist[b][q as usize], start, m.reach)
                         }
                     };

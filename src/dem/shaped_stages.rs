@@ -60,6 +60,24 @@ pub struct MidwayStart {
     pub reach: f64,
 }
 
+impl MidwayStart {
+    /// Where the iteration starts for grain i at `pos_i` (m), with d = p_i - p_j (m, the
+    /// periodic image taken): the kept point carried with both centres, and its multiplier;
+    /// None for a pair with no midway point yet.
+    pub(super) fn start(&self, pos_i: V3, d: V3) -> Option<(V3, f64)> {
+        // d runs from j to i: the point frac of the way from i to j is i - frac d.
+        (self.mu > 0.0).then(|| (pos_i - d * self.frac + self.rel, self.mu))
+    }
+
+    /// The kept form of the midway point `x` (m) of grain i at `pos_i` and its partner at
+    /// pos_i - d: its offset from the line of centres and the fraction its foot divides it at.
+    fn on_line(x: V3, pos_i: V3, d: V3) -> (V3, f64) {
+        let from_i = x - pos_i;
+        let frac = -from_i.dot(&d) / d.norm_squared();
+        (from_i + d * frac, frac)
+    }
+}
+
 impl Default for MidwayStart {
     fn default() -> Self {
         MidwayStart {
@@ -337,8 +355,7 @@ impl<L: ContactLaw> Dem<L> {
                         NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
                         k => (blk.last[k as usize], blk.last_mid[k as usize]),
                     };
-                    // d runs from j to i: the point frac of the way from i to j is i - frac d.
-                    let start = (last.mu > 0.0).then(|| (g.pos[i] - d * last.frac + last.rel, last.mu));
+                    let start = last.start(g.pos[i], d);
                     // In contact at the last step: it kept its reach (a frictionless contact's
                     // history stays empty, so the history cannot say).
                     let apart = !(last.reach > 0.0);
@@ -401,10 +418,9 @@ impl<L: ContactLaw> Dem<L> {
                     if !c.converged {
                         t.midway.unconverged += 1;
                     }
-                    let from_i = c.midway - g.pos[i];
-                    let frac = -from_i.dot(&d) / d.norm_squared();
+                    let (rel, frac) = MidwayStart::on_line(c.midway, g.pos[i], d);
                     let mid = MidwayStart {
-                        rel: from_i + d * frac,
+                        rel,
                         frac,
                         mu: c.mu,
                         budget: f64::NEG_INFINITY,
