@@ -276,12 +276,17 @@ fn the_support_point_is_the_farthest_surface_point_and_finds_the_deepest_point_o
             .fold(f64::MIN, f64::max);
         assert!(best <= r + 1e-15, "n = ({n1}, {n2}): a sample {best} beyond {r}");
         assert!(r - best < 0.01 * q.half_axes.min(), "n = ({n1}, {n2}): {r} vs the samples' {best}");
+        // The cheap bound that spares the climbs lies over them, by at most R_b^2 / rho.
+        let bound = q.farthest_from_axis_bound(centre, &rot);
+        let rb = q.bounding_radius();
+        assert!(bound >= r && bound - r <= rb * rb / centre.xy().norm(), "n = ({n1}, {n2}): bound {bound} vs {r}");
         assert!((q.inside_outside(rot.inverse() * (x - centre))).abs() < 1e-9);
     }
     let s = Superquadric::sphere(0.6e-3).unwrap();
     let c = V3::new(0.03, 0.01, 0.0);
     let (_, r) = s.farthest_from_axis(c, &UnitQuaternion::identity()).unwrap();
     assert!((r - (c.norm() + 0.6e-3)).abs() < 1e-15);
+    assert!(s.farthest_from_axis_bound(c, &UnitQuaternion::identity()) >= r);
     assert!(s.farthest_from_axis(V3::new(0.0, 0.0, 0.01), &UnitQuaternion::identity()).is_none());
 }
 

@@ -273,7 +273,13 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     }
     let mut out = WallForces::default();
     // The cylinder, in the walls' frame (axis through wall.centre).
-    let deepest = p.shape.farthest_from_axis(rel, &p.q);
+    // The climbs to the deepest point only where the cheap bound leaves the grain a reach
+    // of the wall (the bound is over the climbs' answer, so nothing else changes).
+    let deepest = if p.shape.farthest_from_axis_bound(rel, &p.q) > cyl.radius {
+        p.shape.farthest_from_axis(rel, &p.q)
+    } else {
+        None
+    };
     match deepest {
         Some((x, r)) if r > cyl.radius => {
             let radial = V3::new(x.x, x.y, 0.0) / r;

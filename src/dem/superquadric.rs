@@ -148,6 +148,24 @@ impl Superquadric {
         (sum2.powf(m1 / m2) + r.powf(m1)).powf(1.0 / m1)
     }
 
+    /// An upper bound (m) on the distance from the z axis of any point of the grain at
+    /// `centre` (m) turned by `q`: sqrt(rho^2 + 2 rho h + R_b^2), rho the centre's distance from
+    /// the axis, h the support function along the radial direction and R_b the bounding
+    /// radius, since a point c + s has |c_xy + s_xy|^2 = rho^2 + 2 rho (e . s) + |s_xy|^2.
+    /// Five powers against the climbs' dozens in [`Superquadric::farthest_from_axis`]; it
+    /// is over the true distance by at most about R_b^2 / (2 rho) (8 um for a 0.8 mm grain in
+    /// a 37.5 mm drum), so it spares the climbs of the grains that lie near the wall but
+    /// not against it.
+    pub fn farthest_from_axis_bound(&self, centre: V3, q: &nalgebra::UnitQuaternion<f64>) -> f64 {
+        let rho = centre.xy().norm();
+        if !(rho > 0.0) {
+            return self.bound;
+        }
+        let e = V3::new(centre.x / rho, centre.y / rho, 0.0);
+        let h = self.support_value(q.inverse() * e);
+        (rho * rho + 2.0 * rho * h + self.bound * self.bound).sqrt()
+    }
+
     /// The point of the grain at `centre` (m) turned by `q` (body to fixed axes) that lies
     /// farthest from the z axis, and that distance (m): where it presses on a coaxial cylinder
     /// wall. The support point in the radial direction, then again in its own radial direction
