@@ -114,24 +114,24 @@ impl Superquadric {
         let (a, [n1, n2]) = (self.half_axes, self.blockiness);
         let (p, q, r) = ((a.x * d.x).abs(), (a.y * d.y).abs(), (a.z * d.z).abs());
         // max of p u + q v on u^n + v^n = rho^n is rho (p^m + q^m)^(1/m), m = n / (n - 1).
-        let (m1, m2) = (n1 / (n1 - 1.0), n2 / (n2 - 1.0));
-        let sum2 = p.powf(m2) + q.powf(m2);
-        let big_p = sum2.powf(1.0 / m2);
-        let sum1 = big_p.powf(m1) + r.powf(m1);
+        // Six powers: with e = 1 / (n - 1), p^m = p p^e, and (p^m + q^m)^(1/m) = S S^(-1/n),
+        // the same S^(-1/n) that scales the point.
+        let (e1, e2) = (1.0 / (n1 - 1.0), 1.0 / (n2 - 1.0));
+        let (pe, qe) = (p.powf(e2), q.powf(e2));
+        let sum2 = p * pe + q * qe;
+        let t2 = if sum2 > 0.0 { sum2.powf(-1.0 / n2) } else { 0.0 };
+        let big_p = sum2 * t2;
+        let (bpe, re) = (big_p.powf(e1), r.powf(e1));
+        let sum1 = big_p * bpe + r * re;
         if sum1 == 0.0 {
             return V3::zeros();
         }
         let k1 = sum1.powf(-1.0 / n1);
-        let (rho, w) = (big_p.powf(1.0 / (n1 - 1.0)) * k1, r.powf(1.0 / (n1 - 1.0)) * k1);
-        let (u, v) = if sum2 > 0.0 {
-            let k2 = rho * sum2.powf(-1.0 / n2);
-            (p.powf(1.0 / (n2 - 1.0)) * k2, q.powf(1.0 / (n2 - 1.0)) * k2)
-        } else {
-            (0.0, 0.0)
-        };
+        let (rho, w) = (bpe * k1, re * k1);
+        let k2 = rho * t2;
         V3::new(
-            a.x * u * d.x.signum(),
-            a.y * v * d.y.signum(),
+            a.x * pe * k2 * d.x.signum(),
+            a.y * qe * k2 * d.y.signum(),
             a.z * w * d.z.signum(),
         )
     }
@@ -139,7 +139,7 @@ impl Superquadric {
     /// The support function h(d) = max of d . x over the shape (m per unit of d), without
     /// the point: the dual norms nest as the shape's do, h = ||(||(p, q)||_m2, r)||_m1 with
     /// (p, q, r) = (a |d_x|, b |d_y|, c |d_z|) and m = n / (n - 1). Five powers where
-    /// [`Superquadric::support`] takes eleven.
+    /// [`Superquadric::support`] takes six.
     pub fn support_value(&self, d: V3) -> f64 {
         let (a, [n1, n2]) = (self.half_axes, self.blockiness);
         let (p, q, r) = ((a.x * d.x).abs(), (a.y * d.y).abs(), (a.z * d.z).abs());
