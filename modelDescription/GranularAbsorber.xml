@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{adc41049-576b-a0bb-b2e5-ebe8a04d1dd8}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GranularAbsorber" guid="{ec5bbc3e-a614-bec0-f261-34fa9b894a40}" description="Granular sloshing absorber: a sand-filled cylinder rolling on a circular track, DEM charge two-way coupled with the container (SI units)" generationTool="gsa 0.1.0" version="0.1.0" license="MIT OR Apache-2.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GranularAbsorber" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -262,7 +262,7 @@
       <Real unit="s" min="0" max="0.01" start="0"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="slice_length" valueReference="119" description="Simulate a periodic axial slice of this length standing in for the whole length (at least three cut-offs); 0 leaves it out: the whole length is simulated (m; configuration key charge.slice_length_m)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="slice_length" valueReference="119" description="Simulate a periodic axial slice of this length standing in for the whole length (at least two cut-offs); 0 leaves it out: the whole length is simulated (m; configuration key charge.slice_length_m)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="100" start="0"/>
     </ScalarVariable>
     <!-- index 47 -->

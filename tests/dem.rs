@@ -559,3 +559,44 @@ fn the_grain_report_of_a_wall_contact_integrates_to_the_booked_wall_dissipation(
         );
     }
 }
+
+#[test]
+fn a_periodic_slice_two_cut_offs_long_lists_each_pair_within_reach_once_as_a_brute_force_search_does() {
+    // Slices from two cut-offs (the shortest a configuration may ask for, where the cell grid
+    // has two cells along the period and meets each twice) to three and a half: the list
+    // holds exactly the pairs whose nearest periodic image lies within their radii plus the
+    // skin, each once.
+    use gsa::dem::neighbours::NeighbourList;
+    let (r_min, r_max, skin) = (0.5e-3, 0.7e-3, 0.1e-3);
+    let cut = 2.0 * r_max + skin;
+    let mut next = {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    };
+    for periods in [2.0, 2.5, 3.5] {
+        let l = periods * cut;
+        let n = 400;
+        let pos: Vec<V3> = (0..n).map(|_| V3::new(next() * 8e-3, next() * 8e-3, next() * l)).collect();
+        let radius: Vec<f64> = (0..n).map(|_| r_min + (r_max - r_min) * next()).collect();
+        let list = NeighbourList::build(&pos, &radius, skin, Some(l), V3::zeros());
+        let mut listed = 0;
+        for i in 0..n {
+            let want: Vec<u32> = (i + 1..n)
+                .filter(|&j| {
+                    let mut d = pos[i] - pos[j];
+                    d.z -= l * (d.z / l).round();
+                    d.norm() < radius[i] + radius[j] + skin
+                })
+                .map(|j| j as u32)
+                .collect();
+            assert_eq!(list.nbr[list.pairs_of(i)], want[..], "{periods} cut-offs: grain {i}");
+            listed += want.len();
+        }
+        assert!(listed > n, "{periods} cut-offs: only {listed} pairs, too few to test");
+    }
+}

@@ -656,13 +656,15 @@ impl AbsorberConfig {
         }
         let skin = self.solver.skin_fraction * d_bound;
         if let Some(s) = q.slice_length_m {
-            let min = 3.0 * (d_bound + skin);
+            // Two cut-offs: a pair is then within reach through one periodic image at most,
+            // the nearest, which every stage takes (the cell grid meets a cell once).
+            let min = 2.0 * (d_bound + skin);
             if s < min || s > c.length_m {
                 return Err(ConfigError::new(
                     "charge.slice_length_m",
                     s,
                     format!(
-                        "must be in [{min:.3e}, container.length_m]: at least 3 cut-off lengths"
+                        "must be in [{min:.3e}, container.length_m]: at least 2 cut-off lengths"
                     ),
                 ));
             }

@@ -129,7 +129,7 @@ settings! {
     BULK_DENSITY = real("charge.bulk_density_kg_m3", 1600.0, 1.0, 1e5, "kg/m3",
         "Loose bulk density of the charge, converts fill level to mass, at most the grain density");
     SLICE_LENGTH = optional("charge.slice_length_m", 1e-6, 100.0, "m",
-        "Simulate a periodic axial slice of this length standing in for the whole length (at least three cut-offs)",
+        "Simulate a periodic axial slice of this length standing in for the whole length (at least two cut-offs)",
         "the whole length is simulated");
     SEED = whole("charge.seed", 1.0, 2147483647.0, "Seed of grain diameters and placement");
     SUPERQUADRIC = whole("charge.superquadric", 0.0, 1.0,
