@@ -31,6 +31,12 @@ struct GatherCtx<'a, L> {
     walls: Option<CylinderWalls>,
     law_w: &'a L,
     period: Option<f64>,
+    /// The grains' fixed properties (m, kg, kg m^2, 1/kg, 1/(kg m^2)).
+    radius: &'a [f64],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
 }
 
 /// Grain i's fixed properties.
@@ -123,17 +129,6 @@ pub(super) fn book_wall(w: &WallForces, vm: V3, wm: V3, dt: f64, t: &mut StepTot
 impl<L: ContactLaw> Dem<L> {
     /// Gathers, kicks and drifts every grain over `env.dt` (s) after the pair stage.
     pub(super) fn gather_stage(&mut self, env: &StepEnv) -> StepTotals {
-        let ctx = GatherCtx {
-            env,
-            g_eff: env.gravity - env.frame_accel,
-            list: &self.list,
-            slots: &self.slots,
-            slot_of: &self.slot_of,
-            own: &self.own,
-            walls: self.walls,
-            law_w: &self.law_gw,
-            period: self.period_z,
-        };
         let Grains {
             pos,
             vel,
@@ -145,68 +140,23 @@ impl<L: ContactLaw> Dem<L> {
             inv_inertia,
             shapes: _,
         } = &mut self.grains;
-        let (radius, mass, inertia, inv_mass, inv_inertia) =
-            (&*radius, &*mass, &*inertia, &*inv_mass, &*inv_inertia);
-        let (dt, half) = (env.dt, 0.5 * env.dt);
-        let body = |(b, (((pos, vel), omg), (wslot, (wlast, wnext)))): Block| {
-            let mut t = StepTotals::default();
-            wnext.clear();
-            for q in 0..pos.len() {
-                let i = b * BLOCK + q;
-                let p = Props {
-                    radius: radius[i],
-                    mass: mass[i],
-                    inertia: inertia[i],
-                    inv_mass: inv_mass[i],
-                    inv_inertia: inv_inertia[i],
-                };
-                let d = ctx.pair_sum(i);
-                // A grain goes on from its wall history of the last step, or from none.
-                let mut wh = match wslot[q] {
-                    NO_SLOT => WallHistory::default(),
-                    s => wlast[s as usize],
-                };
-                let w = match &ctx.walls {
-                    Some(cyl) => walls::wall_contacts(
-                        cyl,
-                        &env.wall,
-                        ctx.law_w,
-                        pos[q],
-                        vel[q],
-                        omg[q],
-                        p.radius,
-                        p.mass,
-                        dt,
-                        ctx.period.is_none(),
-                        &mut wh,
-                    ),
-                    None => None,
-                };
-                // Kept only while it touches a wall: a released history is the default.
-                wslot[q] = if wh.touching != 0 {
-                    wnext.push(wh);
-                    (wnext.len() - 1) as u32
-                } else {
-                    NO_SLOT
-                };
-                let (wf, wt) = w.as_ref().map_or((V3::zeros(), V3::zeros()), |w| (w.f, w.torque));
-                let force = d.f + wf + ctx.g_eff * p.mass - vel[q] * (p.mass * env.drag);
-                let torque = d.tq + wt;
-                let (v0, w0) = (vel[q], omg[q]);
-                let (v1, w1) = ctx.kick(&p, pos[q], v0, w0, force, torque, &mut t);
-                let vm = (v0 + v1) * 0.5;
-                let wm = (w0 + w1) * 0.5;
-                ctx.book(&p, pos[q], &d, vm, wm, &mut t);
-                if let Some(w) = &w {
-                    book_wall(w, vm, wm, dt, &mut t);
-                }
-                t.kinetic += 0.5 * (p.mass * v1.norm_squared() + p.inertia * w1.norm_squared());
-                vel[q] = v1;
-                omg[q] = w1;
-                pos[q] += v1 * half;
-            }
-            t
+        let ctx = GatherCtx {
+            env,
+            g_eff: env.gravity - env.frame_accel,
+            list: &self.list,
+            slots: &self.slots,
+            slot_of: &self.slot_of,
+            own: &self.own,
+            walls: self.walls,
+            law_w: &self.law_gw,
+            period: self.period_z,
+            radius,
+            mass,
+            inertia,
+            inv_mass,
+            inv_inertia,
         };
+        let body = |part: Block| gather_block_here(&ctx, part);
         let nb = pos.len().div_ceil(BLOCK);
         self.wall_hist_next.resize_with(nb, Vec::new);
         let walls = self
@@ -235,4 +185,81 @@ impl<L: ContactLaw> Dem<L> {
         std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
         sum_totals(&parts)
     }
+}
+
+/// The gather stage's body for one block of grains: gather, walls, kick, second half drift.
+#[inline(always)]
+fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
+    let (b, (((pos, vel), omg), (wslot, (wlast, wnext)))) = part;
+    let env = ctx.env;
+    let (dt, half) = (env.dt, 0.5 * env.dt);
+    let mut t = StepTotals::default();
+    wnext.clear();
+    for q in 0..pos.len() {
+        let i = b * BLOCK + q;
+        let p = Props {
+            radius: ctx.radius[i],
+            mass: ctx.mass[i],
+            inertia: ctx.inertia[i],
+            inv_mass: ctx.inv_mass[i],
+            inv_inertia: ctx.inv_inertia[i],
+        };
+        let d = ctx.pair_sum(i);
+        // A grain goes on from its wall history of the last step, or from none.
+        let mut wh = match wslot[q] {
+            NO_SLOT => WallHistory::default(),
+            s => wlast[s as usize],
+        };
+        let w = match &ctx.walls {
+            Some(cyl) => walls::wall_contacts(
+                cyl,
+                &env.wall,
+                ctx.law_w,
+                pos[q],
+                vel[q],
+                omg[q],
+                p.radius,
+                p.mass,
+                dt,
+                ctx.period.is_none(),
+                &mut wh,
+            ),
+            None => None,
+        };
+        // Kept only while it touches a wall: a released history is the default.
+        wslot[q] = if wh.touching != 0 {
+            wnext.push(wh);
+            (wnext.len() - 1) as u32
+        } else {
+            NO_SLOT
+        };
+        let (wf, wt) = w.as_ref().map_or((V3::zeros(), V3::zeros()), |w| (w.f, w.torque));
+        let force = d.f + wf + ctx.g_eff * p.mass - vel[q] * (p.mass * env.drag);
+        let torque = d.tq + wt;
+        let (v0, w0) = (vel[q], omg[q]);
+        let (v1, w1) = ctx.kick(&p, pos[q], v0, w0, force, torque, &mut t);
+        let vm = (v0 + v1) * 0.5;
+        let wm = (w0 + w1) * 0.5;
+        ctx.book(&p, pos[q], &d, vm, wm, &mut t);
+        if let Some(w) = &w {
+            book_wall(w, vm, wm, dt, &mut t);
+        }
+        t.kinetic += 0.5 * (p.mass * v1.norm_squared() + p.inertia * w1.norm_squared());
+        vel[q] = v1;
+        omg[q] = w1;
+        pos[q] += v1 * half;
+    }
+    t
+}
+
+super::cpu::compile_for_v3!(gather_block_v3 = gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals);
+
+/// [`gather_block`] in the build for this CPU (super::cpu).
+fn gather_block_here<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
+    #[cfg(target_arch = "x86_64")]
+    if super::cpu::v3() {
+        // SAFETY: v3() found the features gather_block_v3 is compiled for.
+        return unsafe { gather_block_v3(ctx, part) };
+    }
+    gather_block(ctx, part)
 }

@@ -16,6 +16,8 @@
 
 pub mod backend;
 pub mod contact;
+mod cpu;
+pub use cpu::kernels;
 mod gather;
 pub mod midway;
 pub mod narrow;

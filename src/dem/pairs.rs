@@ -45,6 +45,7 @@ struct Body {
 /// What the pair loop needs besides the pair itself.
 struct PairCtx<'a, L> {
     grains: &'a Grains,
+    list: &'a NeighbourList,
     law: &'a L,
     /// Period along z (m); infinite when not periodic, so the minimum image is a no-op and
     /// the hot loop has no option to test.
@@ -124,53 +125,14 @@ impl<L: ContactLaw> Dem<L> {
             .collect();
         let ctx = PairCtx {
             grains: &self.grains,
+            list,
             law: &self.law_gg,
             period: self.period_z.unwrap_or(f64::INFINITY),
             dt,
         };
         self.own.resize(n, OwnSum::default());
         let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
-        let body = |(b, ((slot_of, (last, (hist, slots))), own)): (usize, (BlockPairs, &mut [OwnSum]))| {
-            let g = ctx.grains;
-            let mut t = StepTotals::default();
-            let k0 = list.block_start[b] as usize;
-            hist.clear();
-            slots.clear();
-            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                let bi = Body {
-                    pos: g.pos[i],
-                    vel: g.vel[i],
-                    omega: g.omega[i],
-                    radius: g.radius[i],
-                    mass: g.mass[i],
-                };
-                let mut o = OwnSum::default();
-                // The pairs of i as slices walked together: no index arithmetic or bounds
-                // check per pair but the partner's own.
-                let r = list.pairs_of(i);
-                let (a, z) = (r.start - k0, r.end - k0);
-                for (&j, s) in list.nbr[r].iter().zip(&mut slot_of[a..z]) {
-                    let j = j as usize;
-                    match ctx.contact(&bi, j) {
-                        Some(c) => {
-                            // A contact goes on from its history of the last step, or starts
-                            // from none.
-                            let mut h = match *s {
-                                NO_SLOT => ContactHistory::default(),
-                                k => last[k as usize],
-                            };
-                            ctx.force(&bi, j, &c, &mut h, slots, &mut o, &mut t);
-                            *s = hist.len() as u32;
-                            hist.push(h);
-                        }
-                        // Apart: the spring history ends with the contact.
-                        None => *s = NO_SLOT,
-                    }
-                }
-                own[i - b * BLOCK] = o;
-            }
-            t
-        };
+        let body = |(b, (part, own)): (usize, (BlockPairs, &mut [OwnSum]))| pair_block_here(&ctx, b, part, own);
         let parts: Vec<StepTotals> = if parallel(n) {
             blocks
                 .into_par_iter()
@@ -185,4 +147,63 @@ impl<L: ContactLaw> Dem<L> {
         std::mem::swap(&mut self.hist, &mut self.hist_next);
         sum_totals(&parts)
     }
+}
+
+/// The pair stage's body for block `b`: its pairs' forces into its slots, each grain's own
+/// side into `own`, the slot indices and histories for the next step.
+#[inline(always)]
+fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals {
+    let (slot_of, (last, (hist, slots))) = part;
+    let n = ctx.grains.len();
+    let g = ctx.grains;
+    let mut t = StepTotals::default();
+    let k0 = ctx.list.block_start[b] as usize;
+    hist.clear();
+    slots.clear();
+    for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+        let bi = Body {
+            pos: g.pos[i],
+            vel: g.vel[i],
+            omega: g.omega[i],
+            radius: g.radius[i],
+            mass: g.mass[i],
+        };
+        let mut o = OwnSum::default();
+        // The pairs of i as slices walked together: no index arithmetic or bounds
+        // check per pair but the partner's own.
+        let r = ctx.list.pairs_of(i);
+        let (a, z) = (r.start - k0, r.end - k0);
+        for (&j, s) in ctx.list.nbr[r].iter().zip(&mut slot_of[a..z]) {
+            let j = j as usize;
+            match ctx.contact(&bi, j) {
+                Some(c) => {
+                    // A contact goes on from its history of the last step, or starts
+                    // from none.
+                    let mut h = match *s {
+                        NO_SLOT => ContactHistory::default(),
+                        k => last[k as usize],
+                    };
+                    ctx.force(&bi, j, &c, &mut h, slots, &mut o, &mut t);
+                    *s = hist.len() as u32;
+                    hist.push(h);
+                }
+                // Apart: the spring history ends with the contact.
+                None => *s = NO_SLOT,
+            }
+        }
+        own[i - b * BLOCK] = o;
+    }
+    t
+}
+
+super::cpu::compile_for_v3!(pair_block_v3 = pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals);
+
+/// [`pair_block`] in the build for this CPU (super::cpu).
+fn pair_block_here<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals {
+    #[cfg(target_arch = "x86_64")]
+    if super::cpu::v3() {
+        // SAFETY: v3() found the features pair_block_v3 is compiled for.
+        return unsafe { pair_block_v3(ctx, b, part, own) };
+    }
+    pair_block(ctx, b, part, own)
 }

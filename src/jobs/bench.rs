@@ -139,6 +139,8 @@ pub struct BenchSummary {
     /// How the 1x slice settled (steps, simulated time, the speeds when it stopped, whether
     /// the RMS speed criterion was met); None when it was read from `state_file`.
     pub settle: Option<SettleReport>,
+    /// Which build of the hot stages ran: "x86-64-v3" or "baseline" (`gsa::dem::kernels`).
+    pub kernels: &'static str,
 }
 
 /// The settled, spun-up 1x slice as the state file keeps it: the bed, the walls' centre (m)
@@ -272,6 +274,7 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
         base_particles: base.grains.len(),
         settle_wall_s: settle.map(|s| s.0),
         settle: settle.map(|s| s.1),
+        kernels: crate::dem::kernels(),
     })
 }
 

@@ -26,8 +26,9 @@ pub fn main(
     s.state_file = state;
     s.superquadric = superquadric;
     eprintln!(
-        "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s, {}",
-        if superquadric { "superquadric sand grains" } else { "spheres" }
+        "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s, {}; {} kernels",
+        if superquadric { "superquadric sand grains" } else { "spheres" },
+        gsa::dem::kernels()
     );
     let sum = jobs::bench::run(&s, &|c| {
         eprintln!(

@@ -1,0 +1,49 @@
+//! The hot stages compiled twice: for the baseline x86-64 that every release binary (and the
+//! FMU) must run on, and for x86-64-v3 (AVX2, BMI, FMA: x86 CPUs since about 2015), chosen
+//! once per process by what the CPU reports. The v3 code is the same arithmetic in the same
+//! order (Rust never fuses a multiply and an add unless asked, and never reorders a sum), so
+//! both give the same results bit for bit; it only encodes them in fewer instructions
+//! (three-operand forms, wider moves). `GSA_CPU=baseline` in the environment keeps the
+//! baseline code, to compare the two.
+
+/// `unsafe fn $v3`, on x86-64: the generic function `$f` (which must be `#[inline(always)]`)
+/// compiled for x86-64-v3, its body inlined whole. Call it only where [`v3`] holds.
+macro_rules! compile_for_v3 {
+    ($v3:ident = $f:ident<$g:ident: $bound:path>($($a:ident: $t:ty),*) -> $r:ty) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
+        unsafe fn $v3<$g: $bound>($($a: $t),*) -> $r {
+            $f($($a),*)
+        }
+    };
+}
+pub(crate) use compile_for_v3;
+
+/// Which build of the hot stages runs in this process: "x86-64-v3" or "baseline".
+pub fn kernels() -> &'static str {
+    if v3() { "x86-64-v3" } else { "baseline" }
+}
+
+/// Whether the v3 code runs here (the features [`compile_for_v3`] enables): read once.
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn v3() -> bool {
+    static V3: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *V3.get_or_init(|| {
+        let asked_off = std::env::var("GSA_CPU").is_ok_and(|v| v == "baseline");
+        !asked_off
+            && std::is_x86_feature_detected!("avx2")
+            && std::is_x86_feature_detected!("bmi1")
+            && std::is_x86_feature_detected!("bmi2")
+            && std::is_x86_feature_detected!("fma")
+            && std::is_x86_feature_detected!("lzcnt")
+            && std::is_x86_feature_detected!("movbe")
+            && std::is_x86_feature_detected!("popcnt")
+            && std::is_x86_feature_detected!("f16c")
+    })
+}
+
+/// Whether the v3 code runs here (never off x86-64).
+#[cfg(not(target_arch = "x86_64"))]
+pub(crate) fn v3() -> bool {
+    false
+}
