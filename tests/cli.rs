@@ -238,7 +238,6 @@ fn the_baseline_and_the_x86_64_v3_kernels_write_the_same_series_byte_for_byte() 
     }
 }
 
-/// Rows of a CSV file as numbers, and its header.
 /// `gsa drum` on a climb, killed (SIGKILL) once its first checkpoint is on disk, then run
 /// again: the rerun says it goes on from the checkpoint, writes the series an uninterrupted
 /// run writes byte for byte, and removes the checkpoint when done.
@@ -276,11 +275,14 @@ fn a_killed_drum_climb_rerun_goes_on_from_its_checkpoint_to_the_same_series() {
     let said = String::from_utf8_lossy(&again.stderr);
     assert!(again.status.success(), "{said}");
     assert!(said.contains("going on from"), "{said}");
+    // It lists the windows the killed run had finished, then says each new one as it ends.
+    assert!(said.matches("  window at ").count() >= 2, "{said}");
     let (a, b) = (std::fs::read(d.join("whole/drum.csv")).unwrap(), std::fs::read(d.join("cut/drum.csv")).unwrap());
     assert!(a == b, "the resumed series differs from the whole run's");
     assert!(!point.exists());
 }
 
+/// Rows of a CSV file as numbers, and its header.
 fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let s = std::fs::read_to_string(p).unwrap();
     let mut l = s.lines();

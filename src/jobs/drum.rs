@@ -121,6 +121,11 @@ impl ClimbCheckpoint {
     pub fn time_s(&self, job: &DrumJob) -> f64 {
         self.samples as f64 * job.drum.sample_s
     }
+
+    /// The climb's windows so far, in order.
+    pub fn windows(&self) -> &[DrumPoint] {
+        &self.points
+    }
 }
 
 /// One speed of a drum run.

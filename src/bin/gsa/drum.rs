@@ -22,14 +22,19 @@ pub fn main(c: &Common) -> Result<()> {
             }
             let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
             let cp = jobs::ClimbCheckpoint::from_bytes(&bytes).with_context(|| format!("reading {}", p.display()))?;
-            eprintln!("going on from {} at {:.2} s of the climb", p.display(), cp.time_s(&j));
+            eprintln!("going on from {} at {:.2} s of the climb; its windows so far:", p.display(), cp.time_s(&j));
+            cp.windows().iter().for_each(window_line);
             Some(cp)
         }
     };
     // Written aside and moved over the last one: a kill mid-write leaves the last whole.
-    let mut save = |cp: &jobs::ClimbCheckpoint| match &point {
-        Some(p) => output::write_aside(p, &cp.to_bytes()),
-        None => Ok(()),
+    // Each window is said as it ends, so a run of hours in a log shows how far it has come.
+    let mut save = |cp: &jobs::ClimbCheckpoint| {
+        cp.windows().last().into_iter().for_each(window_line);
+        match &point {
+            Some(p) => output::write_aside(p, &cp.to_bytes()),
+            None => Ok(()),
+        }
     };
     let rows = |v: &Vec<gsa::absorber::Output>| v.iter().map(jobs::absorber_row).collect();
     let done = job(
@@ -77,4 +82,16 @@ pub fn main(c: &Common) -> Result<()> {
         let _ = std::fs::remove_file(p);
     }
     finish_snapshots(done, snaps)
+}
+
+/// One window of a climb on stderr: its speed (rad/s), spin ratio, share of the grains on
+/// the wall and whether the charge turned with the drum.
+fn window_line(p: &jobs::DrumPoint) {
+    eprintln!(
+        "  window at {:.2} rad/s: spin ratio {:.3}, {:.1} % of the grains on the wall, {}",
+        p.omega_rad_s,
+        p.charge_spin_ratio,
+        100.0 * p.wall_contact_fraction,
+        if p.centrifuged { "centrifuged" } else { "not centrifuged" }
+    );
 }
