@@ -6,13 +6,23 @@
 //! (three-operand forms, wider moves). `GSA_CPU=baseline` in the environment keeps the
 //! baseline code, to compare the two.
 
-/// `unsafe fn $v3`, on x86-64: the generic function `$f` (which must be `#[inline(always)]`)
-/// compiled for x86-64-v3, its body inlined whole. Call it only where [`v3`] holds.
+/// `fn $here`: the generic function `$f` (which must be `#[inline(always)]`) in the build for
+/// this CPU. On x86-64 `$f` is compiled a second time inside, for x86-64-v3, its body inlined
+/// whole, and that one runs where [`v3`] holds.
 macro_rules! compile_for_v3 {
-    ($v3:ident = $f:ident<$g:ident: $bound:path>($($a:ident: $t:ty),*) -> $r:ty) => {
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
-        unsafe fn $v3<$g: $bound>($($a: $t),*) -> $r {
+    ($here:ident = $f:ident<$g:ident: $bound:path>($($a:ident: $t:ty),*) -> $r:ty) => {
+        fn $here<$g: $bound>($($a: $t),*) -> $r {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
+                unsafe fn v3<$g: $bound>($($a: $t),*) -> $r {
+                    $f($($a),*)
+                }
+                if $crate::dem::cpu::v3() {
+                    // SAFETY: v3() found every feature this build is compiled for.
+                    return unsafe { v3($($a),*) };
+                }
+            }
             $f($($a),*)
         }
     };

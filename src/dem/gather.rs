@@ -252,14 +252,5 @@ fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
     t
 }
 
-super::cpu::compile_for_v3!(gather_block_v3 = gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals);
-
-/// [`gather_block`] in the build for this CPU (super::cpu).
-fn gather_block_here<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
-    #[cfg(target_arch = "x86_64")]
-    if super::cpu::v3() {
-        // SAFETY: v3() found the features gather_block_v3 is compiled for.
-        return unsafe { gather_block_v3(ctx, part) };
-    }
-    gather_block(ctx, part)
-}
+// gather_block_here: gather_block in the build for this CPU (super::cpu).
+super::cpu::compile_for_v3!(gather_block_here = gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals);

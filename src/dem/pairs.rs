@@ -196,14 +196,5 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
     t
 }
 
-super::cpu::compile_for_v3!(pair_block_v3 = pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals);
-
-/// [`pair_block`] in the build for this CPU (super::cpu).
-fn pair_block_here<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals {
-    #[cfg(target_arch = "x86_64")]
-    if super::cpu::v3() {
-        // SAFETY: v3() found the features pair_block_v3 is compiled for.
-        return unsafe { pair_block_v3(ctx, b, part, own) };
-    }
-    pair_block(ctx, b, part, own)
-}
+// pair_block_here: pair_block in the build for this CPU (super::cpu).
+super::cpu::compile_for_v3!(pair_block_here = pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals);
