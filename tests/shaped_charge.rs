@@ -104,7 +104,7 @@ fn a_sphere_shaped_superquadric_charge_follows_the_sphere_code() {
     assert!(contacts > 200 && differ < 200, "{contacts} {differ}");
     assert!(pos < 2e-5, "{pos} m");
     assert!((ka - kb).abs() <= 0.02 * ka, "{ka} vs {kb}");
-    // At the solver's own precision (normals to 1e-7): the same paths to 1e-9 m over the
+    // At the solver's own precision (normals to 1e-5): the same paths to 1e-9 m over the
     // first impacts; later each collision amplifies the difference, and only the charge's
     // energy is still the same.
     let (pos, contacts, differ, ..) = follow(0.0, 2000, false);

@@ -264,8 +264,9 @@ pub fn plane_gap(a: &Placed, b: &Placed, x: V3) -> f64 {
 /// superquadric of exponents >= 2). So the grains are at least (lambda - 1)(rho_A + rho_B)
 /// apart. Zero or below at lambda <= 1.
 pub fn level_gap(a: &Placed, b: &Placed, level: f64) -> f64 {
-    // Less 1e-9 for the iteration's own tolerance on lambda.
-    (level - 1.0 - 1e-9) * (a.shape.half_axes.min() + b.shape.half_axes.min())
+    // Less 1e-8 for the iteration's own error on lambda, the residual squared (1e-10 at the
+    // solver's tolerance), with room.
+    (level - 1.0 - 1e-8) * (a.shape.half_axes.min() + b.shape.half_axes.min())
 }
 
 /// What the narrow phase found for one pair.
@@ -303,12 +304,15 @@ pub struct PairContact {
 
 /// Tolerance of the solver's midway iteration ([`Precision::Solver`]) on its residuals: the
 /// gauges' difference and the gradients' sum relative to their size. The normal is then
-/// right to 1e-7 rad, and the common scale, taken as the KKT weights' mean
+/// right to 1e-5 rad (a tangential error of 1e-5 of the normal force, against friction's
+/// 0.5-0.9), and the common scale, taken as the KKT weights' mean
 /// (g_A + mu^2 g_B) / (1 + mu^2), which is stationary at the midway point, to the residual
-/// squared, 1e-14 (a 1e-17 m overlap on a millimetre grain). From the last step's point one
-/// Newton step mostly meets it (1.2-1.3 iterations a contact in the drum, against 2.1 at
-/// 1e-12).
-const TOL: f64 = 1e-7;
+/// squared, 1e-10 (1e-13 m of overlap on a millimetre grain, 1e-6 of the 0.1 um a sand
+/// grain's weight presses into a 600 N/m spring). From the start the last two steps predict
+/// ([`crate::dem::MidwayStart`]) a contact takes 0.65 Newton iterations in a spun drum slice
+/// of sand, against 1.02 at 1e-7 (1.20 at 1e-7 from the last point alone) and 2.1 at 1e-12;
+/// the drum's energy books close as well at either tolerance (3.1e-4 and 3.2e-4).
+const TOL: f64 = 1e-5;
 /// Most Newton iterations before the pair is reported as not converged.
 const MAX_ITER: u32 = 60;
 
@@ -328,10 +332,10 @@ pub enum Precision {
     /// Newton along it, so the overlap along the normal line is exact (the narrow phase's own
     /// answer, which the tests hold to sampling and to the sphere code).
     Exact,
-    /// The solver's: the residuals to 1e-7, one Newton step from the last step's
-    /// point mostly, and the surface points from the quadratic the midway point's gauge,
+    /// The solver's: the residuals to 1e-5, under one Newton step a contact from the start
+    /// the last two steps predict, and the surface points from the quadratic the midway point's gauge,
     /// gradient and Hessian make along the normal line, with no further evaluation. The
-    /// normal spring reads lambda (to 1e-14), not this overlap, and the points only place
+    /// normal spring reads lambda (to 1e-10), not this overlap, and the points only place
     /// the contact point on the normal line, where the normal force's torque does not depend
     /// on it; their error is third order in the overlap over the surface's radius of
     /// curvature, about 1e-9 m for a 10 um overlap on a 0.1 mm edge radius.

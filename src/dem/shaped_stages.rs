@@ -27,13 +27,14 @@ use super::shaped::{ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forc
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
-use nalgebra::UnitQuaternion;
+use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// What a near pair keeps from step to step beside its contact history: where its midway
 /// iteration starts (the midway point as where it divides the line of centres and its offset
-/// from that line, and the multiplier) and, while it is apart, its clearance.
+/// from that line, the multiplier, and how the three changed over the step that found them)
+/// and, while it is apart, its clearance.
 ///
 /// The point is kept relative to the line of centres, not to grain i alone: carried so, it
 /// follows the two centres as the midway point of two spheres does exactly (it divides their
@@ -58,15 +59,46 @@ pub struct MidwayStart {
     /// A contact's reach when it began (m; `PairContact::reach`), which its normal spring's
     /// potential keeps while it lasts; 0 when apart.
     pub reach: f64,
+    /// How `rel`, `frac` and `mu` changed over the step that found them (m, -, -): the start
+    /// is their value one step on, to first order. Zero until a pair has had two midway points.
+    /// Single precision: a change is some 1e-4 of its value, and only places a start.
+    pub rel_step: Vector3<f32>,
+    /// See `rel_step`.
+    pub frac_step: f32,
+    /// See `rel_step`.
+    pub mu_step: f32,
+    /// Whether the midway point was found at the last step (else the steps are zero: a pair
+    /// passed by its clearance keeps an older point).
+    pub fresh: bool,
 }
 
 impl MidwayStart {
     /// Where the iteration starts for grain i at `pos_i` (m), with d = p_i - p_j (m, the
-    /// periodic image taken): the kept point carried with both centres, and its multiplier;
-    /// None for a pair with no midway point yet.
+    /// periodic image taken): the kept point carried with both centres and moved on as it
+    /// moved over the step before (so that only the change in the pair's relative motion is
+    /// left for Newton: at a tolerance of 1e-7, 1.02 iterations a contact in a spun 6 mm drum
+    /// slice of sand against 1.20 from the kept point), and its multiplier; None for a pair
+    /// with no midway point yet.
+    /// A multiplier that would move by more than a factor of two is kept as it was.
     pub(super) fn start(&self, pos_i: V3, d: V3) -> Option<(V3, f64)> {
         // d runs from j to i: the point frac of the way from i to j is i - frac d.
-        (self.mu > 0.0).then(|| (pos_i - d * self.frac + self.rel, self.mu))
+        (self.mu > 0.0).then(|| {
+            let mu = self.mu + self.mu_step as f64;
+            let mu = if mu > 0.5 * self.mu && mu < 2.0 * self.mu { mu } else { self.mu };
+            let frac = self.frac + self.frac_step as f64;
+            (pos_i - d * frac + (self.rel + self.rel_step.cast::<f64>()), mu)
+        })
+    }
+
+    /// Kept over a step with no test: the point as it was, not moved on.
+    fn stale(self) -> Self {
+        MidwayStart {
+            rel_step: Vector3::zeros(),
+            frac_step: 0.0,
+            mu_step: 0.0,
+            fresh: false,
+            ..self
+        }
     }
 
     /// The kept form of the midway point `x` (m) of grain i at `pos_i` and its partner at
@@ -88,6 +120,10 @@ impl Default for MidwayStart {
             e_test: V3::zeros(),
             r_test: UnitQuaternion::identity(),
             reach: 0.0,
+            rel_step: Vector3::zeros(),
+            frac_step: 0.0,
+            mu_step: 0.0,
+            fresh: false,
         }
     }
 }
@@ -109,7 +145,7 @@ pub(super) struct ShapedLists {
     #[serde(skip)]
     pub check_clearance: bool,
     /// Solve each contact's midway point to rounding ([`Precision::Exact`]) instead of the
-    /// solver's 1e-7: for the tests that hold the shaped code to the sphere code's paths.
+    /// solver's 1e-5: for the tests that hold the shaped code to the sphere code's paths.
     #[serde(skip)]
     pub exact: bool,
     /// Midway starts of the contacts at the last step, per block in the order of the
@@ -382,7 +418,7 @@ impl<L: ContactLaw> Dem<L> {
                                 let c = pair_contact_or_restart(&bi.placed, &bj.placed, None, Precision::Exact);
                                 t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
                             }
-                            keep_apart(s, last);
+                            keep_apart(s, last.stale());
                             continue;
                         }
                         // Found apart by `gap` (m) now: the clearance with this pose.
@@ -390,7 +426,7 @@ impl<L: ContactLaw> Dem<L> {
                             budget: gap,
                             e_test: e,
                             r_test: r,
-                            ..last
+                            ..last.stale()
                         };
                         let bj = partner();
                         let gap = boxes_gap(&bi.placed, &bj.placed);
@@ -419,10 +455,16 @@ impl<L: ContactLaw> Dem<L> {
                         t.midway.unconverged += 1;
                     }
                     let (rel, frac) = MidwayStart::on_line(c.midway, g.pos[i], d);
+                    // Its change since the last midway point (none for a first one).
+                    let had = last.mu > 0.0 && last.fresh;
                     let mid = MidwayStart {
                         rel,
                         frac,
                         mu: c.mu,
+                        rel_step: if had { (rel - last.rel).cast::<f32>() } else { Vector3::zeros() },
+                        frac_step: if had { (frac - last.frac) as f32 } else { 0.0 },
+                        mu_step: if had { (c.mu - last.mu) as f32 } else { 0.0 },
+                        fresh: true,
                         budget: f64::NEG_INFINITY,
                         e_test: e,
                         r_test: r,
