@@ -143,7 +143,7 @@ fn a_climbing_drum_centrifuges_a_rough_charge_where_a_smooth_one_still_cascades(
 /// A climb stopped after its third window (the checkpoint's taker fails, as a killed process
 /// would stop) goes on from that window's checkpoint, read back from its bytes on two
 /// threads, to the uninterrupted run's windows, series and centrifuging speed bit for bit;
-/// another job's checkpoint is refused.
+/// another job's checkpoint and a cut-short one are refused.
 #[test]
 fn a_climb_stopped_after_a_window_goes_on_from_its_checkpoint_to_the_same_result() {
     let job = climb_job(0.9);
@@ -165,6 +165,9 @@ fn a_climb_stopped_after_a_window_goes_on_from_its_checkpoint_to_the_same_result
     let mut on_two = job.clone();
     on_two.absorber.solver.threads = 2;
     let cp = jobs::ClimbCheckpoint::from_bytes(&kept).unwrap();
+    // Cut short, as a checkpoint of another build's records reads: refused, saying why.
+    let e = jobs::ClimbCheckpoint::from_bytes(&kept[..kept.len() / 2]).unwrap_err().to_string();
+    assert!(e.contains("drum checkpoint") && e.contains("build that wrote it"), "{e}");
     let (after, rest) = jobs::drum_climb_resumable(&on_two, &|_| {}, None, Some(cp.clone()), None).unwrap();
     assert_eq!(rest, series);
     assert_eq!(after.centrifuge_speed_rad_s, whole.centrifuge_speed_rad_s);

@@ -160,7 +160,9 @@ fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<(
         let io = |source| Error::Io { path: shown(path), source };
         let bad = |message: String| Error::Parse { path: shown(path), message };
         let bytes = std::fs::read(path).map_err(io)?;
-        let st: Settled = postcard::from_bytes(&bytes).map_err(|e| bad(e.to_string()))?;
+        let st: Settled = postcard::from_bytes(&bytes).map_err(|e| {
+            bad(format!("{e} (a state file is read only by the gsa build that wrote it; delete it to settle anew)"))
+        })?;
         st.bed.check_consistent().map_err(bad)?;
         return Ok((st, None));
     }

@@ -114,7 +114,9 @@ impl ClimbCheckpoint {
 
     /// Reads bytes written by [`Self::to_bytes`].
     pub fn from_bytes(b: &[u8]) -> Result<Self> {
-        postcard::from_bytes(b).map_err(|e| Error::from(crate::error::SimError::State(format!("drum checkpoint: {e}"))))
+        postcard::from_bytes(b).map_err(|e| Error::from(crate::error::SimError::State(format!(
+            "drum checkpoint: {e} (a checkpoint goes on only with the gsa build that wrote it; delete it, or run that build, to go on)"
+        ))))
     }
 
     /// Simulated time of the protocol reached (s).
