@@ -333,12 +333,13 @@ pub enum Precision {
     /// answer, which the tests hold to sampling and to the sphere code).
     Exact,
     /// The solver's: the residuals to 1e-5, under one Newton step a contact from the start
-    /// the last two steps predict, and the surface points from the quadratic the midway point's gauge,
-    /// gradient and Hessian make along the normal line, with no further evaluation. The
-    /// normal spring reads lambda (to 1e-10), not this overlap, and the points only place
-    /// the contact point on the normal line, where the normal force's torque does not depend
-    /// on it; their error is third order in the overlap over the surface's radius of
-    /// curvature, about 1e-9 m for a 10 um overlap on a 0.1 mm edge radius.
+    /// the last two steps predict, and the surface points from the quadratic the midway
+    /// point's gauge, gradient and Hessian make along the normal line, with no further
+    /// evaluation. The normal spring reads lambda (to 1e-10), not this overlap, and the
+    /// points only place the contact point on the normal line, where the normal force's
+    /// torque does not depend on it; their error is third order in the overlap over the
+    /// surface's radius of curvature, about 1e-9 m for a 10 um overlap on a 0.1 mm edge
+    /// radius.
     Solver,
 }
 
