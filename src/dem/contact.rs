@@ -7,11 +7,12 @@
 //! ([`super::narrow`]), which computes the geometry every stage hands to the law. All
 //! quantities SI.
 
+use super::lanes::{F4, Fx, LANES, Lane, P3};
 use crate::V3;
 use serde::{Deserialize, Serialize};
 
 /// Geometry and kinematics of one contact, seen from grain `i`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct ContactInput {
     /// Overlap delta (m), positive in contact.
     pub overlap: f64,
@@ -63,6 +64,183 @@ pub struct ContactForce {
     /// averaged over the step as the springs' own energy bookkeeping does,
     /// (k/2)(trial - capped) . (old + capped), times the slip (trial - capped).
     pub loss: Losses,
+}
+
+/// Contacts a column wide, how many the law takes at once: a few dozen keep the columns
+/// (about 10 kB) in the first-level cache; a multiple of [`LANES`].
+pub const COLUMN: usize = 32;
+
+/// Up to [`COLUMN`] contacts side by side, one array per component (structure of arrays), for
+/// a law that runs several at a time ([`ContactLaw::force_columns`]): their inputs and
+/// histories in, their forces and histories out. Units as in [`ContactInput`],
+/// [`ContactHistory`] and [`ContactForce`].
+#[derive(Clone, Debug)]
+pub struct ContactColumns {
+    /// Contacts held (the first `len` of each column).
+    pub len: usize,
+    /// Time step (s), the same for all.
+    pub dt: f64,
+    overlap: [f64; COLUMN],
+    normal: [[f64; COLUMN]; 3],
+    v_rel: [[f64; COLUMN]; 3],
+    w_rel: [[f64; COLUMN]; 3],
+    m_eff: [f64; COLUMN],
+    r_eff: [f64; COLUMN],
+    i_roll: [f64; COLUMN],
+    xi: [[f64; COLUMN]; 3],
+    theta: [[f64; COLUMN]; 3],
+    f_n: [f64; COLUMN],
+    f_n_damp: [f64; COLUMN],
+    f_t: [[f64; COLUMN]; 3],
+    f_t_damp: [[f64; COLUMN]; 3],
+    m_r: [[f64; COLUMN]; 3],
+    m_r_damp: [[f64; COLUMN]; 3],
+    spring: [[f64; COLUMN]; 3],
+    loss: [[f64; COLUMN]; 2],
+}
+
+fn put(col: &mut [[f64; COLUMN]; 3], k: usize, v: V3) {
+    (col[0][k], col[1][k], col[2][k]) = (v.x, v.y, v.z);
+}
+
+fn get(col: &[[f64; COLUMN]; 3], k: usize) -> V3 {
+    V3::new(col[0][k], col[1][k], col[2][k])
+}
+
+impl ContactColumns {
+    /// Empty columns for steps of `dt` (s).
+    pub fn new(dt: f64) -> Self {
+        let (z, z3) = ([0.0; COLUMN], [[0.0; COLUMN]; 3]);
+        ContactColumns {
+            len: 0,
+            dt,
+            overlap: z,
+            normal: z3,
+            v_rel: z3,
+            w_rel: z3,
+            m_eff: z,
+            r_eff: z,
+            i_roll: z,
+            xi: z3,
+            theta: z3,
+            f_n: z,
+            f_n_damp: z,
+            f_t: z3,
+            f_t_damp: z3,
+            m_r: z3,
+            m_r_damp: z3,
+            spring: z3,
+            loss: [z; 2],
+        }
+    }
+
+    /// True when no further contact fits.
+    #[inline(always)]
+    pub fn is_full(&self) -> bool {
+        self.len == COLUMN
+    }
+
+    /// Adds a contact (its `dt` is the columns'); the columns must not be full.
+    #[inline(always)]
+    pub fn push(&mut self, c: &ContactInput, h: &ContactHistory) {
+        let k = self.len;
+        self.overlap[k] = c.overlap;
+        put(&mut self.normal, k, c.normal);
+        put(&mut self.v_rel, k, c.v_rel);
+        put(&mut self.w_rel, k, c.w_rel);
+        (self.m_eff[k], self.r_eff[k], self.i_roll[k]) = (c.m_eff, c.r_eff, c.i_roll);
+        put(&mut self.xi, k, h.xi);
+        put(&mut self.theta, k, h.theta);
+        self.len += 1;
+    }
+
+    /// Contact `k`'s input.
+    #[inline(always)]
+    pub fn input(&self, k: usize) -> ContactInput {
+        ContactInput {
+            overlap: self.overlap[k],
+            normal: get(&self.normal, k),
+            v_rel: get(&self.v_rel, k),
+            w_rel: get(&self.w_rel, k),
+            m_eff: self.m_eff[k],
+            r_eff: self.r_eff[k],
+            i_roll: self.i_roll[k],
+            dt: self.dt,
+        }
+    }
+
+    /// Contact `k`'s history (before the law: the last step's; after: this step's).
+    #[inline(always)]
+    pub fn history(&self, k: usize) -> ContactHistory {
+        ContactHistory {
+            xi: get(&self.xi, k),
+            theta: get(&self.theta, k),
+        }
+    }
+
+    /// Contact `k`'s unit normal.
+    #[inline(always)]
+    pub fn normal(&self, k: usize) -> V3 {
+        get(&self.normal, k)
+    }
+
+    /// Contact `k`'s forces, after the law.
+    #[inline(always)]
+    pub fn force(&self, k: usize) -> ContactForce {
+        ContactForce {
+            f_n: self.f_n[k],
+            f_t: get(&self.f_t, k),
+            m_r: get(&self.m_r, k),
+            m_r_damp: get(&self.m_r_damp, k),
+            spring: Springs {
+                normal: self.spring[0][k],
+                tangential: self.spring[1][k],
+                rolling: self.spring[2][k],
+            },
+            f_n_damp: self.f_n_damp[k],
+            f_t_damp: get(&self.f_t_damp, k),
+            loss: Losses {
+                sliding: self.loss[0][k],
+                rolling: self.loss[1][k],
+            },
+        }
+    }
+
+    /// Sets contact `k`'s forces and history.
+    #[inline(always)]
+    pub fn set(&mut self, k: usize, f: &ContactForce, h: &ContactHistory) {
+        self.f_n[k] = f.f_n;
+        self.f_n_damp[k] = f.f_n_damp;
+        put(&mut self.f_t, k, f.f_t);
+        put(&mut self.f_t_damp, k, f.f_t_damp);
+        put(&mut self.m_r, k, f.m_r);
+        put(&mut self.m_r_damp, k, f.m_r_damp);
+        let s = &f.spring;
+        (self.spring[0][k], self.spring[1][k], self.spring[2][k]) = (s.normal, s.tangential, s.rolling);
+        (self.loss[0][k], self.loss[1][k]) = (f.loss.sliding, f.loss.rolling);
+        put(&mut self.xi, k, h.xi);
+        put(&mut self.theta, k, h.theta);
+    }
+
+    /// Pads the held contacts with copies of the first up to a whole number of [`LANES`], so
+    /// that a law in lanes reads no stale entry; `len` is kept.
+    #[inline(always)]
+    fn pad(&mut self) -> usize {
+        let whole = self.len.next_multiple_of(LANES);
+        for k in self.len..whole {
+            self.push_copy(k);
+        }
+        whole
+    }
+
+    #[inline(always)]
+    fn push_copy(&mut self, k: usize) {
+        let (c, h) = (self.input(0), self.history(0));
+        let len = self.len;
+        self.len = k;
+        self.push(&c, &h);
+        self.len = len;
+    }
 }
 
 /// Elastic energy of a contact's springs, or a sum of them (J).
@@ -146,6 +324,18 @@ impl Collision {
 pub trait ContactLaw: Send + Sync + Clone {
     /// Forces for one contact; updates the contact's history in place.
     fn force(&self, c: &ContactInput, h: &mut ContactHistory) -> ContactForce;
+    /// Forces for the contacts held in `c` (its first `c.len`), the same as [`Self::force`]
+    /// on each, bit for bit; their histories updated in the columns. The pair stage packs its
+    /// contacts into columns for this; a law without a form in lanes keeps this default, one
+    /// call of [`Self::force`] a contact.
+    #[inline(always)]
+    fn force_columns(&self, c: &mut ContactColumns) {
+        for k in 0..c.len {
+            let mut h = c.history(k);
+            let f = self.force(&c.input(k), &mut h);
+            c.set(k, &f, &h);
+        }
+    }
     /// Duration of the binary collision `c` (s): the time step is a fraction of the shortest.
     /// The linear law's depends on the effective mass alone; a Hertz law's also on the radius
     /// and the impact speed.
@@ -261,142 +451,326 @@ pub fn beta_for_restitution(e: f64) -> Result<f64, String> {
 /// A spring displacement `v` carried into the tangent plane of the current normal `n`, its
 /// length kept (the contact's rotation stores or releases no energy).
 #[inline(always)]
-fn into_plane(mut v: V3, n: V3) -> V3 {
-    let v_n = v.dot(&n);
-    if v_n != 0.0 {
-        let old2 = v.norm_squared();
-        v -= n * v_n;
-        let new2 = v.norm_squared();
-        if new2 > 0.0 {
-            // sqrt(old2 / new2) = (1 - eps)^(-1/2), eps = v_n^2 / old2: tiny, as the normal
-            // turns little in one step; the series is exact to rounding there.
-            let eps = v_n * v_n / old2;
-            v *= if eps < 1e-4 {
-                1.0 + eps * (0.5 + 0.375 * eps)
+fn into_plane<R: Lane>(v: P3<R>, n: P3<R>) -> P3<R> {
+    let v_n = v.dot(n);
+    let old2 = v.norm_squared();
+    let w = v - n.scale(v_n);
+    let new2 = w.norm_squared();
+    // sqrt(old2 / new2) = (1 - eps)^(-1/2), eps = v_n^2 / old2: tiny, as the normal turns
+    // little in one step; the series is exact to rounding there.
+    let eps = v_n * v_n / old2;
+    let series = R::splat(1.0) + eps * (R::splat(0.5) + R::splat(0.375) * eps);
+    let small = eps.lt(R::splat(1e-4));
+    let turned = R::ne(v_n, R::splat(0.0));
+    // Where no lane is turned further, the series holds for all that use it.
+    let s = if R::any(R::and(turned, R::not(small))) {
+        R::select(small, series, (old2 / new2).sqrt())
+    } else {
+        series
+    };
+    // Already in the plane: as it is; in it with no length left: the projection.
+    P3::select(turned, P3::select(new2.gt(R::splat(0.0)), w.scale(s), w), v)
+}
+
+/// `a + lambda b` with lambda in (0, 1) such that |a + lambda b| = cap, for a spring `a` under
+/// the cap whose dashpot `b` takes it over: only the part of the dashpot acts that brings the
+/// force to the cap.
+#[inline(always)]
+fn dashpot_to_cap<R: Lane>(a: P3<R>, b: P3<R>, cap: R) -> R {
+    let (a2, ab, b2) = (a.norm_squared(), a.dot(b), b.norm_squared());
+    (-ab + (ab * ab + b2 * (cap * cap - a2)).max(R::splat(0.0)).sqrt()) / b2
+}
+
+/// [`ContactInput`] in lanes.
+#[derive(Clone, Copy)]
+struct LawIn<R> {
+    overlap: R,
+    normal: P3<R>,
+    v_rel: P3<R>,
+    w_rel: P3<R>,
+    m_eff: R,
+    r_eff: R,
+    i_roll: R,
+    dt: R,
+}
+
+/// [`ContactForce`] in lanes.
+struct LawOut<R> {
+    f_n: R,
+    f_t: P3<R>,
+    m_r: P3<R>,
+    m_r_damp: P3<R>,
+    springs: [R; 3],
+    f_n_damp: R,
+    f_t_damp: P3<R>,
+    sliding: R,
+    rolling: R,
+}
+
+impl LinearSpringDashpot {
+    /// The law, written once for one contact or for several in lanes (see [`super::lanes`]);
+    /// `xi` and `theta` are the contact's history, updated in place.
+    #[inline(always)]
+    fn law<R: Lane>(&self, c: &LawIn<R>, xi_h: &mut P3<R>, theta_h: &mut P3<R>) -> LawOut<R> {
+        let k = R::splat;
+        let zero = P3::splat(k(0.0));
+        let n = c.normal;
+        let vn = c.v_rel.dot(n);
+        let sqrt_m = c.m_eff.sqrt();
+        let c_n = k(self.damp_n) * sqrt_m;
+        // Repulsive only: a dashpot may not pull the grains together.
+        let f_n = (k(self.k_n) * c.overlap - c_n * vn).max(k(0.0));
+
+        // Tangential spring: carry the history into the current tangent plane (keeping its
+        // length, so rotation of the contact stores or releases no energy), then add this step.
+        let v_t = c.v_rel - n.scale(vn);
+        let old = into_plane(*xi_h, n);
+        let xi = old + v_t.scale(c.dt);
+        let cap = k(self.mu) * f_n;
+        let spring2 = k(self.k_t) * k(self.k_t) * xi.norm_squared();
+        let sliding = spring2.gt(cap * cap);
+        // Sliding: the spring truncated to the Coulomb limit, the dashpot idle. The friction
+        // force mu F_n does work on the slip, the part of the relative displacement the spring
+        // did not take up.
+        let (xi_cap, slip_t) = if R::any(sliding) {
+            let xi_cap = xi.scale(cap / spring2.sqrt());
+            (xi_cap, k(0.5) * k(self.k_t) * (xi - xi_cap).dot(old + xi_cap))
+        } else {
+            (xi, k(0.0))
+        };
+        // Sticking: spring and dashpot. Over the cap only by its dashpot, just the part of
+        // the dashpot acts that brings the force to the cap, with the spring as it is: so the
+        // dissipative part stays a dashpot force (negative work for any motion) and the spring
+        // stores exactly the work done on it.
+        let spring = (-xi).scale(k(self.k_t));
+        let dash = (-v_t).scale(k(self.damp_t) * sqrt_m);
+        let f = spring + dash;
+        let over = f.norm_squared().gt(cap * cap);
+        let f_stick = if R::any(R::and(over, R::not(sliding))) {
+            P3::select(over, spring + dash.scale(dashpot_to_cap(spring, dash, cap)), f)
+        } else {
+            f
+        };
+        let xi = P3::select(sliding, xi_cap, xi);
+        let f_t = P3::select(sliding, (-xi_cap).scale(k(self.k_t)), f_stick);
+        *xi_h = xi;
+        let f_t_damp = f_t + xi.scale(k(self.k_t));
+
+        // Rolling resistance (Ai et al. 2011, model C): spring on the relative rolling rotation
+        // and a dashpot C_r = 2 eta_r sqrt(I_r k_r), capped at mu_r R_eff F_n; at the cap the
+        // spring is truncated and the dashpot idle, as for sliding.
+        let (mut m_r, mut m_r_damp, mut e_r, mut slip_r) = (zero, zero, k(0.0), k(0.0));
+        if self.mu_r > 0.0 {
+            let k_r = k(2.25) * k(self.k_n) * k(self.mu_r) * k(self.mu_r) * c.r_eff * c.r_eff;
+            let w_roll = c.w_rel - n.scale(c.w_rel.dot(n));
+            // Carried into the tangent plane with its length kept, as the tangential spring.
+            let th_old = into_plane(*theta_h, n);
+            let th = th_old + w_roll.scale(c.dt);
+            let cap_r = k(self.mu_r) * c.r_eff * f_n;
+            let m2 = k_r * k_r * th.norm_squared();
+            let rolling = m2.gt(cap_r * cap_r);
+            let (th_cap, slip) = if R::any(rolling) {
+                let th_cap = th.scale(cap_r / m2.sqrt());
+                (th_cap, k(0.5) * k_r * (th - th_cap).dot(th_old + th_cap))
             } else {
-                (old2 / new2).sqrt()
+                (th, k(0.0))
             };
+            let spring = (-th).scale(k_r);
+            let (m_stick, damp_stick) = if self.eta_r > 0.0 {
+                let dash = (-w_roll).scale(k(2.0) * k(self.eta_r) * (c.i_roll * k_r).sqrt());
+                // Over the cap only by its dashpot: just enough of the dashpot acts to bring
+                // the torque to the cap (as for the tangential force).
+                let over = (spring + dash).norm_squared().gt(cap_r * cap_r);
+                let lambda = if R::any(R::and(over, R::not(rolling))) {
+                    R::select(over, dashpot_to_cap(spring, dash, cap_r), k(1.0))
+                } else {
+                    k(1.0)
+                };
+                let d = dash.scale(lambda);
+                (spring + d, d)
+            } else {
+                (spring, zero)
+            };
+            m_r = P3::select(rolling, (-th_cap).scale(k_r), m_stick);
+            m_r_damp = P3::select(rolling, zero, damp_stick);
+            slip_r = R::select(rolling, slip, k(0.0));
+            let th = P3::select(rolling, th_cap, th);
+            e_r = k(0.5) * k_r * th.norm_squared();
+            *theta_h = th;
+        }
+        LawOut {
+            f_n,
+            f_t,
+            m_r,
+            m_r_damp,
+            springs: [
+                k(0.5) * k(self.k_n) * c.overlap * c.overlap,
+                k(0.5) * k(self.k_t) * xi.norm_squared(),
+                e_r,
+            ],
+            f_n_damp: f_n - k(self.k_n) * c.overlap,
+            f_t_damp,
+            sliding: R::select(sliding, slip_t, k(0.0)),
+            rolling: slip_r,
         }
     }
-    v
 }
 
 impl ContactLaw for LinearSpringDashpot {
     #[inline(always)]
     fn force(&self, c: &ContactInput, h: &mut ContactHistory) -> ContactForce {
-        let n = c.normal;
-        let vn = c.v_rel.dot(&n);
-        let sqrt_m = c.m_eff.sqrt();
-        let c_n = self.damp_n * sqrt_m;
-        // Repulsive only: a dashpot may not pull the grains together.
-        let f_n = (self.k_n * c.overlap - c_n * vn).max(0.0);
-
-        // Tangential spring: carry the history into the current tangent plane (keeping its
-        // length, so rotation of the contact stores or releases no energy), then add this step.
-        let v_t = c.v_rel - n * vn;
-        let mut xi = into_plane(h.xi, n);
-        let old = xi;
-        xi += v_t * c.dt;
-        let cap = self.mu * f_n;
-        let xi2 = xi.norm_squared();
-        let spring2 = self.k_t * self.k_t * xi2;
-        let mut slip_t = 0.0;
-        let f_t = if spring2 > cap * cap {
-            // Sliding: truncate the spring to the Coulomb limit; the dashpot is idle. The
-            // friction force mu F_n does work on the slip, the part of the relative
-            // displacement the spring did not take up.
-            let trial = xi;
-            xi *= cap / spring2.sqrt();
-            slip_t = 0.5 * self.k_t * (trial - xi).dot(&(old + xi));
-            -xi * self.k_t
-        } else {
-            let c_t = self.damp_t * sqrt_m;
-            let spring = -xi * self.k_t;
-            let dash = -v_t * c_t;
-            let f = spring + dash;
-            let f2 = f.norm_squared();
-            if f2 > cap * cap {
-                // The spring is under the cap and the dashpot takes the force over it: only
-                // the part lambda of the dashpot acts that brings the force to the cap, with
-                // the spring as it is. So the dissipative part stays a dashpot force (it does
-                // negative work for any motion) and the spring stores exactly the work done on
-                // it; scaling spring and dashpot together would book part of the spring's
-                // energy as dissipated. lambda in (0, 1) solves |spring + lambda dash| = cap.
-                let (a2, ab, b2) = (spring.norm_squared(), spring.dot(&dash), dash.norm_squared());
-                let lambda = (-ab + (ab * ab + b2 * (cap * cap - a2)).max(0.0).sqrt()) / b2;
-                spring + dash * lambda
-            } else {
-                f
-            }
+        let input = LawIn {
+            overlap: c.overlap,
+            normal: c.normal.into(),
+            v_rel: c.v_rel.into(),
+            w_rel: c.w_rel.into(),
+            m_eff: c.m_eff,
+            r_eff: c.r_eff,
+            i_roll: c.i_roll,
+            dt: c.dt,
         };
-        h.xi = xi;
-        let f_t_damp = f_t + xi * self.k_t;
-
-        // Rolling resistance (Ai et al. 2011, model C): spring on the relative rolling rotation
-        // and a dashpot C_r = 2 eta_r sqrt(I_r k_r), capped at mu_r R_eff F_n; at the cap the
-        // spring is truncated and the dashpot idle, as for sliding.
-        let mut m_r = V3::zeros();
-        let mut m_r_damp = V3::zeros();
-        let mut e_r = 0.0;
-        let mut slip_r = 0.0;
-        if self.mu_r > 0.0 {
-            let k_r = 2.25 * self.k_n * self.mu_r * self.mu_r * c.r_eff * c.r_eff;
-            let w_roll = c.w_rel - n * c.w_rel.dot(&n);
-            // Carried into the tangent plane with its length kept, as the tangential spring:
-            // a contact that turns stores or releases no rolling energy.
-            let mut th = into_plane(h.theta, n);
-            let th_old = th;
-            th += w_roll * c.dt;
-            let cap_r = self.mu_r * c.r_eff * f_n;
-            let m2 = k_r * k_r * th.norm_squared();
-            if m2 > cap_r * cap_r {
-                let trial = th;
-                th *= cap_r / m2.sqrt();
-                slip_r = 0.5 * k_r * (trial - th).dot(&(th_old + th));
-                m_r = -th * k_r;
-            } else {
-                let spring = -th * k_r;
-                m_r = spring;
-                if self.eta_r > 0.0 {
-                    let dash = -w_roll * (2.0 * self.eta_r * (c.i_roll * k_r).sqrt());
-                    let m = spring + dash;
-                    // Over the cap only by its dashpot: just enough of the dashpot acts to
-                    // bring the torque to the cap (as for the tangential force).
-                    let lambda = if m.norm_squared() > cap_r * cap_r {
-                        let (a2, ab, b2) =
-                            (spring.norm_squared(), spring.dot(&dash), dash.norm_squared());
-                        (-ab + (ab * ab + b2 * (cap_r * cap_r - a2)).max(0.0).sqrt()) / b2
-                    } else {
-                        1.0
-                    };
-                    m_r_damp = dash * lambda;
-                    m_r = spring + m_r_damp;
-                }
-            }
-            e_r = 0.5 * k_r * th.norm_squared();
-            h.theta = th;
-        }
+        let (mut xi, mut theta) = (P3::from(h.xi), P3::from(h.theta));
+        let o = self.law(&input, &mut xi, &mut theta);
+        (h.xi, h.theta) = (xi.into(), theta.into());
         ContactForce {
-            f_n,
-            f_t,
-            m_r,
-            m_r_damp,
+            f_n: o.f_n,
+            f_t: o.f_t.into(),
+            m_r: o.m_r.into(),
+            m_r_damp: o.m_r_damp.into(),
             spring: Springs {
-                normal: 0.5 * self.k_n * c.overlap * c.overlap,
-                tangential: 0.5 * self.k_t * xi.norm_squared(),
-                rolling: e_r,
+                normal: o.springs[0],
+                tangential: o.springs[1],
+                rolling: o.springs[2],
             },
-            f_n_damp: f_n - self.k_n * c.overlap,
-            f_t_damp,
+            f_n_damp: o.f_n_damp,
+            f_t_damp: o.f_t_damp.into(),
             loss: Losses {
-                sliding: slip_t,
-                rolling: slip_r,
+                sliding: o.sliding,
+                rolling: o.rolling,
             },
+        }
+    }
+
+    #[inline(always)]
+    fn force_columns(&self, c: &mut ContactColumns) {
+        let whole = c.pad();
+        let ld = |a: &[f64; COLUMN], q: usize| Fx(a[q..q + LANES].try_into().unwrap());
+        let ld3 = |a: &[[f64; COLUMN]; 3], q: usize| P3 {
+            x: ld(&a[0], q),
+            y: ld(&a[1], q),
+            z: ld(&a[2], q),
+        };
+        let st = |a: &mut [f64; COLUMN], q: usize, v: F4| a[q..q + LANES].copy_from_slice(&v.0);
+        let st3 = |a: &mut [[f64; COLUMN]; 3], q: usize, v: P3<F4>| {
+            st(&mut a[0], q, v.x);
+            st(&mut a[1], q, v.y);
+            st(&mut a[2], q, v.z);
+        };
+        for q in (0..whole).step_by(LANES) {
+            let input = LawIn {
+                overlap: ld(&c.overlap, q),
+                normal: ld3(&c.normal, q),
+                v_rel: ld3(&c.v_rel, q),
+                w_rel: ld3(&c.w_rel, q),
+                m_eff: ld(&c.m_eff, q),
+                r_eff: ld(&c.r_eff, q),
+                i_roll: ld(&c.i_roll, q),
+                dt: F4::splat(c.dt),
+            };
+            let (mut xi, mut theta) = (ld3(&c.xi, q), ld3(&c.theta, q));
+            let o = self.law(&input, &mut xi, &mut theta);
+            st3(&mut c.xi, q, xi);
+            st3(&mut c.theta, q, theta);
+            st(&mut c.f_n, q, o.f_n);
+            st(&mut c.f_n_damp, q, o.f_n_damp);
+            st3(&mut c.f_t, q, o.f_t);
+            st3(&mut c.f_t_damp, q, o.f_t_damp);
+            st3(&mut c.m_r, q, o.m_r);
+            st3(&mut c.m_r_damp, q, o.m_r_damp);
+            for (col, v) in c.spring.iter_mut().zip(o.springs) {
+                st(col, q, v);
+            }
+            st(&mut c.loss[0], q, o.sliding);
+            st(&mut c.loss[1], q, o.rolling);
         }
     }
 
     fn contact_time(&self, c: &Collision) -> f64 {
         // t_c = pi / sqrt(k/m - (C_n / 2m)^2) with C_n = 2 beta sqrt(m k).
         std::f64::consts::PI / (self.k_n / c.m_eff * (1.0 - self.beta * self.beta)).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contacts that take every branch of the law: fresh and old histories, histories off the
+    /// tangent plane (a little and a lot), sticking, sliding, a dashpot over the cap, rolling
+    /// at and under its cap.
+    fn every_kind(n: usize) -> Vec<(ContactInput, ContactHistory)> {
+        let mut seed = 7u64;
+        let mut u = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|k| {
+                let mut v = |s: f64, u: &mut dyn FnMut() -> f64| V3::new(u() - 0.5, u() - 0.5, u() - 0.5) * s;
+                let normal = v(1.0, &mut u).normalize();
+                let (xi, theta) = match k % 5 {
+                    0 => (V3::zeros(), V3::zeros()),
+                    1 => (v(1e-9, &mut u), v(1e-4, &mut u)),
+                    2 => (v(3e-6, &mut u), v(1e-2, &mut u)),
+                    _ => {
+                        let (a, b) = (v(4e-8, &mut u), v(3e-5, &mut u));
+                        (a - normal * (a.dot(&normal) * (1.0 - 1e-3)), b - normal * b.dot(&normal))
+                    }
+                };
+                let c = ContactInput {
+                    overlap: 1e-8 + 5e-7 * u(),
+                    normal,
+                    v_rel: v(if k % 7 == 0 { 2.0 } else { 2e-3 }, &mut u),
+                    w_rel: v(if k % 3 == 0 { 50.0 } else { 2.0 }, &mut u),
+                    m_eff: 5e-7 + 5e-7 * u(),
+                    r_eff: 2e-4 + 2e-4 * u(),
+                    i_roll: 3e-14,
+                    dt: 5e-6,
+                };
+                (c, ContactHistory { xi, theta })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_law_in_columns_gives_what_it_gives_one_contact_at_a_time_bit_for_bit() {
+        let law = LinearSpringDashpot::new(600.0, 171.0, 0.75, 0.7, 0.1).with_rolling_damping(0.3);
+        let all = every_kind(4 * COLUMN + 13);
+        let bits = |f: &ContactForce, h: &ContactHistory| {
+            let v = [f.f_t, f.m_r, f.m_r_damp, f.f_t_damp, h.xi, h.theta];
+            let (e, l) = (&f.spring, &f.loss);
+            let s = [f.f_n, f.f_n_damp, e.normal, e.tangential, e.rolling, l.sliding, l.rolling];
+            v.iter().flat_map(|v| [v.x, v.y, v.z]).chain(s).map(f64::to_bits).collect::<Vec<_>>()
+        };
+        let (mut sliding, mut rolling) = (0, 0);
+        // A short last column too (13 contacts: padded to 16 inside).
+        for chunk in all.chunks(COLUMN) {
+            let mut cols = ContactColumns::new(5e-6);
+            for (c, h) in chunk {
+                cols.push(c, h);
+            }
+            law.force_columns(&mut cols);
+            assert_eq!(cols.len, chunk.len());
+            for (k, (c, h)) in chunk.iter().enumerate() {
+                let mut h1 = *h;
+                let f1 = law.force(c, &mut h1);
+                assert_eq!(bits(&cols.force(k), &cols.history(k)), bits(&f1, &h1), "contact {k}");
+                sliding += (f1.loss.sliding > 0.0) as usize;
+                rolling += (f1.loss.rolling > 0.0) as usize;
+            }
+        }
+        // Both caps were reached by some and not by others.
+        assert!(sliding > 10 && sliding < all.len() - 10, "{sliding} of {} slide", all.len());
+        assert!(rolling > 10 && rolling < all.len() - 10, "{rolling} of {} roll", all.len());
     }
 }

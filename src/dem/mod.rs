@@ -16,6 +16,7 @@
 
 pub mod backend;
 pub mod contact;
+mod lanes;
 mod cpu;
 pub use cpu::kernels;
 mod gather;

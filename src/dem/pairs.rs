@@ -3,9 +3,12 @@
 //! contact writes its forces to a slot, grain i's side is summed here in pair order
 //! ([`OwnSum`]), and the gather stage adds the partner's side from the slots. Only pairs in
 //! contact (a sixth of the listed ones in a settled bed) get a slot, in their block's own slot
-//! list, in pair order: nothing depends on the thread count. Forces in N, torques in N m.
+//! list, in pair order: nothing depends on the thread count. The contacts a block finds are
+//! held in columns ([`ContactColumns`]) and go through the law four at a time, in vector
+//! registers, with the same bits as one at a time (see `super::lanes`); their forces are then
+//! booked in the order found. Forces in N, torques in N m.
 
-use super::contact::{ContactForce, ContactHistory, ContactLaw};
+use super::contact::{COLUMN, ContactColumns, ContactForce, ContactHistory, ContactLaw};
 use super::narrow::{self, Contact};
 use super::neighbours::{BLOCK, NeighbourList};
 use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepTotals, min_image, parallel, sum_totals};
@@ -70,43 +73,77 @@ impl<L: ContactLaw> PairCtx<'_, L> {
         narrow::sphere_sphere(d, d2, bi.radius, rj, bi.mass, g.mass[j])
     }
 
-    /// The law on a touching pair: its forces into a new slot, grain i's side into `own`, the
+    /// A touching pair's forces from the law into a new slot, grain i's side into `own`, the
     /// spring and the cap losses into the books.
     #[inline(always)]
-    fn force(
+    fn book_force(
         &self,
-        bi: &Body,
-        j: usize,
-        c: &Contact,
-        hist: &mut ContactHistory,
+        f: &ContactForce,
+        nrm: V3,
+        arms: (f64, f64),
         slots: &mut Vec<Slot>,
         own: &mut OwnSum,
         t: &mut StepTotals,
     ) {
-        let g = self.grains;
-        let input = c.between_bodies(bi.vel, g.vel[j], bi.omega, g.omega[j], self.dt);
-        let f: ContactForce = self.law.force(&input, hist);
-        let nrm = c.normal;
+        let (arm_i, arm_j) = arms;
         let force = nrm * f.f_n + f.f_t;
         let (cross_t, cross_d) = (nrm.cross(&f.f_t), nrm.cross(&f.f_t_damp));
         let d_n = nrm * f.f_n_damp;
         slots.push(Slot {
             f: force,
-            tq: f.m_r + cross_t * c.arm_j,
+            tq: f.m_r + cross_t * arm_j,
             d_n,
             d_t: f.f_t_damp,
-            d_tq: cross_d * c.arm_j,
+            d_tq: cross_d * arm_j,
             d_r: f.m_r_damp,
         });
         t.grain_grain.spring.add(&f.spring);
         t.grain_grain.loss.add(&f.loss);
         t.gg_contacts += 1;
         own.f += force;
-        own.tq += f.m_r - cross_t * c.arm_i;
+        own.tq += f.m_r - cross_t * arm_i;
         own.d_n += d_n;
         own.d_t += f.f_t_damp;
-        own.d_tq -= cross_d * c.arm_i;
+        own.d_tq -= cross_d * arm_i;
         own.d_r += f.m_r_damp;
+    }
+}
+
+/// Contacts a block found and the law has not yet seen, packed in columns so that it takes
+/// them four at a time, and whose they are (grain i in the block, the lever arms of i
+/// and j).
+struct Pending {
+    cols: ContactColumns,
+    who: [(u32, f64, f64); COLUMN],
+}
+
+impl Pending {
+    fn new(dt: f64) -> Self {
+        Pending {
+            cols: ContactColumns::new(dt),
+            who: [(0, 0.0, 0.0); COLUMN],
+        }
+    }
+
+    /// The law on every held contact, then each contact's forces into its slot and its
+    /// grain's own sum, and its history into `hist`, in the order found.
+    #[inline(always)]
+    fn flush<L: ContactLaw>(
+        &mut self,
+        ctx: &PairCtx<L>,
+        hist: &mut Vec<ContactHistory>,
+        slots: &mut Vec<Slot>,
+        own: &mut [OwnSum],
+        t: &mut StepTotals,
+    ) {
+        let c = &mut self.cols;
+        ctx.law.force_columns(c);
+        for k in 0..c.len {
+            let (i, arm_i, arm_j) = self.who[k];
+            ctx.book_force(&c.force(k), c.normal(k), (arm_i, arm_j), slots, &mut own[i as usize], t);
+            hist.push(c.history(k));
+        }
+        c.len = 0;
     }
 }
 
@@ -150,7 +187,8 @@ impl<L: ContactLaw> Dem<L> {
 }
 
 /// The pair stage's body for block `b`: its pairs' forces into its slots, each grain's own
-/// side into `own`, the slot indices and histories for the next step.
+/// side into `own`, the slot indices and histories for the next step. Contacts are found
+/// first and held ([`Pending`]), then go through the law together.
 #[inline(always)]
 fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals {
     let (slot_of, (last, (hist, slots))) = part;
@@ -160,6 +198,8 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
     let k0 = ctx.list.block_start[b] as usize;
     hist.clear();
     slots.clear();
+    own.fill(OwnSum::default());
+    let mut held = Pending::new(ctx.dt);
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
         let bi = Body {
             pos: g.pos[i],
@@ -168,7 +208,6 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
             radius: g.radius[i],
             mass: g.mass[i],
         };
-        let mut o = OwnSum::default();
         // The pairs of i as slices walked together: no index arithmetic or bounds
         // check per pair but the partner's own.
         let r = ctx.list.pairs_of(i);
@@ -177,22 +216,26 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
             let j = j as usize;
             match ctx.contact(&bi, j) {
                 Some(c) => {
+                    if held.cols.is_full() {
+                        held.flush(ctx, hist, slots, own, &mut t);
+                    }
+                    let q = held.cols.len;
                     // A contact goes on from its history of the last step, or starts
                     // from none.
-                    let mut h = match *s {
+                    let h = match *s {
                         NO_SLOT => ContactHistory::default(),
                         k => last[k as usize],
                     };
-                    ctx.force(&bi, j, &c, &mut h, slots, &mut o, &mut t);
-                    *s = hist.len() as u32;
-                    hist.push(h);
+                    held.cols.push(&c.between_bodies(bi.vel, g.vel[j], bi.omega, g.omega[j], ctx.dt), &h);
+                    held.who[q] = ((i - b * BLOCK) as u32, c.arm_i, c.arm_j);
+                    *s = (hist.len() + q) as u32;
                 }
                 // Apart: the spring history ends with the contact.
                 None => *s = NO_SLOT,
             }
         }
-        own[i - b * BLOCK] = o;
     }
+    held.flush(ctx, hist, slots, own, &mut t);
     t
 }
 
