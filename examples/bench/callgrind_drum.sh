@@ -23,7 +23,7 @@ for bin in "$@"; do
     function num(x) { gsub(",", "", x); return x + 0 }
     function keep(k, x) { if (num(x) > v[k]) v[k] = num(x) }
     /PROGRAM TOTALS/ { keep("total", $1) }
-    /pair_stage::\{\{closure\}\} \[/ { keep("pairs", $1) }
+    /pair_stage::\{\{closure\}\} \[|pairs::pair_block_here \[/ { keep("pairs", $1) }
     /gather_stage::\{\{closure\}\} \[/ { keep("gather", $1) }
     /Dem<L>::rebuild \[/ { keep("rebuild", $1) }
     /Dem<L>::drift::\{\{closure\}\} \[/ { keep("drift", $1) }
