@@ -24,7 +24,7 @@ fn one_at_a_time(law: &LinearSpringDashpot, c: &[ContactInput], h: &mut [Contact
 fn four_at_a_time(law: &LinearSpringDashpot, c: &[ContactInput], h: &mut [ContactHistory], o: &mut [ContactForce]) {
     let mut cols = ContactColumns::new(c[0].dt);
     for ((c, h), o) in c.chunks(COLUMN).zip(h.chunks_mut(COLUMN)).zip(o.chunks_mut(COLUMN)) {
-        cols.len = 0;
+        cols.clear();
         for (c, h) in c.iter().zip(h.iter()) {
             cols.push(c, h);
         }

@@ -77,9 +77,9 @@ pub const COLUMN: usize = 32;
 #[derive(Clone, Debug)]
 pub struct ContactColumns {
     /// Contacts held (the first `len` of each column).
-    pub len: usize,
+    len: usize,
     /// Time step (s), the same for all.
-    pub dt: f64,
+    dt: f64,
     overlap: [f64; COLUMN],
     normal: [[f64; COLUMN]; 3],
     v_rel: [[f64; COLUMN]; 3],
@@ -99,10 +99,12 @@ pub struct ContactColumns {
     loss: [[f64; COLUMN]; 2],
 }
 
+#[inline(always)]
 fn put(col: &mut [[f64; COLUMN]; 3], k: usize, v: V3) {
     (col[0][k], col[1][k], col[2][k]) = (v.x, v.y, v.z);
 }
 
+#[inline(always)]
 fn get(col: &[[f64; COLUMN]; 3], k: usize) -> V3 {
     V3::new(col[0][k], col[1][k], col[2][k])
 }
@@ -134,13 +136,32 @@ impl ContactColumns {
         }
     }
 
+    /// Contacts held.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when no contact is held.
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
     /// True when no further contact fits.
     #[inline(always)]
     pub fn is_full(&self) -> bool {
         self.len == COLUMN
     }
 
-    /// Adds a contact (its `dt` is the columns'); the columns must not be full.
+    /// Drops the held contacts (after their forces have been read).
+    #[inline(always)]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Adds a contact (its `dt` is the columns'); the columns must not be full
+    /// ([`Self::is_full`]).
     #[inline(always)]
     pub fn push(&mut self, c: &ContactInput, h: &ContactHistory) {
         let k = self.len;
@@ -223,23 +244,16 @@ impl ContactColumns {
     }
 
     /// Pads the held contacts with copies of the first up to a whole number of [`LANES`], so
-    /// that a law in lanes reads no stale entry; `len` is kept.
+    /// that a law in lanes reads no stale entry; `len` is kept. Returns the padded count.
     #[inline(always)]
     fn pad(&mut self) -> usize {
-        let whole = self.len.next_multiple_of(LANES);
-        for k in self.len..whole {
-            self.push_copy(k);
-        }
-        whole
-    }
-
-    #[inline(always)]
-    fn push_copy(&mut self, k: usize) {
+        let (whole, len) = (self.len.next_multiple_of(LANES), self.len);
         let (c, h) = (self.input(0), self.history(0));
-        let len = self.len;
-        self.len = k;
-        self.push(&c, &h);
+        while self.len < whole {
+            self.push(&c, &h);
+        }
         self.len = len;
+        whole
     }
 }
 
@@ -330,7 +344,7 @@ pub trait ContactLaw: Send + Sync + Clone {
     /// call of [`Self::force`] a contact.
     #[inline(always)]
     fn force_columns(&self, c: &mut ContactColumns) {
-        for k in 0..c.len {
+        for k in 0..c.len() {
             let mut h = c.history(k);
             let f = self.force(&c.input(k), &mut h);
             c.set(k, &f, &h);
@@ -716,7 +730,7 @@ mod tests {
         };
         (0..n)
             .map(|k| {
-                let mut v = |s: f64, u: &mut dyn FnMut() -> f64| V3::new(u() - 0.5, u() - 0.5, u() - 0.5) * s;
+                let v = |s: f64, u: &mut dyn FnMut() -> f64| V3::new(u() - 0.5, u() - 0.5, u() - 0.5) * s;
                 let normal = v(1.0, &mut u).normalize();
                 let (xi, theta) = match k % 5 {
                     0 => (V3::zeros(), V3::zeros()),
@@ -760,7 +774,7 @@ mod tests {
                 cols.push(c, h);
             }
             law.force_columns(&mut cols);
-            assert_eq!(cols.len, chunk.len());
+            assert_eq!(cols.len(), chunk.len());
             for (k, (c, h)) in chunk.iter().enumerate() {
                 let mut h1 = *h;
                 let f1 = law.force(c, &mut h1);

@@ -138,12 +138,12 @@ impl Pending {
     ) {
         let c = &mut self.cols;
         ctx.law.force_columns(c);
-        for k in 0..c.len {
+        for k in 0..c.len() {
             let (i, arm_i, arm_j) = self.who[k];
             ctx.book_force(&c.force(k), c.normal(k), (arm_i, arm_j), slots, &mut own[i as usize], t);
             hist.push(c.history(k));
         }
-        c.len = 0;
+        c.clear();
     }
 }
 
@@ -219,7 +219,7 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
                     if held.cols.is_full() {
                         held.flush(ctx, hist, slots, own, &mut t);
                     }
-                    let q = held.cols.len;
+                    let q = held.cols.len();
                     // A contact goes on from its history of the last step, or starts
                     // from none.
                     let h = match *s {
