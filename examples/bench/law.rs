@@ -11,8 +11,6 @@ use gsa::dem::contact::{COLUMN, ContactColumns, ContactForce, ContactHistory, Co
 use std::hint::black_box;
 use std::time::Instant;
 
-type Path = fn(&LinearSpringDashpot, &[ContactInput], &mut [ContactHistory], &mut [ContactForce]);
-
 #[inline(always)]
 fn one_at_a_time(law: &LinearSpringDashpot, c: &[ContactInput], h: &mut [ContactHistory], o: &mut [ContactForce]) {
     for ((c, h), o) in c.iter().zip(h.iter_mut()).zip(o.iter_mut()) {
@@ -35,25 +33,29 @@ fn four_at_a_time(law: &LinearSpringDashpot, c: &[ContactInput], h: &mut [Contac
     }
 }
 
-/// One pass of `path` over fresh histories, in the build the pair stage runs here: x86-64-v3
-/// where the CPU has it (as gsa's hot stages choose), else the baseline.
-fn run(law: &LinearSpringDashpot, c: &[ContactInput], h0: &[ContactHistory], o: &mut [ContactForce], path: Path) {
+/// One pass over fresh histories, one contact at a time or in columns (`four`), in the build
+/// the pair stage runs here: x86-64-v3 where the CPU has it (as gsa's hot stages choose),
+/// else the baseline.
+fn run(law: &LinearSpringDashpot, c: &[ContactInput], h0: &[ContactHistory], o: &mut [ContactForce], four: bool) {
+    #[inline(always)]
+    fn pass(law: &LinearSpringDashpot, c: &[ContactInput], h: &mut [ContactHistory], o: &mut [ContactForce], four: bool) {
+        if four { four_at_a_time(law, c, h, o) } else { one_at_a_time(law, c, h, o) }
+    }
     let mut h = h0.to_vec();
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
         unsafe fn v3(law: &LinearSpringDashpot, c: &[ContactInput], h: &mut [ContactHistory], o: &mut [ContactForce], four: bool) {
-            if four { four_at_a_time(law, c, h, o) } else { one_at_a_time(law, c, h, o) }
+            pass(law, c, h, o, four)
         }
         if gsa::dem::kernels() == "x86-64-v3" {
-            let four = path as usize == four_at_a_time as Path as usize;
             // SAFETY: kernels() reports that the CPU has every feature enabled above.
             unsafe { v3(law, c, &mut h, o, four) };
             black_box(&h);
             return;
         }
     }
-    path(law, c, &mut h, o);
+    pass(law, c, &mut h, o, four);
     black_box(&h);
 }
 
@@ -97,12 +99,12 @@ fn main() {
     for _ in 0..5 {
         let t0 = Instant::now();
         for _ in 0..reps {
-            run(&law, &inputs, &hists, &mut out1, one_at_a_time);
+            run(&law, &inputs, &hists, &mut out1, false);
         }
         best1 = best1.min(t0.elapsed().as_secs_f64());
         let t0 = Instant::now();
         for _ in 0..reps {
-            run(&law, &inputs, &hists, &mut out4, four_at_a_time);
+            run(&law, &inputs, &hists, &mut out4, true);
         }
         best4 = best4.min(t0.elapsed().as_secs_f64());
     }
