@@ -6,7 +6,7 @@
 use super::contact::ContactLaw;
 use super::neighbours::{BLOCK, NeighbourList};
 use super::walls::{self, CylinderWalls, WallForces, WallHistory};
-use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepEnv, StepTotals, parallel, sum_totals};
+use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepEnv, StepTotals, parallel, refill, sum_totals};
 use crate::V3;
 use rayon::prelude::*;
 
@@ -194,7 +194,7 @@ fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
     let env = ctx.env;
     let (dt, half) = (env.dt, 0.5 * env.dt);
     let mut t = StepTotals::default();
-    wnext.clear();
+    refill(wnext, wlast.len());
     for q in 0..pos.len() {
         let i = b * BLOCK + q;
         let p = Props {

@@ -476,6 +476,27 @@ pub struct Dem<L: ContactLaw> {
     pub counters: Counters,
 }
 
+/// Empties a list that a stage refills each step, with room for `last` entries (the count of
+/// the step before) and an eighth more, taken exactly: grown by doubling, a list would hold up
+/// to twice what it uses.
+#[inline(always)]
+pub(super) fn refill<T>(v: &mut Vec<T>, last: usize) {
+    v.clear();
+    let want = last + last / 8 + 4;
+    if v.capacity() < want {
+        v.reserve_exact(want);
+    }
+}
+
+/// Shrinks a list whose capacity is over 1.5 times its length (and 64 entries) to 1.25 times its
+/// length: memory held back for a busier past is given back, at the cost of a regrowth in the
+/// rare case the contacts come back.
+pub(super) fn trim<T>(v: &mut Vec<T>) {
+    if v.capacity() > v.len() + v.len() / 2 + 64 {
+        v.shrink_to(v.len() + v.len() / 4 + 16);
+    }
+}
+
 impl<L: ContactLaw> Dem<L> {
     /// A solver over `grains` with laws for grain-grain and grain-wall contacts, optional
     /// walls, optional period along z (m) and neighbour skin (m).
@@ -750,6 +771,18 @@ impl<L: ContactLaw> Dem<L> {
             self.shaped.mid.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
         }
         self.list = list;
+        // The per-block lists keep the capacity of their busiest step (the settle's packed
+        // bed has twice the contacts of a spinning one): give back what is far above use.
+        for v in self.hist.iter_mut().chain(&mut self.hist_next) {
+            trim(v);
+        }
+        for v in &mut self.slots {
+            trim(v);
+        }
+        for v in self.wall_hist.iter_mut().chain(&mut self.wall_hist_next) {
+            trim(v);
+        }
+        self.shaped.trim();
         self.counters.rebuilds += 1;
     }
 

@@ -11,7 +11,7 @@
 use super::contact::{COLUMN, ContactColumns, ContactForce, ContactHistory, ContactLaw};
 use super::narrow::{self, Contact};
 use super::neighbours::{BLOCK, NeighbourList};
-use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepTotals, min_image, parallel, sum_totals};
+use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepTotals, min_image, parallel, refill, sum_totals};
 use crate::V3;
 use rayon::prelude::*;
 
@@ -196,8 +196,8 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
     let g = ctx.grains;
     let mut t = StepTotals::default();
     let k0 = ctx.list.block_start[b] as usize;
-    hist.clear();
-    slots.clear();
+    refill(hist, last.len());
+    refill(slots, last.len());
     own.fill(OwnSum::default());
     let mut held = Pending::new(ctx.dt);
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {

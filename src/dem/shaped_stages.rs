@@ -173,6 +173,16 @@ impl ShapedLists {
         if self.exact { Precision::Exact } else { Precision::Solver }
     }
 
+    /// Gives back the per-block lists' capacity far above their use (see `super::trim`).
+    pub(super) fn trim(&mut self) {
+        for v in self.mid.iter_mut().chain(&mut self.mid_next) {
+            super::trim(v);
+        }
+        for v in &mut self.slots {
+            super::trim(v);
+        }
+    }
+
     pub(super) fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         let m = |v: &Vec<Vec<MidwayStart>>| v.iter().map(|x| x.capacity()).sum::<usize>();
