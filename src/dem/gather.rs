@@ -15,7 +15,7 @@ use rayon::prelude::*;
 type Block<'a> = (
     usize,
     (
-        ((&'a mut [V3], &'a mut [V3]), &'a mut [V3]),
+        (((&'a mut [V3], &'a mut [V3]), &'a mut [V3]), &'a mut [OwnSum]),
         (&'a mut [u32], (&'a [WallHistory], &'a mut Vec<WallHistory>)),
     ),
 );
@@ -27,7 +27,6 @@ struct GatherCtx<'a, L> {
     list: &'a NeighbourList,
     slots: &'a [Vec<Slot>],
     slot_of: &'a [u32],
-    own: &'a [OwnSum],
     walls: Option<CylinderWalls>,
     law_w: &'a L,
     period: Option<f64>,
@@ -50,13 +49,6 @@ struct Props {
 }
 
 impl<L: ContactLaw> GatherCtx<'_, L> {
-    /// All pair forces on grain i: its own pairs, then those that name it as partner, with
-    /// their dashpot parts (the books need them).
-    #[inline(always)]
-    fn pair_sum(&self, i: usize) -> OwnSum {
-        pair_sum(self.list, self.slot_of, self.slots, self.own, i)
-    }
-
     /// New velocity and spin after the step under `force` and `torque`; in a turning frame with
     /// the Euler, centrifugal and Coriolis terms, whose work goes to `t.frame_work`.
     #[inline(always)]
@@ -98,7 +90,15 @@ pub(super) fn pair_sum<P>(list: &NeighbourList, slot_of: &[u32], slots: &[Vec<P>
 where
     P: Copy + for<'a> std::ops::SubAssign<&'a P>,
 {
-    let mut o = own[i];
+    pair_sum_from(list, slot_of, slots, own[i], i)
+}
+
+/// [`pair_sum`] from grain i's own sum `o`.
+#[inline(always)]
+fn pair_sum_from<P>(list: &NeighbourList, slot_of: &[u32], slots: &[Vec<P>], mut o: P, i: usize) -> P
+where
+    P: Copy + for<'a> std::ops::SubAssign<&'a P>,
+{
     for &k in list.rev_of(i) {
         let s = slot_of[k as usize];
         if s == NO_SLOT {
@@ -146,7 +146,6 @@ impl<L: ContactLaw> Dem<L> {
             list: &self.list,
             slots: &self.slots,
             slot_of: &self.slot_of,
-            own: &self.own,
             walls: self.walls,
             law_w: &self.law_gw,
             period: self.period_z,
@@ -168,6 +167,7 @@ impl<L: ContactLaw> Dem<L> {
             pos.par_chunks_mut(BLOCK)
                 .zip(vel.par_chunks_mut(BLOCK))
                 .zip(omega.par_chunks_mut(BLOCK))
+                .zip(self.own.par_chunks_mut(BLOCK))
                 .zip(walls.into_par_iter())
                 .enumerate()
                 .map(body)
@@ -176,6 +176,7 @@ impl<L: ContactLaw> Dem<L> {
             pos.chunks_mut(BLOCK)
                 .zip(vel.chunks_mut(BLOCK))
                 .zip(omega.chunks_mut(BLOCK))
+                .zip(self.own.chunks_mut(BLOCK))
                 .zip(walls)
                 .enumerate()
                 .map(body)
@@ -190,11 +191,17 @@ impl<L: ContactLaw> Dem<L> {
 /// The gather stage's body for one block of grains: gather, walls, kick, second half drift.
 #[inline(always)]
 fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
-    let (b, (((pos, vel), omg), (wslot, (wlast, wnext)))) = part;
+    let (b, ((((pos, vel), omg), own), (wslot, (wlast, wnext)))) = part;
     let env = ctx.env;
     let (dt, half) = (env.dt, 0.5 * env.dt);
     let mut t = StepTotals::default();
     refill(wnext, wlast.len());
+    // The block's pair sums first, in place of the own sums they start from: a loop of loads
+    // alone, so the reads of many grains' partner slots (scattered over the other blocks) are
+    // in flight together rather than one grain's at a time.
+    for (q, o) in own.iter_mut().enumerate() {
+        *o = pair_sum_from(ctx.list, ctx.slot_of, ctx.slots, *o, b * BLOCK + q);
+    }
     for q in 0..pos.len() {
         let i = b * BLOCK + q;
         let p = Props {
@@ -204,7 +211,7 @@ fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
             inv_mass: ctx.inv_mass[i],
             inv_inertia: ctx.inv_inertia[i],
         };
-        let d = ctx.pair_sum(i);
+        let d = &own[q];
         // A grain goes on from its wall history of the last step, or from none.
         let mut wh = match wslot[q] {
             NO_SLOT => WallHistory::default(),
@@ -240,7 +247,7 @@ fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
         let (v1, w1) = ctx.kick(&p, pos[q], v0, w0, force, torque, &mut t);
         let vm = (v0 + v1) * 0.5;
         let wm = (w0 + w1) * 0.5;
-        ctx.book(&p, pos[q], &d, vm, wm, &mut t);
+        ctx.book(&p, pos[q], d, vm, wm, &mut t);
         if let Some(w) = &w {
             book_wall(w, vm, wm, dt, &mut t);
         }
