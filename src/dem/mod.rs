@@ -553,6 +553,13 @@ impl<L: ContactLaw> Dem<L> {
     pub fn skin(&self) -> f64 {
         self.skin
     }
+    /// Sets the neighbour-list skin to `skin` (m, finite and > 0); the list is built anew at
+    /// the next step. Only the cost changes: a pair in contact is inside any skin.
+    pub fn set_skin(&mut self, skin: f64) {
+        assert!(skin.is_finite() && skin > 0.0, "skin must be finite and positive, got {skin}");
+        self.skin = skin;
+        self.list.block_start.clear();
+    }
     /// Checks that a deserialised solver is whole: every per-grain array as long as the grain
     /// count, positive finite radii and masses, and a neighbour list whose indices all point
     /// inside (a broken one would fail out of bounds in the next step). The reason on failure.

@@ -205,11 +205,17 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
     if let Some(k) = s.skin_fraction {
         cfg.solver.skin_fraction = k;
     }
+    // Checked here too: a bed read from the state file is not settled from `cfg`.
+    cfg.validate()?;
     if s.superquadric {
         cfg.charge.superquadric = 1;
         cfg.charge.shape = sand_shapes();
     }
-    let (Settled { centre, dt, bed: base }, settle) = settled(s, &cfg)?;
+    let (Settled { centre, dt, bed: mut base }, settle) = settled(s, &cfg)?;
+    // A bed read from the state file keeps the skin it was settled with unless one is asked.
+    if s.skin_fraction.is_some() {
+        base.set_skin(cfg.solver.skin_fraction * cfg.charge.bounding_diameter_max());
+    }
     let slice = base.period_z().unwrap_or(0.02);
     let mut cases = Vec::new();
     for &k in &s.scales {
