@@ -467,6 +467,8 @@ pub struct Dem<L: ContactLaw> {
     /// The histories this step's pair stage writes (swapped with `hist` after it).
     #[serde(skip)]
     hist_next: Vec<Vec<ContactHistory>>,
+    /// Each grain's sum over its own pairs, as the pair stage writes it; the gather turns it
+    /// into the grain's whole pair sum in place (scratch of one step).
     #[serde(skip)]
     own: Vec<OwnSum>,
     /// A shaped charge's midway starts and sums (empty for spheres).
