@@ -212,8 +212,9 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
         cfg.charge.shape = sand_shapes();
     }
     let (Settled { centre, dt, bed: mut base }, settle) = settled(s, &cfg)?;
-    // A bed read from the state file keeps the skin it was settled with unless one is asked.
-    if s.skin_fraction.is_some() {
+    // A bed read from the state file keeps the skin it was settled with unless one is asked
+    // (a bed settled here has it already).
+    if s.skin_fraction.is_some() && settle.is_none() {
         base.set_skin(cfg.solver.skin_fraction * cfg.charge.bounding_diameter_max());
     }
     let slice = base.period_z().unwrap_or(0.02);
