@@ -14,7 +14,7 @@
 //! Of f itself the level sets are the same but it grows as distance^n: for blocky grains
 //! (n = 8) its Newton steps are poorly scaled, which the gauge avoids.
 
-use super::superquadric::Superquadric;
+use super::superquadric::{Superquadric, power};
 use crate::V3;
 use nalgebra::{Matrix3, Matrix4, UnitQuaternion, Vector4};
 
@@ -78,7 +78,7 @@ impl Frame {
         let (u, v, w) = ((b.x / a.x).abs(), (b.y / a.y).abs(), (b.z / a.z).abs());
         let (su, sv, sw) = (b.x.signum() / a.x, b.y.signum() / a.y, b.z.signum() / a.z);
         // u^(n2-2), u^(n2-1), u^n2 and the same for v; w^(n1-2), w^(n1-1), w^n1.
-        let (u2, v2, w2) = (u.powf(n2 - 2.0), v.powf(n2 - 2.0), w.powf(n1 - 2.0));
+        let (u2, v2, w2) = (power(u, n2 - 2.0), power(v, n2 - 2.0), power(w, n1 - 2.0));
         let (u1, v1, w1) = (u2 * u, v2 * v, w2 * w);
         let s = u1 * u + v1 * v;
         // S^(p-2), S^(p-1), S^p; zero on the axis, where the terms they multiply vanish.
@@ -88,7 +88,7 @@ impl Frame {
         } else if p == 1.0 {
             1.0 / s
         } else {
-            s.powf(p - 2.0)
+            power(s, p - 2.0)
         };
         let (s1, s0) = (s2 * s, s2 * s * s);
         let f = s0 + w1 * w;
@@ -96,7 +96,7 @@ impl Frame {
             // The centre: every direction leaves it at the same rate; no gradient.
             return (0.0, V3::zeros(), Matrix3::zeros());
         }
-        let g = f.powf(1.0 / n1);
+        let g = power(f, 1.0 / n1);
         let df = V3::new(n1 * s1 * u1 * su, n1 * s1 * v1 * sv, n1 * w1 * sw);
         let k = g / (n1 * f);
         let grad = self.rot * (df * k);

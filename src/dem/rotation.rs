@@ -47,13 +47,41 @@ impl Rotation {
 
     /// The torque-free motion over `h` (s): 1 (h/2), 2 (h/2), 3 (h), 2 (h/2), 1 (h/2).
     pub fn free(&mut self, inertia: V3, h: f64) {
+        let w = Self::rates(inertia, h);
         // The axis as a constant, so that each turn compiles to register arithmetic.
-        self.about_axis::<0>(inertia[0], 0.5 * h);
-        self.about_axis::<1>(inertia[1], 0.5 * h);
-        self.about_axis::<2>(inertia[2], h);
-        self.about_axis::<1>(inertia[1], 0.5 * h);
-        self.about_axis::<0>(inertia[0], 0.5 * h);
+        self.about_axis::<0>(w[0]);
+        self.about_axis::<1>(w[1]);
+        self.about_axis::<2>(2.0 * w[2]);
+        self.about_axis::<1>(w[1]);
+        self.about_axis::<0>(w[0]);
         self.q.renormalize();
+    }
+
+    /// [`Rotation::free`] for two grains at once, the same operations for each: the five turns
+    /// wait on each other, so that one grain's leave the core idle between them, and two
+    /// grains' interleaved fill the gaps.
+    pub fn free_two(a: &mut Rotation, b: &mut Rotation, ia: V3, ib: V3, h: f64) {
+        let (wa, wb) = (Self::rates(ia, h), Self::rates(ib, h));
+        a.about_axis::<0>(wa[0]);
+        b.about_axis::<0>(wb[0]);
+        a.about_axis::<1>(wa[1]);
+        b.about_axis::<1>(wb[1]);
+        a.about_axis::<2>(2.0 * wa[2]);
+        b.about_axis::<2>(2.0 * wb[2]);
+        a.about_axis::<1>(wa[1]);
+        b.about_axis::<1>(wb[1]);
+        a.about_axis::<0>(wa[0]);
+        b.about_axis::<0>(wb[0]);
+        a.q.renormalize();
+        b.q.renormalize();
+    }
+
+    /// h / (4 I_k) (s / (kg m^2)): a half turn's angle per unit of pi_k over h / 2. The
+    /// reciprocals do not wait on the turns, which then multiply where they divided.
+    #[inline(always)]
+    fn rates(inertia: V3, h: f64) -> V3 {
+        let q = 0.25 * h;
+        V3::new(q / inertia[0], q / inertia[1], q / inertia[2])
     }
 
     /// A torque `tau` (fixed axes, N m) acting for `h` (s): pi += h q^-1 tau.
@@ -61,15 +89,16 @@ impl Rotation {
         self.pi += self.q.inverse() * tau * h;
     }
 
-    /// The exact flow of pi_k^2 / (2 I_k) over `h`: the body turns by pi_k h / I_k about its
-    /// axis k, and pi, seen from the body, turns back by as much. Written out on the
+    /// The exact flow of pi_k^2 / (2 I_k) over h: the body turns by pi_k h / I_k about its
+    /// axis k, and pi, seen from the body, turns back by as much; `rate` is h / (2 I_k), so
+    /// that the half angle is pi_k rate. Written out on the
     /// components: a step turns a grain by 1e-4 rad or so, where the sine and cosine of the
     /// half angle come from their series, exact to rounding, without the library's sincos
     /// (below 1e-2 rad: a grain spinning at 8000 rad/s at the benchmark's step).
     #[inline(always)]
-    fn about_axis<const K: usize>(&mut self, i_k: f64, h: f64) {
+    fn about_axis<const K: usize>(&mut self, rate: f64) {
         let k = K;
-        let half = 0.5 * self.pi[k] / i_k * h;
+        let half = self.pi[k] * rate;
         let (s, c) = if half.abs() < 1e-2 {
             // Truncated after x^7 / 7! and x^8 / 8!: the next terms are under 3e-22 of the
             // first. Multiplied by the reciprocals, not divided: a division costs ten

@@ -316,10 +316,19 @@ impl<L: ContactLaw> Dem<L> {
         let Some(s) = g.shapes.as_mut() else { return };
         let principal = &s.principal;
         let step = |(b, (rot, omg)): (usize, (&mut [super::rotation::Rotation], &mut [V3]))| {
+            let (i0, len) = (b * BLOCK, rot.len());
+            // Two grains at a time (their turns interleaved), the odd one last.
+            let mut pairs = rot.chunks_exact_mut(2);
+            for (k, two) in (&mut pairs).enumerate() {
+                let [ra, rb] = two else { unreachable!() };
+                let i = i0 + 2 * k;
+                super::rotation::Rotation::free_two(ra, rb, principal[i], principal[i + 1], h);
+            }
+            if let [last] = pairs.into_remainder() {
+                last.free(principal[i0 + len - 1], h);
+            }
             for q in 0..rot.len() {
-                let i = b * BLOCK + q;
-                rot[q].free(principal[i], h);
-                omg[q] = rot[q].omega(principal[i]);
+                omg[q] = rot[q].omega(principal[i0 + q]);
             }
         };
         if parallel(g.pos.len()) {
@@ -616,10 +625,23 @@ impl<L: ContactLaw> Dem<L> {
                 }
                 vel[q] = v1;
                 pos[q] += v1 * half;
-                // Second half of the torque-free rotation; the spin the next step reads.
-                rot[q].free(principal[i], half);
+            }
+            // Second half of the torque-free rotation, two grains at a time as in
+            // `turn_free`; the spin the next step reads; the kinetic energy.
+            let i0 = b * BLOCK;
+            let mut two = rot.chunks_exact_mut(2);
+            for (k, ab) in (&mut two).enumerate() {
+                let [ra, rb] = ab else { unreachable!() };
+                let i = i0 + 2 * k;
+                super::rotation::Rotation::free_two(ra, rb, principal[i], principal[i + 1], half);
+            }
+            if let [last] = two.into_remainder() {
+                last.free(principal[i0 + pos.len() - 1], half);
+            }
+            for q in 0..pos.len() {
+                let i = i0 + q;
                 omg[q] = rot[q].omega(principal[i]);
-                t.kinetic += 0.5 * m * v1.norm_squared() + rot[q].energy(principal[i]);
+                t.kinetic += 0.5 * mass[i] * vel[q].norm_squared() + rot[q].energy(principal[i]);
             }
             t
         };

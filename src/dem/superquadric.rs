@@ -7,6 +7,25 @@
 
 use crate::V3;
 
+/// x^y for x >= 0 as exp2(y log2 x), the way the narrow phase and the support points take
+/// their powers: a third quicker than libm's `pow` (8.9 against 13.7 ns a call over a loop of
+/// independent powers, glibc 2.36 on the project's machine), which keeps extra digits in its
+/// logarithm that these powers do not need. Its error grows with |y log2 x|: against `pow`,
+/// at most 8.6e-15 relative for bases in [0.5, 1.5] (those that place a surface) and 9.8e-14
+/// in [1e-3, 1], with exponents in [-2, 98] (2e6 random samples); such a small base's power
+/// is summed with terms near 1 that it cannot move. x = 0 gives 0, or 1 for y = 0, as `pow`
+/// does (where 0 times log2 0 would be NaN).
+#[inline]
+pub(crate) fn power(x: f64, y: f64) -> f64 {
+    if x > 0.0 {
+        (y * x.log2()).exp2()
+    } else if y == 0.0 {
+        1.0
+    } else {
+        0.0
+    }
+}
+
 /// A superquadric in its body frame (principal axes along x, y, z).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Superquadric {
@@ -117,16 +136,16 @@ impl Superquadric {
         // Six powers: with e = 1 / (n - 1), p^m = p p^e, and (p^m + q^m)^(1/m) = S S^(-1/n),
         // the same S^(-1/n) that scales the point.
         let (e1, e2) = (1.0 / (n1 - 1.0), 1.0 / (n2 - 1.0));
-        let (pe, qe) = (p.powf(e2), q.powf(e2));
+        let (pe, qe) = (power(p, e2), power(q, e2));
         let sum2 = p * pe + q * qe;
-        let t2 = if sum2 > 0.0 { sum2.powf(-1.0 / n2) } else { 0.0 };
+        let t2 = if sum2 > 0.0 { power(sum2, -1.0 / n2) } else { 0.0 };
         let big_p = sum2 * t2;
-        let (bpe, re) = (big_p.powf(e1), r.powf(e1));
+        let (bpe, re) = (power(big_p, e1), power(r, e1));
         let sum1 = big_p * bpe + r * re;
         if sum1 == 0.0 {
             return V3::zeros();
         }
-        let k1 = sum1.powf(-1.0 / n1);
+        let k1 = power(sum1, -1.0 / n1);
         let (rho, w) = (bpe * k1, re * k1);
         let k2 = rho * t2;
         V3::new(
@@ -144,8 +163,8 @@ impl Superquadric {
         let (a, [n1, n2]) = (self.half_axes, self.blockiness);
         let (p, q, r) = ((a.x * d.x).abs(), (a.y * d.y).abs(), (a.z * d.z).abs());
         let (m1, m2) = (n1 / (n1 - 1.0), n2 / (n2 - 1.0));
-        let sum2 = p.powf(m2) + q.powf(m2);
-        (sum2.powf(m1 / m2) + r.powf(m1)).powf(1.0 / m1)
+        let sum2 = power(p, m2) + power(q, m2);
+        power(power(sum2, m1 / m2) + power(r, m1), 1.0 / m1)
     }
 
     /// An upper bound (m) on the distance from the z axis of any point of the grain at
