@@ -735,3 +735,42 @@ fn the_box_plane_and_scale_gaps_never_exceed_the_distance_between_two_grains() {
     );
     assert!(tested.iter().all(|&t| t > 300), "{tested:?}");
 }
+
+#[test]
+fn the_solvers_powers_agree_with_libm_and_two_grains_turn_as_one_each() {
+    use gsa::dem::superquadric::power;
+    // exp2(y log2 x) against pow over the bases and exponents the gauges and support points
+    // raise (exponents n - 2, 1 / n, n / (n - 1) and the like for n in [2, 100]).
+    let mut next = uniform(17);
+    let mut worst = 0.0f64;
+    for _ in 0..200_000 {
+        let x = 0.5 + 0.5 * (next() + 1.0);
+        let y = -2.0 + 50.0 * (next() + 1.0);
+        worst = worst.max(rel(power(x, y), x.powf(y)));
+    }
+    assert!(worst < 2e-14, "power differs from pow by {worst:e} for bases in [0.5, 1.5]");
+    // pow's values at a zero base: 1 for a zero exponent (an ellipsoid's u^(n - 2) on an
+    // axis), 0 for a positive one; and a sphere's exponents, exact.
+    assert_eq!(power(0.0, 0.0), 1.0);
+    assert_eq!(power(0.0, 1.5), 0.0);
+    assert_eq!(power(0.3, 0.0), 1.0);
+    assert_eq!(power(4.0, 0.5), 2.0);
+    // The stages turn grains two at a time: each must come out as from its own free turn,
+    // bit for bit, whatever its neighbour.
+    let shape = Superquadric::new(V3::new(1.0e-3, 0.8e-3, 0.6e-3), 3.0, 2.5).unwrap();
+    let inertia = shape.principal_inertia(2650.0);
+    let other = V3::new(inertia.y, inertia.z * 1.3, inertia.x * 0.7);
+    let turn = |s: f64| Rotation {
+        q: UnitQuaternion::from_euler_angles(0.3 * s, -0.7, 1.1 * s),
+        pi: V3::new(2e-9, -5e-9, 3e-9) * s,
+    };
+    let (mut a, mut b) = (turn(1.0), turn(-2.0));
+    let (mut a1, mut b1) = (a, b);
+    for _ in 0..1000 {
+        Rotation::free_two(&mut a, &mut b, inertia, other, 5e-6);
+        a1.free(inertia, 5e-6);
+        b1.free(other, 5e-6);
+    }
+    assert_eq!((a, b), (a1, b1), "two grains turned together differ from each turned alone");
+    assert!(a.q.angle_to(&turn(1.0).q) > 1e-3, "the grain has not turned: the check is empty");
+}
