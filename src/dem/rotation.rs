@@ -76,6 +76,21 @@ impl Rotation {
         b.q.renormalize();
     }
 
+    /// [`Rotation::free`] over `h` (s) for each grain of `rot`, `inertia` holding their
+    /// principal moments in the same order, two grains at a time ([`Rotation::free_two`]).
+    pub fn free_each(rot: &mut [Rotation], inertia: &[V3], h: f64) {
+        let n = rot.len();
+        let mut two = rot.chunks_exact_mut(2);
+        for (ab, i) in (&mut two).zip(inertia.chunks_exact(2)) {
+            if let ([a, b], [ia, ib]) = (ab, i) {
+                Rotation::free_two(a, b, *ia, *ib, h);
+            }
+        }
+        if let [last] = two.into_remainder() {
+            last.free(inertia[n - 1], h);
+        }
+    }
+
     /// h / (4 I_k) (s / (kg m^2)): a half turn's angle per unit of pi_k over h / 2. The
     /// reciprocals do not wait on the turns, which then multiply where they divided.
     #[inline(always)]

@@ -316,17 +316,8 @@ impl<L: ContactLaw> Dem<L> {
         let Some(s) = g.shapes.as_mut() else { return };
         let principal = &s.principal;
         let step = |(b, (rot, omg)): (usize, (&mut [super::rotation::Rotation], &mut [V3]))| {
-            let (i0, len) = (b * BLOCK, rot.len());
-            // Two grains at a time (their turns interleaved), the odd one last.
-            let mut pairs = rot.chunks_exact_mut(2);
-            for (k, two) in (&mut pairs).enumerate() {
-                let [ra, rb] = two else { unreachable!() };
-                let i = i0 + 2 * k;
-                super::rotation::Rotation::free_two(ra, rb, principal[i], principal[i + 1], h);
-            }
-            if let [last] = pairs.into_remainder() {
-                last.free(principal[i0 + len - 1], h);
-            }
+            let i0 = b * BLOCK;
+            super::rotation::Rotation::free_each(rot, &principal[i0..i0 + rot.len()], h);
             for q in 0..rot.len() {
                 omg[q] = rot[q].omega(principal[i0 + q]);
             }
@@ -626,18 +617,10 @@ impl<L: ContactLaw> Dem<L> {
                 vel[q] = v1;
                 pos[q] += v1 * half;
             }
-            // Second half of the torque-free rotation, two grains at a time as in
-            // `turn_free`; the spin the next step reads; the kinetic energy.
+            // Second half of the torque-free rotation, the block's grains two at a time
+            // once their kicks are in; the spin the next step reads; the kinetic energy.
             let i0 = b * BLOCK;
-            let mut two = rot.chunks_exact_mut(2);
-            for (k, ab) in (&mut two).enumerate() {
-                let [ra, rb] = ab else { unreachable!() };
-                let i = i0 + 2 * k;
-                super::rotation::Rotation::free_two(ra, rb, principal[i], principal[i + 1], half);
-            }
-            if let [last] = two.into_remainder() {
-                last.free(principal[i0 + pos.len() - 1], half);
-            }
+            super::rotation::Rotation::free_each(rot, &principal[i0..i0 + pos.len()], half);
             for q in 0..pos.len() {
                 let i = i0 + q;
                 omg[q] = rot[q].omega(principal[i]);

@@ -8,10 +8,10 @@
 use crate::V3;
 
 /// x^y for x >= 0 as exp2(y log2 x), the way the narrow phase and the support points take
-/// their powers: a quarter quicker than libm's `pow` (10.0-10.4 against 14.0 ns a call over a
-/// loop of independent powers, glibc 2.36 on the project's machine, `cargo run --release
-/// --example powers_bench`), which keeps extra digits in its
-/// logarithm that these powers do not need. Its error grows with |y log2 x|: against `pow`,
+/// their powers: a quarter quicker than libm's `pow`, which keeps extra digits in its
+/// logarithm that these powers do not need (10.0-10.4 against 14.0 ns a call over a loop of
+/// independent powers, glibc 2.36 on the project's machine, `cargo run --release --example
+/// powers_bench`). Its error grows with |y log2 x|: against `pow`,
 /// at most 8.6e-15 relative for bases in [0.5, 1.5] (those that place a surface) and 9.8e-14
 /// in [1e-3, 1], with exponents in [-2, 98] (2e6 random samples); such a small base's power
 /// is summed with terms near 1 that it cannot move. x = 0 gives 0, or 1 for y = 0, as `pow`
