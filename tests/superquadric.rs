@@ -774,3 +774,25 @@ fn the_solvers_powers_agree_with_libm_and_two_grains_turn_as_one_each() {
     assert_eq!((a, b), (a1, b1), "two grains turned together differ from each turned alone");
     assert!(a.q.angle_to(&turn(1.0).q) > 1e-3, "the grain has not turned: the check is empty");
 }
+
+#[test]
+fn a_shape_read_back_is_sound_only_with_its_ranges_and_a_bound_that_holds_it() {
+    // Shapes as a state file carries them: every shape the solver makes passes, and one whose
+    // bounding radius was cut below its largest half-axis (it would no longer hold the grain,
+    // and the neighbour list would miss its contacts) or whose exponent left the range fails.
+    let mut next = uniform(23);
+    for _ in 0..200 {
+        let a = 1e-3 * (1.0 + 0.5 * next());
+        let n = [2.0 + 3.0 * (next() + 1.0), 2.0 + 3.0 * (next() + 1.0)];
+        let s = Superquadric::new(V3::new(a, a * (0.8 + 0.2 * next()), a * (0.6 + 0.1 * next())), n[0], n[1]).unwrap();
+        assert!(s.is_sound(), "a shape the solver made is refused: {s:?}");
+        let mut v = serde_json::to_value(s).unwrap();
+        v["bound"] = serde_json::json!(0.9 * a);
+        let cut: Superquadric = serde_json::from_value(v.clone()).unwrap();
+        assert!(!cut.is_sound(), "a bound inside the grain passes");
+        v["bound"] = serde_json::json!(s.bounding_radius());
+        v["blockiness"] = serde_json::json!([1.5, n[1]]);
+        let flat: Superquadric = serde_json::from_value(v).unwrap();
+        assert!(!flat.is_sound(), "an exponent below 2 passes");
+    }
+}

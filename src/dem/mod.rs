@@ -630,8 +630,8 @@ impl<L: ContactLaw> Dem<L> {
             if lens.iter().any(|&l| l != n) {
                 return Err(format!("shape arrays of {lens:?} entries for {n} grains"));
             }
-            if s.shape.iter().any(|q| superquadric::Superquadric::new(q.half_axes, q.blockiness[0], q.blockiness[1]).is_none()) {
-                return Err("a grain shape has half-axes or exponents out of range".into());
+            if !s.shape.iter().all(superquadric::Superquadric::is_sound) {
+                return Err("a grain shape has half-axes, exponents or a bounding radius out of range".into());
             }
             if !s.rot.iter().all(|r| r.pi.iter().all(|x| x.is_finite()) && (r.q.norm() - 1.0).abs() < 1e-9) {
                 return Err("a grain orientation or angular momentum is not finite".into());

@@ -43,9 +43,7 @@ impl Superquadric {
     /// and the exponents finite and in [2, 100] (beyond 100 the powers lose the surface to
     /// rounding).
     pub fn new(half_axes: V3, n1: f64, n2: f64) -> Option<Self> {
-        let ok_axes = half_axes.iter().all(|h| h.is_finite() && *h > 0.0);
-        let ok_n = [n1, n2].iter().all(|n| n.is_finite() && (2.0..=100.0).contains(n));
-        if !(ok_axes && ok_n) {
+        if !Self::new_ranges_hold(half_axes, n1, n2) {
             return None;
         }
         let mut s = Superquadric {
@@ -92,6 +90,23 @@ impl Superquadric {
         let (_, eta, w) = search(0.0, half_pi, 0.0, half_pi);
         let (d2, _, _) = search(eta - h, 2.0 * h, w - h, 2.0 * h);
         (d2.sqrt() * (1.0 + 1e-3)).min(a.norm())
+    }
+
+    /// Whether a shape read back (a state file, a snapshot) is one [`Superquadric::new`]
+    /// could have made: half-axes and exponents in its ranges, and a bounding radius between
+    /// the largest half-axis and the box's corner, where the farthest point lies. Cheap: the
+    /// bound's own search (some 600 points of the surface) is not redone for each grain of a
+    /// state.
+    pub fn is_sound(&self) -> bool {
+        let [n1, n2] = self.blockiness;
+        let a = self.half_axes;
+        Self::new_ranges_hold(a, n1, n2) && self.bound.is_finite() && self.bound >= a.max() && self.bound <= a.norm()
+    }
+
+    fn new_ranges_hold(half_axes: V3, n1: f64, n2: f64) -> bool {
+        let ok_axes = half_axes.iter().all(|h| h.is_finite() && *h > 0.0);
+        let ok_n = [n1, n2].iter().all(|n| n.is_finite() && (2.0..=100.0).contains(n));
+        ok_axes && ok_n
     }
 
     /// The sphere of radius `r` (m) as a superquadric.
