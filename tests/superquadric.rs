@@ -323,6 +323,50 @@ fn a_blocky_grain_lying_on_a_face_against_the_cylinder_meets_it_at_its_deepest_e
 }
 
 #[test]
+fn the_cylinder_climb_reaches_the_deepest_point_beside_a_face_as_flat_as_the_wall() {
+    // A grain turned about the axis direction so that the wall's radial line meets its +x
+    // face anywhere from the middle to past the edge: beside the middle the face is nearly as
+    // flat as the wall, where the deepest points lie, and a climb that turns onto its support
+    // point each pass converges there at a rate near 1 (before the secant, a fifth of the
+    // prototype's climbs stopped at their cap of 8 passes, short). The truth: the face's
+    // curve in the x-y plane (the deepest point lies in it, by symmetry), sampled and then
+    // refined by a golden-section search about the best sample.
+    let depth = |centre: V3, q: &UnitQuaternion<f64>, a: f64, b: f64, n: f64, y: f64| {
+        let x = a * (1.0 - (y / b).abs().powf(n)).max(0.0).powf(1.0 / n);
+        (centre + q * V3::new(x, y, 0.0)).xy().norm()
+    };
+    let mut worst = 0.0f64;
+    for (radius, n) in [(10e-3, 4.0), (0.0389, 4.0), (0.0389, 3.0), (0.0389, 6.0)] {
+        let (a, b) = (0.6e-3, 0.5e-3);
+        let shape = Superquadric::new(V3::new(a, b, 0.4e-3), n, n).unwrap();
+        for k in 0..=40 {
+            let turn = -0.4 + 0.8 * k as f64 / 40.0;
+            let q = UnitQuaternion::from_euler_angles(0.0, 0.0, turn);
+            let centre = V3::new(radius - a, 0.0, 0.0);
+            let f = |y: f64| depth(centre, &q, a, b, n, y);
+            let m = 20_000;
+            let ys = |i: usize| b * (-1.0 + 2.0 * i as f64 / m as f64);
+            let i_best = (0..=m).max_by(|&i, &j| f(ys(i)).total_cmp(&f(ys(j)))).unwrap();
+            let (mut lo, mut hi) = (ys(i_best.saturating_sub(1)), ys((i_best + 1).min(m)));
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            for _ in 0..200 {
+                let (p1, p2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                if f(p1) < f(p2) { lo = p1 } else { hi = p2 }
+            }
+            let truth = f(0.5 * (lo + hi)).max(f(ys(i_best)));
+            let (x, r) = shape.farthest_from_axis(centre, &q).unwrap();
+            // On the surface, never beyond the truth (rounding aside), and short of it by
+            // under 1e-14 m: 1e-7 of a 0.1 um overlap.
+            assert!((shape.inside_outside(q.inverse() * (x - centre))).abs() < 1e-9);
+            assert!(r <= truth + 1e-15, "R {radius}, n {n}, turned {turn}: {r} beyond {truth}");
+            assert!(truth - r < 1e-14, "R {radius}, n {n}, turned {turn}: {:.3e} m short", truth - r);
+            worst = worst.max(truth - r);
+        }
+    }
+    eprintln!("largest shortfall of the climb against the refined samples: {worst:.2e} m");
+}
+
+#[test]
 fn the_midway_point_finds_the_overlap_of_spheres_and_ellipsoids_exactly_and_of_blocky_pairs_as_brute_force_does() {
     use gsa::dem::midway::{Placed, pair_contact};
     let id = UnitQuaternion::identity();

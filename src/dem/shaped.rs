@@ -273,9 +273,10 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     }
     let mut out = WallForces::default();
     // The cylinder, in the walls' frame (axis through wall.centre).
-    // The climbs to the deepest point only where the cheap bound leaves the grain a reach
-    // of the wall (the bound is over the climbs' answer, so nothing else changes).
-    let deepest = if p.shape.farthest_from_axis_bound(rel, &p.q) > cyl.radius {
+    // The climbs to the deepest point only where the grain touched the cylinder at the last
+    // step or the cheap bound leaves it a reach of the wall (the bound is over the climbs'
+    // answer, so nothing else changes; a grain on the wall would pass it anyway).
+    let deepest = if hist.touching & 1 != 0 || p.shape.farthest_from_axis_bound(rel, &p.q) > cyl.radius {
         p.shape.farthest_from_axis(rel, &p.q)
     } else {
         None

@@ -203,35 +203,63 @@ impl Superquadric {
 
     /// The point of the grain at `centre` (m) turned by `q` (body to fixed axes) that lies
     /// farthest from the z axis, and that distance (m): where it presses on a coaxial cylinder
-    /// wall. The support point in the radial direction, then again in its own radial direction
-    /// until that settles (the wall curves; a few passes for grains much smaller than the
-    /// cylinder), and again from a tenth of a radian to either side, for a grain that lies on
-    /// a face against the wall and has a deepest point each side of it. None for a grain
-    /// centred on the axis (every direction is radial).
+    /// wall. The support point in the radial direction, then again in its own radial direction,
+    /// then by secant steps on the angle about the axis until the depth settles (3-4 passes),
+    /// and the same from a tenth of a radian to either side, for a grain that lies on a face
+    /// against the wall and has a deepest point each side of it. None for a grain centred on
+    /// the axis (every direction is radial).
     pub fn farthest_from_axis(&self, centre: V3, q: &nalgebra::UnitQuaternion<f64>) -> Option<(V3, f64)> {
         let radial = |x: V3| {
             let r = V3::new(x.x, x.y, 0.0);
             let n = r.norm();
             (n > 0.0).then(|| r / n)
         };
+        // One climb from direction `e` (unit, in the x-y plane). With phi the angle of e about
+        // the axis, the grain's reach h(phi) = e . x(phi), x the support point, has the slope
+        // h' = e_perp . x (x maximises e . x, so its own motion along the surface adds
+        // nothing), and the deepest point is where h' = 0 and h'' < 0. Turning e onto x is a
+        // Newton step with h'' taken as -h: it converges at the rate rho_c / h (rho_c the
+        // surface's radius of curvature across the wall there), which nears 1 beside a face
+        // nearly as flat as the wall, where a blocky grain's deepest points lie: a fifth of the
+        // prototype's climbs met the cap of 8 passes so, short of the deepest point. From the
+        // second pass h'' is taken from the last two slopes instead (a secant), where they
+        // say it is negative, the step kept uphill and within the grain's angular reach.
+        // The depth is stationary at the deepest point, so a point a Newton step t short of it
+        // is short in depth by |h''| t^2 / 2: the climb stops when that is under 1e-11 of the
+        // grain's size (7e-15 m on a 0.7 mm grain, 1e-7 of a 0.1 um overlap).
+        let (size, eps) = (self.bounding_radius(), 1e-11 * self.bounding_radius());
         let climb = |mut e: V3| {
-            let mut best = centre;
+            let mut x = centre;
+            let mut last: Option<(V3, f64)> = None;
             for _ in 0..8 {
-                let x = centre + q * self.support(q.inverse() * e);
-                let moved = (x - best).norm();
-                best = x;
-                match radial(x) {
-                    Some(next) => e = next,
-                    None => break,
+                x = centre + q * self.support(q.inverse() * e);
+                let perp = V3::new(-e.y, e.x, 0.0);
+                let (h, slope) = (e.dot(&x), perp.dot(&x));
+                if !(h > 0.0) {
+                    // The support point beyond the axis (a grain about the axis): turn onto it.
+                    last = None;
+                    match radial(x) {
+                        Some(next) => e = next,
+                        None => break,
+                    }
+                    continue;
                 }
-                // The distance from the axis is stationary at the deepest point: a point off it by
-                // 1e-6 of the grain's size (the last pass's move bounds the next's) is short of
-                // the depth by that squared over the surface's curvature radius, some 1e-12 of it.
-                if moved <= 1e-6 * self.bounding_radius() {
+                let secant = last.and_then(|(e0, s0): (V3, f64)| {
+                    let turned = e0.x * e.y - e0.y * e.x;
+                    let curv = (slope - s0) / turned;
+                    (curv < 0.0 && curv.is_finite()).then_some(curv)
+                });
+                let curv = secant.unwrap_or(-h);
+                if 0.5 * slope * slope <= eps * -curv {
                     break;
                 }
+                let plain = slope / h;
+                let reach = (30.0 * plain.abs()).min(size / h).max(plain.abs());
+                let t = (-slope / curv).clamp(-reach, reach);
+                last = Some((e, slope));
+                e = (e + perp * t).normalize();
             }
-            (best, V3::new(best.x, best.y, 0.0).norm())
+            (x, V3::new(x.x, x.y, 0.0).norm())
         };
         // The climb stops at any stationary point of the distance, and a grain lying on a
         // face against the wall has two deepest points, one each side, with the face's
