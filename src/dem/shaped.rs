@@ -294,6 +294,12 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     }
     if ends {
         for (k, n, z) in [(1, V3::z(), 0.0), (2, -V3::z(), cyl.length)] {
+            // A grain whose bounding sphere stays off this end cannot touch it: its support
+            // point (six powers) is taken only within that reach.
+            if (V3::new(0.0, 0.0, z) - p.centre).dot(&n) + reach <= 0.0 {
+                hist.release(k);
+                continue;
+            }
             // The grain's point farthest into the wall: the support point along -n.
             let s = p.centre + p.q * p.shape.support(p.q.inverse() * -n);
             let overlap = (V3::new(0.0, 0.0, z) - s).dot(&n);
