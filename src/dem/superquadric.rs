@@ -215,18 +215,12 @@ impl Superquadric {
             (n > 0.0).then(|| r / n)
         };
         // One climb from direction `e` (unit, in the x-y plane). With phi the angle of e about
-        // the axis, the grain's reach h(phi) = e . x(phi), x the support point, has the slope
-        // h' = e_perp . x (x maximises e . x, so its own motion along the surface adds
-        // nothing), and the deepest point is where h' = 0 and h'' < 0. Turning e onto x is a
-        // Newton step with h'' taken as -h: it converges at the rate rho_c / h (rho_c the
-        // surface's radius of curvature across the wall there), which nears 1 beside a face
-        // nearly as flat as the wall, where a blocky grain's deepest points lie: a fifth of the
-        // prototype's climbs met the cap of 8 passes so, short of the deepest point. From the
-        // second pass h'' is taken from the last two slopes instead (a secant), where they
-        // say it is negative, the step kept uphill and within the grain's angular reach.
-        // The depth is stationary at the deepest point, so a point a Newton step t short of it
-        // is short in depth by |h''| t^2 / 2: the climb stops when that is under 1e-11 of the
-        // grain's size (7e-15 m on a 0.7 mm grain, 1e-7 of a 0.1 um overlap).
+        // the axis, the reach h(phi) = e . x(phi) of the support point x has the slope
+        // h' = e_perp . x, and the deepest point is where h' = 0, h'' < 0. Turning e onto x is
+        // a Newton step with h'' taken as -h, which crawls beside a face nearly as flat as the
+        // wall (where blocky grains' deepest points lie), so from the second pass h'' comes
+        // from the last two slopes (a secant). Stop when the depth still to gain, |h''| t^2 / 2
+        // for the Newton step t, is under 1e-11 of the grain's size (docs/model.md section 6).
         let (size, eps) = (self.bounding_radius(), 1e-11 * self.bounding_radius());
         let climb = |mut e: V3| {
             let mut x = centre;
