@@ -267,7 +267,11 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     let reach = p.shape.bounding_radius();
     let rel = p.centre - wall.centre;
     let rho = (rel.x * rel.x + rel.y * rel.y).sqrt();
-    let near_ends = ends && (p.centre.z < reach || p.centre.z + reach > cyl.length);
+    // The end walls: z = 0 facing +z and z = length facing -z. A grain whose bounding sphere
+    // stays off an end cannot touch it.
+    let end_walls = [(1, V3::z(), 0.0), (2, -V3::z(), cyl.length)];
+    let in_reach = |n: V3, z: f64| (V3::new(0.0, 0.0, z) - p.centre).dot(&n) + reach > 0.0;
+    let near_ends = ends && end_walls.iter().any(|&(_, n, z)| in_reach(n, z));
     if rho + reach < cyl.radius && !near_ends && hist.touching == 0 {
         return None;
     }
@@ -293,10 +297,9 @@ pub fn shaped_wall_forces<L: ContactLaw>(
         _ => hist.release(0),
     }
     if ends {
-        for (k, n, z) in [(1, V3::z(), 0.0), (2, -V3::z(), cyl.length)] {
-            // A grain whose bounding sphere stays off this end cannot touch it: its support
-            // point (six powers) is taken only within that reach.
-            if (V3::new(0.0, 0.0, z) - p.centre).dot(&n) + reach <= 0.0 {
+        for (k, n, z) in end_walls {
+            // The support point (six powers) only within the bounding sphere's reach.
+            if !in_reach(n, z) {
                 hist.release(k);
                 continue;
             }
