@@ -840,3 +840,52 @@ fn a_shape_read_back_is_sound_only_with_its_ranges_and_a_bound_that_holds_it() {
         assert!(!flat.is_sound(), "an exponent below 2 passes");
     }
 }
+
+#[test]
+fn carried_cylinder_climbs_keep_the_deepest_point_of_a_tumbling_grain() {
+    use gsa::dem::walls::ClimbTrack;
+    // Blocky grains tumbling against the walls of the 10 mm drum and the 38.9 mm container,
+    // at 1e-4 to 1e-2 rad a step (20 to 2000 rad/s at a 5 us step) about a random axis, the
+    // centre carried round the axis at 1e-4 rad a step: each step climbed on from the last
+    // step's ends at ClimbTrack's cadence, and, to compare, by the search from the radial
+    // directions. Faces turn flat against the wall and away, so deepest points are born and
+    // overtake each other; the carried climbs must not miss one. (With a search only every
+    // 2e-2 rad of turn, 6 of 9600 steps here fell short, by up to 0.7 um.)
+    let mut next = uniform(41);
+    let (mut steps, mut carried, mut slow, mut slow_carried) = (0usize, 0usize, 0usize, 0usize);
+    let (mut short, mut deeper) = (0.0f64, 0.0f64);
+    for case in 0..32 {
+        let n = [2.5, 3.0, 4.0, 6.0][case % 4];
+        let h = V3::new(0.6e-3 + 0.2e-3 * next(), 0.45e-3 + 0.1e-3 * next(), 0.35e-3 + 0.05e-3 * next());
+        let shape = Superquadric::new(h, n, n).unwrap();
+        let wall = if case % 2 == 0 { 10e-3 } else { 19.45e-3 };
+        let axis = V3::new(next(), next(), next()).normalize();
+        let rate = [1e-4, 1e-3, 3e-3, 1e-2][(case / 2) % 4];
+        let mut q = UnitQuaternion::from_euler_angles(3.0 * next(), 3.0 * next(), 3.0 * next());
+        let step_turn = UnitQuaternion::from_scaled_axis(axis * rate);
+        let mut track = ClimbTrack::default();
+        let angle0 = 3.0 * next();
+        for k in 0..400 {
+            let angle = angle0 + k as f64 * 1e-4;
+            let centre = V3::new(angle.cos(), angle.sin(), 0.0) * (wall - h.y);
+            let searched = shape.farthest_from_axis(centre, &q).unwrap().1;
+            let turn = rate + 1e-4;
+            let d = shape.farthest_from_axis_tracked(centre, &q, track.starts(turn)).unwrap();
+            track.after(d.ends, d.searched, turn);
+            steps += 1;
+            carried += !d.searched as usize;
+            if rate == 1e-4 {
+                slow += 1;
+                slow_carried += !d.searched as usize;
+            }
+            // The two agree to the climbs' own shortfall (1e-11 of the size, a few 1e-15 m).
+            short = short.max(searched - d.distance);
+            deeper = deeper.max(d.distance - searched);
+            q = step_turn * q;
+        }
+    }
+    eprintln!("{steps} steps, {carried} carried on ({slow_carried} of {slow} at 1e-4 rad a step): at most {short:.2e} m short of the search, {deeper:.2e} m deeper");
+    assert!(short < 1e-13 && deeper < 1e-13, "short {short:e}, deeper {deeper:e}");
+    // The climbs are carried on where the grain turns slowly.
+    assert!(slow_carried * 20 >= slow * 17, "{slow_carried} of {slow}");
+}

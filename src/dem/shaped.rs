@@ -273,6 +273,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     let in_reach = |n: V3, z: f64| (V3::new(0.0, 0.0, z) - p.centre).dot(&n) + reach > 0.0;
     let near_ends = ends && end_walls.iter().any(|&(_, n, z)| in_reach(n, z));
     if rho + reach < cyl.radius && !near_ends && hist.touching == 0 {
+        hist.climb = Default::default();
         return None;
     }
     let mut out = WallForces::default();
@@ -280,9 +281,18 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     // The climbs to the deepest point only where the grain touched the cylinder at the last
     // step or the cheap bound leaves it a reach of the wall (the bound is over the climbs'
     // answer, so nothing else changes; a grain on the wall would pass it anyway).
+    // They go on from where the last step's ended, but for a search from the radial
+    // directions every few steps (`ClimbTrack`).
     let deepest = if hist.touching & 1 != 0 || p.shape.farthest_from_axis_bound(rel, &p.q) > cyl.radius {
-        p.shape.farthest_from_axis(rel, &p.q)
+        let turn = super::walls::ClimbTrack::turn(rel, g.vel - wall.velocity, g.omega, dt);
+        let d = p.shape.farthest_from_axis_tracked(rel, &p.q, hist.climb.starts(turn));
+        match d {
+            Some(d) => hist.climb.after(d.ends, d.searched, turn),
+            None => hist.climb = Default::default(),
+        }
+        d.map(|d| (d.point, d.distance))
     } else {
+        hist.climb = Default::default();
         None
     };
     match deepest {

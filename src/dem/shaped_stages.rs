@@ -572,7 +572,7 @@ impl<L: ContactLaw> Dem<L> {
                     radius: vrad[i],
                 };
                 let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
-                wslot[q] = if wh.touching != 0 {
+                wslot[q] = if wh.touching != 0 || wh.climb.is_carried() {
                     wnext.push(wh);
                     (wnext.len() - 1) as u32
                 } else {

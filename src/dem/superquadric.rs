@@ -6,6 +6,7 @@
 //! eps1 = 2 / n1, eps2 = 2 / n2. SI units.
 
 use crate::V3;
+use nalgebra::UnitQuaternion;
 
 /// x^y for x >= 0 as exp2(y log2 x), the way the narrow phase and the support points take
 /// their powers: a quarter quicker than libm's `pow`, which keeps extra digits in its
@@ -208,25 +209,56 @@ impl Superquadric {
     /// and the same from a tenth of a radian to either side, for a grain that lies on a face
     /// against the wall and has a deepest point each side of it. None for a grain centred on
     /// the axis (every direction is radial).
-    pub fn farthest_from_axis(&self, centre: V3, q: &nalgebra::UnitQuaternion<f64>) -> Option<(V3, f64)> {
+    pub fn farthest_from_axis(&self, centre: V3, q: &UnitQuaternion<f64>) -> Option<(V3, f64)> {
+        self.farthest_from_axis_tracked(centre, q, None).map(|d| (d.point, d.distance))
+    }
+
+    /// As [`Superquadric::farthest_from_axis`], with where its climbs ended, and with `warm`
+    /// (the ends of the last step's, [`Deepest::ends`]) climbing only from those: the grain's
+    /// one or two deepest points, carried in its body axes, move little in a step, so each
+    /// climb takes a pass or two where the three from the radial directions take about four
+    /// each. A deepest point born since (a face turning flat against the wall) is found only
+    /// by a search without `warm`, which the caller makes every few steps (see
+    /// [`super::walls::ClimbTrack`]). None for a grain centred on the axis.
+    pub fn farthest_from_axis_tracked(
+        &self,
+        centre: V3,
+        q: &UnitQuaternion<f64>,
+        warm: Option<&[ClimbEnd; 2]>,
+    ) -> Option<Deepest> {
         let radial = |x: V3| {
             let r = V3::new(x.x, x.y, 0.0);
             let n = r.norm();
             (n > 0.0).then(|| r / n)
         };
+        let a = self.half_axes;
+        if self.blockiness == [2.0, 2.0] && a.x == a.y && a.y == a.z {
+            // A ball: on the radial line, at rho + r, as the sphere code has it.
+            let e = radial(centre)?;
+            return Some(Deepest {
+                point: centre + e * a.x,
+                distance: centre.xy().norm() + a.x,
+                ends: Default::default(),
+                searched: true,
+            });
+        }
         // One climb from direction `e` (unit, in the x-y plane). With phi the angle of e about
         // the axis, the reach h(phi) = e . x(phi) of the support point x has the slope
         // h' = e_perp . x, and the deepest point is where h' = 0, h'' < 0. Turning e onto x is
         // a Newton step with h'' taken as -h, which crawls beside a face nearly as flat as the
         // wall (where blocky grains' deepest points lie), so from the second pass h'' comes
-        // from the last two slopes (a secant). Stop when the depth still to gain, |h''| t^2 / 2
-        // for the Newton step t, is under 1e-11 of the grain's size (docs/model.md section 6).
+        // from the last two slopes (a secant), and on the first from `curv0` where the climb
+        // goes on from the last step's (its h'' there). Stop when the depth still to gain,
+        // |h''| t^2 / 2 for the Newton step t, is under 1e-11 of the grain's size
+        // (docs/model.md section 6).
         let (size, eps) = (self.bounding_radius(), 1e-11 * self.bounding_radius());
-        let climb = |mut e: V3| {
+        let climb = |mut e: V3, curv0: Option<f64>| {
             let mut x = centre;
+            let (mut at, mut curv_at) = (e, -size);
             let mut last: Option<(V3, f64)> = None;
             for _ in 0..8 {
                 x = centre + q * self.support(q.inverse() * e);
+                at = e;
                 let perp = V3::new(-e.y, e.x, 0.0);
                 let (h, slope) = (e.dot(&x), perp.dot(&x));
                 if !(h > 0.0) {
@@ -238,12 +270,16 @@ impl Superquadric {
                     }
                     continue;
                 }
-                let secant = last.and_then(|(e0, s0): (V3, f64)| {
-                    let turned = e0.x * e.y - e0.y * e.x;
-                    let curv = (slope - s0) / turned;
-                    (curv < 0.0 && curv.is_finite()).then_some(curv)
-                });
+                let secant = match last {
+                    Some((e0, s0)) => {
+                        let turned = e0.x * e.y - e0.y * e.x;
+                        let curv = (slope - s0) / turned;
+                        (curv < 0.0 && curv.is_finite()).then_some(curv)
+                    }
+                    None => curv0.filter(|c| *c < 0.0 && c.is_finite()),
+                };
                 let curv = secant.unwrap_or(-h);
+                curv_at = curv;
                 if 0.5 * slope * slope <= eps * -curv {
                     break;
                 }
@@ -253,28 +289,77 @@ impl Superquadric {
                 last = Some((e, slope));
                 e = (e + perp * t).normalize();
             }
-            (x, V3::new(x.x, x.y, 0.0).norm())
+            let end = q.inverse() * at;
+            Climbed {
+                x,
+                r: V3::new(x.x, x.y, 0.0).norm(),
+                end: ClimbEnd {
+                    dir: [end.x as f32, end.y as f32, end.z as f32],
+                    curv: curv_at as f32,
+                },
+            }
         };
-        // The climb stops at any stationary point of the distance, and a grain lying on a
-        // face against the wall has two deepest points, one each side, with the face's
-        // middle, flatter than the wall, a saddle between them (0.26 um shallower for n = 4 in
-        // a 10 mm drum).
-        // So it starts again a tenth of a radian to either side, and the deepest of the three
-        // is taken: with one start, the drum's energy balance missed by the jumps of a grain
-        // going from one deepest point to the other (a heap of blocky grains: 7.4e-3 at any
-        // step, 6.2e-4 with three, falling as the step squared).
-        let e = radial(centre)?;
-        let tangent = V3::new(-e.y, e.x, 0.0);
-        let mut best = climb(e);
-        for side in [-0.1, 0.1] {
-            let c = climb((e + tangent * side).normalize());
-            // Deeper by more than the climbs' own shortfall (about 1e-13 m): where the deepest
-            // point is single (a sphere's), the first climb's stands, to rounding.
-            if c.1 > best.1 + 1e-9 * self.bounding_radius() {
-                best = c;
+        // Deeper by more than the climbs' own shortfall (about 1e-13 m): where the deepest
+        // point is single (a sphere's), the first climb's stands, to rounding.
+        let deeper = |a: &Climbed, b: &Climbed| a.r > b.r + 1e-9 * size;
+        // Two climbs that ended within a milliradian of each other found the same point.
+        let apart = |a: &Climbed, b: &Climbed| {
+            let (u, v) = (V3::new(a.x.x, a.x.y, 0.0) / a.r, V3::new(b.x.x, b.x.y, 0.0) / b.r);
+            (u.x * v.y - u.y * v.x).abs() > 1e-3
+        };
+        // At most three climbs, the first `n` of `climbs`.
+        let carried = warm.and_then(|ends| {
+            let from = |k: usize| {
+                let d = ends[k].dir;
+                radial(q * V3::new(d[0] as f64, d[1] as f64, d[2] as f64)).map(|e| climb(e, Some(ends[k].curv as f64)))
+            };
+            let first = from(0)?;
+            Some(if ends[1] == ends[0] {
+                ([first; 3], 1)
+            } else {
+                ([first, from(1)?, first], 2)
+            })
+        });
+        let searched = carried.is_none();
+        let (climbs, n) = match carried {
+            Some(c) => c,
+            None => {
+                // The climb stops at any stationary point of the distance, and a grain lying
+                // on a face against the wall has two deepest points, one each side, with the
+                // face's middle, flatter than the wall, a saddle between them (0.26 um
+                // shallower for n = 4 in a 10 mm drum). So it starts again a tenth of a
+                // radian to either side, and the deepest of the three is taken: with one
+                // start, the drum's energy balance missed by the jumps of a grain going from
+                // one deepest point to the other (a heap of blocky grains: 7.4e-3 at any step,
+                // 6.2e-4 with three, falling as the step squared).
+                let e = radial(centre)?;
+                let tangent = V3::new(-e.y, e.x, 0.0);
+                let side = |t: f64| climb((e + tangent * t).normalize(), None);
+                ([climb(e, None), side(-0.1), side(0.1)], 3)
+            }
+        };
+        let climbs = &climbs[..n];
+        let mut best = 0;
+        for k in 1..climbs.len() {
+            if deeper(&climbs[k], &climbs[best]) {
+                best = k;
             }
         }
-        Some(best)
+        let b = &climbs[best];
+        // The deepest of the others that ended elsewhere, to be climbed again next step.
+        let other = (0..climbs.len())
+            .filter(|&k| k != best && apart(&climbs[k], b))
+            .fold(None, |o: Option<usize>, k| match o {
+                Some(j) if !deeper(&climbs[k], &climbs[j]) => Some(j),
+                _ => Some(k),
+            })
+            .map_or(b.end, |k| climbs[k].end);
+        Some(Deepest {
+            point: b.x,
+            distance: b.r,
+            ends: [b.end, other],
+            searched,
+        })
     }
 
     /// Volume (m^3): 2 a b c eps1 eps2 B(eps1 / 2 + 1, eps1) B(eps2 / 2, eps2 / 2).
@@ -303,6 +388,41 @@ impl Superquadric {
     fn eps2(&self) -> f64 {
         2.0 / self.blockiness[1]
     }
+}
+
+/// Where one climb to a grain's deepest point from the axis ended
+/// ([`Superquadric::farthest_from_axis_tracked`]): the direction of its last support point's
+/// search in the grain's body axes (unit) and the curvature h'' of the reach there (m/rad^2,
+/// negative at a deepest point). Single precision: it only places the next step's start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ClimbEnd {
+    /// Body-frame direction (-).
+    pub dir: [f32; 3],
+    /// h'' there (m/rad^2).
+    pub curv: f32,
+}
+
+/// A grain's point farthest from the axis and where the climbs to it ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Deepest {
+    /// The point (m, in the frame of the centre given).
+    pub point: V3,
+    /// Its distance from the axis (m).
+    pub distance: f64,
+    /// The deepest point's climb end, and the other deepest point's (a grain on a face has
+    /// one each side of it), or the first again where there is one.
+    pub ends: [ClimbEnd; 2],
+    /// Whether it was searched from the radial directions (without `warm`, or where the
+    /// ends given could not be climbed from).
+    pub searched: bool,
+}
+
+/// One climb's answer.
+#[derive(Clone, Copy)]
+struct Climbed {
+    x: V3,
+    r: f64,
+    end: ClimbEnd,
 }
 
 /// Beta function B(x, y) = Gamma(x) Gamma(y) / Gamma(x + y) for x, y > 0.

@@ -82,6 +82,69 @@ pub struct WallHistory {
     pub h: [ContactHistory; 3],
     /// Bit k set while contact k is on (its history may be non-zero only then).
     pub touching: u8,
+    /// A superquadric grain's climbs to its deepest point from the axis (unused for spheres).
+    pub climb: ClimbTrack,
+}
+
+/// Where a superquadric grain's climbs to its point farthest from the axis ended at the last
+/// step, for this step's to start from
+/// ([`Superquadric::farthest_from_axis_tracked`](super::superquadric::Superquadric::farthest_from_axis_tracked)),
+/// and since when. A deepest point born on a face turning flat against the wall is found only
+/// by a search from the radial directions, so one is made once the grain has turned by
+/// [`ClimbTrack::MOST_TURN`] about any axis relative to the wall's radial line since the
+/// last, or after [`ClimbTrack::MOST_STEPS`] steps: a new deepest point is born shallower
+/// than the one it will overtake, and overtakes it only after a turn of some hundredths of a
+/// radian (a test turns blocky grains at up to 1e-2 rad a step against the search at every step).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ClimbTrack {
+    /// The deepest point's climb end and the other's (the same where there is one).
+    pub ends: [super::superquadric::ClimbEnd; 2],
+    /// Steps left before a search is due; 0 when `ends` hold nothing (a grain whose climbs
+    /// did not run at the last step).
+    pub warm_steps: u8,
+    /// The turn since the last search (rad), by the bound [`ClimbTrack::turn`].
+    pub turned: f32,
+}
+
+impl ClimbTrack {
+    /// Most steps from one search to the next.
+    pub const MOST_STEPS: u8 = 16;
+    /// Most turn from one search to the next (rad).
+    pub const MOST_TURN: f64 = 2e-3;
+
+    /// How far a grain at `rel` (m, from the axis) moving at `v` (m/s, relative to the axis)
+    /// and spinning at `omega` (rad/s) turns over `dt` (s) against the radial line through
+    /// its centre, which turns about the axis at (rel x v)_z / rho^2 (rad): what moves its
+    /// deepest points. A grain carried round with a spinning wall does not turn against it.
+    pub fn turn(rel: V3, v: V3, omega: V3, dt: f64) -> f64 {
+        let rho2 = (rel.x * rel.x + rel.y * rel.y).max(f64::MIN_POSITIVE);
+        let about_axis = (rel.x * v.y - rel.y * v.x) / rho2;
+        (omega - V3::new(0.0, 0.0, about_axis)).norm() * dt
+    }
+
+    /// Where this step's climbs start, for a turn `turn` (rad) over it: the last step's ends
+    /// while they are carried, None when a search is due.
+    pub fn starts(&self, turn: f64) -> Option<&[super::superquadric::ClimbEnd; 2]> {
+        (self.warm_steps > 0 && self.turned as f64 + turn <= Self::MOST_TURN).then_some(&self.ends)
+    }
+
+    /// After this step's climbs, over a turn `turn` (rad): `searched` from the radial
+    /// directions, or carried on.
+    pub fn after(&mut self, ends: [super::superquadric::ClimbEnd; 2], searched: bool, turn: f64) {
+        self.ends = ends;
+        if searched {
+            self.warm_steps = Self::MOST_STEPS - 1;
+            self.turned = 0.0;
+        } else {
+            self.warm_steps -= 1;
+            self.turned += turn as f32;
+        }
+    }
+
+    /// Whether there is anything to carry to the next step.
+    pub fn is_carried(&self) -> bool {
+        self.warm_steps > 0
+    }
 }
 
 impl WallHistory {
