@@ -93,8 +93,9 @@ pub struct WallHistory {
 /// by a search from the radial directions, so one is made once the grain has turned by
 /// [`ClimbTrack::MOST_TURN`] about any axis relative to the wall's radial line since the
 /// last, or after [`ClimbTrack::MOST_STEPS`] steps: a new deepest point is born shallower
-/// than the one it will overtake, and overtakes it only after a turn of some hundredths of a
-/// radian (a test turns blocky grains at up to 1e-2 rad a step against the search at every step).
+/// than the one it will overtake, and overtakes it only after a further turn (in the test of
+/// blocky grains tumbling at up to 1e-2 rad a step, never within 6e-3 rad; with a search
+/// every 2e-2 rad, 6 of 9600 steps fell short).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ClimbTrack {
     /// The deepest point's climb end and the other's (the same where there is one).
