@@ -850,7 +850,7 @@ fn carried_cylinder_climbs_keep_the_deepest_point_of_a_tumbling_grain() {
     // step's ends at ClimbTrack's cadence, and, to compare, by the search from the radial
     // directions. Faces turn flat against the wall and away, so deepest points are born and
     // overtake each other; the carried climbs must not miss one. (With a search only every
-    // 2e-2 rad of turn, 6 of 9600 steps here fell short, by up to 0.7 um.)
+    // 4e-3, 6e-3 or 2e-2 rad of turn they fell short here by up to 1.6e-8, 1.3e-7 and 1.4e-6 m.)
     let mut next = uniform(41);
     let (mut steps, mut carried, mut slow, mut slow_carried) = (0usize, 0usize, 0usize, 0usize);
     let (mut short, mut deeper) = (0.0f64, 0.0f64);

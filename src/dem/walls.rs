@@ -93,9 +93,10 @@ pub struct WallHistory {
 /// by a search from the radial directions, so one is made once the grain has turned by
 /// [`ClimbTrack::MOST_TURN`] about any axis relative to the wall's radial line since the
 /// last, or after [`ClimbTrack::MOST_STEPS`] steps: a new deepest point is born shallower
-/// than the one it will overtake, and overtakes it only after a further turn (in the test of
-/// blocky grains tumbling at up to 1e-2 rad a step, never within 6e-3 rad; with a search
-/// every 2e-2 rad, 6 of 9600 steps fell short).
+/// than the one it will overtake, and overtakes it only after a further turn. In the test of
+/// blocky grains tumbling at up to 1e-2 rad a step none is missed with a search every 2e-3 or
+/// 3e-3 rad; every 4e-3, 6e-3 and 2e-2 rad the carried climbs fell short by up to 1.6e-8,
+/// 1.3e-7 and 1.4e-6 m: the margin is a factor of 1.5 to 2.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ClimbTrack {
     /// The deepest point's climb end and the other's (the same where there is one).
