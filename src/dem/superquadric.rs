@@ -347,17 +347,16 @@ impl Superquadric {
         }
         let b = &climbs[best];
         // The deepest of the others that ended elsewhere, to be climbed again next step.
-        let other = (0..climbs.len())
-            .filter(|&k| k != best && apart(&climbs[k], b))
-            .fold(None, |o: Option<usize>, k| match o {
-                Some(j) if !deeper(&climbs[k], &climbs[j]) => Some(j),
-                _ => Some(k),
-            })
-            .map_or(b.end, |k| climbs[k].end);
+        let mut other: Option<&Climbed> = None;
+        for (k, c) in climbs.iter().enumerate() {
+            if k != best && apart(c, b) && other.is_none_or(|o| deeper(c, o)) {
+                other = Some(c);
+            }
+        }
         Some(Deepest {
             point: b.x,
             distance: b.r,
-            ends: [b.end, other],
+            ends: [b.end, other.map_or(b.end, |o| o.end)],
             searched,
         })
     }
