@@ -56,6 +56,9 @@ impl Placed<'_> {
     }
 }
 
+/// A gauge evaluation: the gauge, its gradient (1/m) and Hessian (1/m^2), fixed axes.
+type Eval = (f64, V3, Matrix3<f64>);
+
 /// A placed shape with its rotation as a matrix, as the iteration evaluates it.
 #[derive(Clone, Copy)]
 struct Frame {
@@ -293,7 +296,9 @@ pub struct PairContact {
     pub reach: f64,
     /// Newton iterations taken.
     pub iterations: u32,
-    /// The midway conditions' residual where the iteration stopped (dimensionless).
+    /// The midway conditions' residual where the iteration stopped (dimensionless): at the
+    /// last point evaluated, before the step the solver takes unchecked from there
+    /// ([`Precision::Solver`]).
     pub residual: f64,
     /// Starts tried after the first ([`pair_contact_or_restart`]).
     pub restarts: u32,
@@ -309,10 +314,21 @@ pub struct PairContact {
 /// (g_A + mu^2 g_B) / (1 + mu^2), which is stationary at the midway point, to the residual
 /// squared, 1e-10 (1e-13 m of overlap on a millimetre grain, 1e-6 of the 0.1 um a sand
 /// grain's weight presses into a 600 N/m spring). From the start the last two steps predict
-/// ([`crate::dem::MidwayStart`]) a contact takes 0.65 Newton iterations in a spun drum slice
+/// ([`crate::dem::MidwayStart`]) a contact took 0.65 Newton iterations in a spun drum slice
 /// of sand, against 1.02 at 1e-7 (1.20 at 1e-7 from the last point alone) and 2.1 at 1e-12;
-/// the drum's energy books close as well at either tolerance (3.1e-4 and 3.2e-4).
+/// the drum's energy books closed as well at either tolerance (3.1e-4 and 3.2e-4). Since
+/// the step from a start under [`LINEAR_STEP`] is taken unchecked, the bench's slice needs
+/// about 2.14 evaluations of each gauge a solve (1.01 Newton steps, 0.94 of them
+/// unchecked), against 3.37 when each step was checked.
 const TOL: f64 = 1e-5;
+/// The residual at the start (the solver's, [`Precision::Solver`]) from which one Newton step
+/// is taken and not checked. Newton's error after a step is about K r^2 for a residual r
+/// before it; measured over 1.7 million solves of the bench's spun slice of sand,
+/// K <= 10 for 95 % of them, <= 100 for 99.8 % and <= 1000 for all but 127, so from 1e-4 the
+/// step leaves a residual under the tolerance (all but 12 of 1.68 million) at the cost of one
+/// 4x4 solve, where checking it would take two gauge evaluations. The gauges and gradients
+/// after the step are their first-order values, right to the same order.
+const LINEAR_STEP: f64 = 1e-4;
 /// Most Newton iterations before the pair is reported as not converged.
 const MAX_ITER: u32 = 60;
 
@@ -332,8 +348,10 @@ pub enum Precision {
     /// Newton along it, so the overlap along the normal line is exact (the narrow phase's own
     /// answer, which the tests hold to sampling and to the sphere code).
     Exact,
-    /// The solver's: the residuals to 1e-5, under one Newton step a contact from the start
-    /// the last two steps predict, and the surface points from the quadratic the midway
+    /// The solver's: the residuals to 1e-5, and from a start the last two steps predict
+    /// whose residual is under [`LINEAR_STEP`] one Newton step taken on the gauges' values
+    /// there with no evaluation after it (its error is the residual squared, times about
+    /// 10), and the surface points from the quadratic the midway
     /// point's gauge, gradient and Hessian make along the normal line, with no further
     /// evaluation. The normal spring reads lambda (to 1e-10), not this overlap, and the
     /// points only place the contact point on the normal line, where the normal force's
@@ -436,13 +454,34 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
     let (mut r, mut norm, mut ea, mut eb) = residual(x, mu, true);
     let mut iterations = 0;
     let tol = precision.tol();
-    while norm > tol && iterations < MAX_ITER {
-        iterations += 1;
+    // The Newton matrix of the midway conditions at (x, mu).
+    let jacobian = |ea: &Eval, eb: &Eval, mu: f64| {
         let h = ea.2 + eb.2 * (mu * mu);
         let mut j = Matrix4::zeros();
         j.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
         j.fixed_view_mut::<3, 1>(0, 3).copy_from(&(eb.1 * (2.0 * mu)));
         j.fixed_view_mut::<1, 3>(3, 0).copy_from(&(ea.1 - eb.1).transpose());
+        j
+    };
+    let mut linear = false;
+    if precision == Precision::Solver && norm <= LINEAR_STEP {
+        // One Newton step with no evaluation after it (see LINEAR_STEP): the gauges and
+        // gradients moved on by their first-order change over the step.
+        let step = jacobian(&ea, &eb, mu).lu().solve(&(-r));
+        if let Some(step) = step.filter(|s| s.iter().all(|v| v.is_finite())) {
+            let dx = V3::new(step[0], step[1], step[2]);
+            let mun = mu + step[3];
+            if dx.norm() <= 0.25 * (ra + rb) && mun > 0.25 * mu && mun < 4.0 * mu {
+                let moved = |e: Eval| (e.0 + e.1.dot(&dx), e.1 + e.2 * dx, e.2);
+                (ea, eb, x, mu) = (moved(ea), moved(eb), x + dx, mun);
+                iterations = 1;
+                linear = true;
+            }
+        }
+    }
+    while !linear && norm > tol && iterations < MAX_ITER {
+        iterations += 1;
+        let j = jacobian(&ea, &eb, mu);
         let step = j.lu().solve(&(-r)).or_else(|| {
             // Near singular (flat faces meeting): the least-squares step.
             let jt = j.transpose();
@@ -477,7 +516,7 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
             break;
         }
     }
-    let converged = norm <= tol;
+    let converged = linear || norm <= tol;
     let u = ea.1 / ea.1.norm().max(f64::MIN_POSITIVE);
     // The Lagrangian's value: first-order errors in x cancel in it (grad g_A + mu^2 grad g_B
     // = 0), where the plain mean of the two gauges would keep them.
