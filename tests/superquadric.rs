@@ -889,3 +889,52 @@ fn carried_cylinder_climbs_keep_the_deepest_point_of_a_tumbling_grain() {
     // The climbs are carried on where the grain turns slowly.
     assert!(slow_carried * 20 >= slow * 17, "{slow_carried} of {slow}");
 }
+
+/// The solver's unchecked Newton step (`midway::LINEAR_STEP`): from a start a little off the
+/// midway point of a turned blocky pair, the contact it reports after one step matches the
+/// exact one to the residual squared, far closer than the start itself was.
+#[test]
+fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
+    use gsa::dem::midway::{Placed, Precision, pair_contact, pair_contact_with};
+    let mut next = uniform(17);
+    let angle = |u: V3, v: V3| u.cross(&v).norm().atan2(u.dot(&v));
+    let (mut stepped, mut at_start, mut after) = (0usize, 0.0f64, 0.0f64);
+    let (mut worst_normal, mut worst_level) = (0.0f64, 0.0f64);
+    for k in 0..2000 {
+        let (sa, sb) = (blocky_grain(&mut next), blocky_grain(&mut next));
+        let a = Placed { shape: &sa, centre: V3::zeros(), q: random_turn(&mut next) };
+        let dir = V3::new(next(), next(), next()).normalize();
+        let reach = sa.bounding_radius() + sb.bounding_radius();
+        let b = Placed { shape: &sb, centre: dir * reach * (0.55 + 0.2 * next()), q: random_turn(&mut next) };
+        let exact = pair_contact(&a, &b);
+        if !exact.converged {
+            continue;
+        }
+        // A start some nanometres and 1e-5 of mu off, as the last step's prediction is.
+        let x = exact.midway + V3::new(next(), next(), next()) * 2e-9;
+        let mu = exact.mu * (1.0 + 1e-5 * next());
+        let c = pair_contact_with(&a, &b, x, mu, Precision::Solver);
+        if c.residual > 1e-4 {
+            continue;
+        }
+        assert!(c.converged && c.iterations == 1, "pair {k}: {} iterations from residual {:e}", c.iterations, c.residual);
+        stepped += 1;
+        let start_normal = -a.gauge_gradient(x).normalize();
+        let (e0, e1) = (angle(start_normal, exact.normal), angle(c.normal, exact.normal));
+        at_start += e0;
+        after += e1;
+        worst_normal = worst_normal.max(e1);
+        worst_level = worst_level.max((c.level - exact.level).abs());
+        // The midway point itself, to the same order.
+        assert!((c.midway - exact.midway).norm() < 1e-10, "pair {k}: midway point off by {:e} m", (c.midway - exact.midway).norm());
+    }
+    eprintln!(
+        "{stepped} unchecked steps: normal off by {:.2e} rad at the start, {:.2e} after (mean), worst {worst_normal:.2e}; lambda worst {worst_level:.2e}",
+        at_start / stepped as f64,
+        after / stepped as f64
+    );
+    assert!(stepped > 1500, "only {stepped} starts under 1e-4");
+    assert!(after < 1e-3 * at_start, "the step moved the normal from {at_start:e} to {after:e} (sums)");
+    assert!(worst_normal < 1e-7, "normal off by up to {worst_normal:e} rad after the step");
+    assert!(worst_level < 1e-12, "lambda off by up to {worst_level:e}");
+}

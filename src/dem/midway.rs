@@ -326,8 +326,10 @@ const TOL: f64 = 1e-5;
 /// before it; measured over 1.7 million solves of the bench's spun slice of sand,
 /// K <= 10 for 95 % of them, <= 100 for 99.8 % and <= 1000 for all but 127, so from 1e-4 the
 /// step leaves a residual under the tolerance (all but 12 of 1.68 million) at the cost of one
-/// 4x4 solve, where checking it would take two gauge evaluations. The gauges and gradients
-/// after the step are their first-order values, right to the same order.
+/// 4x4 solve, where checking it would take two gauge evaluations. The gradients after the
+/// step are their first-order values, right to the same order, and the gauges their
+/// second-order ones, so that lambda keeps its digits (6.7e-16 from the exact contact at
+/// worst over 2000 turned blocky pairs started nanometres off, tests/superquadric.rs).
 const LINEAR_STEP: f64 = 1e-4;
 /// Most Newton iterations before the pair is reported as not converged.
 const MAX_ITER: u32 = 60;
@@ -466,13 +468,18 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
     let mut linear = false;
     if precision == Precision::Solver && norm <= LINEAR_STEP {
         // One Newton step with no evaluation after it (see LINEAR_STEP): the gauges and
-        // gradients moved on by their first-order change over the step.
+        // gradients moved on by their change over the step from the start's derivatives.
         let step = jacobian(&ea, &eb, mu).lu().solve(&(-r));
         if let Some(step) = step.filter(|s| s.iter().all(|v| v.is_finite())) {
             let dx = V3::new(step[0], step[1], step[2]);
             let mun = mu + step[3];
             if dx.norm() <= 0.25 * (ra + rb) && mun > 0.25 * mu && mun < 4.0 * mu {
-                let moved = |e: Eval| (e.0 + e.1.dot(&dx), e.1 + e.2 * dx, e.2);
+                // The gauge to second order (its Hessian is at hand), so that lambda, the
+                // KKT weights' mean, keeps its digits; the gradient to first.
+                let moved = |e: Eval| {
+                    let hdx = e.2 * dx;
+                    (e.0 + dx.dot(&(e.1 + hdx * 0.5)), e.1 + hdx, e.2)
+                };
                 (ea, eb, x, mu) = (moved(ea), moved(eb), x + dx, mun);
                 iterations = 1;
                 linear = true;
