@@ -714,10 +714,10 @@ fn the_box_test_never_rejects_an_overlapping_pair_and_rejects_most_that_are_apar
 
 #[test]
 fn the_box_plane_and_scale_gaps_never_exceed_the_distance_between_two_grains() {
-    use gsa::dem::midway::{Placed, boxes_gap, level_gap, pair_contact, plane_gap};
+    use gsa::dem::midway::{Placed, boxes_gap, direction_gap, level_gap, pair_contact, plane_gap};
     let mut next = uniform(5);
-    let mut tested = [0usize; 3];
-    let mut share = [0.0f64; 3];
+    let mut tested = [0usize; 4];
+    let mut share = [0.0f64; 4];
     for k in 0..3000 {
         let (sa, sb) = (blocky_grain(&mut next), blocky_grain(&mut next));
         let a = Placed {
@@ -741,10 +741,15 @@ fn the_box_plane_and_scale_gaps_never_exceed_the_distance_between_two_grains() {
         // along the normal line is an upper bound on the distance, so each bound's share of
         // it is at most 1.
         let along = -c.overlap;
+        // The normal as the solver keeps it, in single precision and turned by up to 0.05
+        // rad since (any direction must bound the gap truly).
+        let turn = UnitQuaternion::from_scaled_axis(V3::new(next(), next(), next()) * 0.03);
+        let kept = (turn * -c.normal).cast::<f32>().cast::<f64>().normalize();
         for (n, gap) in [
             boxes_gap(&a, &b),
             plane_gap(&a, &b, c.midway),
             level_gap(&a, &b, c.level),
+            direction_gap(&a, &b, kept),
         ]
         .into_iter()
         .enumerate()
@@ -771,11 +776,12 @@ fn the_box_plane_and_scale_gaps_never_exceed_the_distance_between_two_grains() {
         }
     }
     eprintln!(
-        "pairs with a gap by boxes, plane, scale: {:?}; mean share of the gap along the normal: {:.2} {:.2} {:.2}",
+        "pairs with a gap by boxes, plane, scale, kept normal: {:?}; mean share of the gap along the normal: {:.2} {:.2} {:.2} {:.2}",
         tested,
         share[0] / tested[0] as f64,
         share[1] / tested[1] as f64,
-        share[2] / tested[2] as f64
+        share[2] / tested[2] as f64,
+        share[3] / tested[3] as f64
     );
     assert!(tested.iter().all(|&t| t > 300), "{tested:?}");
 }

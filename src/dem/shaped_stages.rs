@@ -10,18 +10,18 @@
 //!
 //! # Clearance
 //!
-//! A pair found apart keeps a lower bound on its distance (from the boxes' separating axis,
-//! the plane of its midway point, or the common scale of a converged midway point; see
-//! [`super::midway`]) and grain i's pose seen from grain j then: its centre and orientation in
-//! j's body axes. Seen from j, j stands still and every point of i has moved at most the change
-//! of i's centre plus i's bounding radius times the angle i has turned (the chord of a point
-//! at radius r is at most r times the angle), both read from the poses then and now, so no
-//! path is assumed. While that stays below the bound the pair is apart, untested. Motion the
+//! A pair found apart keeps a lower bound on its distance (from the shapes' extents along
+//! the normal of its last midway point, the boxes' separating axis, or the common scale of a
+//! converged midway point; see [`super::midway`]) and grain i's pose seen from grain j then:
+//! its centre and orientation in j's body axes. Seen from j, j stands still and every point
+//! of i has moved at most the change of i's centre plus i's bounding radius times the angle
+//! i has turned (the chord of a point at radius r is at most r times the angle), both read
+//! from the poses then and now, so no path is assumed. While that stays below the bound the pair is apart, untested. Motion the
 //! two share, such as the bed carried round a drum at up to a metre per second, does not
 //! count; neighbours move against each other by a small fraction of their gap per step.
 
 use super::contact::{ContactHistory, ContactLaw};
-use super::midway::{Placed, Precision, boxes_gap, level_gap, pair_contact_or_restart, plane_gap};
+use super::midway::{Placed, Precision, boxes_gap, direction_gap, level_gap, pair_contact_or_restart};
 use super::neighbours::BLOCK;
 use super::shaped::{ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forces};
 use super::walls::{WallForces, WallHistory};
@@ -70,6 +70,11 @@ pub struct MidwayStart {
     /// Whether the midway point was found at the last step (else the steps are zero: a pair
     /// passed by its clearance keeps an older point).
     pub fresh: bool,
+    /// The unit normal from grain i towards j at the last midway point, fixed axes (-); zero
+    /// with none. A pair apart is tested along it ([`direction_gap`]), which any direction
+    /// bounds truly: kept, it spares that test the evaluation of the gradient at the point
+    /// (five powers of its fifteen). Single precision: it is normalised where it is read.
+    pub normal: Vector3<f32>,
 }
 
 impl MidwayStart {
@@ -124,6 +129,7 @@ impl Default for MidwayStart {
             frac_step: 0.0,
             mu_step: 0.0,
             fresh: false,
+            normal: Vector3::zeros(),
         }
     }
 }
@@ -203,8 +209,8 @@ pub struct MidwayCounts {
     pub restarts: u64,
     /// Pairs that did not converge from any start: taken at the best point found.
     pub unconverged: u64,
-    /// Near pairs apart at the last step that the plane through their midway point still
-    /// separates, without an iteration.
+    /// Near pairs apart at the last step whose extents along their last midway point's
+    /// normal still leave a gap, without an iteration.
     #[serde(default)]
     pub separated: u64,
     /// Near pairs apart by their clearance: no test at all.
@@ -335,8 +341,8 @@ impl<L: ContactLaw> Dem<L> {
 
     /// The pair stage of a shaped charge over a step of `dt` (s): as the spheres'
     /// ([`Dem::pair_stage`]), each listed pair within its bounding spheres through its
-    /// clearance, its boxes, the plane of its last midway point, and last the midway narrow
-    /// phase and the law.
+    /// clearance, the normal of its last midway point (or, with none, its boxes), and last
+    /// the midway narrow phase and the law.
     pub(super) fn pair_stage_shaped(&mut self, dt: f64) -> StepTotals {
         let n = self.grains.len();
         let nb = n.div_ceil(BLOCK);
@@ -439,20 +445,25 @@ impl<L: ContactLaw> Dem<L> {
                             ..last.stale()
                         };
                         let bj = partner();
-                        let gap = boxes_gap(&bi.placed, &bj.placed);
+                        // Still apart along the normal of its last midway point, or, with
+                        // none yet, by the separating axes of the boxes of half-axes (which
+                        // proved apart 0.01 pairs a grain-step on the bench's spun slice,
+                        // against the normal's 0.46, when tried before it).
+                        let u = last.normal.cast::<f64>();
+                        let by_normal = u.norm_squared() > 0.0;
+                        let gap = if by_normal {
+                            direction_gap(&bi.placed, &bj.placed, u.normalize())
+                        } else {
+                            boxes_gap(&bi.placed, &bj.placed)
+                        };
                         if gap > 0.0 {
-                            t.midway.boxed += 1;
+                            if by_normal {
+                                t.midway.separated += 1;
+                            } else {
+                                t.midway.boxed += 1;
+                            }
                             keep_apart(s, cleared(gap));
                             continue;
-                        }
-                        // Still apart by the plane of its last midway point.
-                        if let Some((x, _)) = start {
-                            let gap = plane_gap(&bi.placed, &bj.placed, x);
-                            if gap > 0.0 {
-                                t.midway.separated += 1;
-                                keep_apart(s, cleared(gap));
-                                continue;
-                            }
                         }
                     }
                     let bj = partner();
@@ -475,6 +486,7 @@ impl<L: ContactLaw> Dem<L> {
                         frac_step: if had { (frac - last.frac) as f32 } else { 0.0 },
                         mu_step: if had { (c.mu - last.mu) as f32 } else { 0.0 },
                         fresh: true,
+                        normal: (-c.normal).cast::<f32>(),
                         budget: f64::NEG_INFINITY,
                         e_test: e,
                         r_test: r,

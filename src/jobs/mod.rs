@@ -106,7 +106,7 @@ pub struct RunStats {
     pub settle: SettleReport,
     /// A superquadric charge's narrow phase since the start, settling included: pairs sought,
     /// Newton iterations, restarts, pairs taken at the best point found when no start
-    /// converged (`unconverged`), and near pairs kept apart by their last plane. Zero for
+    /// converged (`unconverged`), and near pairs kept apart by their last normal. Zero for
     /// spheres.
     pub midway: crate::dem::MidwayCounts,
 }

@@ -51,7 +51,7 @@ pub fn main(
         if m.pairs + m.separated + m.cleared + m.boxed > 0 {
             let per = 1.0 / (c.steps as f64 * c.particles as f64);
             eprintln!(
-                "{:>9} superquadric narrow phase per grain-step: {:.2} pairs iterated ({:.2} Newton iterations each, {:.1e} restarts, {} not converged); near pairs kept apart: {:.2} by their clearance, {:.2} by their boxes, {:.2} by their last plane",
+                "{:>9} superquadric narrow phase per grain-step: {:.2} pairs iterated ({:.2} Newton iterations each, {:.1e} restarts, {} not converged); near pairs kept apart: {:.2} by their clearance, {:.2} by their boxes, {:.2} by their last normal",
                 "",
                 m.pairs as f64 * per,
                 m.iterations as f64 / m.pairs.max(1) as f64,

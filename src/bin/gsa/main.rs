@@ -357,7 +357,7 @@ fn stats_line(s: &jobs::RunStats) {
     let m = &s.midway;
     if m.pairs > 0 {
         println!(
-            "superquadric narrow phase: {} pairs iterated ({:.2} Newton iterations each), {} restarted, {} not converged from any start (taken at the best point found or dropped); near pairs kept apart: {} by their clearance, {} by their boxes, {} by their last plane",
+            "superquadric narrow phase: {} pairs iterated ({:.2} Newton iterations each), {} restarted, {} not converged from any start (taken at the best point found or dropped); near pairs kept apart: {} by their clearance, {} by their boxes, {} by their last normal",
             m.pairs,
             m.iterations as f64 / m.pairs as f64,
             m.restarts,
