@@ -737,10 +737,10 @@ impl<L: ContactLaw> Dem<L> {
     }
 
     /// With `on`, a shaped charge's contacts are solved to rounding
-    /// ([`midway::Precision::Exact`]) instead of to the solver's 1e-7: 2.1 Newton iterations
-    /// a contact instead of 1.3 on the benchmark's drum, and two searches for the surface
-    /// points; for comparing paths with the sphere code, where a 1e-7 difference in a normal
-    /// grows from collision to collision.
+    /// ([`midway::Precision::Exact`]) instead of to the solver's 1e-5 (with its unchecked
+    /// last step): 2.1 Newton iterations a contact, each checked, and two searches for the
+    /// surface points; for comparing paths with the sphere code, where a small difference in
+    /// a normal grows from collision to collision.
     pub fn exact_midway(&mut self, on: bool) {
         self.shaped.exact = on;
     }

@@ -422,11 +422,16 @@ impl<L: ContactLaw> Dem<L> {
                     // first; a contact goes straight to the midway iteration.
                     if apart {
                         // Apart at the last test by more than i has moved relative to j since:
-                        // the angle turned, 2 atan(|v| / |w|) of the quaternion (w, v), is
-                        // bounded by 2 |v| / |w|, its first order.
-                        let dr = r * last.r_test.inverse();
-                        let moved = (e - last.e_test).norm()
-                            + g.radius[i] * 2.0 * dr.imag().norm() / dr.scalar().abs();
+                        // the angle turned, 2 atan(|v| / |w|) of the turn (w, v) = r r_test^-1,
+                        // is bounded by 2 |v| / |w|, its first order. Its w is the two unit
+                        // quaternions' dot product, and |v|^2 = 1 - w^2, plus 4e-15 for the
+                        // rounding of w^2 and of the two quaternions' lengths (a turn of
+                        // 1.3e-7 rad, 1e-10 m on a grain); for |v|^2 <= 1/2,
+                        // |v| / |w| <= |v| (1 + |v|^2), which spares the product and a division.
+                        let w = r.coords.dot(&last.r_test.coords);
+                        let v2 = (1.0 - w * w).max(0.0) + 4e-15;
+                        let turned = if v2 <= 0.5 { 2.0 * v2.sqrt() * (1.0 + v2) } else { f64::INFINITY };
+                        let moved = (e - last.e_test).norm() + g.radius[i] * turned;
                         if last.budget > 0.0 && moved < last.budget {
                             t.midway.cleared += 1;
                             if check {
