@@ -171,6 +171,49 @@ fn quadratic_root((g, grad, h): (f64, V3, Matrix3<f64>), u: V3) -> Option<(f64, 
     Some((t, c / slope))
 }
 
+/// The solution of j x = b by Gaussian elimination with partial pivoting, written out for
+/// the 4x4 Newton matrix of the midway conditions (nalgebra's general LU and its solve took
+/// 5 % of a superquadric step); None where a pivot is zero or not finite (a singular
+/// matrix), as the general LU's solve.
+fn solve4(j: &Matrix4<f64>, b: &Vector4<f64>) -> Option<Vector4<f64>> {
+    let mut a = [[0.0f64; 5]; 4];
+    for (r, row) in a.iter_mut().enumerate() {
+        for c in 0..4 {
+            row[c] = j[(r, c)];
+        }
+        row[4] = b[r];
+    }
+    for k in 0..4 {
+        let mut p = k;
+        for r in k + 1..4 {
+            if a[r][k].abs() > a[p][k].abs() {
+                p = r;
+            }
+        }
+        a.swap(k, p);
+        let pivot = a[k][k];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return None;
+        }
+        let inv = 1.0 / pivot;
+        for r in k + 1..4 {
+            let f = a[r][k] * inv;
+            for c in k + 1..5 {
+                a[r][c] -= f * a[k][c];
+            }
+        }
+    }
+    let mut x = [0.0f64; 4];
+    for k in (0..4).rev() {
+        let mut s = a[k][4];
+        for c in k + 1..4 {
+            s -= a[k][c] * x[c];
+        }
+        x[k] = s / a[k][k];
+    }
+    Some(Vector4::new(x[0], x[1], x[2], x[3]))
+}
+
 /// True when the boxes of half-axes that hold A and B are apart ([`boxes_gap`] > 0).
 pub fn boxes_apart(a: &Placed, b: &Placed) -> bool {
     boxes_gap(a, b) > 0.0
@@ -468,7 +511,7 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
     if precision == Precision::Solver && norm <= LINEAR_STEP {
         // One Newton step with no evaluation after it (see LINEAR_STEP): the gauges and
         // gradients moved on by their change over the step from the start's derivatives.
-        let step = jacobian(&ea, &eb, mu).lu().solve(&(-r));
+        let step = solve4(&jacobian(&ea, &eb, mu), &(-r));
         if let Some(step) = step.filter(|s| s.iter().all(|v| v.is_finite())) {
             let dx = V3::new(step[0], step[1], step[2]);
             let mun = mu + step[3];
@@ -488,7 +531,7 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
     while !linear && norm > tol && iterations < MAX_ITER {
         iterations += 1;
         let j = jacobian(&ea, &eb, mu);
-        let step = j.lu().solve(&(-r)).or_else(|| {
+        let step = solve4(&j, &(-r)).or_else(|| {
             // Near singular (flat faces meeting): the least-squares step.
             let jt = j.transpose();
             let damp = 1e-12 * (jt * j).trace().max(f64::MIN_POSITIVE);
@@ -555,5 +598,36 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
         residual: norm,
         restarts: 0,
         converged,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The written-out 4x4 solve against nalgebra's LU on random matrices (a pivot needed
+    /// wherever the leading entry is small), the residual to rounding, and None for a
+    /// singular matrix.
+    #[test]
+    fn solve4_matches_the_general_lu_and_refuses_a_singular_matrix() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for k in 0..2000 {
+            let mut j = Matrix4::from_fn(|_, _| next());
+            if k % 3 == 0 {
+                j[(0, 0)] = 1e-14 * next();
+            }
+            let b = Vector4::new(next(), next(), next(), next());
+            let (x, y) = (solve4(&j, &b).unwrap(), j.lu().solve(&b).unwrap());
+            let scale = 1.0 + y.norm();
+            assert!((x - y).norm() < 1e-9 * scale * j.norm() * j.try_inverse().unwrap().norm(), "matrix {k}");
+            assert!((j * x - b).norm() < 1e-12 * (1.0 + j.norm() * x.norm()), "matrix {k}: residual");
+        }
+        // The second row twice the first: every elimination leaves an exact zero pivot.
+        let singular = Matrix4::new(1.0, 2.0, 3.0, 4.0, 2.0, 4.0, 6.0, 8.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+        assert!(solve4(&singular, &Vector4::new(1.0, 1.0, 1.0, 1.0)).is_none());
     }
 }
