@@ -74,7 +74,7 @@ impl Frame {
     /// The gauge g = F^(1/n1), F = S^(n1/n2) + w^n1, S = u^n2 + v^n2 (u = |x|/a, v = |y|/b,
     /// w = |z|/c in the body frame), its gradient and, with `hessian`, its Hessian, fixed axes.
     /// Five powers in all: each lower power is the next one's factor.
-    fn eval(&self, x: V3, hessian: bool) -> (f64, V3, Matrix3<f64>) {
+    fn eval(&self, x: V3, hessian: bool) -> Eval {
         let b = self.rot.tr_mul(&(x - self.centre));
         let (a, [n1, n2]) = (self.half_axes, self.n);
         let p = n1 / n2;
@@ -122,7 +122,7 @@ impl Frame {
     /// its Hessian at x0, which the midway iteration has: the first step is then the root of
     /// the quadratic they make, with no evaluation, and Newton's quadratic convergence, with
     /// the curvature they give, says when the last step leaves the distance right.
-    fn surface_along(&self, x0: V3, u: V3, at_x0: Option<(f64, V3, Matrix3<f64>)>) -> Option<f64> {
+    fn surface_along(&self, x0: V3, u: V3, at_x0: Option<Eval>) -> Option<f64> {
         let mut t = 0.0;
         // Newton's error after a step s is about c s^2 / (2 g'), c = g'' along the line: c is
         // taken from x0 (the line is micrometres long against the grain's curvature), ten
@@ -157,7 +157,7 @@ impl Frame {
 /// gradient and Hessian at x0 make along the line: the root nearest 0 (in the form that keeps
 /// its digits), or the linear step where the quadratic has none; with the curvature over the
 /// slope along the line (1/m). None where the gauge does not rise along u.
-fn quadratic_root((g, grad, h): (f64, V3, Matrix3<f64>), u: V3) -> Option<(f64, f64)> {
+fn quadratic_root((g, grad, h): Eval, u: V3) -> Option<(f64, f64)> {
     let (slope, c) = (grad.dot(&u), u.dot(&(h * u)));
     if !(slope > 0.0) {
         return None;
