@@ -270,12 +270,6 @@ pub fn boxes_gap(a: &Placed, b: &Placed) -> f64 {
     gap
 }
 
-/// True when the plane through `x` normal to A's gauge gradient there separates A and B
-/// ([`plane_gap`] > 0).
-pub fn plane_separates(a: &Placed, b: &Placed, x: V3) -> bool {
-    plane_gap(a, b, x) > 0.0
-}
-
 /// A lower bound on the distance between A and B (m) from the plane through `x` normal to
 /// A's gauge gradient there ([`direction_gap`] along that normal). Zero or below when the
 /// plane does not separate them. With `x` the last midway point of a pair that was apart,
