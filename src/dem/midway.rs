@@ -46,12 +46,19 @@ impl Placed<'_> {
     }
 
     fn frame(&self) -> Frame {
+        let (a, [n1, n2]) = (self.shape.half_axes, self.shape.blockiness);
+        let p = n1 / n2;
         Frame {
             centre: self.centre,
             rot: self.q.to_rotation_matrix().into_inner(),
-            half_axes: self.shape.half_axes,
             n: self.shape.blockiness,
             size: self.shape.bounding_radius(),
+            inv_axes: V3::new(1.0 / a.x, 1.0 / a.y, 1.0 / a.z),
+            p,
+            inv_n1: 1.0 / n1,
+            cross: n1 * (p - 1.0) * n2,
+            plane: n1 * (n2 - 1.0),
+            axial: n1 * (n1 - 1.0),
         }
     }
 }
@@ -59,15 +66,26 @@ impl Placed<'_> {
 /// A gauge evaluation: the gauge, its gradient (1/m) and Hessian (1/m^2), fixed axes.
 type Eval = (f64, V3, Matrix3<f64>);
 
-/// A placed shape with its rotation as a matrix, as the iteration evaluates it.
+/// A placed shape with its rotation as a matrix, as the iteration evaluates it, and the
+/// constants of its gauge's derivatives taken once: the evaluation then multiplies where it
+/// would divide (a division costs some ten multiplications, and each evaluation had fourteen).
 #[derive(Clone, Copy)]
 struct Frame {
     centre: V3,
     /// Body to fixed axes.
     rot: Matrix3<f64>,
-    half_axes: V3,
     n: [f64; 2],
     size: f64,
+    /// 1 / a, 1 / b, 1 / c (1/m).
+    inv_axes: V3,
+    /// n1 / n2.
+    p: f64,
+    /// 1 / n1.
+    inv_n1: f64,
+    /// n1 (p - 1) n2, n1 (n2 - 1) and n1 (n1 - 1): the Hessian's factors.
+    cross: f64,
+    plane: f64,
+    axial: f64,
 }
 
 impl Frame {
@@ -76,10 +94,10 @@ impl Frame {
     /// Five powers in all: each lower power is the next one's factor.
     fn eval(&self, x: V3, hessian: bool) -> Eval {
         let b = self.rot.tr_mul(&(x - self.centre));
-        let (a, [n1, n2]) = (self.half_axes, self.n);
-        let p = n1 / n2;
-        let (u, v, w) = ((b.x / a.x).abs(), (b.y / a.y).abs(), (b.z / a.z).abs());
-        let (su, sv, sw) = (b.x.signum() / a.x, b.y.signum() / a.y, b.z.signum() / a.z);
+        let (ia, [n1, n2], p) = (self.inv_axes, self.n, self.p);
+        let (u, v, w) = ((b.x * ia.x).abs(), (b.y * ia.y).abs(), (b.z * ia.z).abs());
+        // sign(x) / a, as signum gives it (+1 at +0).
+        let (su, sv, sw) = (ia.x * b.x.signum(), ia.y * b.y.signum(), ia.z * b.z.signum());
         // u^(n2-2), u^(n2-1), u^n2 and the same for v; w^(n1-2), w^(n1-1), w^n1.
         let (u2, v2, w2) = (power(u, n2 - 2.0), power(v, n2 - 2.0), power(w, n1 - 2.0));
         let (u1, v1, w1) = (u2 * u, v2 * v, w2 * w);
@@ -99,22 +117,34 @@ impl Frame {
             // The centre: every direction leaves it at the same rate; no gradient.
             return (0.0, V3::zeros(), Matrix3::zeros());
         }
-        let g = power(f, 1.0 / n1);
+        let g = power(f, self.inv_n1);
+        let inv_f = 1.0 / f;
         let df = V3::new(n1 * s1 * u1 * su, n1 * s1 * v1 * sv, n1 * w1 * sw);
-        let k = g / (n1 * f);
-        let grad = self.rot * (df * k);
+        // grad g = k grad F, k = g / (n1 F); grad F turned to fixed axes once for both.
+        let k = g * self.inv_n1 * inv_f;
+        let rdf = self.rot * df;
+        let grad = rdf * k;
         if !hessian {
             return (g, grad, Matrix3::zeros());
         }
-        let cross = n1 * (p - 1.0) * n2 * s2;
-        let hxx = cross * u1 * u1 * su * su + n1 * (n2 - 1.0) * s1 * u2 / (a.x * a.x);
-        let hyy = cross * v1 * v1 * sv * sv + n1 * (n2 - 1.0) * s1 * v2 / (a.y * a.y);
+        let cross = self.cross * s2;
+        let hxx = cross * u1 * u1 * su * su + self.plane * s1 * u2 * (ia.x * ia.x);
+        let hyy = cross * v1 * v1 * sv * sv + self.plane * s1 * v2 * (ia.y * ia.y);
         let hxy = cross * u1 * v1 * su * sv;
-        let hzz = n1 * (n1 - 1.0) * w2 / (a.z * a.z);
-        let hf = Matrix3::new(hxx, hxy, 0.0, hxy, hyy, 0.0, 0.0, 0.0, hzz);
-        // H_g = k (H_F + (1/n1 - 1) grad F grad F^T / F).
-        let hb = (hf + df * df.transpose() * ((1.0 / n1 - 1.0) / f)) * k;
-        (g, grad, self.rot * hb * self.rot.transpose())
+        let hzz = self.axial * w2 * (ia.z * ia.z);
+        // H_g = k (H_F + (1/n1 - 1) grad F grad F^T / F), turned: k R H_F R^T from H_F's
+        // four entries (R's columns r0, r1, r2: the body's axes), and the rank-one part from
+        // the turned grad F. Symmetric: six entries.
+        let r = &self.rot;
+        let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
+        // A = k R H_F, column by column.
+        let a0 = (r0 * hxx + r1 * hxy) * k;
+        let a1 = (r0 * hxy + r1 * hyy) * k;
+        let a2 = r2 * (hzz * k);
+        let e = k * (self.inv_n1 - 1.0) * inv_f;
+        let m = |i: usize, j: usize| a0[i] * r[(j, 0)] + a1[i] * r[(j, 1)] + a2[i] * r[(j, 2)] + e * rdf[i] * rdf[j];
+        let (m00, m01, m02, m11, m12, m22) = (m(0, 0), m(0, 1), m(0, 2), m(1, 1), m(1, 2), m(2, 2));
+        (g, grad, Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22))
     }
 
     /// Where the line x0 + t u meets the surface: Newton on g(x0 + t u) = 1, which is
@@ -183,6 +213,9 @@ fn solve4(j: &Matrix4<f64>, b: &Vector4<f64>) -> Option<Vector4<f64>> {
         }
         row[4] = b[r];
     }
+    // The pivots' reciprocals, kept for the back substitution: four divisions, not eight,
+    // on a chain where each waits on the last.
+    let mut inv = [0.0f64; 4];
     for k in 0..4 {
         let mut p = k;
         for r in k + 1..4 {
@@ -195,9 +228,9 @@ fn solve4(j: &Matrix4<f64>, b: &Vector4<f64>) -> Option<Vector4<f64>> {
         if pivot == 0.0 || !pivot.is_finite() {
             return None;
         }
-        let inv = 1.0 / pivot;
+        inv[k] = 1.0 / pivot;
         for r in k + 1..4 {
-            let f = a[r][k] * inv;
+            let f = a[r][k] * inv[k];
             for c in k + 1..5 {
                 a[r][c] -= f * a[k][c];
             }
@@ -209,7 +242,7 @@ fn solve4(j: &Matrix4<f64>, b: &Vector4<f64>) -> Option<Vector4<f64>> {
         for c in k + 1..4 {
             s -= a[k][c] * x[c];
         }
-        x[k] = s / a[k][k];
+        x[k] = s * inv[k];
     }
     Some(Vector4::new(x[0], x[1], x[2], x[3]))
 }
