@@ -154,6 +154,7 @@ fn shipped_example_configurations_parse_and_validate() {
         ("study_lab_level.toml", 9),
         ("study_lab_tilt_80mm.toml", 18),
         ("study_lab_tilt_spheres.toml", 3),
+        ("study_lab_tilt_superquadric.toml", 3),
     ] {
         let st: gsa::study::sweep::StudyConfig = parse_toml(&read(name)).unwrap();
         assert_eq!(st.cases().unwrap().len(), cases, "{name}");
