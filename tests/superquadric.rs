@@ -944,3 +944,52 @@ fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
     assert!(worst_normal < 1e-7, "normal off by up to {worst_normal:e} rad after the step");
     assert!(worst_level < 1e-12, "lambda off by up to {worst_level:e}");
 }
+
+/// The solver's contacts four at a time in vector lanes (`midway::solver_contacts`) are, bit
+/// for bit, what one pair at a time gives: for starts a little off the midway point (the
+/// lanes' unchecked step), far off (a lane that goes on by checked steps), none (the cold
+/// start), and pairs apart, in groups of every size.
+#[test]
+fn the_solvers_contacts_in_lanes_are_those_of_one_pair_at_a_time_bit_for_bit() {
+    use gsa::dem::midway::{Placed, Precision, SolverPair, pair_contact, pair_contact_or_restart, solver_contacts};
+    let mut next = uniform(23);
+    let shapes: Vec<_> = (0..2 * 1003).map(|_| blocky_grain(&mut next)).collect();
+    let mut pairs = Vec::new();
+    for k in 0..1003 {
+        let (sa, sb) = (&shapes[2 * k], &shapes[2 * k + 1]);
+        let a = Placed { shape: sa, centre: V3::zeros(), q: random_turn(&mut next) };
+        let dir = V3::new(next(), next(), next()).normalize();
+        let reach = sa.bounding_radius() + sb.bounding_radius();
+        // Most in contact, some apart.
+        let b = Placed { shape: sb, centre: dir * reach * (0.55 + 0.45 * next()), q: random_turn(&mut next) };
+        let exact = pair_contact(&a, &b);
+        let start = match k % 7 {
+            0 => None,
+            1 => Some((exact.midway + V3::new(next(), next(), next()) * 1e-4, exact.mu * 1.3)),
+            _ => Some((exact.midway + V3::new(next(), next(), next()) * 2e-9, exact.mu * (1.0 + 1e-5 * next()))),
+        };
+        pairs.push(SolverPair { a, b, start });
+    }
+    let bits = |c: &gsa::dem::midway::PairContact| {
+        let v = |x: V3| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()];
+        let scalars = [c.overlap, c.mu, c.level, c.reach, c.residual].map(f64::to_bits);
+        let points = [v(c.normal), v(c.point), v(c.points[0]), v(c.points[1]), v(c.midway)];
+        (scalars, points, [c.iterations, c.restarts], c.converged)
+    };
+    let mut out = Vec::new();
+    let (mut touching, mut unchecked) = (0, 0);
+    for len in [1, 2, 3, 5, 1003] {
+        solver_contacts(&pairs[..len], &mut out);
+        assert_eq!(out.len(), len);
+        for (k, (p, c)) in pairs.iter().zip(&out).enumerate() {
+            let one = pair_contact_or_restart(&p.a, &p.b, p.start, Precision::Solver);
+            assert_eq!(bits(c), bits(&one), "pair {k} of {len}");
+            if len == 1003 {
+                touching += (c.overlap > 0.0) as usize;
+                unchecked += (c.iterations == 1 && p.start.is_some()) as usize;
+            }
+        }
+    }
+    eprintln!("{touching} of 1003 touching, {unchecked} taken by the unchecked step");
+    assert!(touching > 300 && unchecked > 500, "{touching} touching, {unchecked} unchecked");
+}

@@ -34,6 +34,12 @@ pub trait Lane:
     fn any(m: Self::Mask) -> bool;
     /// `a` where `m` holds, `b` elsewhere.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// |self|, per lane (the sign bit cleared).
+    fn abs(self) -> Self;
+    /// The size of self with the sign of `sign`, per lane (its sign bit: -0 is negative).
+    fn copysign(self, sign: Self) -> Self;
+    /// self^y for self >= 0, per lane, by [`crate::dem::powers::pow`] (its edges included).
+    fn pow(self, y: Self) -> Self;
     /// self where it is greater than `o`, else `o` (so `o` for a NaN self): the law's clamps.
     #[inline(always)]
     fn max(self, o: Self) -> Self {
@@ -78,6 +84,18 @@ impl Lane for f64 {
     #[inline(always)]
     fn select(m: bool, a: Self, b: Self) -> Self {
         if m { a } else { b }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        f64::copysign(self, sign)
+    }
+    #[inline(always)]
+    fn pow(self, y: Self) -> Self {
+        super::powers::pow(self, y)
     }
 }
 
@@ -147,6 +165,7 @@ impl<const N: usize> Neg for Fx<N> {
 #[derive(Clone, Copy, Debug)]
 pub struct Mx<const N: usize>([i64; N]);
 
+
 impl<const N: usize> Lane for Fx<N> {
     type Mask = Mx<N>;
     #[inline(always)]
@@ -202,6 +221,58 @@ impl<const N: usize> Lane for Fx<N> {
             r[k] = f64::from_bits((a.0[k].to_bits() & m) | (b.0[k].to_bits() & !m));
         }
         Fx(r)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let mut r = self.0;
+        for v in &mut r {
+            *v = v.abs();
+        }
+        Fx(r)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        let mut r = self.0;
+        for k in 0..N {
+            r[k] = r[k].copysign(sign.0[k]);
+        }
+        Fx(r)
+    }
+    #[inline(always)]
+    fn pow(self, y: Self) -> Self {
+        // Written out, not through `map2`: passed as a function, the power stayed a call per
+        // lane, compiled for the baseline.
+        let mut r = [0.0; N];
+        for k in 0..N {
+            r[k] = super::powers::pow(self.0[k], y.0[k]);
+        }
+        Fx(r)
+    }
+}
+
+/// Four lanes filled from and read into arrays: [`F4`], and on x86-64-v3 the AVX register
+/// (`crate::dem::avx::V4`).
+pub trait Four: Lane {
+    /// The four lanes, first to last.
+    fn from_array(a: [f64; 4]) -> Self;
+    /// The four lanes as an array.
+    fn to_array(self) -> [f64; 4];
+    /// Lane `k`'s truth of a mask.
+    fn mask_lane(m: Self::Mask, k: usize) -> bool;
+}
+
+impl Four for F4 {
+    #[inline(always)]
+    fn from_array(a: [f64; 4]) -> Self {
+        Fx(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        self.0
+    }
+    #[inline(always)]
+    fn mask_lane(m: Mx<4>, k: usize) -> bool {
+        m.0[k] != 0
     }
 }
 
@@ -313,6 +384,8 @@ mod tests {
                 assert!(same(fa + fb, a + b) && same(fa - fb, a - b));
                 assert!(same(fa * fb, a * b) && same(fa / fb, a / b) && same(-fa, -a));
                 assert!(same(fa.sqrt(), a.sqrt()));
+                assert!(same(fa.abs(), a.abs()) && same(fa.copysign(fb), a.copysign(b)));
+                assert!(same(fa.abs().pow(fb), a.abs().pow(b)));
                 assert!(same(fa.max(fb), Lane::max(a, b)));
                 let sel = |m: Mx<LANES>| F4::select(m, F4::splat(1.0), F4::splat(2.0)).0[0];
                 assert_eq!(sel(fa.gt(fb)), if a > b { 1.0 } else { 2.0 });

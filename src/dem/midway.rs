@@ -14,7 +14,8 @@
 //! Of f itself the level sets are the same but it grows as distance^n: for blocky grains
 //! (n = 8) its Newton steps are poorly scaled, which the gauge avoids.
 
-use super::superquadric::{Superquadric, power};
+use super::lanes::{F4, Four, Lane, P3};
+use super::superquadric::Superquadric;
 use crate::V3;
 use nalgebra::{Matrix3, Matrix4, UnitQuaternion, Vector4};
 
@@ -32,28 +33,32 @@ pub struct Placed<'a> {
 impl Placed<'_> {
     /// Gauge g at fixed-frame point `x`: 1 on the surface, the scale of the shape through x (-).
     pub fn gauge(&self, x: V3) -> f64 {
-        self.frame().eval(x, false).0
+        self.frame().eval(x.into(), false).g
     }
 
     /// Gradient of the gauge at `x`, fixed axes (1/m).
     pub fn gauge_gradient(&self, x: V3) -> V3 {
-        self.frame().eval(x, false).1
+        self.frame().eval(x.into(), false).grad.into()
     }
 
     /// Hessian of the gauge at `x`, fixed axes (1/m^2), in closed form.
     pub fn gauge_hessian(&self, x: V3) -> Matrix3<f64> {
-        self.frame().eval(x, true).2
+        let h = self.frame().eval(x.into(), true).h;
+        Matrix3::new(h.xx, h.xy, h.xz, h.xy, h.yy, h.yz, h.xz, h.yz, h.zz)
     }
 
-    fn frame(&self) -> Frame {
+    fn frame(&self) -> Frame<f64> {
         let (a, [n1, n2]) = (self.shape.half_axes, self.shape.blockiness);
         let p = n1 / n2;
+        let r = self.q.to_rotation_matrix().into_inner();
+        let col = |k: usize| P3 { x: r[(0, k)], y: r[(1, k)], z: r[(2, k)] };
         Frame {
-            centre: self.centre,
-            rot: self.q.to_rotation_matrix().into_inner(),
-            n: self.shape.blockiness,
+            centre: self.centre.into(),
+            axes: [col(0), col(1), col(2)],
+            n1,
+            n2,
             size: self.shape.bounding_radius(),
-            inv_axes: V3::new(1.0 / a.x, 1.0 / a.y, 1.0 / a.z),
+            inv_axes: P3 { x: 1.0 / a.x, y: 1.0 / a.y, z: 1.0 / a.z },
             p,
             inv_n1: 1.0 / n1,
             cross: n1 * (p - 1.0) * n2,
@@ -63,69 +68,156 @@ impl Placed<'_> {
     }
 }
 
-/// A gauge evaluation: the gauge, its gradient (1/m) and Hessian (1/m^2), fixed axes.
-type Eval = (f64, V3, Matrix3<f64>);
-
-/// A placed shape with its rotation as a matrix, as the iteration evaluates it, and the
-/// constants of its gauge's derivatives taken once: the evaluation then multiplies where it
-/// would divide (a division costs some ten multiplications, and each evaluation had fourteen).
-#[derive(Clone, Copy)]
-struct Frame {
-    centre: V3,
-    /// Body to fixed axes.
-    rot: Matrix3<f64>,
-    n: [f64; 2],
-    size: f64,
-    /// 1 / a, 1 / b, 1 / c (1/m).
-    inv_axes: V3,
-    /// n1 / n2.
-    p: f64,
-    /// 1 / n1.
-    inv_n1: f64,
-    /// n1 (p - 1) n2, n1 (n2 - 1) and n1 (n1 - 1): the Hessian's factors.
-    cross: f64,
-    plane: f64,
-    axial: f64,
+/// A symmetric 3x3 matrix by its six entries (the gauge's Hessian, 1/m^2).
+#[derive(Clone, Copy, Debug)]
+struct Sym<R> {
+    xx: R,
+    xy: R,
+    xz: R,
+    yy: R,
+    yz: R,
+    zz: R,
 }
 
-impl Frame {
+impl<R: Lane> Sym<R> {
+    #[inline(always)]
+    fn zero() -> Self {
+        let z = R::splat(0.0);
+        Sym { xx: z, xy: z, xz: z, yy: z, yz: z, zz: z }
+    }
+    /// The matrix times `v`.
+    #[inline(always)]
+    fn mul(&self, v: P3<R>) -> P3<R> {
+        P3 {
+            x: self.xx * v.x + self.xy * v.y + self.xz * v.z,
+            y: self.xy * v.x + self.yy * v.y + self.yz * v.z,
+            z: self.xz * v.x + self.yz * v.y + self.zz * v.z,
+        }
+    }
+    /// self + k o.
+    #[inline(always)]
+    fn add_scaled(&self, o: &Self, k: R) -> Self {
+        Sym {
+            xx: self.xx + o.xx * k,
+            xy: self.xy + o.xy * k,
+            xz: self.xz + o.xz * k,
+            yy: self.yy + o.yy * k,
+            yz: self.yz + o.yz * k,
+            zz: self.zz + o.zz * k,
+        }
+    }
+}
+
+/// A gauge evaluation: the gauge, its gradient (1/m) and Hessian (1/m^2), fixed axes; for one
+/// point or, in lanes, four.
+#[derive(Clone, Copy, Debug)]
+struct Ev<R> {
+    g: R,
+    grad: P3<R>,
+    h: Sym<R>,
+}
+
+/// A placed shape as the iteration evaluates it, for one pair (`R = f64`) or four side by
+/// side (`R = F4`, one pair a lane: the same operations in the same order, so a pair's
+/// answer is the same bit for bit whichever way it went). The rotation is kept as the
+/// body's axes and the constants of the gauge's derivatives are taken once: the evaluation
+/// then multiplies where it would divide (a division costs some ten multiplications).
+#[derive(Clone, Copy)]
+struct Frame<R> {
+    centre: P3<R>,
+    /// The body's axes in fixed axes (the columns of its rotation).
+    axes: [P3<R>; 3],
+    n1: R,
+    n2: R,
+    /// Bounding radius (m).
+    size: R,
+    /// 1 / a, 1 / b, 1 / c (1/m).
+    inv_axes: P3<R>,
+    /// n1 / n2.
+    p: R,
+    /// 1 / n1.
+    inv_n1: R,
+    /// n1 (p - 1) n2, n1 (n2 - 1) and n1 (n1 - 1): the Hessian's factors.
+    cross: R,
+    plane: R,
+    axial: R,
+}
+
+/// Component `i` of `v`.
+#[inline(always)]
+fn at<R: Copy>(v: &P3<R>, i: usize) -> R {
+    match i {
+        0 => v.x,
+        1 => v.y,
+        _ => v.z,
+    }
+}
+
+impl<R: Four> Frame<R> {
+    /// Four frames side by side, a lane each.
+    #[inline(always)]
+    fn pack(f: [&Frame<f64>; 4]) -> Self {
+        macro_rules! lanes {
+            ($($field:tt)+) => {
+                R::from_array([f[0].$($field)+, f[1].$($field)+, f[2].$($field)+, f[3].$($field)+])
+            };
+        }
+        macro_rules! p3 {
+            ($($field:tt)+) => {
+                P3 { x: lanes!($($field)+.x), y: lanes!($($field)+.y), z: lanes!($($field)+.z) }
+            };
+        }
+        Frame {
+            centre: p3!(centre),
+            axes: [p3!(axes[0]), p3!(axes[1]), p3!(axes[2])],
+            n1: lanes!(n1),
+            n2: lanes!(n2),
+            size: lanes!(size),
+            inv_axes: p3!(inv_axes),
+            p: lanes!(p),
+            inv_n1: lanes!(inv_n1),
+            cross: lanes!(cross),
+            plane: lanes!(plane),
+            axial: lanes!(axial),
+        }
+    }
+}
+
+impl<R: Lane> Frame<R> {
     /// The gauge g = F^(1/n1), F = S^(n1/n2) + w^n1, S = u^n2 + v^n2 (u = |x|/a, v = |y|/b,
     /// w = |z|/c in the body frame), its gradient and, with `hessian`, its Hessian, fixed axes.
-    /// Five powers in all: each lower power is the next one's factor.
-    fn eval(&self, x: V3, hessian: bool) -> Eval {
-        let b = self.rot.tr_mul(&(x - self.centre));
-        let (ia, [n1, n2], p) = (self.inv_axes, self.n, self.p);
+    /// Five powers in all: each lower power is the next one's factor. Zero, with no
+    /// gradient, at the centre (every direction leaves it at the same rate) and where F is
+    /// not a number.
+    #[inline(always)]
+    fn eval(&self, x: P3<R>, hessian: bool) -> Ev<R> {
+        let (zero, one, two) = (R::splat(0.0), R::splat(1.0), R::splat(2.0));
+        let d = x - self.centre;
+        let [c0, c1, c2] = self.axes;
+        let b = P3 { x: c0.dot(d), y: c1.dot(d), z: c2.dot(d) };
+        let (ia, n1, n2) = (self.inv_axes, self.n1, self.n2);
         let (u, v, w) = ((b.x * ia.x).abs(), (b.y * ia.y).abs(), (b.z * ia.z).abs());
-        // sign(x) / a, as signum gives it (+1 at +0).
-        let (su, sv, sw) = (ia.x * b.x.signum(), ia.y * b.y.signum(), ia.z * b.z.signum());
+        // sign(x) / a, the sign bit's (+ at +0).
+        let (su, sv, sw) = (ia.x.copysign(b.x), ia.y.copysign(b.y), ia.z.copysign(b.z));
         // u^(n2-2), u^(n2-1), u^n2 and the same for v; w^(n1-2), w^(n1-1), w^n1.
-        let (u2, v2, w2) = (power(u, n2 - 2.0), power(v, n2 - 2.0), power(w, n1 - 2.0));
+        let (u2, v2, w2) = (u.pow(n2 - two), v.pow(n2 - two), w.pow(n1 - two));
         let (u1, v1, w1) = (u2 * u, v2 * v, w2 * w);
         let s = u1 * u + v1 * v;
         // S^(p-2), S^(p-1), S^p; zero on the axis, where the terms they multiply vanish.
-        // p = 1 (n1 = n2, a common choice) needs no power: S^-1.
-        let s2 = if s <= 0.0 {
-            0.0
-        } else if p == 1.0 {
-            1.0 / s
-        } else {
-            power(s, p - 2.0)
-        };
+        let s2 = R::select(s.gt(zero), s.pow(self.p - two), zero);
         let (s1, s0) = (s2 * s, s2 * s * s);
         let f = s0 + w1 * w;
-        if f.is_nan() || f <= 0.0 {
-            // The centre: every direction leaves it at the same rate; no gradient.
-            return (0.0, V3::zeros(), Matrix3::zeros());
-        }
-        let g = power(f, self.inv_n1);
-        let inv_f = 1.0 / f;
-        let df = V3::new(n1 * s1 * u1 * su, n1 * s1 * v1 * sv, n1 * w1 * sw);
+        let live = f.gt(zero);
+        let g = f.pow(self.inv_n1);
+        let inv_f = one / f;
+        let df = P3 { x: n1 * s1 * u1 * su, y: n1 * s1 * v1 * sv, z: n1 * w1 * sw };
         // grad g = k grad F, k = g / (n1 F); grad F turned to fixed axes once for both.
         let k = g * self.inv_n1 * inv_f;
-        let rdf = self.rot * df;
-        let grad = rdf * k;
+        let rdf = c0.scale(df.x) + c1.scale(df.y) + c2.scale(df.z);
+        let grad = P3::select(live, rdf.scale(k), P3::splat(zero));
+        let g = R::select(live, g, zero);
         if !hessian {
-            return (g, grad, Matrix3::zeros());
+            return Ev { g, grad, h: Sym::zero() };
         }
         let cross = self.cross * s2;
         let hxx = cross * u1 * u1 * su * su + self.plane * s1 * u2 * (ia.x * ia.x);
@@ -133,43 +225,64 @@ impl Frame {
         let hxy = cross * u1 * v1 * su * sv;
         let hzz = self.axial * w2 * (ia.z * ia.z);
         // H_g = k (H_F + (1/n1 - 1) grad F grad F^T / F), turned: k R H_F R^T from H_F's
-        // four entries (R's columns r0, r1, r2: the body's axes), and the rank-one part from
+        // four entries (R's columns c0, c1, c2: the body's axes), and the rank-one part from
         // the turned grad F. Symmetric: six entries.
-        let r = &self.rot;
-        let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
         // A = k R H_F, column by column.
-        let a0 = (r0 * hxx + r1 * hxy) * k;
-        let a1 = (r0 * hxy + r1 * hyy) * k;
-        let a2 = r2 * (hzz * k);
-        let e = k * (self.inv_n1 - 1.0) * inv_f;
-        let m = |i: usize, j: usize| a0[i] * r[(j, 0)] + a1[i] * r[(j, 1)] + a2[i] * r[(j, 2)] + e * rdf[i] * rdf[j];
-        let (m00, m01, m02, m11, m12, m22) = (m(0, 0), m(0, 1), m(0, 2), m(1, 1), m(1, 2), m(2, 2));
-        (g, grad, Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22))
+        let a0 = (c0.scale(hxx) + c1.scale(hxy)).scale(k);
+        let a1 = (c0.scale(hxy) + c1.scale(hyy)).scale(k);
+        let a2 = c2.scale(hzz * k);
+        let e = k * (self.inv_n1 - one) * inv_f;
+        // Entry (i, j) (a function, not a closure: a closure is compiled on its own, for the
+        // baseline, and the lanes' instructions in it become calls).
+        #[inline(always)]
+        fn m<R: Lane>(a: [&P3<R>; 3], c: [&P3<R>; 3], rdf: &P3<R>, e: R, live: R::Mask, i: usize, j: usize) -> R {
+            let v = at(a[0], i) * at(c[0], j) + at(a[1], i) * at(c[1], j) + at(a[2], i) * at(c[2], j)
+                + e * at(rdf, i) * at(rdf, j);
+            R::select(live, v, R::splat(0.0))
+        }
+        let (a, c) = ([&a0, &a1, &a2], [&c0, &c1, &c2]);
+        Ev {
+            g,
+            grad,
+            h: Sym {
+                xx: m(a, c, &rdf, e, live, 0, 0),
+                xy: m(a, c, &rdf, e, live, 0, 1),
+                xz: m(a, c, &rdf, e, live, 0, 2),
+                yy: m(a, c, &rdf, e, live, 1, 1),
+                yz: m(a, c, &rdf, e, live, 1, 2),
+                zz: m(a, c, &rdf, e, live, 2, 2),
+            },
+        }
     }
+}
 
+impl Frame<f64> {
     /// Where the line x0 + t u meets the surface: Newton on g(x0 + t u) = 1, which is
     /// convex in t and nearly linear near the surface. `at_x0` is the gauge, its gradient and
     /// its Hessian at x0, which the midway iteration has: the first step is then the root of
     /// the quadratic they make, with no evaluation, and Newton's quadratic convergence, with
     /// the curvature they give, says when the last step leaves the distance right.
-    fn surface_along(&self, x0: V3, u: V3, at_x0: Option<Eval>) -> Option<f64> {
+    fn surface_along(&self, x0: V3, u: V3, at_x0: Option<Ev<f64>>) -> Option<f64> {
         let mut t = 0.0;
         // Newton's error after a step s is about c s^2 / (2 g'), c = g'' along the line: c is
         // taken from x0 (the line is micrometres long against the grain's curvature), ten
         // times over.
         let mut shrink = f64::INFINITY;
         if let Some(at) = at_x0 {
-            let (root, c_over_slope) = quadratic_root(at, u)?;
+            let (rises, root, c_over_slope) = quadratic_root(&at, u.into());
+            if !rises {
+                return None;
+            }
             t = root;
             shrink = 5.0 * c_over_slope.abs();
         }
         for _ in 0..60 {
-            let (g, grad, _) = self.eval(x0 + u * t, false);
-            let slope = grad.dot(&u);
+            let e = self.eval((x0 + u * t).into(), false);
+            let slope = e.grad.dot(u.into());
             if slope.is_nan() || slope <= 0.0 {
                 return None;
             }
-            let step = (g - 1.0) / slope;
+            let step = (e.g - 1.0) / slope;
             t -= step;
             // A step under 1e-7 of the distance leaves the distance right to rounding (Newton
             // converges quadratically), and an overlap of a micrometre to a femtometre; so
@@ -183,68 +296,316 @@ impl Frame {
     }
 }
 
-/// Where the line x0 + t u meets the surface g = 1 by the quadratic that the gauge `g`, its
-/// gradient and Hessian at x0 make along the line: the root nearest 0 (in the form that keeps
-/// its digits), or the linear step where the quadratic has none; with the curvature over the
-/// slope along the line (1/m). None where the gauge does not rise along u.
-fn quadratic_root((g, grad, h): Eval, u: V3) -> Option<(f64, f64)> {
-    let (slope, c) = (grad.dot(&u), u.dot(&(h * u)));
-    if !(slope > 0.0) {
-        return None;
-    }
-    let disc = slope * slope - 2.0 * c * (g - 1.0);
-    let t = if disc > 0.0 {
-        -2.0 * (g - 1.0) / (slope + disc.sqrt())
-    } else {
-        -(g - 1.0) / slope
-    };
-    Some((t, c / slope))
+/// Where the line x0 + t u meets the surface g = 1 by the quadratic that the gauge, its
+/// gradient and Hessian at x0 (`e`) make along the line: whether the gauge rises along u
+/// (else there is no root to take), the root nearest 0 (in the form that keeps its digits),
+/// or the linear step where the quadratic has none, and the curvature over the slope along
+/// the line (1/m).
+#[inline(always)]
+fn quadratic_root<R: Lane>(e: &Ev<R>, u: P3<R>) -> (R::Mask, R, R) {
+    let (zero, one, two) = (R::splat(0.0), R::splat(1.0), R::splat(2.0));
+    let (slope, c) = (e.grad.dot(u), u.dot(e.h.mul(u)));
+    let rises = slope.gt(zero);
+    let gm1 = e.g - one;
+    let disc = slope * slope - two * c * gm1;
+    let real = disc.gt(zero);
+    // Both forms in every lane: a lane with no real root discards the root of its negative
+    // discriminant.
+    let quadratic = -(two * gm1) / (slope + disc.max(zero).sqrt());
+    let t = R::select(real, quadratic, -gm1 / slope);
+    (rises, t, c / slope)
 }
 
 /// The solution of j x = b by Gaussian elimination with partial pivoting, written out for
 /// the 4x4 Newton matrix of the midway conditions (nalgebra's general LU and its solve took
-/// 5 % of a superquadric step); None where a pivot is zero or not finite (a singular
-/// matrix), as the general LU's solve.
-fn solve4(j: &Matrix4<f64>, b: &Vector4<f64>) -> Option<Vector4<f64>> {
-    let mut a = [[0.0f64; 5]; 4];
+/// 5 % of a superquadric step), for one system or four in lanes: the pivot search is a
+/// compare and swap down the column, by selects. The mask is false where a pivot is zero or
+/// not finite (a singular matrix), as the general LU's solve refuses it.
+#[inline(always)]
+fn solve4<R: Lane>(j: &[[R; 4]; 4], b: &[R; 4]) -> (R::Mask, [R; 4]) {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let mut a = [[zero; 5]; 4];
     for (r, row) in a.iter_mut().enumerate() {
-        for c in 0..4 {
-            row[c] = j[(r, c)];
-        }
+        row[..4].copy_from_slice(&j[r]);
         row[4] = b[r];
     }
     // The pivots' reciprocals, kept for the back substitution: four divisions, not eight,
     // on a chain where each waits on the last.
-    let mut inv = [0.0f64; 4];
+    let mut inv = [zero; 4];
+    let mut ok = one.gt(zero);
     for k in 0..4 {
-        let mut p = k;
         for r in k + 1..4 {
-            if a[r][k].abs() > a[p][k].abs() {
-                p = r;
+            let swap = a[r][k].abs().gt(a[k][k].abs());
+            for c in k..5 {
+                let (top, low) = (a[k][c], a[r][c]);
+                a[k][c] = R::select(swap, low, top);
+                a[r][c] = R::select(swap, top, low);
             }
         }
-        a.swap(k, p);
-        let pivot = a[k][k];
-        if pivot == 0.0 || !pivot.is_finite() {
-            return None;
-        }
-        inv[k] = 1.0 / pivot;
+        let size = a[k][k].abs();
+        ok = R::and(ok, R::and(size.gt(zero), size.lt(R::splat(f64::INFINITY))));
+        inv[k] = one / a[k][k];
         for r in k + 1..4 {
             let f = a[r][k] * inv[k];
             for c in k + 1..5 {
-                a[r][c] -= f * a[k][c];
+                a[r][c] = a[r][c] - f * a[k][c];
             }
         }
     }
-    let mut x = [0.0f64; 4];
+    let mut x = [zero; 4];
     for k in (0..4).rev() {
         let mut s = a[k][4];
         for c in k + 1..4 {
-            s -= a[k][c] * x[c];
+            s = s - a[k][c] * x[c];
         }
         x[k] = s * inv[k];
     }
-    Some(Vector4::new(x[0], x[1], x[2], x[3]))
+    (ok, x)
+}
+
+/// The midway conditions at (x, mu): grad g_A + mu^2 grad g_B (1/m) and g_A - g_B, their size
+/// made dimensionless by the gradient's (so that the tolerance is relative), and the two
+/// evaluations.
+#[derive(Clone, Copy)]
+struct Residual<R> {
+    r: [R; 4],
+    norm: R,
+    ea: Ev<R>,
+    eb: Ev<R>,
+}
+
+#[inline(always)]
+fn residual<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R, hessian: bool) -> Residual<R> {
+    let (ea, eb) = (fa.eval(x, hessian), fb.eval(x, hessian));
+    let r1 = ea.grad + eb.grad.scale(mu * mu);
+    let r2 = ea.g - eb.g;
+    let len = ea.grad.norm_squared().sqrt().max(R::splat(f64::MIN_POSITIVE));
+    let rel = r1.scale(R::splat(1.0) / len);
+    let norm = (rel.norm_squared() + r2 * r2).sqrt();
+    Residual { r: [r1.x, r1.y, r1.z, r2], norm, ea, eb }
+}
+
+/// The Newton matrix of the midway conditions at (x, mu).
+#[inline(always)]
+fn jacobian<R: Lane>(ea: &Ev<R>, eb: &Ev<R>, mu: R) -> [[R; 4]; 4] {
+    let h = ea.h.add_scaled(&eb.h, mu * mu);
+    let c = eb.grad.scale(R::splat(2.0) * mu);
+    let last = ea.grad - eb.grad;
+    [
+        [h.xx, h.xy, h.xz, c.x],
+        [h.xy, h.yy, h.yz, c.y],
+        [h.xz, h.yz, h.zz, c.z],
+        [last.x, last.y, last.z, R::splat(0.0)],
+    ]
+}
+
+/// The solver's contact at the midway point found, per lane ([`Precision::Solver`]'s end):
+/// the common scale as the KKT weights' mean, and the two surface points from the quadratic
+/// each gauge makes along the normal line.
+#[derive(Clone, Copy)]
+struct Found<R: Lane> {
+    overlap: R,
+    normal: P3<R>,
+    points: [P3<R>; 2],
+    midway: P3<R>,
+    mu: R,
+    level: R,
+    reach: R,
+    /// Both surfaces found on the normal line, or, with either missed, the pair apart
+    /// (lambda > 1): then the normal line may well miss a shape, and that is no failure.
+    found: R::Mask,
+}
+
+#[inline(always)]
+fn solver_end<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R, ea: &Ev<R>, eb: &Ev<R>) -> Found<R> {
+    let one = R::splat(1.0);
+    let len = ea.grad.norm_squared().sqrt().max(R::splat(f64::MIN_POSITIVE));
+    let u = ea.grad.scale(one / len);
+    let mu2 = mu * mu;
+    // The Lagrangian's value: first-order errors in x cancel in it (grad g_A + mu^2 grad g_B
+    // = 0), where the plain mean of the two gauges would keep them.
+    let level = (ea.g + mu2 * eb.g) / (one + mu2);
+    // A's surface along +u (towards B), B's along -u (towards A).
+    let (a_rises, ta, _) = quadratic_root(ea, u);
+    let (b_rises, tb, _) = quadratic_root(eb, -u);
+    let both = R::and(a_rises, b_rises);
+    // No crossing found: the scale law gives the gap or overlap to first order.
+    let ta = R::select(both, ta, (one - level) * fa.size);
+    let tb = R::select(both, tb, (one - level) * fb.size);
+    let points = [x + u.scale(ta), x - u.scale(tb)];
+    Found {
+        overlap: ta + tb,
+        normal: -u,
+        points,
+        midway: x,
+        mu,
+        level,
+        reach: (one + mu2) / len,
+        found: R::not(R::and(R::not(both), R::not(level.gt(one)))),
+    }
+}
+
+/// One Newton step from the start (x, mu), taken unchecked where the start's residual is
+/// under [`LINEAR_STEP`] (see there), and the contact it gives: per lane, whether the step
+/// could be taken (the residual small, the matrix regular, the step finite and within the
+/// trust region of [`pair_contact_with`]), the contact, and the residual at the start, from
+/// which a lane that could not goes on by checked steps.
+#[inline(always)]
+fn linear_step<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R) -> (R::Mask, Found<R>, Residual<R>) {
+    let res = residual(fa, fb, x, mu, true);
+    let (ea, eb) = (&res.ea, &res.eb);
+    let (solved, s) = solve4(&jacobian(ea, eb, mu), &[-res.r[0], -res.r[1], -res.r[2], -res.r[3]]);
+    let dx = P3 { x: s[0], y: s[1], z: s[2] };
+    let mun = mu + s[3];
+    let inf = R::splat(f64::INFINITY);
+    let mut finite = solved;
+    for v in s {
+        finite = R::and(finite, v.abs().lt(inf));
+    }
+    let reach = R::splat(0.25) * (fa.size + fb.size);
+    let short = R::not(dx.norm_squared().sqrt().gt(reach));
+    let kept = R::and(mun.gt(R::splat(0.25) * mu), mun.lt(R::splat(4.0) * mu));
+    let small = R::not(res.norm.gt(R::splat(LINEAR_STEP)));
+    let ok = R::and(R::and(finite, short), R::and(kept, small));
+    // The gauge to second order (its Hessian is at hand), so that lambda, the KKT weights'
+    // mean, keeps its digits; the gradient to first. (No closures in the lanes' code: see
+    // `Frame::eval`.)
+    #[inline(always)]
+    fn moved<R: Lane>(e: &Ev<R>, dx: P3<R>) -> Ev<R> {
+        let hdx = e.h.mul(dx);
+        Ev { g: e.g + dx.dot(e.grad + hdx.scale(R::splat(0.5))), grad: e.grad + hdx, h: e.h }
+    }
+    let found = solver_end(fa, fb, x + dx, mun, &moved(ea, dx), &moved(eb, dx));
+    (ok, found, res)
+}
+
+impl Found<f64> {
+    fn contact(&self, iterations: u32, residual: f64, converged: bool) -> PairContact {
+        let points = [self.points[0].into(), self.points[1].into()];
+        PairContact {
+            overlap: self.overlap,
+            normal: self.normal.into(),
+            point: (points[0] + points[1]) * 0.5,
+            points,
+            midway: self.midway.into(),
+            mu: self.mu,
+            level: self.level,
+            reach: self.reach,
+            iterations,
+            residual,
+            restarts: 0,
+            converged: converged && self.found,
+        }
+    }
+}
+
+impl<R: Four> Found<R> {
+    /// Lane `k` as one pair's.
+    #[inline(always)]
+    fn lane(&self, k: usize) -> Found<f64> {
+        let l = |v: R| v.to_array()[k];
+        let p = |v: &P3<R>| P3 { x: l(v.x), y: l(v.y), z: l(v.z) };
+        Found {
+            overlap: l(self.overlap),
+            normal: p(&self.normal),
+            points: [p(&self.points[0]), p(&self.points[1])],
+            midway: p(&self.midway),
+            mu: l(self.mu),
+            level: l(self.level),
+            reach: l(self.reach),
+            found: R::mask_lane(self.found, k),
+        }
+    }
+}
+
+/// One pair for [`solver_contacts`]: the two shapes and where the iteration starts (None:
+/// the cold start).
+#[derive(Clone, Copy)]
+pub struct SolverPair<'a> {
+    /// The grain the normal points to (A).
+    pub a: Placed<'a>,
+    /// Its partner (B).
+    pub b: Placed<'a>,
+    /// The last step's midway point (m) and multiplier, moved on.
+    pub start: Option<(V3, f64)>,
+}
+
+/// The solver's contacts ([`Precision::Solver`]) of `pairs`, in `out` (cleared first), in
+/// order: each as [`pair_contact_or_restart`] gives it, bit for bit, but the pairs that start
+/// from a last step's point taken four at a time in vector lanes for their first evaluation
+/// and unchecked step (almost all of them, on a spun charge): the five powers of each
+/// gauge, two thirds of an evaluation, then run four at once. A lane whose step cannot be
+/// taken goes the scalar way from its start again. Compiled for x86-64-v3 (four lanes an
+/// instruction) where the CPU has it, as the hot stages are (`crate::dem::kernels`).
+pub fn solver_contacts(pairs: &[SolverPair], out: &mut Vec<PairContact>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
+        unsafe fn v3(pairs: &[SolverPair], out: &mut Vec<PairContact>) {
+            solver_contacts_here::<super::avx::V4>(pairs, out)
+        }
+        if super::cpu::v3() {
+            // SAFETY: v3() found every feature this build is compiled for.
+            return unsafe { v3(pairs, out) };
+        }
+    }
+    solver_contacts_here::<F4>(pairs, out)
+}
+
+#[inline(always)]
+fn solver_contacts_here<R: Four>(pairs: &[SolverPair], out: &mut Vec<PairContact>) {
+    out.clear();
+    out.resize(pairs.len(), PairContact::UNSOLVED);
+    // The warm pairs' places, four at a time; the cold ones go the scalar way at once.
+    let mut group = [0usize; 4];
+    let mut held = 0;
+    for (k, p) in pairs.iter().enumerate() {
+        if p.start.is_none() {
+            out[k] = pair_contact_or_restart(&p.a, &p.b, None, Precision::Solver);
+            continue;
+        }
+        group[held] = k;
+        held += 1;
+        if held == 4 || k + 1 == pairs.len() {
+            solve_group::<R>(pairs, &group[..held], out);
+            held = 0;
+        }
+    }
+    if held > 0 {
+        solve_group::<R>(pairs, &group[..held], out);
+    }
+}
+
+/// The pairs at `group` (one to four, warm) in lanes, each that cannot take the unchecked
+/// step, and a lone pair, the scalar way.
+#[inline(always)]
+fn solve_group<R: Four>(pairs: &[SolverPair], group: &[usize], out: &mut [PairContact]) {
+    let scalar = |k: usize| {
+        let p = &pairs[k];
+        pair_contact_or_restart(&p.a, &p.b, p.start, Precision::Solver)
+    };
+    if group.len() == 1 {
+        out[group[0]] = scalar(group[0]);
+        return;
+    }
+    // Short groups repeat their first pair in the spare lanes.
+    let pick = |l: usize| &pairs[group[l.min(group.len() - 1)]];
+    let fa = [0, 1, 2, 3].map(|l| pick(l).a.frame());
+    let fb = [0, 1, 2, 3].map(|l| pick(l).b.frame());
+    let fa4: Frame<R> = Frame::pack([&fa[0], &fa[1], &fa[2], &fa[3]]);
+    let fb4: Frame<R> = Frame::pack([&fb[0], &fb[1], &fb[2], &fb[3]]);
+    let start = [0, 1, 2, 3].map(|l| pick(l).start.unwrap_or((V3::zeros(), 1.0)));
+    let x = P3 {
+        x: R::from_array([start[0].0.x, start[1].0.x, start[2].0.x, start[3].0.x]),
+        y: R::from_array([start[0].0.y, start[1].0.y, start[2].0.y, start[3].0.y]),
+        z: R::from_array([start[0].0.z, start[1].0.z, start[2].0.z, start[3].0.z]),
+    };
+    let mu = R::from_array([start[0].1, start[1].1, start[2].1, start[3].1]);
+    let (ok, found, res) = linear_step(&fa4, &fb4, x, mu);
+    let norm = res.norm.to_array();
+    for (l, &k) in group.iter().enumerate() {
+        out[k] = if R::mask_lane(ok, l) { found.lane(l).contact(1, norm[l], true) } else { scalar(k) };
+    }
 }
 
 /// True when the boxes of half-axes that hold A and B are apart ([`boxes_gap`] > 0).
@@ -308,7 +669,7 @@ pub fn boxes_gap(a: &Placed, b: &Placed) -> f64 {
 /// plane does not separate them. With `x` the last midway point of a pair that was apart,
 /// the plane separates them while they stay apart, near enough.
 pub fn plane_gap(a: &Placed, b: &Placed, x: V3) -> f64 {
-    let g = a.frame().eval(x, false).1;
+    let g: V3 = a.frame().eval(x.into(), false).grad.into();
     let len = g.norm();
     if !(len > 0.0 && len.is_finite()) {
         return 0.0;
@@ -374,6 +735,24 @@ pub struct PairContact {
     /// False when the iteration stopped without meeting its tolerance; the solver counts
     /// these and falls back (see [`pair_contact`]).
     pub converged: bool,
+}
+
+impl PairContact {
+    /// A place holder, overwritten before it is read.
+    const UNSOLVED: PairContact = PairContact {
+        overlap: f64::NAN,
+        normal: V3::new(0.0, 0.0, 0.0),
+        point: V3::new(0.0, 0.0, 0.0),
+        points: [V3::new(0.0, 0.0, 0.0); 2],
+        midway: V3::new(0.0, 0.0, 0.0),
+        mu: f64::NAN,
+        level: f64::NAN,
+        reach: f64::NAN,
+        iterations: 0,
+        residual: f64::NAN,
+        restarts: 0,
+        converged: false,
+    };
 }
 
 /// Tolerance of the solver's midway iteration ([`Precision::Solver`]) on its residuals: the
@@ -490,14 +869,15 @@ pub fn pair_contact_or_restart(
 pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
     let d = b.centre - a.centre;
     let (fa, fb) = (a.frame(), b.frame());
-    let (ga, gb) = (fa.eval(b.centre, false).0, fb.eval(a.centre, false).0);
+    let (ga, gb) = (fa.eval(b.centre.into(), false).g, fb.eval(a.centre.into(), false).g);
     if !(ga > 0.0 && gb > 0.0) {
         let (ra, rb) = (fa.size, fb.size);
         return (a.centre + d * (ra / (ra + rb)), 1.0);
     }
     let (sa, sb) = (1.0 / ga, 1.0 / gb);
     let x = a.centre + d * (sa / (sa + sb));
-    let (na, nb) = (fa.eval(x, false).1.norm(), fb.eval(x, false).1.norm());
+    let len = |e: Ev<f64>| e.grad.norm_squared().sqrt();
+    let (na, nb) = (len(fa.eval(x.into(), false)), len(fb.eval(x.into(), false)));
     let mu = if na > 0.0 && nb > 0.0 { (na / nb).sqrt() } else { 1.0 };
     (x, mu)
 }
@@ -512,58 +892,35 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
 pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Precision) -> PairContact {
     let (fa, fb) = (a.frame(), b.frame());
     let (ra, rb) = (fa.size, fb.size);
-    // Residuals of the midway conditions at (x, mu), and their size made dimensionless by the
-    // gradient's (1/m), so that the tolerance is relative.
-    let residual = |x: V3, mu: f64, hessian: bool| {
-        let (ea, eb) = (fa.eval(x, hessian), fb.eval(x, hessian));
-        let r1 = ea.1 + eb.1 * (mu * mu);
-        let r2 = ea.0 - eb.0;
-        let norm = ((r1 / ea.1.norm().max(f64::MIN_POSITIVE)).norm_squared() + r2 * r2).sqrt();
-        (Vector4::new(r1.x, r1.y, r1.z, r2), norm, ea, eb)
-    };
+    let mut at = None;
+    if precision == Precision::Solver {
+        // One Newton step with no evaluation after it (see LINEAR_STEP), as
+        // [`solver_contacts`] takes it in lanes.
+        let (ok, found, res) = linear_step(&fa, &fb, x.into(), mu);
+        if ok {
+            return found.contact(1, res.norm, true);
+        }
+        at = Some(res);
+    }
     let (mut x, mut mu) = (x, mu);
-    let (mut r, mut norm, mut ea, mut eb) = residual(x, mu, true);
+    let res = at.unwrap_or_else(|| residual(&fa, &fb, x.into(), mu, true));
+    let (mut r, mut norm, mut ea, mut eb) = (res.r, res.norm, res.ea, res.eb);
     let mut iterations = 0;
     let tol = precision.tol();
-    // The Newton matrix of the midway conditions at (x, mu).
-    let jacobian = |ea: &Eval, eb: &Eval, mu: f64| {
-        let h = ea.2 + eb.2 * (mu * mu);
-        let mut j = Matrix4::zeros();
-        j.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
-        j.fixed_view_mut::<3, 1>(0, 3).copy_from(&(eb.1 * (2.0 * mu)));
-        j.fixed_view_mut::<1, 3>(3, 0).copy_from(&(ea.1 - eb.1).transpose());
-        j
-    };
-    let mut linear = false;
-    if precision == Precision::Solver && norm <= LINEAR_STEP {
-        // One Newton step with no evaluation after it (see LINEAR_STEP): the gauges and
-        // gradients moved on by their change over the step from the start's derivatives.
-        let step = solve4(&jacobian(&ea, &eb, mu), &(-r));
-        if let Some(step) = step.filter(|s| s.iter().all(|v| v.is_finite())) {
-            let dx = V3::new(step[0], step[1], step[2]);
-            let mun = mu + step[3];
-            if dx.norm() <= 0.25 * (ra + rb) && mun > 0.25 * mu && mun < 4.0 * mu {
-                // The gauge to second order (its Hessian is at hand), so that lambda, the
-                // KKT weights' mean, keeps its digits; the gradient to first.
-                let moved = |e: Eval| {
-                    let hdx = e.2 * dx;
-                    (e.0 + dx.dot(&(e.1 + hdx * 0.5)), e.1 + hdx, e.2)
-                };
-                (ea, eb, x, mu) = (moved(ea), moved(eb), x + dx, mun);
-                iterations = 1;
-                linear = true;
-            }
-        }
-    }
-    while !linear && norm > tol && iterations < MAX_ITER {
+    while norm > tol && iterations < MAX_ITER {
         iterations += 1;
         let j = jacobian(&ea, &eb, mu);
-        let step = solve4(&j, &(-r)).or_else(|| {
+        let minus_r = r.map(|v| -v);
+        let (regular, step) = solve4(&j, &minus_r);
+        let step = if regular {
+            Some(Vector4::from(step))
+        } else {
             // Near singular (flat faces meeting): the least-squares step.
+            let j = Matrix4::from_fn(|r, c| j[r][c]);
             let jt = j.transpose();
             let damp = 1e-12 * (jt * j).trace().max(f64::MIN_POSITIVE);
-            (jt * j + Matrix4::identity() * damp).lu().solve(&(-(jt * r)))
-        });
+            (jt * j + Matrix4::identity() * damp).lu().solve(&(jt * Vector4::from(minus_r)))
+        };
         let Some(step) = step else { break };
         // A trust region: a step of at most a quarter of the two shapes' reach, and a
         // multiplier kept within a factor of 4 and positive (a step that sends mu to zero
@@ -579,10 +936,10 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
         for _ in 0..30 {
             let xn = x + V3::new(step[0], step[1], step[2]) * t;
             let mun = mu + step[3] * t;
-            let trial = residual(xn, mun, true);
-            if trial.1.is_finite() && trial.1 < norm {
+            let trial = residual(&fa, &fb, xn.into(), mun, true);
+            if trial.norm.is_finite() && trial.norm < norm {
                 (x, mu) = (xn, mun);
-                (r, norm, ea, eb) = trial;
+                (r, norm, ea, eb) = (trial.r, trial.norm, trial.ea, trial.eb);
                 moved = true;
                 break;
             }
@@ -592,19 +949,15 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
             break;
         }
     }
-    let converged = linear || norm <= tol;
-    let u = ea.1 / ea.1.norm().max(f64::MIN_POSITIVE);
-    // The Lagrangian's value: first-order errors in x cancel in it (grad g_A + mu^2 grad g_B
-    // = 0), where the plain mean of the two gauges would keep them.
-    let level = (ea.0 + mu * mu * eb.0) / (1.0 + mu * mu);
-    // A's surface along +u (towards B), B's along -u (towards A).
-    let (along_a, along_b) = match precision {
-        Precision::Exact => (fa.surface_along(x, u, Some(ea)), fb.surface_along(x, -u, Some(eb))),
-        Precision::Solver => (
-            quadratic_root(ea, u).map(|r| r.0),
-            quadratic_root(eb, -u).map(|r| r.0),
-        ),
-    };
+    let converged = norm <= tol;
+    if precision == Precision::Solver {
+        return solver_end(&fa, &fb, x.into(), mu, &ea, &eb).contact(iterations, norm, converged);
+    }
+    let grad: V3 = ea.grad.into();
+    let u = grad / grad.norm().max(f64::MIN_POSITIVE);
+    let level = (ea.g + mu * mu * eb.g) / (1.0 + mu * mu);
+    // A's surface along +u (towards B), B's along -u (towards A), by Newton along the line.
+    let (along_a, along_b) = (fa.surface_along(x, u, Some(ea)), fb.surface_along(x, -u, Some(eb)));
     let (ta, tb, converged) = match (along_a, along_b) {
         (Some(ta), Some(tb)) => (ta, tb, converged),
         // No crossing found: the scale law gives the gap or overlap to first order. Apart
@@ -620,7 +973,7 @@ pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Prec
         midway: x,
         mu,
         level,
-        reach: (1.0 + mu * mu) / ea.1.norm().max(f64::MIN_POSITIVE),
+        reach: (1.0 + mu * mu) / grad.norm().max(f64::MIN_POSITIVE),
         iterations,
         residual: norm,
         restarts: 0,
@@ -648,13 +1001,17 @@ mod tests {
                 j[(0, 0)] = 1e-14 * next();
             }
             let b = Vector4::new(next(), next(), next(), next());
-            let (x, y) = (solve4(&j, &b).unwrap(), j.lu().solve(&b).unwrap());
+            let rows = [0, 1, 2, 3].map(|r| [0, 1, 2, 3].map(|c| j[(r, c)]));
+            let (regular, x) = solve4(&rows, &[b[0], b[1], b[2], b[3]]);
+            assert!(regular, "matrix {k}");
+            let (x, y) = (Vector4::from(x), j.lu().solve(&b).unwrap());
             let scale = 1.0 + y.norm();
             assert!((x - y).norm() < 1e-9 * scale * j.norm() * j.try_inverse().unwrap().norm(), "matrix {k}");
             assert!((j * x - b).norm() < 1e-12 * (1.0 + j.norm() * x.norm()), "matrix {k}: residual");
         }
         // The second row twice the first: every elimination leaves an exact zero pivot.
         let singular = Matrix4::new(1.0, 2.0, 3.0, 4.0, 2.0, 4.0, 6.0, 8.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
-        assert!(solve4(&singular, &Vector4::new(1.0, 1.0, 1.0, 1.0)).is_none());
+        let rows = [0, 1, 2, 3].map(|r| [0, 1, 2, 3].map(|c| singular[(r, c)]));
+        assert!(!solve4(&rows, &[1.0; 4]).0);
     }
 }

@@ -24,6 +24,9 @@ pub mod midway;
 pub mod narrow;
 pub mod neighbours;
 mod pairs;
+#[cfg(target_arch = "x86_64")]
+mod avx;
+mod powers;
 pub mod report;
 pub mod rotation;
 pub mod shaped;

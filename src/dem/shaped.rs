@@ -148,8 +148,22 @@ pub fn shaped_pair_force<L: ContactLaw>(
     dt: f64,
     precision: Precision,
 ) -> (Option<ShapedForce>, PairContact) {
+    let c = pair_contact_or_restart(&a.placed, &b.placed, start, precision);
+    shaped_force_at(law, a, b, c, hist, reach, dt)
+}
+
+/// [`shaped_pair_force`] at the narrow phase's contact `c` between A and B (found by the
+/// caller: the solver finds its contacts four at a time, `midway::solver_contacts`).
+pub fn shaped_force_at<L: ContactLaw>(
+    law: &L,
+    a: &ShapedBody,
+    b: &ShapedBody,
+    c: PairContact,
+    hist: &mut ContactHistory,
+    reach: &mut f64,
+    dt: f64,
+) -> (Option<ShapedForce>, PairContact) {
     let (pa, pb) = (&a.placed, &b.placed);
-    let c = pair_contact_or_restart(pa, pb, start, precision);
     let finite = |v: V3| v.iter().all(|x| x.is_finite());
     // An unconverged contact is used only where its geometry is sane: a point within both
     // bounding spheres and an overlap below the smaller grain's size.

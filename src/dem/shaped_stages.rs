@@ -21,9 +21,12 @@
 //! count; neighbours move against each other by a small fraction of their gap per step.
 
 use super::contact::{ContactHistory, ContactLaw};
-use super::midway::{Placed, Precision, boxes_gap, direction_gap, level_gap, pair_contact_or_restart};
+use super::midway::{
+    PairContact, Placed, Precision, SolverPair, boxes_gap, direction_gap, level_gap, pair_contact_or_restart,
+    solver_contacts,
+};
 use super::neighbours::BLOCK;
-use super::shaped::{ShapedBody, ShapedForce, shaped_pair_force, shaped_wall_forces};
+use super::shaped::{ShapedBody, ShapedForce, shaped_force_at, shaped_wall_forces};
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
@@ -252,6 +255,26 @@ impl MidwayCounts {
     }
 }
 
+/// A pair of the block whose midway contact is sought: gathered over the block's grains, then
+/// solved together (four at a time, [`solver_contacts`]) and given its force in the order
+/// the pairs were met, so that each grain's sum adds its contacts as one pair at a time did.
+/// Indices, not copies: a copy of the two bodies and the kept start cost more than the
+/// narrow phase saved.
+struct Job {
+    i: u32,
+    j: u32,
+    /// The pair's place in the block's pair arrays; its place in the last step's lists
+    /// (`last`, `last_mid`), or `NO_SLOT`; and its place in the new ones, taken when it was
+    /// met.
+    at: u32,
+    old: u32,
+    slot: u32,
+    /// i's centre less j's image (m), and i's pose seen from j (the clearance's).
+    d: V3,
+    e: V3,
+    r: UnitQuaternion<f64>,
+}
+
 /// One block's share of the pair arrays.
 struct Block<'a> {
     slot_of: &'a mut [u32],
@@ -382,12 +405,13 @@ impl<L: ContactLaw> Dem<L> {
             blk.hist.clear();
             blk.mid.clear();
             blk.slots.clear();
+            let (mut jobs, mut pairs): (Vec<Job>, Vec<SolverPair>) = (Vec::new(), Vec::new());
             for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                 let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
-                let mut o = ShapedParts::default();
+                blk.own[i - b * BLOCK] = ShapedParts::default();
                 let r = list.pairs_of(i);
                 let (a, z) = (r.start - k0, r.end - k0);
-                for ((&j, s), fs) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]) {
+                for (((&j, s), fs), at) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]).zip(a..z) {
                     let j = j as usize;
                     *fs = NO_SLOT;
                     let mut d = g.pos[i] - g.pos[j];
@@ -403,7 +427,7 @@ impl<L: ContactLaw> Dem<L> {
                     let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
                     // Partner at its image next to i.
                     let partner = || ShapedBody::of(g, shapes, j, g.pos[i] - d);
-                    let (mut h, last) = match *s {
+                    let (h, last) = match *s {
                         NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
                         k => (blk.last[k as usize], blk.last_mid[k as usize]),
                     };
@@ -471,58 +495,79 @@ impl<L: ContactLaw> Dem<L> {
                             continue;
                         }
                     }
-                    let bj = partner();
-                    let mut reach = last.reach;
-                    let (f, c) = shaped_pair_force(law, &bi, &bj, start, &mut h, &mut reach, dt, precision);
-                    t.midway.pairs += 1;
-                    t.midway.iterations += c.iterations as u64;
-                    t.midway.restarts += c.restarts as u64;
-                    if !c.converged {
-                        t.midway.unconverged += 1;
-                    }
-                    let (rel, frac) = MidwayStart::on_line(c.midway, g.pos[i], d);
-                    // Its change since the last midway point (none for a first one).
-                    let had = last.mu > 0.0 && last.fresh;
-                    let mid = MidwayStart {
-                        rel,
-                        frac,
-                        mu: c.mu,
-                        rel_step: if had { (rel - last.rel).cast::<f32>() } else { Vector3::zeros() },
-                        frac_step: if had { (frac - last.frac) as f32 } else { 0.0 },
-                        mu_step: if had { (c.mu - last.mu) as f32 } else { 0.0 },
-                        fresh: true,
-                        normal: (-c.normal).cast::<f32>(),
-                        budget: f64::NEG_INFINITY,
-                        e_test: e,
-                        r_test: r,
-                        reach: 0.0,
-                    };
-                    match f {
-                        Some(f) => {
-                            let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
-                            let (mine, slot) = parts(&f, ra, rb);
-                            o += &mine;
-                            *fs = blk.slots.len() as u32;
-                            blk.slots.push(slot);
-                            t.grain_grain.spring.add(&f.law.spring);
-                            t.grain_grain.loss.add(&f.law.loss);
-                            t.gg_contacts += 1;
-                            *s = blk.hist.len() as u32;
-                            blk.hist.push(h);
-                            blk.mid.push(MidwayStart { reach, ..mid });
-                        }
-                        // Apart but near (within the bounding spheres, the boxes meeting): its
-                        // midway point is kept for the next step's start, with no force, and
-                        // the clearance its common scale proves.
-                        None if c.converged => {
-                            let gap = level_gap(&bi.placed, &bj.placed, c.level);
-                            let budget = if gap > 0.0 { gap } else { f64::NEG_INFINITY };
-                            keep_apart(s, MidwayStart { budget, ..mid });
-                        }
-                        None => *s = NO_SLOT,
-                    }
+                    // Its place in the new lists is taken now, in the order the pairs are met
+                    // (a pair found apart and unconverged leaves its entry unread).
+                    let old = *s;
+                    *s = blk.hist.len() as u32;
+                    blk.hist.push(h);
+                    blk.mid.push(MidwayStart::default());
+                    pairs.push(SolverPair { a: bi.placed, b: partner().placed, start });
+                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
                 }
-                blk.own[i - b * BLOCK] = o;
+            }
+            let mut contacts: Vec<PairContact> = Vec::with_capacity(pairs.len());
+            if precision == Precision::Solver {
+                solver_contacts(&pairs, &mut contacts);
+            } else {
+                contacts.extend(pairs.iter().map(|p| pair_contact_or_restart(&p.a, &p.b, p.start, precision)));
+            }
+            for (job, c) in jobs.iter().zip(contacts) {
+                let Job { d, e, r, .. } = *job;
+                let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
+                let (bi, bj) = (ShapedBody::of(g, shapes, i, g.pos[i]), ShapedBody::of(g, shapes, j, g.pos[i] - d));
+                let (mut h, last) = match job.old {
+                    NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
+                    k => (blk.last[k as usize], blk.last_mid[k as usize]),
+                };
+                let mut reach = last.reach;
+                let (f, c) = shaped_force_at(law, &bi, &bj, c, &mut h, &mut reach, dt);
+                t.midway.pairs += 1;
+                t.midway.iterations += c.iterations as u64;
+                t.midway.restarts += c.restarts as u64;
+                if !c.converged {
+                    t.midway.unconverged += 1;
+                }
+                let (rel, frac) = MidwayStart::on_line(c.midway, g.pos[i], d);
+                // Its change since the last midway point (none for a first one).
+                let had = last.mu > 0.0 && last.fresh;
+                let mid = MidwayStart {
+                    rel,
+                    frac,
+                    mu: c.mu,
+                    rel_step: if had { (rel - last.rel).cast::<f32>() } else { Vector3::zeros() },
+                    frac_step: if had { (frac - last.frac) as f32 } else { 0.0 },
+                    mu_step: if had { (c.mu - last.mu) as f32 } else { 0.0 },
+                    fresh: true,
+                    normal: (-c.normal).cast::<f32>(),
+                    budget: f64::NEG_INFINITY,
+                    e_test: e,
+                    r_test: r,
+                    reach: 0.0,
+                };
+                match f {
+                    Some(f) => {
+                        let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
+                        let (mine, part) = parts(&f, ra, rb);
+                        blk.own[i - b * BLOCK] += &mine;
+                        blk.force_of[at] = blk.slots.len() as u32;
+                        blk.slots.push(part);
+                        t.grain_grain.spring.add(&f.law.spring);
+                        t.grain_grain.loss.add(&f.law.loss);
+                        t.gg_contacts += 1;
+                        blk.hist[slot] = h;
+                        blk.mid[slot] = MidwayStart { reach, ..mid };
+                    }
+                    // Apart but near (within the bounding spheres, the boxes meeting): its
+                    // midway point is kept for the next step's start, with no force, and
+                    // the clearance its common scale proves.
+                    None if c.converged => {
+                        let gap = level_gap(&bi.placed, &bj.placed, c.level);
+                        let budget = if gap > 0.0 { gap } else { f64::NEG_INFINITY };
+                        blk.hist[slot] = ContactHistory::default();
+                        blk.mid[slot] = MidwayStart { budget, ..mid };
+                    }
+                    None => blk.slot_of[at] = NO_SLOT,
+                }
             }
             t
         };
