@@ -992,4 +992,21 @@ fn the_solvers_contacts_in_lanes_are_those_of_one_pair_at_a_time_bit_for_bit() {
     }
     eprintln!("{touching} of 1003 touching, {unchecked} taken by the unchecked step");
     assert!(touching > 300 && unchecked > 500, "{touching} touching, {unchecked} unchecked");
+    // The gaps along a direction, four at a time, against one at a time.
+    use gsa::dem::midway::{direction_gap, direction_gaps};
+    let tests: Vec<_> = pairs
+        .iter()
+        .map(|p| (p.a, p.b, (p.b.centre - p.a.centre + V3::new(next(), next(), next()) * 1e-4).normalize()))
+        .collect();
+    let mut gaps = Vec::new();
+    let mut apart = 0;
+    for len in [1, 2, 3, 5, 1003] {
+        direction_gaps(&tests[..len], &mut gaps);
+        assert_eq!(gaps.len(), len);
+        for (k, ((a, b, u), g)) in tests.iter().zip(&gaps).enumerate() {
+            assert_eq!(g.to_bits(), direction_gap(a, b, *u).to_bits(), "test {k} of {len}");
+            apart += (len == 1003 && *g > 0.0) as usize;
+        }
+    }
+    assert!(apart > 100, "only {apart} of 1003 found apart along their line of centres");
 }

@@ -685,9 +685,119 @@ pub fn plane_gap(a: &Placed, b: &Placed, x: V3) -> f64 {
 /// are not tried first: along a near pair's normal they decided none of 989 266 such tests
 /// on the bench's spun slice, where the support values decided 97 %.
 pub fn direction_gap(a: &Placed, b: &Placed, u: V3) -> f64 {
-    let reach = |p: &Placed, d: V3| p.shape.support_value(p.q.inverse() * d);
-    let gap = u.dot(&(b.centre - a.centre)) - reach(a, u) - reach(b, -u);
-    if gap > 0.0 { gap * (1.0 - 1e-12) } else { gap }
+    gap_along::<f64>(&Reach::of(a), &Reach::of(b), u.into())
+}
+
+/// What a shape's extent along a direction needs: its centre (m), body axes (the rotation's
+/// columns), half-axes (m) and the support function's exponents m = n / (n - 1); for one
+/// shape or one a lane.
+#[derive(Clone, Copy)]
+struct Reach<R> {
+    centre: P3<R>,
+    axes: [P3<R>; 3],
+    half_axes: P3<R>,
+    n1: R,
+    n2: R,
+}
+
+impl Reach<f64> {
+    fn of(p: &Placed) -> Self {
+        let r = p.q.to_rotation_matrix().into_inner();
+        let col = |k: usize| P3 { x: r[(0, k)], y: r[(1, k)], z: r[(2, k)] };
+        let [n1, n2] = p.shape.blockiness;
+        Reach { centre: p.centre.into(), axes: [col(0), col(1), col(2)], half_axes: p.shape.half_axes.into(), n1, n2 }
+    }
+}
+
+impl<R: Four> Reach<R> {
+    /// Four shapes side by side.
+    #[inline(always)]
+    fn pack(f: [&Reach<f64>; 4]) -> Self {
+        macro_rules! lanes {
+            ($($field:tt)+) => {
+                R::from_array([f[0].$($field)+, f[1].$($field)+, f[2].$($field)+, f[3].$($field)+])
+            };
+        }
+        macro_rules! p3 {
+            ($($field:tt)+) => {
+                P3 { x: lanes!($($field)+.x), y: lanes!($($field)+.y), z: lanes!($($field)+.z) }
+            };
+        }
+        Reach {
+            centre: p3!(centre),
+            axes: [p3!(axes[0]), p3!(axes[1]), p3!(axes[2])],
+            half_axes: p3!(half_axes),
+            n1: lanes!(n1),
+            n2: lanes!(n2),
+        }
+    }
+}
+
+impl<R: Lane> Reach<R> {
+    /// The support function h(d) = max over the shape of d . x about its centre (m), for a
+    /// fixed-frame direction `d`: in the body frame (p, q, r) = |a d| componentwise,
+    /// h = ((p^m2 + q^m2)^(m1/m2) + r^m1)^(1/m1), m = n / (n - 1); five powers
+    /// ([`crate::dem::superquadric::Superquadric::support_value`] by libm's).
+    #[inline(always)]
+    fn support(&self, d: P3<R>) -> R {
+        let one = R::splat(1.0);
+        let [c0, c1, c2] = self.axes;
+        let a = self.half_axes;
+        let (p, q, r) = ((a.x * c0.dot(d)).abs(), (a.y * c1.dot(d)).abs(), (a.z * c2.dot(d)).abs());
+        let (m1, m2) = (self.n1 / (self.n1 - one), self.n2 / (self.n2 - one));
+        let sum2 = p.pow(m2) + q.pow(m2);
+        (sum2.pow(m1 / m2) + r.pow(m1)).pow(one / m1)
+    }
+}
+
+/// [`direction_gap`] on lanes: A's and B's extents along u, u from A towards B.
+#[inline(always)]
+fn gap_along<R: Lane>(a: &Reach<R>, b: &Reach<R>, u: P3<R>) -> R {
+    let gap = u.dot(b.centre - a.centre) - a.support(u) - b.support(-u);
+    R::select(gap.gt(R::splat(0.0)), gap * R::splat(1.0 - 1e-12), gap)
+}
+
+/// [`direction_gap`] for each (A, B, u) of `tests`, in `gaps` (cleared first), the same bit
+/// for bit, four at a time in vector lanes (the support functions' ten powers a test run
+/// four at once), in AVX registers where the CPU has them.
+pub fn direction_gaps(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f64>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
+        unsafe fn v3(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f64>) {
+            direction_gaps_here::<super::avx::V4>(tests, gaps)
+        }
+        if super::cpu::v3() {
+            // SAFETY: v3() found every feature this build is compiled for.
+            return unsafe { v3(tests, gaps) };
+        }
+    }
+    direction_gaps_here::<F4>(tests, gaps)
+}
+
+#[inline(always)]
+fn direction_gaps_here<R: Four>(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f64>) {
+    gaps.clear();
+    for group in tests.chunks(4) {
+        if group.len() == 1 {
+            let (a, b, u) = &group[0];
+            gaps.push(direction_gap(a, b, *u));
+            continue;
+        }
+        // Short groups repeat their first test in the spare lanes.
+        let pick = |l: usize| &group[l.min(group.len() - 1)];
+        let ra = [0, 1, 2, 3].map(|l| Reach::of(&pick(l).0));
+        let rb = [0, 1, 2, 3].map(|l| Reach::of(&pick(l).1));
+        let u = [0, 1, 2, 3].map(|l| pick(l).2);
+        let u = P3 {
+            x: R::from_array([u[0].x, u[1].x, u[2].x, u[3].x]),
+            y: R::from_array([u[0].y, u[1].y, u[2].y, u[3].y]),
+            z: R::from_array([u[0].z, u[1].z, u[2].z, u[3].z]),
+        };
+        let (ra, rb): (Reach<R>, Reach<R>) = (Reach::pack([&ra[0], &ra[1], &ra[2], &ra[3]]), Reach::pack([&rb[0], &rb[1], &rb[2], &rb[3]]));
+        let g = gap_along(&ra, &rb, u).to_array();
+        gaps.extend_from_slice(&g[..group.len()]);
+    }
 }
 
 /// A lower bound on the distance between A and B (m) from their common scale `level` at

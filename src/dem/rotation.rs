@@ -10,6 +10,7 @@
 //! A torque enters as a kick of pi in between (drift-kick-drift, as the grains' positions).
 //! SI units.
 
+use super::lanes::{Four, Lane};
 use crate::V3;
 use nalgebra::UnitQuaternion;
 
@@ -45,8 +46,25 @@ impl Rotation {
         0.5 * self.pi.component_mul(&self.pi).component_div(&inertia).sum()
     }
 
-    /// The torque-free motion over `h` (s): 1 (h/2), 2 (h/2), 3 (h), 2 (h/2), 1 (h/2).
+    /// The torque-free motion over `h` (s): 1 (h/2), 2 (h/2), 3 (h), 2 (h/2), 1 (h/2). The
+    /// turns of [`free_lanes`], as four grains at a time take them ([`Rotation::free_each`]),
+    /// bit for bit; a grain turning by 1e-2 rad or more in a half step (spinning at some
+    /// 8000 rad/s at the benchmark's step) is turned again with the library's sine and cosine.
     pub fn free(&mut self, inertia: V3, h: f64) {
+        let q = self.q.into_inner();
+        let (mut w, mut v, mut pi) = (q.w, [q.i, q.j, q.k], [self.pi.x, self.pi.y, self.pi.z]);
+        let r = Self::rates(inertia, h);
+        if free_lanes(&mut w, &mut v, &mut pi, [r.x, r.y, r.z]) {
+            self.q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, v[0], v[1], v[2]));
+            self.pi = V3::new(pi[0], pi[1], pi[2]);
+        } else {
+            self.free_wide(inertia, h);
+        }
+    }
+
+    /// [`Rotation::free`] where a half angle reaches 1e-2 rad: each turn's sine and cosine
+    /// from the library where its angle is that large.
+    fn free_wide(&mut self, inertia: V3, h: f64) {
         let w = Self::rates(inertia, h);
         // The axis as a constant, so that each turn compiles to register arithmetic.
         self.about_axis::<0>(w[0]);
@@ -57,38 +75,30 @@ impl Rotation {
         self.q.renormalize();
     }
 
-    /// [`Rotation::free`] for two grains at once, the same operations for each: the five turns
-    /// wait on each other, so that one grain's leave the core idle between them, and two
-    /// grains' interleaved fill the gaps.
+    /// [`Rotation::free`] for two grains (each as alone).
     pub fn free_two(a: &mut Rotation, b: &mut Rotation, ia: V3, ib: V3, h: f64) {
-        let (wa, wb) = (Self::rates(ia, h), Self::rates(ib, h));
-        a.about_axis::<0>(wa[0]);
-        b.about_axis::<0>(wb[0]);
-        a.about_axis::<1>(wa[1]);
-        b.about_axis::<1>(wb[1]);
-        a.about_axis::<2>(2.0 * wa[2]);
-        b.about_axis::<2>(2.0 * wb[2]);
-        a.about_axis::<1>(wa[1]);
-        b.about_axis::<1>(wb[1]);
-        a.about_axis::<0>(wa[0]);
-        b.about_axis::<0>(wb[0]);
-        a.q.renormalize();
-        b.q.renormalize();
+        a.free(ia, h);
+        b.free(ib, h);
     }
 
     /// [`Rotation::free`] over `h` (s) for each grain of `rot`, `inertia` holding their
-    /// principal moments in the same order, two grains at a time ([`Rotation::free_two`]).
+    /// principal moments in the same order: four grains at a time in vector lanes (the five
+    /// turns wait on each other, so that one grain's leave the core idle between them), in
+    /// AVX registers where the CPU has them; each grain as [`Rotation::free`] turns it, bit
+    /// for bit.
     pub fn free_each(rot: &mut [Rotation], inertia: &[V3], h: f64) {
-        let n = rot.len();
-        let mut two = rot.chunks_exact_mut(2);
-        for (ab, i) in (&mut two).zip(inertia.chunks_exact(2)) {
-            if let ([a, b], [ia, ib]) = (ab, i) {
-                Rotation::free_two(a, b, *ia, *ib, h);
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
+            unsafe fn v3(rot: &mut [Rotation], inertia: &[V3], h: f64) {
+                free_each_here::<super::avx::V4>(rot, inertia, h)
+            }
+            if super::cpu::v3() {
+                // SAFETY: v3() found every feature this build is compiled for.
+                return unsafe { v3(rot, inertia, h) };
             }
         }
-        if let [last] = two.into_remainder() {
-            last.free(inertia[n - 1], h);
-        }
+        free_each_here::<super::lanes::F4>(rot, inertia, h)
     }
 
     /// h / (4 I_k) (s / (kg m^2)): a half turn's angle per unit of pi_k over h / 2. The
@@ -148,4 +158,104 @@ impl Rotation {
         self.pi[k1] = cf * p1 + sf * p2;
         self.pi[k2] = cf * p2 - sf * p1;
     }
+}
+
+/// [`Rotation::free_each`] on lanes of type `R`: a group of four whose half angles all stay
+/// under 1e-2 rad is turned in lanes, any other grain by [`Rotation::free`].
+#[inline(always)]
+fn free_each_here<R: Four>(rot: &mut [Rotation], inertia: &[V3], h: f64) {
+    let mut fours = rot.chunks_exact_mut(4);
+    for (r, i) in (&mut fours).zip(inertia.chunks_exact(4)) {
+        let q = [0, 1, 2, 3].map(|k| r[k].q.into_inner());
+        let mut w = R::from_array([q[0].w, q[1].w, q[2].w, q[3].w]);
+        let mut v = [
+            R::from_array([q[0].i, q[1].i, q[2].i, q[3].i]),
+            R::from_array([q[0].j, q[1].j, q[2].j, q[3].j]),
+            R::from_array([q[0].k, q[1].k, q[2].k, q[3].k]),
+        ];
+        let mut pi = [
+            R::from_array([r[0].pi.x, r[1].pi.x, r[2].pi.x, r[3].pi.x]),
+            R::from_array([r[0].pi.y, r[1].pi.y, r[2].pi.y, r[3].pi.y]),
+            R::from_array([r[0].pi.z, r[1].pi.z, r[2].pi.z, r[3].pi.z]),
+        ];
+        let quarter = R::splat(0.25 * h);
+        let rate = [
+            quarter / R::from_array([i[0].x, i[1].x, i[2].x, i[3].x]),
+            quarter / R::from_array([i[0].y, i[1].y, i[2].y, i[3].y]),
+            quarter / R::from_array([i[0].z, i[1].z, i[2].z, i[3].z]),
+        ];
+        let small = free_lanes(&mut w, &mut v, &mut pi, rate);
+        if R::any(R::not(small)) {
+            for (r, i) in r.iter_mut().zip(i) {
+                r.free(*i, h);
+            }
+            continue;
+        }
+        // (No closures over lanes: a closure is compiled on its own, without AVX.)
+        let (w, v, pi) = (
+            w.to_array(),
+            [v[0].to_array(), v[1].to_array(), v[2].to_array()],
+            [pi[0].to_array(), pi[1].to_array(), pi[2].to_array()],
+        );
+        for (k, r) in r.iter_mut().enumerate() {
+            r.q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w[k], v[0][k], v[1][k], v[2][k]));
+            r.pi = V3::new(pi[0][k], pi[1][k], pi[2][k]);
+        }
+    }
+    let n = fours.into_remainder().len();
+    let at = rot.len() - n;
+    for (r, i) in rot[at..].iter_mut().zip(&inertia[at..]) {
+        r.free(*i, h);
+    }
+}
+
+/// The five turns of [`Rotation::free`] on lanes (one grain a lane): the quaternion (w, v),
+/// the body-frame angular momentum pi and the rates h / (4 I_k) ([`Rotation::rates`]); the
+/// quaternion renormalised after. Whether each half angle stayed under 1e-2 rad, where the
+/// sine and cosine series hold to rounding.
+#[inline(always)]
+fn free_lanes<R: Lane>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rate: [R; 3]) -> R::Mask {
+    let mut small = turn::<R, 0>(w, v, pi, rate[0]);
+    small = R::and(small, turn::<R, 1>(w, v, pi, rate[1]));
+    small = R::and(small, turn::<R, 2>(w, v, pi, R::splat(2.0) * rate[2]));
+    small = R::and(small, turn::<R, 1>(w, v, pi, rate[1]));
+    small = R::and(small, turn::<R, 0>(w, v, pi, rate[0]));
+    let n = (((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]) + *w * *w).sqrt();
+    *w = *w / n;
+    for c in v.iter_mut() {
+        *c = *c / n;
+    }
+    small
+}
+
+/// One exact turn about body axis `K` by the half angle pi_K rate (the sine and cosine by
+/// their series, as [`Rotation::about_axis`] takes them below 1e-2 rad); whether the angle
+/// is under that.
+#[inline(always)]
+fn turn<R: Lane, const K: usize>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rate: R) -> R::Mask {
+    const R6: f64 = 1.0 / 6.0;
+    const R20: f64 = 1.0 / 20.0;
+    const R42: f64 = 1.0 / 42.0;
+    const R12: f64 = 1.0 / 12.0;
+    const R30: f64 = 1.0 / 30.0;
+    const R56: f64 = 1.0 / 56.0;
+    let (one, l) = (R::splat(1.0), R::splat);
+    let half = pi[K] * rate;
+    let small = half.abs().lt(l(1e-2));
+    let x2 = half * half;
+    let s = half * (one - x2 * l(R6) * (one - x2 * l(R20) * (one - x2 * l(R42))));
+    let c = one - x2 * l(0.5) * (one - x2 * l(R12) * (one - x2 * l(R30) * (one - x2 * l(R56))));
+    let (k1, k2) = ((K + 1) % 3, (K + 2) % 3);
+    // q r, r = (c, s e_k).
+    let (w0, v0) = (*w, *v);
+    v[K] = c * v0[K] + s * w0;
+    v[k1] = c * v0[k1] + s * v0[k2];
+    v[k2] = c * v0[k2] - s * v0[k1];
+    *w = c * w0 - s * v0[K];
+    // r^-1 pi: pi turned by minus the full angle about e_k (cos = c^2 - s^2, sin = 2 s c).
+    let (cf, sf) = (c * c - s * s, l(2.0) * s * c);
+    let (p1, p2) = (pi[k1], pi[k2]);
+    pi[k1] = cf * p1 + sf * p2;
+    pi[k2] = cf * p2 - sf * p1;
+    small
 }

@@ -22,7 +22,7 @@
 
 use super::contact::{ContactHistory, ContactLaw};
 use super::midway::{
-    PairContact, Placed, Precision, SolverPair, boxes_gap, direction_gap, level_gap, pair_contact_or_restart,
+    PairContact, Placed, Precision, SolverPair, boxes_gap, direction_gaps, level_gap, pair_contact_or_restart,
     solver_contacts,
 };
 use super::neighbours::BLOCK;
@@ -405,7 +405,8 @@ impl<L: ContactLaw> Dem<L> {
             blk.hist.clear();
             blk.mid.clear();
             blk.slots.clear();
-            let (mut jobs, mut pairs): (Vec<Job>, Vec<SolverPair>) = (Vec::new(), Vec::new());
+            let mut jobs: Vec<Job> = Vec::new();
+            let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<Job>) = (Vec::new(), Vec::new());
             for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                 let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
                 blk.own[i - b * BLOCK] = ShapedParts::default();
@@ -431,7 +432,6 @@ impl<L: ContactLaw> Dem<L> {
                         NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
                         k => (blk.last[k as usize], blk.last_mid[k as usize]),
                     };
-                    let start = last.start(g.pos[i], d);
                     // In contact at the last step: it kept its reach (a frictionless contact's
                     // history stays empty, so the history cannot say).
                     let apart = !(last.reach > 0.0);
@@ -473,24 +473,24 @@ impl<L: ContactLaw> Dem<L> {
                             r_test: r,
                             ..last.stale()
                         };
-                        let bj = partner();
-                        // Still apart along the normal of its last midway point, or, with
-                        // none yet, by the separating axes of the boxes of half-axes (which
-                        // proved apart 0.01 pairs a grain-step on the bench's spun slice,
-                        // against the normal's 0.46, when tried before it).
+                        // Still apart along the normal of its last midway point, tested with
+                        // the block's other such pairs four at a time (below); or, with none
+                        // yet, by the separating axes of the boxes of half-axes (which proved
+                        // apart 0.01 pairs a grain-step on the bench's spun slice, against
+                        // the normal's 0.46, when tried before it).
                         let u = last.normal.cast::<f64>();
-                        let by_normal = u.norm_squared() > 0.0;
-                        let gap = if by_normal {
-                            direction_gap(&bi.placed, &bj.placed, u.normalize())
-                        } else {
-                            boxes_gap(&bi.placed, &bj.placed)
-                        };
+                        if u.norm_squared() > 0.0 {
+                            let old = *s;
+                            *s = blk.hist.len() as u32;
+                            blk.hist.push(ContactHistory::default());
+                            blk.mid.push(MidwayStart::default());
+                            tests.push((bi.placed, partner().placed, u.normalize()));
+                            tested.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
+                            continue;
+                        }
+                        let gap = boxes_gap(&bi.placed, &partner().placed);
                         if gap > 0.0 {
-                            if by_normal {
-                                t.midway.separated += 1;
-                            } else {
-                                t.midway.boxed += 1;
-                            }
+                            t.midway.boxed += 1;
                             keep_apart(s, cleared(gap));
                             continue;
                         }
@@ -501,10 +501,38 @@ impl<L: ContactLaw> Dem<L> {
                     *s = blk.hist.len() as u32;
                     blk.hist.push(h);
                     blk.mid.push(MidwayStart::default());
-                    pairs.push(SolverPair { a: bi.placed, b: partner().placed, start });
                     jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
                 }
             }
+            // The pairs tested along their last normal: apart, or to the narrow phase with
+            // the others, in the order the pairs were met.
+            let mut gaps = Vec::with_capacity(tests.len());
+            direction_gaps(&tests, &mut gaps);
+            let more = !tested.is_empty();
+            for (job, gap) in tested.into_iter().zip(gaps) {
+                if gap > 0.0 {
+                    t.midway.separated += 1;
+                    let last = blk.last_mid[job.old as usize];
+                    blk.mid[job.slot as usize] = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..last.stale() };
+                } else {
+                    jobs.push(job);
+                }
+            }
+            if more {
+                jobs.sort_unstable_by_key(|j| j.at);
+            }
+            let pairs: Vec<SolverPair> = jobs
+                .iter()
+                .map(|job| {
+                    let (i, j) = (job.i as usize, job.j as usize);
+                    let placed = |k: usize, centre: V3| Placed { shape: &shapes.shape[k], centre, q: shapes.rot[k].q };
+                    let start = match job.old {
+                        NO_SLOT => None,
+                        k => blk.last_mid[k as usize].start(g.pos[i], job.d),
+                    };
+                    SolverPair { a: placed(i, g.pos[i]), b: placed(j, g.pos[i] - job.d), start }
+                })
+                .collect();
             let mut contacts: Vec<PairContact> = Vec::with_capacity(pairs.len());
             if precision == Precision::Solver {
                 solver_contacts(&pairs, &mut contacts);
