@@ -153,32 +153,33 @@ fn at<R: Copy>(v: &P3<R>, i: usize) -> R {
     }
 }
 
+/// Four values side by side from the same field of four structures `$f` (an array of
+/// references), as one lane value, or, with `p3`, a 3-vector field's three.
+macro_rules! four {
+    ($f:ident, p3 $($field:tt)+) => {
+        P3 { x: four!($f, $($field)+.x), y: four!($f, $($field)+.y), z: four!($f, $($field)+.z) }
+    };
+    ($f:ident, $($field:tt)+) => {
+        R::from_array([$f[0].$($field)+, $f[1].$($field)+, $f[2].$($field)+, $f[3].$($field)+])
+    };
+}
+
 impl<R: Four> Frame<R> {
     /// Four frames side by side, a lane each.
     #[inline(always)]
     fn pack(f: [&Frame<f64>; 4]) -> Self {
-        macro_rules! lanes {
-            ($($field:tt)+) => {
-                R::from_array([f[0].$($field)+, f[1].$($field)+, f[2].$($field)+, f[3].$($field)+])
-            };
-        }
-        macro_rules! p3 {
-            ($($field:tt)+) => {
-                P3 { x: lanes!($($field)+.x), y: lanes!($($field)+.y), z: lanes!($($field)+.z) }
-            };
-        }
         Frame {
-            centre: p3!(centre),
-            axes: [p3!(axes[0]), p3!(axes[1]), p3!(axes[2])],
-            n1: lanes!(n1),
-            n2: lanes!(n2),
-            size: lanes!(size),
-            inv_axes: p3!(inv_axes),
-            p: lanes!(p),
-            inv_n1: lanes!(inv_n1),
-            cross: lanes!(cross),
-            plane: lanes!(plane),
-            axial: lanes!(axial),
+            centre: four!(f, p3 centre),
+            axes: [four!(f, p3 axes[0]), four!(f, p3 axes[1]), four!(f, p3 axes[2])],
+            n1: four!(f, n1),
+            n2: four!(f, n2),
+            size: four!(f, size),
+            inv_axes: four!(f, p3 inv_axes),
+            p: four!(f, p),
+            inv_n1: four!(f, inv_n1),
+            cross: four!(f, cross),
+            plane: four!(f, plane),
+            axial: four!(f, axial),
         }
     }
 }
@@ -713,22 +714,12 @@ impl<R: Four> Reach<R> {
     /// Four shapes side by side.
     #[inline(always)]
     fn pack(f: [&Reach<f64>; 4]) -> Self {
-        macro_rules! lanes {
-            ($($field:tt)+) => {
-                R::from_array([f[0].$($field)+, f[1].$($field)+, f[2].$($field)+, f[3].$($field)+])
-            };
-        }
-        macro_rules! p3 {
-            ($($field:tt)+) => {
-                P3 { x: lanes!($($field)+.x), y: lanes!($($field)+.y), z: lanes!($($field)+.z) }
-            };
-        }
         Reach {
-            centre: p3!(centre),
-            axes: [p3!(axes[0]), p3!(axes[1]), p3!(axes[2])],
-            half_axes: p3!(half_axes),
-            n1: lanes!(n1),
-            n2: lanes!(n2),
+            centre: four!(f, p3 centre),
+            axes: [four!(f, p3 axes[0]), four!(f, p3 axes[1]), four!(f, p3 axes[2])],
+            half_axes: four!(f, p3 half_axes),
+            n1: four!(f, n1),
+            n2: four!(f, n2),
         }
     }
 }

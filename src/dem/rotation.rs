@@ -116,47 +116,17 @@ impl Rotation {
 
     /// The exact flow of pi_k^2 / (2 I_k) over h: the body turns by pi_k h / I_k about its
     /// axis k, and pi, seen from the body, turns back by as much; `rate` is h / (2 I_k), so
-    /// that the half angle is pi_k rate. Written out on the
-    /// components: a step turns a grain by 1e-4 rad or so, where the sine and cosine of the
-    /// half angle come from their series, exact to rounding, without the library's sincos
-    /// (below 1e-2 rad: a grain spinning at 8000 rad/s at the benchmark's step).
+    /// that the half angle is pi_k rate. The sine and cosine of the half angle by their series
+    /// ([`series`]) below 1e-2 rad, else the library's.
     #[inline(always)]
     fn about_axis<const K: usize>(&mut self, rate: f64) {
-        let k = K;
-        let half = self.pi[k] * rate;
-        let (s, c) = if half.abs() < 1e-2 {
-            // Truncated after x^7 / 7! and x^8 / 8!: the next terms are under 3e-22 of the
-            // first. Multiplied by the reciprocals, not divided: a division costs ten
-            // multiplications, and there are twenty of them a step.
-            const R6: f64 = 1.0 / 6.0;
-            const R20: f64 = 1.0 / 20.0;
-            const R42: f64 = 1.0 / 42.0;
-            const R12: f64 = 1.0 / 12.0;
-            const R30: f64 = 1.0 / 30.0;
-            const R56: f64 = 1.0 / 56.0;
-            let x2 = half * half;
-            (
-                half * (1.0 - x2 * R6 * (1.0 - x2 * R20 * (1.0 - x2 * R42))),
-                1.0 - x2 * 0.5 * (1.0 - x2 * R12 * (1.0 - x2 * R30 * (1.0 - x2 * R56))),
-            )
-        } else {
-            half.sin_cos()
-        };
-        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
-        // q r, r = (c, s e_k).
+        let half = self.pi[K] * rate;
+        let (s, c) = if half.abs() < 1e-2 { series(half) } else { half.sin_cos() };
         let q = self.q.into_inner();
-        let (w, v) = (q.w, q.imag());
-        let mut v2 = V3::zeros();
-        v2[k] = c * v[k] + s * w;
-        v2[k1] = c * v[k1] + s * v[k2];
-        v2[k2] = c * v[k2] - s * v[k1];
-        self.q =
-            UnitQuaternion::new_unchecked(nalgebra::Quaternion::from_parts(c * w - s * v[k], v2));
-        // r^-1 pi: pi turned by minus the full angle about e_k (cos = c^2 - s^2, sin = 2 s c).
-        let (cf, sf) = (c * c - s * s, 2.0 * s * c);
-        let (p1, p2) = (self.pi[k1], self.pi[k2]);
-        self.pi[k1] = cf * p1 + sf * p2;
-        self.pi[k2] = cf * p2 - sf * p1;
+        let (mut w, mut v, mut pi) = (q.w, [q.i, q.j, q.k], [self.pi.x, self.pi.y, self.pi.z]);
+        apply::<f64, K>(&mut w, &mut v, &mut pi, s, c);
+        self.q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, v[0], v[1], v[2]));
+        self.pi = V3::new(pi[0], pi[1], pi[2]);
     }
 }
 
@@ -228,11 +198,22 @@ fn free_lanes<R: Lane>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rate: [R; 3])
     small
 }
 
-/// One exact turn about body axis `K` by the half angle pi_K rate (the sine and cosine by
-/// their series, as [`Rotation::about_axis`] takes them below 1e-2 rad); whether the angle
-/// is under that.
+/// One exact turn about body axis `K` by the half angle pi_K rate, its sine and cosine by
+/// their series; whether the angle is under 1e-2 rad, where the series hold to rounding.
 #[inline(always)]
 fn turn<R: Lane, const K: usize>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rate: R) -> R::Mask {
+    let half = pi[K] * rate;
+    let (s, c) = series(half);
+    apply::<R, K>(w, v, pi, s, c);
+    half.abs().lt(R::splat(1e-2))
+}
+
+/// The sine and cosine of `x`, truncated after x^7 / 7! and x^8 / 8!: below 1e-2 rad the
+/// next terms are under 3e-22 of the first (a step turns a grain by 1e-4 rad or so).
+/// Multiplied by the reciprocals, not divided: a division costs ten multiplications, and
+/// there are twenty of them a step.
+#[inline(always)]
+fn series<R: Lane>(x: R) -> (R, R) {
     const R6: f64 = 1.0 / 6.0;
     const R20: f64 = 1.0 / 20.0;
     const R42: f64 = 1.0 / 42.0;
@@ -240,22 +221,26 @@ fn turn<R: Lane, const K: usize>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rat
     const R30: f64 = 1.0 / 30.0;
     const R56: f64 = 1.0 / 56.0;
     let (one, l) = (R::splat(1.0), R::splat);
-    let half = pi[K] * rate;
-    let small = half.abs().lt(l(1e-2));
-    let x2 = half * half;
-    let s = half * (one - x2 * l(R6) * (one - x2 * l(R20) * (one - x2 * l(R42))));
-    let c = one - x2 * l(0.5) * (one - x2 * l(R12) * (one - x2 * l(R30) * (one - x2 * l(R56))));
+    let x2 = x * x;
+    (
+        x * (one - x2 * l(R6) * (one - x2 * l(R20) * (one - x2 * l(R42)))),
+        one - x2 * l(0.5) * (one - x2 * l(R12) * (one - x2 * l(R30) * (one - x2 * l(R56)))),
+    )
+}
+
+/// The turn about body axis `K` by the half angle whose sine and cosine are `s` and `c`:
+/// q r with r = (c, s e_K), and pi turned back by the full angle.
+#[inline(always)]
+fn apply<R: Lane, const K: usize>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], s: R, c: R) {
     let (k1, k2) = ((K + 1) % 3, (K + 2) % 3);
-    // q r, r = (c, s e_k).
     let (w0, v0) = (*w, *v);
     v[K] = c * v0[K] + s * w0;
     v[k1] = c * v0[k1] + s * v0[k2];
     v[k2] = c * v0[k2] - s * v0[k1];
     *w = c * w0 - s * v0[K];
     // r^-1 pi: pi turned by minus the full angle about e_k (cos = c^2 - s^2, sin = 2 s c).
-    let (cf, sf) = (c * c - s * s, l(2.0) * s * c);
+    let (cf, sf) = (c * c - s * s, R::splat(2.0) * s * c);
     let (p1, p2) = (pi[k1], pi[k2]);
     pi[k1] = cf * p1 + sf * p2;
     pi[k2] = cf * p2 - sf * p1;
-    small
 }
