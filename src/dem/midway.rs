@@ -1,6 +1,6 @@
 //! Narrow phase between two superquadrics: the midway point (after Podlozhnyuk, Pirker and
-//! Kloss 2017), on each shape's gauge function. Issue 14's second step: tested on its own, not
-//! yet called by the solver. Lengths in m.
+//! Kloss 2017), on each shape's gauge function. Lengths in m. The solver's contacts are taken
+//! four at a time in vector lanes ([`solver_contacts`]), the same bit for bit as one at a time.
 //!
 //! The gauge g(x) = (f(x) + 1)^(1 / n1) of a superquadric with inside-outside function f is
 //! homogeneous of degree one about the centre: the level set g = s is the shape scaled by s.

@@ -707,7 +707,7 @@ impl<L: ContactLaw> Dem<L> {
                 vel[q] = v1;
                 pos[q] += v1 * half;
             }
-            // Second half of the torque-free rotation, the block's grains two at a time
+            // Second half of the torque-free rotation, the block's grains four at a time
             // once their kicks are in; the spin the next step reads; the kinetic energy.
             let i0 = b * BLOCK;
             super::rotation::Rotation::free_each(rot, &principal[i0..i0 + pos.len()], half);
