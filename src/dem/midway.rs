@@ -567,7 +567,7 @@ fn solver_contacts_here<R: Four>(pairs: &[SolverPair], out: &mut Vec<PairContact
         }
         group[held] = k;
         held += 1;
-        if held == 4 || k + 1 == pairs.len() {
+        if held == 4 {
             solve_group::<R>(pairs, &group[..held], out);
             held = 0;
         }
