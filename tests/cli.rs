@@ -191,7 +191,7 @@ pub(crate) fn decay_with_snapshots(name: &str, every: f64) -> (PathBuf, usize) {
 }
 
 /// The hot stages' two builds (docs/model.md section 6, Time step: baseline x86-64, and x86-64-v3 where
-/// the CPU has it) write the same drum and decay series byte for byte, on one thread and two:
+/// the CPU has it) write the same drum (of spheres and of superquadric grains) and decay series byte for byte, on one thread and two:
 /// the v3 build is the same arithmetic in fewer instructions. On a CPU without AVX2 both runs
 /// take the baseline and the comparison holds trivially (said on stderr).
 #[test]
@@ -202,9 +202,14 @@ fn the_baseline_and_the_x86_64_v3_kernels_write_the_same_series_byte_for_byte() 
         .replace("grain_count = 60", "grain_count = 900")
         .replace("diameter_min_m = 1.6e-3", "diameter_min_m = 0.8e-3")
         .replace("diameter_max_m = 2.0e-3", "diameter_max_m = 1.0e-3");
+    let drum = "[drum]\nspeeds_rad_s = [30.0]\nramp_s = 0.02\nsettle_s = 0.02\nmeasure_s = 0.02\n";
+    // Blocky grains: the shaped stages have their own v3 builds.
+    let blocky = charge.replace("[absorber.charge]\n", "[absorber.charge]\nsuperquadric = 1\n");
     let cases = [
-        ("drum", format!("{charge}[drum]\nspeeds_rad_s = [30.0]\nramp_s = 0.02\nsettle_s = 0.02\nmeasure_s = 0.02\n")),
+        ("drum", "drum", format!("{charge}{drum}")),
+        ("drum-superquadric", "drum", format!("{blocky}{}", drum.replace("0.02", "0.005"))),
         (
+            "decay",
             "decay",
             format!(
                 "{charge}[absorber.track]\nkind = \"circular\"\nradius_m = 0.45\n\
@@ -217,13 +222,13 @@ fn the_baseline_and_the_x86_64_v3_kernels_write_the_same_series_byte_for_byte() 
     if !std::is_x86_feature_detected!("avx2") {
         eprintln!("this CPU has no AVX2: both runs take the baseline kernels");
     }
-    for (cmd, toml) in cases {
-        std::fs::write(d.join(format!("{cmd}.toml")), toml).unwrap();
+    for (case, cmd, toml) in cases {
+        std::fs::write(d.join(format!("{case}.toml")), toml).unwrap();
         let mut series = Vec::new();
         for (cpu, threads) in [("baseline", "1"), ("any", "1"), ("baseline", "2"), ("any", "2")] {
-            let out = format!("{cmd}-{cpu}-{threads}");
+            let out = format!("{case}-{cpu}-{threads}");
             let run = Command::new(env!("CARGO_BIN_EXE_gsa"))
-                .args([cmd, "--config", &format!("{cmd}.toml"), "--threads", threads, "--out", &out])
+                .args([cmd, "--config", &format!("{case}.toml"), "--threads", threads, "--out", &out])
                 .env("GSA_CPU", cpu)
                 .current_dir(&d)
                 .output()
@@ -231,9 +236,9 @@ fn the_baseline_and_the_x86_64_v3_kernels_write_the_same_series_byte_for_byte() 
             assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
             series.push(std::fs::read(d.join(&out).join(format!("{cmd}.csv"))).unwrap());
         }
-        assert!(series[0].len() > 1000, "{cmd}: a short series");
+        assert!(series[0].len() > 1000, "{case}: a short series");
         for (k, s) in series.iter().enumerate().skip(1) {
-            assert!(*s == series[0], "{cmd}: run {k} differs from the baseline on one thread");
+            assert!(*s == series[0], "{case}: run {k} differs from the baseline on one thread");
         }
     }
 }

@@ -47,6 +47,7 @@ impl Placed<'_> {
         Matrix3::new(h.xx, h.xy, h.xz, h.xy, h.yy, h.yz, h.xz, h.yz, h.zz)
     }
 
+    #[inline(always)]
     fn frame(&self) -> Frame<f64> {
         let (a, [n1, n2]) = (self.shape.half_axes, self.shape.blockiness);
         let p = n1 / n2;
@@ -152,6 +153,15 @@ fn at<R: Copy>(v: &P3<R>, i: usize) -> R {
         _ => v.z,
     }
 }
+
+/// `[e(0), e(1), e(2), e(3)]` for an expression `e` in lane `l`, written out: `[0, 1, 2,
+/// 3].map(..)` leaves its closure a call of its own, compiled without the caller's AVX.
+macro_rules! each_lane {
+    (|$l:ident| $e:expr) => {
+        [{ let $l = 0usize; $e }, { let $l = 1usize; $e }, { let $l = 2usize; $e }, { let $l = 3usize; $e }]
+    };
+}
+pub(super) use each_lane;
 
 /// Four values side by side from the same field of four structures `$f` (an array of
 /// references), as one lane value, or, with `p3`, a 3-vector field's three.
@@ -591,11 +601,11 @@ fn solve_group<R: Four>(pairs: &[SolverPair], group: &[usize], out: &mut [PairCo
     }
     // Short groups repeat their first pair in the spare lanes.
     let pick = |l: usize| &pairs[group[l.min(group.len() - 1)]];
-    let fa = [0, 1, 2, 3].map(|l| pick(l).a.frame());
-    let fb = [0, 1, 2, 3].map(|l| pick(l).b.frame());
+    let fa = each_lane!(|l| pick(l).a.frame());
+    let fb = each_lane!(|l| pick(l).b.frame());
     let fa4: Frame<R> = Frame::pack([&fa[0], &fa[1], &fa[2], &fa[3]]);
     let fb4: Frame<R> = Frame::pack([&fb[0], &fb[1], &fb[2], &fb[3]]);
-    let start = [0, 1, 2, 3].map(|l| pick(l).start.unwrap_or((V3::zeros(), 1.0)));
+    let start = each_lane!(|l| pick(l).start.unwrap_or((V3::zeros(), 1.0)));
     let x = P3 {
         x: R::from_array([start[0].0.x, start[1].0.x, start[2].0.x, start[3].0.x]),
         y: R::from_array([start[0].0.y, start[1].0.y, start[2].0.y, start[3].0.y]),
@@ -620,6 +630,7 @@ pub fn boxes_apart(a: &Placed, b: &Placed) -> bool {
 /// below when no axis separates the boxes. The box holds its superquadric, so a positive gap
 /// is a proof, and a distance, that the grains are apart; it costs a few hundred flops
 /// against the midway iteration's microseconds.
+#[inline]
 pub fn boxes_gap(a: &Placed, b: &Placed) -> f64 {
     let (ra, rb) = (
         a.q.to_rotation_matrix().into_inner(),
@@ -702,6 +713,7 @@ struct Reach<R> {
 }
 
 impl Reach<f64> {
+    #[inline(always)]
     fn of(p: &Placed) -> Self {
         let r = p.q.to_rotation_matrix().into_inner();
         let col = |k: usize| P3 { x: r[(0, k)], y: r[(1, k)], z: r[(2, k)] };
@@ -777,9 +789,9 @@ fn direction_gaps_here<R: Four>(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f
         }
         // Short groups repeat their first test in the spare lanes.
         let pick = |l: usize| &group[l.min(group.len() - 1)];
-        let ra = [0, 1, 2, 3].map(|l| Reach::of(&pick(l).0));
-        let rb = [0, 1, 2, 3].map(|l| Reach::of(&pick(l).1));
-        let u = [0, 1, 2, 3].map(|l| pick(l).2);
+        let ra = each_lane!(|l| Reach::of(&pick(l).0));
+        let rb = each_lane!(|l| Reach::of(&pick(l).1));
+        let u = each_lane!(|l| pick(l).2);
         let u = P3 {
             x: R::from_array([u[0].x, u[1].x, u[2].x, u[3].x]),
             y: R::from_array([u[0].y, u[1].y, u[2].y, u[3].y]),
@@ -797,6 +809,7 @@ fn direction_gaps_here<R: Four>(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f
 /// points, rho the smallest half-axis (the largest ball about the centre inside a
 /// superquadric of exponents >= 2). So the grains are at least (lambda - 1)(rho_A + rho_B)
 /// apart. Zero or below at lambda <= 1.
+#[inline]
 pub fn level_gap(a: &Placed, b: &Placed, level: f64) -> f64 {
     // Less 1e-8 for the iteration's own error on lambda, the residual squared (1e-10 at the
     // solver's tolerance), with room.

@@ -136,7 +136,7 @@ impl Rotation {
 fn free_each_here<R: Four>(rot: &mut [Rotation], inertia: &[V3], h: f64) {
     let mut fours = rot.chunks_exact_mut(4);
     for (r, i) in (&mut fours).zip(inertia.chunks_exact(4)) {
-        let q = [0, 1, 2, 3].map(|k| r[k].q.into_inner());
+        let q = super::midway::each_lane!(|k| r[k].q.into_inner());
         let mut w = R::from_array([q[0].w, q[1].w, q[2].w, q[3].w]);
         let mut v = [
             R::from_array([q[0].i, q[1].i, q[2].i, q[3].i]),

@@ -87,6 +87,7 @@ pub struct ShapedBody<'a> {
 impl<'a> ShapedBody<'a> {
     /// Grain i of `g` (with shapes `s`) as a shaped body, its centre at `centre` (m): its own
     /// position, or the periodic image next to a partner.
+    #[inline(always)]
     pub fn of(g: &'a super::Grains, s: &'a GrainShapes, i: usize, centre: V3) -> Self {
         ShapedBody {
             placed: Placed {
@@ -154,6 +155,7 @@ pub fn shaped_pair_force<L: ContactLaw>(
 
 /// [`shaped_pair_force`] at the narrow phase's contact `c` between A and B (found by the
 /// caller: the solver finds its contacts four at a time, `midway::solver_contacts`).
+#[inline(always)]
 pub fn shaped_force_at<L: ContactLaw>(
     law: &L,
     a: &ShapedBody,
