@@ -275,6 +275,22 @@ struct Job {
     r: UnitQuaternion<f64>,
 }
 
+/// Two lists of jobs, each in the order its pairs were met, as one in that order (a merge:
+/// a sort cost 1 % of the step).
+fn in_order(a: Vec<Job>, b: Vec<Job>) -> Vec<Job> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut a, mut b) = (a.into_iter().peekable(), b.into_iter().peekable());
+    loop {
+        let from_a = match (a.peek(), b.peek()) {
+            (Some(x), Some(y)) => x.at < y.at,
+            (Some(_), None) => true,
+            (None, Some(_)) => false,
+            (None, None) => return out,
+        };
+        out.extend(if from_a { a.next() } else { b.next() });
+    }
+}
+
 /// One block's share of the pair arrays.
 struct Block<'a> {
     slot_of: &'a mut [u32],
@@ -497,204 +513,206 @@ struct ShapedPairCtx<'a, L> {
 fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block) -> StepTotals {
     let ShapedPairCtx { list, grains: g, shapes, law, period, check, precision, dt } = *ctx;
     let n = g.len();
-        let mut t = StepTotals::default();
-        let k0 = list.block_start[b] as usize;
-        blk.hist.clear();
-        blk.mid.clear();
-        blk.slots.clear();
-        let mut jobs: Vec<Job> = Vec::new();
-        let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<Job>) = (Vec::new(), Vec::new());
-        for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-            let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
-            blk.own[i - b * BLOCK] = ShapedParts::default();
-            let r = list.pairs_of(i);
-            let (a, z) = (r.start - k0, r.end - k0);
-            for (((&j, s), fs), at) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]).zip(a..z) {
-                let j = j as usize;
-                *fs = NO_SLOT;
-                let mut d = g.pos[i] - g.pos[j];
-                d.z = min_image(d.z, period);
-                let reach = g.radius[i] + g.radius[j];
-                if d.norm_squared() >= reach * reach {
-                    *s = NO_SLOT;
-                    continue;
-                }
-                // i's pose seen from j (the module's Clearance): of the partner only its
-                // orientation is read until the clearance has had its say.
-                let (qi, qj) = (bi.placed.q, shapes.rot[j].q);
-                let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
-                // Partner at its image next to i.
-                let partner = || ShapedBody::of(g, shapes, j, g.pos[i] - d);
-                let (h, last) = match *s {
-                    NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
-                    k => (blk.last[k as usize], blk.last_mid[k as usize]),
-                };
-                // In contact at the last step: it kept its reach (a frictionless contact's
-                // history stays empty, so the history cannot say).
-                let apart = !(last.reach > 0.0);
-                // Kept near with no force: the start as it was, or the new one, and the
-                // clearance the test found with the pose it was found at.
-                let mut keep_apart = |s: &mut u32, mid: MidwayStart| {
-                    *s = blk.hist.len() as u32;
-                    blk.hist.push(ContactHistory::default());
-                    blk.mid.push(mid);
-                };
-                // A pair apart at the last step may be proved apart still, cheapest test
-                // first; a contact goes straight to the midway iteration.
-                if apart {
-                    // Apart at the last test by more than i has moved relative to j since:
-                    // the angle turned, 2 atan(|v| / |w|) of the turn (w, v) = r r_test^-1,
-                    // is bounded by 2 |v| / |w|, its first order. Its w is the two unit
-                    // quaternions' dot product, and |v|^2 = 1 - w^2, plus 4e-15 for the
-                    // rounding of w^2 and of the two quaternions' lengths (a turn of
-                    // 1.3e-7 rad, 1e-10 m on a grain); for |v|^2 <= 1/2,
-                    // |v| / |w| <= |v| (1 + |v|^2), which spares the product and a division.
-                    let w = r.coords.dot(&last.r_test.coords);
-                    let v2 = (1.0 - w * w).max(0.0) + 4e-15;
-                    let turned = if v2 <= 0.5 { 2.0 * v2.sqrt() * (1.0 + v2) } else { f64::INFINITY };
-                    let moved = (e - last.e_test).norm() + g.radius[i] * turned;
-                    if last.budget > 0.0 && moved < last.budget {
-                        t.midway.cleared += 1;
-                        if check {
-                            let bj = partner();
-                            let c = pair_contact_or_restart(&bi.placed, &bj.placed, None, Precision::Exact);
-                            t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
-                        }
-                        keep_apart(s, last.stale());
-                        continue;
-                    }
-                    // Found apart by `gap` (m) now: the clearance with this pose.
-                    let cleared = |gap: f64| MidwayStart {
-                        budget: gap,
-                        e_test: e,
-                        r_test: r,
-                        ..last.stale()
-                    };
-                    // Still apart along the normal of its last midway point, tested with
-                    // the block's other such pairs four at a time (below); or, with none
-                    // yet, by the separating axes of the boxes of half-axes (which proved
-                    // apart 0.01 pairs a grain-step on the bench's spun slice, against
-                    // the normal's 0.46, when tried before it).
-                    let u = last.normal.cast::<f64>();
-                    if u.norm_squared() > 0.0 {
-                        let old = *s;
-                        *s = blk.hist.len() as u32;
-                        blk.hist.push(ContactHistory::default());
-                        blk.mid.push(MidwayStart::default());
-                        tests.push((bi.placed, partner().placed, u.normalize()));
-                        tested.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
-                        continue;
-                    }
-                    let gap = boxes_gap(&bi.placed, &partner().placed);
-                    if gap > 0.0 {
-                        t.midway.boxed += 1;
-                        keep_apart(s, cleared(gap));
-                        continue;
-                    }
-                }
-                // Its place in the new lists is taken now, in the order the pairs are met
-                // (a pair found apart and unconverged leaves its entry unread).
-                let old = *s;
-                *s = blk.hist.len() as u32;
-                blk.hist.push(h);
-                blk.mid.push(MidwayStart::default());
-                jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
+    let mut t = StepTotals::default();
+    let k0 = list.block_start[b] as usize;
+    blk.hist.clear();
+    blk.mid.clear();
+    blk.slots.clear();
+    let mut jobs: Vec<Job> = Vec::new();
+    let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<Job>) = (Vec::new(), Vec::new());
+    for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+        let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
+        blk.own[i - b * BLOCK] = ShapedParts::default();
+        let r = list.pairs_of(i);
+        let (a, z) = (r.start - k0, r.end - k0);
+        for (((&j, s), fs), at) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]).zip(a..z) {
+            let j = j as usize;
+            *fs = NO_SLOT;
+            let mut d = g.pos[i] - g.pos[j];
+            d.z = min_image(d.z, period);
+            let reach = g.radius[i] + g.radius[j];
+            if d.norm_squared() >= reach * reach {
+                *s = NO_SLOT;
+                continue;
             }
-        }
-        // The pairs tested along their last normal: apart, or to the narrow phase with
-        // the others, in the order the pairs were met.
-        let mut gaps = Vec::with_capacity(tests.len());
-        direction_gaps(&tests, &mut gaps);
-        let more = !tested.is_empty();
-        for (job, gap) in tested.into_iter().zip(gaps) {
-            if gap > 0.0 {
-                t.midway.separated += 1;
-                let last = blk.last_mid[job.old as usize];
-                blk.mid[job.slot as usize] = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..last.stale() };
-            } else {
-                jobs.push(job);
-            }
-        }
-        if more {
-            jobs.sort_unstable_by_key(|j| j.at);
-        }
-        let pairs: Vec<SolverPair> = jobs
-            .iter()
-            .map(|job| {
-                let (i, j) = (job.i as usize, job.j as usize);
-                let placed = |k: usize, centre: V3| Placed { shape: &shapes.shape[k], centre, q: shapes.rot[k].q };
-                let start = match job.old {
-                    NO_SLOT => None,
-                    k => blk.last_mid[k as usize].start(g.pos[i], job.d),
-                };
-                SolverPair { a: placed(i, g.pos[i]), b: placed(j, g.pos[i] - job.d), start }
-            })
-            .collect();
-        let mut contacts: Vec<PairContact> = Vec::with_capacity(pairs.len());
-        if precision == Precision::Solver {
-            solver_contacts(&pairs, &mut contacts);
-        } else {
-            contacts.extend(pairs.iter().map(|p| pair_contact_or_restart(&p.a, &p.b, p.start, precision)));
-        }
-        for (job, c) in jobs.iter().zip(contacts) {
-            let Job { d, e, r, .. } = *job;
-            let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
-            let (bi, bj) = (ShapedBody::of(g, shapes, i, g.pos[i]), ShapedBody::of(g, shapes, j, g.pos[i] - d));
-            let (mut h, last) = match job.old {
+            // i's pose seen from j (the module's Clearance): of the partner only its
+            // orientation is read until the clearance has had its say.
+            let (qi, qj) = (bi.placed.q, shapes.rot[j].q);
+            let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
+            // Partner at its image next to i.
+            let pj = Placed { shape: &shapes.shape[j], centre: g.pos[i] - d, q: qj };
+            let (h, last) = match *s {
                 NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
                 k => (blk.last[k as usize], blk.last_mid[k as usize]),
             };
-            let mut reach = last.reach;
-            let (f, c) = shaped_force_at(law, &bi, &bj, c, &mut h, &mut reach, dt);
-            t.midway.pairs += 1;
-            t.midway.iterations += c.iterations as u64;
-            t.midway.restarts += c.restarts as u64;
-            if !c.converged {
-                t.midway.unconverged += 1;
+            // In contact at the last step: it kept its reach (a frictionless contact's
+            // history stays empty, so the history cannot say).
+            let apart = !(last.reach > 0.0);
+            // Kept near with no force: the start as it was, or the new one, and the
+            // clearance the test found with the pose it was found at.
+            // (A macro: a closure here stays a call, compiled without the block's AVX.)
+            macro_rules! keep_apart {
+                ($s:expr, $mid:expr) => {{
+                    *$s = blk.hist.len() as u32;
+                    blk.hist.push(ContactHistory::default());
+                    blk.mid.push($mid);
+                }};
             }
-            let (rel, frac) = MidwayStart::on_line(c.midway, g.pos[i], d);
-            // Its change since the last midway point (none for a first one).
-            let had = last.mu > 0.0 && last.fresh;
-            let mid = MidwayStart {
-                rel,
-                frac,
-                mu: c.mu,
-                rel_step: if had { (rel - last.rel).cast::<f32>() } else { Vector3::zeros() },
-                frac_step: if had { (frac - last.frac) as f32 } else { 0.0 },
-                mu_step: if had { (c.mu - last.mu) as f32 } else { 0.0 },
-                fresh: true,
-                normal: (-c.normal).cast::<f32>(),
-                budget: f64::NEG_INFINITY,
-                e_test: e,
-                r_test: r,
-                reach: 0.0,
-            };
-            match f {
-                Some(f) => {
-                    let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
-                    let (mine, part) = parts(&f, ra, rb);
-                    blk.own[i - b * BLOCK] += &mine;
-                    blk.force_of[at] = blk.slots.len() as u32;
-                    blk.slots.push(part);
-                    t.grain_grain.spring.add(&f.law.spring);
-                    t.grain_grain.loss.add(&f.law.loss);
-                    t.gg_contacts += 1;
-                    blk.hist[slot] = h;
-                    blk.mid[slot] = MidwayStart { reach, ..mid };
+            // A pair apart at the last step may be proved apart still, cheapest test
+            // first; a contact goes straight to the midway iteration.
+            if apart {
+                // Apart at the last test by more than i has moved relative to j since:
+                // the angle turned, 2 atan(|v| / |w|) of the turn (w, v) = r r_test^-1,
+                // is bounded by 2 |v| / |w|, its first order. Its w is the two unit
+                // quaternions' dot product, and |v|^2 = 1 - w^2, plus 4e-15 for the
+                // rounding of w^2 and of the two quaternions' lengths (a turn of
+                // 1.3e-7 rad, 1e-10 m on a grain); for |v|^2 <= 1/2,
+                // |v| / |w| <= |v| (1 + |v|^2), which spares the product and a division.
+                let w = r.coords.dot(&last.r_test.coords);
+                let v2 = (1.0 - w * w).max(0.0) + 4e-15;
+                let turned = if v2 <= 0.5 { 2.0 * v2.sqrt() * (1.0 + v2) } else { f64::INFINITY };
+                let moved = (e - last.e_test).norm() + g.radius[i] * turned;
+                if last.budget > 0.0 && moved < last.budget {
+                    t.midway.cleared += 1;
+                    if check {
+                        let c = pair_contact_or_restart(&bi.placed, &pj, None, Precision::Exact);
+                        t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
+                    }
+                    keep_apart!(s, last.stale());
+                    continue;
                 }
-                // Apart but near (within the bounding spheres, the boxes meeting): its
-                // midway point is kept for the next step's start, with no force, and
-                // the clearance its common scale proves.
-                None if c.converged => {
-                    let gap = level_gap(&bi.placed, &bj.placed, c.level);
-                    let budget = if gap > 0.0 { gap } else { f64::NEG_INFINITY };
-                    blk.hist[slot] = ContactHistory::default();
-                    blk.mid[slot] = MidwayStart { budget, ..mid };
+                // Found apart by `gap` (m) now: the clearance with this pose.
+                let cleared = |gap: f64| MidwayStart {
+                    budget: gap,
+                    e_test: e,
+                    r_test: r,
+                    ..last.stale()
+                };
+                // Still apart along the normal of its last midway point, tested with
+                // the block's other such pairs four at a time (below); or, with none
+                // yet, by the separating axes of the boxes of half-axes (which proved
+                // apart 0.01 pairs a grain-step on the bench's spun slice, against
+                // the normal's 0.46, when tried before it).
+                let u = last.normal.cast::<f64>();
+                if u.norm_squared() > 0.0 {
+                    let old = *s;
+                    *s = blk.hist.len() as u32;
+                    blk.hist.push(ContactHistory::default());
+                    blk.mid.push(MidwayStart::default());
+                    tests.push((bi.placed, pj, u.normalize()));
+                    tested.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
+                    continue;
                 }
-                None => blk.slot_of[at] = NO_SLOT,
+                let gap = boxes_gap(&bi.placed, &pj);
+                if gap > 0.0 {
+                    t.midway.boxed += 1;
+                    keep_apart!(s, cleared(gap));
+                    continue;
+                }
             }
+            // Its place in the new lists is taken now, in the order the pairs are met
+            // (a pair found apart and unconverged leaves its entry unread).
+            let old = *s;
+            *s = blk.hist.len() as u32;
+            blk.hist.push(h);
+            blk.mid.push(MidwayStart::default());
+            jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
         }
-        t
+    }
+    // The pairs tested along their last normal: apart, or to the narrow phase with
+    // the others, in the order the pairs were met.
+    let mut gaps = Vec::with_capacity(tests.len());
+    direction_gaps(&tests, &mut gaps);
+    let mut touching = Vec::new();
+    for (job, gap) in tested.into_iter().zip(gaps) {
+        if gap > 0.0 {
+            t.midway.separated += 1;
+            let last = blk.last_mid[job.old as usize];
+            blk.mid[job.slot as usize] = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..last.stale() };
+        } else {
+            touching.push(job);
+        }
+    }
+    if !touching.is_empty() {
+        jobs = in_order(jobs, touching);
+    }
+    let pairs: Vec<SolverPair> = jobs
+        .iter()
+        .map(|job| {
+            let (i, j) = (job.i as usize, job.j as usize);
+            let placed = |k: usize, centre: V3| Placed { shape: &shapes.shape[k], centre, q: shapes.rot[k].q };
+            let start = match job.old {
+                NO_SLOT => None,
+                k => blk.last_mid[k as usize].start(g.pos[i], job.d),
+            };
+            SolverPair { a: placed(i, g.pos[i]), b: placed(j, g.pos[i] - job.d), start }
+        })
+        .collect();
+    let mut contacts: Vec<PairContact> = Vec::with_capacity(pairs.len());
+    if precision == Precision::Solver {
+        solver_contacts(&pairs, &mut contacts);
+    } else {
+        contacts.extend(pairs.iter().map(|p| pair_contact_or_restart(&p.a, &p.b, p.start, precision)));
+    }
+    for (job, c) in jobs.iter().zip(contacts) {
+        let Job { d, e, r, .. } = *job;
+        let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
+        let (bi, bj) = (ShapedBody::of(g, shapes, i, g.pos[i]), ShapedBody::of(g, shapes, j, g.pos[i] - d));
+        let (mut h, last) = match job.old {
+            NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
+            k => (blk.last[k as usize], blk.last_mid[k as usize]),
+        };
+        let mut reach = last.reach;
+        let (f, c) = shaped_force_at(law, &bi, &bj, c, &mut h, &mut reach, dt);
+        t.midway.pairs += 1;
+        t.midway.iterations += c.iterations as u64;
+        t.midway.restarts += c.restarts as u64;
+        if !c.converged {
+            t.midway.unconverged += 1;
+        }
+        let (rel, frac) = MidwayStart::on_line(c.midway, g.pos[i], d);
+        // Its change since the last midway point (none for a first one).
+        let had = last.mu > 0.0 && last.fresh;
+        let mid = MidwayStart {
+            rel,
+            frac,
+            mu: c.mu,
+            rel_step: if had { (rel - last.rel).cast::<f32>() } else { Vector3::zeros() },
+            frac_step: if had { (frac - last.frac) as f32 } else { 0.0 },
+            mu_step: if had { (c.mu - last.mu) as f32 } else { 0.0 },
+            fresh: true,
+            normal: (-c.normal).cast::<f32>(),
+            budget: f64::NEG_INFINITY,
+            e_test: e,
+            r_test: r,
+            reach: 0.0,
+        };
+        match f {
+            Some(f) => {
+                let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
+                let (mine, part) = parts(&f, ra, rb);
+                blk.own[i - b * BLOCK] += &mine;
+                blk.force_of[at] = blk.slots.len() as u32;
+                blk.slots.push(part);
+                t.grain_grain.spring.add(&f.law.spring);
+                t.grain_grain.loss.add(&f.law.loss);
+                t.gg_contacts += 1;
+                blk.hist[slot] = h;
+                blk.mid[slot] = MidwayStart { reach, ..mid };
+            }
+            // Apart but near (within the bounding spheres, the boxes meeting): its
+            // midway point is kept for the next step's start, with no force, and
+            // the clearance its common scale proves.
+            None if c.converged => {
+                let gap = level_gap(&bi.placed, &bj.placed, c.level);
+                let budget = if gap > 0.0 { gap } else { f64::NEG_INFINITY };
+                blk.hist[slot] = ContactHistory::default();
+                blk.mid[slot] = MidwayStart { budget, ..mid };
+            }
+            None => blk.slot_of[at] = NO_SLOT,
+        }
+    }
+    t
 }
 
 // shaped_pair_block_here: shaped_pair_block in the build for this CPU (super::cpu).
@@ -737,82 +755,82 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
     let (dt, half) = (env.dt, 0.5 * env.dt);
     let rot_frame = env.rotation;
     let pair_sum = |i: usize| super::gather::pair_sum(list, force_of, slots, own, i);
-        let mut t = StepTotals::default();
-        wnext.clear();
-        for q in 0..pos.len() {
-            let i = b * BLOCK + q;
-            let d = pair_sum(i);
-            let mut wh = match wslot[q] {
-                NO_SLOT => WallHistory::default(),
-                s => wlast[s as usize],
-            };
-            let gb = ShapedBody {
-                placed: Placed {
-                    shape: &shape[i],
-                    centre: pos[q],
-                    q: rot[q].q,
-                },
-                vel: vel[q],
-                omega: omg[q],
-                mass: mass[i],
-                radius: vrad[i],
-            };
-            let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
-            wslot[q] = if wh.touching != 0 || wh.climb.is_carried() {
-                wnext.push(wh);
-                (wnext.len() - 1) as u32
-            } else {
-                NO_SLOT
-            };
-            let wf: WallForces = w.unwrap_or_default();
-            let m = mass[i];
-            let force = d.p.f + wf.f + g_eff * m - vel[q] * (m * env.drag);
-            let mut torque = d.p.tq + wf.torque;
-            let v0 = vel[q];
-            let w0 = omg[q];
-            // The turning frame: its terms on the velocity as for a sphere; on the spin
-            // the Euler torque -I alpha e_z (its gyroscopic companion, which does no
-            // work, is left out: the frame turns at the structure's tilt rate, slowly).
-            let v1 = if rot_frame.is_turning() {
-                let bpos = rot_frame.at(pos[q]);
-                let (v1, _) = rot_frame.kick(v0, V3::zeros(), force * inv_mass[i] + bpos, V3::zeros(), dt);
-                t.frame_work += bpos.dot(&((v0 + v1) * 0.5)) * m * dt;
-                v1
-            } else {
-                v0 + force * (dt * inv_mass[i])
-            };
-            let euler = if rot_frame.accel != 0.0 {
-                -(rot[q].inertia_tensor(principal[i]) * V3::z()) * rot_frame.accel
-            } else {
-                V3::zeros()
-            };
-            torque += euler;
-            rot[q].kick(torque, dt);
-            let w1 = rot[q].omega(principal[i]);
-            let vm = (v0 + v1) * 0.5;
-            let wm = (w0 + w1) * 0.5;
-            t.frame_work += euler.dot(&wm) * dt;
-            t.mass_moment += pos[q] * m;
-            t.grain_grain.damp_normal += (d.p.d_n.dot(&vm) + d.d_ntq.dot(&wm)) * dt;
-            t.grain_grain.damp_tangential += (d.p.d_t.dot(&vm) + d.p.d_tq.dot(&wm)) * dt;
-            t.grain_grain.damp_rolling += d.p.d_r.dot(&wm) * dt;
-            t.frame_work -= env.frame_accel.dot(&vm) * m * dt;
-            if w.is_some() {
-                super::gather::book_wall(&wf, vm, wm, dt, &mut t);
-            }
-            vel[q] = v1;
-            pos[q] += v1 * half;
+    let mut t = StepTotals::default();
+    wnext.clear();
+    for q in 0..pos.len() {
+        let i = b * BLOCK + q;
+        let d = pair_sum(i);
+        let mut wh = match wslot[q] {
+            NO_SLOT => WallHistory::default(),
+            s => wlast[s as usize],
+        };
+        let gb = ShapedBody {
+            placed: Placed {
+                shape: &shape[i],
+                centre: pos[q],
+                q: rot[q].q,
+            },
+            vel: vel[q],
+            omega: omg[q],
+            mass: mass[i],
+            radius: vrad[i],
+        };
+        let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
+        wslot[q] = if wh.touching != 0 || wh.climb.is_carried() {
+            wnext.push(wh);
+            (wnext.len() - 1) as u32
+        } else {
+            NO_SLOT
+        };
+        let wf: WallForces = w.unwrap_or_default();
+        let m = mass[i];
+        let force = d.p.f + wf.f + g_eff * m - vel[q] * (m * env.drag);
+        let mut torque = d.p.tq + wf.torque;
+        let v0 = vel[q];
+        let w0 = omg[q];
+        // The turning frame: its terms on the velocity as for a sphere; on the spin
+        // the Euler torque -I alpha e_z (its gyroscopic companion, which does no
+        // work, is left out: the frame turns at the structure's tilt rate, slowly).
+        let v1 = if rot_frame.is_turning() {
+            let bpos = rot_frame.at(pos[q]);
+            let (v1, _) = rot_frame.kick(v0, V3::zeros(), force * inv_mass[i] + bpos, V3::zeros(), dt);
+            t.frame_work += bpos.dot(&((v0 + v1) * 0.5)) * m * dt;
+            v1
+        } else {
+            v0 + force * (dt * inv_mass[i])
+        };
+        let euler = if rot_frame.accel != 0.0 {
+            -(rot[q].inertia_tensor(principal[i]) * V3::z()) * rot_frame.accel
+        } else {
+            V3::zeros()
+        };
+        torque += euler;
+        rot[q].kick(torque, dt);
+        let w1 = rot[q].omega(principal[i]);
+        let vm = (v0 + v1) * 0.5;
+        let wm = (w0 + w1) * 0.5;
+        t.frame_work += euler.dot(&wm) * dt;
+        t.mass_moment += pos[q] * m;
+        t.grain_grain.damp_normal += (d.p.d_n.dot(&vm) + d.d_ntq.dot(&wm)) * dt;
+        t.grain_grain.damp_tangential += (d.p.d_t.dot(&vm) + d.p.d_tq.dot(&wm)) * dt;
+        t.grain_grain.damp_rolling += d.p.d_r.dot(&wm) * dt;
+        t.frame_work -= env.frame_accel.dot(&vm) * m * dt;
+        if w.is_some() {
+            super::gather::book_wall(&wf, vm, wm, dt, &mut t);
         }
-        // Second half of the torque-free rotation, the block's grains four at a time
-        // once their kicks are in; the spin the next step reads; the kinetic energy.
-        let i0 = b * BLOCK;
-        super::rotation::Rotation::free_each(rot, &principal[i0..i0 + pos.len()], half);
-        for q in 0..pos.len() {
-            let i = i0 + q;
-            omg[q] = rot[q].omega(principal[i]);
-            t.kinetic += 0.5 * mass[i] * vel[q].norm_squared() + rot[q].energy(principal[i]);
-        }
-        t
+        vel[q] = v1;
+        pos[q] += v1 * half;
+    }
+    // Second half of the torque-free rotation, the block's grains four at a time
+    // once their kicks are in; the spin the next step reads; the kinetic energy.
+    let i0 = b * BLOCK;
+    super::rotation::Rotation::free_each(rot, &principal[i0..i0 + pos.len()], half);
+    for q in 0..pos.len() {
+        let i = i0 + q;
+        omg[q] = rot[q].omega(principal[i]);
+        t.kinetic += 0.5 * mass[i] * vel[q].norm_squared() + rot[q].energy(principal[i]);
+    }
+    t
 }
 
 // shaped_gather_block_here: shaped_gather_block in the build for this CPU (super::cpu).
