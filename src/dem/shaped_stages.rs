@@ -275,22 +275,6 @@ struct Job {
     r: UnitQuaternion<f64>,
 }
 
-/// Two lists of jobs, each in the order its pairs were met, as one in that order (a merge:
-/// a sort cost 1 % of the step).
-fn in_order(a: Vec<Job>, b: Vec<Job>) -> Vec<Job> {
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut a, mut b) = (a.into_iter().peekable(), b.into_iter().peekable());
-    loop {
-        let from_a = match (a.peek(), b.peek()) {
-            (Some(x), Some(y)) => x.at < y.at,
-            (Some(_), None) => true,
-            (None, Some(_)) => false,
-            (None, None) => return out,
-        };
-        out.extend(if from_a { a.next() } else { b.next() });
-    }
-}
-
 /// One block's share of the pair arrays.
 struct Block<'a> {
     slot_of: &'a mut [u32],
@@ -514,12 +498,16 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     let ShapedPairCtx { list, grains: g, shapes, law, period, check, precision, dt } = *ctx;
     let n = g.len();
     let mut t = StepTotals::default();
+    // The last step's lists, read by reference: a copy of a pair's 200 bytes was some 4 % of
+    // the step's instructions.
+    let (last_hist, last_mid, none) = (blk.last, blk.last_mid, MidwayStart::default());
     let k0 = list.block_start[b] as usize;
     blk.hist.clear();
     blk.mid.clear();
     blk.slots.clear();
     let mut jobs: Vec<Job> = Vec::new();
-    let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<Job>) = (Vec::new(), Vec::new());
+    // The pairs to test along their last normal, and their places in `jobs`.
+    let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<usize>) = (Vec::new(), Vec::new());
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
         let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
         blk.own[i - b * BLOCK] = ShapedParts::default();
@@ -541,9 +529,9 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
             // Partner at its image next to i.
             let pj = Placed { shape: &shapes.shape[j], centre: g.pos[i] - d, q: qj };
-            let (h, last) = match *s {
-                NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
-                k => (blk.last[k as usize], blk.last_mid[k as usize]),
+            let last = match *s {
+                NO_SLOT => &none,
+                k => &last_mid[k as usize],
             };
             // In contact at the last step: it kept its reach (a frictionless contact's
             // history stays empty, so the history cannot say).
@@ -600,7 +588,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                     blk.hist.push(ContactHistory::default());
                     blk.mid.push(MidwayStart::default());
                     tests.push((bi.placed, pj, u.normalize()));
-                    tested.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
+                    tested.push(jobs.len());
+                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
                     continue;
                 }
                 let gap = boxes_gap(&bi.placed, &pj);
@@ -614,7 +603,10 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             // (a pair found apart and unconverged leaves its entry unread).
             let old = *s;
             *s = blk.hist.len() as u32;
-            blk.hist.push(h);
+            blk.hist.push(match old {
+                NO_SLOT => ContactHistory::default(),
+                k => last_hist[k as usize],
+            });
             blk.mid.push(MidwayStart::default());
             jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
         }
@@ -623,18 +615,22 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     // the others, in the order the pairs were met.
     let mut gaps = Vec::with_capacity(tests.len());
     direction_gaps(&tests, &mut gaps);
-    let mut touching = Vec::new();
-    for (job, gap) in tested.into_iter().zip(gaps) {
+    let mut apart = vec![false; if tested.is_empty() { 0 } else { jobs.len() }];
+    for (&k, gap) in tested.iter().zip(gaps) {
         if gap > 0.0 {
+            let job = &jobs[k];
             t.midway.separated += 1;
-            let last = blk.last_mid[job.old as usize];
+            let last = &last_mid[job.old as usize];
             blk.mid[job.slot as usize] = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..last.stale() };
-        } else {
-            touching.push(job);
+            apart[k] = true;
         }
     }
-    if !touching.is_empty() {
-        jobs = in_order(jobs, touching);
+    if !tested.is_empty() {
+        let mut k = 0;
+        jobs.retain(|_| {
+            k += 1;
+            !apart[k - 1]
+        });
     }
     let pairs: Vec<SolverPair> = jobs
         .iter()
@@ -643,7 +639,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             let placed = |k: usize, centre: V3| Placed { shape: &shapes.shape[k], centre, q: shapes.rot[k].q };
             let start = match job.old {
                 NO_SLOT => None,
-                k => blk.last_mid[k as usize].start(g.pos[i], job.d),
+                k => last_mid[k as usize].start(g.pos[i], job.d),
             };
             SolverPair { a: placed(i, g.pos[i]), b: placed(j, g.pos[i] - job.d), start }
         })
@@ -659,8 +655,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
         let (bi, bj) = (ShapedBody::of(g, shapes, i, g.pos[i]), ShapedBody::of(g, shapes, j, g.pos[i] - d));
         let (mut h, last) = match job.old {
-            NO_SLOT => (ContactHistory::default(), MidwayStart::default()),
-            k => (blk.last[k as usize], blk.last_mid[k as usize]),
+            NO_SLOT => (ContactHistory::default(), &none),
+            k => (last_hist[k as usize], &last_mid[k as usize]),
         };
         let mut reach = last.reach;
         let (f, c) = shaped_force_at(law, &bi, &bj, c, &mut h, &mut reach, dt);
