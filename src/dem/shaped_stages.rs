@@ -498,8 +498,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     let ShapedPairCtx { list, grains: g, shapes, law, period, check, precision, dt } = *ctx;
     let n = g.len();
     let mut t = StepTotals::default();
-    // The last step's lists, read by reference: a copy of a pair's 200 bytes was some 4 % of
-    // the step's instructions.
+    // The last step's lists, read in place (not a 200-byte copy for every near pair).
     let (last_hist, last_mid, none) = (blk.last, blk.last_mid, MidwayStart::default());
     let k0 = list.block_start[b] as usize;
     blk.hist.clear();
@@ -615,22 +614,19 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     // the others, in the order the pairs were met.
     let mut gaps = Vec::with_capacity(tests.len());
     direction_gaps(&tests, &mut gaps);
-    let mut apart = vec![false; if tested.is_empty() { 0 } else { jobs.len() }];
+    let mut separated = vec![false; if tested.is_empty() { 0 } else { jobs.len() }];
     for (&k, gap) in tested.iter().zip(gaps) {
         if gap > 0.0 {
             let job = &jobs[k];
             t.midway.separated += 1;
             let last = &last_mid[job.old as usize];
             blk.mid[job.slot as usize] = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..last.stale() };
-            apart[k] = true;
+            separated[k] = true;
         }
     }
     if !tested.is_empty() {
-        let mut k = 0;
-        jobs.retain(|_| {
-            k += 1;
-            !apart[k - 1]
-        });
+        let mut separated = separated.into_iter();
+        jobs.retain(|_| !separated.next().unwrap_or(false));
     }
     let pairs: Vec<SolverPair> = jobs
         .iter()
