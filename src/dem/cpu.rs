@@ -29,6 +29,30 @@ macro_rules! compile_for_v3 {
 }
 pub(crate) use compile_for_v3;
 
+/// `fn $name`: `$here::<V4>` (four lanes in an AVX register) compiled for x86-64-v3 where
+/// [`v3`] holds, else `$here::<F4>` (four lanes in an array of f64): the lane code the
+/// solver, the tests along a normal and the free rotation run, the same bits either way.
+macro_rules! lanes_for_v3 {
+    ($(#[$m:meta])* $vis:vis fn $name:ident($($a:ident: $t:ty),*) $(-> $r:ty)? = $here:ident) => {
+        $(#[$m])*
+        $vis fn $name($($a: $t),*) $(-> $r)? {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
+                unsafe fn v3($($a: $t),*) $(-> $r)? {
+                    $here::<$crate::dem::avx::V4>($($a),*)
+                }
+                if $crate::dem::cpu::v3() {
+                    // SAFETY: v3() found every feature this build is compiled for.
+                    return unsafe { v3($($a),*) };
+                }
+            }
+            $here::<$crate::dem::lanes::F4>($($a),*)
+        }
+    };
+}
+pub(crate) use lanes_for_v3;
+
 /// Which build of the hot stages runs in this process: "x86-64-v3" or "baseline".
 pub fn kernels() -> &'static str {
     if v3() { "x86-64-v3" } else { "baseline" }

@@ -14,7 +14,7 @@
 //! Of f itself the level sets are the same but it grows as distance^n: for blocky grains
 //! (n = 8) its Newton steps are poorly scaled, which the gauge avoids.
 
-use super::lanes::{F4, Four, Lane, P3};
+use super::lanes::{Four, Lane, P3};
 use super::superquadric::Superquadric;
 use crate::V3;
 use nalgebra::{Matrix3, Matrix4, UnitQuaternion, Vector4};
@@ -51,11 +51,9 @@ impl Placed<'_> {
     fn frame(&self) -> Frame<f64> {
         let (a, [n1, n2]) = (self.shape.half_axes, self.shape.blockiness);
         let p = n1 / n2;
-        let r = self.q.to_rotation_matrix().into_inner();
-        let col = |k: usize| P3 { x: r[(0, k)], y: r[(1, k)], z: r[(2, k)] };
         Frame {
             centre: self.centre.into(),
-            axes: [col(0), col(1), col(2)],
+            axes: body_axes(&self.q),
             n1,
             n2,
             size: self.shape.bounding_radius(),
@@ -151,6 +149,24 @@ fn at<R: Copy>(v: &P3<R>, i: usize) -> R {
         0 => v.x,
         1 => v.y,
         _ => v.z,
+    }
+}
+
+/// The body axes of orientation `q` in fixed axes: its rotation matrix's columns.
+#[inline(always)]
+fn body_axes(q: &UnitQuaternion<f64>) -> [P3<f64>; 3] {
+    let r = q.to_rotation_matrix().into_inner();
+    let col = |k: usize| P3 { x: r[(0, k)], y: r[(1, k)], z: r[(2, k)] };
+    [col(0), col(1), col(2)]
+}
+
+/// Four vectors side by side, a lane each.
+#[inline(always)]
+fn pack3<R: Four>(v: [V3; 4]) -> P3<R> {
+    P3 {
+        x: R::from_array([v[0].x, v[1].x, v[2].x, v[3].x]),
+        y: R::from_array([v[0].y, v[1].y, v[2].y, v[3].y]),
+        z: R::from_array([v[0].z, v[1].z, v[2].z, v[3].z]),
     }
 }
 
@@ -541,6 +557,7 @@ pub struct SolverPair<'a> {
     pub start: Option<(V3, f64)>,
 }
 
+super::cpu::lanes_for_v3! {
 /// The solver's contacts ([`Precision::Solver`]) of `pairs`, in `out` (cleared first), in
 /// order: each as [`pair_contact_or_restart`] gives it, bit for bit, but the pairs that start
 /// from a last step's point taken four at a time in vector lanes for their first evaluation
@@ -548,19 +565,7 @@ pub struct SolverPair<'a> {
 /// gauge, two thirds of an evaluation, then run four at once. A lane whose step cannot be
 /// taken goes the scalar way from its start again. Compiled for x86-64-v3 (four lanes an
 /// instruction) where the CPU has it, as the hot stages are (`crate::dem::kernels`).
-pub fn solver_contacts(pairs: &[SolverPair], out: &mut Vec<PairContact>) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
-        unsafe fn v3(pairs: &[SolverPair], out: &mut Vec<PairContact>) {
-            solver_contacts_here::<super::avx::V4>(pairs, out)
-        }
-        if super::cpu::v3() {
-            // SAFETY: v3() found every feature this build is compiled for.
-            return unsafe { v3(pairs, out) };
-        }
-    }
-    solver_contacts_here::<F4>(pairs, out)
+    pub fn solver_contacts(pairs: &[SolverPair], out: &mut Vec<PairContact>) = solver_contacts_here
 }
 
 #[inline(always)]
@@ -606,11 +611,7 @@ fn solve_group<R: Four>(pairs: &[SolverPair], group: &[usize], out: &mut [PairCo
     let fa4: Frame<R> = Frame::pack([&fa[0], &fa[1], &fa[2], &fa[3]]);
     let fb4: Frame<R> = Frame::pack([&fb[0], &fb[1], &fb[2], &fb[3]]);
     let start = each_lane!(|l| pick(l).start.unwrap_or((V3::zeros(), 1.0)));
-    let x = P3 {
-        x: R::from_array([start[0].0.x, start[1].0.x, start[2].0.x, start[3].0.x]),
-        y: R::from_array([start[0].0.y, start[1].0.y, start[2].0.y, start[3].0.y]),
-        z: R::from_array([start[0].0.z, start[1].0.z, start[2].0.z, start[3].0.z]),
-    };
+    let x = pack3(each_lane!(|l| start[l].0));
     let mu = R::from_array([start[0].1, start[1].1, start[2].1, start[3].1]);
     let (ok, found, res) = linear_step(&fa4, &fb4, x, mu);
     let norm = res.norm.to_array();
@@ -715,10 +716,8 @@ struct Reach<R> {
 impl Reach<f64> {
     #[inline(always)]
     fn of(p: &Placed) -> Self {
-        let r = p.q.to_rotation_matrix().into_inner();
-        let col = |k: usize| P3 { x: r[(0, k)], y: r[(1, k)], z: r[(2, k)] };
         let [n1, n2] = p.shape.blockiness;
-        Reach { centre: p.centre.into(), axes: [col(0), col(1), col(2)], half_axes: p.shape.half_axes.into(), n1, n2 }
+        Reach { centre: p.centre.into(), axes: body_axes(&p.q), half_axes: p.shape.half_axes.into(), n1, n2 }
     }
 }
 
@@ -760,22 +759,11 @@ fn gap_along<R: Lane>(a: &Reach<R>, b: &Reach<R>, u: P3<R>) -> R {
     R::select(gap.gt(R::splat(0.0)), gap * R::splat(1.0 - 1e-12), gap)
 }
 
+super::cpu::lanes_for_v3! {
 /// [`direction_gap`] for each (A, B, u) of `tests`, in `gaps` (cleared first), the same bit
 /// for bit, four at a time in vector lanes (the support functions' ten powers a test run
 /// four at once), in AVX registers where the CPU has them.
-pub fn direction_gaps(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f64>) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
-        unsafe fn v3(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f64>) {
-            direction_gaps_here::<super::avx::V4>(tests, gaps)
-        }
-        if super::cpu::v3() {
-            // SAFETY: v3() found every feature this build is compiled for.
-            return unsafe { v3(tests, gaps) };
-        }
-    }
-    direction_gaps_here::<F4>(tests, gaps)
+    pub fn direction_gaps(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f64>) = direction_gaps_here
 }
 
 #[inline(always)]
@@ -791,12 +779,7 @@ fn direction_gaps_here<R: Four>(tests: &[(Placed, Placed, V3)], gaps: &mut Vec<f
         let pick = |l: usize| &group[l.min(group.len() - 1)];
         let ra = each_lane!(|l| Reach::of(&pick(l).0));
         let rb = each_lane!(|l| Reach::of(&pick(l).1));
-        let u = each_lane!(|l| pick(l).2);
-        let u = P3 {
-            x: R::from_array([u[0].x, u[1].x, u[2].x, u[3].x]),
-            y: R::from_array([u[0].y, u[1].y, u[2].y, u[3].y]),
-            z: R::from_array([u[0].z, u[1].z, u[2].z, u[3].z]),
-        };
+        let u = pack3(each_lane!(|l| pick(l).2));
         let (ra, rb): (Reach<R>, Reach<R>) = (Reach::pack([&ra[0], &ra[1], &ra[2], &ra[3]]), Reach::pack([&rb[0], &rb[1], &rb[2], &rb[3]]));
         let g = gap_along(&ra, &rb, u).to_array();
         gaps.extend_from_slice(&g[..group.len()]);

@@ -81,24 +81,13 @@ impl Rotation {
         b.free(ib, h);
     }
 
-    /// [`Rotation::free`] over `h` (s) for each grain of `rot`, `inertia` holding their
-    /// principal moments in the same order: four grains at a time in vector lanes (the five
-    /// turns wait on each other, so that one grain's leave the core idle between them), in
-    /// AVX registers where the CPU has them; each grain as [`Rotation::free`] turns it, bit
-    /// for bit.
-    pub fn free_each(rot: &mut [Rotation], inertia: &[V3], h: f64) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
-            unsafe fn v3(rot: &mut [Rotation], inertia: &[V3], h: f64) {
-                free_each_here::<super::avx::V4>(rot, inertia, h)
-            }
-            if super::cpu::v3() {
-                // SAFETY: v3() found every feature this build is compiled for.
-                return unsafe { v3(rot, inertia, h) };
-            }
-        }
-        free_each_here::<super::lanes::F4>(rot, inertia, h)
+    super::cpu::lanes_for_v3! {
+        /// [`Rotation::free`] over `h` (s) for each grain of `rot`, `inertia` holding their
+        /// principal moments in the same order: four grains at a time in vector lanes (the five
+        /// turns wait on each other, so that one grain's leave the core idle between them), in
+        /// AVX registers where the CPU has them; each grain as [`Rotation::free`] turns it, bit
+        /// for bit.
+        pub fn free_each(rot: &mut [Rotation], inertia: &[V3], h: f64) = free_each_here
     }
 
     /// h / (4 I_k) (s / (kg m^2)): a half turn's angle per unit of pi_k over h / 2. The
