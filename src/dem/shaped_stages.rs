@@ -504,9 +504,14 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     blk.hist.clear();
     blk.mid.clear();
     blk.slots.clear();
-    let mut jobs: Vec<Job> = Vec::new();
+    // Sized once from the last step's near pairs, which bound this step's to within the
+    // few that came near: grown by doubling, these lists were 4 % of a step's instructions
+    // in their copies.
+    let near = last_mid.len() + last_mid.len() / 8 + 16;
+    let mut jobs: Vec<Job> = Vec::with_capacity(near);
     // The pairs to test along their last normal, and their places in `jobs`.
-    let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<usize>) = (Vec::new(), Vec::new());
+    let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<usize>) =
+        (Vec::with_capacity(near), Vec::with_capacity(near));
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
         let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
         blk.own[i - b * BLOCK] = ShapedParts::default();
