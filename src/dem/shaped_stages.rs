@@ -633,18 +633,21 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         let mut separated = separated.into_iter();
         jobs.retain(|_| !separated.next().unwrap_or(false));
     }
-    let pairs: Vec<SolverPair> = jobs
-        .iter()
-        .map(|job| {
-            let (i, j) = (job.i as usize, job.j as usize);
-            let placed = |k: usize, centre: V3| Placed { shape: &shapes.shape[k], centre, q: shapes.rot[k].q };
-            let start = match job.old {
-                NO_SLOT => None,
-                k => last_mid[k as usize].start(g.pos[i], job.d),
-            };
-            SolverPair { a: placed(i, g.pos[i]), b: placed(j, g.pos[i] - job.d), start }
-        })
-        .collect();
+    // A loop, not a map: the iterator's fold stays a call of its own, compiled without
+    // the block's AVX (1.8 % of the step).
+    let mut pairs: Vec<SolverPair> = Vec::with_capacity(jobs.len());
+    for job in &jobs {
+        let (i, j) = (job.i as usize, job.j as usize);
+        let start = match job.old {
+            NO_SLOT => None,
+            k => last_mid[k as usize].start(g.pos[i], job.d),
+        };
+        pairs.push(SolverPair {
+            a: Placed { shape: &shapes.shape[i], centre: g.pos[i], q: shapes.rot[i].q },
+            b: Placed { shape: &shapes.shape[j], centre: g.pos[i] - job.d, q: shapes.rot[j].q },
+            start,
+        });
+    }
     let mut contacts: Vec<PairContact> = Vec::with_capacity(pairs.len());
     if precision == Precision::Solver {
         solver_contacts(&pairs, &mut contacts);
