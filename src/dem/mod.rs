@@ -748,6 +748,26 @@ impl<L: ContactLaw> Dem<L> {
         self.shaped.exact = on;
     }
 
+    /// A shaped charge's near pairs' records (histories and midway starts, kept in place
+    /// between rebuilds) packed into the new `list`'s pair order, block by block, the freed
+    /// places dropped: the pair stage then walks them in the order it meets the pairs.
+    fn pack_shaped_records(&mut self, list: &NeighbourList) {
+        let n = self.grains.len();
+        for (b, (hist, mid)) in self.hist.iter_mut().zip(&mut self.shaped.mid).enumerate() {
+            let k = list.start[b * BLOCK] as usize..list.start[((b + 1) * BLOCK).min(n)] as usize;
+            let (mut h, mut m) = (Vec::with_capacity(hist.len()), Vec::with_capacity(mid.len()));
+            for s in &mut self.slot_of[k] {
+                if *s != NO_SLOT {
+                    h.push(hist[*s as usize]);
+                    m.push(mid[*s as usize]);
+                    *s = (h.len() - 1) as u32;
+                }
+            }
+            (*hist, *mid) = (h, m);
+        }
+        self.shaped.free.iter_mut().for_each(Vec::clear);
+    }
+
     fn rebuild(&mut self, origin: V3) {
         if let Some(l) = self.period_z {
             for p in &mut self.grains.pos {
@@ -781,6 +801,7 @@ impl<L: ContactLaw> Dem<L> {
         self.hist.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
         if self.grains.shapes.is_some() {
             self.shaped.mid.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
+            self.pack_shaped_records(&list);
         }
         self.list = list;
         // The per-block lists keep the capacity of their busiest step (the settle's packed

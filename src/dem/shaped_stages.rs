@@ -157,12 +157,15 @@ pub(super) struct ShapedLists {
     /// solver's 1e-5: for the tests that hold the shaped code to the sphere code's paths.
     #[serde(skip)]
     pub exact: bool,
-    /// Midway starts of the contacts at the last step, per block in the order of the
-    /// histories.
+    /// Midway starts of the near pairs, per block beside their histories (`Dem::hist`,
+    /// the same places): kept in place while a pair stays near, its place freed when it
+    /// leaves, and the lists packed in pair order at each rebuild of the neighbour list.
     pub mid: Vec<Vec<MidwayStart>>,
-    /// The starts this step's pair stage writes.
+    /// Each block's freed places in `mid` and the histories, taken first by pairs that
+    /// come near. Not saved: a restored charge's freed places, named by no pair, are
+    /// dropped at the next rebuild.
     #[serde(skip)]
-    pub mid_next: Vec<Vec<MidwayStart>>,
+    pub free: Vec<Vec<u32>>,
     /// This step's contacts, per block in pair order.
     #[serde(skip)]
     pub slots: Vec<Vec<ShapedParts>>,
@@ -184,7 +187,7 @@ impl ShapedLists {
 
     /// Gives back the per-block lists' capacity far above their use (see `super::trim`).
     pub(super) fn trim(&mut self) {
-        for v in self.mid.iter_mut().chain(&mut self.mid_next) {
+        for v in &mut self.mid {
             super::trim(v);
         }
         for v in &mut self.slots {
@@ -195,7 +198,8 @@ impl ShapedLists {
     pub(super) fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         let m = |v: &Vec<Vec<MidwayStart>>| v.iter().map(|x| x.capacity()).sum::<usize>();
-        (m(&self.mid) + m(&self.mid_next)) * size_of::<MidwayStart>()
+        m(&self.mid) * size_of::<MidwayStart>()
+            + self.free.iter().map(|x| x.capacity()).sum::<usize>() * size_of::<u32>()
             + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
             + self.force_of.capacity() * size_of::<u32>()
     }
@@ -275,14 +279,14 @@ struct Job {
     r: UnitQuaternion<f64>,
 }
 
-/// One block's share of the pair arrays.
+/// One block's share of the pair arrays: its near pairs' records (histories and starts,
+/// kept in place) and their freed places.
 struct Block<'a> {
     slot_of: &'a mut [u32],
     force_of: &'a mut [u32],
-    last: &'a [ContactHistory],
-    last_mid: &'a [MidwayStart],
     hist: &'a mut Vec<ContactHistory>,
     mid: &'a mut Vec<MidwayStart>,
+    free: &'a mut Vec<u32>,
     slots: &'a mut Vec<ShapedParts>,
     own: &'a mut [ShapedParts],
 }
@@ -373,8 +377,8 @@ impl<L: ContactLaw> Dem<L> {
         let sl = &mut self.shaped;
         sl.slots.resize_with(nb, Vec::new);
         sl.mid.resize_with(nb, Vec::new);
-        sl.mid_next.resize_with(nb, Vec::new);
-        self.hist_next.resize_with(nb, Vec::new);
+        sl.free.resize_with(nb, Vec::new);
+        self.hist.resize_with(nb, Vec::new);
         sl.own.resize(n, ShapedParts::default());
         sl.force_of.resize(list.nbr.len(), NO_SLOT);
         let (check, precision) = (sl.check_clearance, sl.precision());
@@ -382,15 +386,14 @@ impl<L: ContactLaw> Dem<L> {
             .into_iter()
             .zip(super::pairs::split_by_block(list, n, &mut sl.force_of))
             .zip(sl.own.chunks_mut(BLOCK))
-            .zip(self.hist_next.iter_mut().zip(sl.mid_next.iter_mut()).zip(sl.slots.iter_mut()))
-            .zip(self.hist.iter().zip(sl.mid.iter()))
-            .map(|((((slot_of, force_of), own), ((hist, mid), slots)), (last, last_mid))| Block {
+            .zip(self.hist.iter_mut().zip(sl.mid.iter_mut()).zip(sl.free.iter_mut()))
+            .zip(sl.slots.iter_mut())
+            .map(|((((slot_of, force_of), own), ((hist, mid), free)), slots)| Block {
                 slot_of,
                 force_of,
-                last: last.as_slice(),
-                last_mid: last_mid.as_slice(),
                 hist,
                 mid,
+                free,
                 slots,
                 own,
             })
@@ -412,8 +415,6 @@ impl<L: ContactLaw> Dem<L> {
         } else {
             blocks.into_iter().enumerate().map(run).collect()
         };
-        std::mem::swap(&mut self.hist, &mut self.hist_next);
-        std::mem::swap(&mut self.shaped.mid, &mut self.shaped.mid_next);
         sum_totals(&parts)
     }
 
@@ -498,16 +499,33 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     let ShapedPairCtx { list, grains: g, shapes, law, period, check, precision, dt } = *ctx;
     let n = g.len();
     let mut t = StepTotals::default();
-    // The last step's lists, read in place (not a 200-byte copy for every near pair).
-    let (last_hist, last_mid, none) = (blk.last, blk.last_mid, MidwayStart::default());
+    let none = MidwayStart::default();
     let k0 = list.block_start[b] as usize;
-    blk.hist.clear();
-    blk.mid.clear();
     blk.slots.clear();
-    // Sized once from the last step's near pairs, which bound this step's to within the
-    // few that came near: grown by doubling, these lists were 4 % of a step's instructions
-    // in their copies.
-    let near = last_mid.len() + last_mid.len() / 8 + 16;
+    // A near pair keeps its records in place from step to step (read and changed where
+    // they lie, not copied to new lists: the copies were the step's largest stream); one
+    // that comes near takes a freed place, or a new one, with a history and a start of
+    // its own kind's defaults. An apart pair's history is always the default.
+    macro_rules! take_slot {
+        () => {{
+            match blk.free.pop() {
+                Some(k) => {
+                    blk.hist[k as usize] = ContactHistory::default();
+                    blk.mid[k as usize] = MidwayStart::default();
+                    k
+                }
+                None => {
+                    blk.hist.push(ContactHistory::default());
+                    blk.mid.push(MidwayStart::default());
+                    (blk.mid.len() - 1) as u32
+                }
+            }
+        }};
+    }
+    // Sized once from the block's records, which bound its near pairs to within the few
+    // that came near: grown by doubling, these lists were 4 % of a step's instructions in
+    // their copies.
+    let near = blk.mid.len() + blk.mid.len() / 8 + 16;
     let mut jobs: Vec<Job> = Vec::with_capacity(near);
     // The pairs to test along their last normal, and their places in `jobs`.
     let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<usize>) =
@@ -524,7 +542,10 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             d.z = min_image(d.z, period);
             let reach = g.radius[i] + g.radius[j];
             if d.norm_squared() >= reach * reach {
-                *s = NO_SLOT;
+                if *s != NO_SLOT {
+                    blk.free.push(*s);
+                    *s = NO_SLOT;
+                }
                 continue;
             }
             // i's pose seen from j (the module's Clearance): of the partner only its
@@ -533,23 +554,14 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
             // Partner at its image next to i.
             let pj = Placed { shape: &shapes.shape[j], centre: g.pos[i] - d, q: qj };
-            let last = match *s {
+            let old = *s;
+            let last = match old {
                 NO_SLOT => &none,
-                k => &last_mid[k as usize],
+                k => &blk.mid[k as usize],
             };
             // In contact at the last step: it kept its reach (a frictionless contact's
             // history stays empty, so the history cannot say).
             let apart = !(last.reach > 0.0);
-            // Kept near with no force: the start as it was, or the new one, and the
-            // clearance the test found with the pose it was found at.
-            // (A macro: a closure here stays a call, compiled without the block's AVX.)
-            macro_rules! keep_apart {
-                ($s:expr, $mid:expr) => {{
-                    *$s = blk.hist.len() as u32;
-                    blk.hist.push(ContactHistory::default());
-                    blk.mid.push($mid);
-                }};
-            }
             // A pair apart at the last step may be proved apart still, cheapest test
             // first; a contact goes straight to the midway iteration.
             if apart {
@@ -570,49 +582,39 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                         let c = pair_contact_or_restart(&bi.placed, &pj, None, Precision::Exact);
                         t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
                     }
-                    keep_apart!(s, last.stale());
+                    // Kept near with no force, its start as it was (a budget is only
+                    // ever set on a pair with a place).
+                    let m = &mut blk.mid[old as usize];
+                    *m = m.stale();
                     continue;
                 }
-                // Found apart by `gap` (m) now: the clearance with this pose.
-                let cleared = |gap: f64| MidwayStart {
-                    budget: gap,
-                    e_test: e,
-                    r_test: r,
-                    ..last.stale()
-                };
                 // Still apart along the normal of its last midway point, tested with
                 // the block's other such pairs four at a time (below); or, with none
                 // yet, by the separating axes of the boxes of half-axes (which proved
                 // apart 0.01 pairs a grain-step on the bench's spun slice, against
-                // the normal's 0.46, when tried before it).
+                // the normal's 0.46, when tried before it). A normal is only ever set
+                // on a pair with a place.
                 let u = last.normal.cast::<f64>();
                 if u.norm_squared() > 0.0 {
-                    let old = *s;
-                    *s = blk.hist.len() as u32;
-                    blk.hist.push(ContactHistory::default());
-                    blk.mid.push(MidwayStart::default());
                     tests.push((bi.placed, pj, u.normalize()));
                     tested.push(jobs.len());
-                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
+                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: old, d, e, r });
                     continue;
                 }
                 let gap = boxes_gap(&bi.placed, &pj);
                 if gap > 0.0 {
                     t.midway.boxed += 1;
-                    keep_apart!(s, cleared(gap));
+                    // Found apart by `gap` (m) now: the clearance with this pose.
+                    let cleared = MidwayStart { budget: gap, e_test: e, r_test: r, ..last.stale() };
+                    let k = if old == NO_SLOT { take_slot!() } else { old };
+                    *s = k;
+                    blk.mid[k as usize] = cleared;
                     continue;
                 }
             }
-            // Its place in the new lists is taken now, in the order the pairs are met
-            // (a pair found apart and unconverged leaves its entry unread).
-            let old = *s;
-            *s = blk.hist.len() as u32;
-            blk.hist.push(match old {
-                NO_SLOT => ContactHistory::default(),
-                k => last_hist[k as usize],
-            });
-            blk.mid.push(MidwayStart::default());
-            jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: *s, d, e, r });
+            let slot = if old == NO_SLOT { take_slot!() } else { old };
+            *s = slot;
+            jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot, d, e, r });
         }
     }
     // The pairs tested along their last normal: apart, or to the narrow phase with
@@ -624,8 +626,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         if gap > 0.0 {
             let job = &jobs[k];
             t.midway.separated += 1;
-            let last = &last_mid[job.old as usize];
-            blk.mid[job.slot as usize] = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..last.stale() };
+            let m = &mut blk.mid[job.slot as usize];
+            *m = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..m.stale() };
             separated[k] = true;
         }
     }
@@ -640,7 +642,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         let (i, j) = (job.i as usize, job.j as usize);
         let start = match job.old {
             NO_SLOT => None,
-            k => last_mid[k as usize].start(g.pos[i], job.d),
+            k => blk.mid[k as usize].start(g.pos[i], job.d),
         };
         pairs.push(SolverPair {
             a: Placed { shape: &shapes.shape[i], centre: g.pos[i], q: shapes.rot[i].q },
@@ -658,10 +660,10 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         let Job { d, e, r, .. } = *job;
         let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
         let (bi, bj) = (ShapedBody::of(g, shapes, i, g.pos[i]), ShapedBody::of(g, shapes, j, g.pos[i] - d));
-        let (mut h, last) = match job.old {
-            NO_SLOT => (ContactHistory::default(), &none),
-            k => (last_hist[k as usize], &last_mid[k as usize]),
-        };
+        // The last step's start, as it was before this step's is written in its place (a
+        // new place holds the defaults).
+        let last = blk.mid[slot];
+        let mut h = blk.hist[slot];
         let mut reach = last.reach;
         let (f, c) = shaped_force_at(law, &bi, &bj, c, &mut h, &mut reach, dt);
         t.midway.pairs += 1;
@@ -709,7 +711,11 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 blk.hist[slot] = ContactHistory::default();
                 blk.mid[slot] = MidwayStart { budget, ..mid };
             }
-            None => blk.slot_of[at] = NO_SLOT,
+            // Apart and unconverged: no start to keep; its place is freed.
+            None => {
+                blk.slot_of[at] = NO_SLOT;
+                blk.free.push(slot as u32);
+            }
         }
     }
     t
