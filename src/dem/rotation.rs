@@ -99,6 +99,7 @@ impl Rotation {
     }
 
     /// A torque `tau` (fixed axes, N m) acting for `h` (s): pi += h q^-1 tau.
+    #[inline(always)]
     pub fn kick(&mut self, tau: V3, h: f64) {
         self.pi += self.q.inverse() * tau * h;
     }

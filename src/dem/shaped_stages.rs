@@ -277,6 +277,9 @@ struct Job {
     d: V3,
     e: V3,
     r: UnitQuaternion<f64>,
+    /// Its history, read as it is met: the read's cache miss then overlaps the loop's other
+    /// work (read at the law, it was a wait of some 1.5 % of the step's samples).
+    h: ContactHistory,
 }
 
 /// One block's share of the pair arrays: its near pairs' records (histories and starts,
@@ -598,7 +601,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 if u.norm_squared() > 0.0 {
                     tests.push((bi.placed, pj, u.normalize()));
                     tested.push(jobs.len());
-                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: old, d, e, r });
+                    let h = ContactHistory::default();
+                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: old, d, e, r, h });
                     continue;
                 }
                 let gap = boxes_gap(&bi.placed, &pj);
@@ -614,7 +618,9 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             }
             let slot = if old == NO_SLOT { take_slot!() } else { old };
             *s = slot;
-            jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot, d, e, r });
+            // An apart pair's history is the default, unread.
+            let h = if apart { ContactHistory::default() } else { blk.hist[slot as usize] };
+            jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot, d, e, r, h });
         }
     }
     // The pairs tested along their last normal: apart, or to the narrow phase with
@@ -663,7 +669,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         // The last step's start, as it was before this step's is written in its place (a
         // new place holds the defaults).
         let last = blk.mid[slot];
-        let mut h = blk.hist[slot];
+        let mut h = job.h;
         let mut reach = last.reach;
         let (f, c) = shaped_force_at(law, &bi, &bj, c, &mut h, &mut reach, dt);
         t.midway.pairs += 1;
