@@ -194,16 +194,37 @@ fn a_shaped_charge_steps_the_same_on_one_and_two_threads_and_restores_from_a_sna
     let (one, two) = (run(1), run(2));
     assert_eq!(postcard::to_stdvec(&one).unwrap(), postcard::to_stdvec(&two).unwrap());
     // A snapshot restores whole, and steps on bit for bit.
-    let bytes = postcard::to_stdvec(&one).unwrap();
-    let mut back: gsa::absorber::Bed = postcard::from_bytes(&bytes).unwrap();
-    back.check_consistent().unwrap();
-    let mut orig = one.clone();
     let env = gravity_env(1e-5);
+    let restored = |d: &gsa::absorber::Bed| {
+        let back: gsa::absorber::Bed = postcard::from_bytes(&postcard::to_stdvec(d).unwrap()).unwrap();
+        back.check_consistent().unwrap();
+        back
+    };
+    let (mut orig, mut back) = (one.clone(), restored(&one));
     for _ in 0..200 {
         orig.step(&env);
         back.step(&env);
     }
     assert_eq!(postcard::to_stdvec(&orig).unwrap(), postcard::to_stdvec(&back).unwrap());
+    // And stirred (each grain thrown at up to 0.3 m/s), so that pairs come near and leave
+    // between rebuilds, and the snapshot holds freed places of the pairs' records (not
+    // saved: the restored charge builds its neighbour list anew, which packs them). The
+    // grains (positions, velocities, spins, orientations and their momenta) are compared at
+    // every step, not the lists, which the two charges now build at different steps.
+    for (i, v) in orig.grains.vel.iter_mut().enumerate() {
+        let k = i as f64;
+        *v = V3::new((k * 0.7).sin(), (k * 1.3).cos(), (k * 2.1).sin()) * 0.3;
+    }
+    for _ in 0..30 {
+        orig.step(&env);
+    }
+    let mut back = restored(&orig);
+    for step in 0..200 {
+        orig.step(&env);
+        back.step(&env);
+        let same = postcard::to_stdvec(&orig.grains).unwrap() == postcard::to_stdvec(&back.grains).unwrap();
+        assert!(same, "the restored charge's grains differ at step {step}");
+    }
 }
 
 #[test]

@@ -161,9 +161,9 @@ pub(super) struct ShapedLists {
     /// the same places): kept in place while a pair stays near, its place freed when it
     /// leaves, and the lists packed in pair order at each rebuild of the neighbour list.
     pub mid: Vec<Vec<MidwayStart>>,
-    /// Each block's freed places in `mid` and the histories, taken first by pairs that
-    /// come near. Not saved: a restored charge's freed places, named by no pair, are
-    /// dropped at the next rebuild.
+    /// Each block's freed places in `mid` and the histories, taken first (the last freed
+    /// first) by pairs that come near. Not saved: a restored charge builds its neighbour
+    /// list anew before its first pair stage, which packs the records and leaves none.
     #[serde(skip)]
     pub free: Vec<Vec<u32>>,
     /// This step's contacts, per block in pair order.
