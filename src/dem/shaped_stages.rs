@@ -267,9 +267,9 @@ impl MidwayCounts {
 struct Job {
     i: u32,
     j: u32,
-    /// The pair's place in the block's pair arrays; its place in the last step's lists
-    /// (`last`, `last_mid`), or `NO_SLOT`; and its place in the new ones, taken when it was
-    /// met.
+    /// The pair's place in the block's pair arrays; its place in the block's records
+    /// before this step, or `NO_SLOT` for a pair that came near; and its place now (the
+    /// same, or the one it took when it was met).
     at: u32,
     old: u32,
     slot: u32,
@@ -508,7 +508,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     // A near pair keeps its records in place from step to step (read and changed where
     // they lie, not copied to new lists: the copies were the step's largest stream); one
     // that comes near takes a freed place, or a new one, with a history and a start of
-    // its own kind's defaults. An apart pair's history is always the default.
+    // its own kind's defaults. An apart pair's history is always the default. (A macro: a
+    // closure here would stay a call, compiled without the block's AVX.)
     macro_rules! take_slot {
         () => {{
             match blk.free.pop() {
