@@ -510,19 +510,21 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     // that comes near takes a freed place, or a new one, with a history and a start of
     // its own kind's defaults. An apart pair's history is always the default. (A macro: a
     // closure here would stay a call, compiled without the block's AVX.)
-    macro_rules! take_slot {
-        () => {{
-            match blk.free.pop() {
-                Some(k) => {
-                    blk.hist[k as usize] = ContactHistory::default();
-                    blk.mid[k as usize] = MidwayStart::default();
-                    k
-                }
-                None => {
-                    blk.hist.push(ContactHistory::default());
-                    blk.mid.push(MidwayStart::default());
-                    (blk.mid.len() - 1) as u32
-                }
+    // The place of a pair whose place was `old`: that one, or for a pair come near a freed
+    // or a new one.
+    macro_rules! place {
+        ($old:expr) => {{
+            let old = $old;
+            if old != NO_SLOT {
+                old
+            } else if let Some(k) = blk.free.pop() {
+                blk.hist[k as usize] = ContactHistory::default();
+                blk.mid[k as usize] = MidwayStart::default();
+                k
+            } else {
+                blk.hist.push(ContactHistory::default());
+                blk.mid.push(MidwayStart::default());
+                (blk.mid.len() - 1) as u32
             }
         }};
     }
@@ -611,13 +613,12 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                     t.midway.boxed += 1;
                     // Found apart by `gap` (m) now: the clearance with this pose.
                     let cleared = MidwayStart { budget: gap, e_test: e, r_test: r, ..last.stale() };
-                    let k = if old == NO_SLOT { take_slot!() } else { old };
-                    *s = k;
-                    blk.mid[k as usize] = cleared;
+                    *s = place!(old);
+                    blk.mid[*s as usize] = cleared;
                     continue;
                 }
             }
-            let slot = if old == NO_SLOT { take_slot!() } else { old };
+            let slot = place!(old);
             *s = slot;
             // An apart pair's history is the default, unread.
             let h = if apart { ContactHistory::default() } else { blk.hist[slot as usize] };
