@@ -26,6 +26,24 @@ macro_rules! compile_for_v3 {
             $f($($a),*)
         }
     };
+    // The same for a function that is not generic: `$f` inlined whole into both builds.
+    ($(#[$m:meta])* $vis:vis fn $here:ident = $f:ident($($a:ident: $t:ty),*) -> $r:ty) => {
+        $(#[$m])*
+        $vis fn $here($($a: $t),*) -> $r {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
+                unsafe fn v3($($a: $t),*) -> $r {
+                    $f($($a),*)
+                }
+                if $crate::dem::cpu::v3() {
+                    // SAFETY: v3() found every feature this build is compiled for.
+                    return unsafe { v3($($a),*) };
+                }
+            }
+            $f($($a),*)
+        }
+    };
 }
 pub(crate) use compile_for_v3;
 

@@ -917,20 +917,27 @@ impl Precision {
     }
 }
 
+super::cpu::compile_for_v3! {
 /// The midway contact from `start` (or from [`cold_start`] when None); should that not
 /// converge, started again from the cold start and then from two more points of the line of
 /// centres (where the bounding radii divide it, and its middle). The first that converges
 /// is returned, else the one with the smallest residual, marked; `restarts` counts the
 /// starts after the first. Of 4000 turned blocky pairs in reach of each other one in about
-/// a thousand needs a second start (tests/superquadric.rs).
-pub fn pair_contact_or_restart(
+/// a thousand needs a second start (tests/superquadric.rs). Compiled for x86-64-v3 where the
+/// CPU has it (the pairs the solver's lanes refuse come here, some 3 % of a spun charge's).
+    pub fn pair_contact_or_restart = pair_contact_or_restart_body(a: &Placed, b: &Placed, start: Option<(V3, f64)>, precision: Precision) -> PairContact
+}
+
+/// [`pair_contact_or_restart`]'s body.
+#[inline(always)]
+fn pair_contact_or_restart_body(
     a: &Placed,
     b: &Placed,
     start: Option<(V3, f64)>,
     precision: Precision,
 ) -> PairContact {
     let first = start.unwrap_or_else(|| cold_start(a, b));
-    let mut best = pair_contact_with(a, b, first.0, first.1, precision);
+    let mut best = pair_contact_with_body(a, b, first.0, first.1, precision);
     if best.converged {
         return best;
     }
@@ -945,7 +952,7 @@ pub fn pair_contact_or_restart(
     let mut iterations = best.iterations;
     for (x, mu) in others.into_iter().flatten() {
         restarts += 1;
-        let c = pair_contact_with(a, b, x, mu, precision);
+        let c = pair_contact_with_body(a, b, x, mu, precision);
         iterations += c.iterations;
         if c.converged || c.residual < best.residual {
             best = c;
@@ -963,6 +970,7 @@ pub fn pair_contact_or_restart(
 /// A's surface and enters B's divide it (each gauge is homogeneous about its centre, so A's
 /// surface along the line lies at |d| / g_A(c_B) from c_A), and the multiplier that makes the
 /// two gradients there equal in size.
+#[inline(always)]
 pub fn cold_start(a: &Placed, b: &Placed) -> (V3, f64) {
     let d = b.centre - a.centre;
     let (fa, fb) = (a.frame(), b.frame());
@@ -985,8 +993,14 @@ pub fn pair_contact_from(a: &Placed, b: &Placed, x: V3, mu: f64) -> PairContact 
     pair_contact_with(a, b, x, mu, Precision::Exact)
 }
 
+super::cpu::compile_for_v3! {
 /// As [`pair_contact_from`], solved to `precision`.
-pub fn pair_contact_with(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Precision) -> PairContact {
+    pub fn pair_contact_with = pair_contact_with_body(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Precision) -> PairContact
+}
+
+/// [`pair_contact_with`]'s body, inlined whole into [`pair_contact_or_restart`]'s builds.
+#[inline(always)]
+fn pair_contact_with_body(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Precision) -> PairContact {
     let (fa, fb) = (a.frame(), b.frame());
     let (ra, rb) = (fa.size, fb.size);
     let mut at = None;
