@@ -501,6 +501,24 @@ struct ShapedPairCtx<'a, L> {
 fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block) -> StepTotals {
     let ShapedPairCtx { list, grains: g, shapes, law, period, check, precision, dt } = *ctx;
     let n = g.len();
+    // The grains' arrays cut to their common length, so that one bounds check on a
+    // partner's index serves them all.
+    let (pos, radius, rot, shape) = (&g.pos[..n], &g.radius[..n], &shapes.rot[..n], &shapes.shape[..n]);
+    let (vel, omega, mass, vrad) = (&g.vel[..n], &g.omega[..n], &g.mass[..n], &shapes.volume_radius[..n]);
+    // Grain k as the pair force reads it ([`ShapedBody::of`]), its centre at `centre`.
+    // (A macro: a closure would stay a call, compiled without the block's AVX.)
+    macro_rules! body {
+        ($k:expr, $centre:expr) => {{
+            let k: usize = $k;
+            ShapedBody {
+                placed: Placed { shape: &shape[k], centre: $centre, q: rot[k].q },
+                vel: vel[k],
+                omega: omega[k],
+                mass: mass[k],
+                radius: vrad[k],
+            }
+        }};
+    }
     let mut t = StepTotals::default();
     let none = MidwayStart::default();
     let k0 = list.block_start[b] as usize;
@@ -537,16 +555,16 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     let (mut tests, mut tested): (Vec<(Placed, Placed, V3)>, Vec<usize>) =
         (Vec::with_capacity(near), Vec::with_capacity(near));
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-        let bi = ShapedBody::of(g, shapes, i, g.pos[i]);
+        let bi = body!(i, pos[i]);
         blk.own[i - b * BLOCK] = ShapedParts::default();
         let r = list.pairs_of(i);
         let (a, z) = (r.start - k0, r.end - k0);
         for (((&j, s), fs), at) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]).zip(a..z) {
             let j = j as usize;
             *fs = NO_SLOT;
-            let mut d = g.pos[i] - g.pos[j];
+            let mut d = pos[i] - pos[j];
             d.z = min_image(d.z, period);
-            let reach = g.radius[i] + g.radius[j];
+            let reach = radius[i] + radius[j];
             if d.norm_squared() >= reach * reach {
                 if *s != NO_SLOT {
                     blk.free.push(*s);
@@ -556,10 +574,10 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             }
             // i's pose seen from j (the module's Clearance): of the partner only its
             // orientation is read until the clearance has had its say.
-            let (qi, qj) = (bi.placed.q, shapes.rot[j].q);
+            let (qi, qj) = (bi.placed.q, rot[j].q);
             let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
             // Partner at its image next to i.
-            let pj = Placed { shape: &shapes.shape[j], centre: g.pos[i] - d, q: qj };
+            let pj = Placed { shape: &shape[j], centre: pos[i] - d, q: qj };
             let old = *s;
             let last = match old {
                 NO_SLOT => &none,
@@ -581,7 +599,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 let w = r.coords.dot(&last.r_test.coords);
                 let v2 = (1.0 - w * w).max(0.0) + 4e-15;
                 let turned = if v2 <= 0.5 { 2.0 * v2.sqrt() * (1.0 + v2) } else { f64::INFINITY };
-                let moved = (e - last.e_test).norm() + g.radius[i] * turned;
+                let moved = (e - last.e_test).norm() + radius[i] * turned;
                 if last.budget > 0.0 && moved < last.budget {
                     t.midway.cleared += 1;
                     if check {
@@ -650,11 +668,11 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         let (i, j) = (job.i as usize, job.j as usize);
         let start = match job.old {
             NO_SLOT => None,
-            k => blk.mid[k as usize].start(g.pos[i], job.d),
+            k => blk.mid[k as usize].start(pos[i], job.d),
         };
         pairs.push(SolverPair {
-            a: Placed { shape: &shapes.shape[i], centre: g.pos[i], q: shapes.rot[i].q },
-            b: Placed { shape: &shapes.shape[j], centre: g.pos[i] - job.d, q: shapes.rot[j].q },
+            a: Placed { shape: &shape[i], centre: pos[i], q: rot[i].q },
+            b: Placed { shape: &shape[j], centre: pos[i] - job.d, q: rot[j].q },
             start,
         });
     }
@@ -667,7 +685,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     for (job, c) in jobs.iter().zip(contacts) {
         let Job { d, e, r, .. } = *job;
         let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
-        let (bi, bj) = (ShapedBody::of(g, shapes, i, g.pos[i]), ShapedBody::of(g, shapes, j, g.pos[i] - d));
+        let (bi, bj) = (body!(i, pos[i]), body!(j, pos[i] - d));
         // The last step's start, as it was before this step's is written in its place (a
         // new place holds the defaults).
         let last = blk.mid[slot];
@@ -680,7 +698,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         if !c.converged {
             t.midway.unconverged += 1;
         }
-        let (rel, frac) = MidwayStart::on_line(c.midway, g.pos[i], d);
+        let (rel, frac) = MidwayStart::on_line(c.midway, pos[i], d);
         // Its change since the last midway point (none for a first one).
         let had = last.mu > 0.0 && last.fresh;
         let mid = MidwayStart {
@@ -771,8 +789,13 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
     let pair_sum = |i: usize| super::gather::pair_sum(list, force_of, slots, own, i);
     let mut t = StepTotals::default();
     wnext.clear();
-    for q in 0..pos.len() {
-        let i = b * BLOCK + q;
+    // The block's rows cut to its length, so that one bounds check serves them all.
+    let (len, i0) = (pos.len(), b * BLOCK);
+    let (vel, omg, rot, wslot) = (&mut vel[..len], &mut omg[..len], &mut rot[..len], &mut wslot[..len]);
+    let (mass, inv_mass) = (&mass[i0..i0 + len], &inv_mass[i0..i0 + len]);
+    let (shape, principal, vrad) = (&shape[i0..i0 + len], &principal[i0..i0 + len], &vrad[i0..i0 + len]);
+    for q in 0..len {
+        let i = i0 + q;
         let d = pair_sum(i);
         let mut wh = match wslot[q] {
             NO_SLOT => WallHistory::default(),
@@ -780,14 +803,14 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
         };
         let gb = ShapedBody {
             placed: Placed {
-                shape: &shape[i],
+                shape: &shape[q],
                 centre: pos[q],
                 q: rot[q].q,
             },
             vel: vel[q],
             omega: omg[q],
-            mass: mass[i],
-            radius: vrad[i],
+            mass: mass[q],
+            radius: vrad[q],
         };
         let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
         wslot[q] = if wh.touching != 0 || wh.climb.is_carried() {
@@ -797,7 +820,7 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
             NO_SLOT
         };
         let wf: WallForces = w.unwrap_or_default();
-        let m = mass[i];
+        let m = mass[q];
         let force = d.p.f + wf.f + g_eff * m - vel[q] * (m * env.drag);
         let mut torque = d.p.tq + wf.torque;
         let v0 = vel[q];
@@ -807,20 +830,20 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
         // work, is left out: the frame turns at the structure's tilt rate, slowly).
         let v1 = if rot_frame.is_turning() {
             let bpos = rot_frame.at(pos[q]);
-            let (v1, _) = rot_frame.kick(v0, V3::zeros(), force * inv_mass[i] + bpos, V3::zeros(), dt);
+            let (v1, _) = rot_frame.kick(v0, V3::zeros(), force * inv_mass[q] + bpos, V3::zeros(), dt);
             t.frame_work += bpos.dot(&((v0 + v1) * 0.5)) * m * dt;
             v1
         } else {
-            v0 + force * (dt * inv_mass[i])
+            v0 + force * (dt * inv_mass[q])
         };
         let euler = if rot_frame.accel != 0.0 {
-            -(rot[q].inertia_tensor(principal[i]) * V3::z()) * rot_frame.accel
+            -(rot[q].inertia_tensor(principal[q]) * V3::z()) * rot_frame.accel
         } else {
             V3::zeros()
         };
         torque += euler;
         rot[q].kick(torque, dt);
-        let w1 = rot[q].omega(principal[i]);
+        let w1 = rot[q].omega(principal[q]);
         let vm = (v0 + v1) * 0.5;
         let wm = (w0 + w1) * 0.5;
         t.frame_work += euler.dot(&wm) * dt;
@@ -837,12 +860,10 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
     }
     // Second half of the torque-free rotation, the block's grains four at a time
     // once their kicks are in; the spin the next step reads; the kinetic energy.
-    let i0 = b * BLOCK;
-    super::rotation::Rotation::free_each(rot, &principal[i0..i0 + pos.len()], half);
-    for q in 0..pos.len() {
-        let i = i0 + q;
-        omg[q] = rot[q].omega(principal[i]);
-        t.kinetic += 0.5 * mass[i] * vel[q].norm_squared() + rot[q].energy(principal[i]);
+    super::rotation::Rotation::free_each(rot, principal, half);
+    for q in 0..len {
+        omg[q] = rot[q].omega(principal[q]);
+        t.kinetic += 0.5 * mass[q] * vel[q].norm_squared() + rot[q].energy(principal[q]);
     }
     t
 }
