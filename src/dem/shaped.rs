@@ -261,6 +261,26 @@ fn wall_touch<L: ContactLaw>(
     out.add_normal_torque(r.cross(&(n * f.f_n_damp)));
 }
 
+/// The end walls: z = 0 facing +z and z = length facing -z.
+fn end_walls(cyl: &CylinderWalls) -> [(usize, V3, f64); 2] {
+    [(1, V3::z(), 0.0), (2, -V3::z(), cyl.length)]
+}
+
+/// Whether the bounding sphere of `p` reaches the end wall at z = `z` (m) facing `n`.
+#[inline(always)]
+fn end_in_reach(p: &Placed, n: V3, z: f64) -> bool {
+    (V3::new(0.0, 0.0, z) - p.centre).dot(&n) + p.shape.bounding_radius() > 0.0
+}
+
+/// Whether the bounding sphere of `p` reaches the cylinder, or with `ends` an end wall: a
+/// grain whose sphere stays off every wall cannot touch one ([`shaped_wall_forces`]).
+#[inline(always)]
+pub fn shaped_wall_reach(cyl: &CylinderWalls, wall: &WallMotion, p: &Placed, ends: bool) -> bool {
+    let rel = p.centre - wall.centre;
+    let rho = (rel.x * rel.x + rel.y * rel.y).sqrt();
+    !(rho + p.shape.bounding_radius() < cyl.radius) || (ends && end_walls(cyl).iter().any(|&(_, n, z)| end_in_reach(p, n, z)))
+}
+
 /// A shaped grain's contacts with the container: the cylinder of radius `cyl.radius` about
 /// the walls' axis (its deepest point is the grain's point farthest from the axis,
 /// [`Superquadric::farthest_from_axis`](super::superquadric::Superquadric::farthest_from_axis)),
@@ -280,15 +300,9 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     mut seen: Option<&mut dyn FnMut(&ContactInput, &ContactForce)>,
 ) -> Option<WallForces> {
     let p = &g.placed;
-    let reach = p.shape.bounding_radius();
     let rel = p.centre - wall.centre;
-    let rho = (rel.x * rel.x + rel.y * rel.y).sqrt();
-    // The end walls: z = 0 facing +z and z = length facing -z. A grain whose bounding sphere
-    // stays off an end cannot touch it.
-    let end_walls = [(1, V3::z(), 0.0), (2, -V3::z(), cyl.length)];
-    let in_reach = |n: V3, z: f64| (V3::new(0.0, 0.0, z) - p.centre).dot(&n) + reach > 0.0;
-    let near_ends = ends && end_walls.iter().any(|&(_, n, z)| in_reach(n, z));
-    if rho + reach < cyl.radius && !near_ends && hist.touching == 0 {
+    let in_reach = |n: V3, z: f64| end_in_reach(p, n, z);
+    if hist.touching == 0 && !shaped_wall_reach(cyl, wall, p, ends) {
         hist.climb = Default::default();
         return None;
     }
@@ -323,7 +337,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
         _ => hist.release(0),
     }
     if ends {
-        for (k, n, z) in end_walls {
+        for (k, n, z) in end_walls(cyl) {
             // The support point (six powers) only within the bounding sphere's reach.
             if !in_reach(n, z) {
                 hist.release(k);

@@ -26,7 +26,7 @@ use super::midway::{
     solver_contacts,
 };
 use super::neighbours::BLOCK;
-use super::shaped::{ShapedBody, ShapedForce, shaped_force_at, shaped_wall_forces};
+use super::shaped::{ShapedBody, ShapedForce, shaped_force_at, shaped_wall_forces, shaped_wall_reach};
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
@@ -797,10 +797,6 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
     for q in 0..len {
         let i = i0 + q;
         let d = pair_sum(i);
-        let mut wh = match wslot[q] {
-            NO_SLOT => WallHistory::default(),
-            s => wlast[s as usize],
-        };
         let gb = ShapedBody {
             placed: Placed {
                 shape: &shape[q],
@@ -812,12 +808,27 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
             mass: mass[q],
             radius: vrad[q],
         };
-        let w = walls.and_then(|cyl| shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None));
-        wslot[q] = if wh.touching != 0 || wh.climb.is_carried() {
-            wnext.push(wh);
-            (wnext.len() - 1) as u32
-        } else {
-            NO_SLOT
+        // A grain with no wall history whose bounding sphere reaches no wall has no wall
+        // contact and keeps none: its history is neither made nor read.
+        let w = match walls {
+            Some(cyl) if wslot[q] != NO_SLOT || shaped_wall_reach(&cyl, &env.wall, &gb.placed, ends) => {
+                let mut wh = match wslot[q] {
+                    NO_SLOT => WallHistory::default(),
+                    s => wlast[s as usize],
+                };
+                let w = shaped_wall_forces(law_w, &cyl, &env.wall, &gb, ends, &mut wh, dt, None);
+                wslot[q] = if wh.touching != 0 || wh.climb.is_carried() {
+                    wnext.push(wh);
+                    (wnext.len() - 1) as u32
+                } else {
+                    NO_SLOT
+                };
+                w
+            }
+            _ => {
+                wslot[q] = NO_SLOT;
+                None
+            }
         };
         let wf: WallForces = w.unwrap_or_default();
         let m = mass[q];
