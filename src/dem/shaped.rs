@@ -301,7 +301,6 @@ pub fn shaped_wall_forces<L: ContactLaw>(
 ) -> Option<WallForces> {
     let p = &g.placed;
     let rel = p.centre - wall.centre;
-    let in_reach = |n: V3, z: f64| end_in_reach(p, n, z);
     if hist.touching == 0 && !shaped_wall_reach(cyl, wall, p, ends) {
         hist.climb = Default::default();
         return None;
@@ -339,7 +338,7 @@ pub fn shaped_wall_forces<L: ContactLaw>(
     if ends {
         for (k, n, z) in end_walls(cyl) {
             // The support point (six powers) only within the bounding sphere's reach.
-            if !in_reach(n, z) {
+            if !end_in_reach(p, n, z) {
                 hist.release(k);
                 continue;
             }
