@@ -6,34 +6,17 @@
 //! (three-operand forms, wider moves). `GSA_CPU=baseline` in the environment keeps the
 //! baseline code, to compare the two.
 
-/// `fn $here`: the generic function `$f` (which must be `#[inline(always)]`) in the build for
-/// this CPU. On x86-64 `$f` is compiled a second time inside, for x86-64-v3, its body inlined
+/// `fn $here`: the function `$f`, generic or not (it must be `#[inline(always)]`), in the
+/// build for this CPU. On x86-64 `$f` is compiled a second time inside, for x86-64-v3, its body inlined
 /// whole, and that one runs where [`v3`] holds.
 macro_rules! compile_for_v3 {
-    ($here:ident = $f:ident<$g:ident: $bound:path>($($a:ident: $t:ty),*) -> $r:ty) => {
-        fn $here<$g: $bound>($($a: $t),*) -> $r {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
-                unsafe fn v3<$g: $bound>($($a: $t),*) -> $r {
-                    $f($($a),*)
-                }
-                if $crate::dem::cpu::v3() {
-                    // SAFETY: v3() found every feature this build is compiled for.
-                    return unsafe { v3($($a),*) };
-                }
-            }
-            $f($($a),*)
-        }
-    };
-    // The same for a function that is not generic: `$f` inlined whole into both builds.
-    ($(#[$m:meta])* $vis:vis fn $here:ident = $f:ident($($a:ident: $t:ty),*) -> $r:ty) => {
+    ($(#[$m:meta])* $vis:vis fn $here:ident = $f:ident $(<$g:ident: $bound:path>)? ($($a:ident: $t:ty),*) -> $r:ty) => {
         $(#[$m])*
-        $vis fn $here($($a: $t),*) -> $r {
+        $vis fn $here $(<$g: $bound>)? ($($a: $t),*) -> $r {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,movbe,popcnt,f16c")]
-                unsafe fn v3($($a: $t),*) -> $r {
+                unsafe fn v3 $(<$g: $bound>)? ($($a: $t),*) -> $r {
                     $f($($a),*)
                 }
                 if $crate::dem::cpu::v3() {

@@ -260,4 +260,4 @@ fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
 }
 
 // gather_block_here: gather_block in the build for this CPU (super::cpu).
-super::cpu::compile_for_v3!(gather_block_here = gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals);
+super::cpu::compile_for_v3!(fn gather_block_here = gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals);

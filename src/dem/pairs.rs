@@ -240,4 +240,4 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
 }
 
 // pair_block_here: pair_block in the build for this CPU (super::cpu).
-super::cpu::compile_for_v3!(pair_block_here = pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals);
+super::cpu::compile_for_v3!(fn pair_block_here = pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals);

@@ -748,7 +748,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
 }
 
 // shaped_pair_block_here: shaped_pair_block in the build for this CPU (super::cpu).
-super::cpu::compile_for_v3!(shaped_pair_block_here = shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block) -> StepTotals);
+super::cpu::compile_for_v3!(fn shaped_pair_block_here = shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block) -> StepTotals);
 
 /// A block's rows of the gather: positions, velocities, spins, rotations, wall slots, and
 /// the wall histories, last and next.
@@ -880,4 +880,4 @@ fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: S
 }
 
 // shaped_gather_block_here: shaped_gather_block in the build for this CPU (super::cpu).
-super::cpu::compile_for_v3!(shaped_gather_block_here = shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: ShapedRow) -> StepTotals);
+super::cpu::compile_for_v3!(fn shaped_gather_block_here = shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: ShapedRow) -> StepTotals);
