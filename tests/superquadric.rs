@@ -133,10 +133,7 @@ fn superquadric_surface_points_lie_inside_the_bounding_sphere_and_the_gradient_i
 fn a_free_rigid_body_keeps_its_angular_momentum_and_its_energy_error_falls_as_h_squared() {
     let inertia = V3::new(1.0, 2.0, 3.0);
     // Near the intermediate axis, so the body tumbles (the tennis-racket flip).
-    let start = Rotation {
-        q: UnitQuaternion::from_euler_angles(0.3, -0.2, 0.1),
-        pi: V3::new(0.05, 2.0, 0.05),
-    };
+    let start = Rotation::new(UnitQuaternion::from_euler_angles(0.3, -0.2, 0.1), V3::new(0.05, 2.0, 0.05));
     let run = |h: f64, t: f64| {
         let mut r = start;
         let (l0, e0) = (r.angular_momentum(), r.energy(inertia));
@@ -164,6 +161,49 @@ fn a_free_rigid_body_keeps_its_angular_momentum_and_its_energy_error_falls_as_h_
     assert!((1.7..2.3).contains(&order), "energy error order {order} ({e1} at h, {e2} at h/2)");
 }
 
+/// The angle (rad) between two orientations: that of the turn b a^-1, in [0, pi].
+fn angle_between(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
+    let p = b * a.inverse();
+    2.0 * p.vector().norm().atan2(p.scalar().abs())
+}
+
+#[test]
+fn a_tumbling_body_turns_by_no_more_than_its_turned_bound_which_is_its_paths_length() {
+    // The clearance of a pair of grains rests on `Rotation::turned`: the angle between the
+    // orientations at two times must never exceed its difference, and it should be the
+    // length of the path (the integral of |omega|), not a looser sum of the axes' turns.
+    let inertia = V3::new(1.0, 2.0, 3.0);
+    for (h, spin, steps) in [(1e-3, 2.0, 20_000usize), (2e-2, 30.0, 400)] {
+        // The second case turns by over 1e-2 rad a half step: the library's sine and cosine.
+        let mut r = Rotation::new(UnitQuaternion::from_euler_angles(0.3, -0.2, 0.1), V3::new(0.05, spin, 0.05));
+        let mut four = [r; 5];
+        let (mut qs, mut turned, mut path) = (vec![r.q], vec![r.turned], 0.0);
+        for _ in 0..steps {
+            let w0 = r.omega(inertia).norm();
+            r.free(inertia, h);
+            path += 0.5 * (w0 + r.omega(inertia).norm()) * h;
+            qs.push(r.q);
+            turned.push(r.turned);
+            Rotation::free_each(&mut four, &[inertia; 5], h);
+        }
+        assert!(four.iter().all(|f| *f == r), "four at a time, and the remainder, turn as one");
+        let mut worst = 0.0f64;
+        for gap in [1, 2, 7, 50, 333, steps / 3] {
+            for k in (0..=steps - gap).step_by(gap.max(steps / 400)) {
+                let (angle, bound) = (angle_between(&qs[k], &qs[k + gap]), turned[k + gap] - turned[k]);
+                assert!(angle <= bound, "turned by {angle} rad over steps {k}..{}, bound {bound}", k + gap);
+                if gap == 1 {
+                    worst = worst.max(bound / angle);
+                }
+            }
+        }
+        // The large steps' path, summed by trapezoids, is itself a percent or so out.
+        let (ratio, tol) = (r.turned / path, if h > 1e-2 { 3e-2 } else { 2e-3 });
+        assert!((ratio - 1.0).abs() < tol, "turned {} rad along a path of {path} rad (h {h})", r.turned);
+        assert!(worst < 1.0 + 1e-6 || h > 1e-2, "a step's bound {worst} times its angle");
+    }
+}
+
 #[test]
 fn a_symmetric_top_precesses_at_its_exact_rate_and_a_torque_spins_a_body_up() {
     // I_1 = I_2: seen from the body, pi_1 + i pi_2 turns at -Omega, Omega = pi_3 (1 / I_3 -
@@ -171,10 +211,7 @@ fn a_symmetric_top_precesses_at_its_exact_rate_and_a_torque_spins_a_body_up() {
     // 10 s falls by four when h halves.
     let inertia = V3::new(2.0, 2.0, 0.5);
     let top = |h: f64| {
-        let mut r = Rotation {
-            q: UnitQuaternion::identity(),
-            pi: V3::new(1.0, 0.0, 3.0),
-        };
+        let mut r = Rotation::new(UnitQuaternion::identity(), V3::new(1.0, 0.0, 3.0));
         let n = (10.0 / h).round() as usize;
         for _ in 0..n {
             r.free(inertia, h);
@@ -190,10 +227,7 @@ fn a_symmetric_top_precesses_at_its_exact_rate_and_a_torque_spins_a_body_up() {
     let (h, n) = (1e-2, 1000);
     let t = h * n as f64;
     // A steady torque about a principal axis from rest: L = tau t, angle tau t^2 / (2 I).
-    let mut r = Rotation {
-        q: UnitQuaternion::identity(),
-        pi: V3::zeros(),
-    };
+    let mut r = Rotation::new(UnitQuaternion::identity(), V3::zeros());
     let tau = V3::new(0.0, 0.0, 0.2);
     for _ in 0..n {
         r.free(inertia, h / 2.0);
@@ -541,7 +575,7 @@ fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_an
     use gsa::dem::contact::{ContactLaw, LinearSpringDashpot, Collision};
     let shape = Superquadric::new(V3::new(0.6e-3, 0.5e-3, 0.4e-3), 6.0, 6.0).unwrap();
     let m = 2600.0 * shape.volume();
-    let rest = Rotation { q: UnitQuaternion::identity(), pi: V3::zeros() };
+    let rest = Rotation::new(UnitQuaternion::identity(), V3::zeros());
     // Head-on, faces square: the rebound speed along the common normal is e times the
     // approach speed, no spin.
     for e in [0.5, 0.75, 0.95] {
@@ -577,8 +611,8 @@ fn two_superquadrics_rebound_with_the_restitution_asked_for_and_keep_momentum_an
         if gsa::dem::midway::pair_contact(&a, &b).level < 1.0 { lo = mid } else { hi = mid }
     }
     let start = [
-        (V3::zeros(), V3::new(0.04, 0.01, 0.0), Rotation { q: qa, pi: inertia.component_mul(&V3::new(5.0, -3.0, 8.0)) }),
-        (dir * (hi + 2e-6), V3::new(-0.04, 0.0, 0.005), Rotation { q: qb, pi: V3::zeros() }),
+        (V3::zeros(), V3::new(0.04, 0.01, 0.0), Rotation::new(qa, inertia.component_mul(&V3::new(5.0, -3.0, 8.0)))),
+        (dir * (hi + 2e-6), V3::new(-0.04, 0.0, 0.005), Rotation::new(qb, V3::zeros())),
     ];
     let books = |s: &[(V3, V3, Rotation); 2]| {
         let p = (s[0].1 + s[1].1) * m;
@@ -648,7 +682,7 @@ fn a_superquadric_meets_the_cylinder_at_its_farthest_point_and_rebounds_from_an_
     // Dropped flat onto the z = 0 wall: rebound e times the impact speed, no spin.
     let h = law.contact_time(&Collision::lightest(m, radius)) / 100.0;
     let (mut x, mut v) = (V3::new(0.0, 0.0, 0.4e-3 + 1e-6), V3::new(0.0, 0.0, -0.05));
-    let mut rot = Rotation { q: UnitQuaternion::identity(), pi: V3::zeros() };
+    let mut rot = Rotation::new(UnitQuaternion::identity(), V3::zeros());
     let mut hist = WallHistory::default();
     let still = WallMotion { centre: V3::zeros(), velocity: V3::zeros(), spin: 0.0 };
     let mut touching = 0;
@@ -810,10 +844,7 @@ fn the_solvers_powers_agree_with_libm_and_two_grains_turn_as_one_each() {
     let shape = Superquadric::new(V3::new(1.0e-3, 0.8e-3, 0.6e-3), 3.0, 2.5).unwrap();
     let inertia = shape.principal_inertia(2650.0);
     let other = V3::new(inertia.y, inertia.z * 1.3, inertia.x * 0.7);
-    let turn = |s: f64| Rotation {
-        q: UnitQuaternion::from_euler_angles(0.3 * s, -0.7, 1.1 * s),
-        pi: V3::new(2e-9, -5e-9, 3e-9) * s,
-    };
+    let turn = |s: f64| Rotation::new(UnitQuaternion::from_euler_angles(0.3 * s, -0.7, 1.1 * s), V3::new(2e-9, -5e-9, 3e-9) * s);
     let (mut a, mut b) = (turn(1.0), turn(-2.0));
     let (mut a1, mut b1) = (a, b);
     for _ in 0..1000 {

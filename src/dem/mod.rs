@@ -639,6 +639,11 @@ impl<L: ContactLaw> Dem<L> {
             if !s.rot.iter().all(|r| r.pi.iter().all(|x| x.is_finite()) && (r.q.norm() - 1.0).abs() < 1e-9) {
                 return Err("a grain orientation or angular momentum is not finite".into());
             }
+            // The clearances read the turns' bounds: one below zero or infinite would pass
+            // pairs untested.
+            if !s.rot.iter().all(|r| r.turned.is_finite() && r.turned >= 0.0) {
+                return Err("a grain's turned angle is negative or not finite".into());
+            }
             if self.shaped.mid.len() != nb || self.shaped.mid.iter().zip(&self.hist).any(|(m, h)| m.len() != h.len()) {
                 return Err("the midway starts do not match the contact histories".into());
             }

@@ -14,16 +14,38 @@ use super::lanes::{Four, Lane};
 use crate::V3;
 use nalgebra::UnitQuaternion;
 
-/// Orientation and body-frame angular momentum of one rigid grain.
+/// Orientation and body-frame angular momentum of one rigid grain, with a bound on how far
+/// it has turned. One cache line: a pair's clearance reads the partner's bound and its
+/// orientation together.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(align(64))]
 pub struct Rotation {
     /// Body to fixed axes.
     pub q: UnitQuaternion<f64>,
     /// Angular momentum in the body frame (kg m^2/s).
     pub pi: V3,
+    /// An upper bound on the angle the grain has turned through since `turned` was 0 (rad):
+    /// the sum of its turns' angles, rounded up, over every free rotation. The angle between
+    /// its orientations at two times is at most the difference of this at the two (the angle
+    /// between rotations is a distance, so the turns' angles bound their product's).
+    pub turned: f64,
 }
 
 impl Rotation {
+    /// Orientation `q` and body-frame angular momentum `pi` (kg m^2/s), turned through no
+    /// angle yet.
+    pub fn new(q: UnitQuaternion<f64>, pi: V3) -> Self {
+        Rotation { q, pi, turned: 0.0 }
+    }
+
+    /// The bound `turned` (rad) moved on by a turn of at most `angle` (rad,
+    /// [`turn_angle`]): with room for the rounding of the sum, an ulp of `turned` (so that
+    /// adding to a large `turned` never loses the turn) and a relative 1e-12 of the angle.
+    #[inline(always)]
+    fn add_turn(turned: f64, angle: f64) -> f64 {
+        turned + (angle * (1.0 + 1e-12) + turned * 4.5e-16)
+    }
+
     /// Angular velocity in fixed axes (rad/s) for principal moments `inertia` (kg m^2).
     pub fn omega(&self, inertia: V3) -> V3 {
         self.q * self.pi.component_div(&inertia)
@@ -54,9 +76,11 @@ impl Rotation {
         let q = self.q.into_inner();
         let (mut w, mut v, mut pi) = (q.w, [q.i, q.j, q.k], [self.pi.x, self.pi.y, self.pi.z]);
         let r = Self::rates(inertia, h);
-        if free_lanes(&mut w, &mut v, &mut pi, [r.x, r.y, r.z]) {
+        let mut angle = 0.0;
+        if free_lanes(&mut w, &mut v, &mut pi, [r.x, r.y, r.z], &mut angle) {
             self.q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, v[0], v[1], v[2]));
             self.pi = V3::new(pi[0], pi[1], pi[2]);
+            self.turned = Self::add_turn(self.turned, angle);
         } else {
             self.free_wide(inertia, h);
         }
@@ -66,6 +90,7 @@ impl Rotation {
     /// from the library where its angle is that large.
     fn free_wide(&mut self, inertia: V3, h: f64) {
         let w = Self::rates(inertia, h);
+        let q0 = self.q.into_inner();
         // The axis as a constant, so that each turn compiles to register arithmetic.
         self.about_axis::<0>(w[0]);
         self.about_axis::<1>(w[1]);
@@ -73,6 +98,9 @@ impl Rotation {
         self.about_axis::<1>(w[1]);
         self.about_axis::<0>(w[0]);
         self.q.renormalize();
+        let q1 = self.q.into_inner();
+        let angle = turn_angle(q0.w, [q0.i, q0.j, q0.k], q1.w, [q1.i, q1.j, q1.k]);
+        self.turned = Self::add_turn(self.turned, angle);
     }
 
     /// [`Rotation::free`] for two grains (each as alone).
@@ -144,7 +172,8 @@ fn free_each_here<R: Four>(rot: &mut [Rotation], inertia: &[V3], h: f64) {
             quarter / R::from_array([i[0].y, i[1].y, i[2].y, i[3].y]),
             quarter / R::from_array([i[0].z, i[1].z, i[2].z, i[3].z]),
         ];
-        let small = free_lanes(&mut w, &mut v, &mut pi, rate);
+        let mut angle = R::splat(0.0);
+        let small = free_lanes(&mut w, &mut v, &mut pi, rate, &mut angle);
         if R::any(R::not(small)) {
             for (r, i) in r.iter_mut().zip(i) {
                 r.free(*i, h);
@@ -152,14 +181,16 @@ fn free_each_here<R: Four>(rot: &mut [Rotation], inertia: &[V3], h: f64) {
             continue;
         }
         // (No closures over lanes: a closure is compiled on its own, without AVX.)
-        let (w, v, pi) = (
+        let (w, v, pi, angle) = (
             w.to_array(),
             [v[0].to_array(), v[1].to_array(), v[2].to_array()],
             [pi[0].to_array(), pi[1].to_array(), pi[2].to_array()],
+            angle.to_array(),
         );
         for (k, r) in r.iter_mut().enumerate() {
             r.q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w[k], v[0][k], v[1][k], v[2][k]));
             r.pi = V3::new(pi[0][k], pi[1][k], pi[2][k]);
+            r.turned = Rotation::add_turn(r.turned, angle[k]);
         }
     }
     let n = fours.into_remainder().len();
@@ -172,9 +203,11 @@ fn free_each_here<R: Four>(rot: &mut [Rotation], inertia: &[V3], h: f64) {
 /// The five turns of [`Rotation::free`] on lanes (one grain a lane): the quaternion (w, v),
 /// the body-frame angular momentum pi and the rates h / (4 I_k) ([`Rotation::rates`]); the
 /// quaternion renormalised after. Whether each half angle stayed under 1e-2 rad, where the
-/// sine and cosine series hold to rounding.
+/// sine and cosine series hold to rounding. `angle` is set to a bound on the angle turned
+/// (rad, [`turn_angle`]).
 #[inline(always)]
-fn free_lanes<R: Lane>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rate: [R; 3]) -> R::Mask {
+fn free_lanes<R: Lane>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rate: [R; 3], angle: &mut R) -> R::Mask {
+    let (w0, v0) = (*w, *v);
     let mut small = turn::<R, 0>(w, v, pi, rate[0]);
     small = R::and(small, turn::<R, 1>(w, v, pi, rate[1]));
     small = R::and(small, turn::<R, 2>(w, v, pi, R::splat(2.0) * rate[2]));
@@ -185,7 +218,31 @@ fn free_lanes<R: Lane>(w: &mut R, v: &mut [R; 3], pi: &mut [R; 3], rate: [R; 3])
     for c in v.iter_mut() {
         *c = *c / n;
     }
+    *angle = turn_angle(w0, v0, *w, *v);
     small
+}
+
+/// A bound on the angle (rad) of the turn from the unit quaternion (w0, v0) to (w1, v1):
+/// the turn p = q1 q0^-1 has the vector part |v_p| = sin(theta / 2), written out (w0 v1 - w1 v0
+/// - v1 x v0) so that a small turn is not lost to the cancellation of 1 - w_p^2; for
+/// |v_p|^2 <= 1/2, theta <= 2 |v_p| (1 + |v_p|^2) (asin x <= x (1 + x^2) there), with 4e-15
+/// for the rounding of v_p; pi beyond.
+#[inline(always)]
+fn turn_angle<R: Lane>(w0: R, v0: [R; 3], w1: R, v1: [R; 3]) -> R {
+    let c = [
+        v1[1] * v0[2] - v1[2] * v0[1],
+        v1[2] * v0[0] - v1[0] * v0[2],
+        v1[0] * v0[1] - v1[1] * v0[0],
+    ];
+    // (No closure: it would be compiled on its own, without AVX.)
+    let p = [
+        (w0 * v1[0] - w1 * v0[0]) - c[0],
+        (w0 * v1[1] - w1 * v0[1]) - c[1],
+        (w0 * v1[2] - w1 * v0[2]) - c[2],
+    ];
+    let s2 = (p[0] * p[0] + p[1] * p[1]) + p[2] * p[2];
+    let bound = R::splat(2.0) * (s2.sqrt() + R::splat(4e-15)) * (R::splat(1.0) + s2);
+    R::select(s2.lt(R::splat(0.5)), bound, R::splat(std::f64::consts::PI))
 }
 
 /// One exact turn about body axis `K` by the half angle pi_K rate, its sine and cosine by

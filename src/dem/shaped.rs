@@ -38,7 +38,7 @@ impl GrainShapes {
             .iter()
             .map(|s| (s.volume() * 3.0 / (4.0 * std::f64::consts::PI)).cbrt())
             .collect();
-        let rot = q.into_iter().map(|q| Rotation { q, pi: V3::zeros() }).collect();
+        let rot = q.into_iter().map(|q| Rotation::new(q, V3::zeros())).collect();
         GrainShapes {
             shape,
             rot,

@@ -12,13 +12,16 @@
 //!
 //! A pair found apart keeps a lower bound on its distance (from the shapes' extents along
 //! the normal of its last midway point, the boxes' separating axis, or the common scale of a
-//! converged midway point; see [`super::midway`]) and grain i's pose seen from grain j then:
-//! its centre and orientation in j's body axes. Seen from j, j stands still and every point
-//! of i has moved at most the change of i's centre plus i's bounding radius times the angle
-//! i has turned (the chord of a point at radius r is at most r times the angle), both read
-//! from the poses then and now, so no path is assumed. While that stays below the bound the pair is apart, untested. Motion the
+//! converged midway point; see [`super::midway`]), the line between the two centres then and
+//! how far each grain had turned by then (`Rotation::turned`). A point of grain k at radius
+//! r_k from its centre has moved since by its centre's motion plus at most r_k times the
+//! angle k has turned (the chord is at most the arc), so the distance of any point of i from
+//! any point of j has shrunk by at most |d - d_test| + r_i theta_i + r_j theta_j, with d the
+//! line of centres and theta each grain's turn since, read off the two bounds: no path is
+//! assumed. While that stays below the bound the pair is apart, untested. A translation the
 //! two share, such as the bed carried round a drum at up to a metre per second, does not
-//! count; neighbours move against each other by a small fraction of their gap per step.
+//! count; a turn they share does (some 1e-7 m a step for the bed's 20 rad/s), but costs no
+//! rotation of the line into j's body axes or product of the two orientations per pair.
 
 use super::contact::{ContactHistory, ContactLaw};
 use super::midway::{
@@ -30,7 +33,7 @@ use super::shaped::{ShapedBody, ShapedForce, shaped_force_at, shaped_wall_forces
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -51,14 +54,14 @@ pub struct MidwayStart {
     pub frac: f64,
     /// Multiplier mu (-); 0 when the pair has no midway point yet (start cold).
     pub mu: f64,
-    /// A lower bound on the pair's distance when it was last tested (m): while grain i has
-    /// moved less than this relative to j since, the pair is apart without a test (the
+    /// A lower bound on the pair's distance when it was last tested (m): while the two have
+    /// moved less than this against each other since, the pair is apart without a test (the
     /// module's Clearance). -inf when unknown.
     pub budget: f64,
-    /// Grain i's centre relative to j's, in j's body axes, at that test (m).
-    pub e_test: V3,
-    /// Grain i's orientation relative to j's (i's body axes to j's) at that test.
-    pub r_test: UnitQuaternion<f64>,
+    /// Grain i's centre less j's (its image next to i) at that test (m).
+    pub d_test: V3,
+    /// Grains i's and j's `Rotation::turned` at that test (rad).
+    pub turned_test: [f64; 2],
     /// A contact's reach when it began (m; `PairContact::reach`), which its normal spring's
     /// potential keeps while it lasts; 0 when apart.
     pub reach: f64,
@@ -125,8 +128,8 @@ impl Default for MidwayStart {
             frac: 0.0,
             mu: 0.0,
             budget: f64::NEG_INFINITY,
-            e_test: V3::zeros(),
-            r_test: UnitQuaternion::identity(),
+            d_test: V3::zeros(),
+            turned_test: [0.0; 2],
             reach: 0.0,
             rel_step: Vector3::zeros(),
             frac_step: 0.0,
@@ -273,10 +276,10 @@ struct Job {
     at: u32,
     old: u32,
     slot: u32,
-    /// i's centre less j's image (m), and i's pose seen from j (the clearance's).
+    /// i's centre less j's image (m).
     d: V3,
-    e: V3,
-    r: UnitQuaternion<f64>,
+    /// The two grains' `Rotation::turned` (rad): the clearance's.
+    turned: [f64; 2],
     /// Its history, read as it is met: the read's cache miss then overlaps the loop's other
     /// work (read at the law, it was a wait of some 1.5 % of the step's samples).
     h: ContactHistory,
@@ -556,6 +559,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         (Vec::with_capacity(near), Vec::with_capacity(near));
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
         let bi = body!(i, pos[i]);
+        let turned_i = rot[i].turned;
         blk.own[i - b * BLOCK] = ShapedParts::default();
         let r = list.pairs_of(i);
         let (a, z) = (r.start - k0, r.end - k0);
@@ -572,12 +576,11 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 }
                 continue;
             }
-            // i's pose seen from j (the module's Clearance): of the partner only its
-            // orientation is read until the clearance has had its say.
-            let (qi, qj) = (bi.placed.q, rot[j].q);
-            let (e, r) = (qj.inverse_transform_vector(&d), qj.inverse() * qi);
+            // Of the partner only its rotation is read until the clearance has had its say.
+            let rj = &rot[j];
+            let turned = [turned_i, rj.turned];
             // Partner at its image next to i.
-            let pj = Placed { shape: &shape[j], centre: pos[i] - d, q: qj };
+            let pj = Placed { shape: &shape[j], centre: pos[i] - d, q: rj.q };
             let old = *s;
             let last = match old {
                 NO_SLOT => &none,
@@ -589,18 +592,12 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             // A pair apart at the last step may be proved apart still, cheapest test
             // first; a contact goes straight to the midway iteration.
             if apart {
-                // Apart at the last test by more than i has moved relative to j since:
-                // the angle turned, 2 atan(|v| / |w|) of the turn (w, v) = r r_test^-1,
-                // is bounded by 2 |v| / |w|, its first order. Its w is the two unit
-                // quaternions' dot product, and |v|^2 = 1 - w^2, plus 4e-15 for the
-                // rounding of w^2 and of the two quaternions' lengths (a turn of
-                // 1.3e-7 rad, 1e-10 m on a grain); for |v|^2 <= 1/2,
-                // |v| / |w| <= |v| (1 + |v|^2), which spares the product and a division.
-                let w = r.coords.dot(&last.r_test.coords);
-                let v2 = (1.0 - w * w).max(0.0) + 4e-15;
-                let turned = if v2 <= 0.5 { 2.0 * v2.sqrt() * (1.0 + v2) } else { f64::INFINITY };
-                let moved = (e - last.e_test).norm() + radius[i] * turned;
-                if last.budget > 0.0 && moved < last.budget {
+                // Apart at the last test by more than the two have moved against each
+                // other since (the module's Clearance); the relative 1e-12 for the
+                // rounding of the sum and of the differences of the turns.
+                let [t0, t1] = last.turned_test;
+                let moved = (d - last.d_test).norm() + radius[i] * (turned[0] - t0) + radius[j] * (turned[1] - t1);
+                if last.budget > 0.0 && moved * (1.0 + 1e-12) < last.budget {
                     t.midway.cleared += 1;
                     if check {
                         let c = pair_contact_or_restart(&bi.placed, &pj, None, Precision::Exact);
@@ -623,14 +620,14 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                     tests.push((bi.placed, pj, u.normalize()));
                     tested.push(jobs.len());
                     let h = ContactHistory::default();
-                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: old, d, e, r, h });
+                    jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot: old, d, turned, h });
                     continue;
                 }
                 let gap = boxes_gap(&bi.placed, &pj);
                 if gap > 0.0 {
                     t.midway.boxed += 1;
                     // Found apart by `gap` (m) now: the clearance with this pose.
-                    let cleared = MidwayStart { budget: gap, e_test: e, r_test: r, ..last.stale() };
+                    let cleared = MidwayStart { budget: gap, d_test: d, turned_test: turned, ..last.stale() };
                     *s = place!(old);
                     blk.mid[*s as usize] = cleared;
                     continue;
@@ -640,7 +637,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             *s = slot;
             // An apart pair's history is the default, unread.
             let h = if apart { ContactHistory::default() } else { blk.hist[slot as usize] };
-            jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot, d, e, r, h });
+            jobs.push(Job { i: i as u32, j: j as u32, at: at as u32, old, slot, d, turned, h });
         }
     }
     // The pairs tested along their last normal: apart, or to the narrow phase with
@@ -653,7 +650,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             let job = &jobs[k];
             t.midway.separated += 1;
             let m = &mut blk.mid[job.slot as usize];
-            *m = MidwayStart { budget: gap, e_test: job.e, r_test: job.r, ..m.stale() };
+            *m = MidwayStart { budget: gap, d_test: job.d, turned_test: job.turned, ..m.stale() };
             separated[k] = true;
         }
     }
@@ -683,7 +680,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         contacts.extend(pairs.iter().map(|p| pair_contact_or_restart(&p.a, &p.b, p.start, precision)));
     }
     for (job, c) in jobs.iter().zip(contacts) {
-        let Job { d, e, r, .. } = *job;
+        let Job { d, turned, .. } = *job;
         let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
         let (bi, bj) = (body!(i, pos[i]), body!(j, pos[i] - d));
         // The last step's start, as it was before this step's is written in its place (a
@@ -711,8 +708,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             fresh: true,
             normal: (-c.normal).cast::<f32>(),
             budget: f64::NEG_INFINITY,
-            e_test: e,
-            r_test: r,
+            d_test: d,
+            turned_test: turned,
             reach: 0.0,
         };
         match f {
