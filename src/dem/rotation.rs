@@ -8,7 +8,8 @@
 //! the angular momentum in fixed axes, q pi, is kept to rounding by every part; the energy
 //! error stays bounded, O(h^2); q stays unit (a product of unit rotations, renormalised).
 //! A torque enters as a kick of pi in between (drift-kick-drift, as the grains' positions).
-//! SI units.
+//! Each free rotation also adds the angle it turned, rounded up, to the grain's `turned`,
+//! which the pairs' clearances read (`super::shaped_stages`). SI units.
 
 use super::lanes::{Four, Lane};
 use crate::V3;
