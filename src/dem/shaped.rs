@@ -165,6 +165,29 @@ pub fn shaped_force_at<L: ContactLaw>(
     reach: &mut f64,
     dt: f64,
 ) -> (Option<ShapedForce>, PairContact) {
+    match shaped_contact_input(a, b, c, reach, dt) {
+        Ok((input, levers)) => {
+            let f = law.force(&input, hist);
+            (Some(shaped_force_from(f, input.overlap, levers, c, *reach)), c)
+        }
+        Err(c) => (None, c),
+    }
+}
+
+/// The law's input for the narrow phase's contact `c` between A and B over a step of `dt`
+/// (s), with the contact point's levers from A's and B's centres (m), `reach` (m) set to the
+/// contact's reach where it begins; or, for a pair apart or with no usable geometry, the
+/// contact as the caller keeps it ([`shaped_force_at`] is this, the
+/// law and [`shaped_force_from`]; the pair stage runs the law between, four contacts at a
+/// time).
+#[inline(always)]
+pub fn shaped_contact_input(
+    a: &ShapedBody,
+    b: &ShapedBody,
+    c: PairContact,
+    reach: &mut f64,
+    dt: f64,
+) -> Result<(ContactInput, [V3; 2]), PairContact> {
     let (pa, pb) = (&a.placed, &b.placed);
     let finite = |v: V3| v.iter().all(|x| x.is_finite());
     // An unconverged contact is used only where its geometry is sane: a point within both
@@ -183,7 +206,7 @@ pub fn shaped_force_at<L: ContactLaw>(
         && sane)
     {
         // Apart, or (not converged, counted by the caller) no usable geometry.
-        return (None, PairContact { converged: c.converged && c.overlap <= 0.0, ..c });
+        return Err(PairContact { converged: c.converged && c.overlap <= 0.0, ..c });
     }
     let n = c.normal;
     let (ra, rb) = (c.point - pa.centre, c.point - pb.centre);
@@ -205,23 +228,29 @@ pub fn shaped_force_at<L: ContactLaw>(
         },
         dt,
     };
-    let mut f = law.force(&input, hist);
+    Ok((input, [ra, rb]))
+}
+
+/// The contact force from the law's answer `f` to an input of `overlap` (m) and the levers
+/// `[ra, rb]` (m, [`shaped_contact_input`]) at the contact `c` between A and B, whose reach
+/// began at `reach` (m).
+#[inline(always)]
+pub fn shaped_force_from(mut f: ContactForce, overlap: f64, [ra, rb]: [V3; 2], c: PairContact, reach: f64) -> ShapedForce {
     // The spring k_n delta scaled to the potential's gradient; the dashpot as the law has it,
     // and what a clamp at zero removes booked with it, as the law books its own clamp.
-    let (s, spring) = (*reach / c.reach, f.f_n - f.f_n_damp);
+    let (s, spring) = (reach / c.reach, f.f_n - f.f_n_damp);
     let f_n = (f.f_n + (s - 1.0) * spring).max(0.0);
     f.f_n_damp = f_n - s * spring;
     f.f_n = f_n;
-    let force = n * f.f_n + f.f_t;
-    let out = ShapedForce {
+    let force = c.normal * f.f_n + f.f_t;
+    ShapedForce {
         force,
         torque_a: ra.cross(&force) + f.m_r,
         torque_b: -rb.cross(&force) - f.m_r,
         law: f,
         overlap,
         contact: c,
-    };
-    (Some(out), c)
+    }
 }
 
 /// One wall contact of a shaped grain, added to `out`: the law at contact point `x_c` (m)

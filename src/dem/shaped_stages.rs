@@ -23,13 +23,15 @@
 //! count; a turn they share does (some 1e-7 m a step for the bed's 20 rad/s), but costs no
 //! rotation of the line into j's body axes or product of the two orientations per pair.
 
-use super::contact::{ContactHistory, ContactLaw};
+use super::contact::{COLUMN, ContactColumns, ContactHistory, ContactLaw};
 use super::midway::{
     PairContact, Placed, Precision, SolverPair, boxes_gap, direction_gaps, level_gap, pair_contact_or_restart,
     solver_contacts,
 };
 use super::neighbours::BLOCK;
-use super::shaped::{ShapedBody, ShapedForce, shaped_force_at, shaped_wall_forces, shaped_wall_reach};
+use super::shaped::{
+    ShapedBody, ShapedForce, shaped_contact_input, shaped_force_from, shaped_wall_forces, shaped_wall_reach,
+};
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
 use crate::V3;
@@ -102,14 +104,17 @@ impl MidwayStart {
     }
 
     /// Kept over a step with no test: the point as it was, not moved on.
-    fn stale(self) -> Self {
-        MidwayStart {
-            rel_step: Vector3::zeros(),
-            frac_step: 0.0,
-            mu_step: 0.0,
-            fresh: false,
-            ..self
-        }
+    fn stale(mut self) -> Self {
+        self.go_stale();
+        self
+    }
+
+    /// [`MidwayStart::stale`] in place: only the fields it changes are written.
+    fn go_stale(&mut self) {
+        self.rel_step = Vector3::zeros();
+        self.frac_step = 0.0;
+        self.mu_step = 0.0;
+        self.fresh = false;
     }
 
     /// The kept form of the midway point `x` (m) of grain i at `pos_i` and its partner at
@@ -579,8 +584,13 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             // Of the partner only its rotation is read until the clearance has had its say.
             let rj = &rot[j];
             let turned = [turned_i, rj.turned];
-            // Partner at its image next to i.
-            let pj = Placed { shape: &shape[j], centre: pos[i] - d, q: rj.q };
+            // Partner at its image next to i (a macro: built only past the clearance, which
+            // passes most pairs without it).
+            macro_rules! pj {
+                () => {
+                    Placed { shape: &shape[j], centre: pos[i] - d, q: rj.q }
+                };
+            }
             let old = *s;
             let last = match old {
                 NO_SLOT => &none,
@@ -600,15 +610,15 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 if last.budget > 0.0 && moved * (1.0 + 1e-12) < last.budget {
                     t.midway.cleared += 1;
                     if check {
-                        let c = pair_contact_or_restart(&bi.placed, &pj, None, Precision::Exact);
+                        let c = pair_contact_or_restart(&bi.placed, &pj!(), None, Precision::Exact);
                         t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
                     }
                     // Kept near with no force, its start as it was (a budget is only
                     // ever set on a pair with a place).
-                    let m = &mut blk.mid[old as usize];
-                    *m = m.stale();
+                    blk.mid[old as usize].go_stale();
                     continue;
                 }
+                let pj = pj!();
                 // Still apart along the normal of its last midway point, tested with
                 // the block's other such pairs four at a time (below); or, with none
                 // yet, by the separating axes of the boxes of half-axes (which proved
@@ -679,6 +689,33 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     } else {
         contacts.extend(pairs.iter().map(|p| pair_contact_or_restart(&p.a, &p.b, p.start, precision)));
     }
+    // The contacts wait in columns for the law, which takes them four at a time; each is
+    // booked when its column is run, in the order the pairs were met (the pairs apart at
+    // once: they touch neither the sums nor the slots).
+    let mut cols = ContactColumns::new(dt);
+    let mut waiting: Vec<Waiting> = Vec::with_capacity(COLUMN);
+    // The law on the waiting contacts, then each one's forces into its slot and grain i's
+    // own sum, its history and start into its place. (A macro: a closure here would stay a
+    // call, compiled without the block's AVX.)
+    macro_rules! flush {
+        () => {{
+            law.force_columns(&mut cols);
+            for (k, w) in waiting.iter().enumerate() {
+                let f = shaped_force_from(cols.force(k), w.overlap, w.levers, w.c, w.mid.reach);
+                let (mine, part) = parts(&f, w.levers[0], w.levers[1]);
+                blk.own[w.i as usize - b * BLOCK] += &mine;
+                blk.force_of[w.at as usize] = blk.slots.len() as u32;
+                blk.slots.push(part);
+                t.grain_grain.spring.add(&f.law.spring);
+                t.grain_grain.loss.add(&f.law.loss);
+                t.gg_contacts += 1;
+                blk.hist[w.slot as usize] = cols.history(k);
+                blk.mid[w.slot as usize] = w.mid;
+            }
+            cols.clear();
+            waiting.clear();
+        }};
+    }
     for (job, c) in jobs.iter().zip(contacts) {
         let Job { d, turned, .. } = *job;
         let (i, j, at, slot) = (job.i as usize, job.j as usize, job.at as usize, job.slot as usize);
@@ -686,9 +723,12 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         // The last step's start, as it was before this step's is written in its place (a
         // new place holds the defaults).
         let last = blk.mid[slot];
-        let mut h = job.h;
         let mut reach = last.reach;
-        let (f, c) = shaped_force_at(law, &bi, &bj, c, &mut h, &mut reach, dt);
+        let found = shaped_contact_input(&bi, &bj, c, &mut reach, dt);
+        let c = match &found {
+            Ok(_) => c,
+            Err(c) => *c,
+        };
         t.midway.pairs += 1;
         t.midway.iterations += c.iterations as u64;
         t.midway.restarts += c.restarts as u64;
@@ -712,36 +752,49 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             turned_test: turned,
             reach: 0.0,
         };
-        match f {
-            Some(f) => {
-                let (ra, rb) = (f.contact.point - bi.placed.centre, f.contact.point - bj.placed.centre);
-                let (mine, part) = parts(&f, ra, rb);
-                blk.own[i - b * BLOCK] += &mine;
-                blk.force_of[at] = blk.slots.len() as u32;
-                blk.slots.push(part);
-                t.grain_grain.spring.add(&f.law.spring);
-                t.grain_grain.loss.add(&f.law.loss);
-                t.gg_contacts += 1;
-                blk.hist[slot] = h;
-                blk.mid[slot] = MidwayStart { reach, ..mid };
+        match found {
+            Ok((input, levers)) => {
+                cols.push(&input, &job.h);
+                let mid = MidwayStart { reach, ..mid };
+                waiting.push(Waiting { i: i as u32, at: at as u32, slot: slot as u32, overlap: input.overlap, levers, c, mid });
+                if cols.is_full() {
+                    flush!();
+                }
             }
             // Apart but near (within the bounding spheres, the boxes meeting): its
             // midway point is kept for the next step's start, with no force, and
             // the clearance its common scale proves.
-            None if c.converged => {
+            Err(_) if c.converged => {
                 let gap = level_gap(&bi.placed, &bj.placed, c.level);
                 let budget = if gap > 0.0 { gap } else { f64::NEG_INFINITY };
                 blk.hist[slot] = ContactHistory::default();
                 blk.mid[slot] = MidwayStart { budget, ..mid };
             }
             // Apart and unconverged: no start to keep; its place is freed.
-            None => {
+            Err(_) => {
                 blk.slot_of[at] = NO_SLOT;
                 blk.free.push(slot as u32);
             }
         }
     }
+    if !waiting.is_empty() {
+        flush!();
+    }
     t
+}
+
+/// A contact waiting in the columns for the law ([`shaped_pair_block`]): grain i, its
+/// pair's place in the block's pair arrays and in its records, the law's overlap (m), the
+/// contact point's levers from the two centres (m), the narrow phase's contact, and the
+/// start it keeps.
+struct Waiting {
+    i: u32,
+    at: u32,
+    slot: u32,
+    overlap: f64,
+    levers: [V3; 2],
+    c: PairContact,
+    mid: MidwayStart,
 }
 
 // shaped_pair_block_here: shaped_pair_block in the build for this CPU (super::cpu).
