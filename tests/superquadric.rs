@@ -976,10 +976,52 @@ fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
     assert!(worst_level < 1e-12, "lambda off by up to {worst_level:e}");
 }
 
+/// The solver's second round: from a start too far for the unchecked step (its residual
+/// over `midway::LINEAR_STEP`, as a pair's the clearance passed for some steps is), the
+/// Newton step's end taken as a start of its own, checked there, lands on the exact midway
+/// contact to within the solver's tolerance, as the checked iteration did.
+#[test]
+fn the_solvers_second_round_from_a_far_start_lands_on_the_exact_midway_contact() {
+    use gsa::dem::midway::{Placed, Precision, pair_contact, pair_contact_with};
+    let mut next = uniform(29);
+    let angle = |u: V3, v: V3| u.cross(&v).norm().atan2(u.dot(&v));
+    let (mut far, mut second, mut worst_normal, mut worst_level) = (0usize, 0usize, 0.0f64, 0.0f64);
+    for k in 0..2000 {
+        let (sa, sb) = (blocky_grain(&mut next), blocky_grain(&mut next));
+        let a = Placed { shape: &sa, centre: V3::zeros(), q: random_turn(&mut next) };
+        let dir = V3::new(next(), next(), next()).normalize();
+        let reach = sa.bounding_radius() + sb.bounding_radius();
+        let b = Placed { shape: &sb, centre: dir * reach * (0.55 + 0.2 * next()), q: random_turn(&mut next) };
+        let exact = pair_contact(&a, &b);
+        if !exact.converged {
+            continue;
+        }
+        // Some hundred nanometres and a per cent of mu off.
+        let x = exact.midway + V3::new(next(), next(), next()) * 3e-7;
+        let mu = exact.mu * (1.0 + 1e-2 * next());
+        let c = pair_contact_with(&a, &b, x, mu, Precision::Solver);
+        let from_start = pair_contact_with(&a, &b, x, mu, Precision::Exact);
+        if from_start.iterations < 2 {
+            continue;
+        }
+        far += 1;
+        assert!(c.converged, "pair {k}: not converged");
+        second += (c.iterations == 2) as usize;
+        worst_normal = worst_normal.max(angle(c.normal, exact.normal));
+        worst_level = worst_level.max((c.level - exact.level).abs());
+    }
+    eprintln!("{far} far starts, {second} solved by the second round; normal off by up to {worst_normal:.2e} rad, lambda by {worst_level:.2e}");
+    assert!(far > 1000, "only {far} far starts");
+    assert!(second * 2 > far, "only {second} of {far} solved by the second round");
+    // The solver's tolerance, 1e-5, on the normal; lambda to its square.
+    assert!(worst_normal < 1e-5, "normal off by up to {worst_normal:e} rad");
+    assert!(worst_level < 1e-10, "lambda off by up to {worst_level:e}");
+}
+
 /// The solver's contacts four at a time in vector lanes (`midway::solver_contacts`) are, bit
 /// for bit, what one pair at a time gives: for starts a little off the midway point (the
-/// lanes' unchecked step), far off (a lane that goes on by checked steps), none (the cold
-/// start), and pairs apart, in groups of every size.
+/// lanes' unchecked step), farther (the second round), far off (a lane that goes on by
+/// checked steps), none (the cold start), and pairs apart, in groups of every size.
 #[test]
 fn the_solvers_contacts_in_lanes_are_those_of_one_pair_at_a_time_bit_for_bit() {
     use gsa::dem::midway::{Placed, Precision, SolverPair, pair_contact, pair_contact_or_restart, solver_contacts};
@@ -997,6 +1039,8 @@ fn the_solvers_contacts_in_lanes_are_those_of_one_pair_at_a_time_bit_for_bit() {
         let start = match k % 7 {
             0 => None,
             1 => Some((exact.midway + V3::new(next(), next(), next()) * 1e-4, exact.mu * 1.3)),
+            // Too far for the unchecked step, near enough for the second round.
+            2 => Some((exact.midway + V3::new(next(), next(), next()) * 3e-7, exact.mu * (1.0 + 1e-2 * next()))),
             _ => Some((exact.midway + V3::new(next(), next(), next()) * 2e-9, exact.mu * (1.0 + 1e-5 * next()))),
         };
         pairs.push(SolverPair { a, b, start });
@@ -1008,7 +1052,7 @@ fn the_solvers_contacts_in_lanes_are_those_of_one_pair_at_a_time_bit_for_bit() {
         (scalars, points, [c.iterations, c.restarts], c.converged)
     };
     let mut out = Vec::new();
-    let (mut touching, mut unchecked) = (0, 0);
+    let (mut touching, mut unchecked, mut second) = (0, 0, 0);
     for len in [1, 2, 3, 5, 1003] {
         solver_contacts(&pairs[..len], &mut out);
         assert_eq!(out.len(), len);
@@ -1018,11 +1062,12 @@ fn the_solvers_contacts_in_lanes_are_those_of_one_pair_at_a_time_bit_for_bit() {
             if len == 1003 {
                 touching += (c.overlap > 0.0) as usize;
                 unchecked += (c.iterations == 1 && p.start.is_some()) as usize;
+                second += (c.iterations == 2 && k % 7 == 2) as usize;
             }
         }
     }
-    eprintln!("{touching} of 1003 touching, {unchecked} taken by the unchecked step");
-    assert!(touching > 300 && unchecked > 500, "{touching} touching, {unchecked} unchecked");
+    eprintln!("{touching} of 1003 touching, {unchecked} taken by the unchecked step, {second} by the second round");
+    assert!(touching > 300 && unchecked > 500 && second > 100, "{touching} touching, {unchecked} unchecked, {second} second");
     // The gaps along a direction, four at a time, against one at a time.
     use gsa::dem::midway::{direction_gap, direction_gaps};
     let tests: Vec<_> = pairs

@@ -478,7 +478,7 @@ fn solver_end<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R, ea: &Ev<R>
 /// trust region of [`pair_contact_with`]), the contact, and the residual at the start, from
 /// which a lane that could not goes on by checked steps.
 #[inline(always)]
-fn linear_step<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R) -> (R::Mask, Found<R>, Residual<R>) {
+fn linear_step<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R) -> (R::Mask, Found<R>, Residual<R>, Next<R>) {
     let res = residual(fa, fb, x, mu, true);
     let (ea, eb) = (&res.ea, &res.eb);
     let (solved, s) = solve4(&jacobian(ea, eb, mu), &[-res.r[0], -res.r[1], -res.r[2], -res.r[3]]);
@@ -493,7 +493,8 @@ fn linear_step<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R) -> (R::Ma
     let short = R::not(dx.norm_squared().sqrt().gt(reach));
     let kept = R::and(mun.gt(R::splat(0.25) * mu), mun.lt(R::splat(4.0) * mu));
     let small = R::not(res.norm.gt(R::splat(LINEAR_STEP)));
-    let ok = R::and(R::and(finite, short), R::and(kept, small));
+    let usable = R::and(R::and(finite, short), kept);
+    let ok = R::and(usable, small);
     // The gauge to second order (its Hessian is at hand), so that lambda, the KKT weights'
     // mean, keeps its digits; the gradient to first. (No closures in the lanes' code: see
     // `Frame::eval`.)
@@ -503,7 +504,17 @@ fn linear_step<R: Lane>(fa: &Frame<R>, fb: &Frame<R>, x: P3<R>, mu: R) -> (R::Ma
         Ev { g: e.g + dx.dot(e.grad + hdx.scale(R::splat(0.5))), grad: e.grad + hdx, h: e.h }
     }
     let found = solver_end(fa, fb, x + dx, mun, &moved(ea, dx), &moved(eb, dx));
-    (ok, found, res)
+    (ok, found, res, Next { usable, x: x + dx, mu: mun })
+}
+
+/// Where a Newton step from a start led ([`linear_step`]): the point and multiplier, and per
+/// lane whether the step was regular, finite and within the trust region, so that the
+/// solver may start again from it (a start of any residual is checked where it is taken).
+#[derive(Clone, Copy)]
+struct Next<R: Lane> {
+    usable: R::Mask,
+    x: P3<R>,
+    mu: R,
 }
 
 impl Found<f64> {
@@ -562,8 +573,10 @@ super::cpu::lanes_for_v3! {
 /// order: each as [`pair_contact_or_restart`] gives it, bit for bit, but the pairs that start
 /// from a last step's point taken four at a time in vector lanes for their first evaluation
 /// and unchecked step (almost all of them, on a spun charge): the five powers of each
-/// gauge, two thirds of an evaluation, then run four at once. A lane whose step cannot be
-/// taken goes the scalar way from its start again. Compiled for x86-64-v3 (four lanes an
+/// gauge, two thirds of an evaluation, then run four at once. A lane whose start is too far
+/// for the unchecked step takes a second round in lanes from where its step led, checked
+/// there as any start is (on the bench's slice 3 % of the solves, of which this takes six
+/// in seven); a lane that cannot goes the scalar way from its start again. Compiled for x86-64-v3 (four lanes an
 /// instruction) where the CPU has it, as the hot stages are (`crate::dem::kernels`).
     pub fn solver_contacts(pairs: &[SolverPair], out: &mut Vec<PairContact>) = solver_contacts_here
 }
@@ -575,6 +588,9 @@ fn solver_contacts_here<R: Four>(pairs: &[SolverPair], out: &mut Vec<PairContact
     // The warm pairs' places, four at a time; the cold ones go the scalar way at once.
     let mut group = [0usize; 4];
     let mut held = 0;
+    // The pairs whose start was too far for the unchecked step, from where their step
+    // led: taken again four at a time once the first round is done.
+    let mut again: Vec<(usize, V3, f64)> = Vec::new();
     for (k, p) in pairs.iter().enumerate() {
         if p.start.is_none() {
             out[k] = pair_contact_or_restart(&p.a, &p.b, None, Precision::Solver);
@@ -583,24 +599,41 @@ fn solver_contacts_here<R: Four>(pairs: &[SolverPair], out: &mut Vec<PairContact
         group[held] = k;
         held += 1;
         if held == 4 {
-            solve_group::<R>(pairs, &group[..held], out);
+            solve_group::<R>(pairs, &group[..held], None, out, &mut again);
             held = 0;
         }
     }
     if held > 0 {
-        solve_group::<R>(pairs, &group[..held], out);
+        solve_group::<R>(pairs, &group[..held], None, out, &mut again);
+    }
+    // (A second round sends nothing on to a third.)
+    let mut none = Vec::new();
+    for chunk in again.chunks(4) {
+        let group = each_lane!(|l| chunk[l.min(chunk.len() - 1)].0);
+        let from = each_lane!(|l| { let c = chunk[l.min(chunk.len() - 1)]; (c.1, c.2) });
+        solve_group::<R>(pairs, &group[..chunk.len()], Some(from), out, &mut none);
     }
 }
 
-/// The pairs at `group` (one to four, warm) in lanes, each that cannot take the unchecked
-/// step, and a lone pair, the scalar way.
+/// The pairs at `group` (one to four, warm) in lanes, from their starts or, on the second
+/// round, from where their first step led (`from`); each that cannot take the unchecked
+/// step from its start, into `again` with where its step led, or, where that step could
+/// not be taken or this is the second round, the scalar way, which takes the same two
+/// rounds (bit for bit) and then checked steps. A lone pair of the first round goes the
+/// scalar way at once.
 #[inline(always)]
-fn solve_group<R: Four>(pairs: &[SolverPair], group: &[usize], out: &mut [PairContact]) {
+fn solve_group<R: Four>(
+    pairs: &[SolverPair],
+    group: &[usize],
+    from: Option<[(V3, f64); 4]>,
+    out: &mut [PairContact],
+    again: &mut Vec<(usize, V3, f64)>,
+) {
     let scalar = |k: usize| {
         let p = &pairs[k];
         pair_contact_or_restart(&p.a, &p.b, p.start, Precision::Solver)
     };
-    if group.len() == 1 {
+    if group.len() == 1 && from.is_none() {
         out[group[0]] = scalar(group[0]);
         return;
     }
@@ -610,13 +643,21 @@ fn solve_group<R: Four>(pairs: &[SolverPair], group: &[usize], out: &mut [PairCo
     let fb = each_lane!(|l| pick(l).b.frame());
     let fa4: Frame<R> = Frame::pack([&fa[0], &fa[1], &fa[2], &fa[3]]);
     let fb4: Frame<R> = Frame::pack([&fb[0], &fb[1], &fb[2], &fb[3]]);
-    let start = each_lane!(|l| pick(l).start.unwrap_or((V3::zeros(), 1.0)));
+    let start = from.unwrap_or_else(|| each_lane!(|l| pick(l).start.unwrap_or((V3::zeros(), 1.0))));
     let x = pack3(each_lane!(|l| start[l].0));
     let mu = R::from_array([start[0].1, start[1].1, start[2].1, start[3].1]);
-    let (ok, found, res) = linear_step(&fa4, &fb4, x, mu);
+    let (ok, found, res, next) = linear_step(&fa4, &fb4, x, mu);
     let norm = res.norm.to_array();
+    let (nx, ny, nz, nmu) = (next.x.x.to_array(), next.x.y.to_array(), next.x.z.to_array(), next.mu.to_array());
+    let round = if from.is_some() { 2 } else { 1 };
     for (l, &k) in group.iter().enumerate() {
-        out[k] = if R::mask_lane(ok, l) { found.lane(l).contact(1, norm[l], true) } else { scalar(k) };
+        if R::mask_lane(ok, l) {
+            out[k] = found.lane(l).contact(round, norm[l], true);
+        } else if from.is_none() && R::mask_lane(next.usable, l) {
+            again.push((k, V3::new(nx[l], ny[l], nz[l]), nmu[l]));
+        } else {
+            out[k] = scalar(k);
+        }
     }
 }
 
@@ -1007,9 +1048,19 @@ fn pair_contact_with_body(a: &Placed, b: &Placed, x: V3, mu: f64, precision: Pre
     if precision == Precision::Solver {
         // One Newton step with no evaluation after it (see LINEAR_STEP), as
         // [`solver_contacts`] takes it in lanes.
-        let (ok, found, res) = linear_step(&fa, &fb, x.into(), mu);
+        let (ok, found, res, next) = linear_step(&fa, &fb, x.into(), mu);
         if ok {
             return found.contact(1, res.norm, true);
+        }
+        // A start too far for the unchecked step (3 % of the bench's solves): the Newton
+        // step from it as a start of its own, which the residual there checks (so that one
+        // in seven of those goes on as before); the checked iteration from the start should
+        // that be too far as well.
+        if next.usable {
+            let (ok, found, res, _) = linear_step(&fa, &fb, next.x, next.mu);
+            if ok {
+                return found.contact(2, res.norm, true);
+            }
         }
         at = Some(res);
     }
