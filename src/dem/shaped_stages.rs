@@ -185,6 +185,12 @@ pub(super) struct ShapedLists {
     /// Each grain's sum over its own pairs.
     #[serde(skip)]
     pub own: Vec<ShapedParts>,
+    /// Each grain's `Rotation::turned` (rad), copied by the first half step of free
+    /// rotation, which comes before every pair stage: the clearance reads a partner's from
+    /// here, 8 bytes a grain that stay in cache, not from its rotation's 64-byte line
+    /// (the pair stage's hottest load before).
+    #[serde(skip)]
+    pub turned: Vec<f64>,
 }
 
 impl ShapedLists {
@@ -210,6 +216,7 @@ impl ShapedLists {
             + self.free.iter().map(|x| x.capacity()).sum::<usize>() * size_of::<u32>()
             + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
             + self.force_of.capacity() * size_of::<u32>()
+            + self.turned.capacity() * size_of::<f64>()
     }
 }
 
@@ -359,21 +366,29 @@ impl<L: ContactLaw> Dem<L> {
         let g = &mut self.grains;
         let Some(s) = g.shapes.as_mut() else { return };
         let principal = &s.principal;
-        let step = |(b, (rot, omg)): (usize, (&mut [super::rotation::Rotation], &mut [V3]))| {
+        let turned = &mut self.shaped.turned;
+        turned.resize(s.rot.len(), 0.0);
+        type Row<'a> = (&'a mut [super::rotation::Rotation], (&'a mut [V3], &'a mut [f64]));
+        let step = |(b, (rot, (omg, turned))): (usize, Row)| {
             let i0 = b * BLOCK;
             super::rotation::Rotation::free_each(rot, &principal[i0..i0 + rot.len()], h);
             for q in 0..rot.len() {
                 omg[q] = rot[q].omega(principal[i0 + q]);
+                turned[q] = rot[q].turned;
             }
         };
         if parallel(g.pos.len()) {
             s.rot
                 .par_chunks_mut(BLOCK)
-                .zip(g.omega.par_chunks_mut(BLOCK))
+                .zip(g.omega.par_chunks_mut(BLOCK).zip(turned.par_chunks_mut(BLOCK)))
                 .enumerate()
                 .for_each(step);
         } else {
-            s.rot.chunks_mut(BLOCK).zip(g.omega.chunks_mut(BLOCK)).enumerate().for_each(step);
+            s.rot
+                .chunks_mut(BLOCK)
+                .zip(g.omega.chunks_mut(BLOCK).zip(turned.chunks_mut(BLOCK)))
+                .enumerate()
+                .for_each(step);
         }
     }
 
@@ -412,6 +427,7 @@ impl<L: ContactLaw> Dem<L> {
         let g = &self.grains;
         let ctx = ShapedPairCtx {
             list,
+            turned: &sl.turned,
             grains: g,
             shapes: g.shapes.as_ref().expect("a shaped charge"),
             law: &self.law_gg,
@@ -491,6 +507,8 @@ impl<L: ContactLaw> Dem<L> {
 /// What the shaped pair stage reads, the same for every block.
 struct ShapedPairCtx<'a, L> {
     list: &'a super::neighbours::NeighbourList,
+    /// Each grain's `Rotation::turned` (rad; `ShapedLists::turned`).
+    turned: &'a [f64],
     grains: &'a super::Grains,
     shapes: &'a super::shaped::GrainShapes,
     law: &'a L,
@@ -507,11 +525,12 @@ struct ShapedPairCtx<'a, L> {
 /// next step.
 #[inline(always)]
 fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block) -> StepTotals {
-    let ShapedPairCtx { list, grains: g, shapes, law, period, check, precision, dt } = *ctx;
+    let ShapedPairCtx { list, turned: turned_of, grains: g, shapes, law, period, check, precision, dt } = *ctx;
     let n = g.len();
     // The grains' arrays cut to their common length, so that one bounds check on a
     // partner's index serves them all.
     let (pos, radius, rot, shape) = (&g.pos[..n], &g.radius[..n], &shapes.rot[..n], &shapes.shape[..n]);
+    let turned_of = &turned_of[..n];
     let (vel, omega, mass, vrad) = (&g.vel[..n], &g.omega[..n], &g.mass[..n], &shapes.volume_radius[..n]);
     // Grain k as the pair force reads it ([`ShapedBody::of`]), its centre at `centre`.
     // (A macro: a closure would stay a call, compiled without the block's AVX.)
@@ -564,7 +583,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         (Vec::with_capacity(near), Vec::with_capacity(near));
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
         let bi = body!(i, pos[i]);
-        let turned_i = rot[i].turned;
+        let turned_i = turned_of[i];
         blk.own[i - b * BLOCK] = ShapedParts::default();
         let r = list.pairs_of(i);
         let (a, z) = (r.start - k0, r.end - k0);
@@ -581,14 +600,14 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 }
                 continue;
             }
-            // Of the partner only its rotation is read until the clearance has had its say.
-            let rj = &rot[j];
-            let turned = [turned_i, rj.turned];
+            // Of the partner only how far it has turned is read until the clearance has
+            // had its say.
+            let turned = [turned_i, turned_of[j]];
             // Partner at its image next to i (a macro: built only past the clearance, which
             // passes most pairs without it).
             macro_rules! pj {
                 () => {
-                    Placed { shape: &shape[j], centre: pos[i] - d, q: rj.q }
+                    Placed { shape: &shape[j], centre: pos[i] - d, q: rot[j].q }
                 };
             }
             let old = *s;
