@@ -235,21 +235,37 @@ pub fn shaped_contact_input(
 /// `[ra, rb]` (m, [`shaped_contact_input`]) at the contact `c` between A and B, whose reach
 /// began at `reach` (m).
 #[inline(always)]
-pub fn shaped_force_from(mut f: ContactForce, overlap: f64, [ra, rb]: [V3; 2], c: PairContact, reach: f64) -> ShapedForce {
+pub fn shaped_force_from(f: ContactForce, overlap: f64, levers: [V3; 2], c: PairContact, reach: f64) -> ShapedForce {
+    let ContactForces { law, force, torque_a, torque_b } = contact_forces(f, levers, c.normal, c.reach, reach);
+    ShapedForce { force, torque_a, torque_b, law, overlap, contact: c }
+}
+
+/// [`ShapedForce`]'s forces, from what they need of the contact: its normal and reach (m).
+#[derive(Clone, Copy)]
+pub(super) struct ContactForces {
+    pub law: ContactForce,
+    pub force: V3,
+    pub torque_a: V3,
+    pub torque_b: V3,
+}
+
+/// [`shaped_force_from`]'s forces alone, from the contact's `normal` (from B to A) and
+/// `c_reach` (m, `PairContact::reach`): what the pair stage keeps of a contact while the law
+/// runs.
+#[inline(always)]
+pub(super) fn contact_forces(mut f: ContactForce, [ra, rb]: [V3; 2], normal: V3, c_reach: f64, reach: f64) -> ContactForces {
     // The spring k_n delta scaled to the potential's gradient; the dashpot as the law has it,
     // and what a clamp at zero removes booked with it, as the law books its own clamp.
-    let (s, spring) = (reach / c.reach, f.f_n - f.f_n_damp);
+    let (s, spring) = (reach / c_reach, f.f_n - f.f_n_damp);
     let f_n = (f.f_n + (s - 1.0) * spring).max(0.0);
     f.f_n_damp = f_n - s * spring;
     f.f_n = f_n;
-    let force = c.normal * f.f_n + f.f_t;
-    ShapedForce {
+    let force = normal * f.f_n + f.f_t;
+    ContactForces {
         force,
         torque_a: ra.cross(&force) + f.m_r,
         torque_b: -rb.cross(&force) - f.m_r,
         law: f,
-        overlap,
-        contact: c,
     }
 }
 

@@ -30,7 +30,7 @@ use super::midway::{
 };
 use super::neighbours::BLOCK;
 use super::shaped::{
-    ShapedBody, ShapedForce, shaped_contact_input, shaped_force_from, shaped_wall_forces, shaped_wall_reach,
+    ContactForces, ShapedBody, contact_forces, shaped_contact_input, shaped_wall_forces, shaped_wall_reach,
 };
 use super::walls::{WallForces, WallHistory};
 use super::{Dem, ForceParts, NO_SLOT, StepEnv, StepTotals, min_image, parallel, sum_totals};
@@ -109,8 +109,14 @@ impl MidwayStart {
         self
     }
 
-    /// [`MidwayStart::stale`] in place: only the fields it changes are written.
+    /// [`MidwayStart::stale`] in place: only the fields it changes are written, and none
+    /// where the start is stale already (its steps are then zero: `fresh` is only ever
+    /// cleared with them), so that a pair the clearance passes step after step leaves its
+    /// record unwritten.
     fn go_stale(&mut self) {
+        if !self.fresh {
+            return;
+        }
         self.rel_step = Vector3::zeros();
         self.frac_step = 0.0;
         self.mu_step = 0.0;
@@ -309,10 +315,10 @@ struct Block<'a> {
     own: &'a mut [ShapedParts],
 }
 
-/// The parts of one contact: grain i's side (`own`) and the partner's as a slot.
-fn parts(f: &ShapedForce, ra: V3, rb: V3) -> (ShapedParts, ShapedParts) {
+/// The parts of one contact of normal `n` (from j to i): grain i's side (`own`) and the
+/// partner's as a slot.
+fn parts(f: &ContactForces, n: V3, ra: V3, rb: V3) -> (ShapedParts, ShapedParts) {
     let law = &f.law;
-    let n = f.contact.normal;
     let d_n = n * law.f_n_damp;
     let own = ShapedParts {
         p: ForceParts {
@@ -720,8 +726,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         () => {{
             law.force_columns(&mut cols);
             for (k, w) in waiting.iter().enumerate() {
-                let f = shaped_force_from(cols.force(k), w.overlap, w.levers, w.c, w.mid.reach);
-                let (mine, part) = parts(&f, w.levers[0], w.levers[1]);
+                let f = contact_forces(cols.force(k), w.levers, w.normal, w.c_reach, w.reach);
+                let (mine, part) = parts(&f, w.normal, w.levers[0], w.levers[1]);
                 blk.own[w.i as usize - b * BLOCK] += &mine;
                 blk.force_of[w.at as usize] = blk.slots.len() as u32;
                 blk.slots.push(part);
@@ -729,7 +735,6 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 t.grain_grain.loss.add(&f.law.loss);
                 t.gg_contacts += 1;
                 blk.hist[w.slot as usize] = cols.history(k);
-                blk.mid[w.slot as usize] = w.mid;
             }
             cols.clear();
             waiting.clear();
@@ -774,8 +779,18 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         match found {
             Ok((input, levers)) => {
                 cols.push(&input, &job.h);
-                let mid = MidwayStart { reach, ..mid };
-                waiting.push(Waiting { i: i as u32, at: at as u32, slot: slot as u32, overlap: input.overlap, levers, c, mid });
+                // Its start is written now (no other pair reads its place); its
+                // history once the law has run.
+                blk.mid[slot] = MidwayStart { reach, ..mid };
+                waiting.push(Waiting {
+                    i: i as u32,
+                    at: at as u32,
+                    slot: slot as u32,
+                    levers,
+                    normal: c.normal,
+                    c_reach: c.reach,
+                    reach,
+                });
                 if cols.is_full() {
                     flush!();
                 }
@@ -803,17 +818,17 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
 }
 
 /// A contact waiting in the columns for the law ([`shaped_pair_block`]): grain i, its
-/// pair's place in the block's pair arrays and in its records, the law's overlap (m), the
-/// contact point's levers from the two centres (m), the narrow phase's contact, and the
-/// start it keeps.
+/// pair's place in the block's pair arrays and in its records, the contact point's levers
+/// from the two centres (m), and of the contact what its force needs: the normal (from j
+/// to i), the narrow phase's reach now and the contact's since it began (m).
 struct Waiting {
     i: u32,
     at: u32,
     slot: u32,
-    overlap: f64,
     levers: [V3; 2],
-    c: PairContact,
-    mid: MidwayStart,
+    normal: V3,
+    c_reach: f64,
+    reach: f64,
 }
 
 // shaped_pair_block_here: shaped_pair_block in the build for this CPU (super::cpu).
