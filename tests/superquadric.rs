@@ -927,16 +927,18 @@ fn carried_cylinder_climbs_keep_the_deepest_point_of_a_tumbling_grain() {
     assert!(slow_carried * 20 >= slow * 17, "{slow_carried} of {slow}");
 }
 
-/// The solver's unchecked Newton step (`midway::LINEAR_STEP`): from a start a little off the
-/// midway point of a turned blocky pair, the contact it reports after one step matches the
-/// exact one to the residual squared, far closer than the start itself was.
-#[test]
-fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
-    use gsa::dem::midway::{Placed, Precision, pair_contact, pair_contact_with};
-    let mut next = uniform(17);
-    let angle = |u: V3, v: V3| u.cross(&v).norm().atan2(u.dot(&v));
-    let (mut stepped, mut at_start, mut after) = (0usize, 0.0f64, 0.0f64);
-    let (mut worst_normal, mut worst_level) = (0.0f64, 0.0f64);
+/// The solver's starts off the midway point: for each of 2000 turned blocky pairs in reach
+/// of each other (A at the origin, B 0.55 to 0.75 of the two bounding radii's sum away) whose
+/// exact midway contact converged, `each` with the pair's index, A, B, that contact and a
+/// start off it by up to `dx` (m) a coordinate and `dmu` of its multiplier.
+fn off_starts(
+    seed: u64,
+    dx: f64,
+    dmu: f64,
+    mut each: impl FnMut(usize, &gsa::dem::midway::Placed, &gsa::dem::midway::Placed, &gsa::dem::midway::PairContact, V3, f64),
+) {
+    use gsa::dem::midway::{Placed, pair_contact};
+    let mut next = uniform(seed);
     for k in 0..2000 {
         let (sa, sb) = (blocky_grain(&mut next), blocky_grain(&mut next));
         let a = Placed { shape: &sa, centre: V3::zeros(), q: random_turn(&mut next) };
@@ -947,12 +949,30 @@ fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
         if !exact.converged {
             continue;
         }
-        // A start some nanometres and 1e-5 of mu off, as the last step's prediction is.
-        let x = exact.midway + V3::new(next(), next(), next()) * 2e-9;
-        let mu = exact.mu * (1.0 + 1e-5 * next());
-        let c = pair_contact_with(&a, &b, x, mu, Precision::Solver);
+        let x = exact.midway + V3::new(next(), next(), next()) * dx;
+        let mu = exact.mu * (1.0 + dmu * next());
+        each(k, &a, &b, &exact, x, mu);
+    }
+}
+
+/// The angle between two unit vectors (rad).
+fn angle(u: V3, v: V3) -> f64 {
+    u.cross(&v).norm().atan2(u.dot(&v))
+}
+
+/// The solver's unchecked Newton step (`midway::LINEAR_STEP`): from a start a little off the
+/// midway point of a turned blocky pair, the contact it reports after one step matches the
+/// exact one to the residual squared, far closer than the start itself was.
+#[test]
+fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
+    use gsa::dem::midway::{Precision, pair_contact_with};
+    let (mut stepped, mut at_start, mut after) = (0usize, 0.0f64, 0.0f64);
+    let (mut worst_normal, mut worst_level) = (0.0f64, 0.0f64);
+    // Starts some nanometres and 1e-5 of mu off, as the last step's prediction is.
+    off_starts(17, 2e-9, 1e-5, |k, a, b, exact, x, mu| {
+        let c = pair_contact_with(a, b, x, mu, Precision::Solver);
         if c.residual > 1e-4 {
-            continue;
+            return;
         }
         assert!(c.converged && c.iterations == 1, "pair {k}: {} iterations from residual {:e}", c.iterations, c.residual);
         stepped += 1;
@@ -964,7 +984,7 @@ fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
         worst_level = worst_level.max((c.level - exact.level).abs());
         // The midway point itself, to the same order.
         assert!((c.midway - exact.midway).norm() < 1e-10, "pair {k}: midway point off by {:e} m", (c.midway - exact.midway).norm());
-    }
+    });
     eprintln!(
         "{stepped} unchecked steps: normal off by {:.2e} rad at the start, {:.2e} after (mean), worst {worst_normal:.2e}; lambda worst {worst_level:.2e}",
         at_start / stepped as f64,
@@ -982,34 +1002,20 @@ fn the_solvers_unchecked_newton_step_lands_on_the_exact_midway_contact() {
 /// contact to within the solver's tolerance, as the checked iteration did.
 #[test]
 fn the_solvers_second_round_from_a_far_start_lands_on_the_exact_midway_contact() {
-    use gsa::dem::midway::{Placed, Precision, pair_contact, pair_contact_with};
-    let mut next = uniform(29);
-    let angle = |u: V3, v: V3| u.cross(&v).norm().atan2(u.dot(&v));
+    use gsa::dem::midway::{Precision, pair_contact_with};
     let (mut far, mut second, mut worst_normal, mut worst_level) = (0usize, 0usize, 0.0f64, 0.0f64);
-    for k in 0..2000 {
-        let (sa, sb) = (blocky_grain(&mut next), blocky_grain(&mut next));
-        let a = Placed { shape: &sa, centre: V3::zeros(), q: random_turn(&mut next) };
-        let dir = V3::new(next(), next(), next()).normalize();
-        let reach = sa.bounding_radius() + sb.bounding_radius();
-        let b = Placed { shape: &sb, centre: dir * reach * (0.55 + 0.2 * next()), q: random_turn(&mut next) };
-        let exact = pair_contact(&a, &b);
-        if !exact.converged {
-            continue;
-        }
-        // Some hundred nanometres and a per cent of mu off.
-        let x = exact.midway + V3::new(next(), next(), next()) * 3e-7;
-        let mu = exact.mu * (1.0 + 1e-2 * next());
-        let c = pair_contact_with(&a, &b, x, mu, Precision::Solver);
-        let from_start = pair_contact_with(&a, &b, x, mu, Precision::Exact);
-        if from_start.iterations < 2 {
-            continue;
+    // Starts some hundred nanometres and a per cent of mu off.
+    off_starts(29, 3e-7, 1e-2, |k, a, b, exact, x, mu| {
+        let c = pair_contact_with(a, b, x, mu, Precision::Solver);
+        if pair_contact_with(a, b, x, mu, Precision::Exact).iterations < 2 {
+            return;
         }
         far += 1;
         assert!(c.converged, "pair {k}: not converged");
         second += (c.iterations == 2) as usize;
         worst_normal = worst_normal.max(angle(c.normal, exact.normal));
         worst_level = worst_level.max((c.level - exact.level).abs());
-    }
+    });
     eprintln!("{far} far starts, {second} solved by the second round; normal off by up to {worst_normal:.2e} rad, lambda by {worst_level:.2e}");
     assert!(far > 1000, "only {far} far starts");
     assert!(second * 2 > far, "only {second} of {far} solved by the second round");

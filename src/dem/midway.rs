@@ -576,8 +576,9 @@ super::cpu::lanes_for_v3! {
 /// gauge, two thirds of an evaluation, then run four at once. A lane whose start is too far
 /// for the unchecked step takes a second round in lanes from where its step led, checked
 /// there as any start is (on the bench's slice 3 % of the solves, of which this takes six
-/// in seven); a lane that cannot goes the scalar way from its start again. Compiled for x86-64-v3 (four lanes an
-/// instruction) where the CPU has it, as the hot stages are (`crate::dem::kernels`).
+/// in seven); a lane that cannot goes the scalar way from its start again. Compiled for
+/// x86-64-v3 (four lanes an instruction) where the CPU has it, as the hot stages are
+/// (`crate::dem::kernels`).
     pub fn solver_contacts(pairs: &[SolverPair], out: &mut Vec<PairContact>) = solver_contacts_here
 }
 
