@@ -600,35 +600,33 @@ fn solver_contacts_here<R: Four>(pairs: &[SolverPair], out: &mut Vec<PairContact
         group[held] = k;
         held += 1;
         if held == 4 {
-            solve_group::<R>(pairs, &group[..held], None, out, &mut again);
+            solve_group::<R>(pairs, &group[..held], None, out, Some(&mut again));
             held = 0;
         }
     }
     if held > 0 {
-        solve_group::<R>(pairs, &group[..held], None, out, &mut again);
+        solve_group::<R>(pairs, &group[..held], None, out, Some(&mut again));
     }
-    // (A second round sends nothing on to a third.)
-    let mut none = Vec::new();
     for chunk in again.chunks(4) {
         let group = each_lane!(|l| chunk[l.min(chunk.len() - 1)].0);
         let from = each_lane!(|l| { let c = chunk[l.min(chunk.len() - 1)]; (c.1, c.2) });
-        solve_group::<R>(pairs, &group[..chunk.len()], Some(from), out, &mut none);
+        solve_group::<R>(pairs, &group[..chunk.len()], Some(from), out, None);
     }
 }
 
 /// The pairs at `group` (one to four, warm) in lanes, from their starts or, on the second
 /// round, from where their first step led (`from`); each that cannot take the unchecked
 /// step from its start, into `again` with where its step led, or, where that step could
-/// not be taken or this is the second round, the scalar way, which takes the same two
-/// rounds (bit for bit) and then checked steps. A lone pair of the first round goes the
-/// scalar way at once.
+/// not be taken or there is no `again` (the second round), the scalar way, which takes the
+/// same two rounds (bit for bit) and then checked steps. A lone pair of the first round
+/// goes the scalar way at once.
 #[inline(always)]
 fn solve_group<R: Four>(
     pairs: &[SolverPair],
     group: &[usize],
     from: Option<[(V3, f64); 4]>,
     out: &mut [PairContact],
-    again: &mut Vec<(usize, V3, f64)>,
+    mut again: Option<&mut Vec<(usize, V3, f64)>>,
 ) {
     let scalar = |k: usize| {
         let p = &pairs[k];
@@ -654,7 +652,7 @@ fn solve_group<R: Four>(
     for (l, &k) in group.iter().enumerate() {
         if R::mask_lane(ok, l) {
             out[k] = found.lane(l).contact(round, norm[l], true);
-        } else if from.is_none() && R::mask_lane(next.usable, l) {
+        } else if let Some(again) = again.as_mut().filter(|_| R::mask_lane(next.usable, l)) {
             again.push((k, V3::new(nx[l], ny[l], nz[l]), nmu[l]));
         } else {
             out[k] = scalar(k);
