@@ -9,15 +9,17 @@
 //! error stays bounded, O(h^2); q stays unit (a product of unit rotations, renormalised).
 //! A torque enters as a kick of pi in between (drift-kick-drift, as the grains' positions).
 //! Each free rotation also adds the angle it turned, rounded up, to the grain's `turned`,
-//! which the pairs' clearances read (`super::shaped_stages`). SI units.
+//! which the pairs' clearances read (through a per-grain copy, `super::shaped_stages`). SI
+//! units.
 
 use super::lanes::{Four, Lane};
 use crate::V3;
 use nalgebra::UnitQuaternion;
 
 /// Orientation and body-frame angular momentum of one rigid grain, with a bound on how far
-/// it has turned. One cache line: a pair's clearance reads the partner's bound and its
-/// orientation together.
+/// it has turned. One cache line: a pair past its clearance reads the partner's orientation
+/// with one load of a line (the clearance itself reads the bounds from the pair stage's
+/// dense copy, `ShapedLists::turned`).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(align(64))]
 pub struct Rotation {
