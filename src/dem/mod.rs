@@ -644,7 +644,11 @@ impl<L: ContactLaw> Dem<L> {
             if !s.rot.iter().all(|r| r.turned.is_finite() && r.turned >= 0.0) {
                 return Err("a grain's turned angle is negative or not finite".into());
             }
-            if self.shaped.mid.len() != nb || self.shaped.mid.iter().zip(&self.hist).any(|(m, h)| m.len() != h.len()) {
+            let sl = &self.shaped;
+            if sl.mid.len() != nb
+                || sl.gap.len() != nb
+                || sl.mid.iter().zip(&sl.gap).zip(&self.hist).any(|((m, g), h)| m.len() != h.len() || g.len() != h.len())
+            {
                 return Err("the midway starts do not match the contact histories".into());
             }
         }
@@ -758,17 +762,20 @@ impl<L: ContactLaw> Dem<L> {
     /// places dropped: the pair stage then walks them in the order it meets the pairs.
     fn pack_shaped_records(&mut self, list: &NeighbourList) {
         let n = self.grains.len();
-        for (b, (hist, mid)) in self.hist.iter_mut().zip(&mut self.shaped.mid).enumerate() {
+        let sl = &mut self.shaped;
+        for (b, (hist, (gap, mid))) in self.hist.iter_mut().zip(sl.gap.iter_mut().zip(&mut sl.mid)).enumerate() {
             let k = list.start[b * BLOCK] as usize..list.start[((b + 1) * BLOCK).min(n)] as usize;
-            let (mut h, mut m) = (Vec::with_capacity(hist.len()), Vec::with_capacity(mid.len()));
+            let (mut h, mut g, mut m) =
+                (Vec::with_capacity(hist.len()), Vec::with_capacity(gap.len()), Vec::with_capacity(mid.len()));
             for s in &mut self.slot_of[k] {
                 if *s != NO_SLOT {
                     h.push(hist[*s as usize]);
+                    g.push(gap[*s as usize]);
                     m.push(mid[*s as usize]);
                     *s = (h.len() - 1) as u32;
                 }
             }
-            (*hist, *mid) = (h, m);
+            (*hist, *gap, *mid) = (h, g, m);
         }
         self.shaped.free.iter_mut().for_each(Vec::clear);
     }
@@ -806,6 +813,7 @@ impl<L: ContactLaw> Dem<L> {
         self.hist.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
         if self.grains.shapes.is_some() {
             self.shaped.mid.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
+            self.shaped.gap.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
             self.pack_shaped_records(&list);
         }
         self.list = list;

@@ -168,7 +168,7 @@ impl<L: ContactLaw> Dem<L> {
                         q => {
                             let m = self.shaped.mid[b][q as usize];
                             let start = m.start(mid[i], d);
-                            (self.hist[b][q as usize], start, m.reach)
+                            (self.hist[b][q as usize], start, self.shaped.gap[b][q as usize].reach)
                         }
                     };
                 let Some(f) =

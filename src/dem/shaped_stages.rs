@@ -39,16 +39,16 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// What a near pair keeps from step to step beside its contact history: where its midway
-/// iteration starts (the midway point as where it divides the line of centres and its offset
-/// from that line, the multiplier, and how the three changed over the step that found them)
-/// and, while it is apart, its clearance.
+/// Where a near pair's midway iteration starts: the midway point as where it divides the
+/// line of centres and its offset from that line, the multiplier, and how the three changed
+/// over the step that found them; and the normal there. The rest of the pair's record, what
+/// every step reads of it first, is its [`Clearance`], kept apart.
 ///
 /// The point is kept relative to the line of centres, not to grain i alone: carried so, it
 /// follows the two centres as the midway point of two spheres does exactly (it divides their
 /// line in a fixed ratio), and a blocky pair's nearly: 1.19 Newton iterations a contact in a
 /// small spun drum of blocky grains, against 1.35 from the point kept relative to i alone.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MidwayStart {
     /// Midway point minus the point `frac` of the way from grain i's centre to j's (m).
     pub rel: V3,
@@ -56,6 +56,30 @@ pub struct MidwayStart {
     pub frac: f64,
     /// Multiplier mu (-); 0 when the pair has no midway point yet (start cold).
     pub mu: f64,
+    /// How `rel`, `frac` and `mu` changed over the step that found them (m, -, -): the start
+    /// is their value one step on, to first order. Zero until a pair has had two midway
+    /// points, and zero while the start is stale (`Clearance::fresh`). Single precision: a
+    /// change is some 1e-4 of its value, and only places a start.
+    pub rel_step: Vector3<f32>,
+    /// See `rel_step`.
+    pub frac_step: f32,
+    /// See `rel_step`.
+    pub mu_step: f32,
+    /// The unit normal from grain i towards j at the last midway point, fixed axes (-); zero
+    /// with none. A pair apart is tested along it ([`direction_gap`]), which any direction
+    /// bounds truly: kept, it spares that test the evaluation of the gradient at the point
+    /// (five powers of its fifteen). Single precision: it is normalised where it is read.
+    pub normal: Vector3<f32>,
+}
+
+/// What the pair stage reads of every near pair before anything else: whether it was in
+/// contact and, apart, its clearance (the module's Clearance). Kept apart from the pair's
+/// [`MidwayStart`], in one cache line, so that a pair the clearance passes, two in three of
+/// the near pairs in a spun drum, reads that line alone where it read the whole 136-byte
+/// record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(64))]
+pub struct Clearance {
     /// A lower bound on the pair's distance when it was last tested (m): while the two have
     /// moved less than this against each other since, the pair is apart without a test (the
     /// module's Clearance). -inf when unknown.
@@ -67,22 +91,15 @@ pub struct MidwayStart {
     /// A contact's reach when it began (m; `PairContact::reach`), which its normal spring's
     /// potential keeps while it lasts; 0 when apart.
     pub reach: f64,
-    /// How `rel`, `frac` and `mu` changed over the step that found them (m, -, -): the start
-    /// is their value one step on, to first order. Zero until a pair has had two midway points.
-    /// Single precision: a change is some 1e-4 of its value, and only places a start.
-    pub rel_step: Vector3<f32>,
-    /// See `rel_step`.
-    pub frac_step: f32,
-    /// See `rel_step`.
-    pub mu_step: f32,
-    /// Whether the midway point was found at the last step (else the steps are zero: a pair
-    /// passed by its clearance keeps an older point).
+    /// Whether the midway point was found at the last step (else its start's steps are zero:
+    /// a pair passed by its clearance keeps an older point).
     pub fresh: bool,
-    /// The unit normal from grain i towards j at the last midway point, fixed axes (-); zero
-    /// with none. A pair apart is tested along it ([`direction_gap`]), which any direction
-    /// bounds truly: kept, it spares that test the evaluation of the gradient at the point
-    /// (five powers of its fifteen). Single precision: it is normalised where it is read.
-    pub normal: Vector3<f32>,
+}
+
+impl Default for Clearance {
+    fn default() -> Self {
+        Clearance { budget: f64::NEG_INFINITY, d_test: V3::zeros(), turned_test: [0.0; 2], reach: 0.0, fresh: false }
+    }
 }
 
 impl MidwayStart {
@@ -103,26 +120,6 @@ impl MidwayStart {
         })
     }
 
-    /// Kept over a step with no test: the point as it was, not moved on.
-    fn stale(mut self) -> Self {
-        self.go_stale();
-        self
-    }
-
-    /// [`MidwayStart::stale`] in place: only the fields it changes are written, and none
-    /// where the start is stale already (its steps are then zero: `fresh` is only ever
-    /// cleared with them), so that a pair the clearance passes step after step leaves its
-    /// record unwritten.
-    fn go_stale(&mut self) {
-        if !self.fresh {
-            return;
-        }
-        self.rel_step = Vector3::zeros();
-        self.frac_step = 0.0;
-        self.mu_step = 0.0;
-        self.fresh = false;
-    }
-
     /// The kept form of the midway point `x` (m) of grain i at `pos_i` and its partner at
     /// pos_i - d: its offset from the line of centres and the fraction its foot divides it at.
     fn on_line(x: V3, pos_i: V3, d: V3) -> (V3, f64) {
@@ -132,22 +129,90 @@ impl MidwayStart {
     }
 }
 
-impl Default for MidwayStart {
-    fn default() -> Self {
-        MidwayStart {
-            rel: V3::zeros(),
-            frac: 0.0,
-            mu: 0.0,
-            budget: f64::NEG_INFINITY,
-            d_test: V3::zeros(),
-            turned_test: [0.0; 2],
-            reach: 0.0,
-            rel_step: Vector3::zeros(),
-            frac_step: 0.0,
-            mu_step: 0.0,
-            fresh: false,
-            normal: Vector3::zeros(),
+/// A pair's record kept over a step with no midway point: its start as it was, not moved on.
+/// Only the fields it changes are written, and none where the start is stale already (its
+/// steps are then zero: `fresh` is only ever cleared with them), so that a pair the
+/// clearance passes step after step leaves both parts of its record unwritten.
+#[inline(always)]
+fn go_stale(gap: &mut Clearance, start: &mut MidwayStart) {
+    if !gap.fresh {
+        return;
+    }
+    start.rel_step = Vector3::zeros();
+    start.frac_step = 0.0;
+    start.mu_step = 0.0;
+    gap.fresh = false;
+}
+
+/// A near pair's record as saved (a charge's state), both parts in one, in the order the
+/// saved states have always had.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+struct SavedRecord {
+    rel: V3,
+    frac: f64,
+    mu: f64,
+    budget: f64,
+    d_test: V3,
+    turned_test: [f64; 2],
+    reach: f64,
+    rel_step: Vector3<f32>,
+    frac_step: f32,
+    mu_step: f32,
+    fresh: bool,
+    normal: Vector3<f32>,
+}
+
+impl SavedRecord {
+    fn of(g: &Clearance, m: &MidwayStart) -> Self {
+        SavedRecord {
+            rel: m.rel,
+            frac: m.frac,
+            mu: m.mu,
+            budget: g.budget,
+            d_test: g.d_test,
+            turned_test: g.turned_test,
+            reach: g.reach,
+            rel_step: m.rel_step,
+            frac_step: m.frac_step,
+            mu_step: m.mu_step,
+            fresh: g.fresh,
+            normal: m.normal,
         }
+    }
+
+    fn parts(&self) -> (Clearance, MidwayStart) {
+        let s = self;
+        let g = Clearance { budget: s.budget, d_test: s.d_test, turned_test: s.turned_test, reach: s.reach, fresh: s.fresh };
+        let m = MidwayStart {
+            rel: s.rel,
+            frac: s.frac,
+            mu: s.mu,
+            rel_step: s.rel_step,
+            frac_step: s.frac_step,
+            mu_step: s.mu_step,
+            normal: s.normal,
+        };
+        (g, m)
+    }
+}
+
+/// [`ShapedLists`] as saved: the near pairs' records, block by block (the rest is rebuilt).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct SavedLists {
+    mid: Vec<Vec<SavedRecord>>,
+}
+
+impl From<SavedLists> for ShapedLists {
+    fn from(s: SavedLists) -> Self {
+        let (gap, mid) = s.mid.iter().map(|b| b.iter().map(SavedRecord::parts).unzip()).unzip();
+        ShapedLists { gap, mid, ..Default::default() }
+    }
+}
+
+impl From<ShapedLists> for SavedLists {
+    fn from(l: ShapedLists) -> Self {
+        let both = l.gap.iter().zip(&l.mid);
+        SavedLists { mid: both.map(|(g, m)| g.iter().zip(m).map(|(g, m)| SavedRecord::of(g, m)).collect()).collect() }
     }
 }
 
@@ -160,8 +225,10 @@ pub(super) struct ShapedParts {
     pub d_ntq: V3,
 }
 
-/// The shaped path's lists beside the sphere path's (empty for a sphere charge).
+/// The shaped path's lists beside the sphere path's (empty for a sphere charge). Saved as
+/// [`SavedLists`]: the near pairs' records, each in one piece.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(from = "SavedLists", into = "SavedLists")]
 pub(super) struct ShapedLists {
     /// Test the pairs that the clearance passes as well, and count those found touching
     /// (`MidwayCounts::clearance_misses`): a check for the tests, at the full cost.
@@ -171,9 +238,11 @@ pub(super) struct ShapedLists {
     /// solver's 1e-5: for the tests that hold the shaped code to the sphere code's paths.
     #[serde(skip)]
     pub exact: bool,
-    /// Midway starts of the near pairs, per block beside their histories (`Dem::hist`,
-    /// the same places): kept in place while a pair stays near, its place freed when it
-    /// leaves, and the lists packed in pair order at each rebuild of the neighbour list.
+    /// The near pairs' clearances, per block beside their histories (`Dem::hist`, the same
+    /// places): kept in place while a pair stays near, its place freed when it leaves, and
+    /// the lists packed in pair order at each rebuild of the neighbour list.
+    pub gap: Vec<Vec<Clearance>>,
+    /// The near pairs' midway starts, in the same places as `gap`.
     pub mid: Vec<Vec<MidwayStart>>,
     /// Each block's freed places in `mid` and the histories, taken first (the last freed
     /// first) by pairs that come near. Not saved: a restored charge builds its neighbour
@@ -210,6 +279,9 @@ impl ShapedLists {
         for v in &mut self.mid {
             super::trim(v);
         }
+        for v in &mut self.gap {
+            super::trim(v);
+        }
         for v in &mut self.slots {
             super::trim(v);
         }
@@ -219,6 +291,7 @@ impl ShapedLists {
         use std::mem::size_of;
         let m = |v: &Vec<Vec<MidwayStart>>| v.iter().map(|x| x.capacity()).sum::<usize>();
         m(&self.mid) * size_of::<MidwayStart>()
+            + self.gap.iter().map(|x| x.capacity()).sum::<usize>() * size_of::<Clearance>()
             + self.free.iter().map(|x| x.capacity()).sum::<usize>() * size_of::<u32>()
             + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
             + self.force_of.capacity() * size_of::<u32>()
@@ -309,6 +382,7 @@ struct Block<'a> {
     slot_of: &'a mut [u32],
     force_of: &'a mut [u32],
     hist: &'a mut Vec<ContactHistory>,
+    gap: &'a mut Vec<Clearance>,
     mid: &'a mut Vec<MidwayStart>,
     free: &'a mut Vec<u32>,
     slots: &'a mut Vec<ShapedParts>,
@@ -409,6 +483,7 @@ impl<L: ContactLaw> Dem<L> {
         let sl = &mut self.shaped;
         sl.slots.resize_with(nb, Vec::new);
         sl.mid.resize_with(nb, Vec::new);
+        sl.gap.resize_with(nb, Vec::new);
         sl.free.resize_with(nb, Vec::new);
         self.hist.resize_with(nb, Vec::new);
         sl.own.resize(n, ShapedParts::default());
@@ -418,12 +493,13 @@ impl<L: ContactLaw> Dem<L> {
             .into_iter()
             .zip(super::pairs::split_by_block(list, n, &mut sl.force_of))
             .zip(sl.own.chunks_mut(BLOCK))
-            .zip(self.hist.iter_mut().zip(sl.mid.iter_mut()).zip(sl.free.iter_mut()))
+            .zip(self.hist.iter_mut().zip(sl.gap.iter_mut().zip(sl.mid.iter_mut())).zip(sl.free.iter_mut()))
             .zip(sl.slots.iter_mut())
-            .map(|((((slot_of, force_of), own), ((hist, mid), free)), slots)| Block {
+            .map(|((((slot_of, force_of), own), ((hist, (gap, mid)), free)), slots)| Block {
                 slot_of,
                 force_of,
                 hist,
+                gap,
                 mid,
                 free,
                 slots,
@@ -553,7 +629,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         }};
     }
     let mut t = StepTotals::default();
-    let none = MidwayStart::default();
+    let none = Clearance::default();
     let k0 = list.block_start[b] as usize;
     blk.slots.clear();
     // A near pair keeps its records in place from step to step (read and changed where
@@ -570,10 +646,12 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 old
             } else if let Some(k) = blk.free.pop() {
                 blk.hist[k as usize] = ContactHistory::default();
+                blk.gap[k as usize] = Clearance::default();
                 blk.mid[k as usize] = MidwayStart::default();
                 k
             } else {
                 blk.hist.push(ContactHistory::default());
+                blk.gap.push(Clearance::default());
                 blk.mid.push(MidwayStart::default());
                 (blk.mid.len() - 1) as u32
             }
@@ -619,7 +697,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             let old = *s;
             let last = match old {
                 NO_SLOT => &none,
-                k => &blk.mid[k as usize],
+                k => &blk.gap[k as usize],
             };
             // In contact at the last step: it kept its reach (a frictionless contact's
             // history stays empty, so the history cannot say).
@@ -640,7 +718,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                     }
                     // Kept near with no force, its start as it was (a budget is only
                     // ever set on a pair with a place).
-                    blk.mid[old as usize].go_stale();
+                    go_stale(&mut blk.gap[old as usize], &mut blk.mid[old as usize]);
                     continue;
                 }
                 let pj = pj!();
@@ -650,7 +728,10 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 // apart 0.01 pairs a grain-step on the bench's spun slice, against
                 // the normal's 0.46, when tried before it). A normal is only ever set
                 // on a pair with a place.
-                let u = last.normal.cast::<f64>();
+                let u = match old {
+                    NO_SLOT => V3::zeros(),
+                    k => blk.mid[k as usize].normal.cast::<f64>(),
+                };
                 if u.norm_squared() > 0.0 {
                     tests.push((bi.placed, pj, u.normalize()));
                     tested.push(jobs.len());
@@ -662,9 +743,10 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 if gap > 0.0 {
                     t.midway.boxed += 1;
                     // Found apart by `gap` (m) now: the clearance with this pose.
-                    let cleared = MidwayStart { budget: gap, d_test: d, turned_test: turned, ..last.stale() };
                     *s = place!(old);
-                    blk.mid[*s as usize] = cleared;
+                    let k = *s as usize;
+                    go_stale(&mut blk.gap[k], &mut blk.mid[k]);
+                    blk.gap[k] = Clearance { budget: gap, d_test: d, turned_test: turned, ..blk.gap[k] };
                     continue;
                 }
             }
@@ -684,8 +766,9 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         if gap > 0.0 {
             let job = &jobs[k];
             t.midway.separated += 1;
-            let m = &mut blk.mid[job.slot as usize];
-            *m = MidwayStart { budget: gap, d_test: job.d, turned_test: job.turned, ..m.stale() };
+            let q = job.slot as usize;
+            go_stale(&mut blk.gap[q], &mut blk.mid[q]);
+            blk.gap[q] = Clearance { budget: gap, d_test: job.d, turned_test: job.turned, ..blk.gap[q] };
             separated[k] = true;
         }
     }
@@ -746,8 +829,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         let (bi, bj) = (body!(i, pos[i]), body!(j, pos[i] - d));
         // The last step's start, as it was before this step's is written in its place (a
         // new place holds the defaults).
-        let last = blk.mid[slot];
-        let mut reach = last.reach;
+        let (last, last_gap) = (blk.mid[slot], blk.gap[slot]);
+        let mut reach = last_gap.reach;
         let found = shaped_contact_input(&bi, &bj, c, &mut reach, dt);
         let c = match &found {
             Ok(_) => c,
@@ -761,7 +844,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
         }
         let (rel, frac) = MidwayStart::on_line(c.midway, pos[i], d);
         // Its change since the last midway point (none for a first one).
-        let had = last.mu > 0.0 && last.fresh;
+        let had = last.mu > 0.0 && last_gap.fresh;
         let mid = MidwayStart {
             rel,
             frac,
@@ -769,19 +852,16 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             rel_step: if had { (rel - last.rel).cast::<f32>() } else { Vector3::zeros() },
             frac_step: if had { (frac - last.frac) as f32 } else { 0.0 },
             mu_step: if had { (c.mu - last.mu) as f32 } else { 0.0 },
-            fresh: true,
             normal: (-c.normal).cast::<f32>(),
-            budget: f64::NEG_INFINITY,
-            d_test: d,
-            turned_test: turned,
-            reach: 0.0,
         };
+        let clear = Clearance { budget: f64::NEG_INFINITY, d_test: d, turned_test: turned, reach: 0.0, fresh: true };
         match found {
             Ok((input, levers)) => {
                 cols.push(&input, &job.h);
                 // Its start is written now (no other pair reads its place); its
                 // history once the law has run.
-                blk.mid[slot] = MidwayStart { reach, ..mid };
+                blk.mid[slot] = mid;
+                blk.gap[slot] = Clearance { reach, ..clear };
                 waiting.push(Waiting {
                     i: i as u32,
                     at: at as u32,
@@ -802,7 +882,8 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                 let gap = level_gap(&bi.placed, &bj.placed, c.level);
                 let budget = if gap > 0.0 { gap } else { f64::NEG_INFINITY };
                 blk.hist[slot] = ContactHistory::default();
-                blk.mid[slot] = MidwayStart { budget, ..mid };
+                blk.mid[slot] = mid;
+                blk.gap[slot] = Clearance { budget, ..clear };
             }
             // Apart and unconverged: no start to keep; its place is freed.
             Err(_) => {
