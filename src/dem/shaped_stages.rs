@@ -144,6 +144,15 @@ fn go_stale(gap: &mut Clearance, start: &mut MidwayStart) {
     gap.fresh = false;
 }
 
+/// A pair's record once a test without a midway point proved it apart by `gap` (m) with
+/// grain i's centre less j's `d` (m) and the grains' turns `turned` (rad): its start stale,
+/// its clearance that of this pose.
+#[inline(always)]
+fn found_apart(clear: &mut Clearance, start: &mut MidwayStart, gap: f64, d: V3, turned: [f64; 2]) {
+    go_stale(clear, start);
+    (clear.budget, clear.d_test, clear.turned_test) = (gap, d, turned);
+}
+
 /// A near pair's record as saved (a charge's state), both parts in one, in the order the
 /// saved states have always had.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
@@ -745,8 +754,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                     // Found apart by `gap` (m) now: the clearance with this pose.
                     *s = place!(old);
                     let k = *s as usize;
-                    go_stale(&mut blk.gap[k], &mut blk.mid[k]);
-                    blk.gap[k] = Clearance { budget: gap, d_test: d, turned_test: turned, ..blk.gap[k] };
+                    found_apart(&mut blk.gap[k], &mut blk.mid[k], gap, d, turned);
                     continue;
                 }
             }
@@ -767,8 +775,7 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             let job = &jobs[k];
             t.midway.separated += 1;
             let q = job.slot as usize;
-            go_stale(&mut blk.gap[q], &mut blk.mid[q]);
-            blk.gap[q] = Clearance { budget: gap, d_test: job.d, turned_test: job.turned, ..blk.gap[q] };
+            found_apart(&mut blk.gap[q], &mut blk.mid[q], gap, job.d, job.turned);
             separated[k] = true;
         }
     }
