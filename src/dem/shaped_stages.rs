@@ -235,17 +235,15 @@ pub(super) struct ShapedParts {
 }
 
 /// The shaped path's lists beside the sphere path's (empty for a sphere charge). Saved as
-/// [`SavedLists`]: the near pairs' records, each in one piece.
+/// [`SavedLists`]: the near pairs' records, each in one piece; the rest is made anew.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(from = "SavedLists", into = "SavedLists")]
 pub(super) struct ShapedLists {
     /// Test the pairs that the clearance passes as well, and count those found touching
     /// (`MidwayCounts::clearance_misses`): a check for the tests, at the full cost.
-    #[serde(skip)]
     pub check_clearance: bool,
     /// Solve each contact's midway point to rounding ([`Precision::Exact`]) instead of the
     /// solver's 1e-5: for the tests that hold the shaped code to the sphere code's paths.
-    #[serde(skip)]
     pub exact: bool,
     /// The near pairs' clearances, per block beside their histories (`Dem::hist`, the same
     /// places): kept in place while a pair stays near, its place freed when it leaves, and
@@ -256,24 +254,19 @@ pub(super) struct ShapedLists {
     /// Each block's freed places in `mid` and the histories, taken first (the last freed
     /// first) by pairs that come near. Not saved: a restored charge builds its neighbour
     /// list anew before its first pair stage, which packs the records and leaves none.
-    #[serde(skip)]
     pub free: Vec<Vec<u32>>,
     /// This step's contacts, per block in pair order.
-    #[serde(skip)]
     pub slots: Vec<Vec<ShapedParts>>,
     /// Each listed pair's entry in `slots`, NO_SLOT where it made no force: the gather reads
     /// only the contacts, not the near pairs kept apart (which keep a history slot for
     /// their clearance, `Dem::slot_of`).
-    #[serde(skip)]
     pub force_of: Vec<u32>,
     /// Each grain's sum over its own pairs.
-    #[serde(skip)]
     pub own: Vec<ShapedParts>,
     /// Each grain's `Rotation::turned` (rad), copied by the first half step of free
     /// rotation, which comes before every pair stage: the clearance reads a partner's from
     /// here, 8 bytes a grain that stay in cache, not from its rotation's 64-byte line
     /// (the pair stage's hottest load before).
-    #[serde(skip)]
     pub turned: Vec<f64>,
 }
 
