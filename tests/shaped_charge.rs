@@ -320,11 +320,8 @@ fn two_blocky_grains_meeting_head_on_in_the_solver_rebound_with_the_restitution_
     }
 }
 
-#[test]
-fn pairs_left_untested_by_their_clearance_are_apart_when_tested() {
-    // A loose column of blocky, elongated grains falls into a closed cylinder and comes to
-    // rest in a heap, with every pair that the clearance passes tested as well.
-    let n = 40;
+/// A loose column of `n` blocky, elongated grains over the floor of a closed cylinder, falling.
+fn falling_column(n: usize) -> Dem<gsa::dem::contact::LinearSpringDashpot> {
     let mut next = {
         let mut state = 3u64;
         move || {
@@ -361,11 +358,25 @@ fn pairs_left_untested_by_their_clearance_are_apart_when_tested() {
         radius: 8e-3,
         length: 6e-3,
     });
-    let mut d = Dem::new(g, l.clone(), l, walls, None, 0.4e-3);
+    Dem::new(g, l.clone(), l, walls, None, 0.4e-3)
+}
+
+#[test]
+fn pairs_left_untested_by_their_clearance_or_travel_mark_are_apart_and_the_marks_change_nothing() {
+    // The column falls and comes to rest in a heap, with every pair that the clearance
+    // passes tested as well; and again with the travel marks, which pass most listed pairs
+    // without reading either grain: the two runs must keep the same grains, bit for bit.
+    let mut d = falling_column(40);
+    let mut marked = falling_column(40);
     d.check_clearances(true);
     let env = gravity_env(2e-6);
-    for _ in 0..20000 {
+    for step in 1..=20000 {
         d.step(&env);
+        marked.step(&env);
+        if step % 1000 == 0 {
+            let same = postcard::to_stdvec(&d.grains).unwrap() == postcard::to_stdvec(&marked.grains).unwrap();
+            assert!(same, "the grains differ with the travel marks at step {step}");
+        }
     }
     let m = d.counters.midway;
     eprintln!("{m:?}; {} rebuilds", d.counters.rebuilds);
@@ -383,6 +394,18 @@ fn pairs_left_untested_by_their_clearance_are_apart_when_tested() {
         d.counters.contacts > 20000,
         "{} contact-steps",
         d.counters.contacts
+    );
+    // Without the check the same pairs are iterated and cleared, most of the listed pairs on
+    // their marks alone; with it, none.
+    let w = marked.counters.midway;
+    eprintln!("with the marks: {w:?}; {} listed pair-steps", marked.counters.listed);
+    assert_eq!(m.passed, 0);
+    assert_eq!((w.pairs, w.iterations, w.cleared, w.separated, w.boxed), (m.pairs, m.iterations, m.cleared, m.separated, m.boxed));
+    assert!(
+        w.passed * 2 > marked.counters.listed,
+        "the marks passed {} of {} listed pair-steps",
+        w.passed,
+        marked.counters.listed
     );
 }
 

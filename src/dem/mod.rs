@@ -743,7 +743,9 @@ impl<L: ContactLaw> Dem<L> {
 
     /// With `on`, a shaped charge's pairs that their clearance passes untested are tested
     /// as well, and those found touching counted in `Counters::midway.clearance_misses`: a
-    /// check of the bound for the tests, at the cost of the whole narrow phase.
+    /// check of the bound for the tests, at the cost of the whole narrow phase. No travel
+    /// marks are set while it is on (the module `shaped_stages`'s Travel): every listed pair
+    /// is tested each step, and the results are those with the marks, bit for bit.
     pub fn check_clearances(&mut self, on: bool) {
         self.shaped.check_clearance = on;
     }
@@ -815,6 +817,7 @@ impl<L: ContactLaw> Dem<L> {
             self.shaped.mid.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
             self.shaped.gap.resize_with(self.grains.len().div_ceil(BLOCK), Vec::new);
             self.pack_shaped_records(&list);
+            self.shaped.new_list(&self.grains.pos, list.nbr.len());
         }
         self.list = list;
         // The per-block lists keep the capacity of their busiest step (the settle's packed
@@ -848,6 +851,12 @@ impl<L: ContactLaw> Dem<L> {
             self.rebuild(env.wall.centre);
         }
         let t2 = Instant::now();
+        // Stages 3 and 4 fused block by block, for a shaped charge on one thread.
+        if shaped && !parallel(self.grains.len()) {
+            let (mut totals, gather, pair_s, gather_s) = self.pairs_and_gather_shaped(env);
+            totals.add(&gather);
+            return self.count_step(totals, [(t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), pair_s, gather_s]);
+        }
         // Stage 3: pair forces.
         let mut totals = if shaped {
             self.pair_stage_shaped(env.dt)
@@ -862,12 +871,18 @@ impl<L: ContactLaw> Dem<L> {
             self.gather_stage(env)
         });
         let t4 = Instant::now();
+        let s = |a: Instant, b: Instant| (b - a).as_secs_f64();
+        self.count_step(totals, [s(t0, t1), s(t1, t2), s(t2, t3), s(t3, t4)])
+    }
+
+    /// A step's counts and its stages' times (drift, rebuild, pairs, gather; s) booked.
+    fn count_step(&mut self, totals: StepTotals, times: [f64; 4]) -> StepTotals {
         let c = &mut self.counters;
         c.steps += 1;
-        c.timers.drift_s += (t1 - t0).as_secs_f64();
-        c.timers.rebuild_s += (t2 - t1).as_secs_f64();
-        c.timers.pair_s += (t3 - t2).as_secs_f64();
-        c.timers.gather_s += (t4 - t3).as_secs_f64();
+        c.timers.drift_s += times[0];
+        c.timers.rebuild_s += times[1];
+        c.timers.pair_s += times[2];
+        c.timers.gather_s += times[3];
         c.contacts += totals.gg_contacts as u64;
         c.listed += self.list.nbr.len() as u64;
         c.midway.add(&totals.midway);

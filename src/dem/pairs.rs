@@ -23,7 +23,7 @@ type BlockPairs<'a> = (
 );
 
 /// Splits the slot indices into the k-ranges owned by each block of `n` grains.
-pub(super) fn split_by_block<'a>(list: &NeighbourList, n: usize, mut slot_of: &'a mut [u32]) -> Vec<&'a mut [u32]> {
+pub(super) fn split_by_block<'a, T>(list: &NeighbourList, n: usize, mut slot_of: &'a mut [T]) -> Vec<&'a mut [T]> {
     let nb = n.div_ceil(BLOCK);
     let mut out = Vec::with_capacity(nb);
     for b in 0..nb {

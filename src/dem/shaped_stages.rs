@@ -22,6 +22,23 @@
 //! two share, such as the bed carried round a drum at up to a metre per second, does not
 //! count; a turn they share does (some 1e-7 m a step for the bed's 20 rad/s), but costs no
 //! rotation of the line into j's body axes or product of the two orientations per pair.
+//!
+//! # Travel
+//!
+//! Reading the two grains for that test (centres, turns, the pair's record) was most of the
+//! pair stage's work on pairs that need none: on the bench's spun slice 2.7 of a grain's 8.9
+//! listed pairs a step pass the clearance and 4.8 lie beyond their bounding spheres. Each
+//! grain therefore keeps its travel since the list was built, the sum over steps of its
+//! centre's measured path plus its bounding radius times its turn: the growth of two grains'
+//! travels bounds the growth of both tests' left-hand sides (|d - d_test| + r_i theta_i +
+//! r_j theta_j for the clearance, and the shrinking of |d| for the bounding spheres), by the
+//! triangle inequality. A pair found apart by either test, with some slack to spare, is given
+//! a mark, its travels' sum plus that slack (less room for rounding, and less what would
+//! take it out of its bounding spheres, where its record would be given up); while the sum
+//! stays below, the test would find the same, and the pair is passed on the mark alone,
+//! neither grain read. Every decision, record and count is the one the tests make, so the
+//! results are bit-identical to testing every pair; with the clearance check on
+//! ([`Dem::check_clearances`]) no mark is set and the tests run each step.
 
 use super::contact::{COLUMN, ContactColumns, ContactHistory, ContactLaw};
 use super::midway::{
@@ -268,6 +285,18 @@ pub(super) struct ShapedLists {
     /// here, 8 bytes a grain that stay in cache, not from its rotation's 64-byte line
     /// (the pair stage's hottest load before).
     pub turned: Vec<f64>,
+    /// Each grain's travel since the neighbour list was built (m): the length of its
+    /// centre's path from one pair stage to the next, plus its bounding radius times its
+    /// turn (`turned`), with room for rounding. Two grains' clearance test can use up no
+    /// more than the growth of their travels' sum (the module's Travel).
+    pub travel: Vec<f64>,
+    /// Each grain's centre when its travel was last brought up to date (m).
+    pub travel_from: Vec<V3>,
+    /// Each listed pair's mark (m): while its two grains' travels sum to less, the test
+    /// that last found it apart (its bounding spheres, or its clearance) would find it
+    /// apart again, so it is passed without reading either grain. -inf where none is set;
+    /// all are cleared when the list is built.
+    pub apart_until: Vec<f64>,
 }
 
 impl ShapedLists {
@@ -297,7 +326,53 @@ impl ShapedLists {
             + self.free.iter().map(|x| x.capacity()).sum::<usize>() * size_of::<u32>()
             + (self.slots.iter().map(|x| x.capacity()).sum::<usize>() + self.own.capacity()) * size_of::<ShapedParts>()
             + self.force_of.capacity() * size_of::<u32>()
-            + self.turned.capacity() * size_of::<f64>()
+            + (self.turned.capacity() + self.travel.capacity() + self.apart_until.capacity()) * size_of::<f64>()
+            + self.travel_from.capacity() * size_of::<V3>()
+    }
+
+    /// The travels and marks cleared for a new neighbour list of `pairs` pairs, the
+    /// grains at `pos` (m).
+    pub(super) fn new_list(&mut self, pos: &[V3], pairs: usize) {
+        self.travel.clear();
+        self.travel.resize(pos.len(), 0.0);
+        self.travel_from.clear();
+        self.travel_from.extend_from_slice(pos);
+        self.apart_until.clear();
+        self.apart_until.resize(pairs, f64::NEG_INFINITY);
+    }
+}
+
+/// A pair's mark ([`ShapedLists::apart_until`]) from the test that found it apart with
+/// `slack` (m) to spare on a test of scale `scale` (m), its grains' travels summing to `sum`
+/// (m): the sum to which they may grow before the test is run again. The slack is cut by a
+/// millionth of the scale (the rounding of the test's own sums and of positions is some
+/// 1e-16 of it) and a billionth of itself; none is set where nothing is left.
+#[inline(always)]
+fn apart_mark(sum: f64, slack: f64, scale: f64) -> f64 {
+    let s = slack - 1e-6 * scale.abs();
+    if s > 0.0 { sum + s * (1.0 - 1e-9) } else { f64::NEG_INFINITY }
+}
+
+/// The mark ([`apart_mark`]) that keeps a pair with a place within its bounding spheres,
+/// `d2` (m^2) the square of its distance of centres and `reach` (m) the spheres' radii
+/// summed, as the pair test would find it: a pair that leaves them gives its place up.
+#[inline(always)]
+fn near_mark(sum: f64, d2: f64, reach: f64) -> f64 {
+    apart_mark(sum, reach - d2.sqrt(), reach)
+}
+
+impl ShapedLists {
+    /// Brings grain `q`'s travel up to date: its centre now at `pos` (m), its turn from
+    /// `turned_then` to `turned_now` (rad), its bounding radius `radius` (m). The path is
+    /// measured, not taken from the velocity, so that whatever moved the grain counts; the
+    /// relative 1e-12 and the 8 ulps of the centre's largest coordinate cover the rounding of
+    /// these sums and of the pair test's differences of centres.
+    #[inline(always)]
+    fn add_travel(travel: &mut f64, from: &mut V3, pos: V3, radius: f64, turned_then: f64, turned_now: f64) {
+        let path = (pos - *from).norm() + radius * (turned_now - turned_then).abs();
+        let ulps = 8.0 * f64::EPSILON * pos.amax();
+        *travel += path * (1.0 + 1e-12) + ulps;
+        *from = pos;
     }
 }
 
@@ -326,6 +401,11 @@ pub struct MidwayCounts {
     /// the check on (for the tests), and always zero unless the bound is wrong.
     #[serde(default)]
     pub clearance_misses: u64,
+    /// Listed pairs passed by their travel mark, neither grain read ([`ShapedLists::apart_until`]):
+    /// those with a record are counted in `cleared` as well, the rest were beyond their
+    /// bounding spheres.
+    #[serde(default)]
+    pub passed: u64,
 }
 
 impl MidwayCounts {
@@ -338,6 +418,7 @@ impl MidwayCounts {
         self.cleared += o.cleared;
         self.boxed += o.boxed;
         self.clearance_misses += o.clearance_misses;
+        self.passed += o.passed;
     }
 
     /// The counts since `earlier`, a reading of the same counters.
@@ -351,6 +432,7 @@ impl MidwayCounts {
             cleared: self.cleared - earlier.cleared,
             boxed: self.boxed - earlier.boxed,
             clearance_misses: self.clearance_misses - earlier.clearance_misses,
+            passed: self.passed - earlier.passed,
         }
     }
 }
@@ -383,6 +465,8 @@ struct Job {
 struct Block<'a> {
     slot_of: &'a mut [u32],
     force_of: &'a mut [u32],
+    /// The block's pairs' marks ([`ShapedLists::apart_until`]).
+    until: &'a mut [f64],
     hist: &'a mut Vec<ContactHistory>,
     gap: &'a mut Vec<Clearance>,
     mid: &'a mut Vec<MidwayStart>,
@@ -448,27 +532,45 @@ impl<L: ContactLaw> Dem<L> {
         let g = &mut self.grains;
         let Some(s) = g.shapes.as_mut() else { return };
         let principal = &s.principal;
-        let turned = &mut self.shaped.turned;
-        turned.resize(s.rot.len(), 0.0);
-        type Row<'a> = (&'a mut [super::rotation::Rotation], (&'a mut [V3], &'a mut [f64]));
-        let step = |(b, (rot, (omg, turned))): (usize, Row)| {
+        let sl = &mut self.shaped;
+        let n = s.rot.len();
+        sl.turned.resize(n, 0.0);
+        if sl.travel.len() != n || sl.travel_from.len() != n {
+            // No list built yet: the first step's build clears them again.
+            sl.new_list(&g.pos, 0);
+        }
+        let (pos, radius) = (&g.pos, &g.radius);
+        type Row<'a> = (&'a mut [super::rotation::Rotation], ((&'a mut [V3], &'a mut [f64]), (&'a mut [f64], &'a mut [V3])));
+        let step = |(b, (rot, ((omg, turned), (travel, from)))): (usize, Row)| {
             let i0 = b * BLOCK;
             super::rotation::Rotation::free_each(rot, &principal[i0..i0 + rot.len()], h);
             for q in 0..rot.len() {
                 omg[q] = rot[q].omega(principal[i0 + q]);
-                turned[q] = rot[q].turned;
+                let now = rot[q].turned;
+                ShapedLists::add_travel(&mut travel[q], &mut from[q], pos[i0 + q], radius[i0 + q], turned[q], now);
+                turned[q] = now;
             }
         };
         if parallel(g.pos.len()) {
             s.rot
                 .par_chunks_mut(BLOCK)
-                .zip(g.omega.par_chunks_mut(BLOCK).zip(turned.par_chunks_mut(BLOCK)))
+                .zip(
+                    g.omega
+                        .par_chunks_mut(BLOCK)
+                        .zip(sl.turned.par_chunks_mut(BLOCK))
+                        .zip(sl.travel.par_chunks_mut(BLOCK).zip(sl.travel_from.par_chunks_mut(BLOCK))),
+                )
                 .enumerate()
                 .for_each(step);
         } else {
             s.rot
                 .chunks_mut(BLOCK)
-                .zip(g.omega.chunks_mut(BLOCK).zip(turned.chunks_mut(BLOCK)))
+                .zip(
+                    g.omega
+                        .chunks_mut(BLOCK)
+                        .zip(sl.turned.chunks_mut(BLOCK))
+                        .zip(sl.travel.chunks_mut(BLOCK).zip(sl.travel_from.chunks_mut(BLOCK))),
+                )
                 .enumerate()
                 .for_each(step);
         }
@@ -490,16 +592,18 @@ impl<L: ContactLaw> Dem<L> {
         self.hist.resize_with(nb, Vec::new);
         sl.own.resize(n, ShapedParts::default());
         sl.force_of.resize(list.nbr.len(), NO_SLOT);
+        sl.apart_until.resize(list.nbr.len(), f64::NEG_INFINITY);
         let (check, precision) = (sl.check_clearance, sl.precision());
         let blocks: Vec<Block> = super::pairs::split_by_block(list, n, &mut self.slot_of)
             .into_iter()
             .zip(super::pairs::split_by_block(list, n, &mut sl.force_of))
             .zip(sl.own.chunks_mut(BLOCK))
             .zip(self.hist.iter_mut().zip(sl.gap.iter_mut().zip(sl.mid.iter_mut())).zip(sl.free.iter_mut()))
-            .zip(sl.slots.iter_mut())
-            .map(|((((slot_of, force_of), own), ((hist, (gap, mid)), free)), slots)| Block {
+            .zip(sl.slots.iter_mut().zip(super::pairs::split_by_block(list, n, &mut sl.apart_until)))
+            .map(|((((slot_of, force_of), own), ((hist, (gap, mid)), free)), (slots, until))| Block {
                 slot_of,
                 force_of,
+                until,
                 hist,
                 gap,
                 mid,
@@ -512,6 +616,7 @@ impl<L: ContactLaw> Dem<L> {
         let ctx = ShapedPairCtx {
             list,
             turned: &sl.turned,
+            travel: &sl.travel,
             grains: g,
             shapes: g.shapes.as_ref().expect("a shaped charge"),
             law: &self.law_gg,
@@ -588,11 +693,125 @@ impl<L: ContactLaw> Dem<L> {
     }
 }
 
+impl<L: ContactLaw> Dem<L> {
+    /// The pair and gather stages of a shaped charge on one thread, fused block by block:
+    /// block b's pairs, then block b's gather while its grains' rows, its own sums and its
+    /// slots are still in cache. Sound because the list is a half list (j > i): block b's
+    /// gather needs the slots of pairs owned by blocks up to b, all made, and moves only
+    /// block b's grains, which no later block's pairs read. The results are those of the
+    /// two stages one after the other, bit for bit (each block computes as there, and the
+    /// totals are summed in the same order); the step's working set, some 15 MB on the
+    /// bench's slice, is larger than the last-level cache, so the gather's reads came from
+    /// memory. Returns the two stages' totals and the seconds spent in each.
+    pub(super) fn pairs_and_gather_shaped(&mut self, env: &StepEnv) -> (StepTotals, StepTotals, f64, f64) {
+        let dt = env.dt;
+        let n = self.grains.len();
+        let nb = n.div_ceil(BLOCK);
+        {
+            let sl = &mut self.shaped;
+            sl.slots.resize_with(nb, Vec::new);
+            sl.mid.resize_with(nb, Vec::new);
+            sl.gap.resize_with(nb, Vec::new);
+            sl.free.resize_with(nb, Vec::new);
+            sl.own.resize(n, ShapedParts::default());
+            sl.force_of.resize(self.list.nbr.len(), NO_SLOT);
+            sl.apart_until.resize(self.list.nbr.len(), f64::NEG_INFINITY);
+        }
+        self.hist.resize_with(nb, Vec::new);
+        self.wall_hist_next.resize_with(nb, Vec::new);
+        let (check, precision) = (self.shaped.check_clearance, self.shaped.precision());
+        let g_eff = env.gravity - env.frame_accel;
+        let period = self.period_z.unwrap_or(f64::INFINITY);
+        let (walls, ends) = (self.walls, self.period_z.is_none());
+        let (mut pair_parts, mut gather_parts) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
+        let (mut pair_s, mut gather_s) = (0.0, 0.0);
+        for b in 0..nb {
+            let t0 = std::time::Instant::now();
+            let rows = b * BLOCK..((b + 1) * BLOCK).min(n);
+            {
+                let list = &self.list;
+                let ks = list.block_start[b] as usize..list.block_start[b + 1] as usize;
+                let sl = &mut self.shaped;
+                let blk = Block {
+                    slot_of: &mut self.slot_of[ks.clone()],
+                    force_of: &mut sl.force_of[ks.clone()],
+                    until: &mut sl.apart_until[ks],
+                    hist: &mut self.hist[b],
+                    gap: &mut sl.gap[b],
+                    mid: &mut sl.mid[b],
+                    free: &mut sl.free[b],
+                    slots: &mut sl.slots[b],
+                    own: &mut sl.own[rows.clone()],
+                };
+                let g = &self.grains;
+                let ctx = ShapedPairCtx {
+                    list,
+                    turned: &sl.turned,
+                    travel: &sl.travel,
+                    grains: g,
+                    shapes: g.shapes.as_ref().expect("a shaped charge"),
+                    law: &self.law_gg,
+                    period,
+                    check,
+                    precision,
+                    dt,
+                };
+                pair_parts.push(shaped_pair_block_here(&ctx, b, blk));
+            }
+            let t1 = std::time::Instant::now();
+            {
+                let super::Grains {
+                    pos,
+                    vel,
+                    omega,
+                    mass,
+                    inv_mass,
+                    shapes,
+                    ..
+                } = &mut self.grains;
+                let shapes = shapes.as_mut().expect("a shaped charge");
+                let sl = &self.shaped;
+                let ctx = ShapedGatherCtx {
+                    env,
+                    g_eff,
+                    list: &self.list,
+                    slots: &sl.slots,
+                    own: &sl.own,
+                    force_of: &sl.force_of,
+                    walls,
+                    law_w: &self.law_gw,
+                    ends,
+                    mass,
+                    inv_mass,
+                    shape: &shapes.shape,
+                    principal: &shapes.principal,
+                    vrad: &shapes.volume_radius,
+                };
+                let row: ShapedRow = (
+                    (
+                        ((&mut pos[rows.clone()], &mut vel[rows.clone()]), &mut omega[rows.clone()]),
+                        &mut shapes.rot[rows.clone()],
+                    ),
+                    (&mut self.wall_slot[rows], (self.wall_hist[b].as_slice(), &mut self.wall_hist_next[b])),
+                );
+                gather_parts.push(shaped_gather_block_here(&ctx, b, row));
+            }
+            let t2 = std::time::Instant::now();
+            pair_s += (t1 - t0).as_secs_f64();
+            gather_s += (t2 - t1).as_secs_f64();
+        }
+        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
+        (sum_totals(&pair_parts), sum_totals(&gather_parts), pair_s, gather_s)
+    }
+}
+
 /// What the shaped pair stage reads, the same for every block.
 struct ShapedPairCtx<'a, L> {
     list: &'a super::neighbours::NeighbourList,
     /// Each grain's `Rotation::turned` (rad; `ShapedLists::turned`).
     turned: &'a [f64],
+    /// Each grain's travel (m; `ShapedLists::travel`).
+    travel: &'a [f64],
     grains: &'a super::Grains,
     shapes: &'a super::shaped::GrainShapes,
     law: &'a L,
@@ -609,12 +828,12 @@ struct ShapedPairCtx<'a, L> {
 /// next step.
 #[inline(always)]
 fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block) -> StepTotals {
-    let ShapedPairCtx { list, turned: turned_of, grains: g, shapes, law, period, check, precision, dt } = *ctx;
+    let ShapedPairCtx { list, turned: turned_of, travel, grains: g, shapes, law, period, check, precision, dt } = *ctx;
     let n = g.len();
     // The grains' arrays cut to their common length, so that one bounds check on a
     // partner's index serves them all.
     let (pos, radius, rot, shape) = (&g.pos[..n], &g.radius[..n], &shapes.rot[..n], &shapes.shape[..n]);
-    let turned_of = &turned_of[..n];
+    let (turned_of, travel) = (&turned_of[..n], &travel[..n]);
     let (vel, omega, mass, vrad) = (&g.vel[..n], &g.omega[..n], &g.mass[..n], &shapes.volume_radius[..n]);
     // Grain k as the pair force reads it ([`ShapedBody::of`]), its centre at `centre`.
     // (A macro: a closure would stay a call, compiled without the block's AVX.)
@@ -670,19 +889,35 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
     for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
         let bi = body!(i, pos[i]);
         let turned_i = turned_of[i];
+        let travel_i = travel[i];
         blk.own[i - b * BLOCK] = ShapedParts::default();
         let r = list.pairs_of(i);
         let (a, z) = (r.start - k0, r.end - k0);
-        for (((&j, s), fs), at) in list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]).zip(a..z) {
+        let pairs = list.nbr[r].iter().zip(&mut blk.slot_of[a..z]).zip(&mut blk.force_of[a..z]);
+        for ((((&j, s), fs), until), at) in pairs.zip(&mut blk.until[a..z]).zip(a..z) {
             let j = j as usize;
             *fs = NO_SLOT;
+            // Apart still by the test that last found it so, the two grains' travel since
+            // being less than that test had to spare (the module's Travel): neither grain
+            // is read. A pair with a place was passed by its clearance; one without, by
+            // its bounding spheres.
+            let travelled = travel_i + travel[j];
+            if travelled < *until {
+                t.midway.passed += 1;
+                t.midway.cleared += (*s != NO_SLOT) as u64;
+                continue;
+            }
             let mut d = pos[i] - pos[j];
             d.z = min_image(d.z, period);
             let reach = radius[i] + radius[j];
-            if d.norm_squared() >= reach * reach {
+            let d2 = d.norm_squared();
+            if d2 >= reach * reach {
                 if *s != NO_SLOT {
                     blk.free.push(*s);
                     *s = NO_SLOT;
+                }
+                if !check {
+                    *until = apart_mark(travelled, d2.sqrt() - reach, reach);
                 }
                 continue;
             }
@@ -717,6 +952,9 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                     if check {
                         let c = pair_contact_or_restart(&bi.placed, &pj!(), None, Precision::Exact);
                         t.midway.clearance_misses += (c.level <= 1.0 || c.overlap > 0.0) as u64;
+                    } else {
+                        let kept = apart_mark(travelled, last.budget - moved * (1.0 + 1e-12), last.budget);
+                        *until = kept.min(near_mark(travelled, d2, reach));
                     }
                     // Kept near with no force, its start as it was (a budget is only
                     // ever set on a pair with a place).
@@ -748,6 +986,9 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
                     *s = place!(old);
                     let k = *s as usize;
                     found_apart(&mut blk.gap[k], &mut blk.mid[k], gap, d, turned);
+                    if !check {
+                        *until = apart_mark(travelled, gap, gap).min(near_mark(travelled, d2, reach));
+                    }
                     continue;
                 }
             }
@@ -769,6 +1010,12 @@ fn shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block
             t.midway.separated += 1;
             let q = job.slot as usize;
             found_apart(&mut blk.gap[q], &mut blk.mid[q], gap, job.d, job.turned);
+            if !check {
+                let (i, j) = (job.i as usize, job.j as usize);
+                let travelled = travel[i] + travel[j];
+                let near = near_mark(travelled, job.d.norm_squared(), radius[i] + radius[j]);
+                blk.until[job.at as usize] = apart_mark(travelled, gap, gap).min(near);
+            }
             separated[k] = true;
         }
     }

@@ -51,7 +51,7 @@ pub fn main(
         if m.pairs + m.separated + m.cleared + m.boxed > 0 {
             let per = 1.0 / (c.steps as f64 * c.particles as f64);
             eprintln!(
-                "{:>9} superquadric narrow phase per grain-step: {:.2} pairs iterated ({:.2} Newton iterations each, {:.1e} restarts, {} not converged); near pairs kept apart: {:.2} by their clearance, {:.2} by their boxes, {:.2} by their last normal",
+                "{:>9} superquadric narrow phase per grain-step: {:.2} pairs iterated ({:.2} Newton iterations each, {:.1e} restarts, {} not converged); near pairs kept apart: {:.2} by their clearance, {:.2} by their boxes, {:.2} by their last normal; listed pairs passed on their travel marks: {:.2}",
                 "",
                 m.pairs as f64 * per,
                 m.iterations as f64 / m.pairs.max(1) as f64,
@@ -60,6 +60,7 @@ pub fn main(
                 m.cleared as f64 * per,
                 m.boxed as f64 * per,
                 m.separated as f64 * per,
+                m.passed as f64 * per,
             );
         }
     })?;
