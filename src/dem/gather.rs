@@ -82,20 +82,11 @@ impl<L: ContactLaw> GatherCtx<'_, L> {
 
 }
 
-/// Grain i's pair forces with their dashpot parts: its own sum `own[i]`, less the slot of
-/// every contact that names it as partner, in the list's fixed order. The sphere and the
-/// shaped stages share it, each with its own parts.
+/// Grain i's pair forces with their dashpot parts: its own sum `o`, less the slot of every
+/// contact that names it as partner, in the list's fixed order. The sphere and the shaped
+/// stages share it, each with its own parts.
 #[inline(always)]
-pub(super) fn pair_sum<P>(list: &NeighbourList, slot_of: &[u32], slots: &[Vec<P>], own: &[P], i: usize) -> P
-where
-    P: Copy + for<'a> std::ops::SubAssign<&'a P>,
-{
-    pair_sum_from(list, slot_of, slots, own[i], i)
-}
-
-/// [`pair_sum`] from grain i's own sum `o`.
-#[inline(always)]
-fn pair_sum_from<P>(list: &NeighbourList, slot_of: &[u32], slots: &[Vec<P>], mut o: P, i: usize) -> P
+pub(super) fn pair_sum<P>(list: &NeighbourList, slot_of: &[u32], slots: &[Vec<P>], mut o: P, i: usize) -> P
 where
     P: Copy + for<'a> std::ops::SubAssign<&'a P>,
 {
@@ -127,6 +118,84 @@ pub(super) fn book_wall(w: &WallForces, vm: V3, wm: V3, dt: f64, t: &mut StepTot
 }
 
 impl<L: ContactLaw> Dem<L> {
+    /// The pair and gather stages on one thread, fused block by block: block b's pairs, then
+    /// block b's gather while what its pairs wrote is in cache, as for a shaped charge
+    /// ([`Dem::pairs_and_gather_shaped`], which says why it is sound). The results are those
+    /// of [`Dem::pair_stage`] then [`Dem::gather_stage`], bit for bit. Returns the two
+    /// stages' totals and the seconds spent in each.
+    pub(super) fn pairs_and_gather(&mut self, env: &StepEnv) -> (StepTotals, StepTotals, f64, f64) {
+        let n = self.grains.len();
+        let nb = n.div_ceil(BLOCK);
+        self.slots.resize_with(nb, Vec::new);
+        self.hist.resize_with(nb, Vec::new);
+        self.hist_next.resize_with(nb, Vec::new);
+        self.wall_hist_next.resize_with(nb, Vec::new);
+        self.own.resize(n, OwnSum::default());
+        let period = self.period_z.unwrap_or(f64::INFINITY);
+        let g_eff = env.gravity - env.frame_accel;
+        let (mut pair_parts, mut gather_parts) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
+        let (mut pair_s, mut gather_s) = (0.0, 0.0);
+        for b in 0..nb {
+            let rows = b * BLOCK..((b + 1) * BLOCK).min(n);
+            let t0 = std::time::Instant::now();
+            {
+                let list = &self.list;
+                let ks = list.block_start[b] as usize..list.block_start[b + 1] as usize;
+                let part: super::pairs::BlockPairs =
+                    (&mut self.slot_of[ks], (self.hist[b].as_slice(), (&mut self.hist_next[b], &mut self.slots[b])));
+                let ctx = super::pairs::PairCtx { grains: &self.grains, list, law: &self.law_gg, period, dt: env.dt };
+                pair_parts.push(super::pairs::pair_block_here(&ctx, b, part, &mut self.own[rows.clone()]));
+            }
+            let t1 = std::time::Instant::now();
+            {
+                let Grains {
+                    pos,
+                    vel,
+                    omega,
+                    radius,
+                    mass,
+                    inertia,
+                    inv_mass,
+                    inv_inertia,
+                    shapes: _,
+                } = &mut self.grains;
+                let ctx = GatherCtx {
+                    env,
+                    g_eff,
+                    list: &self.list,
+                    slots: &self.slots,
+                    slot_of: &self.slot_of,
+                    walls: self.walls,
+                    law_w: &self.law_gw,
+                    period: self.period_z,
+                    radius,
+                    mass,
+                    inertia,
+                    inv_mass,
+                    inv_inertia,
+                };
+                let part: Block = (
+                    b,
+                    (
+                        (
+                            ((&mut pos[rows.clone()], &mut vel[rows.clone()]), &mut omega[rows.clone()]),
+                            &mut self.own[rows.clone()],
+                        ),
+                        (&mut self.wall_slot[rows], (self.wall_hist[b].as_slice(), &mut self.wall_hist_next[b])),
+                    ),
+                );
+                gather_parts.push(gather_block_here(&ctx, part));
+            }
+            let t2 = std::time::Instant::now();
+            pair_s += (t1 - t0).as_secs_f64();
+            gather_s += (t2 - t1).as_secs_f64();
+        }
+        // This step's histories, of pairs and of walls, are the next step's last ones.
+        std::mem::swap(&mut self.hist, &mut self.hist_next);
+        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
+        (sum_totals(&pair_parts), sum_totals(&gather_parts), pair_s, gather_s)
+    }
+
     /// Gathers, kicks and drifts every grain over `env.dt` (s) after the pair stage.
     pub(super) fn gather_stage(&mut self, env: &StepEnv) -> StepTotals {
         let Grains {
@@ -200,7 +269,7 @@ fn gather_block<L: ContactLaw>(ctx: &GatherCtx<L>, part: Block) -> StepTotals {
     // alone, so the reads of many grains' partner slots (scattered over the other blocks) are
     // in flight together rather than one grain's at a time.
     for (q, o) in own.iter_mut().enumerate() {
-        *o = pair_sum_from(ctx.list, ctx.slot_of, ctx.slots, *o, b * BLOCK + q);
+        *o = pair_sum(ctx.list, ctx.slot_of, ctx.slots, *o, b * BLOCK + q);
     }
     for q in 0..pos.len() {
         let i = b * BLOCK + q;

@@ -851,9 +851,10 @@ impl<L: ContactLaw> Dem<L> {
             self.rebuild(env.wall.centre);
         }
         let t2 = Instant::now();
-        // Stages 3 and 4 fused block by block, for a shaped charge on one thread.
-        if shaped && !parallel(self.grains.len()) {
-            let (mut totals, gather, pair_s, gather_s) = self.pairs_and_gather_shaped(env);
+        // Stages 3 and 4 on one thread: fused block by block (`pairs_and_gather`).
+        if !parallel(self.grains.len()) {
+            let (mut totals, gather, pair_s, gather_s) =
+                if shaped { self.pairs_and_gather_shaped(env) } else { self.pairs_and_gather(env) };
             totals.add(&gather);
             return self.count_step(totals, [(t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), pair_s, gather_s]);
         }

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 /// One block's share of the pair arrays: the slot indices of its listed pairs, the histories
 /// of its contacts at the last step and the lists this step fills (histories, slots).
-type BlockPairs<'a> = (
+pub(super) type BlockPairs<'a> = (
     &'a mut [u32],
     (&'a [ContactHistory], (&'a mut Vec<ContactHistory>, &'a mut Vec<Slot>)),
 );
@@ -46,14 +46,14 @@ struct Body {
 }
 
 /// What the pair loop needs besides the pair itself.
-struct PairCtx<'a, L> {
-    grains: &'a Grains,
-    list: &'a NeighbourList,
-    law: &'a L,
+pub(super) struct PairCtx<'a, L> {
+    pub grains: &'a Grains,
+    pub list: &'a NeighbourList,
+    pub law: &'a L,
     /// Period along z (m); infinite when not periodic, so the minimum image is a no-op and
     /// the hot loop has no option to test.
-    period: f64,
-    dt: f64,
+    pub period: f64,
+    pub dt: f64,
 }
 
 impl<L: ContactLaw> PairCtx<'_, L> {
@@ -240,4 +240,4 @@ fn pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: 
 }
 
 // pair_block_here: pair_block in the build for this CPU (super::cpu).
-super::cpu::compile_for_v3!(fn pair_block_here = pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals);
+super::cpu::compile_for_v3!(pub(super) fn pair_block_here = pair_block<L: ContactLaw>(ctx: &PairCtx<L>, b: usize, part: BlockPairs, own: &mut [OwnSum]) -> StepTotals);

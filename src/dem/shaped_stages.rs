@@ -403,8 +403,9 @@ pub struct MidwayCounts {
     pub clearance_misses: u64,
     /// Listed pairs passed by their travel mark, neither grain read ([`ShapedLists::apart_until`]):
     /// those with a record are counted in `cleared` as well, the rest were beyond their
-    /// bounding spheres.
-    #[serde(default)]
+    /// bounding spheres. Not saved, so that a saved state keeps its layout (a diagnostic
+    /// count: a restored charge counts from zero).
+    #[serde(skip)]
     pub passed: u64,
 }
 
@@ -661,7 +662,6 @@ impl<L: ContactLaw> Dem<L> {
             g_eff,
             list,
             slots,
-            own,
             force_of,
             walls,
             law_w: &self.law_gw,
@@ -682,6 +682,7 @@ impl<L: ContactLaw> Dem<L> {
             .zip(vel.chunks_mut(BLOCK))
             .zip(omega.chunks_mut(BLOCK))
             .zip(shapes.rot.chunks_mut(BLOCK))
+            .zip(own.chunks(BLOCK))
             .zip(wall_rows);
         let parts: Vec<StepTotals> = if parallel(n) {
             rows.collect::<Vec<ShapedRow>>().into_par_iter().enumerate().map(run).collect()
@@ -713,10 +714,18 @@ impl<L: ContactLaw> Dem<L> {
             sl.mid.resize_with(nb, Vec::new);
             sl.gap.resize_with(nb, Vec::new);
             sl.free.resize_with(nb, Vec::new);
-            sl.own.resize(n, ShapedParts::default());
             sl.force_of.resize(self.list.nbr.len(), NO_SLOT);
             sl.apart_until.resize(self.list.nbr.len(), f64::NEG_INFINITY);
         }
+        // The own sums of one block at a time, made by its pairs and read by its gather
+        // straight after: 43 kB that stay in cache, not a line and a half a grain
+        // written out and read back (the two-stage path's `own`).
+        let mut own = std::mem::take(&mut self.shaped.own);
+        if own.capacity() > 2 * BLOCK {
+            own = Vec::new();
+        }
+        own.clear();
+        own.resize(BLOCK, ShapedParts::default());
         self.hist.resize_with(nb, Vec::new);
         self.wall_hist_next.resize_with(nb, Vec::new);
         let (check, precision) = (self.shaped.check_clearance, self.shaped.precision());
@@ -741,7 +750,7 @@ impl<L: ContactLaw> Dem<L> {
                     mid: &mut sl.mid[b],
                     free: &mut sl.free[b],
                     slots: &mut sl.slots[b],
-                    own: &mut sl.own[rows.clone()],
+                    own: &mut own[..rows.len()],
                 };
                 let g = &self.grains;
                 let ctx = ShapedPairCtx {
@@ -776,7 +785,6 @@ impl<L: ContactLaw> Dem<L> {
                     g_eff,
                     list: &self.list,
                     slots: &sl.slots,
-                    own: &sl.own,
                     force_of: &sl.force_of,
                     walls,
                     law_w: &self.law_gw,
@@ -789,8 +797,11 @@ impl<L: ContactLaw> Dem<L> {
                 };
                 let row: ShapedRow = (
                     (
-                        ((&mut pos[rows.clone()], &mut vel[rows.clone()]), &mut omega[rows.clone()]),
-                        &mut shapes.rot[rows.clone()],
+                        (
+                            ((&mut pos[rows.clone()], &mut vel[rows.clone()]), &mut omega[rows.clone()]),
+                            &mut shapes.rot[rows.clone()],
+                        ),
+                        &own[..rows.len()],
                     ),
                     (&mut self.wall_slot[rows], (self.wall_hist[b].as_slice(), &mut self.wall_hist_next[b])),
                 );
@@ -801,6 +812,7 @@ impl<L: ContactLaw> Dem<L> {
             gather_s += (t2 - t1).as_secs_f64();
         }
         std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
+        self.shaped.own = own;
         (sum_totals(&pair_parts), sum_totals(&gather_parts), pair_s, gather_s)
     }
 }
@@ -1162,10 +1174,10 @@ struct Waiting {
 // shaped_pair_block_here: shaped_pair_block in the build for this CPU (super::cpu).
 super::cpu::compile_for_v3!(fn shaped_pair_block_here = shaped_pair_block<L: ContactLaw>(ctx: &ShapedPairCtx<L>, b: usize, blk: Block) -> StepTotals);
 
-/// A block's rows of the gather: positions, velocities, spins, rotations, wall slots, and
-/// the wall histories, last and next.
+/// A block's rows of the gather: positions, velocities, spins, rotations, the grains' own
+/// sums, wall slots, and the wall histories, last and next.
 type ShapedRow<'a> = (
-    (((&'a mut [V3], &'a mut [V3]), &'a mut [V3]), &'a mut [super::rotation::Rotation]),
+    ((((&'a mut [V3], &'a mut [V3]), &'a mut [V3]), &'a mut [super::rotation::Rotation]), &'a [ShapedParts]),
     (&'a mut [u32], (&'a [WallHistory], &'a mut Vec<WallHistory>)),
 );
 
@@ -1176,7 +1188,6 @@ struct ShapedGatherCtx<'a, L> {
     g_eff: V3,
     list: &'a super::neighbours::NeighbourList,
     slots: &'a [Vec<ShapedParts>],
-    own: &'a [ShapedParts],
     force_of: &'a [u32],
     walls: Option<super::walls::CylinderWalls>,
     law_w: &'a L,
@@ -1194,21 +1205,21 @@ struct ShapedGatherCtx<'a, L> {
 /// The shaped gather's body for block `b` ([`Dem::gather_stage_shaped`]).
 #[inline(always)]
 fn shaped_gather_block<L: ContactLaw>(ctx: &ShapedGatherCtx<L>, b: usize, row: ShapedRow) -> StepTotals {
-    let ((((pos, vel), omg), rot), (wslot, (wlast, wnext))) = row;
-    let ShapedGatherCtx { env, g_eff, list, slots, own, force_of, walls, law_w, ends, mass, inv_mass, shape, principal, vrad } = *ctx;
+    let (((((pos, vel), omg), rot), own), (wslot, (wlast, wnext))) = row;
+    let ShapedGatherCtx { env, g_eff, list, slots, force_of, walls, law_w, ends, mass, inv_mass, shape, principal, vrad } = *ctx;
     let (dt, half) = (env.dt, 0.5 * env.dt);
     let rot_frame = env.rotation;
-    let pair_sum = |i: usize| super::gather::pair_sum(list, force_of, slots, own, i);
     let mut t = StepTotals::default();
     wnext.clear();
     // The block's rows cut to its length, so that one bounds check serves them all.
     let (len, i0) = (pos.len(), b * BLOCK);
+    let own = &own[..len];
+    let pair_sum = |q: usize| super::gather::pair_sum(list, force_of, slots, own[q], i0 + q);
     let (vel, omg, rot, wslot) = (&mut vel[..len], &mut omg[..len], &mut rot[..len], &mut wslot[..len]);
     let (mass, inv_mass) = (&mass[i0..i0 + len], &inv_mass[i0..i0 + len]);
     let (shape, principal, vrad) = (&shape[i0..i0 + len], &principal[i0..i0 + len], &vrad[i0..i0 + len]);
     for q in 0..len {
-        let i = i0 + q;
-        let d = pair_sum(i);
+        let d = pair_sum(q);
         let gb = ShapedBody {
             placed: Placed {
                 shape: &shape[q],
