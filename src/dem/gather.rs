@@ -132,11 +132,10 @@ impl<L: ContactLaw> Dem<L> {
         self.wall_hist_next.resize_with(nb, Vec::new);
         self.own.resize(n, OwnSum::default());
         let period = self.period_z.unwrap_or(f64::INFINITY);
-        let g_eff = env.gravity - env.frame_accel;
         let (mut pair_parts, mut gather_parts) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
         let (mut pair_s, mut gather_s) = (0.0, 0.0);
         for b in 0..nb {
-            let rows = b * BLOCK..((b + 1) * BLOCK).min(n);
+            let rows_b = b * BLOCK..((b + 1) * BLOCK).min(n);
             let t0 = std::time::Instant::now();
             {
                 let list = &self.list;
@@ -144,44 +143,19 @@ impl<L: ContactLaw> Dem<L> {
                 let part: super::pairs::BlockPairs =
                     (&mut self.slot_of[ks], (self.hist[b].as_slice(), (&mut self.hist_next[b], &mut self.slots[b])));
                 let ctx = super::pairs::PairCtx { grains: &self.grains, list, law: &self.law_gg, period, dt: env.dt };
-                pair_parts.push(super::pairs::pair_block_here(&ctx, b, part, &mut self.own[rows.clone()]));
+                pair_parts.push(super::pairs::pair_block_here(&ctx, b, part, &mut self.own[rows_b.clone()]));
             }
             let t1 = std::time::Instant::now();
             {
-                let Grains {
-                    pos,
-                    vel,
-                    omega,
-                    radius,
-                    mass,
-                    inertia,
-                    inv_mass,
-                    inv_inertia,
-                    shapes: _,
-                } = &mut self.grains;
-                let ctx = GatherCtx {
-                    env,
-                    g_eff,
-                    list: &self.list,
-                    slots: &self.slots,
-                    slot_of: &self.slot_of,
-                    walls: self.walls,
-                    law_w: &self.law_gw,
-                    period: self.period_z,
-                    radius,
-                    mass,
-                    inertia,
-                    inv_mass,
-                    inv_inertia,
-                };
+                let (ctx, rows) = self.gather_split(env);
                 let part: Block = (
                     b,
                     (
                         (
-                            ((&mut pos[rows.clone()], &mut vel[rows.clone()]), &mut omega[rows.clone()]),
-                            &mut self.own[rows.clone()],
+                            ((&mut rows.pos[rows_b.clone()], &mut rows.vel[rows_b.clone()]), &mut rows.omega[rows_b.clone()]),
+                            &mut rows.own[rows_b.clone()],
                         ),
-                        (&mut self.wall_slot[rows], (self.wall_hist[b].as_slice(), &mut self.wall_hist_next[b])),
+                        (&mut rows.wall_slot[rows_b], (rows.wall_last[b].as_slice(), &mut rows.wall_next[b])),
                     ),
                 );
                 gather_parts.push(gather_block_here(&ctx, part));
@@ -198,6 +172,43 @@ impl<L: ContactLaw> Dem<L> {
 
     /// Gathers, kicks and drifts every grain over `env.dt` (s) after the pair stage.
     pub(super) fn gather_stage(&mut self, env: &StepEnv) -> StepTotals {
+        let nb = self.grains.len().div_ceil(BLOCK);
+        self.wall_hist_next.resize_with(nb, Vec::new);
+        let (ctx, rows) = self.gather_split(env);
+        let body = |part: Block| gather_block_here(&ctx, part);
+        let walls = rows
+            .wall_slot
+            .chunks_mut(BLOCK)
+            .zip(rows.wall_last.iter().map(|h| h.as_slice()).zip(rows.wall_next.iter_mut()));
+        let (pos, vel, omega, own) = (rows.pos, rows.vel, rows.omega, rows.own);
+        let parts: Vec<StepTotals> = if parallel(pos.len()) {
+            let walls: Vec<_> = walls.collect();
+            pos.par_chunks_mut(BLOCK)
+                .zip(vel.par_chunks_mut(BLOCK))
+                .zip(omega.par_chunks_mut(BLOCK))
+                .zip(own.par_chunks_mut(BLOCK))
+                .zip(walls.into_par_iter())
+                .enumerate()
+                .map(body)
+                .collect()
+        } else {
+            pos.chunks_mut(BLOCK)
+                .zip(vel.chunks_mut(BLOCK))
+                .zip(omega.chunks_mut(BLOCK))
+                .zip(own.chunks_mut(BLOCK))
+                .zip(walls)
+                .enumerate()
+                .map(body)
+                .collect()
+        };
+        // This step's wall histories are the next step's last ones.
+        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
+        sum_totals(&parts)
+    }
+
+    /// The gather's context over `env` and the rows it moves, split from the charge, for the
+    /// two-stage path and the fused one alike.
+    fn gather_split<'a>(&'a mut self, env: &'a StepEnv) -> (GatherCtx<'a, L>, GatherRows<'a>) {
         let Grains {
             pos,
             vel,
@@ -224,37 +235,29 @@ impl<L: ContactLaw> Dem<L> {
             inv_mass,
             inv_inertia,
         };
-        let body = |part: Block| gather_block_here(&ctx, part);
-        let nb = pos.len().div_ceil(BLOCK);
-        self.wall_hist_next.resize_with(nb, Vec::new);
-        let walls = self
-            .wall_slot
-            .chunks_mut(BLOCK)
-            .zip(self.wall_hist.iter().map(|h| h.as_slice()).zip(self.wall_hist_next.iter_mut()));
-        let parts: Vec<StepTotals> = if parallel(pos.len()) {
-            let walls: Vec<_> = walls.collect();
-            pos.par_chunks_mut(BLOCK)
-                .zip(vel.par_chunks_mut(BLOCK))
-                .zip(omega.par_chunks_mut(BLOCK))
-                .zip(self.own.par_chunks_mut(BLOCK))
-                .zip(walls.into_par_iter())
-                .enumerate()
-                .map(body)
-                .collect()
-        } else {
-            pos.chunks_mut(BLOCK)
-                .zip(vel.chunks_mut(BLOCK))
-                .zip(omega.chunks_mut(BLOCK))
-                .zip(self.own.chunks_mut(BLOCK))
-                .zip(walls)
-                .enumerate()
-                .map(body)
-                .collect()
+        let rows = GatherRows {
+            pos,
+            vel,
+            omega,
+            own: &mut self.own,
+            wall_slot: &mut self.wall_slot,
+            wall_last: &self.wall_hist,
+            wall_next: &mut self.wall_hist_next,
         };
-        // This step's wall histories are the next step's last ones.
-        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
-        sum_totals(&parts)
+        (ctx, rows)
     }
+}
+
+/// What the gather moves: positions (m), velocities (m/s), spins (rad/s), the own sums it
+/// adds the partners' slots to, each grain's wall slot, and the wall histories, last and next.
+struct GatherRows<'a> {
+    pos: &'a mut [V3],
+    vel: &'a mut [V3],
+    omega: &'a mut [V3],
+    own: &'a mut [OwnSum],
+    wall_slot: &'a mut [u32],
+    wall_last: &'a [Vec<WallHistory>],
+    wall_next: &'a mut [Vec<WallHistory>],
 }
 
 /// The gather stage's body for one block of grains: gather, walls, kick, second half drift.

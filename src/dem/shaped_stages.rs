@@ -640,13 +640,31 @@ impl<L: ContactLaw> Dem<L> {
     /// half drift and half step of free rotation; the books as the spheres', with the normal
     /// dashpot's torque and the rotational energy of the full inertia tensor.
     pub(super) fn gather_stage_shaped(&mut self, env: &StepEnv) -> StepTotals {
-        let g_eff = env.gravity - env.frame_accel;
         let n = self.grains.len();
-        let nb = n.div_ceil(BLOCK);
-        self.wall_hist_next.resize_with(nb, Vec::new);
-        let list = &self.list;
-        let (slots, own, force_of) = (&self.shaped.slots, &self.shaped.own, &self.shaped.force_of);
-        let (walls, ends) = (self.walls, self.period_z.is_none());
+        self.wall_hist_next.resize_with(n.div_ceil(BLOCK), Vec::new);
+        let (ctx, r) = self.shaped_gather_split(env);
+        let run = |(b, row): (usize, ShapedRow)| shaped_gather_block_here(&ctx, b, row);
+        let wall_rows = r.wall_slot.chunks_mut(BLOCK).zip(r.wall_last.iter().map(|h| h.as_slice()).zip(r.wall_next.iter_mut()));
+        let rows = r
+            .pos
+            .chunks_mut(BLOCK)
+            .zip(r.vel.chunks_mut(BLOCK))
+            .zip(r.omega.chunks_mut(BLOCK))
+            .zip(r.rot.chunks_mut(BLOCK))
+            .zip(r.own.chunks(BLOCK))
+            .zip(wall_rows);
+        let parts: Vec<StepTotals> = if parallel(n) {
+            rows.collect::<Vec<ShapedRow>>().into_par_iter().enumerate().map(run).collect()
+        } else {
+            rows.enumerate().map(run).collect()
+        };
+        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
+        sum_totals(&parts)
+    }
+
+    /// The shaped gather's context over `env` and the rows it moves, split from the charge,
+    /// for the two-stage path and the fused one alike.
+    fn shaped_gather_split<'a>(&'a mut self, env: &'a StepEnv) -> (ShapedGatherCtx<'a, L>, ShapedGatherRows<'a>) {
         let super::Grains {
             pos,
             vel,
@@ -657,41 +675,47 @@ impl<L: ContactLaw> Dem<L> {
             ..
         } = &mut self.grains;
         let shapes = shapes.as_mut().expect("a shaped charge");
+        let sl = &self.shaped;
         let ctx = ShapedGatherCtx {
             env,
-            g_eff,
-            list,
-            slots,
-            force_of,
-            walls,
+            g_eff: env.gravity - env.frame_accel,
+            list: &self.list,
+            slots: &sl.slots,
+            force_of: &sl.force_of,
+            walls: self.walls,
             law_w: &self.law_gw,
-            ends,
+            ends: self.period_z.is_none(),
             mass,
             inv_mass,
             shape: &shapes.shape,
             principal: &shapes.principal,
             vrad: &shapes.volume_radius,
         };
-        let run = |(b, row): (usize, ShapedRow)| shaped_gather_block_here(&ctx, b, row);
-        let wall_rows = self
-            .wall_slot
-            .chunks_mut(BLOCK)
-            .zip(self.wall_hist.iter().map(|h| h.as_slice()).zip(self.wall_hist_next.iter_mut()));
-        let rows = pos
-            .chunks_mut(BLOCK)
-            .zip(vel.chunks_mut(BLOCK))
-            .zip(omega.chunks_mut(BLOCK))
-            .zip(shapes.rot.chunks_mut(BLOCK))
-            .zip(own.chunks(BLOCK))
-            .zip(wall_rows);
-        let parts: Vec<StepTotals> = if parallel(n) {
-            rows.collect::<Vec<ShapedRow>>().into_par_iter().enumerate().map(run).collect()
-        } else {
-            rows.enumerate().map(run).collect()
+        let rows = ShapedGatherRows {
+            pos,
+            vel,
+            omega,
+            rot: &mut shapes.rot,
+            own: &sl.own,
+            wall_slot: &mut self.wall_slot,
+            wall_last: &self.wall_hist,
+            wall_next: &mut self.wall_hist_next,
         };
-        std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
-        sum_totals(&parts)
+        (ctx, rows)
     }
+}
+
+/// What the shaped gather moves (as [`super::gather`]'s rows) and the rotations, with the
+/// own sums of the two-stage path.
+struct ShapedGatherRows<'a> {
+    pos: &'a mut [V3],
+    vel: &'a mut [V3],
+    omega: &'a mut [V3],
+    rot: &'a mut [super::rotation::Rotation],
+    own: &'a [ShapedParts],
+    wall_slot: &'a mut [u32],
+    wall_last: &'a [Vec<WallHistory>],
+    wall_next: &'a mut [Vec<WallHistory>],
 }
 
 impl<L: ContactLaw> Dem<L> {
@@ -729,9 +753,7 @@ impl<L: ContactLaw> Dem<L> {
         self.hist.resize_with(nb, Vec::new);
         self.wall_hist_next.resize_with(nb, Vec::new);
         let (check, precision) = (self.shaped.check_clearance, self.shaped.precision());
-        let g_eff = env.gravity - env.frame_accel;
         let period = self.period_z.unwrap_or(f64::INFINITY);
-        let (walls, ends) = (self.walls, self.period_z.is_none());
         let (mut pair_parts, mut gather_parts) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
         let (mut pair_s, mut gather_s) = (0.0, 0.0);
         for b in 0..nb {
@@ -769,41 +791,16 @@ impl<L: ContactLaw> Dem<L> {
             }
             let t1 = std::time::Instant::now();
             {
-                let super::Grains {
-                    pos,
-                    vel,
-                    omega,
-                    mass,
-                    inv_mass,
-                    shapes,
-                    ..
-                } = &mut self.grains;
-                let shapes = shapes.as_mut().expect("a shaped charge");
-                let sl = &self.shaped;
-                let ctx = ShapedGatherCtx {
-                    env,
-                    g_eff,
-                    list: &self.list,
-                    slots: &sl.slots,
-                    force_of: &sl.force_of,
-                    walls,
-                    law_w: &self.law_gw,
-                    ends,
-                    mass,
-                    inv_mass,
-                    shape: &shapes.shape,
-                    principal: &shapes.principal,
-                    vrad: &shapes.volume_radius,
-                };
+                let (ctx, r) = self.shaped_gather_split(env);
                 let row: ShapedRow = (
                     (
                         (
-                            ((&mut pos[rows.clone()], &mut vel[rows.clone()]), &mut omega[rows.clone()]),
-                            &mut shapes.rot[rows.clone()],
+                            ((&mut r.pos[rows.clone()], &mut r.vel[rows.clone()]), &mut r.omega[rows.clone()]),
+                            &mut r.rot[rows.clone()],
                         ),
                         &own[..rows.len()],
                     ),
-                    (&mut self.wall_slot[rows], (self.wall_hist[b].as_slice(), &mut self.wall_hist_next[b])),
+                    (&mut r.wall_slot[rows], (r.wall_last[b].as_slice(), &mut r.wall_next[b])),
                 );
                 gather_parts.push(shaped_gather_block_here(&ctx, b, row));
             }
