@@ -613,19 +613,7 @@ impl<L: ContactLaw> Dem<L> {
                 own,
             })
             .collect();
-        let g = &self.grains;
-        let ctx = ShapedPairCtx {
-            list,
-            turned: &sl.turned,
-            travel: &sl.travel,
-            grains: g,
-            shapes: g.shapes.as_ref().expect("a shaped charge"),
-            law: &self.law_gg,
-            period: self.period_z.unwrap_or(f64::INFINITY),
-            check,
-            precision,
-            dt,
-        };
+        let ctx = ShapedPairCtx::new(list, (&sl.turned, &sl.travel), &self.grains, &self.law_gg, self.period_z, (check, precision), dt);
         let run = |(b, blk): (usize, Block)| shaped_pair_block_here(&ctx, b, blk);
         let parts: Vec<StepTotals> = if parallel(n) {
             blocks.into_par_iter().enumerate().map(run).collect()
@@ -753,7 +741,6 @@ impl<L: ContactLaw> Dem<L> {
         self.hist.resize_with(nb, Vec::new);
         self.wall_hist_next.resize_with(nb, Vec::new);
         let (check, precision) = (self.shaped.check_clearance, self.shaped.precision());
-        let period = self.period_z.unwrap_or(f64::INFINITY);
         let (mut pair_parts, mut gather_parts) = (Vec::with_capacity(nb), Vec::with_capacity(nb));
         let (mut pair_s, mut gather_s) = (0.0, 0.0);
         for b in 0..nb {
@@ -774,19 +761,7 @@ impl<L: ContactLaw> Dem<L> {
                     slots: &mut sl.slots[b],
                     own: &mut own[..rows.len()],
                 };
-                let g = &self.grains;
-                let ctx = ShapedPairCtx {
-                    list,
-                    turned: &sl.turned,
-                    travel: &sl.travel,
-                    grains: g,
-                    shapes: g.shapes.as_ref().expect("a shaped charge"),
-                    law: &self.law_gg,
-                    period,
-                    check,
-                    precision,
-                    dt,
-                };
+                let ctx = ShapedPairCtx::new(list, (&sl.turned, &sl.travel), &self.grains, &self.law_gg, self.period_z, (check, precision), dt);
                 pair_parts.push(shaped_pair_block_here(&ctx, b, blk));
             }
             let t1 = std::time::Instant::now();
@@ -830,6 +805,25 @@ struct ShapedPairCtx<'a, L> {
     precision: Precision,
     /// Time step (s).
     dt: f64,
+}
+
+impl<'a, L> ShapedPairCtx<'a, L> {
+    /// The context over `list` with each grain's turn and travel (rad, m), the `grains`, the
+    /// `law`, the period along z if any (m), the clearance check and the narrow phase's
+    /// precision, and the step `dt` (s).
+    fn new(
+        list: &'a super::neighbours::NeighbourList,
+        (turned, travel): (&'a [f64], &'a [f64]),
+        grains: &'a super::Grains,
+        law: &'a L,
+        period: Option<f64>,
+        (check, precision): (bool, Precision),
+        dt: f64,
+    ) -> Self {
+        let shapes = grains.shapes.as_ref().expect("a shaped charge");
+        let period = period.unwrap_or(f64::INFINITY);
+        ShapedPairCtx { list, turned, travel, grains, shapes, law, period, check, precision, dt }
+    }
 }
 
 /// The shaped pair stage's body for block `b` ([`Dem::pair_stage_shaped`]): its pairs'
