@@ -6,7 +6,7 @@
 use super::contact::ContactLaw;
 use super::neighbours::{BLOCK, NeighbourList};
 use super::walls::{self, CylinderWalls, WallForces, WallHistory};
-use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepEnv, StepTotals, parallel, refill, sum_totals};
+use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepEnv, StepTotals, refill, sum_totals};
 use crate::V3;
 use rayon::prelude::*;
 
@@ -170,7 +170,8 @@ impl<L: ContactLaw> Dem<L> {
         (sum_totals(&pair_parts), sum_totals(&gather_parts), pair_s, gather_s)
     }
 
-    /// Gathers, kicks and drifts every grain over `env.dt` (s) after the pair stage.
+    /// Gathers, kicks and drifts every grain over `env.dt` (s) after the pair stage, the
+    /// blocks in parallel: on one thread the step runs [`Dem::pairs_and_gather`].
     pub(super) fn gather_stage(&mut self, env: &StepEnv) -> StepTotals {
         let nb = self.grains.len().div_ceil(BLOCK);
         self.wall_hist_next.resize_with(nb, Vec::new);
@@ -181,26 +182,16 @@ impl<L: ContactLaw> Dem<L> {
             .chunks_mut(BLOCK)
             .zip(rows.wall_last.iter().map(|h| h.as_slice()).zip(rows.wall_next.iter_mut()));
         let (pos, vel, omega, own) = (rows.pos, rows.vel, rows.omega, rows.own);
-        let parts: Vec<StepTotals> = if parallel(pos.len()) {
-            let walls: Vec<_> = walls.collect();
-            pos.par_chunks_mut(BLOCK)
-                .zip(vel.par_chunks_mut(BLOCK))
-                .zip(omega.par_chunks_mut(BLOCK))
-                .zip(own.par_chunks_mut(BLOCK))
-                .zip(walls.into_par_iter())
-                .enumerate()
-                .map(body)
-                .collect()
-        } else {
-            pos.chunks_mut(BLOCK)
-                .zip(vel.chunks_mut(BLOCK))
-                .zip(omega.chunks_mut(BLOCK))
-                .zip(own.chunks_mut(BLOCK))
-                .zip(walls)
-                .enumerate()
-                .map(body)
-                .collect()
-        };
+        let walls: Vec<_> = walls.collect();
+        let parts: Vec<StepTotals> = pos
+            .par_chunks_mut(BLOCK)
+            .zip(vel.par_chunks_mut(BLOCK))
+            .zip(omega.par_chunks_mut(BLOCK))
+            .zip(own.par_chunks_mut(BLOCK))
+            .zip(walls.into_par_iter())
+            .enumerate()
+            .map(body)
+            .collect();
         // This step's wall histories are the next step's last ones.
         std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
         sum_totals(&parts)

@@ -11,7 +11,7 @@
 use super::contact::{COLUMN, ContactColumns, ContactForce, ContactHistory, ContactLaw};
 use super::narrow::{self, Contact};
 use super::neighbours::{BLOCK, NeighbourList};
-use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepTotals, min_image, parallel, refill, sum_totals};
+use super::{Dem, Grains, NO_SLOT, OwnSum, Slot, StepTotals, min_image, refill, sum_totals};
 use crate::V3;
 use rayon::prelude::*;
 
@@ -22,7 +22,8 @@ pub(super) type BlockPairs<'a> = (
     (&'a [ContactHistory], (&'a mut Vec<ContactHistory>, &'a mut Vec<Slot>)),
 );
 
-/// Splits the slot indices into the k-ranges owned by each block of `n` grains.
+/// Splits a list beside the listed pairs (slot indices, marks) into the k-ranges owned by
+/// each block of `n` grains.
 pub(super) fn split_by_block<'a, T>(list: &NeighbourList, n: usize, mut slot_of: &'a mut [T]) -> Vec<&'a mut [T]> {
     let nb = n.div_ceil(BLOCK);
     let mut out = Vec::with_capacity(nb);
@@ -150,6 +151,7 @@ impl Pending {
 impl<L: ContactLaw> Dem<L> {
     /// Pair forces of every listed pair over a step of `dt` (s); grain i's own side into
     /// `self.own`, both sides of each contact into its slot (`self.slot_of[k]` names it).
+    /// The blocks in parallel: on one thread the step runs [`Dem::pairs_and_gather`].
     pub(super) fn pair_stage(&mut self, dt: f64) -> StepTotals {
         let n = self.grains.len();
         let nb = n.div_ceil(BLOCK);
@@ -170,16 +172,7 @@ impl<L: ContactLaw> Dem<L> {
         self.own.resize(n, OwnSum::default());
         let owns: Vec<&mut [OwnSum]> = self.own.chunks_mut(BLOCK).collect();
         let body = |(b, (part, own)): (usize, (BlockPairs, &mut [OwnSum]))| pair_block_here(&ctx, b, part, own);
-        let parts: Vec<StepTotals> = if parallel(n) {
-            blocks
-                .into_par_iter()
-                .zip(owns.into_par_iter())
-                .enumerate()
-                .map(body)
-                .collect()
-        } else {
-            blocks.into_iter().zip(owns).enumerate().map(body).collect()
-        };
+        let parts: Vec<StepTotals> = blocks.into_par_iter().zip(owns.into_par_iter()).enumerate().map(body).collect();
         // This step's histories are the next step's last ones.
         std::mem::swap(&mut self.hist, &mut self.hist_next);
         sum_totals(&parts)

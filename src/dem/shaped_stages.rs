@@ -580,7 +580,8 @@ impl<L: ContactLaw> Dem<L> {
     /// The pair stage of a shaped charge over a step of `dt` (s): as the spheres'
     /// ([`Dem::pair_stage`]), each listed pair within its bounding spheres through its
     /// clearance, the normal of its last midway point (or, with none, its boxes), and last
-    /// the midway narrow phase and the law.
+    /// the midway narrow phase and the law. The blocks in parallel: on one thread the step
+    /// runs [`Dem::pairs_and_gather_shaped`].
     pub(super) fn pair_stage_shaped(&mut self, dt: f64) -> StepTotals {
         let n = self.grains.len();
         let nb = n.div_ceil(BLOCK);
@@ -615,18 +616,15 @@ impl<L: ContactLaw> Dem<L> {
             .collect();
         let ctx = ShapedPairCtx::new(list, (&sl.turned, &sl.travel), &self.grains, &self.law_gg, self.period_z, (check, precision), dt);
         let run = |(b, blk): (usize, Block)| shaped_pair_block_here(&ctx, b, blk);
-        let parts: Vec<StepTotals> = if parallel(n) {
-            blocks.into_par_iter().enumerate().map(run).collect()
-        } else {
-            blocks.into_iter().enumerate().map(run).collect()
-        };
+        let parts: Vec<StepTotals> = blocks.into_par_iter().enumerate().map(run).collect();
         sum_totals(&parts)
     }
 
     /// The gather stage of a shaped charge over `env.dt` (s): pair sums, wall contacts, the
     /// kick of velocity and body angular momentum at the midpoint orientation, the second
     /// half drift and half step of free rotation; the books as the spheres', with the normal
-    /// dashpot's torque and the rotational energy of the full inertia tensor.
+    /// dashpot's torque and the rotational energy of the full inertia tensor. The blocks in
+    /// parallel: on one thread the step runs [`Dem::pairs_and_gather_shaped`].
     pub(super) fn gather_stage_shaped(&mut self, env: &StepEnv) -> StepTotals {
         let n = self.grains.len();
         self.wall_hist_next.resize_with(n.div_ceil(BLOCK), Vec::new);
@@ -641,11 +639,7 @@ impl<L: ContactLaw> Dem<L> {
             .zip(r.rot.chunks_mut(BLOCK))
             .zip(r.own.chunks(BLOCK))
             .zip(wall_rows);
-        let parts: Vec<StepTotals> = if parallel(n) {
-            rows.collect::<Vec<ShapedRow>>().into_par_iter().enumerate().map(run).collect()
-        } else {
-            rows.enumerate().map(run).collect()
-        };
+        let parts: Vec<StepTotals> = rows.collect::<Vec<ShapedRow>>().into_par_iter().enumerate().map(run).collect();
         std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_next);
         sum_totals(&parts)
     }
