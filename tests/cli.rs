@@ -406,3 +406,23 @@ fn run_and_drum_write_snapshots_and_rolldown_refuses_them() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("writes no snapshots"), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+/// `gsa bench --side-by-side` refuses what it cannot run before settling anything: no rounds,
+/// a superquadric-only run beside it, a superquadric state file without it.
+#[test]
+fn bench_side_by_side_refuses_bad_requests_by_name() {
+    let d = out_dir("bench-side-by-side");
+    let refused = |args: &[&str], says: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_gsa")).args(args).current_dir(&d).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "gsa {args:?} ran");
+        assert!(err.contains(says), "gsa {args:?}: {err}");
+    };
+    refused(&["bench", "--side-by-side", "0"], "bench.side_by_side_rounds");
+    refused(&["bench", "--side-by-side", "3", "--threads", "0"], "bench.threads");
+    refused(&["bench", "--side-by-side", "3", "--particle-steps", "nan"], "bench.particle_steps");
+    refused(&["bench", "--side-by-side", "3", "--superquadric"], "cannot be used with");
+    refused(&["bench", "--superquadric-state", "x.state"], "--side-by-side");
+    // Nothing was written: the refusals came before any slice was settled.
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+}

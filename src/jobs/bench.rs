@@ -32,6 +32,12 @@ pub struct BenchSettings {
     pub state_file: Option<PathBuf>,
     /// Superquadric sand grains ([`sand_shapes`]) of the spheres' volumes instead of spheres.
     pub superquadric: bool,
+    /// Rounds of the 1x slice with spheres and with superquadric sand in turn (issue 14's
+    /// measure side by side, [`side_by_side`]); 0: the cases above instead. Default 0.
+    pub side_by_side_rounds: usize,
+    /// The superquadric slice's file in the side-by-side rounds, as `state_file` is the
+    /// spheres'. None: settle it every run.
+    pub superquadric_state_file: Option<PathBuf>,
 }
 
 impl Default for BenchSettings {
@@ -45,6 +51,8 @@ impl Default for BenchSettings {
             skin_fraction: None,
             state_file: None,
             superquadric: false,
+            side_by_side_rounds: 0,
+            superquadric_state_file: None,
         }
     }
 }
@@ -152,11 +160,15 @@ struct Settled {
     bed: Bed,
 }
 
-/// The 1x slice: read from `s.state_file` when it holds one, else settled and spun up (and
-/// written there). Returns it with the settling's wall time when it ran.
-fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<(f64, SettleReport)>)> {
+/// The 1x slice: read from `file` when it holds one, else settled and spun up (and written
+/// there). Returns it with the settling's wall time when it ran.
+fn settled(
+    file: Option<&PathBuf>,
+    s: &BenchSettings,
+    cfg: &AbsorberConfig,
+) -> Result<(Settled, Option<(f64, SettleReport)>)> {
     let shown = |p: &PathBuf| p.display().to_string();
-    if let Some(path) = s.state_file.as_ref().filter(|p| p.exists()) {
+    if let Some(path) = file.filter(|p| p.exists()) {
         let io = |source| Error::Io { path: shown(path), source };
         let bad = |message: String| Error::Parse { path: shown(path), message };
         let bytes = std::fs::read(path).map_err(io)?;
@@ -175,11 +187,111 @@ fn settled(s: &BenchSettings, cfg: &AbsorberConfig) -> Result<(Settled, Option<(
         dt: a.dem_dt(),
         bed: a.state().dem.clone(),
     };
-    if let Some(path) = &s.state_file {
+    if let Some(path) = file {
         let bytes = postcard::to_stdvec(&st).expect("the bed serialises");
         std::fs::write(path, bytes).map_err(|source| Error::Io { path: shown(path), source })?;
     }
     Ok((st, Some((settle_wall_s, a.settle_report()))))
+}
+
+/// Checks the thread counts and the slice's configuration: spheres, or with `superquadric` the
+/// sand's shapes.
+fn slice_config(s: &BenchSettings, superquadric: bool) -> Result<AbsorberConfig> {
+    if s.threads.is_empty() || s.threads.iter().any(|&k| k == 0 || k > 1024) {
+        return Err(ConfigError::new(
+            "bench.threads",
+            format!("{:?}", s.threads),
+            "must list thread counts in [1, 1024]",
+        )
+        .into());
+    }
+    if !(s.particle_steps.is_finite() && s.particle_steps >= 1.0) {
+        return Err(ConfigError::new("bench.particle_steps", s.particle_steps, "must be finite and >= 1").into());
+    }
+    let mut cfg = drum_slice();
+    cfg.solver.settle_max_s = s.settle_s;
+    if let Some(k) = s.skin_fraction {
+        cfg.solver.skin_fraction = k;
+    }
+    // Checked here too: a bed read from the state file is not settled from `cfg`.
+    cfg.validate()?;
+    if superquadric {
+        cfg.charge.superquadric = 1;
+        cfg.charge.shape = sand_shapes();
+    }
+    Ok(cfg)
+}
+
+/// The 1x slice to time, read from `file` or settled (with the settling's wall time and
+/// report), its skin the one asked.
+fn base_slice(
+    file: Option<&PathBuf>,
+    s: &BenchSettings,
+    cfg: &AbsorberConfig,
+) -> Result<(Settled, Option<(f64, SettleReport)>)> {
+    let (mut st, settle) = settled(file, s, cfg)?;
+    // A bed read from the state file keeps the skin it was settled with unless one is asked
+    // (a bed settled here has it already).
+    if s.skin_fraction.is_some() && settle.is_none() {
+        st.bed.set_skin(cfg.solver.skin_fraction * cfg.charge.bounding_diameter_max());
+    }
+    Ok((st, settle))
+}
+
+/// A copy of `dem0` timed on `threads` threads at 20 rad/s: ten steps untimed, then five
+/// segments of about `particle_steps` / 5 particle-steps each (at least 20 steps in all).
+fn time_case(dem0: &Bed, threads: usize, particle_steps: f64, centre: V3, dt: f64) -> Result<BenchCase> {
+    let n = dem0.grains.len();
+    let steps = ((particle_steps / n as f64).ceil() as u64).max(20);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ConfigError::new("bench.threads", threads, e.to_string()))?;
+    let mut dem = dem0.clone();
+    let env = StepEnv::held(centre, 20.0, dt);
+    Ok(pool.install(|| {
+        for _ in 0..10 {
+            dem.step(&env);
+        }
+        let c0 = dem.counters;
+        // Five timed segments: the machine is shared, so report the best one beside the
+        // mean of all.
+        let seg = steps.div_ceil(5);
+        let mut best = f64::INFINITY;
+        let mut wall = 0.0;
+        for _ in 0..5 {
+            let t = Instant::now();
+            for _ in 0..seg {
+                dem.step(&env);
+            }
+            let w = t.elapsed().as_secs_f64();
+            best = best.min(w);
+            wall += w;
+        }
+        let steps = seg * 5;
+        let (c1, per) = (dem.counters, 1e6 / steps as f64);
+        let (t0, t1) = (c0.timers, c1.timers);
+        BenchCase {
+            particles: n,
+            threads,
+            steps,
+            wall_time_s: wall,
+            particle_steps_per_s: (n as u64 * steps) as f64 / wall,
+            best_particle_steps_per_s: (n as u64 * seg) as f64 / best,
+            us_per_step: wall / steps as f64 * 1e6,
+            bytes_per_grain: dem.heap_bytes() as f64 / n as f64,
+            pairs_per_grain: dem.pairs() as f64 / n as f64,
+            rebuilds: c1.rebuilds - c0.rebuilds,
+            contacts_per_grain: (c1.contacts - c0.contacts) as f64 / (steps * n as u64) as f64,
+            midway: c1.midway.since(&c0.midway),
+            stage_us: StageMicros {
+                drift: (t1.drift_s - t0.drift_s) * per,
+                rebuild: (t1.rebuild_s - t0.rebuild_s) * per,
+                pairs: (t1.pair_s - t0.pair_s) * per,
+                gather: (t1.gather_s - t0.gather_s) * per,
+            },
+        }
+    }))
 }
 
 /// Runs the benchmark. `progress` gets a line per finished case.
@@ -192,88 +304,14 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
         )
         .into());
     }
-    if s.threads.is_empty() || s.threads.iter().any(|&k| k == 0 || k > 1024) {
-        return Err(ConfigError::new(
-            "bench.threads",
-            format!("{:?}", s.threads),
-            "must list thread counts in [1, 1024]",
-        )
-        .into());
-    }
-    let mut cfg = drum_slice();
-    cfg.solver.settle_max_s = s.settle_s;
-    if let Some(k) = s.skin_fraction {
-        cfg.solver.skin_fraction = k;
-    }
-    // Checked here too: a bed read from the state file is not settled from `cfg`.
-    cfg.validate()?;
-    if s.superquadric {
-        cfg.charge.superquadric = 1;
-        cfg.charge.shape = sand_shapes();
-    }
-    let (Settled { centre, dt, bed: mut base }, settle) = settled(s, &cfg)?;
-    // A bed read from the state file keeps the skin it was settled with unless one is asked
-    // (a bed settled here has it already).
-    if s.skin_fraction.is_some() && settle.is_none() {
-        base.set_skin(cfg.solver.skin_fraction * cfg.charge.bounding_diameter_max());
-    }
+    let cfg = slice_config(s, s.superquadric)?;
+    let (Settled { centre, dt, bed: base }, settle) = base_slice(s.state_file.as_ref(), s, &cfg)?;
     let slice = base.period_z().unwrap_or(0.02);
     let mut cases = Vec::new();
     for &k in &s.scales {
         let dem0 = replicate(&base, k, slice);
-        let n = dem0.grains.len();
-        let steps = ((s.particle_steps / n as f64).ceil() as u64).max(20);
         for &th in &s.threads {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(th)
-                .build()
-                .map_err(|e| ConfigError::new("bench.threads", th, e.to_string()))?;
-            let mut dem = dem0.clone();
-            let env = StepEnv::held(centre, 20.0, dt);
-            let case = pool.install(|| {
-                for _ in 0..10 {
-                    dem.step(&env);
-                }
-                let c0 = dem.counters;
-                // Five timed segments: the machine is shared, so report the best one beside
-                // the mean of all.
-                let seg = steps.div_ceil(5);
-                let mut best = f64::INFINITY;
-                let mut wall = 0.0;
-                for _ in 0..5 {
-                    let t = Instant::now();
-                    for _ in 0..seg {
-                        dem.step(&env);
-                    }
-                    let w = t.elapsed().as_secs_f64();
-                    best = best.min(w);
-                    wall += w;
-                }
-                let steps = seg * 5;
-                let (c1, per) = (dem.counters, 1e6 / steps as f64);
-                let (t0, t1) = (c0.timers, c1.timers);
-                BenchCase {
-                    particles: n,
-                    threads: th,
-                    steps,
-                    wall_time_s: wall,
-                    particle_steps_per_s: (n as u64 * steps) as f64 / wall,
-                    best_particle_steps_per_s: (n as u64 * seg) as f64 / best,
-                    us_per_step: wall / steps as f64 * 1e6,
-                    bytes_per_grain: dem.heap_bytes() as f64 / n as f64,
-                    pairs_per_grain: dem.pairs() as f64 / n as f64,
-                    rebuilds: c1.rebuilds - c0.rebuilds,
-                    contacts_per_grain: (c1.contacts - c0.contacts) as f64
-                        / (steps * n as u64) as f64,
-                    midway: c1.midway.since(&c0.midway),
-                    stage_us: StageMicros {
-                        drift: (t1.drift_s - t0.drift_s) * per,
-                        rebuild: (t1.rebuild_s - t0.rebuild_s) * per,
-                        pairs: (t1.pair_s - t0.pair_s) * per,
-                        gather: (t1.gather_s - t0.gather_s) * per,
-                    },
-                }
-            });
+            let case = time_case(&dem0, th, s.particle_steps, centre, dt)?;
             progress(&case);
             cases.push(case);
         }
@@ -283,6 +321,129 @@ pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSumm
         base_particles: base.grains.len(),
         settle_wall_s: settle.map(|s| s.0),
         settle: settle.map(|s| s.1),
+        kernels: crate::dem::kernels(),
+    })
+}
+
+/// One round of [`side_by_side`]: the sphere slice, then the superquadric one, on the same
+/// threads.
+#[derive(Clone, Debug, Serialize)]
+pub struct SideBySideRound {
+    /// Round number, from 1.
+    pub round: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// The sphere slice's case.
+    pub spheres: BenchCase,
+    /// The superquadric slice's case.
+    pub superquadrics: BenchCase,
+    /// The spheres' particle-steps/s over the superquadrics', best fifths (-): issue 14
+    /// asks for 5 or less.
+    pub ratio: f64,
+}
+
+/// The side-by-side rounds on one thread count, summed up.
+#[derive(Clone, Debug, Serialize)]
+pub struct SideBySideStats {
+    /// Worker threads.
+    pub threads: usize,
+    /// Rounds.
+    pub rounds: usize,
+    /// Median, least and greatest of the rounds' ratios (-).
+    pub median_ratio: f64,
+    pub min_ratio: f64,
+    pub max_ratio: f64,
+    /// Rounds whose ratio is 5 or less.
+    pub rounds_within_five: usize,
+    /// Medians of the rounds' best-fifth particle-steps/s (1/s).
+    pub median_spheres: f64,
+    pub median_superquadrics: f64,
+    /// The ratio of the fastest sphere round to the fastest superquadric round (-): the
+    /// machine's least-disturbed moments of each, which need not be the same round.
+    pub best_ratio: f64,
+}
+
+/// Result of the side-by-side rounds.
+#[derive(Clone, Debug, Serialize)]
+pub struct SideBySideSummary {
+    /// Every round, in the order run.
+    pub rounds: Vec<SideBySideRound>,
+    /// Per thread count.
+    pub stats: Vec<SideBySideStats>,
+    /// Grains of the two 1x slices.
+    pub sphere_particles: usize,
+    pub superquadric_particles: usize,
+    /// Which build of the hot stages ran.
+    pub kernels: &'static str,
+}
+
+/// The median of `v` (the mean of the middle two for an even count); NaN for none.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// Issue 14's measure: the 1x slice with spheres (`state_file`) and with superquadric sand
+/// (`superquadric_state_file`) timed in turn, `side_by_side_rounds` rounds, each round every
+/// thread count of `threads`; the spheres over `particle_steps`, the superquadrics over a
+/// fifth of that, so that at the target the two take the same time. Each case starts from
+/// its slice as read or settled, as a run of its own would: alternated in one process, the
+/// two meet the same state of a shared machine. `progress` gets each round as it ends.
+pub fn side_by_side(s: &BenchSettings, progress: &dyn Fn(&SideBySideRound)) -> Result<SideBySideSummary> {
+    if s.side_by_side_rounds == 0 || s.side_by_side_rounds > 1000 {
+        return Err(ConfigError::new("bench.side_by_side_rounds", s.side_by_side_rounds, "must be in [1, 1000]").into());
+    }
+    let (cs, cq) = (slice_config(s, false)?, slice_config(s, true)?);
+    let (sph, _) = base_slice(s.state_file.as_ref(), s, &cs)?;
+    let (sq, _) = base_slice(s.superquadric_state_file.as_ref(), s, &cq)?;
+    let mut rounds = Vec::new();
+    for round in 1..=s.side_by_side_rounds {
+        for &th in &s.threads {
+            let spheres = time_case(&sph.bed, th, s.particle_steps, sph.centre, sph.dt)?;
+            let superquadrics = time_case(&sq.bed, th, s.particle_steps / 5.0, sq.centre, sq.dt)?;
+            let r = SideBySideRound {
+                round,
+                threads: th,
+                ratio: spheres.best_particle_steps_per_s / superquadrics.best_particle_steps_per_s,
+                spheres,
+                superquadrics,
+            };
+            progress(&r);
+            rounds.push(r);
+        }
+    }
+    let stats = s
+        .threads
+        .iter()
+        .map(|&th| {
+            let of = |f: &dyn Fn(&SideBySideRound) -> f64| {
+                rounds.iter().filter(|r| r.threads == th).map(f).collect::<Vec<f64>>()
+            };
+            let ratios = of(&|r| r.ratio);
+            let (sph, sq) = (of(&|r| r.spheres.best_particle_steps_per_s), of(&|r| r.superquadrics.best_particle_steps_per_s));
+            let most = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            SideBySideStats {
+                threads: th,
+                rounds: ratios.len(),
+                rounds_within_five: ratios.iter().filter(|&&r| r <= 5.0).count(),
+                min_ratio: ratios.iter().copied().fold(f64::INFINITY, f64::min),
+                max_ratio: most(&ratios),
+                best_ratio: most(&sph) / most(&sq),
+                median_ratio: median(ratios),
+                median_spheres: median(sph),
+                median_superquadrics: median(sq),
+            }
+        })
+        .collect();
+    Ok(SideBySideSummary {
+        rounds,
+        stats,
+        sphere_particles: sph.bed.grains.len(),
+        superquadric_particles: sq.bed.grains.len(),
         kernels: crate::dem::kernels(),
     })
 }
@@ -333,4 +494,16 @@ fn replicate<L: crate::dem::contact::ContactLaw>(d: &Dem<L>, k: usize, slice: f6
         Some(slice * k as f64),
         d.skin(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::median;
+
+    #[test]
+    fn median_of_odd_and_even_counts_and_of_none() {
+        assert_eq!(median(vec![4.4, 3.1, 5.2]), 4.4);
+        assert_eq!(median(vec![5.0, 3.0, 4.0, 6.0]), 4.5);
+        assert!(median(Vec::new()).is_nan());
+    }
 }

@@ -2,32 +2,14 @@
 
 use super::*;
 
+/// The slice, as each run's first line says it.
+const SLICE: &str = "drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s";
+
 /// Runs the benchmark cases and prints each as it finishes.
-pub fn main(
-    scales: Option<Vec<usize>>,
-    threads: Option<Vec<usize>>,
-    particle_steps: Option<f64>,
-    skin_fraction: Option<f64>,
-    state: Option<PathBuf>,
-    superquadric: bool,
-    json: bool,
-) -> Result<()> {
-    let mut s = jobs::bench::BenchSettings::default();
-    if let Some(v) = scales {
-        s.scales = v;
-    }
-    if let Some(v) = threads {
-        s.threads = v;
-    }
-    if let Some(v) = particle_steps {
-        s.particle_steps = v;
-    }
-    s.skin_fraction = skin_fraction;
-    s.state_file = state;
-    s.superquadric = superquadric;
+pub fn main(s: jobs::bench::BenchSettings, json: bool) -> Result<()> {
     eprintln!(
-        "gsa bench: drum slice R 37.5 mm, 20 mm periodic, 20 % fill, d 1.0-1.4 mm, dt 5e-6 s, 20 rad/s, {}; {} kernels",
-        if superquadric { "superquadric sand grains" } else { "spheres" },
+        "gsa bench: {SLICE}, {}; {} kernels",
+        if s.superquadric { "superquadric sand grains" } else { "spheres" },
         gsa::dem::kernels()
     );
     let sum = jobs::bench::run(&s, &|c| {
@@ -76,6 +58,54 @@ pub fn main(
                 if r.settled { "criterion met" } else { "stopped at the longest settling" }
             ),
             _ => println!("base slice {} grains, read settled from the state file", s.base_particles),
+        }
+    })
+}
+
+/// `gsa bench --side-by-side ROUNDS`: spheres and superquadric sand in turn, each round's
+/// figures and ratio as it ends, then the medians per thread count.
+pub fn side_by_side(s: jobs::bench::BenchSettings, json: bool) -> Result<()> {
+    eprintln!(
+        "gsa bench --side-by-side {}: {SLICE}; spheres over {:.2e} particle-steps, superquadric sand over {:.2e}, \
+         alternated; best fifths; {} kernels",
+        s.side_by_side_rounds,
+        s.particle_steps,
+        s.particle_steps / 5.0,
+        gsa::dem::kernels()
+    );
+    let sum = jobs::bench::side_by_side(&s, &|r| {
+        eprintln!(
+            "round {:>3}, {:>2} threads: spheres {:.3e} particle-steps/s ({:.0} us/step), superquadrics {:.3e} ({:.0} us/step): \
+             spheres / superquadrics {:.2}",
+            r.round,
+            r.threads,
+            r.spheres.best_particle_steps_per_s,
+            r.spheres.us_per_step,
+            r.superquadrics.best_particle_steps_per_s,
+            r.superquadrics.us_per_step,
+            r.ratio,
+        );
+    })?;
+    emit(json, &sum, |s| {
+        println!(
+            "side by side: {} sphere grains, {} superquadric grains; particle-steps/s are best fifths",
+            s.sphere_particles, s.superquadric_particles
+        );
+        for t in &s.stats {
+            println!(
+                "{:>2} threads, {} rounds: spheres / superquadrics median {:.2} (least {:.2}, most {:.2}), {} of {} rounds at 5 or less; \
+                 medians {:.3e} and {:.3e} particle-steps/s; fastest over fastest {:.2}",
+                t.threads,
+                t.rounds,
+                t.median_ratio,
+                t.min_ratio,
+                t.max_ratio,
+                t.rounds_within_five,
+                t.rounds,
+                t.median_spheres,
+                t.median_superquadrics,
+                t.best_ratio,
+            );
         }
     })
 }

@@ -218,6 +218,15 @@ enum Cmd {
         /// of spheres, of the same volumes.
         #[arg(long)]
         superquadric: bool,
+        /// ROUNDS of the 1x slice with spheres (--state) and with superquadric sand
+        /// (--superquadric-state) in turn, the superquadrics over a fifth of the
+        /// particle-steps: issue 14's measure side by side, their ratio per round and its
+        /// median.
+        #[arg(long, value_name = "ROUNDS", conflicts_with_all = ["superquadric", "scales"])]
+        side_by_side: Option<usize>,
+        /// The superquadric slice's file for --side-by-side, as --state is the spheres'.
+        #[arg(long, requires = "side_by_side")]
+        superquadric_state: Option<PathBuf>,
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -476,8 +485,32 @@ fn main() -> Result<()> {
             skin_fraction,
             state,
             superquadric,
+            side_by_side,
+            superquadric_state,
             json,
-        } => bench::main(scales, threads, particle_steps, skin_fraction, state, superquadric, json),
+        } => {
+            let mut s = jobs::bench::BenchSettings::default();
+            if let Some(v) = scales {
+                s.scales = v;
+            }
+            if let Some(v) = threads {
+                s.threads = v;
+            }
+            if let Some(v) = particle_steps {
+                s.particle_steps = v;
+            }
+            s.skin_fraction = skin_fraction;
+            s.state_file = state;
+            s.superquadric = superquadric;
+            s.superquadric_state_file = superquadric_state;
+            match side_by_side {
+                Some(rounds) => {
+                    s.side_by_side_rounds = rounds;
+                    bench::side_by_side(s, json)
+                }
+                None => bench::main(s, json),
+            }
+        }
         Cmd::View { run_dir, json } => {
             let s = jobs::view::write_view(&run_dir)
                 .with_context(|| format!("gsa view {}", run_dir.display()))?;
