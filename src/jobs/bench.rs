@@ -194,17 +194,18 @@ fn settled(
     Ok((st, Some((settle_wall_s, a.settle_report()))))
 }
 
+/// Checks that `list` (the setting `field`) is not empty and holds only values in [1, `most`].
+fn check_list(field: &str, list: &[usize], most: usize, what: &str) -> Result<()> {
+    if list.is_empty() || list.iter().any(|&k| k == 0 || k > most) {
+        return Err(ConfigError::new(field, format!("{list:?}"), format!("must list {what} in [1, {most}]")).into());
+    }
+    Ok(())
+}
+
 /// Checks the thread counts and the slice's configuration: spheres, or with `superquadric` the
 /// sand's shapes.
 fn slice_config(s: &BenchSettings, superquadric: bool) -> Result<AbsorberConfig> {
-    if s.threads.is_empty() || s.threads.iter().any(|&k| k == 0 || k > 1024) {
-        return Err(ConfigError::new(
-            "bench.threads",
-            format!("{:?}", s.threads),
-            "must list thread counts in [1, 1024]",
-        )
-        .into());
-    }
+    check_list("bench.threads", &s.threads, 1024, "thread counts")?;
     if !(s.particle_steps.is_finite() && s.particle_steps >= 1.0) {
         return Err(ConfigError::new("bench.particle_steps", s.particle_steps, "must be finite and >= 1").into());
     }
@@ -296,14 +297,7 @@ fn time_case(dem0: &Bed, threads: usize, particle_steps: f64, centre: V3, dt: f6
 
 /// Runs the benchmark. `progress` gets a line per finished case.
 pub fn run(s: &BenchSettings, progress: &dyn Fn(&BenchCase)) -> Result<BenchSummary> {
-    if s.scales.is_empty() || s.scales.iter().any(|&k| k == 0 || k > 1000) {
-        return Err(ConfigError::new(
-            "bench.scales",
-            format!("{:?}", s.scales),
-            "must list multiples in [1, 1000]",
-        )
-        .into());
-    }
+    check_list("bench.scales", &s.scales, 1000, "multiples")?;
     let cfg = slice_config(s, s.superquadric)?;
     let (Settled { centre, dt, bed: base }, settle) = base_slice(s.state_file.as_ref(), s, &cfg)?;
     let slice = base.period_z().unwrap_or(0.02);
