@@ -231,6 +231,15 @@ fn base_slice(
     cfg: &AbsorberConfig,
 ) -> Result<(Settled, Option<(f64, SettleReport)>)> {
     let (mut st, settle) = settled(file, s, cfg)?;
+    // A file of the other kind's slice would be timed under this kind's name.
+    let shaped = st.bed.grains.shapes.is_some();
+    if shaped != (cfg.charge.superquadric != 0) {
+        let kind = |k: bool| if k { "superquadric" } else { "sphere" };
+        return Err(Error::Parse {
+            path: file.map_or_else(String::new, |p| p.display().to_string()),
+            message: format!("holds a {} slice where a {} one is asked", kind(shaped), kind(!shaped)),
+        });
+    }
     // A bed read from the state file keeps the skin it was settled with unless one is asked
     // (a bed settled here has it already).
     if s.skin_fraction.is_some() && settle.is_none() {
@@ -343,14 +352,17 @@ pub struct SideBySideStats {
     pub threads: usize,
     /// Rounds.
     pub rounds: usize,
-    /// Median, least and greatest of the rounds' ratios (-).
+    /// Median of the rounds' ratios (-).
     pub median_ratio: f64,
+    /// Least of the rounds' ratios (-).
     pub min_ratio: f64,
+    /// Greatest of the rounds' ratios (-).
     pub max_ratio: f64,
     /// Rounds whose ratio is 5 or less.
     pub rounds_within_five: usize,
-    /// Medians of the rounds' best-fifth particle-steps/s (1/s).
+    /// Median of the sphere rounds' best-fifth particle-steps/s (1/s).
     pub median_spheres: f64,
+    /// Median of the superquadric rounds' best-fifth particle-steps/s (1/s).
     pub median_superquadrics: f64,
     /// The ratio of the fastest sphere round to the fastest superquadric round (-): the
     /// machine's least-disturbed moments of each, which need not be the same round.
@@ -364,8 +376,9 @@ pub struct SideBySideSummary {
     pub rounds: Vec<SideBySideRound>,
     /// Per thread count.
     pub stats: Vec<SideBySideStats>,
-    /// Grains of the two 1x slices.
+    /// Grains of the sphere 1x slice.
     pub sphere_particles: usize,
+    /// Grains of the superquadric 1x slice.
     pub superquadric_particles: usize,
     /// Which build of the hot stages ran.
     pub kernels: &'static str,
