@@ -505,7 +505,37 @@ fn replicate<L: crate::dem::contact::ContactLaw>(d: &Dem<L>, k: usize, slice: f6
 
 #[cfg(test)]
 mod tests {
-    use super::median;
+    use super::*;
+
+    /// A small bed of the drum slice's kind, spheres or superquadric sand, settled briefly.
+    fn small_bed(superquadric: bool) -> Settled {
+        let s = BenchSettings { settle_s: 0.004, ..Default::default() };
+        let mut cfg = slice_config(&s, superquadric).unwrap();
+        cfg.charge.fill_level = Some(0.02);
+        cfg.charge.slice_length_m = Some(0.006);
+        let a = Absorber::new(&cfg).unwrap();
+        Settled { centre: a.track().at(0.0).c, dt: a.dem_dt(), bed: a.state().dem.clone() }
+    }
+
+    #[test]
+    fn a_state_file_of_the_other_kinds_slice_is_refused_by_name() {
+        let s = BenchSettings::default();
+        for kept in [false, true] {
+            let path = std::env::temp_dir().join(format!("gsa-bench-kind-{}-{kept}.state", std::process::id()));
+            let st = small_bed(kept);
+            assert_eq!(st.bed.grains.shapes.is_some(), kept);
+            std::fs::write(&path, postcard::to_stdvec(&st).unwrap()).unwrap();
+            // Read as its own kind it is the bed written; as the other it is refused.
+            let (same, settle) = base_slice(Some(&path), &s, &slice_config(&s, kept).unwrap()).unwrap();
+            assert!(settle.is_none(), "read, not settled");
+            assert_eq!(same.bed.grains.len(), st.bed.grains.len());
+            let err = base_slice(Some(&path), &s, &slice_config(&s, !kept).unwrap()).err().unwrap().to_string();
+            let (was, asked) = if kept { ("superquadric", "sphere") } else { ("sphere", "superquadric") };
+            let _ = std::fs::remove_file(&path);
+            assert!(err.contains(&path.display().to_string()), "{err}");
+            assert!(err.contains(&format!("holds a {was} slice where a {asked} one is asked")), "{err}");
+        }
+    }
 
     #[test]
     fn median_of_odd_and_even_counts_and_of_none() {
